@@ -1,0 +1,15 @@
+# rig: everything with I/O, time and hardware, and the `rig` command.
+file(GLOB_RECURSE RIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER RIG_SOURCES EXCLUDE REGEX "/main\\.cpp$|/firmware/")
+add_library(riglib STATIC ${RIG_SOURCES})
+add_library(hikz::rig ALIAS riglib)
+target_include_directories(riglib PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(riglib PUBLIC RIG_VERSION="${PROJECT_VERSION}")
+target_link_libraries(riglib
+  PUBLIC hikz protocols yaml-cpp nlohmann_json::nlohmann_json fmt::fmt Boost::boost
+         SQLite::SQLite3 PkgConfig::SERIALPORT Threads::Threads
+  PRIVATE rig_compile_options)
+
+add_executable(rig_cli main.cpp)
+set_target_properties(rig_cli PROPERTIES OUTPUT_NAME rig)
+target_link_libraries(rig_cli PRIVATE riglib CLI11::CLI11 rig_compile_options)

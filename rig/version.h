@@ -1,0 +1,5 @@
+#pragma once
+namespace rig {
+/// The software version written into every run record.
+const char* software_version();
+}  // namespace rig
