@@ -7,7 +7,7 @@ target_include_directories(riglib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(riglib PUBLIC RIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(riglib
   PUBLIC hikz protocols yaml-cpp nlohmann_json::nlohmann_json fmt::fmt Boost::boost
-         SQLite::SQLite3 PkgConfig::SERIALPORT Threads::Threads
+         SQLite::SQLite3 PkgConfig::SERIALPORT Threads::Threads CLI11::CLI11
   PRIVATE rig_compile_options)
 
 add_executable(rig_cli main.cpp)
