@@ -13,3 +13,9 @@ target_link_libraries(riglib
 add_executable(rig_cli main.cpp)
 set_target_properties(rig_cli PROPERTIES OUTPUT_NAME rig)
 target_link_libraries(rig_cli PRIVATE riglib CLI11::CLI11 rig_compile_options)
+
+# Embed the WMM coefficients so that the binary carries its geomagnetic model.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/WMM2025.COF RIG_WMM_TEXT)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/env/embedded_wmm.cpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp @ONLY)
+target_sources(riglib PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp)

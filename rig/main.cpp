@@ -1,12 +1,25 @@
 // The `rig` command: scenario runner, analysis tools and reports.
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <iostream>
+
+#include "rig/commands/demo.h"
+#include "rig/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"rig: hardware-in-the-loop test rig controller for motion tables"};
   app.require_subcommand(1);
-  auto* version = app.add_subcommand("version", "print the software version");
-  CLI11_PARSE(app, argc, argv);
-  if (version->parsed()) std::cout << "rig " << RIG_VERSION << "\n";
+  app.add_subcommand("version", "print the software version")->callback([] {
+    std::cout << "rig " << rig::software_version() << "\n";
+  });
+  rig::commands::add_demo_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "rig: error: " << e.what() << "\n";
+    return 1;
+  }
   return 0;
 }

@@ -1,0 +1,53 @@
+#include "rig/sim/imu_error_model.h"
+
+#include <cmath>
+
+namespace rig::sim {
+
+TriadErrorModel::TriadErrorModel(const InertialSensorErrors& e, std::mt19937_64& rng) : e_(e) {
+  Mat3 scale = Mat3::Identity(), mis = Mat3::Identity();
+  for (int i = 0; i < 3; ++i) {
+    scale(i, i) += e.scale_factor_sigma * n01_(rng);
+    bias_(i) = e.turn_on_bias_sigma * n01_(rng);
+    gm_(i) = e.bias_instability_sigma * n01_(rng);  // start in the stationary distribution
+    for (int j = 0; j < 3; ++j)
+      if (i != j) mis(i, j) = e.misalignment_sigma_rad * n01_(rng);
+  }
+  M_ = scale * mis;
+}
+
+Vec3 TriadErrorModel::apply(const Vec3& ideal, double dt, std::mt19937_64& rng) {
+  // Exact discretisation of the Gauss-Markov process: x' = phi x + sigma sqrt(1 - phi^2) w.
+  const double phi = std::exp(-dt / e_.bias_correlation_s);
+  const double gm_drive = e_.bias_instability_sigma * std::sqrt(1.0 - phi * phi);
+  // Per-sample sigma such that the integrated noise has random walk = density (IEEE Std 952),
+  // so the Allan deviation of the output at tau is density / sqrt(tau).
+  const double white = e_.noise_density / std::sqrt(dt);
+  Vec3 out;
+  for (int i = 0; i < 3; ++i) {
+    gm_(i) = phi * gm_(i) + gm_drive * n01_(rng);
+    rw_(i) += e_.bias_random_walk * std::sqrt(dt) * n01_(rng);
+  }
+  out = M_ * ideal + bias_ + gm_ + rw_;
+  for (int i = 0; i < 3; ++i) out(i) += white * n01_(rng);
+  return out;
+}
+
+ImuErrorModel::ImuErrorModel(const ImuErrorSettings& s)
+    : s_(s), rng_(s.seed), gyro_(s.gyro, rng_), accel_(s.accel, rng_) {}
+
+hikz::ImuSample ImuErrorModel::apply(const hikz::ImuSample& ideal, double dt) {
+  hikz::ImuSample out = ideal;
+  out.specific_force_b = accel_.apply(ideal.specific_force_b, dt, rng_);
+  out.omega_b = gyro_.apply(ideal.omega_b, dt, rng_);
+  return out;
+}
+
+hikz::MagSample ImuErrorModel::apply(const hikz::MagSample& ideal) {
+  hikz::MagSample out = ideal;
+  out.m_b = s_.mag_soft_iron * ideal.m_b + s_.mag_hard_iron_T;
+  for (int i = 0; i < 3; ++i) out.m_b(i) += s_.mag_noise_sigma_T * n01_(rng_);
+  return out;
+}
+
+}  // namespace rig::sim

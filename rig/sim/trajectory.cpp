@@ -1,0 +1,158 @@
+#include "rig/sim/trajectory.h"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace rig::sim {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+struct SineState {
+  double x, v, a;
+};
+
+// x(t) = A w(t) sin(W t) with w a raised-cosine ramp over [0, r] and [T - r, T].
+SineState sine_at(const Segment& s, double t) {
+  const double W = 2.0 * kPi * s.frequency_hz, A = s.amplitude_m, T = s.duration_s, r = s.ramp_s;
+  double w = 1.0, wd = 0.0, wdd = 0.0;
+  auto ramp = [&](double u, double sign) {  // u in [0, r]: w = (1 - cos(pi u / r)) / 2
+    const double k = kPi / r;
+    w = (1.0 - std::cos(k * u)) / 2.0;
+    wd = sign * k * std::sin(k * u) / 2.0;
+    wdd = k * k * std::cos(k * u) / 2.0;
+  };
+  if (r > 0 && t < r) ramp(t, 1.0);
+  else if (r > 0 && t > T - r) ramp(T - t, -1.0);
+  const double sn = std::sin(W * t), cs = std::cos(W * t);
+  return {A * w * sn, A * (wd * sn + w * W * cs), A * (wdd * sn + 2.0 * wd * W * cs - w * W * W * sn)};
+}
+}  // namespace
+
+Segment& Trajectory::append(Segment s) {
+  s.start_s = duration();
+  s.p0_n = end_position();
+  s.yaw0_rad = end_yaw();
+  segments_.push_back(std::move(s));
+  return segments_.back();
+}
+
+Vec3 Trajectory::end_position() const {
+  if (segments_.empty()) return Vec3::Zero();
+  const Segment& s = segments_.back();
+  Vec3 p = s.p0_n;
+  if (s.translation) p += s.direction_n * s.translation->distance();
+  return p;  // a sine dwell ends where it started
+}
+
+double Trajectory::end_yaw() const {
+  if (segments_.empty()) return 0.0;
+  const Segment& s = segments_.back();
+  return s.yaw0_rad + (s.rotation ? s.rotation->distance() : 0.0);
+}
+
+double Trajectory::duration() const {
+  return segments_.empty() ? 0.0 : segments_.back().start_s + segments_.back().duration_s;
+}
+
+Trajectory& Trajectory::rest(double d, std::string label) {
+  if (!(d >= 0)) throw std::invalid_argument("rest duration must be >= 0");
+  Segment s;
+  s.kind = SegmentKind::kRest;
+  s.label = std::move(label);
+  s.duration_s = d;
+  append(std::move(s));
+  return *this;
+}
+
+Trajectory& Trajectory::move(const Vec3& dir, double dist, double v, double a, ProfileShape shape,
+                             std::string label) {
+  Segment s;
+  s.kind = SegmentKind::kMotion;
+  s.label = std::move(label);
+  s.direction_n = dir.normalized();
+  s.translation.emplace(dist, v, a, shape);
+  s.duration_s = s.translation->duration();
+  append(std::move(s));
+  return *this;
+}
+
+Trajectory& Trajectory::turn(double angle, double w, double alpha, ProfileShape shape,
+                             std::string label) {
+  Segment s;
+  s.kind = SegmentKind::kMotion;
+  s.label = std::move(label);
+  s.rotation.emplace(angle, w, alpha, shape);
+  s.duration_s = s.rotation->duration();
+  append(std::move(s));
+  return *this;
+}
+
+Trajectory& Trajectory::move_turn(const Vec3& dir, double dist, double v, double a, double angle,
+                                  double w, double alpha, ProfileShape shape, std::string label) {
+  Segment s;
+  s.kind = SegmentKind::kMotion;
+  s.label = std::move(label);
+  s.direction_n = dir.normalized();
+  s.translation.emplace(dist, v, a, shape);
+  s.rotation.emplace(angle, w, alpha, shape);
+  s.duration_s = std::max(s.translation->duration(), s.rotation->duration());
+  append(std::move(s));
+  return *this;
+}
+
+Trajectory& Trajectory::sine(const Vec3& axis, double f, double amplitude, double cycles,
+                             double ramp, std::string label) {
+  if (!(f > 0) || !(cycles > 0)) throw std::invalid_argument("sine needs frequency > 0 and cycles > 0");
+  Segment s;
+  s.kind = SegmentKind::kSine;
+  s.label = std::move(label);
+  s.sine_axis_n = axis.normalized();
+  s.frequency_hz = f;
+  s.amplitude_m = amplitude;
+  s.duration_s = cycles / f;
+  s.ramp_s = std::min(ramp, s.duration_s / 2.0);
+  append(std::move(s));
+  return *this;
+}
+
+hikz::MotionState Trajectory::at(double t) const {
+  hikz::MotionState m;
+  m.t_s = t;
+  const Segment* seg = nullptr;
+  for (const auto& s : segments_) {
+    if (t >= s.start_s) seg = &s;
+  }
+  double yaw = 0.0, yaw_rate = 0.0;
+  if (seg) {
+    const double u = std::min(t - seg->start_s, seg->duration_s);
+    m.p_n = seg->p0_n;
+    yaw = seg->yaw0_rad;
+    if (seg->translation) {
+      const ProfileSample p = seg->translation->at(u);
+      m.p_n += seg->direction_n * p.s;
+      if (t - seg->start_s < seg->duration_s) {
+        m.v_n = seg->direction_n * p.v;
+        m.a_n = seg->direction_n * p.a;
+      }
+    }
+    if (seg->rotation) {
+      const ProfileSample r = seg->rotation->at(u);
+      yaw += r.s;
+      if (t - seg->start_s < seg->duration_s) yaw_rate = r.v;
+    }
+    if (seg->kind == SegmentKind::kSine && t - seg->start_s < seg->duration_s) {
+      const SineState x = sine_at(*seg, u);
+      m.p_n += seg->sine_axis_n * x.x;
+      m.v_n = seg->sine_axis_n * x.v;
+      m.a_n = seg->sine_axis_n * x.a;
+    }
+  }
+  const Quat q_np(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
+  m.q_nb = (q_np * q_pb_).normalized();
+  m.omega_nb_b = q_pb_.conjugate() * Vec3(0.0, 0.0, yaw_rate);
+  return m;
+}
+
+}  // namespace rig::sim
