@@ -8,6 +8,8 @@
 #include <complex>
 #include <vector>
 
+#include "hikz/types.h"
+
 namespace hikz {
 
 /// One biquad: y = (b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 + a2 z^-2) x. A first-order
@@ -31,6 +33,8 @@ struct IirDesign {
   TransferFunction transfer_function() const;
   /// Complex frequency response at f_hz for the sample rate fs_hz.
   std::complex<double> response(double f_hz, double fs_hz) const;
+  /// Gain for a constant input, H(z = 1).
+  double dc_gain() const;
 };
 
 /// Runs a design sample by sample (transposed direct form II per section). One scalar channel;
@@ -47,6 +51,20 @@ class IirFilter {
  private:
   std::vector<SecondOrderSection> sections_;
   std::vector<std::array<double, 2>> state_;
+};
+
+/// The same design run on the three axes of a vector (e.g. the magnetometer's m_b, eq. 2.82 is
+/// applied "to each axis").
+class IirFilter3 {
+ public:
+  IirFilter3() = default;
+  explicit IirFilter3(const IirDesign& design);
+  Vec3 step(const Vec3& x);
+  void reset_to(const Vec3& x);
+  void reset();
+
+ private:
+  std::array<IirFilter, 3> axes_;
 };
 
 }  // namespace hikz
