@@ -4,6 +4,12 @@
 // Analog prototype -> frequency transform -> bilinear transform with pre-warping, the same
 // procedure as scipy.signal.cheby1 / cheby2 (digital, output='sos'), so coefficients can be
 // compared with scipy's.
+//
+// Reading the thesis: in 2.76 C_N is the Chebyshev polynomial of order N (the text calls it
+// "the order"). The printed 2.78, F = 1 - G, holds only for squared magnitudes with the
+// frequency inverted, |F(w)|^2 = 1 - |G(ws/w)|^2; 2.79 with 2.80 is the correct type II
+// magnitude and is what chebyshev2_analog_magnitude evaluates. 2.81 is garbled (3 numerator and
+// 4 denominator terms for a 3rd order filter); 2.82 is the expanded b/a with q = b and k = -a[1..].
 #include "hikz/iir_filter.h"
 
 namespace hikz {

@@ -29,7 +29,9 @@ struct TransferFunction {
 /// transform) plus the overall gain folded into the first section.
 struct IirDesign {
   std::vector<SecondOrderSection> sections;
-  /// Expand to one b/a pair (for tests against reference designs and for eq. 2.82).
+  /// Expand to one b/a pair (for tests against reference designs and for eq. 2.82, whose
+  /// q_i are b and whose k_i are -a[i]). At high order this form is numerically fragile: run
+  /// the sections, not the expansion.
   TransferFunction transfer_function() const;
   /// Complex frequency response at f_hz for the sample rate fs_hz.
   std::complex<double> response(double f_hz, double fs_hz) const;
