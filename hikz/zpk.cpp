@@ -52,7 +52,6 @@ Roots complex_then_real(Roots roots) {
 }
 
 bool is_real(const Complex& r) { return r.imag() == 0.0; }
-bool is_real_root(const Complex& r) { return is_real(r); }
 
 // Index of the root closest to the unit circle: the one that shapes the response most and whose
 // section is placed last, where it sees the signal already attenuated by the others.
@@ -170,7 +169,7 @@ IirDesign sections_from_zpk(const ZerosPolesGain& digital) {
   IirDesign design;
   design.sections.resize(n_sections);
   const auto count_real = [](const Roots& r) {
-    return std::count_if(r.begin(), r.end(), is_real_root);
+    return std::count_if(r.begin(), r.end(), is_real);
   };
   for (std::size_t si = n_sections; si-- > 0;) {
     const Complex p1 = take(p, closest_to_unit_circle(p));
@@ -185,7 +184,7 @@ IirDesign sections_from_zpk(const ZerosPolesGain& digital) {
       const Complex z1 = take(z, nearest(z, p1, RootKind::kComplex));
       design.sections[si] = make_section(z1, std::conj(z1), p1, std::conj(p1));
     } else {
-      const Complex p2 = is_real(p1) ? take(p, closest_to_unit_circle(p, is_real_root))
+      const Complex p2 = is_real(p1) ? take(p, closest_to_unit_circle(p, is_real))
                                      : std::conj(p1);
       const Complex z1 = take(z, nearest(z, p1, RootKind::kAny));
       const Complex z2 = is_real(z1) ? take(z, nearest(z, p1, RootKind::kReal)) : std::conj(z1);

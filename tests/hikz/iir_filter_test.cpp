@@ -17,18 +17,33 @@
 
 #include "hikz/chebyshev.h"
 
-// Counts heap allocations so that a test can show step() makes none.
+// Counts heap allocations so that a test can show step() makes none. Every plain, array and
+// nothrow form is replaced, all on malloc/free, so that no pair mixes this allocator with the
+// library's (AddressSanitizer checks that new and delete match).
 namespace {
 std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
+void* counted_malloc(std::size_t size) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  return std::malloc(size == 0 ? 1 : size);
+}
+void* counted_new(std::size_t size) {
+  if (void* p = counted_malloc(size)) return p;
   throw std::bad_alloc();
 }
+}  // namespace
+
+void* operator new(std::size_t size) { return counted_new(size); }
+void* operator new[](std::size_t size) { return counted_new(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept { return counted_malloc(size); }
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  return counted_malloc(size);
+}
 void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 using namespace hikz;
 
@@ -209,7 +224,9 @@ TEST(IirFilter, ResetForgetsThePastAndStartsFromRest) {
 }
 
 TEST(IirFilter, StepDoesNoHeapWork) {
+  const long at_start = g_allocations.load();
   IirFilter f(design_chebyshev1({8, 0.5, 5.0, 100.0, FilterBand::kLowPass}));
+  ASSERT_GT(g_allocations.load(), at_start) << "the allocation counter is not in use";
   IirFilter3 f3(design_chebyshev2({5, 40.0, 5.0, 100.0, FilterBand::kLowPass}));
   // GIVEN constructed filters WHEN stepped and reset THEN not one allocation happens
   const long before = g_allocations.load();
