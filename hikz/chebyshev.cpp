@@ -76,9 +76,8 @@ ZerosPolesGain chebyshev2_prototype(int order, double attenuation_db) {
 
 IirDesign digitise(const ZerosPolesGain& prototype, const ChebyshevSettings& s) {
   const double wc = prewarped_cutoff_rad_s(s.cutoff_hz, s.sample_rate_hz);
-  const ZerosPolesGain analog = s.band == FilterBand::kLowPass
-                                    ? lowpass_to_lowpass(prototype, wc)
-                                    : lowpass_to_highpass(prototype, wc);
+  const ZerosPolesGain analog = s.band == FilterBand::kLowPass ? lowpass_to_lowpass(prototype, wc)
+                                                               : lowpass_to_highpass(prototype, wc);
   return sections_from_zpk(bilinear_transform(analog, s.sample_rate_hz));
 }
 

@@ -19,8 +19,8 @@ Complex product_of_negated(const Roots& roots, Complex offset = 0.0) {
 }
 
 std::ptrdiff_t relative_degree(const ZerosPolesGain& zpk) {
-  const auto degree = static_cast<std::ptrdiff_t>(zpk.poles.size()) -
-                      static_cast<std::ptrdiff_t>(zpk.zeros.size());
+  const auto degree =
+      static_cast<std::ptrdiff_t>(zpk.poles.size()) - static_cast<std::ptrdiff_t>(zpk.zeros.size());
   if (degree < 0) throw std::invalid_argument("improper transfer function: more zeros than poles");
   return degree;
 }
@@ -145,9 +145,8 @@ ZerosPolesGain bilinear_transform(const ZerosPolesGain& analog, double sample_ra
   for (const Complex& p : analog.poles) out.poles.push_back((fs2 + p) / (fs2 - p));
   out.zeros.insert(out.zeros.end(), static_cast<std::size_t>(degree), Complex(-1.0));
   // Substituting s = fs2 (z-1)/(z+1) turns (s - r) into (fs2 - r)(z - z_r)/(z + 1).
-  out.gain = analog.gain * (product_of_negated(analog.zeros, fs2) /
-                            product_of_negated(analog.poles, fs2))
-                               .real();
+  out.gain = analog.gain *
+             (product_of_negated(analog.zeros, fs2) / product_of_negated(analog.poles, fs2)).real();
   return out;
 }
 
@@ -168,9 +167,7 @@ IirDesign sections_from_zpk(const ZerosPolesGain& digital) {
 
   IirDesign design;
   design.sections.resize(n_sections);
-  const auto count_real = [](const Roots& r) {
-    return std::count_if(r.begin(), r.end(), is_real);
-  };
+  const auto count_real = [](const Roots& r) { return std::count_if(r.begin(), r.end(), is_real); };
   for (std::size_t si = n_sections; si-- > 0;) {
     const Complex p1 = take(p, closest_to_unit_circle(p));
     if (is_real(p1) && count_real(p) == 0) {
@@ -184,8 +181,7 @@ IirDesign sections_from_zpk(const ZerosPolesGain& digital) {
       const Complex z1 = take(z, nearest(z, p1, RootKind::kComplex));
       design.sections[si] = make_section(z1, std::conj(z1), p1, std::conj(p1));
     } else {
-      const Complex p2 = is_real(p1) ? take(p, closest_to_unit_circle(p, is_real))
-                                     : std::conj(p1);
+      const Complex p2 = is_real(p1) ? take(p, closest_to_unit_circle(p, is_real)) : std::conj(p1);
       const Complex z1 = take(z, nearest(z, p1, RootKind::kAny));
       const Complex z2 = is_real(z1) ? take(z, nearest(z, p1, RootKind::kReal)) : std::conj(z1);
       design.sections[si] = make_section(z1, z2, p1, p2);

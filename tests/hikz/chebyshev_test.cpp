@@ -44,8 +44,8 @@ IirDesign design_of(const fixtures::ChebyshevReference& c) {
 }
 
 std::string name_of(const fixtures::ChebyshevReference& c) {
-  return "type " + std::to_string(c.type) + (c.high_pass ? " HP" : " LP") + " N=" +
-         std::to_string(c.order) + " ripple=" + std::to_string(c.ripple_db) +
+  return "type " + std::to_string(c.type) + (c.high_pass ? " HP" : " LP") +
+         " N=" + std::to_string(c.order) + " ripple=" + std::to_string(c.ripple_db) +
          " dB fc=" + std::to_string(c.cutoff_hz) + " Hz fs=" + std::to_string(c.sample_rate_hz) +
          " Hz (" + c.why + ")";
 }
@@ -124,8 +124,8 @@ TEST(ChebyshevDesign, TransferFunctionMatchesScipyBaForEveryReferenceCase) {
 TEST(ChebyshevDesign, DigitalMagnitudeEqualsAnalyticFormulaThroughBilinearWarping) {
   // Frequencies as multiples of the cutoff: deep passband, ripple band, the edge, transition
   // and stopband, on both sides for high-passes.
-  const double multiples[] = {0.02, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99, 1.0, 1.01, 1.1, 1.5, 2.0, 4.0,
-                              10.0, 50.0};
+  const double multiples[] = {0.02, 0.1, 0.3, 0.5, 0.7, 0.9,  0.99, 1.0,
+                              1.01, 1.1, 1.5, 2.0, 4.0, 10.0, 50.0};
   for (const auto& c : fixtures::chebyshev_references()) {
     SCOPED_TRACE(name_of(c));
     const IirDesign d = design_of(c);
@@ -140,9 +140,9 @@ TEST(ChebyshevDesign, DigitalMagnitudeEqualsAnalyticFormulaThroughBilinearWarpin
       // Budget: 16 eps per coefficient (design and evaluation rounding) times the evaluation's
       // condition number, which is large next to the zeros at z = +-1 and poles near z = 1; and
       // for type II the analytic side's own error next to a zero of C_N, N eps times eps_II.
-      const double tol = 16.0 * kEps *
-                         (evaluation_condition(d, f_hz, c.sample_rate_hz) * expected +
-                          c.order * stopband_level);
+      const double tol =
+          16.0 * kEps *
+          (evaluation_condition(d, f_hz, c.sample_rate_hz) * expected + c.order * stopband_level);
       EXPECT_NEAR(got, expected, tol) << "f = " << f_hz << " Hz";
     }
   }
@@ -174,8 +174,7 @@ TEST(ChebyshevDesign, TypeTwoGainIsMinusAttenuationAtStopbandEdgeAndUnityInPassb
       const ChebyshevSettings s{order, attenuation_db, 10.0, 100.0, band};
       const IirDesign d = design_chebyshev2(s);
       // GIVEN type II at its stopband edge THEN the gain is -attenuation dB (eq. 2.79, C_N(1)=1)
-      EXPECT_NEAR(std::abs(d.response(10.0, 100.0)), std::pow(10.0, -attenuation_db / 20.0),
-                  1e-12)
+      EXPECT_NEAR(std::abs(d.response(10.0, 100.0)), std::pow(10.0, -attenuation_db / 20.0), 1e-12)
           << order;
       // AND the passband centre passes unity: no passband ripple in type II
       const double centre_hz = band == FilterBand::kLowPass ? 0.0 : 50.0;
@@ -220,9 +219,13 @@ TEST(ChebyshevAnalogMagnitude, TypeTwoIsTypeOneReflectedAsThesisEq278Squared) {
 }
 
 TEST(ChebyshevDesign, RejectsSettingsOutsideTheirDomain) {
-  EXPECT_THROW(design_chebyshev1({0, 0.5, 5.0, 100.0, FilterBand::kLowPass}), std::invalid_argument);
-  EXPECT_THROW(design_chebyshev1({3, 0.0, 5.0, 100.0, FilterBand::kLowPass}), std::invalid_argument);
-  EXPECT_THROW(design_chebyshev2({3, 40.0, 50.0, 100.0, FilterBand::kLowPass}), std::invalid_argument);
-  EXPECT_THROW(design_chebyshev2({3, 40.0, 0.0, 100.0, FilterBand::kHighPass}), std::invalid_argument);
+  EXPECT_THROW(design_chebyshev1({0, 0.5, 5.0, 100.0, FilterBand::kLowPass}),
+               std::invalid_argument);
+  EXPECT_THROW(design_chebyshev1({3, 0.0, 5.0, 100.0, FilterBand::kLowPass}),
+               std::invalid_argument);
+  EXPECT_THROW(design_chebyshev2({3, 40.0, 50.0, 100.0, FilterBand::kLowPass}),
+               std::invalid_argument);
+  EXPECT_THROW(design_chebyshev2({3, 40.0, 0.0, 100.0, FilterBand::kHighPass}),
+               std::invalid_argument);
   EXPECT_THROW(chebyshev_polynomial(-1, 0.5), std::invalid_argument);
 }

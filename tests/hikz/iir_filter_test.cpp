@@ -34,7 +34,9 @@ void* counted_new(std::size_t size) {
 
 void* operator new(std::size_t size) { return counted_new(size); }
 void* operator new[](std::size_t size) { return counted_new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept { return counted_malloc(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  return counted_malloc(size);
+}
 void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
   return counted_malloc(size);
 }
@@ -188,7 +190,8 @@ TEST(IirFilter, SineInSteadyStateComesOutScaledAndShiftedByTheResponse) {
       // WHEN filtering goes on THEN y[n] = |H| sin(w n + arg H), sample by sample
       double worst = 0.0;
       for (std::size_t n = settle; n < settle + 4000; ++n)
-        worst = std::max(worst, std::abs(f.step(sine(n, 0.0)) - std::abs(h) * sine(n, std::arg(h))));
+        worst =
+            std::max(worst, std::abs(f.step(sine(n, 0.0)) - std::abs(h) * sine(n, std::arg(h))));
       EXPECT_LE(worst, rounding_bound(nd.design) + 1e-12) << "settled after " << settle;
     }
   }
