@@ -17,14 +17,18 @@ using cplx = std::complex<double>;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 void check(const ShmSettings& s, std::span<const double> a, double fs_hz) {
-  if (!(fs_hz > 0.0) || !std::isfinite(fs_hz)) throw ShmError("shm analysis: sample rate must be positive");
+  if (!(fs_hz > 0.0) || !std::isfinite(fs_hz))
+    throw ShmError("shm analysis: sample rate must be positive");
   if (a.size() < kShmMinimumSamples)
-    throw ShmError("shm analysis: need at least " + std::to_string(kShmMinimumSamples) + " samples, got " +
-                   std::to_string(a.size()));
+    throw ShmError("shm analysis: need at least " + std::to_string(kShmMinimumSamples) +
+                   " samples, got " + std::to_string(a.size()));
   for (std::size_t i = 0; i < a.size(); ++i)
-    if (!std::isfinite(a[i])) throw ShmError("shm analysis: sample " + std::to_string(i) + " is not finite");
-  if (!(s.gravity_time_constant_s > 0.0)) throw ShmError("shm analysis: gravity time constant must be > 0");
-  if (!(s.integration_time_constant_s > 0.0)) throw ShmError("shm analysis: integration time constant must be > 0");
+    if (!std::isfinite(a[i]))
+      throw ShmError("shm analysis: sample " + std::to_string(i) + " is not finite");
+  if (!(s.gravity_time_constant_s > 0.0))
+    throw ShmError("shm analysis: gravity time constant must be > 0");
+  if (!(s.integration_time_constant_s > 0.0))
+    throw ShmError("shm analysis: integration time constant must be > 0");
   if (s.highpass_order < 1) throw ShmError("shm analysis: high-pass order must be >= 1");
   if (!(s.highpass_cutoff_hz > 0.0) || s.highpass_cutoff_hz >= 0.5 * fs_hz)
     throw ShmError("shm analysis: high-pass cutoff must be inside (0, fs/2)");
@@ -85,8 +89,8 @@ std::vector<double> integrate(const std::vector<double>& x, double dt) {
 }
 
 // Longest run where the centred one-period moving RMS is above threshold * max.
-std::pair<std::size_t, std::size_t> oscillating_part(const std::vector<double>& a, std::size_t period,
-                                                     double threshold) {
+std::pair<std::size_t, std::size_t> oscillating_part(const std::vector<double>& a,
+                                                     std::size_t period, double threshold) {
   const std::size_t n = a.size();
   std::vector<double> prefix(n + 1, 0.0);
   for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + a[i] * a[i];
@@ -175,18 +179,22 @@ ShmResult analyze_shm(std::span<const double> a_in, double fs_hz, const ShmSetti
   GravityFilter gravity(gravity_lambda(s, fs_hz));
   gravity.reset(Vec3(mean(a_in), 0.0, 0.0));
   std::vector<double> a(a_in.size());
-  for (std::size_t i = 0; i < a.size(); ++i) a[i] = a_in[i] - gravity.step(Vec3(a_in[i], 0.0, 0.0)).x();
+  for (std::size_t i = 0; i < a.size(); ++i)
+    a[i] = a_in[i] - gravity.step(Vec3(a_in[i], 0.0, 0.0)).x();
 
   const IirDesign highpass = shm_highpass_design(s, fs_hz);
   r.acceleration_filtered_mps2 = run(highpass, std::move(a));
   r.velocity_mps = integrate(r.acceleration_filtered_mps2, dt);
   const double gamma = rc_gamma(s.integration_time_constant_s, fs_hz);
-  if (s.drift_removal == DriftRemoval::kFirstOrderHighPass) r.velocity_mps = rc_highpass(r.velocity_mps, gamma);
+  if (s.drift_removal == DriftRemoval::kFirstOrderHighPass)
+    r.velocity_mps = rc_highpass(r.velocity_mps, gamma);
   r.displacement_m = integrate(r.velocity_mps, dt);
-  if (s.drift_removal == DriftRemoval::kFirstOrderHighPass) r.displacement_m = rc_highpass(r.displacement_m, gamma);
+  if (s.drift_removal == DriftRemoval::kFirstOrderHighPass)
+    r.displacement_m = rc_highpass(r.displacement_m, gamma);
 
-  const std::vector<double>& source =
-      s.spectrum_source == SpectrumSource::kAcceleration ? r.acceleration_filtered_mps2 : r.displacement_m;
+  const std::vector<double>& source = s.spectrum_source == SpectrumSource::kAcceleration
+                                          ? r.acceleration_filtered_mps2
+                                          : r.displacement_m;
   // First pass on the whole record: the frequency sets the moving-RMS window that finds the
   // oscillating part; the second pass on that part alone leaves the rest noise out.
   DominantFrequency d = dominant_frequency(source, fs_hz, s.spectrum);
@@ -196,9 +204,10 @@ ShmResult analyze_shm(std::span<const double> a_in, double fs_hz, const ShmSetti
     return r;
   }
   auto period = static_cast<std::size_t>(std::lround(fs_hz / d.frequency_hz));
-  std::tie(r.active_begin, r.active_end) =
-      oscillating_part(r.acceleration_filtered_mps2, std::max<std::size_t>(period, 1), s.active_threshold);
-  const std::span<const double> active(source.data() + r.active_begin, r.active_end - r.active_begin);
+  std::tie(r.active_begin, r.active_end) = oscillating_part(
+      r.acceleration_filtered_mps2, std::max<std::size_t>(period, 1), s.active_threshold);
+  const std::span<const double> active(source.data() + r.active_begin,
+                                       r.active_end - r.active_begin);
   if (active.size() >= kShmMinimumSamples) {
     const DominantFrequency d2 = dominant_frequency(active, fs_hz, s.spectrum);
     if (d2.found) d = d2;
@@ -216,14 +225,18 @@ ShmResult analyze_shm(std::span<const double> a_in, double fs_hz, const ShmSetti
                      : 1.0;
   const double samples_per_cycle = fs_hz / d.frequency_hz;
   for (std::size_t k = 0;; ++k) {
-    const auto begin = r.active_begin + static_cast<std::size_t>(std::llround(static_cast<double>(k) * samples_per_cycle));
+    const auto begin =
+        r.active_begin +
+        static_cast<std::size_t>(std::llround(static_cast<double>(k) * samples_per_cycle));
     const auto end =
-        r.active_begin + static_cast<std::size_t>(std::llround(static_cast<double>(k + 1) * samples_per_cycle));
+        r.active_begin +
+        static_cast<std::size_t>(std::llround(static_cast<double>(k + 1) * samples_per_cycle));
     if (end > r.active_end || end <= begin) break;
     // Any window one period long holds exactly one maximum and one minimum of a steady
     // oscillation, whatever its phase, so the windows need not start at a zero crossing.
-    const auto [lo, hi] = std::minmax_element(r.displacement_m.begin() + static_cast<std::ptrdiff_t>(begin),
-                                              r.displacement_m.begin() + static_cast<std::ptrdiff_t>(end));
+    const auto [lo, hi] =
+        std::minmax_element(r.displacement_m.begin() + static_cast<std::ptrdiff_t>(begin),
+                            r.displacement_m.begin() + static_cast<std::ptrdiff_t>(end));
     r.cycles.push_back({begin, end, static_cast<double>(begin) * dt, static_cast<double>(end) * dt,
                         (*hi - *lo) / r.chain_gain});
   }
@@ -238,7 +251,8 @@ ShmResult analyze_shm(std::span<const double> a_in, double fs_hz, const ShmSetti
   const std::size_t n_active = r.active_end - r.active_begin;
   r.displacement_rms_m =
       rms_about_mean({r.displacement_m.data() + r.active_begin, n_active}) / r.chain_gain;
-  r.acceleration_rms_mps2 = rms_about_mean({r.acceleration_filtered_mps2.data() + r.active_begin, n_active});
+  r.acceleration_rms_mps2 =
+      rms_about_mean({r.acceleration_filtered_mps2.data() + r.active_begin, n_active});
   return r;
 }
 

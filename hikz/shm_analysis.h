@@ -47,9 +47,10 @@ enum class SpectrumSource {
 
 struct ShmSettings {
   /// Gravity filter (eq. 2.72) as a time constant, so it does not change with the sample rate:
-  /// L = tau / (tau + dt), the same form as eq. 2.91. 1 s puts the corner at 0.16 Hz, a
-  /// decade below the slowest thesis frequency (4.87 Hz), where it passes 99.95 %.
-  double gravity_time_constant_s = 1.0;
+  /// L = tau / (tau + dt), the same form as eq. 2.91. 2 s is the project's gravity filter
+  /// (L = 0.999 at 500 Hz, docs/deviations.md); its corner, 0.08 Hz, is far below the slowest
+  /// thesis frequency (4.87 Hz), where it passes 99.99 %.
+  double gravity_time_constant_s = 2.0;
 
   /// Drift high-pass (eq. 2.76-2.82). Type I with 0.1 dB ripple: a low ripple gives low-Q poles,
   /// hence little ringing after the oscillation starts and stops. Order 4: the chain then has
@@ -90,7 +91,7 @@ struct ShmSettings {
 struct ShmCycle {
   std::size_t begin = 0, end = 0;  ///< sample indices [begin, end)
   double t_begin_s = 0.0, t_end_s = 0.0;
-  double peak_to_peak_m = 0.0;     ///< max - min of the displacement, gain corrected
+  double peak_to_peak_m = 0.0;  ///< max - min of the displacement, gain corrected
 };
 
 enum class ShmStatus {
@@ -104,9 +105,11 @@ struct ShmResult {
   double measured_frequency_hz = 0.0;  ///< f_m, from the spectrum
   double dominant_frequency_hz = 0.0;  ///< Df(f_m), eq. 3.7
   double peak_to_peak_m = 0.0;         ///< median over full cycles, gain corrected
-  double displacement_rms_m = 0.0;     ///< RMS of p about its mean over the oscillating part, corrected
-  double acceleration_rms_mps2 = 0.0;  ///< RMS of the filtered acceleration over the oscillating part
-  double chain_gain = 1.0;             ///< |H(f_m)| omega^2: chain gain relative to ideal double integration
+  double displacement_rms_m =
+      0.0;  ///< RMS of p about its mean over the oscillating part, corrected
+  double acceleration_rms_mps2 =
+      0.0;                  ///< RMS of the filtered acceleration over the oscillating part
+  double chain_gain = 1.0;  ///< |H(f_m)| omega^2: chain gain relative to ideal double integration
   std::size_t active_begin = 0, active_end = 0;  ///< oscillating part, sample indices [begin, end)
   std::vector<ShmCycle> cycles;
   double sample_rate_hz = 0.0;

@@ -30,14 +30,16 @@ void check_inputs(std::span<const double> x, double fs_hz, const SpectrumSetting
   if (x.size() < 2) throw std::invalid_argument("power spectrum: need at least 2 samples");
   if (!(fs_hz > 0.0) || !std::isfinite(fs_hz))
     throw std::invalid_argument("power spectrum: sample rate must be positive and finite");
-  if (s.zero_pad_factor < 1) throw std::invalid_argument("power spectrum: zero_pad_factor must be >= 1");
+  if (s.zero_pad_factor < 1)
+    throw std::invalid_argument("power spectrum: zero_pad_factor must be >= 1");
 }
 
 // |DTFT| of the already windowed record at f_hz.
 double dtft_magnitude(const std::vector<double>& xw, double f_hz, double fs_hz) {
   std::complex<double> acc(0.0, 0.0);
   const double step = -kTwoPi * f_hz / fs_hz;
-  for (std::size_t n = 0; n < xw.size(); ++n) acc += xw[n] * std::polar(1.0, step * static_cast<double>(n));
+  for (std::size_t n = 0; n < xw.size(); ++n)
+    acc += xw[n] * std::polar(1.0, step * static_cast<double>(n));
   return std::abs(acc);
 }
 
@@ -76,10 +78,17 @@ std::vector<double> make_window(Window window, std::size_t n) {
     // textbook sidelobe structure on the bin grid.
     const double phase = kTwoPi * static_cast<double>(i) / static_cast<double>(n);
     switch (window) {
-      case Window::kHann: w[i] = 0.5 - 0.5 * std::cos(phase); break;
-      case Window::kHamming: w[i] = 0.54 - 0.46 * std::cos(phase); break;
-      case Window::kBlackman: w[i] = 0.42 - 0.5 * std::cos(phase) + 0.08 * std::cos(2.0 * phase); break;
-      case Window::kRectangular: break;
+      case Window::kHann:
+        w[i] = 0.5 - 0.5 * std::cos(phase);
+        break;
+      case Window::kHamming:
+        w[i] = 0.54 - 0.46 * std::cos(phase);
+        break;
+      case Window::kBlackman:
+        w[i] = 0.42 - 0.5 * std::cos(phase) + 0.08 * std::cos(2.0 * phase);
+        break;
+      case Window::kRectangular:
+        break;
     }
   }
   return w;

@@ -22,9 +22,9 @@ enum class Detrend { kNone, kMean };
 
 /// How the peak bin is refined into a frequency.
 enum class PeakRefinement {
-  kNone,           ///< centre of the largest bin
-  kQuadraticLog,   ///< parabola through the log magnitudes of the peak bin and its neighbours
-  kDtftMaximum,    ///< kQuadraticLog, then golden-section search of |DTFT| within +-1 bin
+  kNone,          ///< centre of the largest bin
+  kQuadraticLog,  ///< parabola through the log magnitudes of the peak bin and its neighbours
+  kDtftMaximum,   ///< kQuadraticLog, then golden-section search of |DTFT| within half a bin
 };
 
 struct SpectrumSettings {
@@ -42,24 +42,25 @@ struct DominantFrequencySettings {
 
 struct PowerSpectrum {
   double sample_rate_hz = 0.0;
-  double resolution_hz = 0.0;           ///< bin spacing fs / M
-  double enbw_hz = 0.0;                 ///< equivalent noise bandwidth of the window, fs sum w^2 / (sum w)^2
-  std::vector<double> frequency_hz;     ///< M/2 + 1 bins, 0 .. fs/2
-  std::vector<double> psd;              ///< one-sided power spectral density, units^2/Hz
+  double resolution_hz = 0.0;  ///< bin spacing fs / M
+  double enbw_hz = 0.0;        ///< equivalent noise bandwidth of the window, fs sum w^2 / (sum w)^2
+  std::vector<double> frequency_hz;  ///< M/2 + 1 bins, 0 .. fs/2
+  std::vector<double> psd;           ///< one-sided power spectral density, units^2/Hz
 };
 
 struct DominantFrequency {
-  bool found = false;         ///< false if the range holds no bin or the signal is all zero
-  double frequency_hz = 0.0;  ///< refined estimate
+  bool found = false;             ///< false if the range holds no bin or the signal is all zero
+  double frequency_hz = 0.0;      ///< refined estimate
   double bin_frequency_hz = 0.0;  ///< centre of the largest bin (before refinement)
-  double amplitude = 0.0;     ///< sine amplitude at frequency_hz, 2 |X_w(f)| / sum w (units)
+  double amplitude = 0.0;         ///< sine amplitude at frequency_hz, 2 |X_w(f)| / sum w (units)
 };
 
 /// Window coefficients w[0..n-1].
 std::vector<double> make_window(Window window, std::size_t n);
 
 /// Modified periodogram of x sampled at fs_hz. Requires x.size() >= 2, fs_hz > 0.
-PowerSpectrum power_spectrum(std::span<const double> x, double fs_hz, const SpectrumSettings& s = {});
+PowerSpectrum power_spectrum(std::span<const double> x, double fs_hz,
+                             const SpectrumSettings& s = {});
 
 /// Largest spectral peak within [min_hz, max_hz], refined between bins. For a clean sine that
 /// spans many cycles, kDtftMaximum is limited only by the leakage of the negative-frequency image.

@@ -22,7 +22,8 @@ struct ThesisRun {
   double frequency_hz;
   double stroke_m;
 };
-constexpr ThesisRun kThesisRuns[] = {{4.87, 0.0120}, {6.25, 0.0116}, {6.94, 0.0113}, {7.81, 0.0109}, {8.92, 0.0104}};
+constexpr ThesisRun kThesisRuns[] = {
+    {4.87, 0.0120}, {6.25, 0.0116}, {6.94, 0.0113}, {7.81, 0.0109}, {8.92, 0.0104}};
 
 ShakingTableOptions thesis_options(const ThesisRun& run, std::uint64_t seed) {
   ShakingTableOptions o;
@@ -42,7 +43,8 @@ TEST(ShmAnalysis, RecoversFrequencyAndStrokeOfEveryThesisRunWithMpu9250NoiseAndB
       const ShmResult r = analyze_shm(rec.acceleration_mps2, kFs);
       // THEN the frequency is within 0.05 % and the stroke within 1 %
       ASSERT_EQ(r.status, ShmStatus::kOk);
-      EXPECT_LT(std::abs(r.dominant_frequency_hz - run.frequency_hz) / run.frequency_hz, 5e-4) << run.frequency_hz;
+      EXPECT_LT(std::abs(r.dominant_frequency_hz - run.frequency_hz) / run.frequency_hz, 5e-4)
+          << run.frequency_hz;
       EXPECT_LT(std::abs(r.peak_to_peak_m - run.stroke_m) / run.stroke_m, 0.01) << run.frequency_hz;
       EXPECT_DOUBLE_EQ(r.dominant_frequency_hz, r.measured_frequency_hz);  // identity calibration
       // AND the oscillating part covers the motion (the causal chain may extend it by a period)
@@ -57,7 +59,8 @@ TEST(ShmAnalysis, RecoversFrequencyAndStrokeOfEveryThesisRunWithMpu9250NoiseAndB
         EXPECT_GT(c.peak_to_peak_m, 0.0);
       }
       // AND the RMS of p over the oscillation is that of a sine of the stroke, S / (2 sqrt 2)
-      EXPECT_NEAR(r.displacement_rms_m, run.stroke_m / (2.0 * std::numbers::sqrt2), 0.03 * run.stroke_m);
+      EXPECT_NEAR(r.displacement_rms_m, run.stroke_m / (2.0 * std::numbers::sqrt2),
+                  0.03 * run.stroke_m);
       EXPECT_EQ(r.displacement_m.size(), rec.acceleration_mps2.size());
       EXPECT_EQ(r.velocity_mps.size(), rec.acceleration_mps2.size());
     }
@@ -128,7 +131,8 @@ TEST(ShmAnalysis, DisplacementSpectrumGivesTheSameFrequency) {
   ShmSettings s;
   s.spectrum_source = SpectrumSource::kDisplacement;
   for (const ThesisRun& run : kThesisRuns) {
-    const ShmResult r = analyze_shm(make_shaking_table_record(thesis_options(run, 4)).acceleration_mps2, kFs, s);
+    const ShmResult r =
+        analyze_shm(make_shaking_table_record(thesis_options(run, 4)).acceleration_mps2, kFs, s);
     EXPECT_LT(std::abs(r.dominant_frequency_hz - run.frequency_hz) / run.frequency_hz, 5e-4);
     EXPECT_LT(std::abs(r.peak_to_peak_m - run.stroke_m) / run.stroke_m, 0.01);
   }

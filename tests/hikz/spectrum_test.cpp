@@ -11,21 +11,25 @@ using namespace hikz;
 
 namespace {
 constexpr double kFs = 500.0;  // MPU-9250 accel rate in the thesis (2 ms)
-constexpr Window kWindows[] = {Window::kRectangular, Window::kHann, Window::kHamming, Window::kBlackman};
+constexpr Window kWindows[] = {Window::kRectangular, Window::kHann, Window::kHamming,
+                               Window::kBlackman};
 
 std::vector<double> sine(double f_hz, double amplitude, double seconds, double phase = 0.3,
                          double offset = 0.0) {
   const auto n = static_cast<std::size_t>(std::lround(seconds * kFs));
   std::vector<double> x(n);
   for (std::size_t i = 0; i < n; ++i)
-    x[i] = offset + amplitude * std::sin(2.0 * std::numbers::pi * f_hz * static_cast<double>(i) / kFs + phase);
+    x[i] =
+        offset +
+        amplitude * std::sin(2.0 * std::numbers::pi * f_hz * static_cast<double>(i) / kFs + phase);
   return x;
 }
 
 double integral(const PowerSpectrum& ps, double f_lo, double f_hi) {
   double sum = 0.0;
   for (std::size_t k = 0; k < ps.psd.size(); ++k)
-    if (ps.frequency_hz[k] >= f_lo && ps.frequency_hz[k] <= f_hi) sum += ps.psd[k] * ps.resolution_hz;
+    if (ps.frequency_hz[k] >= f_lo && ps.frequency_hz[k] <= f_hi)
+      sum += ps.psd[k] * ps.resolution_hz;
   return sum;
 }
 }  // namespace
@@ -162,7 +166,8 @@ TEST(Spectrum, RejectsRecordsThatCannotHaveASpectrum) {
   const std::vector<double> two = {1.0, 2.0};
   EXPECT_THROW((void)power_spectrum(one, kFs), std::invalid_argument);
   EXPECT_THROW((void)power_spectrum(two, 0.0), std::invalid_argument);
-  EXPECT_THROW((void)power_spectrum(two, kFs, {Window::kHann, Detrend::kMean, 0}), std::invalid_argument);
+  EXPECT_THROW((void)power_spectrum(two, kFs, {Window::kHann, Detrend::kMean, 0}),
+               std::invalid_argument);
   const std::vector<double> zeros(100, 0.0);
   EXPECT_FALSE(dominant_frequency(zeros, kFs).found);
 }

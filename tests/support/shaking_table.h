@@ -22,13 +22,13 @@ struct ShakingTableRecord {
 
 struct ShakingTableOptions {
   double frequency_hz = 6.25;
-  double stroke_m = 0.0116;                 ///< peak-to-peak displacement
+  double stroke_m = 0.0116;  ///< peak-to-peak displacement
   double oscillation_s = 5.0;
   double rest_s = 5.0;
   double sample_rate_hz = 500.0;
   double noise_density_g_per_rthz = 300e-6;  ///< MPU-9250 datasheet
-  double bias_mps2 = 0.2;                    ///< ~20 mg, inside the MPU-9250's +-60 mg zero-g offset
-  double static_mps2 = 0.0;                  ///< gravity component along the axis (0 if horizontal)
+  double bias_mps2 = 0.2;    ///< ~20 mg, inside the MPU-9250's +-60 mg zero-g offset
+  double static_mps2 = 0.0;  ///< gravity component along the axis (0 if horizontal)
   std::uint64_t seed = 1;
 };
 
@@ -38,7 +38,8 @@ inline ShakingTableRecord make_shaking_table_record(const ShakingTableOptions& o
   r.sample_rate_hz = o.sample_rate_hz;
   r.cycles = static_cast<std::size_t>(std::lround(o.oscillation_s * o.frequency_hz));
   const double t_stop = static_cast<double>(r.cycles) / o.frequency_hz;
-  const auto n = static_cast<std::size_t>(std::lround((o.oscillation_s + o.rest_s) * o.sample_rate_hz));
+  const auto n =
+      static_cast<std::size_t>(std::lround((o.oscillation_s + o.rest_s) * o.sample_rate_hz));
   const double w = 2.0 * std::numbers::pi * o.frequency_hz;
   // White noise of one-sided density D sampled at fs has variance D^2 fs / 2.
   const double sigma = o.noise_density_g_per_rthz * kG * std::sqrt(o.sample_rate_hz / 2.0);
@@ -50,7 +51,8 @@ inline ShakingTableRecord make_shaking_table_record(const ShakingTableOptions& o
     r.t_s.push_back(t);
     r.displacement_m.push_back(moving ? 0.5 * o.stroke_m * (1.0 - std::cos(w * t)) : 0.0);
     const double a = moving ? 0.5 * o.stroke_m * w * w * std::cos(w * t) : 0.0;
-    r.acceleration_mps2.push_back(a + o.static_mps2 + o.bias_mps2 + (sigma > 0.0 ? noise(rng) : 0.0));
+    r.acceleration_mps2.push_back(a + o.static_mps2 + o.bias_mps2 +
+                                  (sigma > 0.0 ? noise(rng) : 0.0));
   }
   return r;
 }

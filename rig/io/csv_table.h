@@ -1,0 +1,106 @@
+#pragma once
+// A small, strict reader for delimiter-separated numeric tables (logs, exported traces).
+//
+// No quoting: cells are split at the delimiter and trimmed of blanks. Blank lines and lines whose
+// first non-blank character is '#' are skipped, '\r' line endings and a UTF-8 byte-order mark are
+// accepted. Every row keeps the line it came from, so every error names file, line and column.
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+namespace rig::io {
+
+/// Who is at fault: the caller or the data (fix the input), the system (file not readable), or
+/// a request the reader does not support.
+enum class ErrorKind { kInvalidInput, kSystemFailure, kNotSupported };
+
+/// An error with its location. line/column are 1-based; 0 means "not tied to a line/column".
+struct CsvError {
+  ErrorKind kind = ErrorKind::kInvalidInput;
+  std::string source;  ///< file name (or the name given to parse_csv)
+  std::size_t line = 0;
+  std::size_t column = 0;
+  std::string message;
+  /// "FILE: line LINE, column COL: MESSAGE" (parts that are 0 are left out).
+  std::string to_string() const;
+};
+
+/// Either a value or a CsvError.
+template <typename T>
+class CsvResult {
+ public:
+  CsvResult(T value) : v_(std::move(value)) {}         // NOLINT(google-explicit-constructor)
+  CsvResult(CsvError error) : v_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
+  bool ok() const { return std::holds_alternative<T>(v_); }
+  explicit operator bool() const { return ok(); }
+  const T& value() const& { return std::get<T>(v_); }
+  T& value() & { return std::get<T>(v_); }
+  T&& value() && { return std::get<T>(std::move(v_)); }
+  const CsvError& error() const { return std::get<CsvError>(v_); }
+
+ private:
+  std::variant<T, CsvError> v_;
+};
+
+/// Whether the first data line is a header.
+enum class HeaderMode {
+  kAuto,     ///< a header if any cell of the first line is not a number
+  kPresent,  ///< the first line is a header
+  kAbsent,   ///< every line is data
+};
+
+/// What numeric_column() does with "nan", "inf" cells.
+enum class NonFinite { kReject, kAccept };
+
+struct CsvOptions {
+  /// Cell separator. ' ' means "any run of spaces and tabs" (whitespace-aligned tables).
+  char delimiter = ',';
+  HeaderMode header = HeaderMode::kAuto;
+};
+
+class CsvTable {
+ public:
+  struct Row {
+    std::size_t line = 0;  ///< 1-based line in the source
+    std::vector<std::string> cells;
+  };
+
+  const std::string& source() const { return source_; }
+  const std::vector<std::string>& header() const { return header_; }
+  bool has_header() const { return !header_.empty(); }
+  std::size_t header_line() const { return header_line_; }
+  const std::vector<Row>& rows() const { return rows_; }
+
+  /// Resolves a column given by header name (exact match first, then case-insensitive) or by
+  /// 1-based index ("2" = the second column). The error names the source and what was asked.
+  CsvResult<std::size_t> find_column(std::string_view name_or_index) const;
+  /// The cells of 0-based column `col` as numbers. A row that is too short or a cell that is not
+  /// a number is an error naming its line and (1-based) column.
+  CsvResult<std::vector<double>> numeric_column(std::size_t col,
+                                                NonFinite non_finite = NonFinite::kReject) const;
+  /// Display name of 0-based column col: its header, or "column N".
+  std::string column_name(std::size_t col) const;
+
+ private:
+  friend CsvResult<CsvTable> parse_csv(std::string_view, std::string, const CsvOptions&);
+  std::string source_;
+  std::vector<std::string> header_;
+  std::size_t header_line_ = 0;
+  std::vector<Row> rows_;
+};
+
+/// Parses text already in memory; source names it in errors.
+CsvResult<CsvTable> parse_csv(std::string_view text, std::string source,
+                              const CsvOptions& options = {});
+/// Reads and parses a file. An unreadable file is ErrorKind::kSystemFailure.
+CsvResult<CsvTable> read_csv(const std::filesystem::path& file, const CsvOptions& options = {});
+
+/// Parses one trimmed cell as a double (whole cell, C locale). std::nullopt if it is not one.
+std::optional<double> parse_number(std::string_view cell);
+
+}  // namespace rig::io

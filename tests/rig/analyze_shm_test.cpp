@@ -1,0 +1,153 @@
+// End-to-end: the built `rig` binary on generated CSV files.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "support/shaking_table.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CommandRun {
+  int exit_code = -1;
+  std::string output;
+};
+
+// Runs the binary with a shell command line; stderr is folded into the output when asked.
+CommandRun run_rig(const std::string& args, bool with_stderr = false) {
+  const std::string cmd =
+      std::string(RIG_BINARY) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
+  CommandRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class AnalyzeShm : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("rig_analyze_shm_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  fs::path dir_;
+};
+
+// A thesis-like log: time in s and the x-axis accelerometer in g, as the MPU-9250 reports it.
+std::string shaking_table_csv(double f_hz, double stroke_m) {
+  test_support::ShakingTableOptions o;
+  o.frequency_hz = f_hz;
+  o.stroke_m = stroke_m;
+  const auto rec = test_support::make_shaking_table_record(o);
+  std::string csv = "t_s, ax_g, ay_g\n";
+  char line[96];
+  for (std::size_t i = 0; i < rec.t_s.size(); ++i) {
+    std::snprintf(line, sizeof line, "%.4f, %.9f, 0.0\n", rec.t_s[i],
+                  rec.acceleration_mps2[i] / 9.80665);
+    csv += line;
+  }
+  return csv;
+}
+
+}  // namespace
+
+TEST_F(AnalyzeShm, JsonReportHasTheFrequencyAndStrokeOfTheRecordedRun) {
+  // GIVEN a 6.94 Hz, 11.3 mm run logged in g WHEN analysed with --json THEN the numbers are back
+  const fs::path csv = write("run.csv", shaking_table_csv(6.94, 0.0113));
+  const CommandRun r =
+      run_rig("analyze shm --input " + csv.string() + " --accel-column ax_g --unit g --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j.at("status"), "ok");
+  EXPECT_NEAR(j.at("sample_rate_hz").get<double>(), 500.0, 1e-6);
+  EXPECT_EQ(j.at("samples").get<int>(), 5000);
+  EXPECT_LT(std::abs(j.at("dominant_frequency_hz").get<double>() - 6.94) / 6.94, 5e-4);
+  EXPECT_LT(std::abs(j.at("peak_to_peak_m").get<double>() - 0.0113) / 0.0113, 0.01);
+  EXPECT_GE(j.at("cycles").size(), 33u);
+  EXPECT_TRUE(j.at("cycles").at(0).contains("peak_to_peak_m"));
+}
+
+TEST_F(AnalyzeShm, SampleRateStandsInForAMissingTimeColumnAndColumnsGoByIndex) {
+  std::string csv;
+  const auto rec = test_support::make_shaking_table_record({});
+  for (double a : rec.acceleration_mps2) csv += "7;" + std::to_string(a) + "\n";
+  const fs::path p = write("no_time.csv", csv);
+  const CommandRun r =
+      run_rig("analyze shm -i " + p.string() +
+              " --delimiter ';' --time-column none --accel-column 2 --sample-rate 500 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  EXPECT_LT(std::abs(j.at("dominant_frequency_hz").get<double>() - 6.25) / 6.25, 5e-4);
+  // Without --sample-rate there is no way to know the time base.
+  EXPECT_EQ(
+      run_rig("analyze shm -i " + p.string() + " --delimiter ';' --time-column none").exit_code, 2);
+}
+
+TEST_F(AnalyzeShm, TextReportIsTheDefault) {
+  const fs::path csv = write("run.csv", shaking_table_csv(8.92, 0.0104));
+  const CommandRun r = run_rig("analyze shm --input " + csv.string() + " --unit g");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("dominant frequency:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("peak-to-peak:"), std::string::npos);
+}
+
+TEST_F(AnalyzeShm, NonNumericCellIsReportedWithFileLineAndColumn) {
+  // GIVEN a header on line 1 and a bad cell in the acceleration column of data line 5 (line 6)
+  std::string csv = shaking_table_csv(6.25, 0.0116);
+  std::size_t pos = 0;
+  for (int i = 0; i < 5; ++i) pos = csv.find('\n', pos) + 1;
+  const std::size_t comma = csv.find(',', pos);
+  csv.replace(comma + 1, csv.find(',', comma + 1) - comma - 1, " 0.0x1");
+  const fs::path p = write("bad.csv", csv);
+  // WHEN analysed THEN exit code 2 and the message names the file, line 6 and column 2
+  const CommandRun r = run_rig("analyze shm --input " + p.string(), true);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find(p.string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("line 6"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("column 2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0.0x1"), std::string::npos) << r.output;
+}
+
+TEST_F(AnalyzeShm, OtherBadInputExitsWith2AndSaysWhy) {
+  const fs::path good = write("good.csv", shaking_table_csv(6.25, 0.0116));
+  struct Case {
+    std::string args, expected;
+  };
+  // Time goes back on line 5 (header on line 1); a whitespace-only line must not shift the count.
+  std::string back = "t,a\n0.000,1\n0.002,2\n0.004,3\n0.003,4\n   \n";
+  for (int i = 5; i < 30; ++i) back += std::to_string(0.002 * i) + ",0\n";
+  const fs::path backwards = write("backwards.csv", back);
+  const fs::path short_file = write("short.csv", "t,a\n0,1\n0.002,2\n0.004,3\n");
+  const Case cases[] = {
+      {"--input " + (dir_ / "missing.csv").string(), "no such file"},
+      {"--input " + good.string() + " --accel-column az_g", "no column named 'az_g'"},
+      {"--input " + backwards.string(), "line 5, column 1"},
+      {"--input " + short_file.string(), "at least 16"},
+      {"--input " + good.string() + " --sample-rate 100", "disagrees with the time column"},
+  };
+  for (const Case& c : cases) {
+    const CommandRun r = run_rig("analyze shm " + c.args, true);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.args << "\n" << r.output;
+  }
+}
