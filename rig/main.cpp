@@ -3,6 +3,7 @@
 #include <exception>
 #include <iostream>
 
+#include "rig/analysis/shm_command.h"
 #include "rig/commands/demo.h"
 #include "rig/version.h"
 
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
     std::cout << "rig " << rig::software_version() << "\n";
   });
   rig::commands::add_demo_command(app);
+  rig::add_analyze_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
