@@ -1,0 +1,450 @@
+#include "hikz/eskf.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "hikz/rotation.h"
+
+namespace hikz {
+
+namespace {
+
+using Mat15 = EskfEstimator::Mat15;
+using Vec15 = EskfEstimator::Vec15;
+constexpr int kP = EskfEstimator::kP, kV = EskfEstimator::kV, kTheta = EskfEstimator::kTheta,
+              kBa = EskfEstimator::kBa, kBg = EskfEstimator::kBg;
+
+// TODO: switch to hikz::heading_from_magnetometer (hikz/heading.h) once heading.cpp lands on
+// main; this is the same corrected thesis eq. 2.58: the field levelled with roll and pitch only,
+// H_c = atan2(-m_y_h, m_x_h) + declination.
+Vec3 level_field(const Vec3& m_b, double roll_rad, double pitch_rad) {
+  return dcm_from_euler(Vec3(roll_rad, pitch_rad, 0.0)) * m_b;
+}
+double heading_from_level_field(const Vec3& m_level, double declination_rad) {
+  return wrap_pi(std::atan2(-m_level.y(), m_level.x()) + declination_rad);
+}
+
+bool field_magnitude_plausible(const Vec3& m_b, double field_strength_T, double tolerance) {
+  if (!(field_strength_T > 0.0)) return true;  // unknown site field: cannot judge
+  return std::abs(m_b.norm() - field_strength_T) <= tolerance * field_strength_T;
+}
+
+// x (+) dx and x (-) y with the global attitude error q_true = Exp(dtheta) (x) q (Sola 2017
+// sec. 7) and the accelerometer-bias error in n (see eskf.h): the smoother needs both to move
+// between nominal states and error states.
+EskfNominalState boxplus(const EskfNominalState& x, const Vec15& dx) {
+  EskfNominalState y = x;
+  y.p_n += dx.segment<3>(kP);
+  y.v_n += dx.segment<3>(kV);
+  y.q_nb = (quat_from_rotation_vector(dx.segment<3>(kTheta)) * x.q_nb).normalized();
+  y.b_a += x.q_nb.conjugate() * Vec3(dx.segment<3>(kBa));  // dba_b = C_bn dba_n
+  y.b_g += dx.segment<3>(kBg);
+  return y;
+}
+Vec15 boxminus(const EskfNominalState& a, const EskfNominalState& b) {
+  Vec15 d;
+  d.segment<3>(kP) = a.p_n - b.p_n;
+  d.segment<3>(kV) = a.v_n - b.v_n;
+  d.segment<3>(kTheta) = rotation_vector_from_quat(a.q_nb * b.q_nb.conjugate());
+  d.segment<3>(kBa) = b.q_nb * Vec3(a.b_a - b.b_a);
+  d.segment<3>(kBg) = a.b_g - b.b_g;
+  return d;
+}
+
+void symmetrise(Mat15& P) { P = 0.5 * (P + P.transpose()).eval(); }
+
+}  // namespace
+
+EskfEstimator::EskfEstimator(const EskfSettings& settings)
+    : settings_(settings), detector_(settings.detector) {}
+
+Vec3 EskfEstimator::earth_rate_n() const {
+  if (!settings_.model_earth_rate) return Vec3::Zero();
+  const double lat = context().latitude_rad;
+  return context().earth_rate_radps * Vec3(std::cos(lat), 0.0, -std::sin(lat));
+}
+
+void EskfEstimator::on_initialise(const RestWindow& rest) {
+  const NavigationContext& ctx = context();
+  const double g = ctx.gravity_mps2;
+  const RestImuStatistics stats = summarise_rest(rest.imu);
+  const Vec3 f_mean = stats.mean_specific_force_b;
+  // At rest |f| = g; half of it already means the "rest" window is no rest (or wrong units).
+  if (!(f_mean.norm() > 0.5 * g && f_mean.norm() < 1.5 * g)) {
+    throw EstimatorError("eskf: the rest window's mean specific force (" +
+                         std::to_string(f_mean.norm()) + " m/s^2) is not gravity (" +
+                         std::to_string(g) + " m/s^2)");
+  }
+
+  detector_ = ZeroVelocityGlrt(settings_.detector);
+  if (settings_.calibrate_detector_from_rest) {
+    detector_cal_ = detector_.calibrate_from_rest(rest.imu);
+  } else {
+    detector_cal_ = GlrtRestCalibration{};
+    detector_cal_.rest = stats;
+    detector_cal_.stance_threshold = detector_.stance_threshold();
+    detector_cal_.still_threshold = detector_.still_threshold();
+  }
+  const double sigma_a = std::max(stats.sigma_a_mps2, settings_.detector.min_sigma_a_mps2);
+  const double sigma_g = std::max(stats.sigma_g_radps, settings_.detector.min_sigma_g_radps);
+  const double n = static_cast<double>(stats.samples);
+
+  // Attitude from gravity. The accelerometer bias along the measured vertical is what makes
+  // |f_mean| differ from the site's g (b_a = (|f| - g) u); its horizontal part is
+  // indistinguishable from tilt and is left at zero (P0 below carries the ambiguity).
+  const Vec3 u = f_mean.normalized();
+  x_ = EskfNominalState{};
+  x_.b_a = (f_mean.norm() - g) * u;
+  const double roll = std::atan2(-f_mean.y(), -f_mean.z());
+  const double pitch = std::atan2(f_mean.x(), std::hypot(f_mean.y(), f_mean.z()));
+
+  // Heading from the rest window's mean field, when there is one the site model agrees with.
+  heading_aided_ = false;
+  double yaw = 0.0;
+  if (settings_.use_magnetometer) {
+    Vec3 m_sum = Vec3::Zero();
+    std::size_t m_count = 0;
+    for (const MagSample& m : rest.mag) {
+      if (!std::isfinite(m.t_s) || !all_finite(m.m_b)) continue;
+      if (!field_magnitude_plausible(m.m_b, ctx.field_strength_T, settings_.mag_field_tolerance))
+        continue;
+      m_sum += m.m_b;
+      ++m_count;
+    }
+    if (m_count > 0) {
+      const Vec3 m_level = level_field(m_sum / static_cast<double>(m_count), roll, pitch);
+      if (m_level.head<2>().norm() > settings_.mag_min_horizontal_fraction * m_level.norm()) {
+        yaw = heading_from_level_field(m_level, ctx.declination_rad);
+        heading_aided_ = true;
+      }
+    }
+  }
+  x_.q_nb = quat_from_euler(Vec3(roll, pitch, yaw));
+  const Mat3 C_nb = x_.q_nb.toRotationMatrix();
+  // Gyro bias: the rest mean, less the Earth rate the body sees when that is modelled.
+  x_.b_g = stats.mean_omega_b - C_nb.transpose() * earth_rate_n();
+
+  // Initial covariance, built as J Sigma J^T from independent sources:
+  //   beta (2): horizontal accelerometer bias in n, sigma = accel_bias_initial_sigma;
+  //   nbar (3): mean accelerometer noise over the rest window, in n, sigma_a / sqrt(n);
+  //   psi  (1): heading error; bg (3): rest-mean gyro noise, sigma_g / sqrt(n).
+  // The attitude was chosen so that C_nb (f_mean - b_a) = -g_n; linearising that with the
+  // global error gives g_n x dtheta = C_nb (dba + nbar) (with g_n = [0, 0, g]), i.e.
+  //   dtheta_x = (beta_y + nbar_y) / g,  dtheta_y = -(beta_x + nbar_x) / g,
+  // and along the vertical dba_z(n) = -nbar_z. Tilt and horizontal bias are then correlated
+  // exactly as the physics says: invisible at rest, separated by the first rotation.
+  Eigen::Matrix<double, kN, 9> J = Eigen::Matrix<double, kN, 9>::Zero();
+  J(kBa + 0, 0) = 1.0;                   // beta_x (the bias error is held in n)
+  J(kBa + 1, 1) = 1.0;                   // beta_y
+  J(kBa + 2, 4) = -1.0;                  // -nbar_z along the vertical
+  J(kTheta + 0, 1) = 1.0 / g;            // beta_y
+  J(kTheta + 1, 0) = -1.0 / g;           // beta_x
+  J(kTheta + 0, 3) = 1.0 / g;            // nbar_y
+  J(kTheta + 1, 2) = -1.0 / g;           // nbar_x
+  J(kTheta + 2, 5) = 1.0;                // psi
+  J.block<3, 3>(kBg, 6).setIdentity();   // bg
+  Eigen::Matrix<double, 9, 1> sd;
+  const double s_nbar = sigma_a / std::sqrt(n);
+  const double s_psi =
+      heading_aided_ ? settings_.mag_heading_sigma_rad : settings_.yaw_initial_sigma_no_mag_rad;
+  const double s_bg = sigma_g / std::sqrt(n);
+  sd << settings_.accel_bias_initial_sigma, settings_.accel_bias_initial_sigma, s_nbar, s_nbar,
+      s_nbar, s_psi, s_bg, s_bg, s_bg;
+  P_ = J * sd.array().square().matrix().asDiagonal() * J.transpose();
+  P_.block<3, 3>(kP, kP) += Mat3::Identity() * std::pow(settings_.position_initial_sigma_m, 2);
+  P_.block<3, 3>(kV, kV) += Mat3::Identity() * std::pow(settings_.velocity_initial_sigma_mps, 2);
+  symmetrise(P_);
+
+  q_accel_ = two_sided_psd(settings_.accel_noise_density);
+  q_gyro_ = two_sided_psd(settings_.gyro_noise_density);
+  q_accel_bias_ = settings_.accel_bias_random_walk * settings_.accel_bias_random_walk;
+  q_gyro_bias_ = settings_.gyro_bias_random_walk * settings_.gyro_bias_random_walk;
+  if (settings_.zaru_rate_sigma_radps > 0.0) {
+    zaru_sigma_ = settings_.zaru_rate_sigma_radps;
+  } else if (settings_.calibrate_detector_from_rest) {
+    zaru_sigma_ = sigma_g;  // this run's per-sample gyro noise
+  } else {
+    zaru_sigma_ = per_sample_sigma(settings_.gyro_noise_density, 1.0 / nominal_dt_s());
+  }
+
+  max_segment_steps_ =
+      std::max<std::size_t>(2, static_cast<std::size_t>(settings_.max_segment_s / nominal_dt_s()));
+  have_prev_ = false;
+  in_stance_ = false;
+  prev_zupt_ = false;
+  pending_flags_ = 0;
+  mag_rejected_since_s_ = -1.0;
+  zupt_count_ = zaru_count_ = mag_updates_ = segments_smoothed_ = 0;
+  records_.clear();
+  smoothed_.clear();
+}
+
+void EskfEstimator::predict(const ImuSample& s, double dt, bool at_rest, bool not_rotating,
+                            Mat15& F) {
+  // Trapezoidal (second-order) strapdown step between the previous and this sample: the
+  // MPU-9250 gives instantaneous samples, and rest-to-rest moves then integrate to the
+  // analytic displacement to O(dt^2). Sola 2017 sec. 5.3 (nominal kinematics) with Earth rate.
+  const ImuSample& a = have_prev_ ? prev_ : s;
+  const Vec3 w_ie = earth_rate_n();
+  const Vec3 omega_b = 0.5 * (a.omega_b + s.omega_b) - x_.b_g;
+  const Mat3 C0 = x_.q_nb.toRotationMatrix();
+  // q_{k+1} = Exp(-w_ie dt) (x) q_k (x) Exp(omega dt): body rate on the right, the navigation
+  // frame's own rotation on the left (zero-order quaternion integrator, Sola 2017 sec. 4.6).
+  const Quat q1 = (quat_from_rotation_vector(-w_ie * dt) * x_.q_nb *
+                   quat_from_rotation_vector(omega_b * dt))
+                      .normalized();
+  const Mat3 C1 = q1.toRotationMatrix();
+  const Vec3 f_n = 0.5 * (C0 * (a.specific_force_b - x_.b_a) + C1 * (s.specific_force_b - x_.b_a));
+  const Vec3 g_n(0.0, 0.0, context().gravity_mps2);
+  const Vec3 a_n = f_n + g_n - 2.0 * w_ie.cross(x_.v_n);  // Coriolis is zero when w_ie is
+  const Vec3 v1 = x_.v_n + a_n * dt;
+  x_.p_n += 0.5 * (x_.v_n + v1) * dt;
+  x_.v_n = v1;
+  x_.q_nb = q1;
+
+  // Error-state transition, global angular error (Sola 2017 sec. 7.2, Euler step of
+  //   dp' = dv,  dv' = -[C f]x dtheta - dba_n - 2 [w_ie]x dv,  dtheta' = -[w_ie]x dtheta - C dbg,
+  //   dba_n' = [omega_nb_n]x dba_n).
+  const Mat3 C = 0.5 * (C0 + C1);
+  const Mat3 I3 = Mat3::Identity();
+  // At rest, tilt and horizontal accelerometer bias share one unobservable direction (P0 is
+  // built along it). Linearising -[C f]x at the measured, noisy f makes that direction look
+  // slightly observable at every sample, and the estimate then wanders along it (measured:
+  // 30 mrad of tilt in 5 s at rest with no bias at all). During stance the true specific force
+  // is -g_n, so the Jacobian is taken there, in the spirit of the observability-constrained EKF
+  // (Huang, Mourikis & Roumeliotis 2010). In motion the signal dominates the noise.
+  const Vec3 f_lin = at_rest ? Vec3(-g_n) : f_n;
+  // The bias error in n, dba_n = C dba_b, turns with the body: dba_n <- C1 C0^T dba_n. When
+  // the angular-rate test says the body is not rotating, the step's rotation is gyro noise, and
+  // taking it for a real turn would again separate tilt from bias a little at every sample
+  // (measured: the tilt sigma fell from 60 to 53 mrad in 30 s at rest); linearise at no turn.
+  const Mat3 dC = not_rotating ? Mat3::Identity() : Mat3(C1 * C0.transpose());
+  F.setIdentity();
+  F.block<3, 3>(kP, kV) = I3 * dt;
+  F.block<3, 3>(kV, kV) = I3 - 2.0 * skew(w_ie) * dt;
+  F.block<3, 3>(kV, kTheta) = -skew(f_lin) * dt;
+  F.block<3, 3>(kV, kBa) = -0.5 * (I3 + dC) * dt;
+  F.block<3, 3>(kTheta, kTheta) = I3 - skew(w_ie) * dt;
+  F.block<3, 3>(kTheta, kBg) = -C * dt;
+  F.block<3, 3>(kBa, kBa) = dC;
+  // Q_i of Sola 2017 eq. 262 with the white noises as PSDs: sigma_n^2 dt^2 = (q / dt) dt^2. The
+  // noises are isotropic, so rotating them into n (global error) leaves them unchanged.
+  P_ = (F * P_ * F.transpose()).eval();
+  P_.diagonal().segment<3>(kV).array() += q_accel_ * dt;
+  P_.diagonal().segment<3>(kTheta).array() += q_gyro_ * dt;
+  P_.diagonal().segment<3>(kBa).array() += q_accel_bias_ * dt;
+  P_.diagonal().segment<3>(kBg).array() += q_gyro_bias_ * dt;
+  symmetrise(P_);
+}
+
+template <int M>
+bool EskfEstimator::update(const Eigen::Matrix<double, M, 1>& y,
+                           const Eigen::Matrix<double, M, kN>& H,
+                           const Eigen::Matrix<double, M, M>& R, double gate_chi2) {
+  const Eigen::Matrix<double, kN, M> PHt = P_ * H.transpose();
+  const Eigen::Matrix<double, M, M> S = H * PHt + R;
+  const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
+  if (llt.info() != Eigen::Success) return false;
+  const double nis = y.dot(llt.solve(y));
+  if (gate_chi2 > 0.0 && nis > gate_chi2) return false;
+  // K = P H^T S^-1, S symmetric: K^T = S^-1 H P.
+  const Eigen::Matrix<double, kN, M> K = llt.solve(PHt.transpose()).transpose();
+  const Vec15 dx = K * y;
+  // Joseph form (Bucy & Joseph 1968; Sola 2017 eq. 274): stays symmetric positive
+  // semi-definite under round-off and for any gain.
+  const Mat15 IKH = Mat15::Identity() - K * H;
+  P_ = (IKH * P_ * IKH.transpose() + K * R * K.transpose()).eval();
+  symmetrise(P_);
+  inject(dx);
+  return true;
+}
+
+void EskfEstimator::inject(const Vec15& dx) {
+  x_ = boxplus(x_, dx);
+  // ESKF reset (Sola 2017 sec. 6.3 and 7.3): re-expressing the error about the corrected
+  // nominal has the Jacobian G = I + [dtheta/2]x on the attitude block. It is left at
+  // identity here, as Sola notes most implementations do (the term is second order): with
+  // the 60 mg prior, the tilt/bias ambiguity holds 60 mrad of tilt variance, and G rotated a
+  // little of it into yaw at every correction, so that yaw looked observable at rest (measured:
+  // yaw sigma 52 -> 19 mrad in 12 s of rest without a single compass update).
+}
+
+bool EskfEstimator::zero_velocity_update(bool force) {
+  Eigen::Matrix<double, 3, kN> H = Eigen::Matrix<double, 3, kN>::Zero();
+  H.block<3, 3>(0, kV).setIdentity();
+  const Vec3 y = -x_.v_n;  // z = 0, h(x) = v_n
+  const double s2 = settings_.zupt_velocity_sigma_mps * settings_.zupt_velocity_sigma_mps;
+  const Mat3 R = Mat3::Identity() * s2;
+  const bool ok = update<3>(y, H, R, force ? 0.0 : settings_.zupt_gate_chi2);
+  if (ok) ++zupt_count_;
+  return ok;
+}
+
+bool EskfEstimator::zero_rate_update(const ImuSample& s) {
+  // At rest the gyro reads omega = b_g + C_bn w_ie + noise. With C_true = Exp(dtheta) C the
+  // Earth-rate term adds C_bn [w_ie]x dtheta (negligible on a bench, kept for exactness).
+  const Vec3 w_ie = earth_rate_n();
+  const Mat3 C_bn = x_.q_nb.toRotationMatrix().transpose();
+  Eigen::Matrix<double, 3, kN> H = Eigen::Matrix<double, 3, kN>::Zero();
+  H.block<3, 3>(0, kTheta) = C_bn * skew(w_ie);
+  H.block<3, 3>(0, kBg).setIdentity();
+  const Vec3 y = s.omega_b - C_bn * w_ie - x_.b_g;
+  const Mat3 R = Mat3::Identity() * (zaru_sigma_ * zaru_sigma_);
+  const bool ok = update<3>(y, H, R, settings_.zaru_gate_chi2);
+  if (ok) ++zaru_count_;
+  return ok;
+}
+
+Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
+  if (dt > gate.gap_factor * nominal_dt_s()) {
+    // Neither the detector's window nor the trapezoid may straddle a gap in the data.
+    detector_.reset();
+    have_prev_ = false;
+  }
+  detector_.set_gyro_bias(x_.b_g + x_.q_nb.conjugate() * earth_rate_n());
+  const ZeroVelocityDecision d = detector_.update(s);
+
+  if (settings_.smoothing &&
+      ((prev_zupt_ && !d.stance) || records_.size() >= max_segment_steps_)) {
+    close_segment();  // the body leaves rest: the previous rest-to-rest segment is complete
+  }
+
+  Mat15 F;
+  predict(s, dt, d.stance, d.still, F);
+  if (settings_.smoothing) {
+    records_.emplace_back();
+    StepRecord& r = records_.back();
+    r.t_s = s.t_s;
+    r.F = F;
+    r.x_prior = x_;
+    r.P_prior = P_;
+  }
+
+  if (d.stance && !in_stance_) stance_since_s_ = s.t_s;
+  in_stance_ = d.stance;
+  const bool force = d.stance && s.t_s - stance_since_s_ >= settings_.zupt_force_after_s;
+  std::uint32_t flags = kFlagNone;
+  if (d.stance && zero_velocity_update(force)) flags |= kFlagStance;
+  if (d.still && zero_rate_update(s)) flags |= kFlagStill;
+  prev_zupt_ = (flags & kFlagStance) != 0;
+  flags |= pending_flags_;
+  pending_flags_ = 0;
+
+  if (settings_.smoothing) {
+    StepRecord& r = records_.back();
+    r.x_post = x_;
+    r.P_post = P_;
+    r.flags = flags;
+  }
+  prev_ = s;
+  have_prev_ = true;
+  return make_estimate(s.t_s, x_, flags);
+}
+
+bool EskfEstimator::on_mag(const MagSample& s) {
+  if (!settings_.use_magnetometer || !heading_aided_) {
+    // Without an absolute heading at the start the navigation frame is the initial body
+    // heading; a compass would fight it, so the samples are accepted and not used.
+    return true;
+  }
+  const NavigationContext& ctx = context();
+  if (!field_magnitude_plausible(s.m_b, ctx.field_strength_T, settings_.mag_field_tolerance)) {
+    return false;  // a nearby motor or steel part: the heading would be wrong
+  }
+  const Mat3 C = x_.q_nb.toRotationMatrix();
+  const Vec3 rpy = euler_from_dcm(C);
+  const Vec3 m_level = level_field(s.m_b, rpy.x(), rpy.y());
+  if (m_level.head<2>().norm() < settings_.mag_min_horizontal_fraction * m_level.norm()) {
+    return false;
+  }
+  const double d = C(0, 0) * C(0, 0) + C(1, 0) * C(1, 0);
+  if (d < 1e-4) return false;  // pitch within 0.6 deg of vertical: yaw undefined
+  // Yaw only: H = dtheta_z. yaw = atan2(C10, C00) also moves with dtheta_x,y by
+  // -C20 (C00, C10) / d, but the "measured" heading is levelled with the estimated roll and pitch,
+  // so it moves with them too, by ~tan(inclination) times a tilt error (1.6 at 58 deg). Letting
+  // the compass correct tilt closed a loop: tilt moved the heading, the heading moved the tilt
+  // (measured: 150 mrad of tilt in 30 s at rest). Yaw-only keeps the compass on the one angle it
+  // observes; the tilt comes from gravity, ZUPT and ZARU.
+  Eigen::Matrix<double, 1, kN> H = Eigen::Matrix<double, 1, kN>::Zero();
+  H(0, kTheta + 2) = 1.0;
+  Eigen::Matrix<double, 1, 1> y;
+  y(0) = wrap_pi(heading_from_level_field(m_level, ctx.declination_rad) - rpy.z());
+  Eigen::Matrix<double, 1, 1> R;
+  R(0) = settings_.mag_heading_sigma_rad * settings_.mag_heading_sigma_rad;
+
+  const double S = (H * P_ * H.transpose())(0) + R(0);
+  if (y(0) * y(0) / S > settings_.mag_gate_chi2) {
+    if (mag_rejected_since_s_ < 0.0) mag_rejected_since_s_ = s.t_s;
+    if (s.t_s - mag_rejected_since_s_ < settings_.mag_reacquire_after_s) return false;
+    // The compass has disagreed, plausibly, for long: trust it again by admitting that the yaw
+    // is uncertain by the innovation (adding to a diagonal keeps P positive definite).
+    P_(kTheta + 2, kTheta + 2) += y(0) * y(0);
+  }
+  mag_rejected_since_s_ = -1.0;
+  if (!update<1>(y, H, R, 0.0)) return false;
+  ++mag_updates_;
+  pending_flags_ |= kFlagYawCorrection;
+  if (settings_.smoothing && !records_.empty()) {
+    // The update belongs to the posterior of the last IMU step (before the next prediction).
+    records_.back().x_post = x_;
+    records_.back().P_post = P_;
+  }
+  return true;
+}
+
+Estimate EskfEstimator::make_estimate(double t_s, const EskfNominalState& x,
+                                      std::uint32_t flags) const {
+  Estimate e;
+  e.t_s = t_s;
+  e.p_n = x.p_n;
+  e.v_n = x.v_n;
+  e.q_nb = x.q_nb;
+  e.rpy = euler_from_quat(x.q_nb);
+  e.flags = flags;
+  return e;
+}
+
+void EskfEstimator::close_segment() {
+  if (records_.empty()) return;
+  // Rauch-Tung-Striebel backward pass (Rauch, Tung & Striebel 1965) in error-state form: the
+  // smoothed error about step k's posterior is G_k times the smoothed state's error about step
+  // k+1's prior, G_k = P+_k F_{k+1}^T (P-_{k+1})^-1. Smoothed covariances are not needed for
+  // the mean recursion nor reported, so they are not formed.
+  // records_[k].x_post is overwritten by the smoothed state once step k is done.
+  for (std::size_t k = records_.size() - 1; k-- > 0;) {
+    StepRecord& r0 = records_[k];
+    const StepRecord& r1 = records_[k + 1];
+    const Mat15 FP = r1.F * r0.P_post;
+    const Eigen::LDLT<Mat15> ldlt(r1.P_prior);
+    const Mat15 Gt = ldlt.solve(FP);  // G^T = (P-)^-1 F P+
+    const Vec15 dx = Gt.transpose() * boxminus(r1.x_post, r1.x_prior);
+    r0.x_post = boxplus(r0.x_post, dx);
+  }
+  for (const StepRecord& r : records_) {
+    smoothed_.push_back(make_estimate(r.t_s, r.x_post, r.flags | kFlagSmoothed));
+  }
+  records_.clear();  // keeps the capacity: the next segment reuses it
+  ++segments_smoothed_;
+}
+
+void EskfEstimator::finish(std::vector<Estimate>& track) {
+  if (!settings_.smoothing) return;
+  close_segment();
+  // Both sequences are in time order; copy the smoothed values onto the matching entries and
+  // keep each entry's own flags (the gate's time-gap and magnetometer flags among them).
+  std::size_t j = 0;
+  for (Estimate& e : track) {
+    if ((e.flags & kFlagInvalidInput) != 0) continue;
+    while (j < smoothed_.size() && smoothed_[j].t_s < e.t_s) ++j;
+    if (j == smoothed_.size()) break;
+    if (smoothed_[j].t_s != e.t_s) continue;
+    const std::uint32_t flags = e.flags | kFlagSmoothed;
+    e = smoothed_[j];
+    e.flags = flags;
+  }
+  smoothed_.clear();
+}
+
+}  // namespace hikz

@@ -1,0 +1,206 @@
+#pragma once
+// Error-state (multiplicative) extended Kalman filter with zero-velocity, zero-angular-rate and
+// magnetometer-heading aiding, and a Rauch-Tung-Striebel pass over each rest-to-rest segment:
+// the state-of-the-art reference the thesis's HIKZ pipeline is measured against.
+//
+// Reference: J. Sola, "Quaternion kinematics for the error-state Kalman filter", 2017
+// (arXiv:1711.02508), sec. 5 and 7 (the global-angular-error variant), and Skog et al. 2010 for
+// the zero-velocity detector (zero_velocity_glrt.h).
+//
+//   nominal state   p_n, v_n, q_nb, b_a (accelerometer bias, b), b_g (gyro bias, b)
+//   error state     dx = [dp, dv, dtheta, dba, dbg] (15), with the attitude error in n:
+//                   q_true = Exp(dtheta) (x) q_nb (Sola 2017 sec. 7, "global angular error"), so a
+//                   yaw error is dtheta_z whatever the tilt, which keeps the heading update simple;
+//                   the accelerometer-bias error is held in n too (dba_n = C_nb dba_b; the
+//                   nominal b_a stays in b). At rest tilt and horizontal bias share one
+//                   unobservable direction. With a body-frame bias error that direction
+//                   depends on the estimated C, so each update that moves the estimate makes
+//                   it look a little observable, and the filter, overconfident, then wandered
+//                   along it (measured: 16-30 mrad of tilt in 10 s at rest with a 60 mg prior).
+//                   In n it does not depend on the estimate (cf. the invariant EKF, Barrau &
+//                   Bonnabel 2017, and Huang, Mourikis & Roumeliotis 2010 on EKF consistency)
+//   measurements    ZUPT v_n = 0 when the GLRT says stance; ZARU omega_meas - b_g = C_bn w_ie
+//                   (0 without Earth rate) when the angular-rate energy test says still; compass
+//                   heading (yaw only) from the tilt-compensated magnetometer plus declination
+//
+// Everything on the per-sample path uses fixed-size Eigen matrices: no allocation. The smoother's
+// per-step records live in a vector that grows to the longest segment and is reused; its
+// backward pass runs when the body leaves rest (one pass over the segment inside that on_imu
+// call) and the smoothed estimates wait, O(run), until finish() copies them into the track.
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "hikz/estimator.h"
+#include "hikz/imu_noise.h"
+#include "hikz/types.h"
+#include "hikz/zero_velocity_glrt.h"
+
+namespace hikz {
+
+struct EskfSettings {
+  // --- Process noise. Densities are one-sided, as datasheets give them (imu_noise.h); the
+  // filter uses the two-sided PSD N^2/2 per axis. MPU-9250 datasheet PS-MPU-9250A-01 rev. 1.1.
+  /// Accelerometer white noise, m/s^2/sqrt(Hz): 300 ug/sqrt(Hz).
+  double accel_noise_density = mpu9250::kAccelNoiseDensity;
+  /// Gyroscope white noise, rad/s/sqrt(Hz): 0.01 deg/s/sqrt(Hz).
+  double gyro_noise_density = mpu9250::kGyroNoiseDensity;
+  /// Accelerometer bias random walk, m/s^3/sqrt(Hz) (bias std grows as this * sqrt(t)). Not in
+  /// the datasheet: 3e-4 puts 0.1 mg of drift in 10 s, the order of the bias instability that
+  /// Allan-variance studies of MPU-6050/9250 parts report (0.05-0.1 mg).
+  double accel_bias_random_walk = 3e-4;
+  /// Gyro bias random walk, rad/s^2/sqrt(Hz): 2e-5 gives 13 deg/h in 10 s, the order of the
+  /// 10-30 deg/h bias instability reported for these parts.
+  double gyro_bias_random_walk = 2e-5;
+
+  // --- Initial uncertainty (the rest window provides the mean; these bound what it cannot see).
+  /// Horizontal accelerometer bias before the run, m/s^2: the datasheet's +-60 mg zero-g
+  /// tolerance taken as one sigma. At rest it is indistinguishable from tilt, so the initial
+  /// covariance correlates the two exactly (see on_initialise); rotation separates them.
+  double accel_bias_initial_sigma = mpu9250::kAccelZeroGTolerance;
+  /// Yaw uncertainty when the rest window has no magnetometer: the navigation frame is then
+  /// defined by the initial heading, so the error is zero by definition; this only keeps P
+  /// positive definite for the smoother.
+  double yaw_initial_sigma_no_mag_rad = 1e-6;
+  /// Position and velocity at the first sample are zero by definition (position is relative to
+  /// the start, the run starts at rest); positive definiteness only.
+  double position_initial_sigma_m = 1e-6;
+  double velocity_initial_sigma_mps = 1e-4;
+
+  // --- Zero-velocity and zero-angular-rate updates.
+  ZeroVelocityGlrtSettings detector{};
+  /// Calibrate the detector's sigmas, g, gyro bias and thresholds from the run's rest window
+  /// (ZeroVelocityGlrt::calibrate_from_rest); false keeps the detector settings as given.
+  bool calibrate_detector_from_rest = true;
+  /// ZUPT pseudo-measurement noise, m/s: what a table "at rest" still does (stepper detent
+  /// ringing, the detector's W-sample latency at the end of a move), a few mm/s.
+  double zupt_velocity_sigma_mps = 0.01;
+  /// A ZUPT is refused when its normalised innovation squared exceeds this (chi-square, 3 dof,
+  /// p = 0.001). An accelerometer-based detector cannot see constant velocity (the middle of a
+  /// minimum-jerk move, a trapezoidal cruise); the filter's own velocity can.
+  double zupt_gate_chi2 = 16.27;
+  /// After this long of uninterrupted stance decisions the ZUPT is applied even if gated: longer
+  /// than any constant-velocity stretch of a 0.2 m table move, so a filter that has become
+  /// overconfident cannot lock itself out of zero-velocity aiding for good.
+  double zupt_force_after_s = 1.0;
+  /// ZARU noise per sample, rad/s; <= 0 takes the gyro's per-sample sigma (from the rest
+  /// window when the detector is calibrated, else from gyro_noise_density at the sample rate).
+  double zaru_rate_sigma_radps = 0.0;
+  /// ZARU gate (chi-square, 3 dof, p = 0.001).
+  double zaru_gate_chi2 = 16.27;
+
+  // --- Magnetometer heading.
+  bool use_magnetometer = true;
+  /// Heading noise per magnetometer sample, rad (3 deg): residual hard/soft iron, the table's
+  /// steel and motor fields dominate the AK8963's 0.15 uT/LSB noise (0.4 deg on 24 uT
+  /// horizontal field); errors that are correlated in time, so not tighter than this.
+  double mag_heading_sigma_rad = 3.0 * mpu9250::kDegToRad;
+  /// Reject when | |m| - F | > tolerance * F (F = NavigationContext::field_strength_T, if > 0).
+  double mag_field_tolerance = 0.15;
+  /// Reject when the heading innovation's NIS exceeds this (chi-square, 1 dof, p = 0.001).
+  double mag_gate_chi2 = 10.83;
+  /// After this long of innovation-gate rejections with a plausible field, accept again with the
+  /// yaw variance widened to the innovation (recovers from a heading the gate would lock out).
+  double mag_reacquire_after_s = 2.0;
+  /// No heading from a field this close to vertical in the level frame (|m_h| / |m| below it).
+  double mag_min_horizontal_fraction = 0.05;
+
+  // --- Earth rotation (Sola 2017 leaves it out; Groves 2013 ch. 5 has the terms). 15 deg/h is
+  // below what an MPU-9250 resolves over a bench run (bias instability ~10-30 deg/h), and
+  // projecting it needs an absolute heading; off by default, then the rest-window gyro mean
+  // simply absorbs it into the bias.
+  bool model_earth_rate = false;
+
+  // --- Smoothing.
+  /// Backward RTS pass over each rest-to-rest segment in finish().
+  bool smoothing = true;
+  /// A segment longer than this is closed without waiting for rest (memory bound: each step
+  /// stores three 15x15 matrices, 5.4 kB, so 30 s at 500 Hz is 81 MB).
+  double max_segment_s = 30.0;
+};
+
+/// The nominal (total) state.
+struct EskfNominalState {
+  Vec3 p_n = Vec3::Zero();
+  Vec3 v_n = Vec3::Zero();
+  Quat q_nb = Quat::Identity();
+  Vec3 b_a = Vec3::Zero();  ///< accelerometer bias, body frame, m/s^2
+  Vec3 b_g = Vec3::Zero();  ///< gyroscope bias, body frame, rad/s
+};
+
+class EskfEstimator final : public Estimator {
+ public:
+  static constexpr int kN = 15;
+  using Mat15 = Eigen::Matrix<double, kN, kN>;
+  using Vec15 = Eigen::Matrix<double, kN, 1>;
+  /// Offsets of the error-state blocks.
+  static constexpr int kP = 0, kV = 3, kTheta = 6, kBa = 9, kBg = 12;
+
+  explicit EskfEstimator(const EskfSettings& settings = {});
+
+  std::string_view name() const override { return "eskf"; }
+  /// Runs the backward pass over the last segment and writes the smoothed values into track
+  /// (entries matched by time; entries flagged kFlagInvalidInput are left alone).
+  void finish(std::vector<Estimate>& track) override;
+
+  const EskfSettings& settings() const { return settings_; }
+  const EskfNominalState& state() const { return x_; }
+  const Mat15& covariance() const { return P_; }
+  const GlrtRestCalibration& detector_calibration() const { return detector_cal_; }
+  /// True when the rest window gave an absolute heading (magnetometer aiding is active).
+  bool heading_aided() const { return heading_aided_; }
+  std::size_t zupt_count() const { return zupt_count_; }
+  std::size_t zaru_count() const { return zaru_count_; }
+  std::size_t mag_update_count() const { return mag_updates_; }
+  std::size_t smoothed_segment_count() const { return segments_smoothed_; }
+
+ protected:
+  void on_initialise(const RestWindow& rest) override;
+  Estimate on_imu(const ImuSample& s, double dt_s) override;
+  bool on_mag(const MagSample& s) override;
+  bool uses_magnetometer() const override { return settings_.use_magnetometer; }
+
+ private:
+  struct StepRecord {
+    double t_s = 0.0;
+    std::uint32_t flags = 0;
+    Mat15 F = Mat15::Identity();  ///< error transition from the previous step's posterior
+    EskfNominalState x_prior, x_post;
+    Mat15 P_prior = Mat15::Zero(), P_post = Mat15::Zero();
+  };
+
+  void predict(const ImuSample& s, double dt_s, bool at_rest, bool not_rotating, Mat15& F);
+  template <int M>
+  bool update(const Eigen::Matrix<double, M, 1>& innovation,
+              const Eigen::Matrix<double, M, kN>& H, const Eigen::Matrix<double, M, M>& R,
+              double gate_chi2);
+  void inject(const Vec15& dx);
+  bool zero_velocity_update(bool force);
+  bool zero_rate_update(const ImuSample& s);
+  Vec3 earth_rate_n() const;
+  Estimate make_estimate(double t_s, const EskfNominalState& x, std::uint32_t flags) const;
+  void close_segment();
+
+  EskfSettings settings_;
+  ZeroVelocityGlrt detector_;
+  GlrtRestCalibration detector_cal_{};
+  EskfNominalState x_{};
+  Mat15 P_ = Mat15::Identity();
+  double q_accel_ = 0.0, q_gyro_ = 0.0, q_accel_bias_ = 0.0, q_gyro_bias_ = 0.0;  // PSDs
+  double zaru_sigma_ = 0.0;
+  bool heading_aided_ = false;
+  bool have_prev_ = false;
+  ImuSample prev_{};
+  double stance_since_s_ = 0.0;
+  bool in_stance_ = false;
+  bool prev_zupt_ = false;
+  std::uint32_t pending_flags_ = 0;
+  double mag_rejected_since_s_ = -1.0;
+  double last_imu_t_ = 0.0;
+  std::size_t zupt_count_ = 0, zaru_count_ = 0, mag_updates_ = 0, segments_smoothed_ = 0;
+  std::size_t max_segment_steps_ = 0;
+  std::vector<StepRecord> records_;
+  std::vector<Estimate> smoothed_;
+};
+
+}  // namespace hikz

@@ -1,0 +1,452 @@
+#include "hikz/eskf.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "hikz/rotation.h"
+#include "support/synthetic_motion.h"
+
+using namespace hikz;
+using namespace hikz::synthetic;
+
+namespace {
+
+constexpr double kG = 9.80665;
+constexpr double kRestS = 2.0;  // rest window handed to initialise(): 1000 samples
+constexpr double kRestSamples = kRestS * mpu9250::kImuRateHz;
+
+// The MPU-9250 as the datasheet describes it: white noise at the stated densities and
+// constant biases inside the +-60/80 mg and +-5 deg/s tolerances; Earth rate at Mexicali.
+SimulationSettings mpu9250_run(std::uint64_t seed) {
+  SimulationSettings st;
+  st.imu = ImuErrors::mpu9250_noise();
+  st.imu.accel_bias_b = Vec3(0.25, -0.15, 0.35);
+  st.imu.gyro_bias_b = Vec3(0.8, -0.5, 1.2) * kDeg;
+  st.earth.latitude_rad = 32.62 * kDeg;
+  st.mag_sigma_T = 0.3e-6;
+  st.seed = seed;
+  return st;
+}
+
+// Per-sample sigmas and two-sided PSDs of the same datasheet figures, for the error budgets.
+const double kSigmaA = per_sample_sigma(mpu9250::kAccelNoiseDensity, mpu9250::kImuRateHz);
+const double kSigmaG = per_sample_sigma(mpu9250::kGyroNoiseDensity, mpu9250::kImuRateHz);
+const double kQa = two_sided_psd(mpu9250::kAccelNoiseDensity);
+const double kQg = two_sided_psd(mpu9250::kGyroNoiseDensity);
+
+double yaw_of(const Quat& q) { return euler_from_quat(q).z(); }
+double tilt_between(const Quat& a, const Quat& b) {
+  // Angle between the two body-down axes seen in n: roll/pitch disagreement, yaw ignored.
+  return std::acos(std::clamp((a * Vec3::UnitZ()).dot(b * Vec3::UnitZ()), -1.0, 1.0));
+}
+
+double rms_position_error(const std::vector<Estimate>& track, const SyntheticRun& run,
+                          double from_s, double to_s) {
+  double ss = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < track.size(); ++k) {
+    if (run.imu[k].t_s < from_s || run.imu[k].t_s > to_s) continue;
+    ss += (track[k].p_n - run.truth[k].p_n).squaredNorm();
+    ++n;
+  }
+  return std::sqrt(ss / static_cast<double>(n));
+}
+
+std::vector<Estimate> run_eskf(const SyntheticRun& run, const SimulationSettings& st,
+                               EskfSettings es = {}) {
+  EskfEstimator eskf(es);
+  return replay(eskf, run, st.context(), kRestS);
+}
+
+}  // namespace
+
+TEST(Eskf, IsNamedEskfAndWantsTheMagnetometer) {
+  EskfEstimator eskf;
+  EXPECT_EQ(eskf.name(), "eskf");
+  const SyntheticRun run = simulate(Trajectory().rest(1.0), SimulationSettings{});
+  eskf.initialise(SimulationSettings{}.context(), run.rest_window(1.0));
+  EXPECT_TRUE(eskf.heading_aided());
+}
+
+TEST(Eskf, AnEmptyRestWindowThrowsEstimatorError) {
+  EskfEstimator eskf;
+  EXPECT_THROW(eskf.initialise(NavigationContext{}, RestWindow{}), EstimatorError);
+  // and a "rest" whose specific force is not gravity (free fall, wrong units) is refused too
+  std::vector<ImuSample> zeros(10);
+  for (std::size_t i = 0; i < zeros.size(); ++i) zeros[i].t_s = 0.002 * static_cast<double>(i);
+  EXPECT_THROW(eskf.initialise(NavigationContext{}, RestWindow{zeros, {}}), EstimatorError);
+}
+
+TEST(Eskf, InitialAttitudeComesFromGravityAndTheCompass) {
+  // GIVEN a noise-free rest at roll 20, pitch -10, yaw 40 deg with the Mexicali field
+  const Vec3 rpy(20.0 * kDeg, -10.0 * kDeg, 40.0 * kDeg);
+  SimulationSettings st;
+  const SyntheticRun run = simulate(Trajectory(quat_from_euler(rpy)).rest(1.0), st);
+  EskfEstimator eskf;
+  eskf.initialise(st.context(), run.rest_window(1.0));
+  // THEN roll, pitch and the true heading (declination added) come out to round-off; with no
+  // noise and no bias there is nothing else to be wrong
+  const Vec3 got = euler_from_quat(eskf.state().q_nb);
+  EXPECT_NEAR(got.x(), rpy.x(), 1e-9);
+  EXPECT_NEAR(got.y(), rpy.y(), 1e-9);
+  EXPECT_NEAR(wrap_pi(got.z() - rpy.z()), 0.0, 1e-9);
+  // and the covariance is symmetric positive definite
+  const auto& P = eskf.covariance();
+  EXPECT_LT((P - P.transpose()).norm(), 1e-18);
+  EXPECT_EQ(Eigen::LLT<EskfEstimator::Mat15>(P).info(), Eigen::Success);
+}
+
+TEST(Eskf, AtRestNothingMovesWithinTheNoiseBound) {
+  // GIVEN 30 s at rest (after the 2 s rest window) with datasheet noise and biases
+  const SimulationSettings st = mpu9250_run(1);
+  const SyntheticRun run = simulate(Trajectory().rest(32.0), st);
+  EskfSettings no_compass;
+  no_compass.use_magnetometer = false;
+  EskfEstimator eskf(no_compass);
+  eskf.initialise(st.context(), run.rest_window(kRestS));
+  const EskfEstimator::Mat15 P0 = eskf.covariance();
+  std::vector<Estimate> track;
+  for (const ImuSample& s : run.imu) track.push_back(eskf.add_imu(s));
+  const Estimate& last = track.back();
+  // THEN the position stays within 15 mm. With a ZUPT every sample (R = (0.01 m/s)^2) and the
+  // steady-state velocity variance P_v ~ sqrt(Q R) (Q = q_a dt), the gain is K = P_v / R ~ 0.009
+  // per step: the velocity error is a first-order process of time constant tau = dt / K ~ 0.21 s
+  // driven by the accelerometer noise, whose integral wanders as tau sqrt(q_a T) = 2.5 mm per axis
+  // in 30 s; the constant residual acceleration (sigma_a / sqrt(n) = 1.5e-3 m/s^2, learned by the
+  // ZUPTs within ~1 s) adds ~0.5 mm. 5 sigma of 3 mm is 15 mm.
+  const double Q = kQa * 0.002, R = 1e-4;
+  const double tau = 0.002 / (std::sqrt(Q * R) / R);
+  const double sigma_p = tau * std::sqrt(kQa * 30.0) + 0.5e-3;
+  EXPECT_LT(last.p_n.norm(), 5.0 * sigma_p) << "sigma_p " << sigma_p;
+  // velocity within 5 mm/s: the same process has sigma_v = sqrt(q_a tau / 2) = 0.7 mm/s
+  EXPECT_LT(last.v_n.norm(), 5e-3);
+  // yaw (the frame is the start heading) drifts less than 5 mrad: ARW sqrt(q_g T) = 0.7 mrad in
+  // 30 s plus the rest-mean gyro bias error sigma_g / sqrt(n) = 8.7e-5 rad/s, learned by the
+  // ZARU within seconds; 5 sigma of 1 mrad
+  const double yaw_drift = std::abs(wrap_pi(last.rpy.z() - track.front().rpy.z()));
+  EXPECT_LT(yaw_drift, 5e-3);
+  // and nothing is learnt that rest cannot tell: the yaw variance only grows, and the tilt
+  // variance, which holds the tilt/horizontal-bias ambiguity (60 mg / g = 60 mrad), keeps at
+  // least 90 % of its prior sigma: anything learnt about it at rest is spurious; the 10 % is room
+  // for the samples the detectors call moving, where F is linearised at the noisy measurement
+  // (before F was linearised at rest, it fell to 89 % in 30 s)
+  const auto& P = eskf.covariance();
+  EXPECT_GE(P(EskfEstimator::kTheta + 2, EskfEstimator::kTheta + 2),
+            P0(EskfEstimator::kTheta + 2, EskfEstimator::kTheta + 2));
+  for (int i = 0; i < 2; ++i) {
+    const int t = EskfEstimator::kTheta + i;
+    EXPECT_GE(std::sqrt(P(t, t)), 0.9 * std::sqrt(P0(t, t)));
+  }
+  // and the tilt error (the bias hides in it) stays inside the filter's own 3 sigma
+  const double tilt_sigma = std::sqrt(P(EskfEstimator::kTheta, EskfEstimator::kTheta) +
+                                      P(EskfEstimator::kTheta + 1, EskfEstimator::kTheta + 1));
+  EXPECT_LT(tilt_between(last.q_nb, run.truth.back().q_nb), 3.0 * tilt_sigma);
+  // and the ZUPT/ZARU flags say why
+  EXPECT_NE(last.flags & kFlagStance, 0u);
+  EXPECT_NE(last.flags & kFlagStill, 0u);
+  std::printf("[measured] 30 s at rest: |p| %.2f mm (bound %.1f), |v| %.3f mm/s, yaw drift "
+              "%.3f mrad, tilt sigma %.1f -> %.1f mrad\n",
+              1e3 * last.p_n.norm(), 5e3 * sigma_p, 1e3 * last.v_n.norm(), 1e3 * yaw_drift,
+              1e3 * std::sqrt(P0(6, 6)), 1e3 * std::sqrt(P(6, 6)));
+}
+
+TEST(Eskf, AtRestTheCompassHoldsTheYawToItsTiltSensitivity) {
+  // GIVEN the same rest with the compass
+  const SimulationSettings st = mpu9250_run(1);
+  const SyntheticRun run = simulate(Trajectory().rest(32.0), st);
+  EskfEstimator eskf;
+  const auto track = replay(eskf, run, st.context(), kRestS);
+  // THEN the absolute yaw is right to what tilt compensation allows: the estimated tilt is off
+  // by the horizontal bias it cannot see (|b_h| / g = 29 mrad) plus whatever it wandered, and a
+  // tilt error e moves a levelled heading by up to tan(inclination) e (1.6 e at 58 deg); plus
+  // the 5 mrad gyro bound above
+  const double tilt_err = tilt_between(track.back().q_nb, run.truth.back().q_nb);
+  const double bound = std::tan(st.field.inclination_rad) * tilt_err + 5e-3;
+  const double err = wrap_pi(track.back().rpy.z() - yaw_of(run.truth.back().q_nb));
+  EXPECT_LT(std::abs(err), bound);
+  std::printf("[measured] 30 s at rest with compass: yaw error %.2f mrad (bound %.1f, tilt "
+              "error %.1f mrad)\n", 1e3 * err, 1e3 * bound, 1e3 * tilt_err);
+}
+
+// Error budget of a 0.2 m move (per axis, 1 sigma), after a rest window of n samples, a rest of
+// T_r before the move, a move of T_m:
+//   s1 = sqrt(q_a) T_m^1.5 / sqrt(3)         accelerometer white noise integrated twice
+//   s2 = sigma_a / sqrt(n) T_m^2 / 2          the rest-window mean's noise, taken for gravity
+//   s3 = g sigma_g / sqrt(n) (T_r T_m^2 / 2 + T_m^3 / 6)
+//                                             rest-mean gyro bias error tilting the frame
+//   s4 = g sqrt(q_g) T_m^2.5 / sqrt(20)       gyro white noise tilting the frame
+// Each is an upper estimate: the ZUPTs before and after the move observe part of them. Against
+// gravity the horizontal accelerometer bias cancels (tilt and bias move together), but the tilt
+// it hides in (|b_h| / g) also turns the move itself: a displacement D gains an error of
+// D |b_h| / g across it, and the compass, levelling with that tilt, adds up to
+// D tan(inclination) |b_h| / g of heading error (see geometry_error()). No filter or smoother
+// can see either without a rotation.
+double move_error_sigma(double T_r, double T_m) {
+  const double n = kRestSamples;
+  const double s1 = std::sqrt(kQa) * std::pow(T_m, 1.5) / std::sqrt(3.0);
+  const double s2 = kSigmaA / std::sqrt(n) * T_m * T_m / 2.0;
+  const double s3 = kG * kSigmaG / std::sqrt(n) * (T_r * T_m * T_m / 2.0 + std::pow(T_m, 3) / 6.0);
+  const double s4 = kG * std::sqrt(kQg) * std::pow(T_m, 2.5) / std::sqrt(20.0);
+  return std::sqrt(s1 * s1 + s2 * s2 + s3 * s3 + s4 * s4);
+}
+
+double geometry_error(double displacement_m, const SimulationSettings& st, bool compass) {
+  const double tilt = st.imu.accel_bias_b.head<2>().norm() / kG;
+  return displacement_m * tilt * (1.0 + (compass ? std::tan(st.field.inclination_rad) : 0.0));
+}
+
+class EskfLinearMove : public ::testing::TestWithParam<Vec3> {};
+
+TEST_P(EskfLinearMove, ATwentyCentimetreMoveEndsWithinTheDerivedBound) {
+  // GIVEN 2 s rest, a 0.2 m minimum-jerk move in 2 s, 2 s rest; datasheet noise and biases
+  const SimulationSettings st = mpu9250_run(42);
+  const SyntheticRun run = simulate(scenarios::linear_move(GetParam()), st);
+  // WHEN the ESKF runs (forward only, and with the smoother)
+  EskfSettings forward_only;
+  forward_only.smoothing = false;
+  const auto fwd = run_eskf(run, st, forward_only);
+  const auto smo = run_eskf(run, st);
+  // THEN the end position is within 5 sigma of the budget above (6.5 mm -> 33 mm) plus the
+  // geometry the bias imposes (0.2 m * 29 mrad * (1 + 1.6) = 15 mm)
+  const double bound = 5.0 * move_error_sigma(2.0, 2.0) + geometry_error(0.2, st, true);
+  const Vec3 e_fwd = fwd.back().p_n - run.truth.back().p_n;
+  const Vec3 e_smo = smo.back().p_n - run.truth.back().p_n;
+  EXPECT_LT(e_fwd.norm(), bound);
+  EXPECT_LT(e_smo.norm(), bound);
+  // and no ZUPT fired while the table moved faster than the ZUPT's own noise (0.01 m/s)
+  for (std::size_t k = 0; k < fwd.size(); ++k) {
+    if (run.truth[k].v_n.norm() > 0.01) {
+      ASSERT_EQ(fwd[k].flags & kFlagStance, 0u) << "t " << run.imu[k].t_s;
+    }
+  }
+  // and the ZARU kept working through the move (no rotation)
+  EXPECT_NE(fwd[run.index_at(3.0)].flags & kFlagStill, 0u);
+  std::printf("[measured] move (%.1f, %.1f, %.1f) m: end error forward %.2f mm, smoothed %.2f "
+              "mm, bound %.1f mm\n",
+              GetParam().x(), GetParam().y(), GetParam().z(), 1e3 * e_fwd.norm(),
+              1e3 * e_smo.norm(), 1e3 * bound);
+}
+
+// The thesis's four linear-table experiments: X+, X-, Y+, Y-.
+INSTANTIATE_TEST_SUITE_P(ThesisAxes, EskfLinearMove,
+                         ::testing::Values(Vec3(0.2, 0, 0), Vec3(-0.2, 0, 0), Vec3(0, 0.2, 0),
+                                           Vec3(0, -0.2, 0)));
+
+TEST(Eskf, TrapezoidalStepperMoveWithACruiseIsNotZeroVelocityUpdated) {
+  // GIVEN a trapezoidal move: 1 s of its 2 s at constant velocity (0.133 m/s), which no
+  // specific-force test can tell from rest
+  const SimulationSettings st = mpu9250_run(43);
+  const SyntheticRun run = simulate(
+      scenarios::linear_move(Vec3(0.2, 0, 0), 2.0, 2.0, 2.0, ProfileShape::kTrapezoidal), st);
+  const auto track = run_eskf(run, st);
+  // THEN the velocity gate keeps the ZUPT off and the move ends within the same bound
+  for (std::size_t k = 0; k < track.size(); ++k) {
+    if (run.truth[k].v_n.norm() > 0.01) {
+      ASSERT_EQ(track[k].flags & kFlagStance, 0u) << "t " << run.imu[k].t_s;
+    }
+  }
+  EXPECT_LT((track.back().p_n - run.truth.back().p_n).norm(),
+            5.0 * move_error_sigma(2.0, 2.0) + geometry_error(0.2, st, true));
+}
+
+class EskfTurn : public ::testing::TestWithParam<double> {};
+
+TEST_P(EskfTurn, ANinetyDegreeTurnGivesTheRightYaw) {
+  // GIVEN a +-90 deg rotary-plate turn in 2 s between 2 s rests, starting at yaw 30 deg, with
+  // a residual accelerometer bias of a calibrated part (3-5 mg) and datasheet gyro bias
+  SimulationSettings st = mpu9250_run(7);
+  st.imu.accel_bias_b = Vec3(0.03, -0.02, 0.05);
+  const double yaw0 = 30.0 * kDeg;
+  const SyntheticRun run =
+      simulate(scenarios::yaw_turn(GetParam(), 2.0, 2.0, 2.0, quat_from_euler(Vec3(0, 0, yaw0))),
+               st);
+  // Gyro budget over the 6 s run: ARW sqrt(q_g 6 s) = 0.30 mrad, rest-mean bias error
+  // sigma_g / sqrt(n) * 4 s = 0.35 mrad, Earth rate's horizontal part re-projected by the turn
+  // (not modelled) 6.1e-5 rad/s * 2 s = 0.12 mrad: 1 mrad covers them; 5 sigma -> 5 mrad.
+  const double gyro_bound = 5e-3;
+  {
+    // WHEN no magnetometer is used THEN the yaw change is the turn
+    EskfSettings es;
+    es.use_magnetometer = false;
+    const auto track = run_eskf(run, st, es);
+    const double turned = wrap_pi(track.back().rpy.z() - track.front().rpy.z());
+    EXPECT_NEAR(wrap_pi(turned - GetParam()), 0.0, gyro_bound);
+    std::printf("[measured] turn %+.0f deg without compass: yaw error %.3f mrad\n",
+                GetParam() / kDeg, 1e3 * wrap_pi(turned - GetParam()));
+  }
+  {
+    // WHEN the compass is used THEN the absolute yaw is right. The rest window cannot split
+    // the horizontal accelerometer bias from tilt, so the tilt is off by up to |b_h| / g =
+    // 3.7 mrad, which tilt-compensation turns into up to tan(I) |b_h| / g = 5.9 mrad of heading
+    // at I = 58 deg; plus the gyro budget above.
+    const double b_h = st.imu.accel_bias_b.head<2>().norm();
+    const double bound = std::tan(st.field.inclination_rad) * b_h / kG + gyro_bound;
+    const auto track = run_eskf(run, st);
+    const double err = wrap_pi(track.back().rpy.z() - (yaw0 + GetParam()));
+    EXPECT_NEAR(err, 0.0, bound);
+    std::size_t yaw_corrections = 0;
+    for (const Estimate& e : track) yaw_corrections += (e.flags & kFlagYawCorrection) ? 1u : 0u;
+    EXPECT_GT(yaw_corrections, 500u);  // ~100 Hz of compass updates over 6 s
+    std::printf("[measured] turn %+.0f deg with compass: yaw error %.3f mrad (bound %.1f)\n",
+                GetParam() / kDeg, 1e3 * err, 1e3 * bound);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(ThesisTurns, EskfTurn, ::testing::Values(90.0 * kDeg, -90.0 * kDeg));
+
+TEST(Eskf, SmoothingReducesThePositionErrorOfAMove) {
+  // GIVEN the X+ move for 5 seeds fixed in advance, with the residual bias of a calibrated part
+  // (3-5 mg) and no compass: then the error is the noise-driven, observable part that a
+  // smoother can act on. (With 25 mg of horizontal bias and the compass the error is dominated
+  // by the geometry above, which no smoother can see: measured mean RMS 6.9 mm either way.)
+  double sum_fwd = 0.0, sum_smo = 0.0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    SimulationSettings st = mpu9250_run(seed);
+    st.imu.accel_bias_b = Vec3(0.03, -0.02, 0.05);
+    const SyntheticRun run = simulate(scenarios::linear_move(Vec3(0.2, 0, 0)), st);
+    EskfSettings forward_only;
+    forward_only.smoothing = false;
+    forward_only.use_magnetometer = false;
+    EskfSettings smoothing = forward_only;
+    smoothing.smoothing = true;
+    const auto fwd = run_eskf(run, st, forward_only);
+    EskfEstimator eskf(smoothing);
+    const auto smo = replay(eskf, run, st.context(), kRestS);
+    EXPECT_GE(eskf.smoothed_segment_count(), 2u);
+    // WHEN the RMS position error over the move and the rest after it is compared
+    const double e_fwd = rms_position_error(fwd, run, 2.0, 6.0);
+    const double e_smo = rms_position_error(smo, run, 2.0, 6.0);
+    sum_fwd += e_fwd;
+    sum_smo += e_smo;
+    std::printf("[measured] move X+ seed %llu: RMS position error forward %.2f mm, smoothed "
+                "%.2f mm\n",
+                static_cast<unsigned long long>(seed), 1e3 * e_fwd, 1e3 * e_smo);
+  }
+  // THEN the smoother (which uses the ZUPTs after the move for the whole move) is better on
+  // average: RTS minimises the expected error given the segment's data, not every draw's
+  EXPECT_LT(sum_smo, sum_fwd);
+}
+
+TEST(Eskf, SmoothingRepairsTheMoveAndTurnWhereTheBiasShowsUp) {
+  // GIVEN experiment 7 (0.2 m along x while turning +90 deg) with datasheet biases: the turn
+  // separates the 29 mg horizontal accelerometer bias from the tilt it hid in, so the forward
+  // filter learns it only at the rest after the move
+  const SimulationSettings st = mpu9250_run(3);
+  const SyntheticRun run = simulate(scenarios::move_and_turn(Vec3(0.2, 0, 0), 90.0 * kDeg), st);
+  EskfSettings forward_only;
+  forward_only.smoothing = false;
+  const auto fwd = run_eskf(run, st, forward_only);
+  const auto smo = run_eskf(run, st);
+  const double e_fwd = rms_position_error(fwd, run, 2.0, 6.0);
+  const double e_smo = rms_position_error(smo, run, 2.0, 6.0);
+  // THEN smoothing lowers the error, and the yaw is right to the compass's tilt sensitivity
+  // (tan(I) |b_h| / g = 47 mrad at most: the turn separates bias from tilt only partly) plus
+  // the 5 mrad gyro bound of the turn test
+  EXPECT_LT(e_smo, e_fwd);
+  const double b_h = st.imu.accel_bias_b.head<2>().norm();
+  EXPECT_NEAR(wrap_pi(smo.back().rpy.z() - yaw_of(run.truth.back().q_nb)), 0.0,
+              std::tan(st.field.inclination_rad) * b_h / kG + 5e-3);
+  std::printf("[measured] move+turn: RMS position error forward %.2f mm, smoothed %.2f mm; end "
+              "error forward %.2f mm, smoothed %.2f mm\n",
+              1e3 * e_fwd, 1e3 * e_smo, 1e3 * (fwd.back().p_n - run.truth.back().p_n).norm(),
+              1e3 * (smo.back().p_n - run.truth.back().p_n).norm());
+}
+
+TEST(Eskf, SmoothedEstimatesAreFlaggedAndSmoothingCanBeTurnedOff) {
+  const SimulationSettings st = mpu9250_run(9);
+  const SyntheticRun run = simulate(scenarios::linear_move(Vec3(0, 0.2, 0)), st);
+  const auto smo = run_eskf(run, st);
+  for (const Estimate& e : smo) ASSERT_NE(e.flags & kFlagSmoothed, 0u);
+  EskfSettings off;
+  off.smoothing = false;
+  const auto fwd = run_eskf(run, st, off);
+  for (const Estimate& e : fwd) ASSERT_EQ(e.flags & kFlagSmoothed, 0u);
+  // The last sample ends a segment, where the smoother starts from the filter: equal.
+  EXPECT_LT((smo.back().p_n - fwd.back().p_n).norm(), 1e-12);
+}
+
+TEST(Eskf, BadInputYieldsFlagsNotCrashes) {
+  // GIVEN a move with a NaN sample, a sample that goes back in time, a NaN magnetometer
+  // sample, a 0.1 s gap and an infinite gyro reading
+  const SimulationSettings st = mpu9250_run(5);
+  SyntheticRun run = simulate(scenarios::linear_move(Vec3(0.2, 0, 0)), st);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EskfEstimator eskf;
+  eskf.initialise(st.context(), run.rest_window(kRestS));
+  std::vector<Estimate> track;
+  std::uint32_t seen = 0;
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < run.imu.size(); ++k) {
+    while (j < run.mag.size() && run.mag[j].t_s <= run.imu[k].t_s) {
+      MagSample m = run.mag[j++];
+      if (j == 300) m.m_b.x() = nan;
+      eskf.add_mag(m);
+    }
+    if (k >= 2500 && k < 2550) continue;  // a 0.1 s gap mid-move
+    ImuSample s = run.imu[k];
+    if (k == 1500) s.specific_force_b.y() = nan;
+    if (k == 1800) s.omega_b.z() = std::numeric_limits<double>::infinity();
+    if (k == 2000) s.t_s -= 0.01;  // back in time
+    track.push_back(eskf.add_imu(s));
+    seen |= track.back().flags;
+  }
+  eskf.finish(track);
+  // THEN every problem shows as its flag, nothing is NaN, and the estimator kept going
+  EXPECT_NE(seen & kFlagInvalidInput, 0u);
+  EXPECT_NE(seen & kFlagMagRejected, 0u);
+  EXPECT_NE(seen & kFlagTimeGap, 0u);
+  EXPECT_EQ(eskf.rejected_imu_samples(), 3u);
+  EXPECT_EQ(eskf.rejected_mag_samples(), 1u);
+  for (const Estimate& e : track) {
+    ASSERT_TRUE(e.p_n.allFinite() && e.v_n.allFinite() && e.q_nb.coeffs().allFinite());
+  }
+  EXPECT_TRUE(eskf.covariance().allFinite());
+  // and, the gap being mid-move, the end position is still within a few centimetres
+  EXPECT_LT((track.back().p_n - run.truth.back().p_n).norm(), 0.05);
+}
+
+TEST(Eskf, ADisturbedMagnetometerIsRejectedAndLeavesTheYawAlone) {
+  // GIVEN a rest then a 90 deg turn, where from 3 s on a nearby motor doubles the field and
+  // skews it by 60 deg
+  const SimulationSettings st = mpu9250_run(8);
+  SyntheticRun run = simulate(scenarios::yaw_turn(90.0 * kDeg), st);
+  const Eigen::AngleAxisd skew_field(60.0 * kDeg, Vec3::UnitZ());
+  for (MagSample& m : run.mag) {
+    if (m.t_s >= 3.0) m.m_b = 2.0 * (skew_field * m.m_b);
+  }
+  EskfEstimator eskf;
+  const auto track = replay(eskf, run, st.context(), kRestS);
+  // THEN those samples are flagged as rejected (field magnitude vs the WMM total intensity)
+  // (one flag per rejected sample: each lands on the next IMU estimate, 5 per magnetometer
+  // sample at 500/100 Hz)
+  std::size_t rejected_flags = 0, disturbed = 0;
+  for (const Estimate& e : track) rejected_flags += (e.flags & kFlagMagRejected) ? 1u : 0u;
+  for (const MagSample& m : run.mag) disturbed += m.t_s >= 3.0 ? 1u : 0u;
+  EXPECT_EQ(rejected_flags, disturbed);
+  // and the yaw is the gyro's (bound of the turn test with compass: 5 mrad + tilt coupling,
+  // here the datasheet bias: tan(58 deg) * 29 mg = 47 mrad)
+  const double b_h = st.imu.accel_bias_b.head<2>().norm();
+  EXPECT_NEAR(wrap_pi(track.back().rpy.z() - 90.0 * kDeg), 0.0,
+              std::tan(st.field.inclination_rad) * b_h / kG + 5e-3);
+}
+
+TEST(Eskf, HotPathStateStaysSymmetricPositiveDefinite) {
+  // GIVEN the shaking table at 8.92 Hz (10.4 mm peak-to-peak, table 4.4) for 5 s
+  const SimulationSettings st = mpu9250_run(4);
+  const SyntheticRun run = simulate(scenarios::shake(8.92, 0.0104), st);
+  EskfEstimator eskf;
+  eskf.initialise(st.context(), run.rest_window(kRestS));
+  for (const ImuSample& s : run.imu) eskf.add_imu(s);
+  // THEN P is symmetric and positive definite (Joseph form) and the body ends where it began,
+  // within 5 sigma of the move budget over the 5 s of shaking (no ZUPT can help while it shakes;
+  // the net displacement is zero, so the bias geometry adds nothing)
+  const auto& P = eskf.covariance();
+  EXPECT_LT((P - P.transpose()).norm(), 1e-15);
+  EXPECT_EQ(Eigen::LLT<EskfEstimator::Mat15>(P).info(), Eigen::Success);
+  EXPECT_LT(eskf.state().p_n.norm(), 5.0 * move_error_sigma(2.0, 5.0));
+  std::printf("[measured] shake 8.92 Hz: end position error %.2f mm\n",
+              1e3 * eskf.state().p_n.norm());
+}
