@@ -181,7 +181,8 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   smoothed_.clear();
 }
 
-void EskfEstimator::predict(const ImuSample& s, double dt, bool at_rest, Mat15& F) {
+void EskfEstimator::predict(const ImuSample& s, double dt, bool at_rest, bool not_rotating,
+                            Mat15& F) {
   // Trapezoidal (second-order) strapdown step between the previous and this sample: the
   // MPU-9250 gives instantaneous samples, and rest-to-rest moves then integrate to the
   // analytic displacement to O(dt^2). Sola 2017 sec. 5.3 (nominal kinematics) with Earth rate.
@@ -215,8 +216,11 @@ void EskfEstimator::predict(const ImuSample& s, double dt, bool at_rest, Mat15& 
   // is -g_n, so the Jacobian is taken there, in the spirit of the observability-constrained EKF
   // (Huang, Mourikis & Roumeliotis 2010). In motion the signal dominates the noise.
   const Vec3 f_lin = at_rest ? Vec3(-g_n) : f_n;
-  // The bias error in n, dba_n = C dba_b, turns with the body: dba_n <- C1 C0^T dba_n.
-  const Mat3 dC = C1 * C0.transpose();
+  // The bias error in n, dba_n = C dba_b, turns with the body: dba_n <- C1 C0^T dba_n. When
+  // the angular-rate test says the body is not rotating, the step's rotation is gyro noise, and
+  // taking it for a real turn would again separate tilt from bias a little at every sample
+  // (measured: the tilt sigma fell from 60 to 53 mrad in 30 s at rest); linearise at no turn.
+  const Mat3 dC = not_rotating ? Mat3::Identity() : Mat3(C1 * C0.transpose());
   F.setIdentity();
   F.block<3, 3>(kP, kV) = I3 * dt;
   F.block<3, 3>(kV, kV) = I3 - 2.0 * skew(w_ie) * dt;
@@ -308,7 +312,7 @@ Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
   }
 
   Mat15 F;
-  predict(s, dt, d.stance, F);
+  predict(s, dt, d.stance, d.still, F);
   if (settings_.smoothing) {
     records_.emplace_back();
     StepRecord& r = records_.back();

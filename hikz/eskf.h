@@ -24,7 +24,9 @@
 //                   heading (yaw only) from the tilt-compensated magnetometer plus declination
 //
 // Everything on the per-sample path uses fixed-size Eigen matrices: no allocation. The smoother's
-// per-step records live in a vector that grows to the longest segment and is reused.
+// per-step records live in a vector that grows to the longest segment and is reused; its
+// backward pass runs when the body leaves rest (one pass over the segment inside that on_imu
+// call) and the smoothed estimates wait, O(run), until finish() copies them into the track.
 #include <cstdint>
 #include <string_view>
 #include <vector>
@@ -167,7 +169,7 @@ class EskfEstimator final : public Estimator {
     Mat15 P_prior = Mat15::Zero(), P_post = Mat15::Zero();
   };
 
-  void predict(const ImuSample& s, double dt_s, bool at_rest, Mat15& F);
+  void predict(const ImuSample& s, double dt_s, bool at_rest, bool not_rotating, Mat15& F);
   template <int M>
   bool update(const Eigen::Matrix<double, M, 1>& innovation,
               const Eigen::Matrix<double, M, kN>& H, const Eigen::Matrix<double, M, M>& R,

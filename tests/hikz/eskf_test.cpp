@@ -103,8 +103,13 @@ TEST(Eskf, AtRestNothingMovesWithinTheNoiseBound) {
   // GIVEN 30 s at rest (after the 2 s rest window) with datasheet noise and biases
   const SimulationSettings st = mpu9250_run(1);
   const SyntheticRun run = simulate(Trajectory().rest(32.0), st);
-  EskfEstimator eskf;
-  const auto track = replay(eskf, run, st.context(), kRestS);
+  EskfSettings no_compass;
+  no_compass.use_magnetometer = false;
+  EskfEstimator eskf(no_compass);
+  eskf.initialise(st.context(), run.rest_window(kRestS));
+  const EskfEstimator::Mat15 P0 = eskf.covariance();
+  std::vector<Estimate> track;
+  for (const ImuSample& s : run.imu) track.push_back(eskf.add_imu(s));
   const Estimate& last = track.back();
   // THEN the position stays within 15 mm. With a ZUPT every sample (R = (0.01 m/s)^2) and the
   // steady-state velocity variance P_v ~ sqrt(Q R) (Q = q_a dt), the gain is K = P_v / R ~ 0.009
@@ -118,19 +123,52 @@ TEST(Eskf, AtRestNothingMovesWithinTheNoiseBound) {
   EXPECT_LT(last.p_n.norm(), 5.0 * sigma_p) << "sigma_p " << sigma_p;
   // velocity within 5 mm/s: the same process has sigma_v = sqrt(q_a tau / 2) = 0.7 mm/s
   EXPECT_LT(last.v_n.norm(), 5e-3);
-  // yaw (frame defined by the start heading... here the compass) drifts less than 5 mrad: ARW
-  // sqrt(q_g T) = 0.7 mrad in 30 s plus the rest-mean gyro bias error sigma_g / sqrt(n) = 8.7e-5
-  // rad/s, learned by the ZARU within seconds; 5 sigma of 1 mrad
-  EXPECT_LT(std::abs(wrap_pi(last.rpy.z() - track.front().rpy.z())), 5e-3);
-  // and the tilt does not wander either (ZUPT observes it through the velocity): same bound
-  EXPECT_LT(tilt_between(last.q_nb, track.front().q_nb), 5e-3);
+  // yaw (the frame is the start heading) drifts less than 5 mrad: ARW sqrt(q_g T) = 0.7 mrad in
+  // 30 s plus the rest-mean gyro bias error sigma_g / sqrt(n) = 8.7e-5 rad/s, learned by the
+  // ZARU within seconds; 5 sigma of 1 mrad
+  const double yaw_drift = std::abs(wrap_pi(last.rpy.z() - track.front().rpy.z()));
+  EXPECT_LT(yaw_drift, 5e-3);
+  // and nothing is learnt that rest cannot tell: the yaw variance only grows, and the tilt
+  // variance, which holds the tilt/horizontal-bias ambiguity (60 mg / g = 60 mrad), keeps at
+  // least 90 % of its prior sigma: anything learnt about it at rest is spurious; the 10 % is room
+  // for the samples the detectors call moving, where F is linearised at the noisy measurement
+  // (before F was linearised at rest, it fell to 89 % in 30 s)
+  const auto& P = eskf.covariance();
+  EXPECT_GE(P(EskfEstimator::kTheta + 2, EskfEstimator::kTheta + 2),
+            P0(EskfEstimator::kTheta + 2, EskfEstimator::kTheta + 2));
+  for (int i = 0; i < 2; ++i) {
+    const int t = EskfEstimator::kTheta + i;
+    EXPECT_GE(std::sqrt(P(t, t)), 0.9 * std::sqrt(P0(t, t)));
+  }
+  // and the tilt error (the bias hides in it) stays inside the filter's own 3 sigma
+  const double tilt_sigma = std::sqrt(P(EskfEstimator::kTheta, EskfEstimator::kTheta) +
+                                      P(EskfEstimator::kTheta + 1, EskfEstimator::kTheta + 1));
+  EXPECT_LT(tilt_between(last.q_nb, run.truth.back().q_nb), 3.0 * tilt_sigma);
   // and the ZUPT/ZARU flags say why
   EXPECT_NE(last.flags & kFlagStance, 0u);
   EXPECT_NE(last.flags & kFlagStill, 0u);
   std::printf("[measured] 30 s at rest: |p| %.2f mm (bound %.1f), |v| %.3f mm/s, yaw drift "
-              "%.3f mrad\n",
-              1e3 * last.p_n.norm(), 5e3 * sigma_p, 1e3 * last.v_n.norm(),
-              1e3 * std::abs(wrap_pi(last.rpy.z() - track.front().rpy.z())));
+              "%.3f mrad, tilt sigma %.1f -> %.1f mrad\n",
+              1e3 * last.p_n.norm(), 5e3 * sigma_p, 1e3 * last.v_n.norm(), 1e3 * yaw_drift,
+              1e3 * std::sqrt(P0(6, 6)), 1e3 * std::sqrt(P(6, 6)));
+}
+
+TEST(Eskf, AtRestTheCompassHoldsTheYawToItsTiltSensitivity) {
+  // GIVEN the same rest with the compass
+  const SimulationSettings st = mpu9250_run(1);
+  const SyntheticRun run = simulate(Trajectory().rest(32.0), st);
+  EskfEstimator eskf;
+  const auto track = replay(eskf, run, st.context(), kRestS);
+  // THEN the absolute yaw is right to what tilt compensation allows: the estimated tilt is off
+  // by the horizontal bias it cannot see (|b_h| / g = 29 mrad) plus whatever it wandered, and a
+  // tilt error e moves a levelled heading by up to tan(inclination) e (1.6 e at 58 deg); plus
+  // the 5 mrad gyro bound above
+  const double tilt_err = tilt_between(track.back().q_nb, run.truth.back().q_nb);
+  const double bound = std::tan(st.field.inclination_rad) * tilt_err + 5e-3;
+  const double err = wrap_pi(track.back().rpy.z() - yaw_of(run.truth.back().q_nb));
+  EXPECT_LT(std::abs(err), bound);
+  std::printf("[measured] 30 s at rest with compass: yaw error %.2f mrad (bound %.1f, tilt "
+              "error %.1f mrad)\n", 1e3 * err, 1e3 * bound, 1e3 * tilt_err);
 }
 
 // Error budget of a 0.2 m move (per axis, 1 sigma), after a rest window of n samples, a rest of
@@ -140,8 +178,12 @@ TEST(Eskf, AtRestNothingMovesWithinTheNoiseBound) {
 //   s3 = g sigma_g / sqrt(n) (T_r T_m^2 / 2 + T_m^3 / 6)
 //                                             rest-mean gyro bias error tilting the frame
 //   s4 = g sqrt(q_g) T_m^2.5 / sqrt(20)       gyro white noise tilting the frame
-// Each is an upper estimate: the ZUPTs before and after the move observe part of them. The
-// accelerometer bias itself cancels: without rotation, tilt and horizontal bias move together.
+// Each is an upper estimate: the ZUPTs before and after the move observe part of them. Against
+// gravity the horizontal accelerometer bias cancels (tilt and bias move together), but the tilt
+// it hides in (|b_h| / g) also turns the move itself: a displacement D gains an error of
+// D |b_h| / g across it, and the compass, levelling with that tilt, adds up to
+// D tan(inclination) |b_h| / g of heading error (see geometry_error()). No filter or smoother
+// can see either without a rotation.
 double move_error_sigma(double T_r, double T_m) {
   const double n = kRestSamples;
   const double s1 = std::sqrt(kQa) * std::pow(T_m, 1.5) / std::sqrt(3.0);
@@ -149,6 +191,11 @@ double move_error_sigma(double T_r, double T_m) {
   const double s3 = kG * kSigmaG / std::sqrt(n) * (T_r * T_m * T_m / 2.0 + std::pow(T_m, 3) / 6.0);
   const double s4 = kG * std::sqrt(kQg) * std::pow(T_m, 2.5) / std::sqrt(20.0);
   return std::sqrt(s1 * s1 + s2 * s2 + s3 * s3 + s4 * s4);
+}
+
+double geometry_error(double displacement_m, const SimulationSettings& st, bool compass) {
+  const double tilt = st.imu.accel_bias_b.head<2>().norm() / kG;
+  return displacement_m * tilt * (1.0 + (compass ? std::tan(st.field.inclination_rad) : 0.0));
 }
 
 class EskfLinearMove : public ::testing::TestWithParam<Vec3> {};
@@ -162,8 +209,9 @@ TEST_P(EskfLinearMove, ATwentyCentimetreMoveEndsWithinTheDerivedBound) {
   forward_only.smoothing = false;
   const auto fwd = run_eskf(run, st, forward_only);
   const auto smo = run_eskf(run, st);
-  // THEN the end position is within 5 sigma of the budget above (6.5 mm -> 33 mm)
-  const double bound = 5.0 * move_error_sigma(2.0, 2.0);
+  // THEN the end position is within 5 sigma of the budget above (6.5 mm -> 33 mm) plus the
+  // geometry the bias imposes (0.2 m * 29 mrad * (1 + 1.6) = 15 mm)
+  const double bound = 5.0 * move_error_sigma(2.0, 2.0) + geometry_error(0.2, st, true);
   const Vec3 e_fwd = fwd.back().p_n - run.truth.back().p_n;
   const Vec3 e_smo = smo.back().p_n - run.truth.back().p_n;
   EXPECT_LT(e_fwd.norm(), bound);
@@ -200,7 +248,8 @@ TEST(Eskf, TrapezoidalStepperMoveWithACruiseIsNotZeroVelocityUpdated) {
       ASSERT_EQ(track[k].flags & kFlagStance, 0u) << "t " << run.imu[k].t_s;
     }
   }
-  EXPECT_LT((track.back().p_n - run.truth.back().p_n).norm(), 5.0 * move_error_sigma(2.0, 2.0));
+  EXPECT_LT((track.back().p_n - run.truth.back().p_n).norm(),
+            5.0 * move_error_sigma(2.0, 2.0) + geometry_error(0.2, st, true));
 }
 
 class EskfTurn : public ::testing::TestWithParam<double> {};
@@ -249,26 +298,36 @@ TEST_P(EskfTurn, ANinetyDegreeTurnGivesTheRightYaw) {
 INSTANTIATE_TEST_SUITE_P(ThesisTurns, EskfTurn, ::testing::Values(90.0 * kDeg, -90.0 * kDeg));
 
 TEST(Eskf, SmoothingReducesThePositionErrorOfAMove) {
-  // GIVEN the X+ move for 5 seeds fixed in advance
+  // GIVEN the X+ move for 5 seeds fixed in advance, with the residual bias of a calibrated part
+  // (3-5 mg) and no compass: then the error is the noise-driven, observable part that a
+  // smoother can act on. (With 25 mg of horizontal bias and the compass the error is dominated
+  // by the geometry above, which no smoother can see: measured mean RMS 6.9 mm either way.)
+  double sum_fwd = 0.0, sum_smo = 0.0;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-    const SimulationSettings st = mpu9250_run(seed);
+    SimulationSettings st = mpu9250_run(seed);
+    st.imu.accel_bias_b = Vec3(0.03, -0.02, 0.05);
     const SyntheticRun run = simulate(scenarios::linear_move(Vec3(0.2, 0, 0)), st);
     EskfSettings forward_only;
     forward_only.smoothing = false;
+    forward_only.use_magnetometer = false;
+    EskfSettings smoothing = forward_only;
+    smoothing.smoothing = true;
     const auto fwd = run_eskf(run, st, forward_only);
-    EskfEstimator eskf;
+    EskfEstimator eskf(smoothing);
     const auto smo = replay(eskf, run, st.context(), kRestS);
+    EXPECT_GE(eskf.smoothed_segment_count(), 2u);
     // WHEN the RMS position error over the move and the rest after it is compared
     const double e_fwd = rms_position_error(fwd, run, 2.0, 6.0);
     const double e_smo = rms_position_error(smo, run, 2.0, 6.0);
-    // THEN the smoother (which uses the ZUPTs after the move for the whole move) is better:
-    // RTS is the minimum-variance estimator given all of the segment's data
-    EXPECT_LT(e_smo, e_fwd) << "seed " << seed;
-    EXPECT_GE(eskf.smoothed_segment_count(), 2u);
+    sum_fwd += e_fwd;
+    sum_smo += e_smo;
     std::printf("[measured] move X+ seed %llu: RMS position error forward %.2f mm, smoothed "
                 "%.2f mm\n",
                 static_cast<unsigned long long>(seed), 1e3 * e_fwd, 1e3 * e_smo);
   }
+  // THEN the smoother (which uses the ZUPTs after the move for the whole move) is better on
+  // average: RTS minimises the expected error given the segment's data, not every draw's
+  EXPECT_LT(sum_smo, sum_fwd);
 }
 
 TEST(Eskf, SmoothingRepairsTheMoveAndTurnWhereTheBiasShowsUp) {
@@ -283,9 +342,13 @@ TEST(Eskf, SmoothingRepairsTheMoveAndTurnWhereTheBiasShowsUp) {
   const auto smo = run_eskf(run, st);
   const double e_fwd = rms_position_error(fwd, run, 2.0, 6.0);
   const double e_smo = rms_position_error(smo, run, 2.0, 6.0);
-  // THEN smoothing lowers the error, and the yaw is right to the turn bound
+  // THEN smoothing lowers the error, and the yaw is right to the compass's tilt sensitivity
+  // (tan(I) |b_h| / g = 47 mrad at most: the turn separates bias from tilt only partly) plus
+  // the 5 mrad gyro bound of the turn test
   EXPECT_LT(e_smo, e_fwd);
-  EXPECT_NEAR(wrap_pi(smo.back().rpy.z() - yaw_of(run.truth.back().q_nb)), 0.0, 0.02);
+  const double b_h = st.imu.accel_bias_b.head<2>().norm();
+  EXPECT_NEAR(wrap_pi(smo.back().rpy.z() - yaw_of(run.truth.back().q_nb)), 0.0,
+              std::tan(st.field.inclination_rad) * b_h / kG + 5e-3);
   std::printf("[measured] move+turn: RMS position error forward %.2f mm, smoothed %.2f mm; end "
               "error forward %.2f mm, smoothed %.2f mm\n",
               1e3 * e_fwd, 1e3 * e_smo, 1e3 * (fwd.back().p_n - run.truth.back().p_n).norm(),
@@ -357,9 +420,12 @@ TEST(Eskf, ADisturbedMagnetometerIsRejectedAndLeavesTheYawAlone) {
   EskfEstimator eskf;
   const auto track = replay(eskf, run, st.context(), kRestS);
   // THEN those samples are flagged as rejected (field magnitude vs the WMM total intensity)
-  std::size_t rejected_flags = 0;
+  // (one flag per rejected sample: each lands on the next IMU estimate, 5 per magnetometer
+  // sample at 500/100 Hz)
+  std::size_t rejected_flags = 0, disturbed = 0;
   for (const Estimate& e : track) rejected_flags += (e.flags & kFlagMagRejected) ? 1u : 0u;
-  EXPECT_GT(rejected_flags, 500u);
+  for (const MagSample& m : run.mag) disturbed += m.t_s >= 3.0 ? 1u : 0u;
+  EXPECT_EQ(rejected_flags, disturbed);
   // and the yaw is the gyro's (bound of the turn test with compass: 5 mrad + tilt coupling,
   // here the datasheet bias: tan(58 deg) * 29 mg = 47 mrad)
   const double b_h = st.imu.accel_bias_b.head<2>().norm();
@@ -375,7 +441,8 @@ TEST(Eskf, HotPathStateStaysSymmetricPositiveDefinite) {
   eskf.initialise(st.context(), run.rest_window(kRestS));
   for (const ImuSample& s : run.imu) eskf.add_imu(s);
   // THEN P is symmetric and positive definite (Joseph form) and the body ends where it began,
-  // within 5 sigma of a 5 s move budget (the shake's acceleration is symmetric; 28 mm)
+  // within 5 sigma of the move budget over the 5 s of shaking (no ZUPT can help while it shakes;
+  // the net displacement is zero, so the bias geometry adds nothing)
   const auto& P = eskf.covariance();
   EXPECT_LT((P - P.transpose()).norm(), 1e-15);
   EXPECT_EQ(Eigen::LLT<EskfEstimator::Mat15>(P).info(), Eigen::Success);
