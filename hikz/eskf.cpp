@@ -1,5 +1,7 @@
 #include "hikz/eskf.h"
 
+#include "hikz/heading.h"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -15,16 +17,6 @@ using Mat15 = EskfEstimator::Mat15;
 using Vec15 = EskfEstimator::Vec15;
 constexpr int kP = EskfEstimator::kP, kV = EskfEstimator::kV, kTheta = EskfEstimator::kTheta,
               kBa = EskfEstimator::kBa, kBg = EskfEstimator::kBg;
-
-// TODO: switch to hikz::heading_from_magnetometer (hikz/heading.h) once heading.cpp lands on
-// main; this is the same corrected thesis eq. 2.58: the field levelled with roll and pitch only,
-// H_c = atan2(-m_y_h, m_x_h) + declination.
-Vec3 level_field(const Vec3& m_b, double roll_rad, double pitch_rad) {
-  return dcm_from_euler(Vec3(roll_rad, pitch_rad, 0.0)) * m_b;
-}
-double heading_from_level_field(const Vec3& m_level, double declination_rad) {
-  return wrap_pi(std::atan2(-m_level.y(), m_level.x()) + declination_rad);
-}
 
 bool field_magnitude_plausible(const Vec3& m_b, double field_strength_T, double tolerance) {
   if (!(field_strength_T > 0.0)) return true;  // unknown site field: cannot judge
@@ -114,7 +106,7 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
       ++m_count;
     }
     if (m_count > 0) {
-      const Vec3 m_level = level_field(m_sum / static_cast<double>(m_count), roll, pitch);
+      const Vec3 m_level = level_magnetic_field(m_sum / static_cast<double>(m_count), roll, pitch);
       if (m_level.head<2>().norm() > settings_.mag_min_horizontal_fraction * m_level.norm()) {
         yaw = heading_from_level_field(m_level, ctx.declination_rad);
         heading_aided_ = true;
@@ -355,7 +347,7 @@ bool EskfEstimator::on_mag(const MagSample& s) {
   }
   const Mat3 C = x_.q_nb.toRotationMatrix();
   const Vec3 rpy = euler_from_dcm(C);
-  const Vec3 m_level = level_field(s.m_b, rpy.x(), rpy.y());
+  const Vec3 m_level = level_magnetic_field(s.m_b, rpy.x(), rpy.y());
   if (m_level.head<2>().norm() < settings_.mag_min_horizontal_fraction * m_level.norm()) {
     return false;
   }

@@ -79,10 +79,12 @@ struct EskfSettings {
   /// p = 0.001). An accelerometer-based detector cannot see constant velocity (the middle of a
   /// minimum-jerk move, a trapezoidal cruise); the filter's own velocity can.
   double zupt_gate_chi2 = 16.27;
-  /// After this long of uninterrupted stance decisions the ZUPT is applied even if gated: longer
-  /// than any constant-velocity stretch of a 0.2 m table move, so a filter that has become
-  /// overconfident cannot lock itself out of zero-velocity aiding for good.
-  double zupt_force_after_s = 1.0;
+  /// After this long of uninterrupted stance decisions the ZUPT is applied even if gated, so a
+  /// filter that has become overconfident cannot lock itself out of zero-velocity aiding for
+  /// good. It must be longer than any constant-velocity cruise the tables perform: the whole
+  /// 0.2 m travel at a slow 0.05 m/s is a 4 s cruise (1 s was too short: a 0.1 m/s S-curve move
+  /// cruises for 1 s, and forcing its ZUPT zeroed a true 0.1 m/s).
+  double zupt_force_after_s = 5.0;
   /// ZARU noise per sample, rad/s; <= 0 takes the gyro's per-sample sigma (from the rest
   /// window when the detector is calibrated, else from gyro_noise_density at the sample rate).
   double zaru_rate_sigma_radps = 0.0;

@@ -17,7 +17,10 @@ Vec3 level_magnetic_field(const Vec3& m_b, double roll_rad, double pitch_rad) {
 }
 
 double heading_from_magnetometer(const Vec3& m_b, double roll_rad, double pitch_rad, double declination_rad) {
-  const Vec3 m_h = level_magnetic_field(m_b, roll_rad, pitch_rad);
+  return heading_from_level_field(level_magnetic_field(m_b, roll_rad, pitch_rad), declination_rad);
+}
+
+double heading_from_level_field(const Vec3& m_h, double declination_rad) {
   // m_h = Rz(yaw)^T (H cos D, H sin D, Z): its y is -H sin(yaw - D), its x H cos(yaw - D), so
   // atan2(-m_y, m_x) is the magnetic heading and the declination is added to the angle
   // (corrected thesis eq. 2.58, which adds it to m_y). A zero horizontal field gives 0 + D.

@@ -2,12 +2,13 @@
 
 #include <algorithm>
 
+#include "hikz/eskf.h"
 #include "hikz/thesis_pipeline.h"
 
 namespace hikz {
 
 const std::vector<std::string>& pipeline_names() {
-  static const std::vector<std::string> names = {"strapdown", "ikz", "ikz_cf", "hikz"};
+  static const std::vector<std::string> names = {"strapdown", "ikz", "ikz_cf", "hikz", "eskf"};
   return names;
 }
 
@@ -16,6 +17,7 @@ std::unique_ptr<Estimator> make_estimator(std::string_view name) {
   if (name == "ikz") return std::make_unique<ThesisPipeline>(ThesisPipelineSettings::ikz());
   if (name == "ikz_cf") return std::make_unique<ThesisPipeline>(ThesisPipelineSettings::ikz_cf());
   if (name == "hikz") return std::make_unique<ThesisPipeline>(ThesisPipelineSettings::hikz());
+  if (name == "eskf") return std::make_unique<EskfEstimator>(EskfSettings{});
   std::string known;
   for (const auto& n : pipeline_names()) known += (known.empty() ? "" : ", ") + n;
   throw EstimatorError("unknown pipeline '" + std::string(name) + "' (known: " + known + ")");

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "hikz/imu_noise.h"
+
 namespace rig::sim {
 
 TriadErrorModel::TriadErrorModel(const InertialSensorErrors& e, std::mt19937_64& rng) : e_(e) {
@@ -20,9 +22,9 @@ Vec3 TriadErrorModel::apply(const Vec3& ideal, double dt, std::mt19937_64& rng) 
   // Exact discretisation of the Gauss-Markov process: x' = phi x + sigma sqrt(1 - phi^2) w.
   const double phi = std::exp(-dt / e_.bias_correlation_s);
   const double gm_drive = e_.bias_instability_sigma * std::sqrt(1.0 - phi * phi);
-  // Per-sample sigma such that the integrated noise has random walk = density (IEEE Std 952),
-  // so the Allan deviation of the output at tau is density / sqrt(tau).
-  const double white = e_.noise_density / std::sqrt(dt);
+  // The datasheet density is one-sided: each sample of noise filling the Nyquist band has
+  // sigma = N sqrt(f_s / 2) (hikz/imu_noise.h), and the Allan deviation is N / sqrt(2 tau).
+  const double white = hikz::per_sample_sigma(e_.noise_density, 1.0 / dt);
   Vec3 out;
   for (int i = 0; i < 3; ++i) {
     gm_(i) = phi * gm_(i) + gm_drive * n01_(rng);

@@ -252,6 +252,23 @@ TEST(Eskf, TrapezoidalStepperMoveWithACruiseIsNotZeroVelocityUpdated) {
             5.0 * move_error_sigma(2.0, 2.0) + geometry_error(0.2, st, true));
 }
 
+TEST(Eskf, AMoveWithALongCruiseIsNotZeroVelocityUpdated) {
+  // GIVEN a trapezoidal move: 0.2 m in 3 s, 1.5 s of it at a constant 0.089 m/s (ramps at
+  // 0.18 m/s^2). A forced ZUPT after 1 s of stance decisions once zeroed such a cruise.
+  const SimulationSettings st = mpu9250_run(44);
+  const SyntheticRun run = simulate(
+      scenarios::linear_move(Vec3(0.2, 0, 0), 3.0, 2.0, 2.0, ProfileShape::kTrapezoidal), st);
+  const auto track = run_eskf(run, st);
+  // THEN no stance is applied while the table moves, and the move ends within the bound
+  for (std::size_t k = 0; k < track.size(); ++k) {
+    if (run.truth[k].v_n.norm() > 0.01) {
+      ASSERT_EQ(track[k].flags & kFlagStance, 0u) << "t " << run.imu[k].t_s;
+    }
+  }
+  EXPECT_LT((track.back().p_n - run.truth.back().p_n).norm(),
+            5.0 * move_error_sigma(2.0, 3.0) + geometry_error(0.2, st, true));
+}
+
 class EskfTurn : public ::testing::TestWithParam<double> {};
 
 TEST_P(EskfTurn, ANinetyDegreeTurnGivesTheRightYaw) {
