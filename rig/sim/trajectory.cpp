@@ -34,6 +34,7 @@ Segment& Trajectory::append(Segment s) {
   s.start_s = duration();
   s.p0_n = end_position();
   s.yaw0_rad = end_yaw();
+  s.tilt0_rad = end_tilt();
   segments_.push_back(std::move(s));
   return segments_.back();
 }
@@ -47,9 +48,15 @@ Vec3 Trajectory::end_position() const {
 }
 
 double Trajectory::end_yaw() const {
-  if (segments_.empty()) return 0.0;
+  if (segments_.empty()) return heading_rad_;
   const Segment& s = segments_.back();
   return s.yaw0_rad + (s.rotation ? s.rotation->distance() : 0.0);
+}
+
+Vec3 Trajectory::end_tilt() const {
+  if (segments_.empty()) return Vec3::Zero();
+  const Segment& s = segments_.back();
+  return s.tilt ? s.tilt_end_rad : s.tilt0_rad;
 }
 
 double Trajectory::duration() const {
@@ -102,6 +109,23 @@ Trajectory& Trajectory::move_turn(const Vec3& dir, double dist, double v, double
   return *this;
 }
 
+Trajectory& Trajectory::tilt(double roll, double pitch, double w, double alpha, ProfileShape shape,
+                             std::string label) {
+  const Vec3 from = end_tilt(), to(roll, pitch, 0.0);
+  const double angle = std::max(std::abs(to.x() - from.x()), std::abs(to.y() - from.y()));
+  Segment s;
+  s.kind = SegmentKind::kMotion;
+  s.label = std::move(label);
+  s.tilt_end_rad = to;
+  if (angle > 0.0) {
+    // A unit profile whose speed and acceleration limits map to the larger of the two angles.
+    s.tilt.emplace(1.0, w / angle, alpha / angle, shape);
+    s.duration_s = s.tilt->duration();
+  }
+  append(std::move(s));
+  return *this;
+}
+
 Trajectory& Trajectory::sine(const Vec3& axis, double f, double amplitude, double cycles,
                              double ramp, std::string label) {
   if (!(f > 0) || !(cycles > 0)) throw std::invalid_argument("sine needs frequency > 0 and cycles > 0");
@@ -124,11 +148,18 @@ hikz::MotionState Trajectory::at(double t) const {
   for (const auto& s : segments_) {
     if (t >= s.start_s) seg = &s;
   }
-  double yaw = 0.0, yaw_rate = 0.0;
+  double yaw = heading_rad_, yaw_rate = 0.0;
+  Vec3 tilt = Vec3::Zero(), tilt_rate = Vec3::Zero();
   if (seg) {
     const double u = std::min(t - seg->start_s, seg->duration_s);
     m.p_n = seg->p0_n;
     yaw = seg->yaw0_rad;
+    tilt = seg->tilt0_rad;
+    if (seg->tilt) {
+      const ProfileSample r = seg->tilt->at(u);
+      tilt = seg->tilt0_rad + (seg->tilt_end_rad - seg->tilt0_rad) * r.s;
+      if (t - seg->start_s < seg->duration_s) tilt_rate = (seg->tilt_end_rad - seg->tilt0_rad) * r.v;
+    }
     if (seg->translation) {
       const ProfileSample p = seg->translation->at(u);
       m.p_n += seg->direction_n * p.s;
@@ -149,9 +180,16 @@ hikz::MotionState Trajectory::at(double t) const {
       m.a_n = seg->sine_axis_n * x.a;
     }
   }
-  const Quat q_np(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
+  // Platform attitude C_np = Rz(yaw) Ry(pitch) Rx(roll): the rotary plate turns about the
+  // vertical, the tilt stage tilts under it. Its rate in p from the ZYX Euler rates (exact).
+  const double r = tilt.x(), p = tilt.y();
+  const Quat q_np = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())) *
+                    Quat(Eigen::AngleAxisd(p, Vec3::UnitY())) * Quat(Eigen::AngleAxisd(r, Vec3::UnitX()));
+  const double rd = tilt_rate.x(), pd = tilt_rate.y(), yd = yaw_rate;
+  const Vec3 omega_np_p(rd - yd * std::sin(p), pd * std::cos(r) + yd * std::cos(p) * std::sin(r),
+                        -pd * std::sin(r) + yd * std::cos(p) * std::cos(r));
   m.q_nb = (q_np * q_pb_).normalized();
-  m.omega_nb_b = q_pb_.conjugate() * Vec3(0.0, 0.0, yaw_rate);
+  m.omega_nb_b = q_pb_.conjugate() * omega_np_p;
   return m;
 }
 

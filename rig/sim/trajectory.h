@@ -29,15 +29,22 @@ struct Segment {
   // kSine: x(t) = A w(t) sin(2 pi f t) along sine_axis_n, w a raised-cosine ramp in and out.
   Vec3 sine_axis_n = Vec3::UnitX();
   double frequency_hz = 0.0, amplitude_m = 0.0, ramp_s = 0.0;
+  // kMotion: a tilt of the stage from (roll, pitch) at the start to tilt_end_rad, along a unit
+  // profile (distance 1).
+  std::optional<MotionProfile> tilt;
+  Vec3 tilt_end_rad = Vec3::Zero();
   // State of the table at the segment's start.
   Vec3 p0_n = Vec3::Zero();
   double yaw0_rad = 0.0;
+  Vec3 tilt0_rad = Vec3::Zero();  ///< roll, pitch of the tilt stage (z unused)
 };
 
 class Trajectory {
  public:
   /// mount_pb: rotation from the IMU body to the platform (identity: body axes = table axes).
-  explicit Trajectory(const Quat& q_platform_body = Quat::Identity()) : q_pb_(q_platform_body) {}
+  /// heading_rad: heading of the table's x axis from true North at the start.
+  explicit Trajectory(const Quat& q_platform_body = Quat::Identity(), double heading_rad = 0.0)
+      : q_pb_(q_platform_body), heading_rad_(heading_rad) {}
 
   Trajectory& rest(double duration_s, std::string label = "rest");
   Trajectory& move(const Vec3& direction_n, double distance_m, double v_max_mps, double a_max_mps2,
@@ -49,6 +56,9 @@ class Trajectory {
                         double a_max_mps2, double angle_rad, double rate_max_radps,
                         double accel_max_radps2, ProfileShape shape = ProfileShape::kSCurve,
                         std::string label = "move_turn");
+  /// Tilts the stage to an absolute roll and pitch (rad) with a rate-limited profile.
+  Trajectory& tilt(double roll_rad, double pitch_rad, double rate_max_radps, double accel_max_radps2,
+                   ProfileShape shape = ProfileShape::kSCurve, std::string label = "tilt");
   /// A sine dwell of `cycles` full periods (ramps included in the count) along axis_n.
   Trajectory& sine(const Vec3& axis_n, double frequency_hz, double amplitude_m, double cycles,
                    double ramp_s, std::string label = "sine");
@@ -62,8 +72,10 @@ class Trajectory {
   Segment& append(Segment s);
   Vec3 end_position() const;
   double end_yaw() const;
+  Vec3 end_tilt() const;
 
   Quat q_pb_;
+  double heading_rad_ = 0.0;
   std::vector<Segment> segments_;
 };
 
