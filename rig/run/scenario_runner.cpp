@@ -1,0 +1,166 @@
+#include "rig/run/scenario_runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <numbers>
+
+#include "hikz/pipelines.h"
+#include "rig/run/run_writer.h"
+#include "rig/scoring/scorer.h"
+#include "rig/version.h"
+
+namespace rig::run {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+std::string utc_now() {
+  const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+nlohmann::json score_json(const scoring::AlgorithmScore& score, std::string& outcome) {
+  nlohmann::json metrics = nlohmann::json::object();
+  bool any_fail = false;
+  for (const auto& m : score.metrics) {
+    nlohmann::json j = {{"value", number_or_null(m.metric.value)}, {"unit", m.metric.unit},
+                        {"verdict", scoring::to_string(m.verdict)}};
+    j["min"] = m.min ? nlohmann::json(*m.min) : nlohmann::json(nullptr);
+    j["max"] = m.max ? nlohmann::json(*m.max) : nlohmann::json(nullptr);
+    any_fail |= m.verdict == scoring::Verdict::kFail;
+    metrics[m.metric.name] = j;
+  }
+  outcome = any_fail ? "FAIL" : "PASS";
+  return metrics;
+}
+}  // namespace
+
+RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repetition, const RunOptions& opt) {
+  const auto t_start = Clock::now();
+  const std::uint64_t seed = sc.seed + static_cast<std::uint64_t>(repetition);
+  RunResult result;
+  nlohmann::json& rec = result.record;
+  rec["schema"] = "hikz-rig/run-record";
+  rec["schema_version"] = kRunRecordSchemaVersion;
+  rec["started_utc"] = utc_now();
+  rec["software"] = {{"name", "rig"}, {"version", software_version()}};
+  rec["scenario"] = {{"name", sc.name}, {"file", sc.file}, {"description", sc.description},
+                     {"schema_version", sc.schema_version}};
+  rec["repetition"] = repetition;
+  rec["seed"] = seed;
+  rec["rig"] = {{"kind", rig.kind()}};
+  std::string run_id;
+  if (opt.write_files) {
+    std::filesystem::create_directories(opt.results_dir);
+    run_id = make_run_id(opt.results_dir, sc.name, repetition, seed);
+    result.dir = opt.results_dir / run_id;
+    std::filesystem::create_directories(result.dir);
+  }
+  rec["run_id"] = run_id;
+
+  auto finish = [&](const std::string& outcome, const std::string& reason) {
+    result.outcome = outcome;
+    rec["outcome"] = outcome;
+    rec["reason"] = reason;
+    rec["finished_utc"] = utc_now();
+    rec["timing"]["total_s"] = seconds_since(t_start);
+    if (opt.write_files) write_file_atomically(result.dir / "record.json", rec.dump(2) + "\n");
+    return result;
+  };
+
+  RunRecording run;
+  try {
+    const auto t0 = Clock::now();
+    run = rig.execute(sc, seed);
+    rec["timing"]["execute_s"] = seconds_since(t0);
+  } catch (const std::exception& e) {
+    return finish("ERROR", std::string("the rig failed: ") + e.what());
+  }
+  rec["rig"]["info"] = run.rig_info;
+  const env::Environment environment = env::make_environment(sc.site);
+  rec["site"] = {{"name", sc.site.name},
+                 {"latitude_deg", sc.site.latitude_deg},
+                 {"longitude_deg", sc.site.longitude_deg},
+                 {"height_m", sc.site.height_m},
+                 {"decimal_year", sc.site.decimal_year},
+                 {"gravity_mps2", environment.gravity_mps2},
+                 {"declination_deg", environment.field.declination_rad * kDeg},
+                 {"inclination_deg", environment.field.inclination_rad * kDeg},
+                 {"field_uT", environment.field.total_T * 1e6}};
+  nlohmann::json steps = nlohmann::json::array();
+  for (const auto& s : run.steps)
+    steps.push_back({{"kind", s.kind}, {"label", s.label}, {"start_s", s.start_s}, {"end_s", s.end_s},
+                     {"commanded", s.commanded}, {"executed", s.executed}});
+  rec["steps"] = steps;
+  rec["recording"] = {{"imu_samples", run.data.imu.size()},
+                      {"mag_samples", run.data.mag.size()},
+                      {"rest_window_s", {run.data.rest.begin_s, run.data.rest.end_s}}};
+
+  const auto t_est = Clock::now();
+  std::string overall = "PASS";
+  std::string reason;
+  nlohmann::json algorithms = nlohmann::json::object();
+  nlohmann::json files = {{"imu", "imu.csv"}, {"mag", "mag.csv"}, {"truth", "truth.csv"}};
+  try {
+    const hikz::NavigationContext ctx = environment.navigation_context();
+    for (const auto& name : sc.algorithms) {
+      std::vector<scoring::Metric> metrics;
+      if (name == "shm") {
+        metrics = scoring::score_shm(run);
+      } else {
+        auto est = hikz::make_estimator(name);
+        const auto track = hikz::run_offline(*est, ctx, run.data.imu, run.data.mag, run.data.rest);
+        metrics = scoring::score_track(run, track);
+        if (opt.write_files && opt.write_series) {
+          const std::string file = "estimates_" + name + ".csv";
+          write_file_atomically(result.dir / file, estimates_csv(track));
+          files["estimates"][name] = file;
+        }
+      }
+      const auto score = scoring::judge(name, metrics, sc.limits);
+      std::string outcome;
+      nlohmann::json mj = score_json(score, outcome);
+      // A limit on a metric this algorithm does not produce is a scenario mistake: say so.
+      for (const auto& l : sc.limits) {
+        if ((l.algorithm == name || l.algorithm == "*") && !score.find(l.metric)) {
+          outcome = "FAIL";
+          mj[l.metric] = {{"value", nullptr}, {"unit", ""}, {"verdict", "MISSING"}};
+          reason += "limit on '" + l.metric + "' for " + name + ": no such metric; ";
+        }
+      }
+      if (outcome == "FAIL") overall = "FAIL";
+      algorithms[name] = {{"outcome", outcome}, {"metrics", mj}};
+    }
+  } catch (const std::exception& e) {
+    rec["algorithms"] = algorithms;
+    return finish("ERROR", std::string("estimation failed: ") + e.what());
+  }
+  rec["algorithms"] = algorithms;
+  rec["timing"]["estimate_and_score_s"] = seconds_since(t_est);
+  nlohmann::json refs = nlohmann::json::array();
+  for (const auto& r : sc.references)
+    refs.push_back({{"source", r.source}, {"algorithm", r.algorithm}, {"metric", r.metric}, {"value", r.value}, {"unit", r.unit}});
+  rec["references"] = refs;
+  if (opt.write_files && opt.write_series) {
+    write_file_atomically(result.dir / "imu.csv", imu_csv(run.data));
+    write_file_atomically(result.dir / "mag.csv", mag_csv(run.data));
+    write_file_atomically(result.dir / "truth.csv", truth_csv(run.data));
+    rec["files"] = files;
+  }
+  if (overall == "FAIL" && reason.empty()) reason = "a metric is outside its limits";
+  return finish(overall, reason);
+}
+
+}  // namespace rig::run

@@ -1,0 +1,89 @@
+#include "rig/sim/sim_rig.h"
+
+#include <type_traits>
+
+#include "hikz/rotation.h"
+#include "rig/sim/simulated_imu.h"
+
+namespace rig::sim {
+
+namespace {
+Vec3 axis_vector(scenario::LinearAxis a) {
+  switch (a) {
+    case scenario::LinearAxis::kX: return Vec3::UnitX();
+    case scenario::LinearAxis::kY: return Vec3::UnitY();
+    case scenario::LinearAxis::kZ: return Vec3::UnitZ();
+  }
+  return Vec3::UnitX();
+}
+}  // namespace
+
+Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<StepRecord>* steps) {
+  const double heading = sc.mount.table_heading_rad;
+  Trajectory t(hikz::quat_from_euler(sc.mount.rpy_rad), heading);
+  // The table axes are rotated by the table's heading in n.
+  const hikz::Quat q_heading(Eigen::AngleAxisd(heading, Vec3::UnitZ()));
+  for (const auto& step : sc.steps) {
+    StepRecord rec;
+    rec.label = step.label;
+    rec.start_s = t.duration();
+    std::visit(
+        [&](const auto& a) {
+          using T = std::decay_t<decltype(a)>;
+          if constexpr (std::is_same_v<T, scenario::RestStep>) {
+            rec.kind = "rest";
+            t.rest(a.duration_s, step.label);
+          } else if constexpr (std::is_same_v<T, scenario::MoveStep>) {
+            rec.kind = "move";
+            rec.commanded["distance_m"] = a.distance_m;
+            t.move(q_heading * axis_vector(a.axis), a.distance_m, a.speed_mps, a.accel_mps2, a.profile, step.label);
+          } else if constexpr (std::is_same_v<T, scenario::TurnStep>) {
+            rec.kind = "turn";
+            rec.commanded["angle_rad"] = a.angle_rad;
+            t.turn(a.angle_rad, a.rate_radps, a.accel_radps2, a.profile, step.label);
+          } else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>) {
+            rec.kind = "move_turn";
+            rec.commanded["distance_m"] = a.move.distance_m;
+            rec.commanded["angle_rad"] = a.turn.angle_rad;
+            t.move_turn(q_heading * axis_vector(a.move.axis), a.move.distance_m, a.move.speed_mps,
+                        a.move.accel_mps2, a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2,
+                        a.move.profile, step.label);
+          } else if constexpr (std::is_same_v<T, scenario::SineStep>) {
+            rec.kind = "sine";
+            rec.commanded["frequency_hz"] = a.frequency_hz;
+            rec.commanded["stroke_m"] = a.stroke_m;
+            rec.executed["stroke_m"] = a.stroke_m;  // ideal table: the command is the motion
+            t.sine(q_heading * Vec3::UnitX(), a.frequency_hz, a.stroke_m / 2.0, a.cycles, a.ramp_s, step.label);
+          } else if constexpr (std::is_same_v<T, scenario::TiltStep>) {
+            rec.kind = "tilt";
+            rec.commanded["roll_rad"] = a.roll_rad;
+            rec.commanded["pitch_rad"] = a.pitch_rad;
+            t.tilt(a.roll_rad, a.pitch_rad, a.rate_radps, a.accel_radps2, ProfileShape::kSCurve, step.label);
+          } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
+            throw RigError("the sim rig cannot play back ground motion records yet (step '" +
+                           step.label + "')");
+          }
+        },
+        step.action);
+    rec.end_s = t.duration();
+    if (steps) steps->push_back(rec);
+  }
+  return t;
+}
+
+RunRecording SimRig::execute(const scenario::Scenario& sc, std::uint64_t seed) {
+  RunRecording out;
+  out.rig_kind = kind();
+  const Trajectory traj = trajectory_from_scenario(sc, &out.steps);
+  const env::Environment environment = env::make_environment(sc.site);
+  ImuErrorSettings errors = sc.imu.errors;
+  errors.seed = seed;
+  SamplingSettings sampling;
+  sampling.imu_rate_hz = sc.imu.rate_hz;
+  sampling.mag_rate_hz = sc.imu.mag_rate_hz;
+  out.data = record_trajectory(traj, environment, errors, sampling);
+  out.rig_info["sensor_model"] = "rig::sim::ImuErrorModel";
+  return out;
+}
+
+}  // namespace rig::sim

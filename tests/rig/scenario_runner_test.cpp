@@ -1,0 +1,113 @@
+#include "rig/run/scenario_runner.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <numbers>
+
+#include "rig/sim/sim_rig.h"
+
+using namespace rig;
+namespace fs = std::filesystem;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+namespace {
+scenario::Scenario x_plus() {
+  scenario::Scenario s;
+  s.name = "test_x_plus";
+  s.tables.linear.present = true;
+  s.steps.push_back({"rest", scenario::RestStep{3.0}, {}});
+  scenario::MoveStep m;
+  m.distance_m = 0.2;
+  s.steps.push_back({"X+", m, {}});
+  s.steps.push_back({"rest", scenario::RestStep{3.0}, {}});
+  return s;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("rig_runner_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+}  // namespace
+
+TEST(ScenarioRunner, WritesARecordAndSeriesThatParse) {
+  auto sc = x_plus();
+  sc.limits.push_back({"final_position_error", "eskf", std::nullopt, 0.05, {}});
+  sim::SimRig rig;
+  run::RunOptions opt;
+  opt.results_dir = temp_dir("files");
+  const auto r = run::run_scenario(sc, rig, 0, opt);
+  ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
+  std::ifstream f(r.dir / "record.json");
+  const auto rec = nlohmann::json::parse(f);
+  EXPECT_EQ(rec["schema_version"], run::kRunRecordSchemaVersion);
+  EXPECT_EQ(rec["rig"]["kind"], "sim");
+  EXPECT_EQ(rec["steps"].size(), 3u);
+  for (const auto& name : sc.algorithms) {
+    ASSERT_TRUE(rec["algorithms"].contains(name)) << name;
+    EXPECT_TRUE(rec["algorithms"][name]["metrics"].contains("final_position_error"));
+    EXPECT_EQ(rec["algorithms"][name]["metrics"]["final_position_error"]["unit"], "m");
+    EXPECT_TRUE(fs::exists(r.dir / ("estimates_" + name + ".csv")));
+  }
+  EXPECT_EQ(rec["algorithms"]["eskf"]["metrics"]["final_position_error"]["verdict"], "PASS");
+  // One CSV row per IMU sample, plus the header
+  std::ifstream est(r.dir / "estimates_hikz.csv");
+  std::string header;
+  std::getline(est, header);
+  EXPECT_EQ(header.rfind("t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw,stance,", 0), 0u);
+  std::size_t rows = 0;
+  for (std::string line; std::getline(est, line);) ++rows;
+  EXPECT_EQ(rows, rec["recording"]["imu_samples"].get<std::size_t>());
+  fs::remove_all(opt.results_dir);
+}
+
+TEST(ScenarioRunner, AMetricOutsideItsLimitFailsTheRunAndAnUnknownMetricIsNamed) {
+  auto sc = x_plus();
+  sc.algorithms = {"strapdown"};
+  sc.limits.push_back({"final_position_error", "strapdown", std::nullopt, 0.001, {}});
+  sc.limits.push_back({"no_such_metric", "*", std::nullopt, 1.0, {}});
+  sim::SimRig rig;
+  run::RunOptions opt;
+  opt.write_files = false;
+  const auto r = run::run_scenario(sc, rig, 0, opt);
+  EXPECT_EQ(r.outcome, "FAIL");
+  const auto& m = r.record["algorithms"]["strapdown"]["metrics"];
+  EXPECT_EQ(m["final_position_error"]["verdict"], "FAIL");
+  EXPECT_EQ(m["no_such_metric"]["verdict"], "MISSING");
+  EXPECT_NE(r.record["reason"].get<std::string>().find("no_such_metric"), std::string::npos);
+}
+
+TEST(ScenarioRunner, ARigFaultIsAnErrorWithItsReason) {
+  auto sc = x_plus();
+  sc.steps.front().action = scenario::MoveStep{};  // no opening rest: the rig refuses
+  sim::SimRig rig;
+  run::RunOptions opt;
+  opt.write_files = false;
+  const auto r = run::run_scenario(sc, rig, 0, opt);
+  EXPECT_EQ(r.outcome, "ERROR");
+  EXPECT_NE(r.record["reason"].get<std::string>().find("rest"), std::string::npos);
+}
+
+TEST(ScenarioRunner, ScoresTurnsRestsAndZeroVelocityDetection) {
+  scenario::Scenario sc;
+  sc.name = "test_turn";
+  sc.algorithms = {"eskf", "hikz"};
+  sc.steps.push_back({"rest", scenario::RestStep{3.0}, {}});
+  scenario::TurnStep t;
+  t.angle_rad = 90 * kDeg;
+  sc.steps.push_back({"Yaw+", t, {}});
+  sc.steps.push_back({"rest", scenario::RestStep{3.0}, {}});
+  sim::SimRig rig;
+  run::RunOptions opt;
+  opt.write_files = false;
+  const auto r = run::run_scenario(sc, rig, 0, opt);
+  const auto& m = r.record["algorithms"]["eskf"]["metrics"];
+  for (const char* k : {"yaw_error_turn_1", "rest_drift_1", "rest_drift_2", "max_rest_drift",
+                        "zero_velocity_precision", "zero_velocity_recall"})
+    EXPECT_TRUE(m.contains(k)) << k;
+  // A GLRT detector on a still table: it says "rest" only at rest, and most of the rest
+  EXPECT_GT(m["zero_velocity_precision"]["value"].get<double>(), 0.95);
+  EXPECT_GT(m["zero_velocity_recall"]["value"].get<double>(), 0.8);
+  EXPECT_LT(std::abs(m["yaw_error_turn_1"]["value"].get<double>()), 2 * kDeg);
+}
