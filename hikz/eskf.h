@@ -119,6 +119,12 @@ struct EskfSettings {
   /// A segment longer than this is closed without waiting for rest (memory bound: each step
   /// stores three 15x15 matrices, 5.4 kB, so 30 s at 500 Hz is 81 MB).
   double max_segment_s = 30.0;
+  /// A segment ends this long after the zero-velocity updates of the next rest began; the rest of
+  /// that rest keeps its forward estimates (already pinned by the ZUPTs), s.
+  double smoothing_settle_s = 1.0;
+  /// Rest kept before each departure, so the segment starts anchored in the rest and covers the
+  /// detector's late samples of a slow onset, s.
+  double smoothing_lead_s = 0.5;
 };
 
 /// The nominal (total) state.
@@ -202,6 +208,10 @@ class EskfEstimator final : public Estimator {
   std::size_t zupt_count_ = 0, zaru_count_ = 0, mag_updates_ = 0, segments_smoothed_ = 0;
   std::size_t max_segment_steps_ = 0;
   std::vector<StepRecord> records_;
+  bool rest_settled_ = false;
+  std::vector<StepRecord> lead_;  ///< ring of the newest rest samples while a rest is settled
+  std::size_t lead_head_ = 0, lead_size_ = 0;
+  StepRecord* current_ = nullptr;  ///< the record of the newest IMU step
   std::vector<Estimate> smoothed_;
 };
 

@@ -376,7 +376,20 @@ TEST(Eskf, SmoothedEstimatesAreFlaggedAndSmoothingCanBeTurnedOff) {
   const SimulationSettings st = mpu9250_run(9);
   const SyntheticRun run = simulate(scenarios::linear_move(Vec3(0, 0.2, 0)), st);
   const auto smo = run_eskf(run, st);
-  for (const Estimate& e : smo) ASSERT_NE(e.flags & kFlagSmoothed, 0u);
+  // Every sample of the motion is smoothed; once the next rest has settled (smoothing_settle_s
+  // after its ZUPTs began, plus the detector's window), the rest keeps its forward estimates.
+  const double settle = EskfSettings{}.smoothing_settle_s + 0.2;
+  double motion_end = 0.0;
+  for (std::size_t k = 0; k < smo.size(); ++k)
+    if (run.truth[k].v_n.norm() > 0.0) motion_end = run.imu[k].t_s;
+  for (std::size_t k = 0; k < smo.size(); ++k) {
+    if (run.truth[k].v_n.norm() > 0.0) {
+      ASSERT_NE(smo[k].flags & kFlagSmoothed, 0u) << run.imu[k].t_s;
+    }
+    if (run.imu[k].t_s > motion_end + settle) {
+      ASSERT_EQ(smo[k].flags & kFlagSmoothed, 0u) << run.imu[k].t_s;
+    }
+  }
   EskfSettings off;
   off.smoothing = false;
   const auto fwd = run_eskf(run, st, off);
