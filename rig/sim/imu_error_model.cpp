@@ -16,9 +16,11 @@ TriadErrorModel::TriadErrorModel(const InertialSensorErrors& e, std::mt19937_64&
       if (i != j) mis(i, j) = e.misalignment_sigma_rad * n01_(rng);
   }
   M_ = scale * mis;
+  // Drawn whatever the sigma, so that a seed's other figures do not depend on it.
+  for (int i = 0; i < 3; ++i) temp_coeff_(i) = e.bias_temperature_coeff_sigma * n01_(rng);
 }
 
-Vec3 TriadErrorModel::apply(const Vec3& ideal, double dt, std::mt19937_64& rng) {
+Vec3 TriadErrorModel::apply(const Vec3& ideal, double dt, std::mt19937_64& rng, double temperature_C) {
   // Exact discretisation of the Gauss-Markov process: x' = phi x + sigma sqrt(1 - phi^2) w.
   const double phi = std::exp(-dt / e_.bias_correlation_s);
   const double gm_drive = e_.bias_instability_sigma * std::sqrt(1.0 - phi * phi);
@@ -30,7 +32,7 @@ Vec3 TriadErrorModel::apply(const Vec3& ideal, double dt, std::mt19937_64& rng) 
     gm_(i) = phi * gm_(i) + gm_drive * n01_(rng);
     rw_(i) += e_.bias_random_walk * std::sqrt(dt) * n01_(rng);
   }
-  out = M_ * ideal + bias_ + gm_ + rw_;
+  out = M_ * ideal + bias_ + gm_ + rw_ + temp_coeff_ * (temperature_C - kBiasReferenceTemperatureC);
   for (int i = 0; i < 3; ++i) out(i) += white * n01_(rng);
   return out;
 }
@@ -38,11 +40,19 @@ Vec3 TriadErrorModel::apply(const Vec3& ideal, double dt, std::mt19937_64& rng) 
 ImuErrorModel::ImuErrorModel(const ImuErrorSettings& s)
     : s_(s), rng_(s.seed), gyro_(s.gyro, rng_), accel_(s.accel, rng_) {}
 
-hikz::ImuSample ImuErrorModel::apply(const hikz::ImuSample& ideal, double dt) {
+hikz::ImuSample ImuErrorModel::apply(const hikz::ImuSample& ideal, double dt, double temperature_C) {
   hikz::ImuSample out = ideal;
-  out.specific_force_b = accel_.apply(ideal.specific_force_b, dt, rng_);
-  out.omega_b = gyro_.apply(ideal.omega_b, dt, rng_);
+  out.specific_force_b = accel_.apply(ideal.specific_force_b, dt, rng_, temperature_C);
+  out.omega_b = gyro_.apply(ideal.omega_b, dt, rng_, temperature_C);
   return out;
+}
+
+Vec3 ImuErrorModel::apply_accel(const Vec3& ideal, double dt, double temperature_C) {
+  return accel_.apply(ideal, dt, rng_, temperature_C);
+}
+
+Vec3 ImuErrorModel::apply_gyro(const Vec3& ideal, double dt, double temperature_C) {
+  return gyro_.apply(ideal, dt, rng_, temperature_C);
 }
 
 hikz::MagSample ImuErrorModel::apply(const hikz::MagSample& ideal) {

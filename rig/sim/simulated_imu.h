@@ -1,7 +1,10 @@
 #pragma once
-// Samples a trajectory the way the IMU would: accel/gyro at their rate, magnetometer at its own,
-// through the ideal-IMU equations and the sensor error model.
+// Samples a trajectory the way the IMU would: the ideal-IMU equations at the chip's internal
+// rate, the MPU-9250 register model (errors, DLPF, sample-rate divider, quantisation, clipping,
+// the AK8963 at its own rate), and the same decoder a real chip's bytes go through.
+#include "rig/devices/mpu9250_decoder.h"
 #include "rig/env/site.h"
+#include "rig/scenario/scenario.h"
 #include "rig/sim/imu_error_model.h"
 #include "rig/sim/recording.h"
 #include "rig/sim/trajectory.h"
@@ -13,7 +16,16 @@ struct SamplingSettings {
   double mag_rate_hz = 100.0;
 };
 
-/// Records the whole trajectory. The rest window is the first segment when it is a rest.
+/// Records the whole trajectory through the register model with the chip set up as `imu`
+/// says. The rest window is the first segment, which must be a rest. Throws
+/// std::invalid_argument for a trajectory that does not start at rest and for chip settings
+/// the MPU-9250 cannot take (rig/sim/mpu9250_model.h).
+Recording record_trajectory(const Trajectory& trajectory, const env::Environment& environment,
+                            const scenario::ImuSettings& imu,
+                            const devices::ChipMount& mount = devices::ChipMount::flat_x_forward_z_up());
+
+/// The same with the scenario defaults for the chip (+-4 g, +-500 deg/s, DLPF_CFG 1, 25 degC)
+/// and the given errors and rates.
 Recording record_trajectory(const Trajectory& trajectory, const env::Environment& environment,
                             const ImuErrorSettings& errors, const SamplingSettings& sampling = {});
 
