@@ -40,7 +40,8 @@ std::vector<AllanPoint> allan_deviation(std::span<const double> y, double rate_h
       sum += d * d;
     }
     const double tau = static_cast<double>(m) * tau0;
-    out.push_back({tau, std::sqrt(sum / (2.0 * tau * tau * static_cast<double>(terms))), terms, n / m});
+    out.push_back(
+        {tau, std::sqrt(sum / (2.0 * tau * tau * static_cast<double>(terms))), terms, n / m});
   }
   return out;
 }
@@ -59,7 +60,8 @@ std::optional<double> fit_fixed_slope(std::span<const AllanPoint> p, double slop
   // equivalent degrees of freedom grow as n / m for every power-law noise at m << n).
   double sum_log = 0.0, sum_w = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p[i].clusters < s.min_clusters || p[i].tau_s < s.min_tau_s || !(p[i].deviation > 0.0)) continue;
+    if (p[i].clusters < s.min_clusters || p[i].tau_s < s.min_tau_s || !(p[i].deviation > 0.0))
+      continue;
     // The local slope: to both neighbours when there are two, else to the one there is.
     bool on_line = true;
     int neighbours = 0;
@@ -85,7 +87,8 @@ AllanNoiseFit fit_allan_noise(std::span<const AllanPoint> p, const AllanFitSetti
   fit.white_ieee = fit_fixed_slope(p, -0.5, 1.0, s);
   if (fit.white_ieee) fit.white_density = std::sqrt(2.0) * *fit.white_ieee;
   fit.rate_random_walk_ieee = fit_fixed_slope(p, 0.5, 3.0, s);
-  if (fit.rate_random_walk_ieee) fit.rate_random_walk_density = std::sqrt(2.0) * *fit.rate_random_walk_ieee;
+  if (fit.rate_random_walk_ieee)
+    fit.rate_random_walk_density = std::sqrt(2.0) * *fit.rate_random_walk_ieee;
   // Bias instability: the minimum of the curve, when it is an interior minimum (a curve that
   // still falls at its longest tau has not reached its floor).
   const AllanPoint* best = nullptr;
@@ -97,7 +100,8 @@ AllanNoiseFit fit_allan_noise(std::span<const AllanPoint> p, const AllanFitSetti
       best_i = i;
     }
   }
-  const bool interior = best && best_i > 0 && p[best_i - 1].tau_s >= s.min_tau_s && best_i + 1 < p.size() && p[best_i + 1].clusters >= s.min_clusters;
+  const bool interior = best && best_i > 0 && p[best_i - 1].tau_s >= s.min_tau_s &&
+                        best_i + 1 < p.size() && p[best_i + 1].clusters >= s.min_clusters;
   if (interior) {
     fit.bias_instability = best->deviation / kBiasInstabilityFloor;
     fit.bias_instability_tau_s = best->tau_s;

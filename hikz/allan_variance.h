@@ -19,16 +19,17 @@ namespace hikz {
 
 struct AllanPoint {
   double tau_s = 0.0;
-  double deviation = 0.0;     ///< Allan deviation, unit of the samples
-  std::size_t terms = 0;      ///< number of second differences averaged (n + 1 - 2m)
-  std::size_t clusters = 0;   ///< independent (non-overlapping) clusters, n / m: the precision
+  double deviation = 0.0;    ///< Allan deviation, unit of the samples
+  std::size_t terms = 0;     ///< number of second differences averaged (n + 1 - 2m)
+  std::size_t clusters = 0;  ///< independent (non-overlapping) clusters, n / m: the precision
 };
 
 /// Cluster sizes m = 1, 2, 4, ... with 2m <= n for n samples (at least one second difference).
 std::vector<std::size_t> octave_cluster_sizes(std::size_t n);
 
 /// Overlapping Allan deviation (IEEE 952 annex C, every overlapping cluster), for n samples:
-///   sigma^2(m tau0) = 1 / (2 (m tau0)^2 (n + 1 - 2m)) sum_{k=0}^{n-2m} (theta_{k+2m} - 2 theta_{k+m} + theta_k)^2
+///   sigma^2(m tau0) = 1 / (2 (m tau0)^2 (n + 1 - 2m)) sum_{k=0}^{n-2m} (theta_{k+2m} - 2
+///   theta_{k+m} + theta_k)^2
 /// with theta the integral of the samples (theta_k = tau0 sum_{i<k} y_i). O(n) per tau.
 /// Cluster sizes m outside [1, n / 2] are skipped. Throws std::invalid_argument for a
 /// non-positive rate.
@@ -52,12 +53,13 @@ struct AllanFitSettings {
 /// Coefficients of IEEE 952 in its own (two-sided) form and the one-sided densities of the
 /// project's convention. A field is nullopt when the curve shows no region of that slope.
 struct AllanNoiseFit {
-  std::optional<double> white_ieee;           ///< N_ieee = sigma(1 s) of the -1/2 line, unit*sqrt(s)
-  std::optional<double> white_density;        ///< one-sided density = sqrt(2) N_ieee, unit/sqrt(Hz)
-  std::optional<double> bias_instability;     ///< B = sigma_min / 0.664, unit
+  std::optional<double> white_ieee;        ///< N_ieee = sigma(1 s) of the -1/2 line, unit*sqrt(s)
+  std::optional<double> white_density;     ///< one-sided density = sqrt(2) N_ieee, unit/sqrt(Hz)
+  std::optional<double> bias_instability;  ///< B = sigma_min / 0.664, unit
   std::optional<double> bias_instability_tau_s;  ///< where the minimum is
   std::optional<double> rate_random_walk_ieee;   ///< K_ieee = sigma(3 s) of the +1/2 line
-  std::optional<double> rate_random_walk_density;  ///< one-sided K = sqrt(2) K_ieee, unit/s/sqrt(Hz)
+  std::optional<double>
+      rate_random_walk_density;  ///< one-sided K = sqrt(2) K_ieee, unit/s/sqrt(Hz)
 };
 
 /// Value at tau_ref of the line of log-log slope `slope` through the points of that slope
@@ -67,6 +69,7 @@ struct AllanNoiseFit {
 std::optional<double> fit_fixed_slope(std::span<const AllanPoint> points, double slope,
                                       double tau_ref_s, const AllanFitSettings& settings = {});
 
-AllanNoiseFit fit_allan_noise(std::span<const AllanPoint> points, const AllanFitSettings& settings = {});
+AllanNoiseFit fit_allan_noise(std::span<const AllanPoint> points,
+                              const AllanFitSettings& settings = {});
 
 }  // namespace hikz

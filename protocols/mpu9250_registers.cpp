@@ -30,20 +30,28 @@ void to_big_endian(std::int16_t v, std::uint8_t& high, std::uint8_t& low) {
 
 double accel_lsb_per_g(AccelFullScale fs) {
   switch (fs) {
-    case AccelFullScale::k2g: return 16384.0;
-    case AccelFullScale::k4g: return 8192.0;
-    case AccelFullScale::k8g: return 4096.0;
-    case AccelFullScale::k16g: return 2048.0;
+    case AccelFullScale::k2g:
+      return 16384.0;
+    case AccelFullScale::k4g:
+      return 8192.0;
+    case AccelFullScale::k8g:
+      return 4096.0;
+    case AccelFullScale::k16g:
+      return 2048.0;
   }
   return 16384.0;
 }
 
 double gyro_lsb_per_dps(GyroFullScale fs) {
   switch (fs) {
-    case GyroFullScale::k250dps: return 131.0;
-    case GyroFullScale::k500dps: return 65.5;
-    case GyroFullScale::k1000dps: return 32.8;
-    case GyroFullScale::k2000dps: return 16.4;
+    case GyroFullScale::k250dps:
+      return 131.0;
+    case GyroFullScale::k500dps:
+      return 65.5;
+    case GyroFullScale::k1000dps:
+      return 32.8;
+    case GyroFullScale::k2000dps:
+      return 16.4;
   }
   return 131.0;
 }
@@ -52,7 +60,8 @@ double accel_range_g(AccelFullScale fs) { return 2.0 * std::pow(2.0, static_cast
 double gyro_range_dps(GyroFullScale fs) { return 250.0 * std::pow(2.0, static_cast<int>(fs)); }
 
 std::optional<AccelFullScale> accel_full_scale_from_range_g(double range_g) {
-  for (auto fs : {AccelFullScale::k2g, AccelFullScale::k4g, AccelFullScale::k8g, AccelFullScale::k16g})
+  for (auto fs :
+       {AccelFullScale::k2g, AccelFullScale::k4g, AccelFullScale::k8g, AccelFullScale::k16g})
     if (range_g == accel_range_g(fs)) return fs;
   return std::nullopt;
 }
@@ -88,7 +97,8 @@ double temperature_from_counts(std::int16_t counts) {
   return static_cast<double>(counts) / kTempLsbPerC + kTempOffsetC;
 }
 
-AccelGyroCounts to_counts(const AccelGyroReading& r, AccelFullScale accel_fs, GyroFullScale gyro_fs) {
+AccelGyroCounts to_counts(const AccelGyroReading& r, AccelFullScale accel_fs,
+                          GyroFullScale gyro_fs) {
   const double a_scale = accel_lsb_per_g(accel_fs) / kStandardGravity;
   const double g_scale = gyro_lsb_per_dps(gyro_fs) / kDegToRad;
   AccelGyroCounts c;
@@ -100,7 +110,8 @@ AccelGyroCounts to_counts(const AccelGyroReading& r, AccelFullScale accel_fs, Gy
   return c;
 }
 
-AccelGyroReading from_counts(const AccelGyroCounts& c, AccelFullScale accel_fs, GyroFullScale gyro_fs) {
+AccelGyroReading from_counts(const AccelGyroCounts& c, AccelFullScale accel_fs,
+                             GyroFullScale gyro_fs) {
   const double a_lsb = kStandardGravity / accel_lsb_per_g(accel_fs);
   const double g_lsb = kDegToRad / gyro_lsb_per_dps(gyro_fs);
   AccelGyroReading r;

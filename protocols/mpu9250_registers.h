@@ -103,7 +103,8 @@ enum class Ak8963Resolution : std::uint8_t { k14Bit = 0, k16Bit = 1 };
 
 /// 0.6 uT/LSB at 14 bits, 0.15 uT/LSB at 16 bits (AK, "Magnetic sensor specifications"), in T.
 double ak8963_tesla_per_lsb(Ak8963Resolution resolution);
-/// Largest output magnitude: 8190 (14-bit) or 32760 (16-bit) counts (AK, HXL to HZH: measurement data range).
+/// Largest output magnitude: 8190 (14-bit) or 32760 (16-bit) counts (AK, HXL to HZH: measurement
+/// data range).
 std::int16_t ak8963_max_count(Ak8963Resolution resolution);
 /// The measurement range: |X| + |Y| + |Z| >= 4912 uT sets HOFL (AK, "Magnetic sensor overflow").
 inline constexpr double kAk8963OverflowSumT = 4912e-6;
@@ -111,9 +112,10 @@ inline constexpr double kAk8963OverflowSumT = 4912e-6;
 /// H_adj = H * ((ASA - 128) * 0.5 / 128 + 1) (AK, "Sensitivity adjustment data"): 0.5 .. 1.496.
 double ak8963_sensitivity_adjustment(std::uint8_t asa);
 
-/// The AK8963's axes against the accel/gyro axes (PS, "Orientation of Axes"; docs/conventions.md): its X is the accel's Y, its Y is the accel's X, its Z is the accel's -Z.
-/// The map is its own inverse, so this one function converts in both directions: every
-/// encoder and decoder must call it rather than swap axes by hand.
+/// The AK8963's axes against the accel/gyro axes (PS, "Orientation of Axes"; docs/conventions.md):
+/// its X is the accel's Y, its Y is the accel's X, its Z is the accel's -Z. The map is its own
+/// inverse, so this one function converts in both directions: every encoder and decoder must call
+/// it rather than swap axes by hand.
 std::array<double, 3> swap_ak8963_and_accel_axes(const std::array<double, 3>& v);
 
 struct Ak8963Counts {

@@ -24,7 +24,8 @@ ChipMount ChipMount::from_rotation(const Mat3& C_bc) {
 
 Mpu9250Decoder::Mpu9250Decoder(const Mpu9250Config& config) : config_(config) {}
 
-hikz::ImuSample Mpu9250Decoder::decode_imu(const mpu::AccelGyroRegisters& registers, double t_s) const {
+hikz::ImuSample Mpu9250Decoder::decode_imu(const mpu::AccelGyroRegisters& registers,
+                                           double t_s) const {
   const mpu::AccelGyroReading r =
       mpu::decode(registers, config_.accel_full_scale, config_.gyro_full_scale);
   hikz::ImuSample s;

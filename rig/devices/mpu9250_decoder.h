@@ -43,7 +43,8 @@ class Mpu9250Decoder {
   explicit Mpu9250Decoder(const Mpu9250Config& config = {});
 
   /// Accel/gyro burst read taken at device time t_s -> body-frame specific force and rate.
-  hikz::ImuSample decode_imu(const protocols::mpu9250::AccelGyroRegisters& registers, double t_s) const;
+  hikz::ImuSample decode_imu(const protocols::mpu9250::AccelGyroRegisters& registers,
+                             double t_s) const;
   /// The temperature in the same burst read, degC.
   double decode_temperature_C(const protocols::mpu9250::AccelGyroRegisters& registers) const;
   /// AK8963 HXL..ST2 read at device time t_s -> body-frame field (ASA applied).

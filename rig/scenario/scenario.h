@@ -108,7 +108,7 @@ struct Mount {
 struct ImuSettings {
   double accel_range_g = 4.0;        ///< +-2/4/8/16
   double gyro_range_dps = 500.0;     ///< +-250/500/1000/2000
-  int dlpf_config = 1;               ///< MPU-9250 DLPF_CFG 0..7 (1: 184 Hz gyro, 184 Hz accel)
+  int dlpf_config = 1;               ///< MPU-9250 DLPF_CFG and A_DLPFCFG 0..7 (1: gyro 184 Hz, accel 218.1 Hz)
   double rate_hz = 500.0;            ///< accel/gyro output data rate
   double mag_rate_hz = 100.0;        ///< AK8963 continuous mode 2
   sim::ImuErrorSettings errors;      ///< noise, biases, iron (seeded per repetition)

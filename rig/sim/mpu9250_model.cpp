@@ -13,7 +13,8 @@ namespace {
 
 void require_dlpf_cfg(int cfg) {
   if (cfg < 0 || cfg > 7)
-    throw std::invalid_argument("MPU-9250: dlpf_config must be 0..7 (DLPF_CFG), got " + std::to_string(cfg));
+    throw std::invalid_argument("MPU-9250: dlpf_config must be 0..7 (DLPF_CFG), got " +
+                                std::to_string(cfg));
 }
 
 /// Bilinear first-order low-pass pre-warped to an exact 3 dB point: with K = tan(pi fc / fs),
@@ -61,9 +62,9 @@ mpu::Ak8963Asa draw_asa(std::uint64_t seed) {
 DlpfTiming gyro_dlpf_timing(int cfg) {
   require_dlpf_cfg(cfg);
   // RM register 26 (CONFIG), FCHOICE_B = 00: bandwidth Hz, delay ms, internal rate kHz.
-  static constexpr double kTable[8][3] = {{250, 0.97, 8},  {184, 2.9, 1},   {92, 3.9, 1},
-                                          {41, 5.9, 1},    {20, 9.9, 1},    {10, 17.85, 1},
-                                          {5, 33.48, 1},   {3600, 0.17, 8}};
+  static constexpr double kTable[8][3] = {{250, 0.97, 8}, {184, 2.9, 1},  {92, 3.9, 1},
+                                          {41, 5.9, 1},   {20, 9.9, 1},   {10, 17.85, 1},
+                                          {5, 33.48, 1},  {3600, 0.17, 8}};
   const auto& row = kTable[cfg];
   return {row[0], row[1] * 1e-3, row[2] * 1e3};
 }
@@ -71,7 +72,7 @@ DlpfTiming gyro_dlpf_timing(int cfg) {
 DlpfTiming accel_dlpf_timing(int cfg) {
   require_dlpf_cfg(cfg);
   // RM register 29 (ACCEL_CONFIG 2), ACCEL_FCHOICE_B = 0: bandwidth Hz, delay ms; 1 kHz rate.
-  static constexpr double kTable[8][2] = {{218.1, 1.88}, {218.1, 1.88}, {99, 2.88},  {44.8, 4.88},
+  static constexpr double kTable[8][2] = {{218.1, 1.88}, {218.1, 1.88}, {99, 2.88},    {44.8, 4.88},
                                           {21.2, 8.87},  {10.2, 16.83}, {5.05, 32.48}, {420, 1.38}};
   const auto& row = kTable[cfg];
   return {row[0], row[1] * 1e-3, 1e3};
@@ -80,7 +81,9 @@ DlpfTiming accel_dlpf_timing(int cfg) {
 // ---------------------------------------------------------------- DLPF
 
 DlpfModel::DlpfModel(const DlpfTiming& t)
-    : timing_(t), design_(first_order_low_pass(t.bandwidth_hz, t.internal_rate_hz)), filter_(design_) {
+    : timing_(t),
+      design_(first_order_low_pass(t.bandwidth_hz, t.internal_rate_hz)),
+      filter_(design_) {
   // The rest of the tabulated delay is pipeline: rounded to whole internal samples.
   const double rest_s = t.delay_s - first_order_delay_s(t.bandwidth_hz, t.internal_rate_hz);
   const auto n = static_cast<std::size_t>(std::max(0.0, std::round(rest_s * t.internal_rate_hz)));
@@ -135,11 +138,14 @@ Mpu9250Model::Mpu9250Model(const scenario::ImuSettings& s, const devices::ChipMo
   ticks_per_output_ = whole_ratio(internal_rate_hz(), s.rate_hz);
   const bool divider_applies = gyro_timing_.internal_rate_hz == 1e3;
   if (ticks_per_output_ == 0 || (divider_applies && ticks_per_output_ > 256)) {
-    throw std::invalid_argument("MPU-9250: rate_hz " + std::to_string(s.rate_hz) +
-                                " is not " + (divider_applies ? "1000 / (1 + SMPLRT_DIV)" : "8000 / n") +
+    throw std::invalid_argument("MPU-9250: rate_hz " + std::to_string(s.rate_hz) + " is not " +
+                                (divider_applies ? "1000 / (1 + SMPLRT_DIV)" : "8000 / n") +
                                 " for DLPF_CFG " + std::to_string(s.dlpf_config));
   }
   ticks_per_accel_ = whole_ratio(internal_rate_hz(), accel_timing_.internal_rate_hz);
+  // The AK8963 measures continuously at 8 Hz (mode 1) or 100 Hz (mode 2) only (AK, CNTL1).
+  if (s.mag_rate_hz != 8.0 && s.mag_rate_hz != 100.0)
+    throw std::invalid_argument("AK8963: mag_rate_hz must be 8 or 100 (continuous mode 1 or 2)");
 }
 
 double Mpu9250Model::temperature_C(double t_s) const {
@@ -154,13 +160,14 @@ void Mpu9250Model::feed(const hikz::ImuSample& ideal_b) {
   const bool first = tick_ == 0;
   // The accelerometer is drawn before the gyroscope, as ImuErrorModel::apply does.
   if (tick_ % ticks_per_accel_ == 0) {
-    const Vec3 a = saturate(
-        errors_.apply_accel(C_cb * ideal_b.specific_force_b, 1.0 / accel_timing_.internal_rate_hz, T), a_lsb);
+    const Vec3 a = saturate(errors_.apply_accel(C_cb * ideal_b.specific_force_b,
+                                                1.0 / accel_timing_.internal_rate_hz, T),
+                            a_lsb);
     if (first) accel_dlpf_.reset_to(a);
     accel_out_ = accel_dlpf_.step(a);
   }
-  const Vec3 g =
-      saturate(errors_.apply_gyro(C_cb * ideal_b.omega_b, 1.0 / gyro_timing_.internal_rate_hz, T), g_lsb);
+  const Vec3 g = saturate(
+      errors_.apply_gyro(C_cb * ideal_b.omega_b, 1.0 / gyro_timing_.internal_rate_hz, T), g_lsb);
   if (first) gyro_dlpf_.reset_to(g);
   gyro_out_ = gyro_dlpf_.step(g);
 

@@ -71,9 +71,10 @@ class Mpu9250Model {
   /// Throws std::invalid_argument for a range that is not one of the chip's, a dlpf_config
   /// outside 0..7, or an output rate the sample-rate divider cannot make from the internal rate
   /// (1 kHz / (1 + SMPLRT_DIV), RM register 25; with DLPF_CFG 0 or 7 the gyro runs at 8 kHz and
-  /// the host's rate must divide that).
-  explicit Mpu9250Model(const scenario::ImuSettings& settings,
-                        const devices::ChipMount& mount = devices::ChipMount::flat_x_forward_z_up());
+  /// the host's rate must divide that), or a magnetometer rate other than 8 or 100 Hz.
+  explicit Mpu9250Model(
+      const scenario::ImuSettings& settings,
+      const devices::ChipMount& mount = devices::ChipMount::flat_x_forward_z_up());
 
   /// What a host programs into the chip and reads back at start-up (full scales, the unit's ASA
   /// bytes, the mount): the decoder's configuration.

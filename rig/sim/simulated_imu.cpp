@@ -11,8 +11,9 @@ Recording record_trajectory(const Trajectory& traj, const env::Environment& env,
                             const scenario::ImuSettings& imu, const devices::ChipMount& mount) {
   if (traj.segments().empty() || traj.segments().front().kind != SegmentKind::kRest ||
       traj.segments().front().duration_s <= 0.0) {
-    throw std::invalid_argument("a trajectory must start with a rest: estimators derive their "
-                                "thresholds from it");
+    throw std::invalid_argument(
+        "a trajectory must start with a rest: estimators derive their "
+        "thresholds from it");
   }
   if (!(imu.mag_rate_hz > 0.0)) throw std::invalid_argument("mag_rate_hz must be positive");
   Mpu9250Model chip(imu, mount);

@@ -20,9 +20,10 @@ struct SamplingSettings {
 /// says. The rest window is the first segment, which must be a rest. Throws
 /// std::invalid_argument for a trajectory that does not start at rest and for chip settings
 /// the MPU-9250 cannot take (rig/sim/mpu9250_model.h).
-Recording record_trajectory(const Trajectory& trajectory, const env::Environment& environment,
-                            const scenario::ImuSettings& imu,
-                            const devices::ChipMount& mount = devices::ChipMount::flat_x_forward_z_up());
+Recording record_trajectory(
+    const Trajectory& trajectory, const env::Environment& environment,
+    const scenario::ImuSettings& imu,
+    const devices::ChipMount& mount = devices::ChipMount::flat_x_forward_z_up());
 
 /// The same with the scenario defaults for the chip (+-4 g, +-500 deg/s, DLPF_CFG 1, 25 degC)
 /// and the given errors and rates.

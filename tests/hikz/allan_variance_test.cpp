@@ -60,8 +60,8 @@ TEST(AllanDeviation, WhiteNoiseFollowsNOverSqrtTwoTau) {
 TEST(AllanDeviation, OctaveTausStopWhereOneSecondDifferenceRemains) {
   const std::vector<double> y(10, 1.0);
   const auto pts = hikz::allan_deviation(y, 1.0);
-  ASSERT_EQ(pts.size(), 3u);  // m = 1, 2, 4 (2m <= 10)
-  EXPECT_EQ(pts.back().terms, 3u);  // 10 + 1 - 8
+  ASSERT_EQ(pts.size(), 3u);                              // m = 1, 2, 4 (2m <= 10)
+  EXPECT_EQ(pts.back().terms, 3u);                        // 10 + 1 - 8
   for (const auto& p : pts) EXPECT_EQ(p.deviation, 0.0);  // a constant has no Allan variance
 }
 

@@ -160,7 +160,8 @@ TEST(Ak8963Registers, AFieldOutsideTheMeasurementRangeSetsHofl) {
 }
 
 TEST(Ak8963Registers, FourteenBitOutputIsDecodedFromBitm) {
-  const m::Ak8963Counts c = m::to_counts({0.0, 60e-6, 0.0}, kNeutralAsa, m::Ak8963Resolution::k14Bit);
+  const m::Ak8963Counts c =
+      m::to_counts({0.0, 60e-6, 0.0}, kNeutralAsa, m::Ak8963Resolution::k14Bit);
   EXPECT_EQ(c.st2 & m::kSt2Bitm, 0);
   EXPECT_EQ(c.h[0], 100);  // 0.6 uT/LSB
   EXPECT_NEAR(m::from_counts(c, kNeutralAsa).b_T[1], 60e-6, 1e-12);

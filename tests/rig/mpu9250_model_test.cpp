@@ -25,7 +25,9 @@ using rig::sim::Mpu9250Model;
 constexpr double kG = 9.80665;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-rig::sim::InertialSensorErrors white_only(double density) { return {density, 0, 0, 100, 0, 0, 0, 0}; }
+rig::sim::InertialSensorErrors white_only(double density) {
+  return {density, 0, 0, 100, 0, 0, 0, 0};
+}
 
 /// A chip with no sensor errors at all: what is left is the DLPF, the divider and quantisation.
 rig::scenario::ImuSettings error_free() {
@@ -48,7 +50,8 @@ std::vector<hikz::ImuSample> run(Mpu9250Model& chip, double duration_s, Ideal id
     hikz::ImuSample s = ideal_at(t);
     s.t_s = t;
     chip.feed(s);
-    if (k % chip.ticks_per_output() == 0) out.push_back(decoder.decode_imu(chip.accel_gyro_registers(), t));
+    if (k % chip.ticks_per_output() == 0)
+      out.push_back(decoder.decode_imu(chip.accel_gyro_registers(), t));
   }
   return out;
 }
@@ -59,9 +62,11 @@ hikz::ImuSample at_rest_level() {
   return s;
 }
 
-std::vector<double> axis(const std::vector<hikz::ImuSample>& v, bool gyro, int i, std::size_t from = 0) {
+std::vector<double> axis(const std::vector<hikz::ImuSample>& v, bool gyro, int i,
+                         std::size_t from = 0) {
   std::vector<double> y;
-  for (std::size_t k = from; k < v.size(); ++k) y.push_back(gyro ? v[k].omega_b(i) : v[k].specific_force_b(i));
+  for (std::size_t k = from; k < v.size(); ++k)
+    y.push_back(gyro ? v[k].omega_b(i) : v[k].specific_force_b(i));
   return y;
 }
 
@@ -120,7 +125,8 @@ TEST(Mpu9250Model, AStaticChipReproducesTheConfiguredNoiseDensities) {
   const auto fit = hikz::fit_allan_noise(hikz::allan_deviation(axis(out, true, 0), 500.0), fs);
   ASSERT_TRUE(fit.white_density);
   std::cout << "gyro x fitted density " << *fit.white_density / kDeg << " deg/s/sqrt(Hz)\n";
-  EXPECT_NEAR(*fit.white_density, hikz::mpu9250::kGyroNoiseDensity, 0.10 * hikz::mpu9250::kGyroNoiseDensity);
+  EXPECT_NEAR(*fit.white_density, hikz::mpu9250::kGyroNoiseDensity,
+              0.10 * hikz::mpu9250::kGyroNoiseDensity);
 }
 
 TEST(Mpu9250Model, AStaticChipShowsItsTurnOnBiasInTheBodyFrame) {
@@ -172,14 +178,16 @@ TEST(Mpu9250Model, TheBiasFollowsTheDieTemperature) {
   for (int i = 0; i < 3; ++i) {
     auto first = axis(out, true, i), last = axis(out, true, i, out.size() - w);
     first.resize(w);
-    EXPECT_NEAR(mean(last) - mean(first), 9.0 * kg(i), 5.0 * std::sqrt(2.0 / 20.0) * hikz::mpu9250::kGyroNoiseDensity);
+    EXPECT_NEAR(mean(last) - mean(first), 9.0 * kg(i),
+                5.0 * std::sqrt(2.0 / 20.0) * hikz::mpu9250::kGyroNoiseDensity);
     auto fa = axis(out, false, i), la = axis(out, false, i, out.size() - w);
     fa.resize(w);
-    EXPECT_NEAR(mean(la) - mean(fa), 9.0 * ka(i), 5.0 * std::sqrt(2.0 / 20.0) * hikz::mpu9250::kAccelNoiseDensity);
+    EXPECT_NEAR(mean(la) - mean(fa), 9.0 * ka(i),
+                5.0 * std::sqrt(2.0 / 20.0) * hikz::mpu9250::kAccelNoiseDensity);
   }
   // AND the temperature register reads the die temperature to one count (1 / 333.87 degC)
-  EXPECT_NEAR(decoder.decode_temperature_C(chip.accel_gyro_registers()), chip.temperature_C(out.back().t_s),
-              1.0 / 333.87);
+  EXPECT_NEAR(decoder.decode_temperature_C(chip.accel_gyro_registers()),
+              chip.temperature_C(out.back().t_s), 1.0 / 333.87);
 }
 
 TEST(Mpu9250Model, OutputsAreQuantisedAndClipAtFullScale) {
@@ -196,7 +204,8 @@ TEST(Mpu9250Model, OutputsAreQuantisedAndClipAtFullScale) {
   EXPECT_EQ(c.accel[0], 32767);
   EXPECT_EQ(c.accel[2], 8192);
   EXPECT_EQ(c.gyro[1], 32767);
-  const hikz::ImuSample d = Mpu9250Decoder(chip.config()).decode_imu(chip.accel_gyro_registers(), 0.0);
+  const hikz::ImuSample d =
+      Mpu9250Decoder(chip.config()).decode_imu(chip.accel_gyro_registers(), 0.0);
   EXPECT_NEAR(d.specific_force_b.x() / kG, 3.99988, 1e-5);
   EXPECT_NEAR(d.omega_b.y() / kDeg, -32767.0 / 65.5, 1e-9);
   // AND a reading between two counts is rounded to the nearer: 1000.3 and -1000.7 LSB
@@ -232,8 +241,8 @@ TEST(Mpu9250Model, TheMagnetometerSeesTheWmmFieldAtTheSite) {
   // quantum (0.15 uT times the ASA factor) is dithered by the 2-LSB noise and averages out.
   const double tol_T = 5.0 * s.errors.mag_noise_sigma_T / std::sqrt(n);
   const double tol_rad = tol_T / env.field.total_T;
-  std::cout << "field " << m_b.norm() * 1e6 << " uT (WMM " << env.field.total_T * 1e6 << "), inclination "
-            << std::atan2(m_b.z(), m_b.head<2>().norm()) / kDeg << " deg (WMM "
+  std::cout << "field " << m_b.norm() * 1e6 << " uT (WMM " << env.field.total_T * 1e6
+            << "), inclination " << std::atan2(m_b.z(), m_b.head<2>().norm()) / kDeg << " deg (WMM "
             << env.field.inclination_rad / kDeg << ")\n";
   EXPECT_NEAR(m_b.norm(), env.field.total_T, tol_T);
   EXPECT_NEAR(std::atan2(m_b.z(), m_b.head<2>().norm()), env.field.inclination_rad, tol_rad);
@@ -268,7 +277,7 @@ TEST(Mpu9250Model, AnyMountRoundTripsAllNineAxes) {
   // GIVEN a chip mounted on its edge: chip X to the body's right, chip Y down, chip Z forward
   Mat3 C_bc;
   C_bc << 0, 0, 1,  //
-      1, 0, 0,       //
+      1, 0, 0,      //
       0, 1, 0;
   Mpu9250Model chip(error_free(), ChipMount::from_rotation(C_bc));
   const Mpu9250Decoder decoder(chip.config());
@@ -278,11 +287,13 @@ TEST(Mpu9250Model, AnyMountRoundTripsAllNineAxes) {
   const auto out = run(chip, 0.02, [&](double) { return x; });
   // THEN the decoded body readings are the ideal ones within half an LSB (rotation by axis
   // permutations keeps each axis's quantum)
-  EXPECT_LT((out.back().specific_force_b - x.specific_force_b).cwiseAbs().maxCoeff(), 0.5 * kG / 8192.0 + 1e-12);
+  EXPECT_LT((out.back().specific_force_b - x.specific_force_b).cwiseAbs().maxCoeff(),
+            0.5 * kG / 8192.0 + 1e-12);
   EXPECT_LT((out.back().omega_b - x.omega_b).cwiseAbs().maxCoeff(), 0.5 * kDeg / 65.5 + 1e-12);
   const Vec3 b(21e-6, 5e-6, 40e-6);
-  EXPECT_LT((decoder.decode_mag(chip.measure_mag({0.0, b}), 0.0).sample.m_b - b).cwiseAbs().maxCoeff(),
-            0.15e-6 * 1.25);
+  EXPECT_LT(
+      (decoder.decode_mag(chip.measure_mag({0.0, b}), 0.0).sample.m_b - b).cwiseAbs().maxCoeff(),
+      0.15e-6 * 1.25);
   EXPECT_THROW(ChipMount::from_rotation(Mat3(Vec3(1, 1, -1).asDiagonal())), std::invalid_argument);
 }
 
@@ -312,7 +323,8 @@ TEST(Mpu9250Model, TheDlpfAttenuatesASineAboveItsBandwidth) {
       EXPECT_NEAR(ag, 1.0 / std::sqrt(2.0), 0.01);
     } else {
       EXPECT_NEAR(ag, 1.0 / std::sqrt(1.0 + 16.0), 0.05 / std::sqrt(17.0));
-      EXPECT_NEAR(aa, 1.0 / std::sqrt(1.0 + std::pow(f / fc_a, 2)), 0.05 / std::sqrt(1.0 + std::pow(f / fc_a, 2)));
+      EXPECT_NEAR(aa, 1.0 / std::sqrt(1.0 + std::pow(f / fc_a, 2)),
+                  0.05 / std::sqrt(1.0 + std::pow(f / fc_a, 2)));
     }
   }
 }
@@ -342,7 +354,8 @@ TEST(Mpu9250Model, TheDlpfDelaysASlowSignalByTheTabulatedDelay) {
     }
     lag_g /= n;
     lag_a /= n;
-    std::cout << "DLPF_CFG " << cfg << ": gyro lag " << lag_g * 1e3 << " ms, accel lag " << lag_a * 1e3 << " ms\n";
+    std::cout << "DLPF_CFG " << cfg << ": gyro lag " << lag_g * 1e3 << " ms, accel lag "
+              << lag_a * 1e3 << " ms\n";
     EXPECT_NEAR(lag_g, rig::sim::gyro_dlpf_timing(cfg).delay_s, 0.5e-3);
     EXPECT_NEAR(lag_a, rig::sim::accel_dlpf_timing(cfg).delay_s, 0.5e-3);
     EXPECT_NEAR(chip.gyro_dlpf().delay_s(), lag_g, 0.05e-3);
@@ -361,6 +374,9 @@ TEST(Mpu9250Model, SettingsTheChipCannotTakeAreRejected) {
   EXPECT_THROW(Mpu9250Model{s}, std::invalid_argument);
   s.rate_hz = 250.0;
   EXPECT_NO_THROW(Mpu9250Model{s});
+  s.mag_rate_hz = 50.0;  // the AK8963 runs at 8 or 100 Hz
+  EXPECT_THROW(Mpu9250Model{s}, std::invalid_argument);
+  s.mag_rate_hz = 100.0;
   s.dlpf_config = 0;  // 8 kHz gyro: 8000 / 250 = 32 ticks per read
   EXPECT_EQ(Mpu9250Model{s}.ticks_per_output(), 32u);
 }
