@@ -58,30 +58,44 @@ struct TiltStage {
 };
 
 /// A 2-phase NEMA stepper driving the shaking-table platform through a belt or lead screw.
+/// Defaults: a NEMA 17 (17HS4401: 0.45 N m holding at its rated 1.7 A, 54 g cm^2 rotor) on an
+/// A4988-class chopper driver set to 1.2 A (what it carries without a heatsink) from 12 V, and a
+/// 20-tooth GT2 pulley (40 mm per revolution). docs/shaking-table.md derives each number.
 struct StepperSettings {
-  double steps_per_rev = 200.0;        ///< 1.8 deg full steps
+  double steps_per_rev = 200.0;        ///< 1.8 deg full steps (50 rotor teeth, 2 phases)
   int microstepping = 16;
   double mm_per_rev = 40.0;            ///< GT2 belt, 20-tooth pulley
-  double holding_torque_Nm = 0.45;     ///< NEMA 17, e.g. 17HS4401
-  double rotor_inertia_kgm2 = 5.7e-6;
+  double holding_torque_Nm = 0.32;     ///< at the driver's current: 0.45 N m x 1.2 A / 1.7 A
+  double rotor_inertia_kgm2 = 5.7e-6;  ///< rotor plus pulley
   /// Pull-out torque falls with step rate: T(f) = T_hold / (1 + (f / corner_full_steps_hz)^2)^0.5,
   /// the shape of a current-limited driver whose winding inductance limits current at speed.
-  double corner_full_steps_hz = 500.0;
+  /// f is the full-step rate of the rotor (equal to the commanded rate while it is in step).
+  /// 430: where 12 V minus the back-EMF can no longer drive the current through the winding's
+  /// 2.8 mH (docs/shaking-table.md).
+  double corner_full_steps_hz = 430.0;
+  /// Damping of the rotor's motion relative to the stator field (back-EMF currents), N m s/rad.
+  /// With the default load the rotor's ~85 Hz oscillation about a step has a damping ratio ~0.01.
+  double field_damping_Nms = 1.0e-3;
+  double bearing_damping_Nms = 1.0e-5; ///< viscous drag on the absolute rotor speed, N m s/rad
   double max_step_rate_hz = 40000.0;   ///< the controller's step generator limit (microsteps/s)
 };
 
 /// Two masses on springs with damping standing on the platform; the IMU is on the top mass.
+/// Defaults: a small shear-frame model, two 0.5 kg floor plates on spring-steel strip columns,
+/// the upper storey three times stiffer (shorter columns). Modes at 3.4 Hz and 12.9 Hz, both
+/// clear of the thesis's 4.87-8.92 Hz band (equal storeys would put mode 2 at 2.62 x mode 1,
+/// inside it). docs/shaking-table.md derives them.
 struct StructureSettings {
   double m1_kg = 0.5, m2_kg = 0.5;             ///< first floor, top floor
-  double k1_Npm = 2500.0, k2_Npm = 2500.0;     ///< storey stiffnesses
-  double zeta = 0.02;                          ///< modal damping ratio of both modes
+  double k1_Npm = 500.0, k2_Npm = 1500.0;      ///< storey stiffnesses
+  double zeta = 0.02;                          ///< modal damping ratio of both modes (Rayleigh)
 };
 
 struct ShakingTable {
   bool present = false;
   StepperSettings stepper;
   StructureSettings structure;
-  double platform_mass_kg = 0.8;
+  double platform_mass_kg = 0.8;               ///< carriage, plate and structure base on the belt
   double friction_N = 1.0;                     ///< Coulomb friction of the carriage
   double stroke_limit_m = 0.03;                ///< +-15 mm from centre
 };
