@@ -94,7 +94,7 @@ StepperReport run_step_train(const scenario::StepperSettings& settings, double l
   for (std::size_t k = 0; k < ticks; ++k) {
     const double t = static_cast<double>(k) * tick_s;
     std::int64_t issued = 0;
-    // A pulse belongs to the first tick whose start is at or after it (half a tick of rounding).
+    // A pulse belongs to the tick whose start is nearest to it.
     while (next < pulses.size() && pulses[next].t_s <= t + 0.5 * tick_s) issued += pulses[next++].microsteps;
     motor.tick(issued);
     if (trace)

@@ -92,8 +92,8 @@ struct StepperTraceSample {
   double rotor_speed_radps = 0.0;
 };
 
-/// Runs the motor through a pulse train (sorted by time) for duration_s at tick_s; pulses are
-/// issued at the first tick at or after their time. trace, if given, gets one sample per tick.
+/// Runs the motor through a pulse train (sorted by time) for duration_s at tick_s; each pulse is
+/// issued at the start of the tick nearest its time. trace, if given, gets one sample per tick.
 StepperReport run_step_train(const scenario::StepperSettings& settings, double load_mass_kg,
                              double friction_N, const std::vector<StepPulse>& pulses,
                              double duration_s, double tick_s,

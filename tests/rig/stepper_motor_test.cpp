@@ -99,8 +99,9 @@ TEST(StepperMotor, AnOverloadSlipsByWholeElectricalPeriods) {
 }
 
 TEST(StepperMotor, AStepRateTooFastToAccelerateToLosesSteps) {
-  // GIVEN the field started at once at 3000 full steps/s: reaching 94 rad/s within the ~2 full
-  // steps of lag the curve allows would take T = J w^2 / (2 * 2 * 1.8 deg) ~ 5 N m >> 0.32
+  // GIVEN the field started at once at 3000 full steps/s: reaching 94 rad/s within the 2 full
+  // steps of lag the curve allows takes T = J w^2 / (2 x 2 x 1.8 deg) = 3.8e-5 x 94^2 / 0.126
+  // ~ 2.7 N m >> 0.32
   const auto s = motor_settings();
   std::vector<StepPulse> pulses;
   const double rate = 3000.0 * s.microstepping;
