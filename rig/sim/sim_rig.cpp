@@ -3,7 +3,9 @@
 #include <type_traits>
 
 #include "hikz/rotation.h"
+#include "rig/io/ground_motion.h"
 #include "rig/sim/simulated_imu.h"
+#include "rig/tables/shaking_table.h"
 
 namespace rig::sim {
 
@@ -15,6 +17,15 @@ Vec3 axis_vector(scenario::LinearAxis a) {
     case scenario::LinearAxis::kZ: return Vec3::UnitZ();
   }
   return Vec3::UnitX();
+}
+
+void record_shake(StepRecord& rec, const tables::ShakeResult& r) {
+  // The IMU rides on the structure's top floor: its stroke is the ground truth of the
+  // displacement metrics; the platform's and the lost steps say what the table executed.
+  rec.executed["stroke_m"] = r.structure_stroke_m;
+  rec.executed["platform_stroke_m"] = r.platform_stroke_m;
+  rec.executed["lost_steps"] = static_cast<double>(r.stepper.lost_full_steps);
+  rec.executed["final_offset_m"] = r.final_offset_m;
 }
 }  // namespace
 
@@ -52,16 +63,40 @@ Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<St
             rec.kind = "sine";
             rec.commanded["frequency_hz"] = a.frequency_hz;
             rec.commanded["stroke_m"] = a.stroke_m;
-            rec.executed["stroke_m"] = a.stroke_m;  // ideal table: the command is the motion
-            t.sine(q_heading * Vec3::UnitX(), a.frequency_hz, a.stroke_m / 2.0, a.cycles, a.ramp_s, step.label);
+            if (sc.tables.shaker.present) {
+              // The shaking table's physics: stepper, platform, structure; the IMU on top.
+              const tables::ShakingTable shaker(sc.tables.shaker);
+              const tables::ShakeResult r = shaker.run(a);
+              record_shake(rec, r);
+              t.sampled(r.imu, step.label);
+            } else {
+              rec.executed["stroke_m"] = a.stroke_m;  // an ideal table: the command is the motion
+              t.sine(q_heading * Vec3::UnitX(), a.frequency_hz, a.stroke_m / 2.0, a.cycles, a.ramp_s, step.label);
+            }
           } else if constexpr (std::is_same_v<T, scenario::TiltStep>) {
             rec.kind = "tilt";
             rec.commanded["roll_rad"] = a.roll_rad;
             rec.commanded["pitch_rad"] = a.pitch_rad;
             t.tilt(a.roll_rad, a.pitch_rad, a.rate_radps, a.accel_radps2, ProfileShape::kSCurve, step.label);
           } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
-            throw RigError("the sim rig cannot play back ground motion records yet (step '" +
-                           step.label + "')");
+            rec.kind = "playback";
+            if (!sc.tables.shaker.present) throw RigError("playback needs the shaking table (step '" + step.label + "')");
+            io::GroundMotionCsvOptions csv;
+            csv.accel_column = a.column;
+            csv.unit = a.unit == "g" ? io::AccelUnit::kG : io::AccelUnit::kMetresPerSecond2;
+            auto record = io::read_ground_motion(a.file, csv);
+            if (!record) throw RigError(record.error().to_string());
+            io::TableCommandSettings cs;
+            cs.stroke_m = a.scale_to_stroke_m;
+            cs.highpass_hz = a.highpass_hz;
+            cs.duration_s = a.duration_s;
+            auto command = io::to_table_command(record.value(), cs);
+            if (!command) throw RigError(command.error().to_string());
+            rec.commanded["stroke_m"] = command.value().peak_to_peak_m;
+            const tables::ShakingTable shaker(sc.tables.shaker);
+            const tables::ShakeResult r = shaker.run(command.value());
+            record_shake(rec, r);
+            t.sampled(r.imu, step.label);
           }
         },
         step.action);

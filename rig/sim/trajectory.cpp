@@ -1,5 +1,6 @@
 #include "rig/sim/trajectory.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -44,6 +45,9 @@ Vec3 Trajectory::end_position() const {
   const Segment& s = segments_.back();
   Vec3 p = s.p0_n;
   if (s.translation) p += s.direction_n * s.translation->distance();
+  if (s.kind == SegmentKind::kSampled) {
+    p += Quat(Eigen::AngleAxisd(s.yaw0_rad, Vec3::UnitZ())) * s.samples.back().p_n;
+  }
   return p;  // a sine dwell ends where it started
 }
 
@@ -126,6 +130,19 @@ Trajectory& Trajectory::tilt(double roll, double pitch, double w, double alpha, 
   return *this;
 }
 
+Trajectory& Trajectory::sampled(std::vector<hikz::MotionState> samples, std::string label) {
+  if (samples.size() < 2) throw std::invalid_argument("a sampled segment needs at least 2 samples");
+  Segment s;
+  s.kind = SegmentKind::kSampled;
+  s.label = std::move(label);
+  s.duration_s = samples.back().t_s - samples.front().t_s;
+  const double t0 = samples.front().t_s;
+  for (auto& m : samples) m.t_s -= t0;
+  s.samples = std::move(samples);
+  append(std::move(s));
+  return *this;
+}
+
 Trajectory& Trajectory::sine(const Vec3& axis, double f, double amplitude, double cycles,
                              double ramp, std::string label) {
   if (!(f > 0) || !(cycles > 0)) throw std::invalid_argument("sine needs frequency > 0 and cycles > 0");
@@ -172,6 +189,22 @@ hikz::MotionState Trajectory::at(double t) const {
       const ProfileSample r = seg->rotation->at(u);
       yaw += r.s;
       if (t - seg->start_s < seg->duration_s) yaw_rate = r.v;
+    }
+    if (seg->kind == SegmentKind::kSampled) {
+      const auto& v = seg->samples;
+      const double step = v[1].t_s;  // even sampling from 0
+      const auto i = std::min(static_cast<std::size_t>(u / step), v.size() - 2);
+      const double w = std::clamp((u - v[i].t_s) / step, 0.0, 1.0);
+      // The samples are the platform's motion in the table frame (x the shaking axis): rotate
+      // them by the table's heading and mount the IMU on them like on any other table.
+      const Quat q_heading(Eigen::AngleAxisd(seg->yaw0_rad, Vec3::UnitZ()));
+      m.p_n += q_heading * ((1.0 - w) * v[i].p_n + w * v[i + 1].p_n);
+      m.v_n = q_heading * ((1.0 - w) * v[i].v_n + w * v[i + 1].v_n);
+      m.a_n = q_heading * ((1.0 - w) * v[i].a_n + w * v[i + 1].a_n);
+      m.q_nb = (q_heading * v[i].q_nb.slerp(w, v[i + 1].q_nb) * q_pb_).normalized();
+      m.omega_nb_b = q_pb_.conjugate() * ((1.0 - w) * v[i].omega_nb_b + w * v[i + 1].omega_nb_b);
+      if (t - seg->start_s >= seg->duration_s) m.v_n = m.a_n = m.omega_nb_b = Vec3::Zero();
+      return m;
     }
     if (seg->kind == SegmentKind::kSine && t - seg->start_s < seg->duration_s) {
       const SineState x = sine_at(*seg, u);

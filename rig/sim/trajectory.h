@@ -15,7 +15,7 @@ using hikz::Mat3;
 using hikz::Quat;
 using hikz::Vec3;
 
-enum class SegmentKind { kRest, kMotion, kSine };
+enum class SegmentKind { kRest, kMotion, kSine, kSampled };
 
 struct Segment {
   SegmentKind kind = SegmentKind::kRest;
@@ -33,6 +33,9 @@ struct Segment {
   // profile (distance 1).
   std::optional<MotionProfile> tilt;
   Vec3 tilt_end_rad = Vec3::Zero();
+  // kSampled: motion simulated elsewhere (the shaking table's physics), evenly sampled from
+  // t = 0; positions relative to the segment's start.
+  std::vector<hikz::MotionState> samples;
   // State of the table at the segment's start.
   Vec3 p0_n = Vec3::Zero();
   double yaw0_rad = 0.0;
@@ -62,6 +65,10 @@ class Trajectory {
   /// A sine dwell of `cycles` full periods (ramps included in the count) along axis_n.
   Trajectory& sine(const Vec3& axis_n, double frequency_hz, double amplitude_m, double cycles,
                    double ramp_s, std::string label = "sine");
+
+  /// Motion computed by a table simulation, evenly sampled from t = 0 (at least 2 samples),
+  /// interpolated linearly (slerp for attitude). Must start and end at rest.
+  Trajectory& sampled(std::vector<hikz::MotionState> samples, std::string label);
 
   hikz::MotionState at(double t_s) const;
   double duration() const;
