@@ -5,6 +5,7 @@
 
 #include "rig/analysis/shm_command.h"
 #include "rig/commands/demo.h"
+#include "rig/commands/validate.h"
 #include "rig/version.h"
 
 int main(int argc, char** argv) {
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
     std::cout << "rig " << rig::software_version() << "\n";
   });
   rig::commands::add_demo_command(app);
+  rig::commands::add_validate_command(app);
   rig::add_analyze_commands(app);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,90 @@
+#pragma once
+// Loads a scenario YAML file into a Scenario and validates it before anything moves: schema
+// (keys, types, units), the tables' limits and travel (the step list is simulated), the
+// MPU-9250's settings, the algorithms and the judging limits. Never throws: the result holds
+// either the Scenario or every problem found, each with file, line and column.
+//
+// The schema, with every key, unit, default and limit, is documented in scenarios/README.md.
+// Hostile input is refused before it can hurt: documents larger than LoadLimits::max_bytes,
+// nesting deeper than LoadLimits::max_depth, and YAML anchors and aliases (which would let a
+// small file expand into a huge one) are errors, not expanded.
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "rig/scenario/scenario.h"
+
+namespace rig::scenario {
+
+/// Who is at fault: the scenario (fix the file), the system (the file cannot be read), or a
+/// YAML feature the loader refuses on purpose (anchors, aliases, several documents).
+enum class ErrorKind { kInvalidInput, kSystemFailure, kNotSupported };
+
+/// One problem with a scenario, at a place in a file (line and column 1-based; 0 = unknown).
+struct Diagnostic {
+  ErrorKind kind = ErrorKind::kInvalidInput;
+  std::string file;
+  int line = 0;
+  int column = 0;
+  std::string message;  ///< what is wrong and what is allowed
+  /// "FILE:LINE:COL: error: MESSAGE", the format compilers use (parts that are 0 are left out).
+  std::string to_string() const;
+};
+
+/// Either a value or the list of diagnostics (never empty) that prevented it.
+template <typename T>
+class Result {
+ public:
+  Result(T value) : v_(std::move(value)) {}                               // NOLINT(google-explicit-constructor)
+  Result(std::vector<Diagnostic> errors) : v_(std::move(errors)) {}       // NOLINT(google-explicit-constructor)
+  bool ok() const { return std::holds_alternative<T>(v_); }
+  explicit operator bool() const { return ok(); }
+  const T& value() const& { return std::get<T>(v_); }
+  T& value() & { return std::get<T>(v_); }
+  T&& value() && { return std::get<T>(std::move(v_)); }
+  /// The diagnostics; empty when ok().
+  const std::vector<Diagnostic>& errors() const {
+    static const std::vector<Diagnostic> none;
+    return ok() ? none : std::get<std::vector<Diagnostic>>(v_);
+  }
+
+ private:
+  std::variant<T, std::vector<Diagnostic>> v_;
+};
+
+using LoadResult = Result<Scenario>;
+
+/// Limits against hostile or runaway input.
+struct LoadLimits {
+  std::size_t max_bytes = 1u << 20;  ///< 1 MiB: a scenario is a page of text, not a data set
+  int max_depth = 16;                ///< nested maps/lists; the schema itself needs 5
+  std::size_t max_steps = 10000;
+  std::size_t max_diagnostics = 100; ///< stop reporting after this many
+};
+
+struct LoadOptions {
+  LoadLimits limits;
+  /// Check that playback files exist and are readable (off: only their paths are resolved).
+  bool check_files = true;
+};
+
+/// Reads and validates a scenario file. Relative playback paths resolve against its folder.
+LoadResult load_scenario_file(const std::filesystem::path& file, const LoadOptions& options = {});
+
+/// Validates YAML text; `file_name` names it in diagnostics, and its folder is where relative
+/// playback paths resolve (the current folder when it has none).
+LoadResult load_scenario_text(std::string_view text, const std::string& file_name,
+                              const LoadOptions& options = {});
+
+/// Sum of the steps' durations as commanded (profiles, sine cycles, playback duration_s; a
+/// playback of the whole record counts the record's length when the file tells it, else 0).
+double nominal_duration_s(const Scenario& scenario);
+
+/// Levenshtein distance (insertions, deletions, substitutions), for "did you mean" hints.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+
+}  // namespace rig::scenario
