@@ -226,7 +226,7 @@ std::string join(const std::vector<std::string>& v, std::string_view sep = ", ")
 
 std::string fmt_num(double x) {
   std::ostringstream s;
-  s.precision(10);
+  s.precision(6);
   s << x;
   return s.str();
 }
