@@ -1,5 +1,7 @@
 #include "rig/scenario/scenario_loader.h"
 
+#include "rig/scoring/scorer.h"
+
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/exceptions.h>
@@ -900,7 +902,7 @@ class ScenarioReader {
   // ------------------------------------------------------------ algorithms and judging
   void read_algorithms(const Node* n, Scenario& s) {
     if (n == nullptr) return;
-    const auto& known = hikz::pipeline_names();
+    const auto& known = scoring::algorithm_names();
     std::vector<std::string> out;
     for (const Node& c : n->children) {
       if (c.kind != Node::Kind::kScalar) {
@@ -924,7 +926,7 @@ class ScenarioReader {
 
   bool check_algorithm(const Node* n, const std::string& what, const std::string& name, const Scenario& s,
                        bool allow_star) {
-    const auto& known = hikz::pipeline_names();
+    const auto& known = scoring::algorithm_names();
     if (allow_star && name == "*") return true;
     if (std::find(known.begin(), known.end(), name) == known.end()) {
       r_.error(n->mark, what + ": unknown algorithm '" + name + "'" + did_you_mean(name, known) + " (allowed: " +

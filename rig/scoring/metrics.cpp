@@ -31,12 +31,15 @@ std::vector<Metric> trajectory_metrics(const std::vector<hikz::Estimate>& track,
   if (track.empty() || track.size() != truth.size()) {
     throw std::invalid_argument("scoring needs one estimate per truth sample");
   }
-  double sq = 0.0, max_err = 0.0;
+  double sq = 0.0, max_err = 0.0, att_sq = 0.0;
   for (std::size_t i = 0; i < track.size(); ++i) {
     const double e = (track[i].p_n - truth[i].p_n).norm();
     sq += e * e;
     max_err = std::max(max_err, e);
+    const double a = hikz::rotation_vector_from_quat(truth[i].q_nb.conjugate() * track[i].q_nb).norm();
+    att_sq += a * a;
   }
+  const hikz::Vec3 rpy_true = hikz::euler_from_quat(truth.back().q_nb);
   const hikz::Vec3 d = track.back().p_n - truth.back().p_n;
   const double yaw_err = hikz::wrap_pi(track.back().rpy.z() - hikz::euler_from_quat(truth.back().q_nb).z());
   return {
@@ -47,6 +50,11 @@ std::vector<Metric> trajectory_metrics(const std::vector<hikz::Estimate>& track,
       {"position_rmse", std::sqrt(sq / static_cast<double>(track.size())), "m"},
       {"max_position_error", max_err, "m"},
       {"final_yaw_error", yaw_err, "rad"},
+      {"final_roll_error", hikz::wrap_pi(track.back().rpy.x() - rpy_true.x()), "rad"},
+      {"final_pitch_error", track.back().rpy.y() - rpy_true.y(), "rad"},
+      {"final_roll_deg", track.back().rpy.x() * 57.29577951308232, "deg"},
+      {"final_pitch_deg", track.back().rpy.y() * 57.29577951308232, "deg"},
+      {"attitude_rmse", std::sqrt(att_sq / static_cast<double>(track.size())), "rad"},
   };
 }
 

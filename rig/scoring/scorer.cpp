@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "hikz/pipelines.h"
 #include "hikz/rotation.h"
 #include "hikz/shm_analysis.h"
 #include "hikz/spectrum.h"
@@ -40,6 +41,15 @@ std::pair<std::size_t, std::size_t> steady_window(const Recording& r, const Step
   return {index_at(r, s.start_s + ramp_s), index_at(r, s.end_s - ramp_s)};
 }
 }  // namespace
+
+const std::vector<std::string>& algorithm_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = hikz::pipeline_names();
+    n.push_back("shm");
+    return n;
+  }();
+  return names;
+}
 
 const char* to_string(Verdict v) {
   switch (v) {

@@ -14,7 +14,8 @@ steps:
   - rest: {duration_s: 2}
   - label: El Centro 1940 N-S
     playback:
-      file: ../../../shared/data/elcentro_1940/elCentro_qstring_orig.AT2
+      file: ../../../shared/data/elcentro_1940/elcentro_1940_NS.csv
+      column: acc_g
       unit: g
       scale_to_stroke_mm: 20
       highpass_hz: 0.1
