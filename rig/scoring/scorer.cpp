@@ -147,6 +147,9 @@ std::vector<Metric> score_shm(const RunRecording& run) {
       out.push_back({"peak_to_peak_error_" + n, ok ? res.peak_to_peak_m - stroke : kNaN, "m"});
       out.push_back({"dominant_frequency_" + n, ok ? res.dominant_frequency_hz : kNaN, "Hz"});
       out.push_back({"peak_to_peak_" + n, ok ? res.peak_to_peak_m : kNaN, "m"});
+      // The truth beside it (the structure's executed stroke), for comparison with the
+      // thesis's camera measurement.
+      out.push_back({"truth_peak_to_peak_" + n, stroke, "m"});
     } catch (const hikz::ShmError&) {
       out.push_back({"dominant_frequency_error_" + n, kNaN, "Hz"});
       out.push_back({"peak_to_peak_error_" + n, kNaN, "m"});
