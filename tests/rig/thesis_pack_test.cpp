@@ -1,0 +1,58 @@
+// End to end on the sim rig: every scenario of the thesis pack validates, runs, is scored, and
+// its files are written and parse.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "rig/run/scenario_runner.h"
+#include "rig/scenario/scenario_loader.h"
+#include "rig/sim/sim_rig.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+std::vector<std::string> pack() {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(fs::path(RIG_SOURCE_DIR) / "scenarios" / "thesis"))
+    if (e.path().extension() == ".yaml") files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+}  // namespace
+
+class ThesisPack : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ThesisPack, RunsOnTheSimRigAndWritesRecordsThatParse) {
+  const fs::path file = fs::path(RIG_SOURCE_DIR) / "scenarios" / "thesis" / GetParam();
+  const auto loaded = rig::scenario::load_scenario_file(file);
+  ASSERT_TRUE(loaded.ok()) << (loaded.errors().empty() ? "" : loaded.errors().front().to_string());
+  const auto& sc = loaded.value();
+  rig::sim::SimRig rig;
+  rig::run::RunOptions opt;
+  opt.results_dir = fs::temp_directory_path() / ("rig_pack_test_" + std::to_string(::getpid()));
+  const auto r = rig::run::run_scenario(sc, rig, 0, opt);
+  EXPECT_NE(r.outcome, "ERROR") << r.record.value("reason", "");
+  std::ifstream in(r.dir / "record.json");
+  const auto rec = nlohmann::json::parse(in);
+  for (const auto& alg : sc.algorithms) {
+    ASSERT_TRUE(rec["algorithms"].contains(alg)) << alg;
+    EXPECT_FALSE(rec["algorithms"][alg]["metrics"].empty()) << alg;
+    if (alg != "shm") {
+      EXPECT_TRUE(fs::exists(r.dir / ("estimates_" + alg + ".csv")));
+    }
+  }
+  // Every thesis number beside ours names a metric the run produced.
+  for (const auto& ref : rec["references"]) {
+    const std::string alg = ref["algorithm"], metric = ref["metric"];
+    EXPECT_TRUE(rec["algorithms"][alg]["metrics"].contains(metric)) << alg << " " << metric;
+  }
+  fs::remove_all(r.dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisPack, ::testing::ValuesIn(pack()), [](const auto& param_info) {
+  std::string n = param_info.param.substr(0, param_info.param.size() - 5);
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+});
