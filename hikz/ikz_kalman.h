@@ -29,6 +29,11 @@ struct IkzKalmanSettings {
   double initial_sigma = 1e-3;  ///< initial standard deviation of every state
 };
 
+/// With H = I, a diagonal R and the same noise on every axis, the 15 states split exactly into
+/// three identical [a, v, p] chains and three identical [omega, sigma] chains that share one
+/// covariance each: the filter runs one 3x3 and one 2x2 covariance and applies their gains to
+/// every axis, which is the 15-state filter's arithmetic without its zeros (the equivalence is
+/// tested against the dense 15-state form in tests/hikz/ikz_kalman_test.cpp).
 class IkzKalmanFilter {
  public:
   using Vec15 = Eigen::Matrix<double, 15, 1>;
@@ -41,13 +46,16 @@ class IkzKalmanFilter {
   /// One prediction (2.84-2.85) over dt_s and one update with z (2.86-2.88). Returns x.
   const Vec15& step(const Vec15& z, double dt_s);
   const Vec15& state() const { return x_; }
-  const Mat15& covariance() const { return P_; }
+  /// The full 15x15 covariance (assembled from the per-axis blocks).
+  Mat15 covariance() const;
 
  private:
   IkzKalmanSettings s_;
   Vec15 x_ = Vec15::Zero();
-  Mat15 P_ = Mat15::Identity();
-  Mat15 R_ = Mat15::Identity();
+  Eigen::Matrix3d P_avp_ = Eigen::Matrix3d::Identity();  ///< [a, v, p] of one axis
+  Eigen::Matrix2d P_ws_ = Eigen::Matrix2d::Identity();   ///< [omega, sigma] of one axis
+  Eigen::Vector3d r_avp_ = Eigen::Vector3d::Ones();
+  Eigen::Vector2d r_ws_ = Eigen::Vector2d::Ones();
 };
 
 }  // namespace hikz

@@ -1,9 +1,11 @@
 #include "rig/run/run_writer.h"
 
+#include <fmt/compile.h>
 #include <fmt/core.h>
 
 #include <chrono>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -32,7 +34,7 @@ std::string estimates_csv(const std::vector<hikz::Estimate>& track) {
   out += "\n";
   out.reserve(track.size() * 200);
   for (const auto& e : track) {
-    out += fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}",
+    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}"),
                        e.t_s, e.p_n.x(), e.p_n.y(), e.p_n.z(), e.v_n.x(), e.v_n.y(), e.v_n.z(), e.q_nb.w(),
                        e.q_nb.x(), e.q_nb.y(), e.q_nb.z(), e.rpy.x(), e.rpy.y(), e.rpy.z());
     for (int b = 0; b < hikz::kFlagCount; ++b) out += (e.flags & (1u << b)) ? ",1" : ",0";
@@ -44,14 +46,14 @@ std::string estimates_csv(const std::vector<hikz::Estimate>& track) {
 std::string imu_csv(const Recording& r) {
   std::string out = "t,fx,fy,fz,wx,wy,wz\n";
   for (const auto& s : r.imu)
-    out += fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", s.t_s, s.specific_force_b.x(),
+    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n"), s.t_s, s.specific_force_b.x(),
                        s.specific_force_b.y(), s.specific_force_b.z(), s.omega_b.x(), s.omega_b.y(), s.omega_b.z());
   return out;
 }
 
 std::string mag_csv(const Recording& r) {
   std::string out = "t,mx,my,mz\n";
-  for (const auto& s : r.mag) out += fmt::format("{:.6f},{:.9g},{:.9g},{:.9g}\n", s.t_s, s.m_b.x(), s.m_b.y(), s.m_b.z());
+  for (const auto& s : r.mag) fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g}\n"), s.t_s, s.m_b.x(), s.m_b.y(), s.m_b.z());
   return out;
 }
 
@@ -59,7 +61,7 @@ std::string truth_csv(const Recording& r) {
   std::string out = "t,px,py,pz,vx,vy,vz,ax,ay,az,qw,qx,qy,qz,roll,pitch,yaw\n";
   for (const auto& m : r.truth) {
     const hikz::Vec3 rpy = hikz::euler_from_quat(m.q_nb);
-    out += fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}\n",
+    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}\n"),
                        m.t_s, m.p_n.x(), m.p_n.y(), m.p_n.z(), m.v_n.x(), m.v_n.y(), m.v_n.z(), m.a_n.x(),
                        m.a_n.y(), m.a_n.z(), m.q_nb.w(), m.q_nb.x(), m.q_nb.y(), m.q_nb.z(), rpy.x(), rpy.y(), rpy.z());
   }
