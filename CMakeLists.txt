@@ -37,6 +37,13 @@ add_subdirectory(hikz)
 add_subdirectory(protocols)
 add_subdirectory(rig)
 
+if(BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(rig_bench tests/bench/pipelines_bench.cpp)
+  target_link_libraries(rig_bench PRIVATE riglib benchmark::benchmark rig_compile_options)
+  target_compile_definitions(rig_bench PRIVATE RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
 if(BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)
