@@ -10,30 +10,18 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "support/rig_command.h"
+
 #include "support/shaking_table.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CommandRun {
-  int exit_code = -1;
-  std::string output;
-};
+using rig_test::CommandRun;
 
-// Runs the binary with a shell command line; stderr is folded into the output when asked.
 CommandRun run_rig(const std::string& args, bool with_stderr = false) {
-  const std::string cmd =
-      std::string(RIG_BINARY) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
-  CommandRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return rig_test::run_rig(args, with_stderr);
 }
 
 class AnalyzeShm : public ::testing::Test {

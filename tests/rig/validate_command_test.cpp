@@ -10,27 +10,15 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "support/rig_command.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CommandRun {
-  int exit_code = -1;
-  std::string output;
-};
+using rig_test::CommandRun;
 
-CommandRun run_rig(const std::string& args) {
-  const std::string cmd = std::string(RIG_BINARY) + " " + args + " 2>&1";
-  CommandRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CommandRun run_rig(const std::string& args) { return rig_test::run_rig(args, true); }
 
 std::string quoted(const fs::path& p) {
   std::string s = p.string();
