@@ -1,6 +1,7 @@
 #include "rig/sim/sim_rig.h"
 
 #include <type_traits>
+#include <variant>
 
 #include "hikz/rotation.h"
 #include "rig/io/ground_motion.h"
@@ -34,8 +35,28 @@ Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<St
   Trajectory t(hikz::quat_from_euler(sc.mount.rpy_rad), heading);
   // The table axes are rotated by the table's heading in n.
   const hikz::Quat q_heading(Eigen::AngleAxisd(heading, Vec3::UnitZ()));
-  for (const auto& step : sc.steps) {
+  // The shaking table's structure keeps vibrating (its first mode rings down over seconds,
+  // zeta = 0.02) after the command ends. A sampled segment that stopped at the command's end
+  // would hand the next step a top floor still moving at tens of mm/s, and the truth would then
+  // jump to zero velocity with no acceleration in the IMU data to show it (an inertial filter
+  // integrating that data correctly ends with the velocity the truth dropped). So when a rest
+  // follows a shaker step, the table's physics runs through that rest too: the stepper holds
+  // still, the structure rings down, and the rest's record covers that free vibration.
+  // Returns the rest's duration when the step at index i + 1 is a rest, else 0.
+  auto following_rest_s = [&](std::size_t i) {
+    if (i + 1 >= sc.steps.size()) return 0.0;
+    const auto* r = std::get_if<scenario::RestStep>(&sc.steps[i + 1].action);
+    return r ? r->duration_s : 0.0;
+  };
+  auto shaker_with_ring_down = [&](double ring_s) {
+    tables::ShakerSimOptions o;
+    o.settle_s = ring_s;
+    return tables::ShakingTable(sc.tables.shaker, o);
+  };
+  for (std::size_t i = 0; i < sc.steps.size(); ++i) {
+    const auto& step = sc.steps[i];
     StepRecord rec;
+    double ring_s = 0.0;  // > 0: this step's sampled segment also covers the following rest
     rec.label = step.label;
     rec.start_s = t.duration();
     std::visit(
@@ -65,10 +86,11 @@ Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<St
             rec.commanded["stroke_m"] = a.stroke_m;
             if (sc.tables.shaker.present) {
               // The shaking table's physics: stepper, platform, structure; the IMU on top.
-              const tables::ShakingTable shaker(sc.tables.shaker);
-              const tables::ShakeResult r = shaker.run(a);
+              ring_s = following_rest_s(i);
+              const tables::ShakeResult r = shaker_with_ring_down(ring_s).run(a);
               record_shake(rec, r);
               t.sampled(r.imu, step.label);
+              if (ring_s > 0.0) rec.end_s = rec.start_s + tables::SineCommand(a).duration_s;
             } else {
               rec.executed["stroke_m"] = a.stroke_m;  // an ideal table: the command is the motion
               t.sine(q_heading * Vec3::UnitX(), a.frequency_hz, a.stroke_m / 2.0, a.cycles, a.ramp_s, step.label);
@@ -93,13 +115,28 @@ Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<St
             auto command = io::to_table_command(record.value(), cs);
             if (!command) throw RigError(command.error().to_string());
             rec.commanded["stroke_m"] = command.value().peak_to_peak_m;
-            const tables::ShakingTable shaker(sc.tables.shaker);
-            const tables::ShakeResult r = shaker.run(command.value());
+            ring_s = following_rest_s(i);
+            const tables::ShakeResult r = shaker_with_ring_down(ring_s).run(command.value());
             record_shake(rec, r);
             t.sampled(r.imu, step.label);
+            if (ring_s > 0.0) rec.end_s = rec.start_s + command.value().duration_s();
           }
         },
         step.action);
+    if (ring_s > 0.0) {
+      // The following rest was simulated with this step: record it, ring-down and all.
+      StepRecord rest;
+      rest.kind = "rest";
+      rest.label = sc.steps[i + 1].label;
+      rest.start_s = rec.end_s;
+      rest.end_s = t.duration();
+      if (steps) {
+        steps->push_back(rec);
+        steps->push_back(rest);
+      }
+      ++i;
+      continue;
+    }
     rec.end_s = t.duration();
     if (steps) steps->push_back(rec);
   }

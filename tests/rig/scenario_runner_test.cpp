@@ -111,3 +111,44 @@ TEST(ScenarioRunner, ScoresTurnsRestsAndZeroVelocityDetection) {
   EXPECT_GT(m["zero_velocity_recall"]["value"].get<double>(), 0.8);
   EXPECT_LT(std::abs(m["yaw_error_turn_1"]["value"].get<double>()), 2 * kDeg);
 }
+
+TEST(SimRig, TheStructureRingsDownThroughTheRestAfterAShakeWithoutAVelocityJump) {
+  // GIVEN the thesis's 6.25 Hz dwell on the shaking table, then a rest
+  scenario::Scenario sc;
+  sc.tables.shaker.present = true;
+  sc.mount.on = scenario::MountOn::kShaker;
+  sc.steps.push_back({"rest", scenario::RestStep{1.0}, {}});
+  scenario::SineStep sine;
+  sine.frequency_hz = 6.25;
+  sine.stroke_m = 0.012;
+  sine.cycles = 31;
+  sine.ramp_s = 0.3;
+  sc.steps.push_back({"6.25 Hz", sine, {}});
+  sc.steps.push_back({"rest", scenario::RestStep{5.0}, {}});
+  std::vector<StepRecord> steps;
+  const sim::Trajectory t = sim::trajectory_from_scenario(sc, &steps);
+  // THEN the steps keep their commanded times: the sine ends when its command does, and the rest
+  // that follows lasts what it was told
+  ASSERT_EQ(steps.size(), 3u);
+  EXPECT_EQ(steps[1].kind, "sine");
+  EXPECT_NEAR(steps[1].end_s - steps[1].start_s, 31 / 6.25, 2e-3);
+  EXPECT_EQ(steps[2].kind, "rest");
+  EXPECT_NEAR(steps[2].start_s, steps[1].end_s, 1e-12);
+  EXPECT_NEAR(steps[2].end_s - steps[2].start_s, 5.0, 2e-3);
+  // and the truth is kinematically consistent across the end of the command: the velocity changes
+  // only by the integral of the acceleration the IMU is made from. The top floor (first mode
+  // 3.4 Hz, zeta 0.02) is still swinging at tens of mm/s when the command ends; stopping the
+  // table's physics there made the truth drop that velocity in one sample while no accelerometer
+  // sample saw it. The trapezoid over the 1 kHz table samples is good to h^2 |jerk| / 12, far
+  // below 0.1 mm/s here.
+  const double h = 1e-3;
+  double worst = 0.0, swing = 0.0;
+  for (double s = steps[1].end_s - 0.5; s < steps[2].start_s + 1.0; s += h) {
+    const hikz::MotionState a = t.at(s), b = t.at(s + h);
+    worst = std::max(worst, (b.v_n - a.v_n - 0.5 * h * (a.a_n + b.a_n)).norm());
+    if (s > steps[2].start_s) swing = std::max(swing, b.v_n.norm());
+  }
+  EXPECT_LT(worst, 1e-4);
+  // and the rest after the shake is a ring-down, not a stop
+  EXPECT_GT(swing, 0.01);
+}
