@@ -351,7 +351,8 @@ Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
   in_stance_ = d.stance;
   const bool force = d.stance && s.t_s - stance_since_s_ >= settings_.zupt_force_after_s;
   std::uint32_t flags = kFlagNone;
-  if (d.stance && zero_velocity_update(force)) flags |= kFlagStance;
+  const bool confirmed = d.stance && s.t_s - stance_since_s_ >= settings_.zupt_min_stance_s;
+  if (confirmed && zero_velocity_update(force)) flags |= kFlagStance;
   if (d.still && zero_rate_update(s)) flags |= kFlagStill;
   prev_zupt_ = (flags & kFlagStance) != 0;
   flags |= pending_flags_;

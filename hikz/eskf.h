@@ -85,6 +85,15 @@ struct EskfSettings {
   /// 0.2 m travel at a slow 0.05 m/s is a 4 s cruise (1 s was too short: a 0.1 m/s S-curve move
   /// cruises for 1 s, and forcing its ZUPT zeroed a true 0.1 m/s).
   double zupt_force_after_s = 5.0;
+  /// A stance must have lasted this long before its ZUPTs begin, s. Any test on specific force
+  /// passes a body whose velocity is constant over the detector's window, and a structure that
+  /// rings after a shake glides like that near its velocity peaks: measured at the end of the
+  /// 6.25 Hz ramp-out, the top floor passed as stance for 10 ms at 36 mm/s, and the velocity gate
+  /// could not refuse it (sqrt(P_v + R) was 17 mm/s after 5 s of shaking); that one ZUPT moved
+  /// the position by -48 mm. A stop on these tables lasts seconds, so waiting one more detector
+  /// window (W = 25 samples, 50 ms: the specific force then matched rest over 100 ms) costs a rest
+  /// nothing but its first 50 ms of ZUPTs, and refuses glides shorter than that.
+  double zupt_min_stance_s = 0.05;
   /// ZARU noise per sample, rad/s; <= 0 takes the gyro's per-sample sigma (from the rest
   /// window when the detector is calibrated, else from gyro_noise_density at the sample rate).
   double zaru_rate_sigma_radps = 0.0;

@@ -480,3 +480,60 @@ TEST(Eskf, HotPathStateStaysSymmetricPositiveDefinite) {
   std::printf("[measured] shake 8.92 Hz: end position error %.2f mm\n",
               1e3 * eskf.state().p_n.norm());
 }
+
+namespace {
+// The scorer's peak-to-peak: the median over whole cycles of max - min of x.
+double median_cycle_peak_to_peak(const std::vector<double>& x, std::size_t n) {
+  std::vector<double> p2p;
+  for (std::size_t b = 0; b + n <= x.size(); b += n) {
+    const auto [lo, hi] = std::minmax_element(x.begin() + static_cast<std::ptrdiff_t>(b),
+                                              x.begin() + static_cast<std::ptrdiff_t>(b + n));
+    p2p.push_back(*hi - *lo);
+  }
+  std::nth_element(p2p.begin(), p2p.begin() + static_cast<std::ptrdiff_t>(p2p.size() / 2), p2p.end());
+  return p2p[p2p.size() / 2];
+}
+}  // namespace
+
+TEST(Eskf, AGlideAfterAShakeIsNotZeroVelocityUpdatedAndSmoothingKeepsTheAmplitude) {
+  // GIVEN the 6.25 Hz, 6.8 mm shake, and at its end a 3.6 mm stepper move whose 80 ms cruise at
+  // 30 mm/s has no acceleration (a top floor swinging through its velocity peak looks the same),
+  // then rest
+  const SimulationSettings st = mpu9250_run(3);
+  const double f = 6.25, pp = 6.8e-3;
+  Trajectory traj;
+  traj.rest(kRestS + 1.0)
+      .shake(Vec3::UnitX(), pp, f, 31)
+      .move(Vec3(3.6e-3, 0.0, 0.0), 0.16, ProfileShape::kTrapezoidal)
+      .rest(5.0);
+  const SyntheticRun run = simulate(traj, st);
+  EskfSettings forward_only;
+  forward_only.smoothing = false;
+  const std::vector<Estimate> fwd = run_eskf(run, st, forward_only);
+  const std::vector<Estimate> smo = run_eskf(run, st);
+  // the steady cycles of the shake (one cycle left out at each end)
+  const double t0 = kRestS + 1.0 + 1.0 / f, t1 = kRestS + 1.0 + 30.0 / f;
+  std::vector<double> x_true, x_fwd, x_smo;
+  for (std::size_t k = 0; k < run.imu.size(); ++k) {
+    if (run.imu[k].t_s < t0 || run.imu[k].t_s >= t1) continue;
+    x_true.push_back(run.truth[k].p_n.x());
+    x_fwd.push_back(fwd[k].p_n.x());
+    x_smo.push_back(smo[k].p_n.x());
+  }
+  const auto n = static_cast<std::size_t>(std::lround(mpu9250::kImuRateHz / f));
+  const double e_fwd = median_cycle_peak_to_peak(x_fwd, n) - median_cycle_peak_to_peak(x_true, n);
+  const double e_smo = median_cycle_peak_to_peak(x_smo, n) - median_cycle_peak_to_peak(x_true, n);
+  // THEN the glide got no ZUPT: the track says stance only where the truth is still. Before a
+  // stance had to last 50 ms, the glide's ZUPTs (30 mm/s against sqrt(P_v + R) ~ 17 mm/s: inside
+  // the gate) were applied and dragged the velocity towards zero while the body still moved.
+  for (std::size_t k = 0; k < smo.size(); ++k) {
+    if ((smo[k].flags & kFlagStance) == 0) continue;
+    EXPECT_LT(run.truth[k].v_n.norm(), 5e-3) << "t " << run.imu[k].t_s;
+  }
+  // and the smoothed peak-to-peak is within 1.1 mm of the truth and no worse than the forward
+  // filter's by more than 0.2 mm. Bound: a drift d per cycle biases max - min by up to d/2 (max
+  // and min are half a cycle apart); the accelerometer noise alone gives a velocity random walk
+  // of sigma sqrt(q_a t) = 4.6 mm/s after 5 s; 3 sigma is 2.2 mm per 0.16 s cycle, 1.1 mm of bias.
+  EXPECT_LT(std::abs(e_smo), 1.1e-3) << "forward " << e_fwd << " smoothed " << e_smo;
+  EXPECT_LT(std::abs(e_smo), std::abs(e_fwd) + 0.2e-3) << "forward " << e_fwd << " smoothed " << e_smo;
+}
