@@ -7,17 +7,15 @@
 namespace hikz {
 
 bool BandPassRestDetector::step(double magnitude, double dt_s) {
+  const double lp_prev = lp_.value();
+  lp_.step(magnitude, dt_s);  // eq. 2.90-2.91 (primed with the first magnitude)
   if (!primed_) {
-    lp_ = magnitude;
     x_star_ = 0.0;
     primed_ = true;
     return false;
   }
-  const double gamma_lp = dt_s / (s_.rc_low_s + dt_s);   // eq. 2.91
-  const double lp_prev = lp_;
-  lp_ = lp_prev + gamma_lp * (magnitude - lp_prev);      // eq. 2.90
   const double gamma_hp = s_.rc_high_s / (s_.rc_high_s + dt_s);  // eq. 2.93
-  x_star_ = std::abs(gamma_hp * x_star_ + gamma_hp * std::abs(lp_ - lp_prev));  // eq. 2.92
+  x_star_ = std::abs(gamma_hp * x_star_ + gamma_hp * std::abs(lp_.value() - lp_prev));  // eq. 2.92
   return magnitude <= x_star_;
 }
 

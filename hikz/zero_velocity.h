@@ -32,7 +32,8 @@ class BandPassRestDetector {
 
  private:
   BandPassRestSettings s_;
-  double lp_ = 0.0, x_star_ = 0.0;
+  FirstOrderLowPass lp_{s_.rc_low_s};  ///< eq. 2.90-2.91
+  double x_star_ = 0.0;
   bool primed_ = false;
 };
 

@@ -25,7 +25,17 @@ double yaw_of(const hikz::Quat& q) { return hikz::euler_from_quat(q).z(); }
 /// Median over full cycles (period 1/f) of max - min of x.
 double median_peak_to_peak(const std::vector<double>& x, double fs, double f) {
   const auto n = static_cast<std::size_t>(std::round(fs / f));
-  if (n < 2 || x.size() < n) return kNaN;
+  return n < 2 ? kNaN : median_cycle_peak_to_peak(x, n);
+}
+
+/// The steady part of a sine step (ramps excluded).
+std::pair<std::size_t, std::size_t> steady_window(const Recording& r, const StepRecord& s, double ramp_s) {
+  return {index_at(r, s.start_s + ramp_s), index_at(r, s.end_s - ramp_s)};
+}
+}  // namespace
+
+double median_cycle_peak_to_peak(std::span<const double> x, std::size_t n) {
+  if (n == 0 || x.size() < n) return std::numeric_limits<double>::quiet_NaN();
   std::vector<double> p2p;
   for (std::size_t b = 0; b + n <= x.size(); b += n) {
     const auto [lo, hi] = std::minmax_element(x.begin() + static_cast<std::ptrdiff_t>(b),
@@ -35,12 +45,6 @@ double median_peak_to_peak(const std::vector<double>& x, double fs, double f) {
   std::nth_element(p2p.begin(), p2p.begin() + static_cast<std::ptrdiff_t>(p2p.size() / 2), p2p.end());
   return p2p[p2p.size() / 2];
 }
-
-/// The steady part of a sine step (ramps excluded).
-std::pair<std::size_t, std::size_t> steady_window(const Recording& r, const StepRecord& s, double ramp_s) {
-  return {index_at(r, s.start_s + ramp_s), index_at(r, s.end_s - ramp_s)};
-}
-}  // namespace
 
 const std::vector<std::string>& algorithm_names() {
   static const std::vector<std::string> names = [] {

@@ -3,6 +3,7 @@
 // metrics against the scenario's limits.
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,10 @@ std::vector<Metric> score_track(const RunRecording& run, const std::vector<hikz:
 
 /// The structural monitoring chain (thesis 3.4) on the raw accelerometer, for each sine step.
 std::vector<Metric> score_shm(const RunRecording& run);
+
+/// The peak-to-peak the scorer reports for an oscillation: the median over whole cycles of
+/// max - min of x, cycles of samples_per_cycle samples from the first; NaN with no whole cycle.
+double median_cycle_peak_to_peak(std::span<const double> x, std::size_t samples_per_cycle);
 
 /// Applies the scenario's limits (algorithm "*" matches every algorithm).
 AlgorithmScore judge(const std::string& algorithm, const std::vector<Metric>& metrics,

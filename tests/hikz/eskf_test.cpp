@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "hikz/rotation.h"
+#include "rig/scoring/scorer.h"
 #include "support/synthetic_motion.h"
 
 using namespace hikz;
@@ -484,14 +485,7 @@ TEST(Eskf, HotPathStateStaysSymmetricPositiveDefinite) {
 namespace {
 // The scorer's peak-to-peak: the median over whole cycles of max - min of x.
 double median_cycle_peak_to_peak(const std::vector<double>& x, std::size_t n) {
-  std::vector<double> p2p;
-  for (std::size_t b = 0; b + n <= x.size(); b += n) {
-    const auto [lo, hi] = std::minmax_element(x.begin() + static_cast<std::ptrdiff_t>(b),
-                                              x.begin() + static_cast<std::ptrdiff_t>(b + n));
-    p2p.push_back(*hi - *lo);
-  }
-  std::nth_element(p2p.begin(), p2p.begin() + static_cast<std::ptrdiff_t>(p2p.size() / 2), p2p.end());
-  return p2p[p2p.size() / 2];
+  return rig::scoring::median_cycle_peak_to_peak(x, n);
 }
 }  // namespace
 
