@@ -6,46 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <complex>
-#include <cstdlib>
 #include <limits>
-#include <new>
 #include <numbers>
 #include <random>
 
 #include "hikz/chebyshev.h"
+#include "support/allocation_counter.h"
 
-// Counts heap allocations so that a test can show step() makes none. Every plain, array and
-// nothrow form is replaced, all on malloc/free, so that no pair mixes this allocator with the
-// library's (AddressSanitizer checks that new and delete match).
-namespace {
-std::atomic<long> g_allocations{0};
-void* counted_malloc(std::size_t size) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* counted_new(std::size_t size) {
-  if (void* p = counted_malloc(size)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t size) { return counted_new(size); }
-void* operator new[](std::size_t size) { return counted_new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  return counted_malloc(size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  return counted_malloc(size);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 using namespace hikz;
 
@@ -227,17 +196,17 @@ TEST(IirFilter, ResetForgetsThePastAndStartsFromRest) {
 }
 
 TEST(IirFilter, StepDoesNoHeapWork) {
-  const long at_start = g_allocations.load();
+  const long at_start = test_support::allocations();
   IirFilter f(design_chebyshev1({8, 0.5, 5.0, 100.0, FilterBand::kLowPass}));
-  ASSERT_GT(g_allocations.load(), at_start) << "the allocation counter is not in use";
+  ASSERT_GT(test_support::allocations(), at_start) << "the allocation counter is not in use";
   IirFilter3 f3(design_chebyshev2({5, 40.0, 5.0, 100.0, FilterBand::kLowPass}));
   // GIVEN constructed filters WHEN stepped and reset THEN not one allocation happens
-  const long before = g_allocations.load();
+  const long before = test_support::allocations();
   double sink = 0.0;
   for (int n = 0; n < 1000; ++n) sink += f.step(1.0) + f3.step(Vec3(1.0, 2.0, 3.0)).sum();
   f.reset_to(2.0);
   f3.reset_to(Vec3::Ones());
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(test_support::allocations(), before);
   EXPECT_TRUE(std::isfinite(sink));
 }
 
