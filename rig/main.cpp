@@ -5,7 +5,9 @@
 #include <string>
 
 #include "rig/analysis/shm_command.h"
+#include "rig/commands/compare.h"
 #include "rig/commands/demo.h"
+#include "rig/commands/report.h"
 #include "rig/commands/run.h"
 #include "rig/commands/validate.h"
 #include "rig/version.h"
@@ -20,6 +22,8 @@ int main(int argc, char** argv) {
   rig::commands::add_validate_command(app);
   rig::commands::add_run_command(app);
   rig::add_analyze_commands(app);
+  rig::commands::add_report_command(app);
+  rig::commands::add_compare_command(app);
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     std::string names;

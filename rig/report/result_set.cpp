@@ -1,0 +1,143 @@
+#include "rig/report/result_set.h"
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace rig::report {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json read_json(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ResultsError(file.string() + ": cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  try {
+    return nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::parse_error& e) {
+    // The parser's message carries "line L, column C".
+    throw ResultsError(file.string() + ": " + e.what());
+  }
+}
+
+void check_schema(const nlohmann::json& j, const fs::path& file, const std::string& schema) {
+  if (!j.is_object() || j.value("schema", std::string()) != schema)
+    throw ResultsError(file.string() + ": not a " + schema + " file (field \"schema\")");
+  if (!j.contains("schema_version") || !j["schema_version"].is_number_integer() ||
+      j["schema_version"].get<int>() != 1)
+    throw ResultsError(file.string() + ": " + schema +
+                       " schema_version must be 1 (this rig reads version 1)");
+}
+
+struct Loader {
+  ResultSet set;
+  std::set<fs::path> seen_runs, seen_campaigns;
+
+  void add_run(const fs::path& dir, const std::string& campaign_id) {
+    const fs::path canonical = fs::weakly_canonical(dir);
+    if (!seen_runs.insert(canonical).second) return;
+    RunEntry e;
+    e.dir = dir;
+    e.record = read_run_record(dir / "record.json");
+    e.run_id = e.record.value("run_id", std::string());
+    if (e.run_id.empty()) e.run_id = dir.filename().string();
+    e.campaign_id = campaign_id;
+    set.runs.push_back(std::move(e));
+  }
+
+  void add_campaign(const fs::path& dir) {
+    const fs::path canonical = fs::weakly_canonical(dir);
+    if (!seen_campaigns.insert(canonical).second) return;
+    Campaign c;
+    c.dir = dir;
+    c.json = read_campaign(dir / "campaign.json");
+    c.campaign_id = c.json.value("campaign_id", dir.filename().string());
+    const auto runs = c.json.value("runs", nlohmann::json::array());
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      const auto& r = runs[i];
+      const std::string rel = r.is_object() ? r.value("dir", r.value("run_id", std::string())) : "";
+      if (rel.empty()) {
+        set.warnings.push_back((dir / "campaign.json").string() + ": runs[" + std::to_string(i) +
+                               "] names no folder");
+        continue;
+      }
+      const fs::path run_dir = fs::path(rel).is_absolute() ? fs::path(rel) : dir / rel;
+      if (!fs::exists(run_dir / "record.json")) {
+        set.warnings.push_back((dir / "campaign.json").string() + ": runs[" + std::to_string(i) +
+                               "] (" + rel + ") has no record.json (outcome " +
+                               r.value("outcome", std::string("?")) + ")");
+        continue;
+      }
+      add_run(run_dir, c.campaign_id);
+    }
+    set.campaigns.push_back(std::move(c));
+  }
+
+  /// Returns how many runs the path contributed.
+  std::size_t add_path(const fs::path& p, int depth) {
+    const std::size_t before = set.runs.size() + set.campaigns.size();
+    if (fs::exists(p / "campaign.json")) {
+      add_campaign(p);
+    } else if (fs::exists(p / "record.json")) {
+      add_run(p, "");
+    } else if (depth > 0 && fs::is_directory(p)) {
+      std::vector<fs::path> children;
+      for (const auto& entry : fs::directory_iterator(p))
+        if (entry.is_directory()) children.push_back(entry.path());
+      std::sort(children.begin(), children.end());
+      // Campaigns first, so that their runs are attributed to them.
+      std::stable_partition(children.begin(), children.end(),
+                            [](const fs::path& c) { return fs::exists(c / "campaign.json"); });
+      for (const auto& c : children) add_path(c, depth - 1);
+    }
+    return set.runs.size() + set.campaigns.size() - before;
+  }
+};
+
+}  // namespace
+
+nlohmann::json read_run_record(const fs::path& record_json) {
+  nlohmann::json j = read_json(record_json);
+  check_schema(j, record_json, "hikz-rig/run-record");
+  return j;
+}
+
+nlohmann::json read_campaign(const fs::path& campaign_json) {
+  nlohmann::json j = read_json(campaign_json);
+  check_schema(j, campaign_json, "hikz-rig/campaign");
+  if (j.contains("statistics") && !j["statistics"].is_array())
+    throw ResultsError(campaign_json.string() + ": \"statistics\" must be an array");
+  return j;
+}
+
+ResultSet load_results(const std::vector<fs::path>& paths) {
+  Loader loader;
+  for (const auto& p : paths) {
+    if (!fs::exists(p)) throw ResultsError(p.string() + ": no such file or folder");
+    const fs::path dir = fs::is_directory(p) ? p : p.parent_path();  // record.json given
+    if (loader.add_path(dir, 3) == 0)
+      throw ResultsError(p.string() + ": holds no run (no record.json or campaign.json found)");
+  }
+  auto& runs = loader.set.runs;
+  std::sort(runs.begin(), runs.end(), [](const RunEntry& a, const RunEntry& b) {
+    return a.run_id != b.run_id ? a.run_id < b.run_id : a.dir < b.dir;
+  });
+  return std::move(loader.set);
+}
+
+const nlohmann::json& object_member(const nlohmann::json& j, const std::string& key) {
+  static const nlohmann::json empty = nlohmann::json::object();
+  if (!j.is_object()) return empty;
+  const auto it = j.find(key);
+  return it != j.end() && it->is_object() ? *it : empty;
+}
+
+std::string metric_field(const std::string& algorithm, const std::string& metric) {
+  return "algorithms." + algorithm + ".metrics." + metric + ".value";
+}
+
+}  // namespace rig::report

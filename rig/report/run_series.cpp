@@ -1,0 +1,77 @@
+#include "rig/report/run_series.h"
+
+#include <algorithm>
+
+#include "rig/io/csv_table.h"
+
+namespace rig::report {
+
+namespace fs = std::filesystem;
+
+const std::vector<double>& SeriesFile::column(const std::string& name) const {
+  const auto it = columns.find(name);
+  if (it == columns.end()) throw ResultsError(file + ": no column '" + name + "'");
+  return it->second;
+}
+
+namespace {
+
+SeriesFile read_series(const fs::path& path) {
+  io::CsvOptions opt;
+  opt.header = io::HeaderMode::kPresent;
+  const auto table = io::read_csv(path, opt);
+  if (!table) throw ResultsError(table.error().to_string());
+  SeriesFile f;
+  f.file = path.filename().string();
+  const auto& t = table.value();
+  for (std::size_t c = 0; c < t.header().size(); ++c) {
+    // The estimators write "nan" for an undefined value; it is kept and not drawn.
+    auto col = t.numeric_column(c, io::NonFinite::kAccept);
+    if (!col) throw ResultsError(col.error().to_string());
+    f.columns[t.header()[c]] = std::move(col.value());
+  }
+  if (!f.has("t")) throw ResultsError(path.string() + ": no column 't'");
+  return f;
+}
+
+}  // namespace
+
+RunSeries load_run_series(const RunEntry& run, const std::vector<std::string>& algorithms) {
+  const auto files = run.record.value("files", nlohmann::json::object());
+  RunSeries s;
+  s.truth = read_series(run.dir / files.value("truth", std::string("truth.csv")));
+  s.imu = read_series(run.dir / files.value("imu", std::string("imu.csv")));
+  for (const auto& [alg, name] : object_member(files, "estimates").items()) {
+    if (!algorithms.empty() &&
+        std::find(algorithms.begin(), algorithms.end(), alg) == algorithms.end())
+      continue;
+    if (!name.is_string()) continue;
+    s.estimates[alg] = read_series(run.dir / name.get<std::string>());
+  }
+  return s;
+}
+
+std::vector<double> interpolate(const std::vector<double>& t, const std::vector<double>& y,
+                                const std::vector<double>& t_query) {
+  std::vector<double> out;
+  out.reserve(t_query.size());
+  if (t.empty() || y.size() != t.size()) return std::vector<double>(t_query.size(), 0.0);
+  std::size_t j = 0;
+  for (double q : t_query) {
+    if (q <= t.front()) {
+      out.push_back(y.front());
+      continue;
+    }
+    if (q >= t.back()) {
+      out.push_back(y.back());
+      continue;
+    }
+    while (j + 1 < t.size() && t[j + 1] < q) ++j;
+    while (j > 0 && t[j] > q) --j;
+    const double a = (q - t[j]) / (t[j + 1] - t[j]);
+    out.push_back(y[j] + a * (y[j + 1] - y[j]));
+  }
+  return out;
+}
+
+}  // namespace rig::report

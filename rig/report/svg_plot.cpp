@@ -1,0 +1,414 @@
+#include "rig/report/svg_plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <sstream>
+
+namespace rig::report {
+
+namespace {
+
+constexpr int kMarginLeft = 72;
+constexpr int kMarginRight = 170;  // legend column
+constexpr int kMarginTop = 28;
+constexpr int kMarginBottom = 44;
+
+/// Coordinates in the SVG are written with two decimals: sub-pixel enough, and deterministic.
+std::string px(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  std::string s = buf;
+  if (s == "-0.00") s = "0.00";
+  return s;
+}
+
+/// Maps data values to pixels along one axis.
+struct Scale {
+  double d0 = 0.0, d1 = 1.0;  // data range (log10 of it for log axes)
+  double p0 = 0.0, p1 = 1.0;  // pixel range
+  bool log = false;
+  double operator()(double v) const {
+    const double d = log ? std::log10(v) : v;
+    return p0 + (d - d0) / (d1 - d0) * (p1 - p0);
+  }
+};
+
+std::pair<double, double> padded_range(double lo, double hi) {
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return {0.0, 1.0};
+  if (hi - lo <= 1e-12 * std::max(1.0, std::abs(hi))) {
+    const double pad = std::max(std::abs(hi) * 0.1, 1e-9);
+    return {lo - pad, hi + pad};
+  }
+  return {lo, hi};
+}
+
+std::string svg_open(int w, int h, const std::string& id, const std::string& title) {
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << h
+    << "\" viewBox=\"0 0 " << w << ' ' << h << "\" id=\"" << xml_escape(id)
+    << "\" class=\"figure\" font-family=\"sans-serif\" font-size=\"11\">\n"
+    << "<title>" << xml_escape(title) << "</title>\n"
+    << "<rect x=\"0\" y=\"0\" width=\"" << w << "\" height=\"" << h << "\" fill=\"#ffffff\"/>\n"
+    << "<text x=\"" << kMarginLeft << "\" y=\"17\" font-size=\"13\" font-weight=\"bold\">"
+    << xml_escape(title) << "</text>\n";
+  return o.str();
+}
+
+std::string tick_label(double v, double step) {
+  if (std::abs(v) < step * 1e-6) return "0";
+  return format_number(v, 4);
+}
+
+/// The x axis (ticks, grid lines and label) along the bottom of the plot area.
+void draw_x_axis(std::ostringstream& o, const Scale& sx, double y_top, double y_bottom,
+                 const std::string& label) {
+  const Ticks t = nice_ticks(sx.d0, sx.d1, 8);
+  for (double v : t.values) {
+    const double x = sx(v);
+    o << "<line x1=\"" << px(x) << "\" y1=\"" << px(y_top) << "\" x2=\"" << px(x) << "\" y2=\""
+      << px(y_bottom) << "\" stroke=\"#e4e4e4\"/>\n"
+      << "<line x1=\"" << px(x) << "\" y1=\"" << px(y_bottom) << "\" x2=\"" << px(x)
+      << "\" y2=\"" << px(y_bottom + 4) << "\" stroke=\"#000\"/>\n"
+      << "<text x=\"" << px(x) << "\" y=\"" << px(y_bottom + 15)
+      << "\" text-anchor=\"middle\">" << xml_escape(tick_label(v, t.step)) << "</text>\n";
+  }
+  o << "<text x=\"" << px((sx.p0 + sx.p1) / 2) << "\" y=\"" << px(y_bottom + 32)
+    << "\" text-anchor=\"middle\">" << xml_escape(label) << "</text>\n";
+}
+
+void draw_y_axis(std::ostringstream& o, const Scale& sy, double x_left, double x_right,
+                 const std::string& label) {
+  const Ticks t = sy.log ? log_ticks(std::pow(10.0, sy.d0), std::pow(10.0, sy.d1))
+                         : nice_ticks(sy.d0, sy.d1, 6);
+  for (double v : t.values) {
+    const double y = sy(v);
+    o << "<line x1=\"" << px(x_left) << "\" y1=\"" << px(y) << "\" x2=\"" << px(x_right)
+      << "\" y2=\"" << px(y) << "\" stroke=\"#e4e4e4\"/>\n"
+      << "<line x1=\"" << px(x_left - 4) << "\" y1=\"" << px(y) << "\" x2=\"" << px(x_left)
+      << "\" y2=\"" << px(y) << "\" stroke=\"#000\"/>\n"
+      << "<text x=\"" << px(x_left - 6) << "\" y=\"" << px(y + 4) << "\" text-anchor=\"end\">"
+      << xml_escape(sy.log ? format_number(v, 3) : tick_label(v, t.step)) << "</text>\n";
+  }
+  const double yc = (sy.p0 + sy.p1) / 2;
+  o << "<text x=\"14\" y=\"" << px(yc) << "\" text-anchor=\"middle\" transform=\"rotate(-90 14 "
+    << px(yc) << ")\">" << xml_escape(label) << "</text>\n";
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+std::string format_number(double v, int significant) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
+  std::string s = buf;
+  if (s == "-0") s = "0";
+  return s;
+}
+
+std::string xml_escape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string series_colour(const std::string& name, std::size_t index) {
+  static const std::map<std::string, std::string> known = {
+      {"truth", "#000000"},     {"strapdown", "#8c8c8c"}, {"ikz", "#1f77b4"},
+      {"ikz_cf", "#ff7f0e"},    {"hikz", "#2ca02c"},      {"eskf", "#d62728"},
+      {"shm", "#9467bd"},       {"commanded rest", "#555555"}};
+  const auto it = known.find(name);
+  if (it != known.end()) return it->second;
+  static const char* palette[] = {"#17becf", "#bcbd22", "#e377c2", "#8c564b", "#7f7f7f",
+                                  "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"};
+  return palette[index % (sizeof palette / sizeof palette[0])];
+}
+
+Ticks nice_ticks(double lo, double hi, int target) {
+  Ticks t;
+  if (!std::isfinite(lo) || !std::isfinite(hi) || hi <= lo || target < 2) return t;
+  const double raw = (hi - lo) / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = mag;
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    step = m * mag;
+    if (step >= raw) break;
+  }
+  t.step = step;
+  const double first = std::ceil(lo / step - 1e-9) * step;
+  for (int k = 0;; ++k) {
+    const double v = first + k * step;
+    if (v > hi + step * 1e-9) break;
+    t.values.push_back(std::abs(v) < step * 1e-9 ? 0.0 : v);
+    if (k > 1000) break;
+  }
+  return t;
+}
+
+Ticks log_ticks(double lo, double hi) {
+  Ticks t;
+  if (!(lo > 0) || !(hi > lo)) return t;
+  const int k0 = static_cast<int>(std::ceil(std::log10(lo) - 1e-9));
+  const int k1 = static_cast<int>(std::floor(std::log10(hi) + 1e-9));
+  const int stride = std::max(1, (k1 - k0 + 1) / 8 + 1);
+  for (int k = k0; k <= k1; k += stride) t.values.push_back(std::pow(10.0, k));
+  t.step = stride;
+  return t;
+}
+
+std::vector<std::size_t> minmax_decimate(const std::vector<double>& y, std::size_t buckets) {
+  std::vector<std::size_t> idx;
+  const std::size_t n = y.size();
+  if (buckets == 0 || n <= 3 * buckets) {
+    idx.resize(n);
+    for (std::size_t i = 0; i < n; ++i) idx[i] = i;
+    return idx;
+  }
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const std::size_t i0 = b * n / buckets, i1 = (b + 1) * n / buckets;
+    std::size_t lo = i0, hi = i0;
+    for (std::size_t i = i0; i < i1; ++i) {
+      if (y[i] < y[lo]) lo = i;
+      if (y[i] > y[hi]) hi = i;
+    }
+    std::size_t pick[3] = {i0, std::min(lo, hi), std::max(lo, hi)};
+    for (std::size_t p : pick)
+      if (idx.empty() || idx.back() < p) idx.push_back(p);
+  }
+  if (idx.back() != n - 1) idx.push_back(n - 1);
+  return idx;
+}
+
+std::string render_line_plot(const LinePlot& plot) {
+  const double left = kMarginLeft, right = plot.width - kMarginRight;
+  const double top = kMarginTop, bottom = plot.height - kMarginBottom;
+  const bool log_y = plot.y_scale == AxisScale::kLog10;
+
+  // Data ranges; on a log axis only positive values count.
+  auto usable = [&](double v) { return std::isfinite(v) && (!log_y || v > 0); };
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
+  std::vector<double> spans;
+  std::vector<std::pair<double, double>> y_ranges;
+  for (const auto& s : plot.series) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t i = 0; i < s.y.size() && i < s.x.size(); ++i) {
+      if (plot.x_range && (s.x[i] < plot.x_range->first || s.x[i] > plot.x_range->second)) continue;
+      if (std::isfinite(s.x[i])) x_lo = std::min(x_lo, s.x[i]), x_hi = std::max(x_hi, s.x[i]);
+      if (!usable(s.y[i])) continue;
+      const double v = log_y ? std::log10(s.y[i]) : s.y[i];
+      lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+    y_ranges.emplace_back(lo, hi);
+    if (hi >= lo) spans.push_back(hi - lo);
+  }
+  if (plot.x_range) x_lo = plot.x_range->first, x_hi = plot.x_range->second;
+  const double median_span = median_of(spans);
+  std::vector<bool> clipped(plot.series.size(), false);
+  double y_lo = std::numeric_limits<double>::infinity(), y_hi = -y_lo;
+  for (std::size_t k = 0; k < plot.series.size(); ++k) {
+    const auto [lo, hi] = y_ranges[k];
+    if (!(hi >= lo)) continue;
+    if (!log_y && plot.clip_span_ratio > 0 && median_span > 0 &&
+        hi - lo > plot.clip_span_ratio * median_span) {
+      clipped[k] = true;
+      continue;
+    }
+    y_lo = std::min(y_lo, lo), y_hi = std::max(y_hi, hi);
+  }
+  std::tie(x_lo, x_hi) = padded_range(x_lo, x_hi);
+  std::tie(y_lo, y_hi) = padded_range(y_lo, y_hi);
+  if (!log_y) {
+    const double pad = 0.04 * (y_hi - y_lo);
+    y_lo -= pad, y_hi += pad;
+  }
+  const Scale sx{x_lo, x_hi, left, right, false};
+  const Scale sy{y_lo, y_hi, bottom, top, log_y};
+
+  std::ostringstream o;
+  o << svg_open(plot.width, plot.height, plot.id, plot.title);
+  const std::string clip_id = plot.id + "-area";
+  o << "<defs><clipPath id=\"" << xml_escape(clip_id) << "\"><rect x=\"" << px(left)
+    << "\" y=\"" << px(top) << "\" width=\"" << px(right - left) << "\" height=\""
+    << px(bottom - top) << "\"/></clipPath></defs>\n";
+  for (const auto& b : plot.bands) {
+    const double b0 = std::clamp(sx(b.x0), left, right), b1 = std::clamp(sx(b.x1), left, right);
+    if (b1 <= b0) continue;
+    o << "<rect class=\"band\" x=\"" << px(b0) << "\" y=\"" << px(top) << "\" width=\""
+      << px(b1 - b0) << "\" height=\"" << px(bottom - top) << "\" fill=\"#f3efe0\"><title>"
+      << xml_escape(b.label) << "</title></rect>\n";
+  }
+  draw_x_axis(o, sx, top, bottom, plot.x_label);
+  draw_y_axis(o, sy, left, right, plot.y_label);
+  o << "<rect x=\"" << px(left) << "\" y=\"" << px(top) << "\" width=\"" << px(right - left)
+    << "\" height=\"" << px(bottom - top) << "\" fill=\"none\" stroke=\"#000\"/>\n";
+
+  const std::size_t buckets = std::max<std::size_t>(1, plot.max_points_per_series / 3);
+  for (std::size_t k = 0; k < plot.series.size(); ++k) {
+    const auto& s = plot.series[k];
+    std::vector<double> xs, ys;
+    for (std::size_t i = 0; i < s.y.size() && i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || s.x[i] < x_lo || s.x[i] > x_hi) continue;
+      xs.push_back(s.x[i]);
+      ys.push_back(s.y[i]);
+    }
+    o << "<g class=\"series\" data-name=\"" << xml_escape(s.name) << "\" data-run=\""
+      << xml_escape(s.run_id) << "\" data-source=\"" << xml_escape(s.source) << "\" clip-path=\"url(#"
+      << xml_escape(clip_id) << ")\">";
+    // A non-finite (or, on a log axis, non-positive) value breaks the line into pieces.
+    std::string points;
+    auto flush = [&] {
+      if (points.empty()) return;
+      o << "<polyline fill=\"none\" stroke=\"" << series_colour(s.name, k)
+        << "\" stroke-width=\"1.3\"" << (s.dashed ? " stroke-dasharray=\"5 3\"" : "")
+        << " points=\"" << points << "\"/>";
+      points.clear();
+    };
+    for (std::size_t i : minmax_decimate(ys, buckets)) {
+      if (!usable(ys[i])) {
+        flush();
+        continue;
+      }
+      // Keep clipped values near the area so the line leaves it at the right angle.
+      const double yp = std::clamp(sy(ys[i]), top - 1e4, bottom + 1e4);
+      if (!points.empty()) points += ' ';
+      points += px(sx(xs[i])) + ',' + px(yp);
+    }
+    flush();
+    o << "</g>\n";
+  }
+
+  // Legend, one line per series, in the right margin.
+  double ly = top + 8;
+  for (std::size_t k = 0; k < plot.series.size(); ++k) {
+    const auto& s = plot.series[k];
+    const std::string colour = series_colour(s.name, k);
+    o << "<line x1=\"" << px(right + 10) << "\" y1=\"" << px(ly) << "\" x2=\"" << px(right + 30)
+      << "\" y2=\"" << px(ly) << "\" stroke=\"" << colour << "\" stroke-width=\"2\""
+      << (s.dashed ? " stroke-dasharray=\"5 3\"" : "") << "/>"
+      << "<text class=\"legend\" x=\"" << px(right + 35) << "\" y=\"" << px(ly + 4) << "\">"
+      << xml_escape(s.name + (clipped[k] ? " (clipped)" : "")) << "</text>\n";
+    ly += 16;
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+std::vector<std::pair<double, double>> flag_intervals(const std::vector<double>& t,
+                                                      const std::vector<double>& flag) {
+  std::vector<std::pair<double, double>> out;
+  const std::size_t n = std::min(t.size(), flag.size());
+  bool on = false;
+  double t_on = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool f = flag[i] > 0.5;
+    if (f && !on) on = true, t_on = t[i];
+    if (!f && on) on = false, out.emplace_back(t_on, t[i]);
+  }
+  if (on && n > 0) out.emplace_back(t_on, t[n - 1]);
+  return out;
+}
+
+std::string render_flag_strips(const FlagStrips& strips) {
+  const double left = kMarginLeft + 78, right = strips.width - kMarginRight + 60;
+  const double top = kMarginTop;
+  const double bottom = top + strips.row_height * static_cast<double>(strips.rows.size());
+  const int height = static_cast<int>(bottom) + kMarginBottom;
+  const auto [x_lo, x_hi] = padded_range(strips.x_min, strips.x_max);
+  const Scale sx{x_lo, x_hi, left, right, false};
+  std::ostringstream o;
+  o << svg_open(strips.width, height, strips.id, strips.title);
+  draw_x_axis(o, sx, top, bottom, strips.x_label);
+  for (std::size_t r = 0; r < strips.rows.size(); ++r) {
+    const auto& row = strips.rows[r];
+    const double y = top + strips.row_height * static_cast<double>(r);
+    const std::string alg = row.name.substr(0, row.name.find(' '));
+    o << "<text x=\"" << px(left - 6) << "\" y=\"" << px(y + strips.row_height * 0.7)
+      << "\" text-anchor=\"end\">" << xml_escape(row.name) << "</text>\n"
+      << "<g class=\"flag-row\" data-name=\"" << xml_escape(row.name) << "\" data-run=\""
+      << xml_escape(row.run_id) << "\" data-source=\"" << xml_escape(row.source) << "\">";
+    for (const auto& [a, b] : row.intervals) {
+      const double x0 = std::clamp(sx(a), left, right), x1 = std::clamp(sx(b), left, right);
+      o << "<rect x=\"" << px(x0) << "\" y=\"" << px(y + 2) << "\" width=\""
+        << px(std::max(x1 - x0, 0.8)) << "\" height=\"" << px(strips.row_height - 4)
+        << "\" fill=\"" << series_colour(alg, r) << "\"/>";
+    }
+    o << "</g>\n";
+    o << "<line x1=\"" << px(left) << "\" y1=\"" << px(y + strips.row_height) << "\" x2=\""
+      << px(right) << "\" y2=\"" << px(y + strips.row_height) << "\" stroke=\"#e4e4e4\"/>\n";
+  }
+  o << "<rect x=\"" << px(left) << "\" y=\"" << px(top) << "\" width=\"" << px(right - left)
+    << "\" height=\"" << px(bottom - top) << "\" fill=\"none\" stroke=\"#000\"/>\n</svg>\n";
+  return o.str();
+}
+
+std::string render_box_plot(const BoxPlot& plot) {
+  const double left = kMarginLeft, right = plot.width - 20.0;
+  const double top = kMarginTop, bottom = plot.height - kMarginBottom;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& g : plot.groups) {
+    for (double v : g.values)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    for (double v : {g.p05, g.p95})
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  std::tie(lo, hi) = padded_range(lo, hi);
+  const double pad = 0.05 * (hi - lo);
+  const Scale sy{lo - pad, hi + pad, bottom, top, false};
+  std::ostringstream o;
+  o << svg_open(plot.width, plot.height, plot.id, plot.title);
+  draw_y_axis(o, sy, left, right, plot.y_label);
+  o << "<rect x=\"" << px(left) << "\" y=\"" << px(top) << "\" width=\"" << px(right - left)
+    << "\" height=\"" << px(bottom - top) << "\" fill=\"none\" stroke=\"#000\"/>\n";
+  const double slot = (right - left) / std::max<double>(1.0, static_cast<double>(plot.groups.size()));
+  for (std::size_t k = 0; k < plot.groups.size(); ++k) {
+    const auto& g = plot.groups[k];
+    const double xc = left + slot * (static_cast<double>(k) + 0.5);
+    const double half = std::min(slot * 0.3, 40.0);
+    const std::string colour = series_colour(g.name, k);
+    o << "<g class=\"box\" data-name=\"" << xml_escape(g.name) << "\" data-source=\""
+      << xml_escape(g.source) << "\">"
+      << "<line x1=\"" << px(xc) << "\" y1=\"" << px(sy(g.p05)) << "\" x2=\"" << px(xc)
+      << "\" y2=\"" << px(sy(g.p95)) << "\" stroke=\"" << colour << "\"/>"
+      << "<rect x=\"" << px(xc - half) << "\" y=\"" << px(sy(g.p75)) << "\" width=\""
+      << px(2 * half) << "\" height=\"" << px(std::max(0.5, sy(g.p25) - sy(g.p75)))
+      << "\" fill=\"" << colour << "\" fill-opacity=\"0.18\" stroke=\"" << colour << "\"/>"
+      << "<line x1=\"" << px(xc - half) << "\" y1=\"" << px(sy(g.median)) << "\" x2=\""
+      << px(xc + half) << "\" y2=\"" << px(sy(g.median)) << "\" stroke=\"" << colour
+      << "\" stroke-width=\"2\"/>";
+    for (std::size_t i = 0; i < g.values.size(); ++i) {
+      if (!std::isfinite(g.values[i])) continue;
+      // Golden-ratio jitter: deterministic, evenly spread across the box width.
+      const double frac = std::fmod(static_cast<double>(i) * 0.6180339887498949, 1.0);
+      o << "<circle cx=\"" << px(xc - half * 0.8 + 1.6 * half * frac) << "\" cy=\""
+        << px(sy(g.values[i])) << "\" r=\"2.5\" fill=\"" << colour << "\" data-run=\""
+        << xml_escape(i < g.run_ids.size() ? g.run_ids[i] : "") << "\" data-value=\""
+        << format_number(g.values[i], 17) << "\"/>";
+    }
+    o << "</g>\n<text x=\"" << px(xc) << "\" y=\"" << px(bottom + 15)
+      << "\" text-anchor=\"middle\">" << xml_escape(g.name) << "</text>\n";
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+}  // namespace rig::report

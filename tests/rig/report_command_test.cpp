@@ -1,0 +1,305 @@
+// `rig report` and `rig compare` end to end, on runs made by the real `rig run`.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <regex>
+#include <set>
+
+#include "rig/io/csv_table.h"
+#include "rig/report/svg_plot.h"
+#include "tests/rig/report_fixture.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using rig_test::json_at;
+using rig_test::read_text;
+using rig_test::run_rig;
+using rig_test::shared_runs;
+
+std::size_t count(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (auto p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) ++n;
+  return n;
+}
+
+std::string attribute(const std::string& tag, const std::string& name) {
+  const std::regex re(" " + name + "=\"([^\"]*)\"");
+  std::smatch m;
+  return std::regex_search(tag, m, re) ? m[1].str() : std::string();
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string w; in >> w;) out.push_back(w);
+  return out;
+}
+
+fs::path make_report(const std::vector<fs::path>& inputs, const fs::path& out,
+                     const std::string& extra = "") {
+  std::string args = "report";
+  for (const auto& p : inputs) args += " " + p.string();
+  const auto r = run_rig(args + " --out " + out.string() + " " + extra);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return out / "report.html";
+}
+
+class ReportCommand : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    out_ = std::make_unique<rig_test::TempDir>("rig-report-out");
+    make_report({shared_runs().results}, out_->path() / "a");
+    html_ = read_text(out_->path() / "a" / "report.html");
+  }
+  static void TearDownTestSuite() { out_.reset(); }
+  static inline std::unique_ptr<rig_test::TempDir> out_;
+  static inline std::string html_;
+  fs::path dir() const { return out_->path() / "a"; }
+};
+
+TEST_F(ReportCommand, WritesHtmlMarkdownAndAStandaloneSvgAndCsvPerFigure) {
+  ASSERT_FALSE(html_.empty());
+  EXPECT_TRUE(fs::exists(dir() / "report.md"));
+  std::size_t svg_files = 0;
+  for (const auto& e : fs::directory_iterator(dir() / "figures")) {
+    ++svg_files;
+    const std::string svg = read_text(e.path());
+    EXPECT_EQ(svg.rfind("<?xml", 0), 0u) << e.path();
+    EXPECT_NE(svg.find("xmlns=\"http://www.w3.org/2000/svg\""), std::string::npos);
+    const std::string id = e.path().stem().string();
+    EXPECT_TRUE(fs::exists(dir() / "data" / (id + ".csv"))) << id;
+    EXPECT_NE(html_.find("id=\"fig-" + id + "\""), std::string::npos) << id;
+  }
+  EXPECT_EQ(count(html_, "<svg "), svg_files);
+  // Two scenarios drawn in detail: 9 figures for the linear run (6 axes, 2 errors, flags), 11
+  // for the shaker (its sine step adds displacement and spectrum), and at least one
+  // distribution figure per scenario.
+  EXPECT_GE(svg_files, 9u + 11u + 2u);
+  for (const char* id : {"overview", "references", "distributions", "runs"})
+    EXPECT_NE(html_.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
+}
+
+TEST_F(ReportCommand, IsSelfContained) {
+  // No script, stylesheet, font or image fetched from anywhere: the only URL is the SVG
+  // namespace name, which is never fetched.
+  EXPECT_EQ(html_.find("<script"), std::string::npos);
+  EXPECT_EQ(html_.find("<link"), std::string::npos);
+  EXPECT_EQ(html_.find("@import"), std::string::npos);
+  EXPECT_EQ(html_.find("<img"), std::string::npos);
+  std::string stripped = std::regex_replace(html_, std::regex("xmlns=\"http://www.w3.org/2000/svg\""), "");
+  EXPECT_EQ(stripped.find("http://"), std::string::npos);
+  EXPECT_EQ(stripped.find("https://"), std::string::npos);
+  // Every link is to an anchor in the page or to a file the report wrote.
+  const std::regex href("href=\"([^\"]*)\"");
+  std::set<std::string> ids;
+  const std::regex id_re(" id=\"([^\"]*)\"");
+  for (std::sregex_iterator it(html_.begin(), html_.end(), id_re), e; it != e; ++it) ids.insert((*it)[1]);
+  std::size_t links = 0;
+  for (std::sregex_iterator it(html_.begin(), html_.end(), href), e; it != e; ++it, ++links) {
+    const std::string target = (*it)[1];
+    if (target.rfind('#', 0) == 0)
+      EXPECT_TRUE(ids.count(target.substr(1))) << target;
+    else
+      EXPECT_TRUE(fs::exists(dir() / target)) << target;
+  }
+  EXPECT_GT(links, 30u);
+}
+
+TEST_F(ReportCommand, EveryTableNumberTracesToItsRunRecord) {
+  // Records by run id, read independently of the report code.
+  std::map<std::string, nlohmann::json> records;
+  for (const auto& run : shared_runs().runs) {
+    const auto j = nlohmann::json::parse(read_text(run / "record.json"));
+    records[j["run_id"].get<std::string>()] = j;
+  }
+  const std::regex td("<td[^>]*data-value=\"[^\"]*\"[^>]*>");
+  std::size_t single = 0, means = 0;
+  for (std::sregex_iterator it(html_.begin(), html_.end(), td), e; it != e; ++it) {
+    const std::string tag = (*it)[0];
+    const std::string field = attribute(tag, "data-field");
+    const double value = std::stod(attribute(tag, "data-value"));
+    ASSERT_FALSE(field.empty()) << tag;
+    const std::string run = attribute(tag, "data-run");
+    const std::string stat = attribute(tag, "data-stat");
+    if (!run.empty() && (stat.empty() || stat == "mean" || stat == "median" || stat == "min" || stat == "max")) {
+      // One run: the value is the record's field itself.
+      ASSERT_TRUE(records.count(run)) << run;
+      const auto v = json_at(records[run], field);
+      ASSERT_TRUE(v.is_number()) << run << " " << field;
+      EXPECT_DOUBLE_EQ(v.get<double>(), value) << tag;
+      ++single;
+    }
+    const auto runs = split(attribute(tag, "data-runs"));
+    if (runs.size() > 1 && stat == "mean") {
+      double sum = 0;
+      for (const auto& id : runs) {
+        ASSERT_TRUE(records.count(id)) << id;
+        sum += json_at(records[id], field).get<double>();
+      }
+      EXPECT_NEAR(sum / static_cast<double>(runs.size()), value, 1e-12 * std::max(1.0, std::abs(value))) << tag;
+      ++means;
+    }
+  }
+  EXPECT_GT(single, 100u);  // per-run metric tables and the thesis's numbers
+  EXPECT_GT(means, 10u);    // exp1 over its two repetitions
+}
+
+TEST_F(ReportCommand, PutsTheThesisNumbersBesideOurs) {
+  const std::string md = read_text(dir() / "report.md");
+  // Table 4.1: IKZ 0.2418 m and HIKZ 0.1132 m on experiment 1, in mm; Table 4.3: 6.2546 Hz.
+  EXPECT_NE(md.find("thesis Table 4.1: ikz"), std::string::npos);
+  EXPECT_NE(md.find("| 241.8 |"), std::string::npos);
+  EXPECT_NE(md.find("113.2"), std::string::npos);
+  EXPECT_NE(md.find("6.255"), std::string::npos);
+  EXPECT_NE(html_.find("data-field=\"references[0].value\""), std::string::npos);
+}
+
+TEST_F(ReportCommand, TheShakerSpectrumPeaksAtTheCommandedFrequency) {
+  fs::path csv;
+  for (const auto& e : fs::directory_iterator(dir() / "data"))
+    if (e.path().filename().string().find("shaker_6_25hz") != std::string::npos &&
+        e.path().filename().string().find("sine1-psd") != std::string::npos)
+      csv = e.path();
+  ASSERT_FALSE(csv.empty());
+  const auto table = rig::io::read_csv(csv);
+  ASSERT_TRUE(table) << table.error().to_string();
+  const auto f = table.value().numeric_column(1);
+  const auto truth = table.value().numeric_column(2);  // first series: the truth
+  ASSERT_TRUE(f && truth);
+  EXPECT_NE(table.value().header()[2].find("truth.csv:"), std::string::npos);
+  const auto peak = std::max_element(truth.value().begin(), truth.value().end()) - truth.value().begin();
+  // 4.96 s of shaking: bins 0.2 Hz apart.
+  EXPECT_NEAR(f.value()[static_cast<std::size_t>(peak)], 6.25, 0.21);
+  // Every row names the run.
+  for (const auto& row : table.value().rows()) EXPECT_NE(row.cells[0].find("shaker_6_25hz"), std::string::npos);
+}
+
+TEST_F(ReportCommand, GivesTheSameBytesForTheSameInputs) {
+  make_report({shared_runs().results}, out_->path() / "b");
+  EXPECT_EQ(read_text(out_->path() / "b" / "report.html"), html_);
+  EXPECT_EQ(read_text(out_->path() / "b" / "report.md"), read_text(dir() / "report.md"));
+}
+
+TEST_F(ReportCommand, UsesACampaignsStatisticsWhenItHasThem) {
+  // GIVEN a campaign folder holding exp1's two runs and a campaign.json whose statistics entry
+  // for hikz's final position error carries the records' mean
+  rig_test::TempDir campaign("rig-report-campaign");
+  std::vector<double> v;
+  nlohmann::json runs = nlohmann::json::array();
+  for (int k = 0; k < 2; ++k) {
+    const fs::path src = shared_runs().runs[static_cast<std::size_t>(k)];
+    fs::copy(src, campaign.path() / src.filename(), fs::copy_options::recursive);
+    const auto rec = nlohmann::json::parse(read_text(src / "record.json"));
+    v.push_back(rec["algorithms"]["hikz"]["metrics"]["final_position_error"]["value"].get<double>());
+    runs.push_back({{"run_id", rec["run_id"]}, {"scenario", "exp1_x_plus"}, {"repetition", k},
+                    {"seed", rec["seed"]}, {"dir", src.filename().string()}, {"outcome", rec["outcome"]}});
+  }
+  const double mean = (v[0] + v[1]) / 2, sd = std::abs(v[0] - v[1]) / std::sqrt(2.0);
+  const nlohmann::json c{
+      {"schema", "hikz-rig/campaign"}, {"schema_version", 1}, {"campaign_id", "c-test"},
+      {"state", "finished"}, {"started_utc", "2026-12-14T00:00:00Z"},
+      {"finished_utc", "2026-12-14T00:01:00Z"}, {"rig", "sim"}, {"repetitions", 2},
+      {"shard", nullptr}, {"scenarios", {{{"name", "exp1_x_plus"}, {"file", "scenarios/thesis/exp1_x_plus.yaml"}}}},
+      {"runs", runs},
+      {"statistics", {{{"scenario", "exp1_x_plus"}, {"algorithm", "hikz"}, {"metric", "final_position_error"},
+                       {"unit", "m"}, {"n", 2}, {"mean", mean}, {"std", sd}, {"median", mean},
+                       {"p05", v[0]}, {"p25", v[0]}, {"p75", v[1]}, {"p95", v[1]}, {"min", std::min(v[0], v[1])},
+                       {"max", std::max(v[0], v[1])}, {"ci95_low", mean - 1}, {"ci95_high", mean + 1}, {"pass_rate", 1.0}}}},
+      {"paired", nlohmann::json::array()}};
+  rig_test::write_text(campaign.path() / "campaign.json", c.dump(2));
+  // WHEN the report is made from the campaign folder
+  make_report({campaign.path()}, campaign.path() / "report");
+  const std::string html = read_text(campaign.path() / "report" / "report.html");
+  // THEN that cell names the campaign entry as its source, and the others the records
+  EXPECT_NE(html.find("data-source=\"" + (campaign.path() / "campaign.json").string() + ":statistics[0]\""),
+            std::string::npos);
+  EXPECT_NE(html.find("data-source=\"records\""), std::string::npos);
+  EXPECT_NE(html.find("Campaign c-test"), std::string::npos);
+  // the campaign's made-up CI (mean +- 1 m) is shown, not a recomputed one
+  EXPECT_NE(html.find("data-stat=\"ci95_low\" data-source=\"" + (campaign.path() / "campaign.json").string() +
+                      ":statistics[0]\" data-value=\"" + rig::report::format_number(mean - 1, 17) + "\""),
+            std::string::npos);
+}
+
+TEST(ReportCommandErrors, NameTheFileAndWhereItIsWrong) {
+  rig_test::TempDir d("rig-report-bad");
+  auto r = run_rig("report " + (d.path() / "missing").string() + " --out " + (d.path() / "o").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find((d.path() / "missing").string() + ": no such file"), std::string::npos) << r.output;
+
+  fs::create_directories(d.path() / "run");
+  rig_test::write_text(d.path() / "run" / "record.json", "{\n  \"schema\": \"hikz-rig/run-record\",\n  \"x\": [1,,2]\n}\n");
+  r = run_rig("report " + (d.path() / "run").string() + " --out " + (d.path() / "o").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("record.json"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("line 3, column"), std::string::npos) << r.output;
+
+  rig_test::write_text(d.path() / "run" / "record.json", R"({"schema": "hikz-rig/run-record", "schema_version": 2})");
+  r = run_rig("report " + (d.path() / "run").string() + " --out " + (d.path() / "o").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("schema_version must be 1"), std::string::npos) << r.output;
+}
+
+TEST(ReportCommandErrors, ARunWithABrokenSeriesIsReportedNotFatal) {
+  // GIVEN a copy of a run whose truth.csv has a bad cell on line 3
+  rig_test::TempDir d("rig-report-badcsv");
+  const fs::path src = shared_runs().runs[0];
+  const fs::path run = d.path() / src.filename();
+  fs::copy(src, run, fs::copy_options::recursive);
+  std::string truth = read_text(run / "truth.csv");
+  const auto line3 = truth.find('\n', truth.find('\n') + 1) + 1;
+  truth.replace(line3, truth.find(',', line3) - line3, "zero");
+  rig_test::write_text(run / "truth.csv", truth);
+  // WHEN the report is made
+  const auto r = run_rig("report " + run.string() + " --out " + (d.path() / "o").string());
+  // THEN it is written, with the run's metrics, and the warning names file, line and column
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("truth.csv: line 3, column 1"), std::string::npos) << r.output;
+  const std::string html = read_text(d.path() / "o" / "report.html");
+  EXPECT_NE(html.find("figures not drawn"), std::string::npos);
+  EXPECT_NE(html.find("Metrics of run"), std::string::npos);
+}
+
+TEST(CompareCommand, FindsNoChangeBetweenASetAndItselfAndReportsMeansFromTheRecords) {
+  const auto& runs = shared_runs();
+  auto r = run_rig("compare " + runs.results.string() + " " + runs.results.string() + " --json", false);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["schema"], "hikz-rig/comparison");
+  ASSERT_GT(j["rows"].size(), 50u);
+  double v0 = 0, v1 = 0;
+  for (int k = 0; k < 2; ++k) {
+    const auto rec = nlohmann::json::parse(read_text(runs.runs[static_cast<std::size_t>(k)] / "record.json"));
+    (k == 0 ? v0 : v1) = rec["algorithms"]["eskf"]["metrics"]["final_position_error"]["value"].get<double>();
+  }
+  bool found = false;
+  for (const auto& row : j["rows"]) {
+    if (row["change"].is_number()) EXPECT_EQ(row["change"].get<double>(), 0.0);
+    EXPECT_NE(row["significant"], "yes");
+    if (row["scenario"] == "exp1_x_plus" && row["algorithm"] == "eskf" && row["metric"] == "final_position_error") {
+      found = true;
+      EXPECT_DOUBLE_EQ(row["a"]["mean"].get<double>(), (v0 + v1) / 2);
+      EXPECT_EQ(row["a"]["n"], 2);
+      EXPECT_EQ(row["significant"], "no");
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST(CompareCommand, PrintsTextAndMarkdownTablesThatStateTheTest) {
+  const auto& runs = shared_runs();
+  const std::string a = runs.runs[0].string(), b = runs.results.string();
+  auto text = run_rig("compare " + a + " " + b, false);
+  ASSERT_EQ(text.exit_code, 0) << text.output;
+  EXPECT_NE(text.output.find("mean A"), std::string::npos);
+  EXPECT_NE(text.output.find("Welch's t-test"), std::string::npos);
+  // shaker rows exist only in B
+  EXPECT_NE(text.output.find("shaker_6_25hz"), std::string::npos);
+  auto md = run_rig("compare " + a + " " + b + " --md", false);
+  ASSERT_EQ(md.exit_code, 0);
+  EXPECT_NE(md.output.find("| scenario | algorithm | metric |"), std::string::npos);
+  EXPECT_EQ(run_rig("compare " + a + " /nonexistent/x").exit_code, 1);
+}
+
+}  // namespace
