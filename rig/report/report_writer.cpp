@@ -443,8 +443,7 @@ std::vector<std::string> headline_metrics(const std::string& scenario, const Res
                               (v.contains("max") && !v["max"].is_null())))
           names.insert(m);
   }
-  for (const char* m : {"peak_to_peak_error_1", "max_abs_yaw_error_turns", "final_pitch_error",
-                        "final_position_error"}) {
+  for (const char* m : {"peak_to_peak_error_1", "max_abs_yaw_error_turns", "final_position_error"}) {
     bool present = false;
     for (const auto& [key, st] : stats) present |= key.scenario == scenario && key.metric == m && st.n > 0;
     if (present) {

@@ -38,9 +38,12 @@ std::vector<std::string> split(const std::string& s) {
 
 fs::path make_report(const std::vector<fs::path>& inputs, const fs::path& out,
                      const std::string& extra = "") {
-  std::string args = "report";
-  for (const auto& p : inputs) args += " " + p.string();
-  const auto r = run_rig(args + " --out " + out.string() + " " + extra);
+  // Built with a stream: GCC 12 warns falsely (-Wrestrict) on `" " + path.string()` here.
+  std::ostringstream args;
+  args << "report";
+  for (const auto& p : inputs) args << ' ' << p.string();
+  args << " --out " << out.string() << ' ' << extra;
+  const auto r = run_rig(args.str());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return out / "report.html";
 }
@@ -275,7 +278,9 @@ TEST(CompareCommand, FindsNoChangeBetweenASetAndItselfAndReportsMeansFromTheReco
   }
   bool found = false;
   for (const auto& row : j["rows"]) {
-    if (row["change"].is_number()) EXPECT_EQ(row["change"].get<double>(), 0.0);
+    if (row["change"].is_number()) {
+      EXPECT_EQ(row["change"].get<double>(), 0.0);
+    }
     EXPECT_NE(row["significant"], "yes");
     if (row["scenario"] == "exp1_x_plus" && row["algorithm"] == "eskf" && row["metric"] == "final_position_error") {
       found = true;
