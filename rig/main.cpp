@@ -5,7 +5,9 @@
 #include <string>
 
 #include "rig/analysis/shm_command.h"
+#include "rig/commands/campaign.h"
 #include "rig/commands/demo.h"
+#include "rig/commands/history.h"
 #include "rig/commands/run.h"
 #include "rig/commands/validate.h"
 #include "rig/version.h"
@@ -19,6 +21,9 @@ int main(int argc, char** argv) {
   rig::commands::add_demo_command(app);
   rig::commands::add_validate_command(app);
   rig::commands::add_run_command(app);
+  rig::commands::add_campaign_command(app);
+  rig::commands::add_merge_command(app);
+  rig::commands::add_history_command(app);
   rig::add_analyze_commands(app);
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;

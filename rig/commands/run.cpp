@@ -5,9 +5,10 @@
 #include <iostream>
 #include <memory>
 
+#include "rig/results/results_db.h"
+#include "rig/run/rig_factory.h"
 #include "rig/run/scenario_runner.h"
 #include "rig/scenario/scenario_loader.h"
-#include "rig/sim/sim_rig.h"
 
 namespace rig::commands {
 
@@ -18,11 +19,28 @@ struct RunArgs {
   std::string results = "results";
   int repetition = 0;
   bool json = false;
+  std::string db;       ///< empty: RESULTS/results.sqlite
+  bool no_db = false;
 };
 
 std::unique_ptr<RigBackend> make_rig(const std::string& kind) {
-  if (kind == "sim") return std::make_unique<sim::SimRig>();
-  throw CLI::ValidationError("--rig", "rig '" + kind + "' is not available in this build (known: sim)");
+  try {
+    return run::make_rig(kind);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("--rig", e.what());
+  }
+}
+
+/// The run's folder is the record; the database is an index of it, so a database that cannot be
+/// written is a warning, not a lost run.
+void store_in_db(const RunArgs& a, const run::RunResult& r) {
+  if (a.no_db || r.dir.empty()) return;
+  const std::filesystem::path db = a.db.empty() ? std::filesystem::path(a.results) / "results.sqlite" : std::filesystem::path(a.db);
+  try {
+    results::ResultsDb(db).insert_run(r.record, std::filesystem::absolute(r.dir));
+  } catch (const std::exception& e) {
+    std::cerr << "rig run: warning: results database " << db.string() << ": " << e.what() << "\n";
+  }
 }
 
 int run(const RunArgs& a) {
@@ -35,6 +53,7 @@ int run(const RunArgs& a) {
   run::RunOptions opt;
   opt.results_dir = a.results;
   const run::RunResult r = run::run_scenario(loaded.value(), *rig, a.repetition, opt);
+  store_in_db(a, r);
   if (a.json) {
     std::cout << r.record.dump(2) << "\n";
   } else {
@@ -66,6 +85,8 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--results", args->results, "folder of run folders")->capture_default_str();
   cmd->add_option("--repetition", args->repetition, "repetition index: seed = scenario seed + K");
   cmd->add_flag("--json", args->json, "print the run record on standard output");
+  cmd->add_option("--db", args->db, "results database (default: RESULTS/results.sqlite)");
+  cmd->add_flag("--no-db", args->no_db, "do not write the results database");
   cmd->callback([args] {
     const int rc = run(*args);
     if (rc != 0) throw CLI::RuntimeError(rc);

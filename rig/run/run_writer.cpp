@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
+#include <string_view>
 #include <unistd.h>
 
 #include "hikz/rotation.h"
@@ -91,8 +92,17 @@ std::string make_run_id(const std::filesystem::path& dir, const std::string& sce
   std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
   const std::string base = fmt::format("{}-{}-r{}-s{}", stamp, scenario, repetition, seed);
   std::string id = base;
-  for (int k = 2; std::filesystem::exists(dir / id); ++k) id = base + "-" + std::to_string(k);
+  for (int k = 2; std::filesystem::exists(dir / id) || std::filesystem::exists(dir / staging_dir_name(id)); ++k)
+    id = base + "-" + std::to_string(k);
   return id;
+}
+
+std::string staging_dir_name(const std::string& run_id) { return "." + run_id + ".partial"; }
+
+bool is_staging_dir_name(const std::string& name) {
+  constexpr std::string_view suffix = ".partial";
+  return name.size() > suffix.size() + 1 && name.front() == '.' &&
+         name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 }  // namespace rig::run

@@ -23,9 +23,14 @@ std::string mag_csv(const Recording& r);
 std::string truth_csv(const Recording& r);
 
 /// A run id that sorts by time: 20261214T001500Z-<scenario>-r<repetition>-s<seed>; a numeric
-/// suffix is added when the folder already exists.
+/// suffix is added when the folder (or its staging folder) already exists.
 std::string make_run_id(const std::filesystem::path& results_dir, const std::string& scenario,
                         int repetition, std::uint64_t seed);
+
+/// Where a run's files are written before the whole folder is renamed to its run id:
+/// `.<run-id>.partial` beside it. A folder with this name is an unfinished run and can be removed.
+std::string staging_dir_name(const std::string& run_id);
+bool is_staging_dir_name(const std::string& name);
 
 /// Checks that a name used in a path cannot leave its folder (no separators, no "..").
 bool is_safe_path_component(const std::string& name);

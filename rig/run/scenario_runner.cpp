@@ -62,11 +62,15 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   rec["seed"] = seed;
   rec["rig"] = {{"kind", rig.kind()}};
   std::string run_id;
+  // Files go to a staging folder that is renamed to the run id once record.json is in it, so a
+  // folder named by a run id is always a whole run (an interrupted one leaves only `.*.partial`).
+  std::filesystem::path staging;
   if (opt.write_files) {
     std::filesystem::create_directories(opt.results_dir);
-    run_id = make_run_id(opt.results_dir, sc.name, repetition, seed);
-    result.dir = opt.results_dir / run_id;
-    std::filesystem::create_directories(result.dir);
+    do {
+      run_id = make_run_id(opt.results_dir, sc.name, repetition, seed);
+      staging = opt.results_dir / staging_dir_name(run_id);
+    } while (!std::filesystem::create_directory(staging));  // another writer took the id: next
   }
   rec["run_id"] = run_id;
 
@@ -76,7 +80,11 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     rec["reason"] = reason;
     rec["finished_utc"] = utc_now();
     rec["timing"]["total_s"] = seconds_since(t_start);
-    if (opt.write_files) write_file_atomically(result.dir / "record.json", rec.dump(2) + "\n");
+    if (opt.write_files) {
+      write_file_atomically(staging / "record.json", rec.dump(2) + "\n");
+      result.dir = opt.results_dir / run_id;
+      std::filesystem::rename(staging, result.dir);
+    }
     return result;
   };
 
@@ -125,7 +133,7 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
         metrics = scoring::score_track(run, track);
         if (opt.write_files && opt.write_series) {
           const std::string file = "estimates_" + name + ".csv";
-          write_file_atomically(result.dir / file, estimates_csv(track));
+          write_file_atomically(staging / file, estimates_csv(track));
           files["estimates"][name] = file;
         }
       }
@@ -154,9 +162,9 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     refs.push_back({{"source", r.source}, {"algorithm", r.algorithm}, {"metric", r.metric}, {"value", r.value}, {"unit", r.unit}});
   rec["references"] = refs;
   if (opt.write_files && opt.write_series) {
-    write_file_atomically(result.dir / "imu.csv", imu_csv(run.data));
-    write_file_atomically(result.dir / "mag.csv", mag_csv(run.data));
-    write_file_atomically(result.dir / "truth.csv", truth_csv(run.data));
+    write_file_atomically(staging / "imu.csv", imu_csv(run.data));
+    write_file_atomically(staging / "mag.csv", mag_csv(run.data));
+    write_file_atomically(staging / "truth.csv", truth_csv(run.data));
     rec["files"] = files;
   }
   if (overall == "FAIL" && reason.empty()) reason = "a metric is outside its limits";

@@ -1,0 +1,704 @@
+#include "rig/campaign/campaign.h"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <ctime>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "rig/campaign/statistics.h"
+#include "rig/results/results_db.h"
+#include "rig/run/rig_factory.h"
+#include "rig/run/run_writer.h"
+#include "rig/run/scenario_runner.h"
+#include "rig/scenario/scenario_loader.h"
+
+namespace rig::campaign {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ------------------------------------------------------------------------------------------------
+// Plan, shards, pairs
+
+Shard parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  auto bad = [&](const std::string& why) {
+    return CampaignError("--shard '" + text + "': " + why + " (expected i/N with 0 <= i < N, e.g. 0/4)");
+  };
+  if (slash == std::string::npos) throw bad("no '/'");
+  Shard s;
+  try {
+    std::size_t used_i = 0, used_n = 0;
+    const std::string i = text.substr(0, slash), n = text.substr(slash + 1);
+    s.index = std::stoi(i, &used_i);
+    s.count = std::stoi(n, &used_n);
+    if (used_i != i.size() || used_n != n.size()) throw bad("not whole numbers");
+  } catch (const std::logic_error&) {
+    throw bad("not whole numbers");
+  }
+  if (s.count < 1) throw bad("N must be at least 1");
+  if (s.index < 0 || s.index >= s.count) throw bad("i must be in [0, N)");
+  return s;
+}
+
+std::vector<PlannedRun> plan_runs(std::size_t scenario_count, int repetitions, std::optional<Shard> shard) {
+  std::vector<PlannedRun> plan;
+  std::size_t k = 0;
+  for (std::size_t s = 0; s < scenario_count; ++s) {
+    for (int r = 0; r < repetitions; ++r, ++k) {
+      if (!shard || static_cast<int>(k % static_cast<std::size_t>(shard->count)) == shard->index) plan.push_back({s, r});
+    }
+  }
+  return plan;
+}
+
+AlgorithmPair parse_pair(const std::string& text) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
+    throw CampaignError("--pair '" + text + "': expected ALGORITHM:BASELINE, e.g. hikz:ikz");
+  return {text.substr(0, colon), text.substr(colon + 1)};
+}
+
+bool is_error_metric(const std::string& name) {
+  return name.find("error") != std::string::npos || name.find("rmse") != std::string::npos ||
+         name.find("drift") != std::string::npos;
+}
+
+bool rig_runs_in_parallel(const std::string& rig_kind) { return rig_kind == "sim"; }
+
+// ------------------------------------------------------------------------------------------------
+// Statistics
+
+namespace {
+
+json opt_json(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+/// record.algorithms.<alg>.metrics.<metric>, or null when any part is missing.
+const json* find_metric(const json& rec, const std::string& alg, const std::string& metric) {
+  const json* j = &rec;
+  for (const std::string& key : {std::string("algorithms"), alg, std::string("metrics"), metric}) {
+    if (!j->is_object()) return nullptr;
+    const auto it = j->find(key);
+    if (it == j->end()) return nullptr;
+    j = &*it;
+  }
+  return j->is_object() ? j : nullptr;
+}
+
+/// The value of a metric in a record, if the run produced a finite one.
+std::optional<double> metric_value(const json& rec, const std::string& alg, const std::string& metric) {
+  const json* m = find_metric(rec, alg, metric);
+  if (m == nullptr || !m->contains("value") || !(*m)["value"].is_number()) return std::nullopt;
+  const double x = (*m)["value"].get<double>();
+  return std::isfinite(x) ? std::optional<double>(x) : std::nullopt;
+}
+
+std::string metric_string(const json& rec, const std::string& alg, const std::string& metric, const char* field) {
+  const json* m = find_metric(rec, alg, metric);
+  if (m == nullptr || !m->contains(field) || !(*m)[field].is_string()) return {};
+  return (*m)[field].get<std::string>();
+}
+
+std::string scenario_name(const json& rec) {
+  const auto it = rec.find("scenario");
+  return it != rec.end() && it->is_object() ? it->value("name", "") : std::string();
+}
+
+/// Algorithm -> its metric names, over every record of one scenario (sorted: deterministic).
+std::map<std::string, std::set<std::string>> algorithms_and_metrics(const std::vector<const json*>& recs) {
+  std::map<std::string, std::set<std::string>> out;
+  for (const json* r : recs) {
+    for (const auto& [alg, a] : r->value("algorithms", json::object()).items()) {
+      auto& names = out[alg];
+      for (const auto& [name, m] : a.value("metrics", json::object()).items()) names.insert(name);
+    }
+  }
+  return out;
+}
+}  // namespace
+
+CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_names, const std::vector<json>& records,
+                                      const std::vector<AlgorithmPair>& pairs) {
+  CampaignStatistics out;
+  for (const auto& sc : scenario_names) {
+    std::vector<const json*> recs;
+    for (const auto& r : records)
+      if (scenario_name(r) == sc) recs.push_back(&r);
+    if (recs.empty()) continue;
+    const auto algs = algorithms_and_metrics(recs);
+    for (const auto& [alg, metrics] : algs) {
+      for (const auto& metric : metrics) {
+        std::vector<double> values;
+        std::string unit;
+        std::size_t passed = 0;
+        bool judged = false;
+        for (const json* r : recs) {
+          if (const auto v = metric_value(*r, alg, metric)) values.push_back(*v);
+          if (unit.empty()) unit = metric_string(*r, alg, metric, "unit");
+          const std::string verdict = metric_string(*r, alg, metric, "verdict");
+          judged |= verdict == "PASS" || verdict == "FAIL" || verdict == "MISSING";
+          passed += verdict == "PASS";
+        }
+        const SampleSummary s = summarize(values);
+        // Pass rate over every run of the scenario: a run that failed before producing the
+        // metric (ERROR) did not pass.
+        const json pass_rate = judged ? json(static_cast<double>(passed) / static_cast<double>(recs.size())) : json(nullptr);
+        out.statistics.push_back({{"scenario", sc},          {"algorithm", alg},
+                                  {"metric", metric},        {"unit", unit},
+                                  {"n", s.n},                {"mean", opt_json(s.mean)},
+                                  {"std", opt_json(s.std)},  {"median", opt_json(s.median)},
+                                  {"p05", opt_json(s.p05)},  {"p25", opt_json(s.p25)},
+                                  {"p75", opt_json(s.p75)},  {"p95", opt_json(s.p95)},
+                                  {"min", opt_json(s.min)},  {"max", opt_json(s.max)},
+                                  {"ci95_low", opt_json(s.ci95_low)}, {"ci95_high", opt_json(s.ci95_high)},
+                                  {"pass_rate", pass_rate}});
+      }
+    }
+    std::vector<AlgorithmPair> used = pairs;
+    if (used.empty() && algs.count("ikz")) {
+      for (const auto& [alg, m] : algs)
+        if (alg != "ikz") used.push_back({alg, "ikz"});
+    }
+    for (const auto& pair : used) {
+      if (!algs.count(pair.algorithm) || !algs.count(pair.baseline)) continue;
+      const auto& ma = algs.at(pair.algorithm);
+      const auto& mb = algs.at(pair.baseline);
+      for (const auto& metric : ma) {
+        if (!mb.count(metric) || !is_error_metric(metric)) continue;
+        std::vector<double> a, b;
+        for (const json* r : recs) {
+          const auto va = metric_value(*r, pair.algorithm, metric);
+          const auto vb = metric_value(*r, pair.baseline, metric);
+          if (va && vb) {
+            a.push_back(*va);
+            b.push_back(*vb);
+          }
+        }
+        const PairedSummary p = paired_improvement(a, b);
+        out.paired.push_back({{"scenario", sc},
+                              {"metric", metric},
+                              {"algorithm", pair.algorithm},
+                              {"baseline", pair.baseline},
+                              {"n", p.n},
+                              {"mean_improvement", opt_json(p.mean_improvement)},
+                              {"ci95_low", opt_json(p.ci95_low)},
+                              {"ci95_high", opt_json(p.ci95_high)},
+                              {"wins", p.wins}});
+      }
+    }
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Manifest
+
+namespace {
+
+std::tm utc_tm() {
+  const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  return tm;
+}
+
+std::string utc_now() {
+  const std::tm tm = utc_tm();
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+/// The start time and 24 random bits: unique across the shards of a cluster job.
+std::string new_campaign_id() {
+  const std::tm tm = utc_tm();
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
+  std::random_device rd;
+  return fmt::format("{}-{:06x}", buf, rd() & 0xFFFFFFu);
+}
+
+json read_json_file(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw CampaignError("cannot read " + path.string());
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw CampaignError(path.string() + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+void write_manifest(const fs::path& dir, const json& m) {
+  run::write_file_atomically(dir / kManifestName, m.dump(1) + "\n");
+}
+
+/// Only what the statistics need from a record (keeps a 450-run campaign small in memory).
+json statistics_slice(const json& rec) {
+  return {{"scenario", {{"name", scenario_name(rec)}}},
+          {"repetition", rec.value("repetition", 0)},
+          {"outcome", rec.value("outcome", "")},
+          {"algorithms", rec.value("algorithms", json::object())}};
+}
+
+std::vector<AlgorithmPair> pairs_of_manifest(const json& m) {
+  std::vector<AlgorithmPair> out;
+  for (const auto& p : m.value("paired", json::array())) {
+    AlgorithmPair ap{p.value("algorithm", ""), p.value("baseline", "")};
+    if (std::find(out.begin(), out.end(), ap) == out.end()) out.push_back(ap);
+  }
+  return out;
+}
+}  // namespace
+
+json read_manifest(const fs::path& dir) {
+  const fs::path path = dir / kManifestName;
+  if (!fs::exists(path)) throw CampaignError(dir.string() + ": no " + kManifestName + " (not a campaign folder)");
+  json m = read_json_file(path);
+  if (m.value("schema", "") != "hikz-rig/campaign")
+    throw CampaignError(path.string() + ": not a campaign manifest (schema '" + m.value("schema", "") + "')");
+  if (m.value("schema_version", 0) != kCampaignSchemaVersion)
+    throw CampaignError(path.string() + ": campaign schema version " + std::to_string(m.value("schema_version", 0)) +
+                        ", this rig reads version " + std::to_string(kCampaignSchemaVersion));
+  return m;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Running
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Finished {
+  std::size_t plan_index = 0;
+  run::RunResult result;
+  std::string error;  ///< the runner threw (a file could not be written)
+};
+
+struct Session {
+  fs::path dir;
+  json manifest;                               ///< the manifest being kept up to date
+  std::vector<scenario::Scenario> scenarios;
+  std::vector<PlannedRun> plan;
+  std::map<std::pair<std::size_t, int>, json> records;  ///< (scenario, repetition) -> statistics slice
+  std::vector<AlgorithmPair> pairs;
+  std::string rig;
+  int jobs = 1;
+  bool write_series = true;
+  std::unique_ptr<results::ResultsDb> db;
+  CampaignResult result;
+};
+
+std::vector<scenario::Scenario> load_scenarios(const std::vector<std::string>& files) {
+  std::vector<scenario::Scenario> out;
+  std::string errors;
+  for (const auto& f : files) {
+    const auto loaded = scenario::load_scenario_file(f);
+    if (!loaded) {
+      for (const auto& d : loaded.errors()) errors += d.to_string() + "\n";
+      continue;
+    }
+    out.push_back(loaded.value());
+  }
+  if (!errors.empty()) throw CampaignError(errors.substr(0, errors.size() - 1));
+  std::set<std::string> names;
+  for (const auto& s : out)
+    if (!names.insert(s.name).second)
+      throw CampaignError("two scenarios are named '" + s.name + "' (" + s.file +
+                          "): a campaign keys its statistics by scenario name");
+  return out;
+}
+
+std::optional<std::size_t> scenario_index(const Session& s, const std::string& name) {
+  for (std::size_t i = 0; i < s.scenarios.size(); ++i)
+    if (s.scenarios[i].name == name) return i;
+  return std::nullopt;
+}
+
+void store_in_db(Session& s, const json& record, const fs::path& dir) {
+  if (!s.db) return;
+  try {
+    s.db->insert_run(record, dir);
+  } catch (const std::exception& e) {
+    s.result.warnings.push_back(std::string("results database: ") + e.what() + " (run " +
+                                record.value("run_id", "") + " is in its folder)");
+    s.db.reset();  // one warning, then the campaign goes on without the database
+  }
+}
+
+void add_run(Session& s, const PlannedRun& p, const json& record, const std::string& dir_name) {
+  s.manifest["runs"].push_back({{"run_id", record.value("run_id", "")},
+                                {"scenario", s.scenarios[p.scenario_index].name},
+                                {"repetition", p.repetition},
+                                {"seed", record.value("seed", json(0))},
+                                {"dir", dir_name},
+                                {"outcome", record.value("outcome", "")}});
+  s.records[{p.scenario_index, p.repetition}] = statistics_slice(record);
+}
+
+/// Final statistics and state, written to the manifest and the database.
+void finish(Session& s) {
+  std::vector<json> ordered;
+  std::vector<std::string> names;
+  for (const auto& sc : s.scenarios) names.push_back(sc.name);
+  for (const auto& [key, rec] : s.records) ordered.push_back(rec);  // map order = plan order
+  const CampaignStatistics st = compute_statistics(names, ordered, s.pairs);
+  s.manifest["statistics"] = st.statistics;
+  s.manifest["paired"] = st.paired;
+  // Complete when every planned run is there, even if a stop came after the last one.
+  const bool complete = s.records.size() == s.plan.size();
+  s.manifest["state"] = complete ? "complete" : "interrupted";
+  s.manifest["finished_utc"] = utc_now();
+  write_manifest(s.dir, s.manifest);
+  if (s.db) {
+    try {
+      s.db->upsert_campaign(s.manifest, fs::absolute(s.dir));
+    } catch (const std::exception& e) {
+      s.result.warnings.push_back(std::string("results database: ") + e.what());
+    }
+  }
+  s.result.interrupted = s.manifest["state"] != "complete";
+  s.result.error_runs = 0;
+  for (const auto& r : s.manifest["runs"]) s.result.error_runs += r.value("outcome", "") == "ERROR";
+  s.result.manifest = s.manifest;
+}
+
+std::string describe(const scenario::Scenario& sc, int repetition, const std::string& outcome) {
+  return fmt::format("{} r{} {}", sc.name, repetition, outcome);
+}
+
+/// Runs what is left of the plan on `jobs` workers; the calling thread keeps the manifest.
+void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progress) {
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < s.plan.size(); ++i)
+    if (!s.records.count({s.plan[i].scenario_index, s.plan[i].repetition})) todo.push_back(i);
+  const std::size_t total = s.plan.size();
+  const int jobs = std::max(1, rig_runs_in_parallel(s.rig) ? std::min<int>(s.jobs, static_cast<int>(std::max<std::size_t>(todo.size(), 1))) : 1);
+
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<Finished> finished;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> abort_workers{false};  // a write failed: take no new runs
+  int running_workers = jobs;
+
+  auto worker = [&] {
+    std::unique_ptr<RigBackend> rig;
+    for (;;) {
+      if (stop.load() || abort_workers.load()) break;
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) break;
+      Finished f;
+      f.plan_index = todo[k];
+      const PlannedRun& p = s.plan[f.plan_index];
+      try {
+        if (!rig) rig = run::make_rig(s.rig);
+        run::RunOptions opt;
+        opt.results_dir = s.dir;
+        opt.write_series = s.write_series;
+        f.result = run::run_scenario(s.scenarios[p.scenario_index], *rig, p.repetition, opt);
+      } catch (const std::exception& e) {
+        f.error = e.what();
+        abort_workers = true;
+      }
+      std::lock_guard lock(mu);
+      finished.push_back(std::move(f));
+      cv.notify_one();
+    }
+    std::lock_guard lock(mu);
+    --running_workers;
+    cv.notify_one();
+  };
+
+  std::vector<std::thread> pool;
+  const auto t0 = Clock::now();
+  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+  std::size_t done_now = 0;
+  bool told_stopping = false;
+  for (;;) {
+    std::unique_lock lock(mu);
+    cv.wait_for(lock, std::chrono::milliseconds(200), [&] { return !finished.empty() || running_workers == 0; });
+    std::deque<Finished> batch;
+    batch.swap(finished);
+    const bool all_done = running_workers == 0 && batch.empty();
+    lock.unlock();
+    for (auto& f : batch) {
+      const PlannedRun& p = s.plan[f.plan_index];
+      if (!f.error.empty()) {
+        if (s.result.fatal.empty())
+          s.result.fatal = fmt::format("{} r{}: {}", s.scenarios[p.scenario_index].name, p.repetition, f.error);
+        continue;
+      }
+      add_run(s, p, f.result.record, f.result.dir.filename().string());
+      write_manifest(s.dir, s.manifest);
+      store_in_db(s, f.result.record, fs::absolute(f.result.dir));
+      ++done_now;
+      ++s.result.runs_this_session;
+      if (progress) {
+        ProgressUpdate u;
+        u.done = s.records.size();
+        u.total = total;
+        const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+        u.eta_s = elapsed / static_cast<double>(done_now) * static_cast<double>(total - u.done);
+        u.last = describe(s.scenarios[p.scenario_index], p.repetition, f.result.outcome);
+        u.stopping = stop.load();
+        progress(u);
+      }
+    }
+    if (stop.load() && !told_stopping && progress) {
+      told_stopping = true;
+      ProgressUpdate u;
+      u.done = s.records.size();
+      u.total = total;
+      u.stopping = true;
+      u.last = "stopping: finishing the runs in flight";
+      progress(u);
+    }
+    if (all_done) break;
+  }
+  for (auto& t : pool) t.join();
+}
+
+json new_manifest(const std::string& id, const CampaignSettings& c, const std::vector<scenario::Scenario>& scs) {
+  json scenarios = json::array();
+  for (std::size_t i = 0; i < scs.size(); ++i) scenarios.push_back({{"name", scs[i].name}, {"file", c.scenario_files[i]}});
+  return {{"schema", "hikz-rig/campaign"},
+          {"schema_version", kCampaignSchemaVersion},
+          {"campaign_id", id},
+          {"state", "running"},
+          {"started_utc", utc_now()},
+          {"finished_utc", nullptr},
+          {"rig", c.rig},
+          {"repetitions", c.repetitions},
+          {"shard", c.shard ? json{{"index", c.shard->index}, {"count", c.shard->count}} : json(nullptr)},
+          {"scenarios", scenarios},
+          {"runs", json::array()},
+          {"statistics", json::array()},
+          {"paired", json::array()}};
+}
+
+void open_db(Session& s, const std::optional<fs::path>& db) {
+  if (db) s.db = std::make_unique<results::ResultsDb>(*db);
+}
+}  // namespace
+
+CampaignResult run_campaign(const CampaignSettings& c, const std::atomic<bool>& stop, const ProgressFn& progress) {
+  if (c.repetitions < 1) throw CampaignError("--repetitions must be at least 1");
+  if (fs::exists(c.dir / kManifestName))
+    throw CampaignError(c.dir.string() + " already holds a campaign: continue it with `rig campaign --resume " +
+                        c.dir.string() + "` or choose another --output");
+  Session s;
+  s.scenarios = load_scenarios(c.scenario_files);
+  s.dir = c.dir;
+  s.rig = c.rig;
+  s.jobs = c.jobs;
+  s.write_series = c.write_series;
+  s.pairs = c.pairs;
+  run::make_rig(c.rig);  // an unknown rig is an error before anything is written
+  s.plan = plan_runs(s.scenarios.size(), c.repetitions, c.shard);
+  open_db(s, c.db);
+  fs::create_directories(c.dir);
+  s.manifest = new_manifest(new_campaign_id(), c, s.scenarios);
+  write_manifest(s.dir, s.manifest);
+  execute(s, stop, progress);
+  finish(s);
+  return s.result;
+}
+
+CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::path> db, std::vector<AlgorithmPair> pairs,
+                               const std::atomic<bool>& stop, const ProgressFn& progress) {
+  Session s;
+  s.dir = dir;
+  s.manifest = read_manifest(dir);
+  std::vector<std::string> files;
+  for (const auto& sc : s.manifest["scenarios"]) files.push_back(sc.value("file", ""));
+  s.scenarios = load_scenarios(files);
+  for (std::size_t i = 0; i < s.scenarios.size(); ++i) {
+    const std::string expected = s.manifest["scenarios"][i].value("name", "");
+    if (s.scenarios[i].name != expected)
+      throw CampaignError(files[i] + " now names scenario '" + s.scenarios[i].name + "', the campaign ran '" + expected + "'");
+  }
+  s.rig = s.manifest.value("rig", "sim");
+  s.jobs = jobs;
+  s.pairs = pairs.empty() ? pairs_of_manifest(s.manifest) : pairs;
+  std::optional<Shard> shard;
+  if (s.manifest["shard"].is_object()) shard = Shard{s.manifest["shard"].value("index", 0), s.manifest["shard"].value("count", 1)};
+  s.plan = plan_runs(s.scenarios.size(), s.manifest.value("repetitions", 1), shard);
+  open_db(s, db);
+
+  // Runs the manifest lists.
+  json listed = s.manifest["runs"];
+  s.manifest["runs"] = json::array();
+  std::set<std::string> known_dirs;
+  bool series_seen = false, whole_run_seen = false;
+  for (const auto& r : listed) {
+    const auto idx = scenario_index(s, r.value("scenario", ""));
+    const fs::path rd = dir / r.value("dir", "");
+    if (!idx || !fs::exists(rd / "record.json")) {
+      s.result.warnings.push_back("manifest lists run '" + r.value("run_id", "") + "' but its folder is missing: it runs again");
+      continue;
+    }
+    const json rec = read_json_file(rd / "record.json");
+    // Keep writing series if the last session did (a run that got to the end lists its files).
+    if (rec.value("outcome", "") != "ERROR") {
+      series_seen |= rec.contains("files");
+      whole_run_seen = true;
+    }
+    if (s.records.count({*idx, r.value("repetition", 0)})) continue;
+    add_run(s, PlannedRun{*idx, r.value("repetition", 0)}, rec, r.value("dir", ""));
+    known_dirs.insert(r.value("dir", ""));
+  }
+  s.write_series = series_seen || !whole_run_seen;
+  // Whole run folders the manifest did not list yet (finished as the last session was killed),
+  // and unfinished ones.
+  std::vector<fs::path> entries;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_directory()) entries.push_back(e.path());
+  std::sort(entries.begin(), entries.end());
+  for (const auto& e : entries) {
+    const std::string name = e.filename().string();
+    if (run::is_staging_dir_name(name)) {
+      fs::remove_all(e);
+      continue;
+    }
+    if (known_dirs.count(name) || !fs::exists(e / "record.json")) continue;
+    const json rec = read_json_file(e / "record.json");
+    const auto idx = scenario_index(s, scenario_name(rec));
+    const PlannedRun p{idx.value_or(0), rec.value("repetition", -1)};
+    const bool planned = idx && std::find(s.plan.begin(), s.plan.end(), p) != s.plan.end();
+    if (!planned || s.records.count({p.scenario_index, p.repetition})) continue;
+    add_run(s, p, rec, name);
+    if (s.db) store_in_db(s, rec, fs::absolute(e));
+  }
+  s.manifest["state"] = "running";
+  s.manifest["finished_utc"] = nullptr;
+  write_manifest(s.dir, s.manifest);
+  execute(s, stop, progress);
+  finish(s);
+  return s.result;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Merging shards
+
+namespace {
+/// Hard-links every file of `from` into the new folder `to`, copying when links are not possible.
+void link_tree(const fs::path& from, const fs::path& to) {
+  fs::create_directories(to);
+  for (const auto& e : fs::directory_iterator(from)) {
+    const fs::path target = to / e.path().filename();
+    if (e.is_directory()) {
+      link_tree(e.path(), target);
+      continue;
+    }
+    std::error_code ec;
+    fs::create_hard_link(e.path(), target, ec);
+    if (ec) fs::copy_file(e.path(), target, fs::copy_options::overwrite_existing);
+  }
+}
+}  // namespace
+
+json merge_campaigns(const std::vector<fs::path>& shards, const fs::path& output, std::vector<AlgorithmPair> pairs,
+                     std::optional<fs::path> db) {
+  if (shards.empty()) throw CampaignError("rig merge: no shard folders given");
+  if (fs::exists(output / kManifestName)) throw CampaignError(output.string() + " already holds a campaign");
+  std::vector<json> ms;
+  for (const auto& d : shards) ms.push_back(read_manifest(d));
+  const json& first = ms.front();
+  std::set<int> indices;
+  int count = -1;
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const json& m = ms[i];
+    const std::string where = shards[i].string();
+    auto names = [](const json& mm) {
+      std::vector<std::string> v;
+      for (const auto& s : mm["scenarios"]) v.push_back(s.value("name", ""));
+      return v;
+    };
+    if (names(m) != names(first)) throw CampaignError(where + ": its scenarios differ from " + shards[0].string() + "'s");
+    if (m.value("repetitions", 0) != first.value("repetitions", 0))
+      throw CampaignError(where + ": " + std::to_string(m.value("repetitions", 0)) + " repetitions, " + shards[0].string() +
+                          " has " + std::to_string(first.value("repetitions", 0)));
+    if (m.value("rig", "") != first.value("rig", "")) throw CampaignError(where + ": ran on another rig");
+    if (m.value("state", "") != "complete")
+      throw CampaignError(where + ": the shard is " + m.value("state", "") + "; finish it with `rig campaign --resume " + where + "`");
+    const int c = m["shard"].is_object() ? m["shard"].value("count", 1) : 1;
+    const int idx = m["shard"].is_object() ? m["shard"].value("index", 0) : 0;
+    if (count >= 0 && c != count) throw CampaignError(where + ": shard of " + std::to_string(c) + ", others of " + std::to_string(count));
+    count = c;
+    if (!indices.insert(idx).second) throw CampaignError(where + ": shard " + std::to_string(idx) + " is given twice");
+  }
+  std::string missing;
+  for (int i = 0; i < count; ++i)
+    if (!indices.count(i)) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
+  if (!missing.empty()) throw CampaignError("rig merge: shard(s) " + missing + " of " + std::to_string(count) + " are missing");
+
+  std::vector<std::string> names;
+  for (const auto& s : first["scenarios"]) names.push_back(s.value("name", ""));
+  std::map<std::pair<std::size_t, int>, std::pair<json, json>> runs;  // plan key -> (manifest entry, slice)
+  fs::create_directories(output);
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    for (const auto& r : ms[i]["runs"]) {
+      const auto it = std::find(names.begin(), names.end(), r.value("scenario", ""));
+      const std::pair<std::size_t, int> key{static_cast<std::size_t>(it - names.begin()), r.value("repetition", 0)};
+      if (it == names.end()) throw CampaignError(shards[i].string() + ": run of unknown scenario " + r.value("scenario", ""));
+      if (runs.count(key))
+        throw CampaignError(fmt::format("{}: {} r{} is also in another shard", shards[i].string(), *it, key.second));
+      const fs::path src = shards[i] / r.value("dir", "");
+      const json rec = read_json_file(src / "record.json");
+      const fs::path dst = output / r.value("dir", "");
+      if (!fs::exists(dst)) link_tree(src, dst);
+      runs[key] = {r, statistics_slice(rec)};
+      if (pairs.empty()) {
+        for (const auto& p : pairs_of_manifest(ms[i]))
+          if (std::find(pairs.begin(), pairs.end(), p) == pairs.end()) pairs.push_back(p);
+      }
+    }
+  }
+  const auto plan = plan_runs(names.size(), first.value("repetitions", 1), std::nullopt);
+  if (runs.size() != plan.size())
+    throw CampaignError(fmt::format("rig merge: the shards hold {} runs, the campaign has {}", runs.size(), plan.size()));
+
+  json m = first;
+  m["campaign_id"] = new_campaign_id();
+  m["shard"] = nullptr;
+  m["state"] = "complete";
+  std::string started = first.value("started_utc", ""), finished;
+  for (const auto& x : ms) {
+    started = std::min(started, x.value("started_utc", started));
+    finished = std::max(finished, x["finished_utc"].is_string() ? x["finished_utc"].get<std::string>() : std::string());
+  }
+  m["started_utc"] = started;
+  m["finished_utc"] = finished;
+  m["runs"] = json::array();
+  std::vector<json> ordered;
+  for (const auto& [key, v] : runs) {
+    m["runs"].push_back(v.first);
+    ordered.push_back(v.second);
+  }
+  const CampaignStatistics st = compute_statistics(names, ordered, pairs);
+  m["statistics"] = st.statistics;
+  m["paired"] = st.paired;
+  write_manifest(output, m);
+  if (db) {
+    results::ResultsDb rdb(*db);
+    for (const auto& r : m["runs"]) {
+      const fs::path rd = output / r.value("dir", "");
+      rdb.insert_run(read_json_file(rd / "record.json"), fs::absolute(rd));
+    }
+    rdb.upsert_campaign(m, fs::absolute(output));
+  }
+  return m;
+}
+
+}  // namespace rig::campaign

@@ -1,0 +1,233 @@
+#include "rig/commands/campaign.h"
+
+#include <fmt/core.h>
+
+#include <atomic>
+#include <chrono>
+#include <ctime>
+#include <csignal>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "rig/campaign/campaign.h"
+#include "rig/campaign/progress.h"
+#include "rig/scenario/scenario_loader.h"
+
+namespace rig::commands {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kInvalidInput = 2;
+constexpr int kRunErrors = 3;
+constexpr int kInterrupted = 128 + SIGINT;
+
+/// Set by SIGINT or SIGTERM (Slurm's scancel and time limit). The handler resets itself, so a
+/// second Ctrl-C ends the program at once; the run folders are written atomically and the
+/// manifest after every run, so even then nothing finished is lost and --resume continues.
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void on_stop_signal(int) { g_stop.store(true); }
+
+/// Installs the stop handler for the lifetime of the object.
+class StopOnSignal {
+ public:
+  StopOnSignal() {
+    g_stop = false;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopOnSignal() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+struct CampaignArgs {
+  std::vector<std::string> files;
+  std::string resume;
+  int repetitions = 0;
+  int jobs = 0;
+  std::string rig = "sim";
+  std::string shard;
+  std::string output;
+  std::string results = "results";
+  std::string db;
+  bool no_db = false;
+  bool no_series = false;
+  bool quiet = false;
+  std::vector<std::string> pairs;
+};
+
+std::optional<fs::path> db_path(const CampaignArgs& a) {
+  if (a.no_db) return std::nullopt;
+  return a.db.empty() ? fs::path(a.results) / "results.sqlite" : fs::path(a.db);
+}
+
+void print_summary(const nlohmann::json& m, const fs::path& dir) {
+  // The headline: per scenario and algorithm, the first judged metric or final_position_error.
+  fmt::print("campaign {} {}: {} runs in {}\n", m.value("campaign_id", ""), m.value("state", ""), m["runs"].size(),
+             dir.string());
+  std::string last_scenario;
+  for (const auto& s : m["statistics"]) {
+    const std::string metric = s.value("metric", "");
+    if (metric != "final_position_error" && metric != "max_abs_yaw_error_turns" && metric != "peak_to_peak_error_1" &&
+        metric != "final_pitch_error")
+      continue;
+    if (s.value("scenario", "") != last_scenario) {
+      last_scenario = s.value("scenario", "");
+      fmt::print("{}\n", last_scenario);
+    }
+    auto num = [&](const char* k) { return s[k].is_number() ? fmt::format("{:.4g}", s[k].get<double>()) : std::string("-"); };
+    fmt::print("  {:<10} {:<24} n {:>3}  mean {:>9} std {:>9} median {:>9} [{}, {}] {}{}\n", s.value("algorithm", ""), metric,
+               s.value("n", 0), num("mean"), num("std"), num("median"), num("ci95_low"), num("ci95_high"), s.value("unit", ""),
+               s["pass_rate"].is_number() ? fmt::format("  pass {:.0f} %", 100.0 * s["pass_rate"].get<double>()) : "");
+  }
+  fmt::print("statistics: {}\n", (dir / campaign::kManifestName).string());
+}
+
+int run(const CampaignArgs& a) {
+  std::vector<campaign::AlgorithmPair> pairs;
+  try {
+    for (const auto& p : a.pairs) pairs.push_back(campaign::parse_pair(p));
+  } catch (const campaign::CampaignError& e) {
+    std::cerr << "rig campaign: " << e.what() << "\n";
+    return kInvalidInput;
+  }
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const auto style = campaign::progress_style_for(stderr);
+  const campaign::ProgressFn progress = a.quiet ? campaign::ProgressFn{} : campaign::make_progress_display(stderr, style);
+  StopOnSignal stop_on_signal;
+  campaign::CampaignResult r;
+  fs::path dir;
+  try {
+    if (!a.resume.empty()) {
+      if (!a.files.empty() || !a.shard.empty() || a.repetitions != 0)
+        throw campaign::CampaignError("--resume takes the scenarios, repetitions and shard from the campaign's manifest");
+      dir = a.resume;
+      r = campaign::resume_campaign(dir, jobs, db_path(a), pairs, g_stop, progress);
+    } else {
+      if (a.files.empty()) throw campaign::CampaignError("no scenario files (or --resume DIR)");
+      campaign::CampaignSettings c;
+      c.scenario_files = a.files;
+      c.rig = a.rig;
+      c.jobs = jobs;
+      c.pairs = pairs;
+      c.write_series = !a.no_series;
+      c.db = db_path(a);
+      if (!a.shard.empty()) c.shard = campaign::parse_shard(a.shard);
+      c.repetitions = a.repetitions;
+      if (c.repetitions == 0) {
+        // Each scenario's own `repetitions`, which must then agree.
+        c.repetitions = -1;
+        for (const auto& f : a.files) {
+          const auto loaded = scenario::load_scenario_file(f);
+          if (!loaded) continue;  // run_campaign reports it with the others
+          if (c.repetitions >= 0 && loaded.value().repetitions != c.repetitions)
+            throw campaign::CampaignError("the scenarios ask for different repetitions; give --repetitions N");
+          c.repetitions = loaded.value().repetitions;
+        }
+        if (c.repetitions < 0) c.repetitions = 1;
+      }
+      const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+      std::tm tm{};
+      gmtime_r(&now, &tm);
+      char stamp[48];
+      std::strftime(stamp, sizeof stamp, "campaign-%Y%m%dT%H%M%SZ", &tm);
+      dir = a.output.empty() ? fs::path(a.results) / stamp : fs::path(a.output);
+      c.dir = dir;
+      r = campaign::run_campaign(c, g_stop, progress);
+    }
+  } catch (const campaign::CampaignError& e) {
+    std::cerr << "rig campaign: " << e.what() << "\n";
+    return kInvalidInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "rig campaign: " << e.what() << "\n";
+    return kInvalidInput;
+  }
+  if (style == campaign::ProgressStyle::kBar && !a.quiet) std::cerr << "\n";
+  for (const auto& w : r.warnings) std::cerr << "rig campaign: warning: " << w << "\n";
+  if (!r.fatal.empty()) std::cerr << "rig campaign: stopped: " << r.fatal << "\n";
+  print_summary(r.manifest, dir);
+  if (r.interrupted) {
+    fmt::print("interrupted after {} runs of this session; continue with: rig campaign --resume {}\n",
+               r.runs_this_session, dir.string());
+    return r.fatal.empty() ? kInterrupted : kRunErrors;
+  }
+  return r.error_runs > 0 ? kRunErrors : 0;
+}
+
+struct MergeArgs {
+  std::vector<std::string> shards;
+  std::string output;
+  std::string db;
+  bool no_db = false;
+  std::vector<std::string> pairs;
+};
+
+int merge(const MergeArgs& a) {
+  try {
+    std::vector<campaign::AlgorithmPair> pairs;
+    for (const auto& p : a.pairs) pairs.push_back(campaign::parse_pair(p));
+    std::vector<fs::path> shards(a.shards.begin(), a.shards.end());
+    std::optional<fs::path> db;
+    if (!a.no_db) db = a.db.empty() ? fs::path("results") / "results.sqlite" : fs::path(a.db);
+    const auto m = campaign::merge_campaigns(shards, a.output, pairs, db);
+    print_summary(m, a.output);
+  } catch (const campaign::CampaignError& e) {
+    std::cerr << "rig merge: " << e.what() << "\n";
+    return kInvalidInput;
+  }
+  return 0;
+}
+}  // namespace
+
+void add_campaign_command(CLI::App& app) {
+  auto a = std::make_shared<CampaignArgs>();
+  auto* cmd = app.add_subcommand("campaign", "run scenarios many times with different seeds and compute statistics");
+  cmd->add_option("files", a->files, "scenario YAML files");
+  cmd->add_option("--resume", a->resume, "continue the interrupted campaign in DIR");
+  cmd->add_option("--repetitions,-n", a->repetitions, "runs per scenario (seeds seed..seed+N-1); default: the scenarios' own");
+  cmd->add_option("--jobs,-j", a->jobs, "parallel runs on the sim rig (default: hardware threads); other rigs run one at a time");
+  cmd->add_option("--rig", a->rig, "sim")->capture_default_str();
+  cmd->add_option("--shard", a->shard, "run slice i of N (0 <= i < N); combine the slices with `rig merge`");
+  cmd->add_option("--output,-o", a->output, "campaign folder (default: RESULTS/campaign-<time>)");
+  cmd->add_option("--results", a->results, "results folder (holds the default campaign folder and database)")->capture_default_str();
+  cmd->add_option("--db", a->db, "results database (default: RESULTS/results.sqlite)");
+  cmd->add_flag("--no-db", a->no_db, "do not write the results database");
+  cmd->add_option("--pair", a->pairs, "paired improvement ALG:BASELINE (repeatable; default: every algorithm against ikz)");
+  cmd->add_flag("--no-series", a->no_series, "write only record.json per run, not the CSV series");
+  cmd->add_flag("--quiet,-q", a->quiet, "no progress display");
+  cmd->callback([a] {
+    const int rc = run(*a);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+void add_merge_command(CLI::App& app) {
+  auto a = std::make_shared<MergeArgs>();
+  auto* cmd = app.add_subcommand("merge", "combine the shards of a campaign (rig campaign --shard i/N)");
+  cmd->add_option("shards", a->shards, "shard campaign folders")->required();
+  cmd->add_option("--output,-o", a->output, "merged campaign folder")->required();
+  cmd->add_option("--db", a->db, "results database (default: results/results.sqlite)");
+  cmd->add_flag("--no-db", a->no_db, "do not write the results database");
+  cmd->add_option("--pair", a->pairs, "paired improvement ALG:BASELINE (default: the shards' pairs)");
+  cmd->callback([a] {
+    const int rc = merge(*a);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace rig::commands

@@ -1,0 +1,150 @@
+// Statistics of a campaign: summary definitions against hand-computed values, the confidence
+// interval's coverage on simulated samples, the paired improvement, and the shard plan.
+#include "rig/campaign/statistics.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "rig/campaign/campaign.h"
+
+using namespace rig::campaign;
+
+TEST(CampaignStatistics, QuantilesInterpolateBetweenOrderStatisticsLikeNumpy) {
+  // GIVEN 1..5 (numpy.percentile([1,2,3,4,5], [5,25,50,75,95]) = 1.2, 2, 3, 4, 4.8)
+  const std::vector<double> v = {1, 2, 3, 4, 5};
+  EXPECT_DOUBLE_EQ(quantile_of_sorted(v, 0.05), 1.2);
+  EXPECT_DOUBLE_EQ(quantile_of_sorted(v, 0.25), 2.0);
+  EXPECT_DOUBLE_EQ(quantile_of_sorted(v, 0.50), 3.0);
+  EXPECT_DOUBLE_EQ(quantile_of_sorted(v, 0.95), 4.8);
+  // and between two values: numpy.percentile([10, 20], 30) = 13
+  EXPECT_DOUBLE_EQ(quantile_of_sorted({10, 20}, 0.30), 13.0);
+}
+
+TEST(CampaignStatistics, StudentTQuantileMatchesPublishedTables) {
+  // t(0.975) for 1, 4, 29 degrees of freedom (any statistics table), and the normal limit.
+  EXPECT_NEAR(student_t_975(1), 12.7062, 1e-4);
+  EXPECT_NEAR(student_t_975(4), 2.7764, 1e-4);
+  EXPECT_NEAR(student_t_975(29), 2.0452, 1e-4);
+  EXPECT_NEAR(student_t_975(1e7), 1.95996, 1e-4);
+}
+
+TEST(CampaignStatistics, SummaryOfASmallSampleFollowsTheDefinitions) {
+  const auto s = summarize({5, 1, 4, 2, 3});
+  EXPECT_EQ(s.n, 5u);
+  EXPECT_DOUBLE_EQ(*s.mean, 3.0);
+  EXPECT_DOUBLE_EQ(*s.std, std::sqrt(2.5));  // sum of squares 10 over n - 1 = 4
+  EXPECT_DOUBLE_EQ(*s.median, 3.0);
+  EXPECT_DOUBLE_EQ(*s.min, 1.0);
+  EXPECT_DOUBLE_EQ(*s.max, 5.0);
+  const double half = 2.776445105 * std::sqrt(2.5) / std::sqrt(5.0);
+  EXPECT_NEAR(*s.ci95_low, 3.0 - half, 1e-8);
+  EXPECT_NEAR(*s.ci95_high, 3.0 + half, 1e-8);
+}
+
+TEST(CampaignStatistics, OneValueHasNoSpreadAndNoIntervalAndNoneHasNothing) {
+  const auto one = summarize({0.25});
+  EXPECT_EQ(one.n, 1u);
+  EXPECT_DOUBLE_EQ(*one.mean, 0.25);
+  EXPECT_DOUBLE_EQ(*one.p95, 0.25);
+  EXPECT_FALSE(one.std.has_value());
+  EXPECT_FALSE(one.ci95_low.has_value());
+  const auto none = summarize({});
+  EXPECT_EQ(none.n, 0u);
+  EXPECT_FALSE(none.mean.has_value());
+}
+
+TEST(CampaignStatistics, TheIntervalCoversTheTrueMeanNinetyFivePercentOfTheTime) {
+  // GIVEN 4000 samples of 10 normal values with mean 2 (a fixed seed)
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> d(2.0, 0.5);
+  int covered = 0;
+  constexpr int kTrials = 4000;
+  for (int t = 0; t < kTrials; ++t) {
+    std::vector<double> v(10);
+    for (double& x : v) x = d(rng);
+    const auto s = summarize(v);
+    covered += *s.ci95_low <= 2.0 && 2.0 <= *s.ci95_high;
+  }
+  // THEN the coverage is 95 % within 4 binomial standard deviations (sqrt(.95 .05 / 4000) = 0.0034)
+  EXPECT_NEAR(static_cast<double>(covered) / kTrials, 0.95, 4 * 0.0034);
+}
+
+TEST(CampaignStatistics, PairedImprovementIsTheBaselinesMagnitudeMinusTheAlgorithmsPerSeed) {
+  // GIVEN signed errors on three seeds: the algorithm is better on two, equal on one
+  const auto p = paired_improvement({-1.0, 2.0, 3.0}, {2.0, -2.0, 5.0});
+  EXPECT_EQ(p.n, 3u);
+  EXPECT_DOUBLE_EQ(*p.mean_improvement, 1.0);  // d = {1, 0, 2}
+  EXPECT_EQ(p.wins, 2u);
+  const double half = student_t_975(2) * 1.0 / std::sqrt(3.0);  // std of {1, 0, 2} is 1
+  EXPECT_NEAR(*p.ci95_low, 1.0 - half, 1e-12);
+  EXPECT_NEAR(*p.ci95_high, 1.0 + half, 1e-12);
+}
+
+TEST(CampaignPlan, ShardsAreDisjointCoverThePlanAndMixScenarios) {
+  const auto all = plan_runs(3, 7, std::nullopt);
+  ASSERT_EQ(all.size(), 21u);
+  std::set<std::pair<std::size_t, int>> seen;
+  for (int i = 0; i < 4; ++i) {
+    const auto part = plan_runs(3, 7, Shard{i, 4});
+    EXPECT_GE(part.size(), 5u);
+    EXPECT_LE(part.size(), 6u);
+    std::set<std::size_t> scenarios;
+    for (const auto& p : part) {
+      EXPECT_TRUE(seen.insert({p.scenario_index, p.repetition}).second) << "run in two shards";
+      scenarios.insert(p.scenario_index);
+    }
+    EXPECT_EQ(scenarios.size(), 3u);
+  }
+  EXPECT_EQ(seen.size(), all.size());
+}
+
+TEST(CampaignPlan, ShardAndPairTextsAreCheckedWithTheReason) {
+  EXPECT_EQ(parse_shard("2/5").index, 2);
+  EXPECT_EQ(parse_shard("2/5").count, 5);
+  for (const char* bad : {"5/5", "-1/3", "1", "a/b", "1/0", "1/2x"}) EXPECT_THROW(parse_shard(bad), CampaignError) << bad;
+  EXPECT_EQ(parse_pair("hikz:ikz"), (AlgorithmPair{"hikz", "ikz"}));
+  EXPECT_THROW(parse_pair("hikz"), CampaignError);
+  EXPECT_THROW(parse_pair(":ikz"), CampaignError);
+}
+
+namespace {
+nlohmann::json record(const std::string& scenario, int rep, const std::string& outcome, double ikz, double hikz,
+                      const char* hikz_verdict) {
+  nlohmann::json r = {{"scenario", {{"name", scenario}}}, {"repetition", rep}, {"outcome", outcome}};
+  if (outcome == "ERROR") return r;
+  r["algorithms"]["ikz"]["metrics"]["final_position_error"] = {{"value", ikz}, {"unit", "m"}, {"verdict", "NOT_JUDGED"}};
+  r["algorithms"]["hikz"]["metrics"]["final_position_error"] = {{"value", hikz}, {"unit", "m"}, {"verdict", hikz_verdict}};
+  r["algorithms"]["hikz"]["metrics"]["final_roll_deg"] = {{"value", 1.0}, {"unit", "deg"}, {"verdict", "NOT_JUDGED"}};
+  return r;
+}
+}  // namespace
+
+TEST(CampaignStatistics, PassRateCountsEveryRunAndPairsOnlyErrorMetrics) {
+  // GIVEN four runs of one scenario: two pass, one fails, one ended in ERROR
+  const std::vector<nlohmann::json> recs = {record("s", 0, "PASS", 0.4, 0.1, "PASS"), record("s", 1, "FAIL", 0.3, 0.5, "FAIL"),
+                                            record("s", 2, "PASS", 0.2, 0.1, "PASS"), record("s", 3, "ERROR", 0, 0, "")};
+  const auto st = compute_statistics({"s"}, recs, {});
+  const nlohmann::json* hikz = nullptr;
+  const nlohmann::json* ikz = nullptr;
+  for (const auto& s : st.statistics) {
+    if (s["metric"] != "final_position_error") continue;
+    (s["algorithm"] == "hikz" ? hikz : ikz) = &s;
+  }
+  ASSERT_TRUE(hikz && ikz);
+  EXPECT_EQ((*hikz)["n"], 3);
+  EXPECT_DOUBLE_EQ((*hikz)["pass_rate"].get<double>(), 0.5);  // 2 of 4 runs
+  EXPECT_TRUE((*ikz)["pass_rate"].is_null());                 // no limit on ikz
+  EXPECT_EQ((*hikz)["unit"], "m");
+  // THEN the default pair is hikz against ikz, on the error metric only
+  ASSERT_EQ(st.paired.size(), 1u);
+  const auto& p = st.paired[0];
+  EXPECT_EQ(p["algorithm"], "hikz");
+  EXPECT_EQ(p["baseline"], "ikz");
+  EXPECT_EQ(p["metric"], "final_position_error");
+  EXPECT_EQ(p["n"], 3);
+  EXPECT_EQ(p["wins"], 2);
+  EXPECT_NEAR(p["mean_improvement"].get<double>(), (0.3 - 0.2 + 0.1) / 3.0, 1e-15);
+}
