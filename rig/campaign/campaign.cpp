@@ -114,13 +114,20 @@ std::string scenario_name(const json& rec) {
   return it != rec.end() && it->is_object() ? it->value("name", "") : std::string();
 }
 
+/// j[key] when it is an object, else an empty object (a reference that outlives the loop using it).
+const json& object_at(const json& j, const char* key) {
+  static const json empty = json::object();
+  const auto it = j.find(key);
+  return it != j.end() && it->is_object() ? *it : empty;
+}
+
 /// Algorithm -> its metric names, over every record of one scenario (sorted: deterministic).
 std::map<std::string, std::set<std::string>> algorithms_and_metrics(const std::vector<const json*>& recs) {
   std::map<std::string, std::set<std::string>> out;
   for (const json* r : recs) {
-    for (const auto& [alg, a] : r->value("algorithms", json::object()).items()) {
+    for (const auto& [alg, a] : object_at(*r, "algorithms").items()) {
       auto& names = out[alg];
-      for (const auto& [name, m] : a.value("metrics", json::object()).items()) names.insert(name);
+      for (const auto& [name, m] : object_at(a, "metrics").items()) names.insert(name);
     }
   }
   return out;
@@ -250,13 +257,28 @@ json statistics_slice(const json& rec) {
           {"algorithms", rec.value("algorithms", json::object())}};
 }
 
-std::vector<AlgorithmPair> pairs_of_manifest(const json& m) {
-  std::vector<AlgorithmPair> out;
-  for (const auto& p : m.value("paired", json::array())) {
-    AlgorithmPair ap{p.value("algorithm", ""), p.value("baseline", "")};
-    if (std::find(out.begin(), out.end(), ap) == out.end()) out.push_back(ap);
-  }
-  return out;
+/// What a resumed campaign or a merge must do as the first session did, beyond the manifest's
+/// contract: the --pair list (empty: the default) and whether series are written.
+constexpr const char* kSettingsName = ".campaign-settings.json";
+
+struct StoredSettings {
+  std::vector<AlgorithmPair> pairs;
+  bool write_series = true;
+};
+
+void write_settings(const fs::path& dir, const StoredSettings& st) {
+  json pairs = json::array();
+  for (const auto& p : st.pairs) pairs.push_back(p.algorithm + ":" + p.baseline);
+  run::write_file_atomically(dir / kSettingsName, json{{"pairs", pairs}, {"write_series", st.write_series}}.dump(1) + "\n");
+}
+
+StoredSettings read_settings(const fs::path& dir) {
+  StoredSettings st;
+  if (!fs::exists(dir / kSettingsName)) return st;
+  const json j = read_json_file(dir / kSettingsName);
+  for (const auto& p : j.value("pairs", json::array())) st.pairs.push_back(parse_pair(p.get<std::string>()));
+  st.write_series = j.value("write_series", true);
+  return st;
 }
 }  // namespace
 
@@ -509,6 +531,7 @@ CampaignResult run_campaign(const CampaignSettings& c, const std::atomic<bool>& 
   open_db(s, c.db);
   fs::create_directories(c.dir);
   s.manifest = new_manifest(new_campaign_id(), c, s.scenarios);
+  write_settings(s.dir, {c.pairs, c.write_series});
   write_manifest(s.dir, s.manifest);
   execute(s, stop, progress);
   finish(s);
@@ -530,7 +553,9 @@ CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::
   }
   s.rig = s.manifest.value("rig", "sim");
   s.jobs = jobs;
-  s.pairs = pairs.empty() ? pairs_of_manifest(s.manifest) : pairs;
+  const StoredSettings stored = read_settings(dir);
+  s.pairs = pairs.empty() ? stored.pairs : pairs;
+  s.write_series = stored.write_series;
   std::optional<Shard> shard;
   if (s.manifest["shard"].is_object()) shard = Shard{s.manifest["shard"].value("index", 0), s.manifest["shard"].value("count", 1)};
   s.plan = plan_runs(s.scenarios.size(), s.manifest.value("repetitions", 1), shard);
@@ -540,7 +565,6 @@ CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::
   json listed = s.manifest["runs"];
   s.manifest["runs"] = json::array();
   std::set<std::string> known_dirs;
-  bool series_seen = false, whole_run_seen = false;
   for (const auto& r : listed) {
     const auto idx = scenario_index(s, r.value("scenario", ""));
     const fs::path rd = dir / r.value("dir", "");
@@ -549,16 +573,10 @@ CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::
       continue;
     }
     const json rec = read_json_file(rd / "record.json");
-    // Keep writing series if the last session did (a run that got to the end lists its files).
-    if (rec.value("outcome", "") != "ERROR") {
-      series_seen |= rec.contains("files");
-      whole_run_seen = true;
-    }
     if (s.records.count({*idx, r.value("repetition", 0)})) continue;
     add_run(s, PlannedRun{*idx, r.value("repetition", 0)}, rec, r.value("dir", ""));
     known_dirs.insert(r.value("dir", ""));
   }
-  s.write_series = series_seen || !whole_run_seen;
   // Whole run folders the manifest did not list yet (finished as the last session was killed),
   // and unfinished ones.
   std::vector<fs::path> entries;
@@ -659,12 +677,10 @@ json merge_campaigns(const std::vector<fs::path>& shards, const fs::path& output
       const fs::path dst = output / r.value("dir", "");
       if (!fs::exists(dst)) link_tree(src, dst);
       runs[key] = {r, statistics_slice(rec)};
-      if (pairs.empty()) {
-        for (const auto& p : pairs_of_manifest(ms[i]))
-          if (std::find(pairs.begin(), pairs.end(), p) == pairs.end()) pairs.push_back(p);
-      }
     }
   }
+  // The shards' --pair list, which a campaign run as shards gives each of them alike.
+  if (pairs.empty()) pairs = read_settings(shards.front()).pairs;
   const auto plan = plan_runs(names.size(), first.value("repetitions", 1), std::nullopt);
   if (runs.size() != plan.size())
     throw CampaignError(fmt::format("rig merge: the shards hold {} runs, the campaign has {}", runs.size(), plan.size()));
@@ -689,6 +705,7 @@ json merge_campaigns(const std::vector<fs::path>& shards, const fs::path& output
   const CampaignStatistics st = compute_statistics(names, ordered, pairs);
   m["statistics"] = st.statistics;
   m["paired"] = st.paired;
+  write_settings(output, {pairs, read_settings(shards.front()).write_series});
   write_manifest(output, m);
   if (db) {
     results::ResultsDb rdb(*db);

@@ -107,7 +107,8 @@ CampaignResult run_campaign(const CampaignSettings& settings, const std::atomic<
 /// Continues the campaign in `dir`: runs what its manifest does not list, adopting whole run
 /// folders that finished after the last manifest was written and removing unfinished
 /// (`.*.partial`) ones. `jobs` and `db` come from the command line; everything else from the
-/// manifest. Pairs: those given, else those of the manifest's `paired`, else the default.
+/// manifest. Pairs: those given, else those the campaign was started with (kept beside the
+/// manifest in `.campaign-settings.json`), else the default.
 CampaignResult resume_campaign(const std::filesystem::path& dir, int jobs, std::optional<std::filesystem::path> db,
                                std::vector<AlgorithmPair> pairs, const std::atomic<bool>& stop,
                                const ProgressFn& progress = {});
@@ -115,6 +116,7 @@ CampaignResult resume_campaign(const std::filesystem::path& dir, int jobs, std::
 /// Combines complete shards (same scenarios, repetitions and rig; every index of one count)
 /// into `output`: the run folders are hard-linked (copied across file systems) and the
 /// statistics recomputed from the records, so the result equals one unsharded campaign's.
+/// Pairs: those given, else those the shards were started with.
 nlohmann::json merge_campaigns(const std::vector<std::filesystem::path>& shards, const std::filesystem::path& output,
                                std::vector<AlgorithmPair> pairs, std::optional<std::filesystem::path> db);
 

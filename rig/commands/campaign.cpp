@@ -1,12 +1,15 @@
 #include "rig/commands/campaign.h"
 
 #include <fmt/core.h>
+#include <malloc.h>
 
 #include <atomic>
 #include <chrono>
 #include <ctime>
 #include <csignal>
 #include <iostream>
+#include <map>
+#include <set>
 #include <memory>
 #include <thread>
 
@@ -76,29 +79,43 @@ std::optional<fs::path> db_path(const CampaignArgs& a) {
   return a.db.empty() ? fs::path(a.results) / "results.sqlite" : fs::path(a.db);
 }
 
+/// Per scenario, every algorithm on the metrics the scenario judges (final_position_error when
+/// it judges none); the manifest holds the rest.
 void print_summary(const nlohmann::json& m, const fs::path& dir) {
-  // The headline: per scenario and algorithm, the first judged metric or final_position_error.
   fmt::print("campaign {} {}: {} runs in {}\n", m.value("campaign_id", ""), m.value("state", ""), m["runs"].size(),
              dir.string());
+  std::map<std::string, std::set<std::string>> judged;
+  for (const auto& s : m["statistics"])
+    if (s["pass_rate"].is_number()) judged[s.value("scenario", "")].insert(s.value("metric", ""));
   std::string last_scenario;
   for (const auto& s : m["statistics"]) {
-    const std::string metric = s.value("metric", "");
-    if (metric != "final_position_error" && metric != "max_abs_yaw_error_turns" && metric != "peak_to_peak_error_1" &&
-        metric != "final_pitch_error")
-      continue;
-    if (s.value("scenario", "") != last_scenario) {
-      last_scenario = s.value("scenario", "");
-      fmt::print("{}\n", last_scenario);
+    const std::string scenario = s.value("scenario", ""), metric = s.value("metric", "");
+    const auto j = judged.find(scenario);
+    if (j != judged.end() ? !j->second.count(metric) : metric != "final_position_error") continue;
+    if (scenario != last_scenario) {
+      last_scenario = scenario;
+      fmt::print("{}\n", scenario);
     }
     auto num = [&](const char* k) { return s[k].is_number() ? fmt::format("{:.4g}", s[k].get<double>()) : std::string("-"); };
-    fmt::print("  {:<10} {:<24} n {:>3}  mean {:>9} std {:>9} median {:>9} [{}, {}] {}{}\n", s.value("algorithm", ""), metric,
-               s.value("n", 0), num("mean"), num("std"), num("median"), num("ci95_low"), num("ci95_high"), s.value("unit", ""),
+    fmt::print("  {:<10} {:<24} n {:>3}  mean {:>9}  std {:>9}  median {:>9}  95% CI [{}, {}] {}{}\n", s.value("algorithm", ""),
+               metric, s.value("n", 0), num("mean"), num("std"), num("median"), num("ci95_low"), num("ci95_high"),
+               s.value("unit", ""),
                s["pass_rate"].is_number() ? fmt::format("  pass {:.0f} %", 100.0 * s["pass_rate"].get<double>()) : "");
   }
   fmt::print("statistics: {}\n", (dir / campaign::kManifestName).string());
 }
 
+/// A run allocates its recording and tracks (megabytes) and frees them at the end. glibc serves
+/// blocks above 128 KiB with mmap and returns them with munmap, so every run paid for its page
+/// faults again: a third of a campaign's CPU time was the kernel's. Keeping the memory in the
+/// heap between runs halves the system time (docs/performance.md).
+void keep_freed_memory_for_the_next_run() {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
 int run(const CampaignArgs& a) {
+  keep_freed_memory_for_the_next_run();
   std::vector<campaign::AlgorithmPair> pairs;
   try {
     for (const auto& p : a.pairs) pairs.push_back(campaign::parse_pair(p));

@@ -126,6 +126,13 @@ std::int64_t seed_as_int64(const nlohmann::json& j) {
   return j.is_number_integer() ? j.get<std::int64_t>() : 0;
 }
 
+/// j[key] when it is an object, else an empty object (a reference that outlives the loop using it).
+const nlohmann::json& object_at(const nlohmann::json& j, const char* key) {
+  static const nlohmann::json empty = nlohmann::json::object();
+  const auto it = j.find(key);
+  return it != j.end() && it->is_object() ? *it : empty;
+}
+
 /// The firmware version a rig reports in its info (the serial and firmware-sim rigs), if any.
 std::string firmware_version(const nlohmann::json& record) {
   const auto rig = record.find("rig");
@@ -209,8 +216,8 @@ void ResultsDb::insert_run(const nlohmann::json& rec, const std::filesystem::pat
     Statement metric(db_,
                      "INSERT INTO metrics(run_id, algorithm, metric, value, unit, min, max, verdict) "
                      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
-    for (const auto& [alg, a] : rec.value("algorithms", nlohmann::json::object()).items()) {
-      for (const auto& [name, m] : a.value("metrics", nlohmann::json::object()).items()) {
+    for (const auto& [alg, a] : object_at(rec, "algorithms").items()) {
+      for (const auto& [name, m] : object_at(a, "metrics").items()) {
         metric.reset();
         metric.bind(1, run_id);
         metric.bind(2, alg);
