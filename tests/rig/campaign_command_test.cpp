@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -91,7 +92,9 @@ int wait_exit_code(pid_t pid) {
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
 }
 
 /// Run folders in a campaign folder (whole runs: named by a run id, holding record.json).
@@ -284,7 +287,9 @@ TEST_F(CampaignCommand, ShardsMergeToExactlyTheStatisticsOfOneUnshardedCampaign)
   // GIVEN three shards run separately (one after the other, as three cluster jobs would)
   std::string shards;
   for (int i = 0; i < 3; ++i) {
-    const fs::path d = root_ / ("shard" + std::to_string(i));
+    std::string name = "shard";
+    name += std::to_string(i);  // (not "shard" + to_string: g++ 12 -O3 warns -Wrestrict on it)
+    const fs::path d = root_ / name;
     const auto r = rig_test::run_rig(files() + " -n " + std::to_string(kRepetitions) + " --shard " + std::to_string(i) +
                                      "/3 -j 1 --no-db -o " + d.string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -292,7 +297,8 @@ TEST_F(CampaignCommand, ShardsMergeToExactlyTheStatisticsOfOneUnshardedCampaign)
     EXPECT_EQ(m["shard"]["index"], i);
     EXPECT_EQ(m["shard"]["count"], 3);
     EXPECT_EQ(m["runs"].size(), 8u);
-    shards += " " + d.string();
+    shards += ' ';
+    shards += d.string();
   }
   // WHEN merged
   const fs::path merged = root_ / "merged";
