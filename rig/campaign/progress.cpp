@@ -29,9 +29,8 @@ ProgressFn make_progress_display(std::FILE* stream, ProgressStyle style) {
       constexpr int kWidth = 30;
       const int filled = static_cast<int>(fraction * kWidth);
       const std::string bar = std::string(static_cast<std::size_t>(filled), '#') + std::string(static_cast<std::size_t>(kWidth - filled), '-');
-      // \r and "erase line": the bar redraws in place; the newline comes when the campaign ends.
+      // \r and "erase line": the bar redraws in place; `rig campaign` ends the line when it stops.
       fmt::print(stream, "\r\033[K[{}] {}/{} {:3.0f}%  {}  {}", bar, u.done, u.total, 100.0 * fraction, eta, u.last);
-      if (u.done == u.total) fmt::print(stream, "\n");
     }
     std::fflush(stream);
   };
