@@ -8,6 +8,8 @@
 #include "rig/commands/compare.h"
 #include "rig/commands/demo.h"
 #include "rig/commands/report.h"
+#include "rig/commands/campaign.h"
+#include "rig/commands/history.h"
 #include "rig/commands/run.h"
 #include "rig/commands/validate.h"
 #include "rig/version.h"
@@ -21,6 +23,9 @@ int main(int argc, char** argv) {
   rig::commands::add_demo_command(app);
   rig::commands::add_validate_command(app);
   rig::commands::add_run_command(app);
+  rig::commands::add_campaign_command(app);
+  rig::commands::add_merge_command(app);
+  rig::commands::add_history_command(app);
   rig::add_analyze_commands(app);
   rig::commands::add_report_command(app);
   rig::commands::add_compare_command(app);
