@@ -5,6 +5,7 @@
 #include <string>
 
 #include "rig/analysis/shm_command.h"
+#include "rig/commands/calibrate.h"
 #include "rig/commands/demo.h"
 #include "rig/commands/run.h"
 #include "rig/commands/validate.h"
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   rig::commands::add_validate_command(app);
   rig::commands::add_run_command(app);
   rig::add_analyze_commands(app);
+  rig::commands::add_calibrate_command(app);
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     std::string names;

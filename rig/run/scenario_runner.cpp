@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "hikz/pipelines.h"
+#include "rig/calibration/calibration_file.h"
 #include "rig/run/run_writer.h"
 #include "rig/scoring/scorer.h"
 #include "rig/version.h"
@@ -113,6 +114,16 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   std::string reason;
   nlohmann::json algorithms = nlohmann::json::object();
   nlohmann::json files = {{"imu", "imu.csv"}, {"mag", "mag.csv"}, {"truth", "truth.csv"}};
+  // The estimators see the recording corrected by the scenario's calibration file, if any; the
+  // files written below keep the raw readings.
+  Recording input = run.data;
+  if (!sc.calibration_file.empty()) {
+    const auto correction = calibration::load_imu_correction(sc.calibration_file);
+    if (!correction) return finish("ERROR", "calibration: " + correction.error().to_string());
+    for (auto& sample : input.imu) sample = correction.value().apply(sample);
+    for (auto& reading : input.mag) reading = correction.value().apply(reading);
+    rec["calibration"] = sc.calibration_file;
+  }
   try {
     const hikz::NavigationContext ctx = environment.navigation_context();
     for (const auto& name : sc.algorithms) {
@@ -121,7 +132,7 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
         metrics = scoring::score_shm(run);
       } else {
         auto est = hikz::make_estimator(name);
-        const auto track = hikz::run_offline(*est, ctx, run.data.imu, run.data.mag, run.data.rest);
+        const auto track = hikz::run_offline(*est, ctx, input.imu, input.mag, input.rest);
         metrics = scoring::score_track(run, track);
         if (opt.write_files && opt.write_series) {
           const std::string file = "estimates_" + name + ".csv";

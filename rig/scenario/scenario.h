@@ -219,6 +219,10 @@ struct Scenario {
   std::vector<ReferenceValue> references;
   int repetitions = 1;
   std::uint64_t seed = 1;            ///< repetition i uses seed + i
+  /// A `rig calibrate` file (docs/calibration.md) whose biases, accelerometer gain and
+  /// magnetometer correction are applied to the estimators' input; empty: none. The recorded
+  /// imu.csv / mag.csv stay raw.
+  std::string calibration_file;
 };
 
 }  // namespace rig::scenario

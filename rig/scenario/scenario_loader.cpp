@@ -1,5 +1,7 @@
 #include "rig/scenario/scenario_loader.h"
 
+#include "rig/calibration/calibration_file.h"
+
 #include "rig/scoring/scorer.h"
 
 #include <yaml-cpp/depthguard.h>
@@ -595,7 +597,7 @@ class ScenarioReader {
   void read(const Node& root, Scenario& s) {
     MapReader top(r_, &root, "the scenario",
                   {"schema_version", "name", "description", "site", "tables", "mount", "imu", "steps",
-                   "algorithms", "metrics", "references", "repetitions", "seed"});
+                   "algorithms", "metrics", "references", "repetitions", "seed", "calibration"});
     if (!top.valid()) return;
     if (top.integer("schema_version", s.schema_version, closed(1, 1000)) && s.schema_version != 1) {
       r_.error(top.mark_of("schema_version"), "schema_version " + std::to_string(s.schema_version) +
@@ -615,9 +617,28 @@ class ScenarioReader {
     top.unsigned64("seed", s.seed);
     s.imu.errors.seed = s.seed;  // one seed for the scenario; the runner adds the repetition index
     read_steps(top.child("steps", Node::Kind::kSequence, true), s);
+    read_calibration(top, s);
   }
 
  private:
+  // ------------------------------------------------------------ calibration
+  /// `calibration: FILE`: a `rig calibrate` file whose corrections the estimators' input gets.
+  void read_calibration(MapReader& top, Scenario& s) {
+    if (!top.has("calibration")) return;
+    std::string file;
+    if (!top.text("calibration", file, false)) return;
+    fs::path p(file);
+    if (p.is_relative()) p = base_dir_ / p;
+    s.calibration_file = p.lexically_normal().string();
+    if (!options_.check_files) return;
+    const auto loaded = calibration::load_imu_correction(p);
+    if (!loaded)
+      r_.diag.add(top.mark_of("calibration"), "calibration: " + loaded.error().to_string() +
+                                                  " (relative paths resolve against the scenario file's folder)",
+                  loaded.error().kind == io::ErrorKind::kSystemFailure ? ErrorKind::kSystemFailure
+                                                                       : ErrorKind::kInvalidInput);
+  }
+
   // ------------------------------------------------------------ site
   void read_site(const Node* n, env::Site& site) {
     if (n == nullptr) return;
@@ -703,7 +724,7 @@ class ScenarioReader {
       t.tilt.present = true;
       if (tilt->kind != Node::Kind::kNull) {
         MapReader r(r_, tilt, "tables.tilt", {"max_tilt_deg", "max_rate_dps", "max_accel_dps2"});
-        r.number("max_tilt_deg", t.tilt.max_tilt_rad, positive(90), kDeg);
+        r.number("max_tilt_deg", t.tilt.max_tilt_rad, positive(180), kDeg);
         r.number("max_rate_dps", t.tilt.max_rate_radps, positive(360), kDeg);
         r.number("max_accel_dps2", t.tilt.max_accel_radps2, positive(3600), kDeg);
       }

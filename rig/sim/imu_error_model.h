@@ -60,6 +60,10 @@ class TriadErrorModel {
              double temperature_C = kBiasReferenceTemperatureC);
   /// The constant (turn-on) bias at the reference temperature.
   const Vec3& bias() const { return bias_; }
+  /// The gain matrix the ideal reading is multiplied by: (I + scale factors) * misalignment.
+  const Mat3& gain() const { return M_; }
+  /// The Gauss-Markov part of the bias now (bias instability), unit.
+  const Vec3& bias_instability_state() const { return gm_; }
   /// The bias's temperature coefficients, unit/degC per axis.
   const Vec3& bias_temperature_coeff() const { return temp_coeff_; }
 
