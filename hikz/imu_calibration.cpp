@@ -173,10 +173,10 @@ SixPositionResult six_position_calibration(std::span<const StaticStatistics> res
     throw std::invalid_argument("six-position test: no rest with " + missing + " up (found " +
                                 std::to_string(rests.size()) + " rest(s))");
   Vec3 f_sum = Vec3::Zero(), w_sum = Vec3::Zero();
-  for (int j = 0; j < 3; ++j) {
+  for (std::size_t j = 0; j < 3; ++j) {
     const Vec3& up = rests[chosen[2 * j]].mean_specific_force_b;
     const Vec3& down = rests[chosen[2 * j + 1]].mean_specific_force_b;
-    r.accel_gain.col(j) = (up - down) / (2.0 * gravity_mps2);
+    r.accel_gain.col(static_cast<Eigen::Index>(j)) = (up - down) / (2.0 * gravity_mps2);
     f_sum += up + down;
     w_sum += rests[chosen[2 * j]].mean_omega_b + rests[chosen[2 * j + 1]].mean_omega_b;
   }

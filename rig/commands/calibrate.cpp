@@ -322,6 +322,7 @@ void mag(const CommonArgs& a) {
   const double F = env.field.total_T;
   std::vector<hikz::Vec3> m;
   for (const auto& s : log.mag) m.push_back(s.m_b);
+  if (m.size() < 9) throw InputError{log.source + ": " + std::to_string(m.size()) + " readings; a tumble needs many"};
   // A tumble spans the field on every axis: half-ranges near F (soft iron stays within ~30 %).
   // Half of F means the sensor did not turn through both extremes of that axis, and both
   // methods would then scale noise up to the field strength.

@@ -214,7 +214,7 @@ TEST_F(Calibrate, MagOfASimulatedTumbleRecoversHardAndSoftIron) {
 TEST_F(Calibrate, AllanDeviationOfTheRealMpu6050LogMatchesItsDatasheet) {
   // GIVEN the 655 s static MPU-6050 log (accel in g, gyro in deg/s, ~99.3 Hz; README.txt)
   const fs::path log = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min/unmoved-with-x-pointing-forward-10min_mpu6050.csv";
-  if (!fs::exists(log)) GTEST_SKIP() << "no " << log;
+  ASSERT_TRUE(fs::exists(log)) << "missing data set " << log << " (RIG_SHARED_DATA_DIR)";
   // WHEN `rig calibrate allan` reads it through a column mapping
   const auto r = calibrate("allan " + log.string() +
                            " --columns t=time_s,fx=acc_x_g,fy=acc_y_g,fz=acc_z_g,wx=gyr_x_dps,wy=gyr_y_dps,wz=gyr_z_dps"
@@ -301,7 +301,7 @@ TEST_F(Calibrate, AForeignHeaderWithoutAMappingSaysHowToMapIt) {
   const fs::path f = write("log.csv", "time_s,acc_x_g\n0,1\n");
   const auto r = calibrate("allan " + f.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("no column named 't'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no column named 'fx' (header: time_s, acc_x_g)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("--columns"), std::string::npos) << r.output;
 }
 
@@ -369,7 +369,7 @@ double final_px(const fs::path& csv) {
 }
 }  // namespace
 
-TEST_F(Calibrate, AScenariosCalibrationCorrectsTheEstimatorsInputAndNotTheRecording) {
+TEST_F(Calibrate, AScenarioCalibrationCorrectsTheEstimatorsInputAndNotTheRecording) {
   // GIVEN a 0.2 m move along x, run once as it is and once with a calibration file saying the
   // x accelerometer reads 10 % high (accel_gain diag(1.1, 1, 1), no bias)
   write("cal.yaml",
@@ -379,7 +379,7 @@ TEST_F(Calibrate, AScenariosCalibrationCorrectsTheEstimatorsInputAndNotTheRecord
   const std::string body =
       "schema_version: 1\ntables: {linear: {}}\nmount: {on: linear}\nimu: {rate_hz: 200}\n"
       "steps:\n  - rest: {duration_s: 2}\n  - move: {axis: x, distance_m: 0.2}\n  - rest: {duration_s: 1}\n"
-      "algorithms: [strapdown]\nseed: 3\n";
+      "algorithms: [eskf]\nseed: 3\n";
   write("plain.yaml", "name: plain\n" + body);
   write("calibrated.yaml", "name: calibrated\n" + body + "calibration: cal.yaml\n");
   for (const char* s : {"plain", "calibrated"}) {
@@ -393,11 +393,13 @@ TEST_F(Calibrate, AScenariosCalibrationCorrectsTheEstimatorsInputAndNotTheRecord
   a << std::ifstream(run_dir("plain") / "imu.csv").rdbuf();
   b << std::ifstream(run_dir("calibrated") / "imu.csv").rdbuf();
   EXPECT_EQ(a.str(), b.str());
-  // AND the strapdown estimate, linear in f_x on a level table, has moved 1 / 1.1 as far
-  const double plain = final_px(run_dir("plain") / "estimates_strapdown.csv");
-  const double calibrated = final_px(run_dir("calibrated") / "estimates_strapdown.csv");
-  EXPECT_NEAR(plain, 0.2, 0.02);
-  EXPECT_NEAR(calibrated, plain / 1.1, 1e-3 * plain);
+  // AND an estimator that tracks the move (eskf: within 1 cm of the 0.2 m) reports 1 / 1.1 of it
+  // when its input is divided by 1.1 along x: to within a tenth of the correction's effect (the
+  // rest of the estimate, gravity and the bias the filter takes from the rest, is not scaled)
+  const double plain = final_px(run_dir("plain") / "estimates_eskf.csv");
+  const double calibrated = final_px(run_dir("calibrated") / "estimates_eskf.csv");
+  EXPECT_NEAR(plain, 0.2, 0.01);
+  EXPECT_NEAR(calibrated, plain / 1.1, 0.1 * (plain - plain / 1.1));
   // AND the record names the file
   std::stringstream rec;
   rec << std::ifstream(run_dir("calibrated") / "record.json").rdbuf();
@@ -407,7 +409,7 @@ TEST_F(Calibrate, AScenariosCalibrationCorrectsTheEstimatorsInputAndNotTheRecord
 TEST_F(Calibrate, AMagLogThatDoesNotTumbleIsRejected) {
   // GIVEN the real HMC5883L log of a sensor that did not move (README.txt: |m| 0.47-0.485 G)
   const fs::path log = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min/unmoved-with-x-pointing-forward-10min_hmc5883l.csv";
-  if (!fs::exists(log)) GTEST_SKIP() << "no " << log;
+  ASSERT_TRUE(fs::exists(log)) << "missing data set " << log << " (RIG_SHARED_DATA_DIR)";
   const auto r = calibrate("mag " + log.string() + " --columns t=time_s,mx=mag_x_gauss,my=mag_y_gauss,mz=mag_z_gauss --mag-unit gauss");
   // THEN it is not calibrated: a static log's noise would be scaled up to the field strength
   EXPECT_EQ(r.exit_code, 2);
