@@ -31,9 +31,11 @@ std::vector<hikz::ImuSample> rest_samples(double t0, double duration_s, double r
   return out;
 }
 
-/// A rotation between two rests: the up direction swings from `from` to `to` at 0.5 rad/s.
+/// A rotation between two rests: the up direction swings from `from` to `to` at 0.5 rad/s, with
+/// the same sensor noise as the rests (a real sensor is never noise-free).
 void append_swing(std::vector<hikz::ImuSample>& x, const Vec3& from, const Vec3& to, double rate_hz, const Mat3& M,
-                  const Vec3& b) {
+                  const Vec3& b, double sigma_f, double sigma_w, std::mt19937_64& rng) {
+  std::normal_distribution<double> n01;
   const double angle = std::acos(std::clamp(from.dot(to), -1.0, 1.0));
   const Vec3 axis = from.cross(to).norm() > 1e-9 ? Vec3(from.cross(to).normalized()) : from.unitOrthogonal();
   const double w = 0.5, t0 = x.back().t_s;
@@ -42,8 +44,8 @@ void append_swing(std::vector<hikz::ImuSample>& x, const Vec3& from, const Vec3&
     const double a = angle * static_cast<double>(i) / static_cast<double>(n);
     hikz::ImuSample s;
     s.t_s = t0 + static_cast<double>(i) / rate_hz;
-    s.specific_force_b = M * (kG * (Eigen::AngleAxisd(a, axis) * from)) + b;
-    s.omega_b = -w * axis;
+    s.specific_force_b = M * (kG * (Eigen::AngleAxisd(a, axis) * from)) + b + sigma_f * Vec3(n01(rng), n01(rng), n01(rng));
+    s.omega_b = -w * axis + sigma_w * Vec3(n01(rng), n01(rng), n01(rng));
     x.push_back(s);
   }
 }
@@ -117,7 +119,7 @@ TEST(FindRests, SixRestsJoinedBySwingsAreFoundAndClassified) {
   const double rate = 200.0, sf = 0.03, sw = 0.003;
   std::vector<hikz::ImuSample> x;
   for (int k = 0; k < 6; ++k) {
-    if (k > 0) append_swing(x, kAxes[k - 1], kAxes[k], rate, M, b);
+    if (k > 0) append_swing(x, kAxes[k - 1], kAxes[k], rate, M, b, sf, sw, rng);
     const double t0 = x.empty() ? 0.0 : x.back().t_s + 1.0 / rate;
     const auto r = rest_samples(t0, 8.0, rate, kAxes[k], M, b, bw, sf, sw, rng);
     x.insert(x.end(), r.begin(), r.end());
