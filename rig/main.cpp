@@ -6,6 +6,7 @@
 
 #include "rig/analysis/shm_command.h"
 #include "rig/commands/compare.h"
+#include "rig/commands/calibrate.h"
 #include "rig/commands/demo.h"
 #include "rig/commands/report.h"
 #include "rig/commands/campaign.h"
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   rig::add_analyze_commands(app);
   rig::commands::add_report_command(app);
   rig::commands::add_compare_command(app);
+  rig::commands::add_calibrate_command(app);
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     std::string names;
