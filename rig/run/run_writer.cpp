@@ -68,6 +68,15 @@ std::string truth_csv(const Recording& r) {
   return out;
 }
 
+std::string utc_now_iso8601() {
+  const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
 bool is_safe_path_component(const std::string& name) {
   if (name.empty() || name == "." || name == ".." || name.size() > 128) return false;
   for (char c : name) {

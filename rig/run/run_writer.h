@@ -27,6 +27,9 @@ std::string truth_csv(const Recording& r);
 std::string make_run_id(const std::filesystem::path& results_dir, const std::string& scenario,
                         int repetition, std::uint64_t seed);
 
+/// The current time, ISO 8601 UTC ("2026-12-14T00:57:30Z"), for the records' timestamps.
+std::string utc_now_iso8601();
+
 /// Checks that a name used in a path cannot leave its folder (no separators, no "..").
 bool is_safe_path_component(const std::string& name);
 

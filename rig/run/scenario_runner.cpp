@@ -16,15 +16,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-std::string utc_now() {
-  const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 double seconds_since(Clock::time_point t0) {
@@ -54,7 +45,7 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   nlohmann::json& rec = result.record;
   rec["schema"] = "hikz-rig/run-record";
   rec["schema_version"] = kRunRecordSchemaVersion;
-  rec["started_utc"] = utc_now();
+  rec["started_utc"] = utc_now_iso8601();
   rec["software"] = {{"name", "rig"}, {"version", software_version()}};
   rec["scenario"] = {{"name", sc.name}, {"file", sc.file}, {"description", sc.description},
                      {"schema_version", sc.schema_version}};
@@ -74,7 +65,7 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     result.outcome = outcome;
     rec["outcome"] = outcome;
     rec["reason"] = reason;
-    rec["finished_utc"] = utc_now();
+    rec["finished_utc"] = utc_now_iso8601();
     rec["timing"]["total_s"] = seconds_since(t_start);
     if (opt.write_files) write_file_atomically(result.dir / "record.json", rec.dump(2) + "\n");
     return result;

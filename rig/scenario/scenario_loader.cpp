@@ -1,12 +1,7 @@
 #include "rig/scenario/scenario_loader.h"
 
 #include "rig/scoring/scorer.h"
-
-#include <yaml-cpp/depthguard.h>
-#include <yaml-cpp/eventhandler.h>
-#include <yaml-cpp/exceptions.h>
-#include <yaml-cpp/mark.h>
-#include <yaml-cpp/parser.h>
+#include "rig/scenario/yaml_reader.h"
 
 #include <algorithm>
 #include <charconv>
@@ -29,496 +24,53 @@ namespace rig::scenario {
 
 namespace fs = std::filesystem;
 
+void read_site(yaml::Reader& r, const yaml::Node* n, env::Site& site) {
+  using namespace yaml;  // NOLINT(google-build-using-namespace)
+  if (n == nullptr) return;
+  MapReader m(r, n, "site", {"name", "latitude_deg", "longitude_deg", "height_m", "date", "decimal_year"});
+  m.text("name", site.name);
+  m.number("latitude_deg", site.latitude_deg, closed(-90, 90));
+  m.number("longitude_deg", site.longitude_deg, closed(-180, 180));
+  m.number("height_m", site.height_m, closed(-1000, 10000));
+  static const hikz::WorldMagneticModel model = hikz::WorldMagneticModel::parse(env::embedded_wmm_cof());
+  const Range valid = make_range(model.epoch_year(), model.valid_until_year(), false, true);
+  if (m.has("date") && m.has("decimal_year")) {
+    r.error(m.mark_of("decimal_year"), "site: give either date or decimal_year, not both");
+    return;
+  }
+  if (m.has("date")) {
+    std::string date;
+    if (!m.text("date", date)) return;
+    int y = 0, mo = 0, d = 0;
+    char extra = 0;
+    const bool shaped = date.size() == 10 && std::sscanf(date.c_str(), "%4d-%2d-%2d%c", &y, &mo, &d, &extra) == 3;
+    double year = 0.0;
+    try {
+      if (!shaped) throw std::invalid_argument("shape");
+      year = hikz::decimal_year_from_date(y, mo, d);
+    } catch (const std::exception&) {
+      r.error(m.mark_of("date"), "site: date '" + date + "' is not a calendar date YYYY-MM-DD");
+      return;
+    }
+    if (!valid.contains(year)) {
+      r.error(m.mark_of("date"), "site: date " + date + " is outside the validity of the built-in " +
+                                      model.model_name() + " model (allowed: " + fmt_num(valid.lo) +
+                                      " <= decimal year < " + fmt_num(valid.hi) + ")");
+      return;
+    }
+    site.decimal_year = year;
+  } else {
+    m.number("decimal_year", site.decimal_year, valid);
+  }
+}
+
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kMm = 1e-3;
 constexpr double kG = 9.80665;  ///< standard gravity: the unit "g" of the IMU and of records
 constexpr double kMicroTesla = 1e-6;
-/// Any number beyond this magnitude is a typo or an attack, whatever the field.
-constexpr double kHugeNumber = 1e9;
-
-// ---------------------------------------------------------------- a YAML tree with marks
-
-/// The document as a tree that keeps where every node and key came from. Built from parser
-/// events so that depth, anchors and aliases are seen (and refused) before anything expands.
-struct Node {
-  enum class Kind { kNull, kScalar, kSequence, kMap };
-  Kind kind = Kind::kNull;
-  std::string value;          ///< scalar text
-  bool plain = true;          ///< an unquoted scalar (numbers and booleans must be plain)
-  YAML::Mark mark;            ///< where the node starts
-  std::string key;            ///< for a map entry: its key
-  YAML::Mark key_mark;
-  std::vector<Node> children; ///< sequence items, or map entries (key + value)
-};
-
-const char* kind_name(const Node& n) {
-  switch (n.kind) {
-    case Node::Kind::kNull: return "nothing (null)";
-    case Node::Kind::kScalar: return n.plain ? "a scalar" : "a quoted string";
-    case Node::Kind::kSequence: return "a list";
-    case Node::Kind::kMap: return "a map";
-  }
-  return "?";
-}
-
-struct TooDeep {
-  YAML::Mark mark;
-};
-
-class Diagnostics {
- public:
-  Diagnostics(std::string file, std::size_t max) : file_(std::move(file)), max_(max) {}
-  void add(const YAML::Mark& m, std::string message, ErrorKind kind = ErrorKind::kInvalidInput) {
-    if (list_.size() >= max_) return;
-    Diagnostic d;
-    d.kind = kind;
-    d.file = file_;
-    if (!m.is_null()) {
-      d.line = m.line + 1;  // yaml-cpp marks are 0-based
-      d.column = m.column + 1;
-    }
-    d.message = std::move(message);
-    list_.push_back(std::move(d));
-  }
-  bool empty() const { return list_.empty(); }
-  std::size_t size() const { return list_.size(); }
-  std::vector<Diagnostic> take() { return std::move(list_); }
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-  std::size_t max_;
-  std::vector<Diagnostic> list_;
-};
-
-class TreeBuilder : public YAML::EventHandler {
- public:
-  TreeBuilder(Diagnostics& diag, int max_depth) : diag_(diag), max_depth_(max_depth) {}
-
-  void OnDocumentStart(const YAML::Mark&) override { stack_.clear(); }
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
-    check_anchor(mark, anchor);
-    Node n;
-    n.mark = mark;
-    add(std::move(n));
-  }
-  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
-    diag_.add(mark,
-              "YAML aliases (*name) are not supported: they let a small file expand into a huge "
-              "one; write the value out in full",
-              ErrorKind::kNotSupported);
-    Node n;
-    n.mark = mark;
-    add(std::move(n));
-  }
-  void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
-                const std::string& value) override {
-    check_anchor(mark, anchor);
-    Node n;
-    n.kind = Node::Kind::kScalar;
-    n.mark = mark;
-    n.value = value;
-    n.plain = tag != "!";  // yaml-cpp tags quoted scalars "!" and plain ones "?"
-    if (n.plain && (value.empty() || value == "~" || value == "null" || value == "Null" || value == "NULL")) {
-      n.kind = Node::Kind::kNull;
-    }
-    add(std::move(n));
-  }
-  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
-                       YAML::EmitterStyle::value) override {
-    open(mark, anchor, Node::Kind::kSequence);
-  }
-  void OnSequenceEnd() override { close(); }
-  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
-                  YAML::EmitterStyle::value) override {
-    open(mark, anchor, Node::Kind::kMap);
-  }
-  void OnMapEnd() override { close(); }
-  void OnAnchor(const YAML::Mark& mark, const std::string& name) override {
-    diag_.add(mark,
-              "YAML anchors (&" + name +
-                  ") are not supported: the loader refuses anchors and aliases so that a small "
-                  "file cannot expand into a huge one; write each value out in full",
-              ErrorKind::kNotSupported);
-    anchor_reported_ = true;
-  }
-
-  std::optional<Node> take_root() { return std::move(root_); }
-
- private:
-  struct Frame {
-    Node node;
-    bool want_key = true;  ///< in a map: the next node is a key
-    std::string key;
-    YAML::Mark key_mark;
-  };
-
-  void check_anchor(const YAML::Mark& mark, YAML::anchor_t anchor) {
-    if (anchor != YAML::NullAnchor && !anchor_reported_) {
-      diag_.add(mark, "YAML anchors are not supported: write each value out in full",
-                ErrorKind::kNotSupported);
-    }
-    anchor_reported_ = false;
-  }
-  void open(const YAML::Mark& mark, YAML::anchor_t anchor, Node::Kind kind) {
-    check_anchor(mark, anchor);
-    if (static_cast<int>(stack_.size()) >= max_depth_) throw TooDeep{mark};
-    Frame f;
-    f.node.kind = kind;
-    f.node.mark = mark;
-    stack_.push_back(std::move(f));
-  }
-  void close() {
-    Node n = std::move(stack_.back().node);
-    stack_.pop_back();
-    add(std::move(n));
-  }
-  void add(Node n) {
-    if (stack_.empty()) {
-      root_ = std::move(n);
-      return;
-    }
-    Frame& f = stack_.back();
-    if (f.node.kind == Node::Kind::kSequence) {
-      f.node.children.push_back(std::move(n));
-      return;
-    }
-    if (f.want_key) {
-      f.want_key = false;
-      f.key_mark = n.mark;
-      if (n.kind != Node::Kind::kScalar) {
-        diag_.add(n.mark, std::string("a key must be a name, not ") + kind_name(n));
-        f.key = "\x01";  // never a known key; the entry is skipped below
-      } else {
-        f.key = n.value;
-      }
-      return;
-    }
-    f.want_key = true;
-    if (f.key == "\x01") return;
-    for (const Node& e : f.node.children) {
-      if (e.key == f.key) {
-        diag_.add(f.key_mark, "duplicate key '" + f.key + "' (first given at line " +
-                                  std::to_string(e.key_mark.line + 1) + ")");
-        return;
-      }
-    }
-    n.key = f.key;
-    n.key_mark = f.key_mark;
-    f.node.children.push_back(std::move(n));
-  }
-
-  Diagnostics& diag_;
-  int max_depth_;
-  std::vector<Frame> stack_;
-  std::optional<Node> root_;
-  bool anchor_reported_ = false;
-};
-
-// ---------------------------------------------------------------- scalar parsing
-
-std::string join(const std::vector<std::string>& v, std::string_view sep = ", ") {
-  std::string out;
-  for (const auto& s : v) out += (out.empty() ? "" : std::string(sep)) + s;
-  return out;
-}
-
-std::string fmt_num(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
-
-/// The closest candidate within a distance that still looks like a typo, or "".
-std::string suggestion(std::string_view word, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_d = std::numeric_limits<std::size_t>::max();
-  for (const auto& c : candidates) {
-    const std::size_t d = edit_distance(word, c);
-    if (d < best_d) {
-      best_d = d;
-      best = c;
-    }
-  }
-  const std::size_t allowed = std::max<std::size_t>(2, word.size() / 3);
-  return best_d <= allowed ? best : std::string();
-}
-
-std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates) {
-  const std::string s = suggestion(word, candidates);
-  return s.empty() ? std::string() : "; did you mean '" + s + "'?";
-}
-
-enum class NumberError { kNone, kNotANumber, kNonFinite, kOutOfRange };
-
-NumberError parse_double(const std::string& text, double& out) {
-  std::string_view t = text;
-  static const std::vector<std::string> non_finite = {".nan", ".NaN", ".NAN", ".inf", ".Inf", ".INF",
-                                                      "+.inf", "+.Inf", "+.INF", "-.inf", "-.Inf", "-.INF",
-                                                      "nan", "NaN", "inf", "-inf", "+inf", "infinity"};
-  if (std::find(non_finite.begin(), non_finite.end(), text) != non_finite.end()) return NumberError::kNonFinite;
-  if (!t.empty() && t.front() == '+') t.remove_prefix(1);
-  if (t.empty() || !(std::isdigit(static_cast<unsigned char>(t.front())) || t.front() == '-' || t.front() == '.')) {
-    return NumberError::kNotANumber;
-  }
-  const auto r = std::from_chars(t.data(), t.data() + t.size(), out, std::chars_format::general);
-  if (r.ec == std::errc::result_out_of_range) return NumberError::kOutOfRange;
-  if (r.ec != std::errc() || r.ptr != t.data() + t.size()) return NumberError::kNotANumber;
-  if (!std::isfinite(out)) return NumberError::kNonFinite;
-  if (std::abs(out) > kHugeNumber) return NumberError::kOutOfRange;
-  return NumberError::kNone;
-}
-
-/// An interval of allowed values, in the YAML key's unit.
-struct Range {
-  double lo = -kHugeNumber;
-  double hi = kHugeNumber;
-  bool lo_open = false;
-  bool hi_open = false;
-  std::string limit_from;  ///< where the upper limit comes from, e.g. "tables.linear.x.max_speed_mps"
-  Range from(std::string key) const {
-    Range r = *this;
-    r.limit_from = std::move(key);
-    return r;
-  }
-  bool contains(double x) const {
-    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-  }
-  std::string describe(const std::string& name) const {
-    return fmt_num(lo) + (lo_open ? " < " : " <= ") + name + (hi_open ? " < " : " <= ") + fmt_num(hi) +
-           (limit_from.empty() ? "" : ", the limit of " + limit_from);
-  }
-};
-Range make_range(double lo, double hi, bool lo_open, bool hi_open) {
-  Range r;
-  r.lo = lo;
-  r.hi = hi;
-  r.lo_open = lo_open;
-  r.hi_open = hi_open;
-  return r;
-}
-Range closed(double lo, double hi) { return make_range(lo, hi, false, false); }
-Range positive(double hi) { return make_range(0.0, hi, true, false); }
-Range non_negative(double hi = kHugeNumber) { return make_range(0.0, hi, false, false); }
-
-// ---------------------------------------------------------------- reading maps
-
-class Reader;
-
-/// One map of the schema: reports unknown keys (with a suggestion) on construction, and reads
-/// typed values, reporting wrong types and values out of range at the value's mark.
-class MapReader {
- public:
-  MapReader(Reader& r, const Node* node, std::string what, std::vector<std::string> known);
-  bool valid() const { return node_ != nullptr; }
-  const Node* find(std::string_view key) const {
-    if (node_ == nullptr) return nullptr;
-    for (const Node& c : node_->children) {
-      if (c.key == key) return &c;
-    }
-    return nullptr;
-  }
-  bool has(std::string_view key) const { return find(key) != nullptr; }
-  const YAML::Mark& mark() const { return node_ != nullptr ? node_->mark : null_mark_; }
-  const YAML::Mark& mark_of(std::string_view key) const {
-    const Node* n = find(key);
-    return n != nullptr ? n->mark : mark();
-  }
-  const std::string& what() const { return what_; }
-
-  /// A number in the key's unit, converted to SI by `scale`. Untouched when absent or invalid.
-  bool number(const std::string& key, double& out, Range range, double scale = 1.0, bool required = false);
-  bool integer(const std::string& key, int& out, Range range, bool required = false);
-  bool unsigned64(const std::string& key, std::uint64_t& out);
-  bool boolean(const std::string& key, bool& out);
-  bool text(const std::string& key, std::string& out, bool required = false, bool non_empty = true);
-  template <typename T>
-  bool choice(const std::string& key, T& out, const std::vector<std::pair<std::string, T>>& options,
-              bool required = false);
-  /// A nested node of the given kind, or nullptr (absent, or reported as the wrong kind).
-  const Node* child(const std::string& key, Node::Kind kind, bool required = false);
-  void missing(const std::string& key);
-
- private:
-  const Node* value_of(const std::string& key, bool required);
-  Reader& r_;
-  const Node* node_;
-  std::string what_;
-  YAML::Mark null_mark_ = YAML::Mark::null_mark();
-};
-
-class Reader {
- public:
-  explicit Reader(Diagnostics& d) : diag(d) {}
-  Diagnostics& diag;
-  void error(const YAML::Mark& m, std::string message) { diag.add(m, std::move(message)); }
-  /// Checks that `n` is a map; nullptr (reported) otherwise.
-  const Node* expect_map(const Node* n, const std::string& what) {
-    if (n == nullptr) return nullptr;
-    if (n->kind == Node::Kind::kMap) return n;
-    error(n->mark, what + " must be a map of keys, found " + kind_name(*n));
-    return nullptr;
-  }
-};
-
-MapReader::MapReader(Reader& r, const Node* node, std::string what, std::vector<std::string> known)
-    : r_(r), node_(r.expect_map(node, what)), what_(std::move(what)) {
-  if (node_ == nullptr) return;
-  for (const Node& c : node_->children) {
-    if (std::find(known.begin(), known.end(), c.key) != known.end()) continue;
-    r_.error(c.key_mark, "unknown key '" + c.key + "' in " + what_ + did_you_mean(c.key, known) +
-                             " (allowed: " + join(known) + ")");
-  }
-}
-
-void MapReader::missing(const std::string& key) {
-  r_.error(mark(), what_ + " needs the key '" + key + "'");
-}
-
-const Node* MapReader::value_of(const std::string& key, bool required) {
-  if (node_ == nullptr) return nullptr;
-  const Node* n = find(key);
-  if (n == nullptr) {
-    if (required) missing(key);
-    return nullptr;
-  }
-  return n;
-}
-
-bool MapReader::number(const std::string& key, double& out, Range range, double scale, bool required) {
-  const Node* n = value_of(key, required);
-  if (n == nullptr) return false;
-  double x = 0.0;
-  NumberError e = NumberError::kNotANumber;
-  if (n->kind == Node::Kind::kScalar && n->plain) e = parse_double(n->value, x);
-  switch (e) {
-    case NumberError::kNone: break;
-    case NumberError::kNotANumber:
-      r_.error(n->mark, what_ + ": " + key + " must be a number, found " +
-                            (n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n))) +
-                            " (allowed: " + range.describe(key) + ")");
-      return false;
-    case NumberError::kNonFinite:
-      r_.error(n->mark, what_ + ": " + key + " must be a finite number, found '" + n->value +
-                            "' (allowed: " + range.describe(key) + ")");
-      return false;
-    case NumberError::kOutOfRange:
-      r_.error(n->mark, what_ + ": " + key + " = " + n->value + " is too large (no value may exceed " +
-                            fmt_num(kHugeNumber) + " in magnitude; allowed: " + range.describe(key) + ")");
-      return false;
-  }
-  if (!range.contains(x)) {
-    r_.error(n->mark, what_ + ": " + key + " = " + n->value + " is out of range (allowed: " +
-                          range.describe(key) + ")");
-    return false;
-  }
-  out = x * scale;
-  return true;
-}
-
-bool MapReader::integer(const std::string& key, int& out, Range range, bool required) {
-  const Node* n = value_of(key, required);
-  if (n == nullptr) return false;
-  long long v = 0;
-  bool ok = n->kind == Node::Kind::kScalar && n->plain && !n->value.empty();
-  if (ok) {
-    const char* b = n->value.data();
-    const char* e = b + n->value.size();
-    if (*b == '+') ++b;
-    const auto r = std::from_chars(b, e, v);
-    ok = r.ec == std::errc() && r.ptr == e;
-  }
-  if (!ok) {
-    r_.error(n->mark, what_ + ": " + key + " must be a whole number, found " +
-                          (n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n))) +
-                          " (allowed: " + range.describe(key) + ")");
-    return false;
-  }
-  const double x = static_cast<double>(v);
-  if (!range.contains(x)) {
-    r_.error(n->mark, what_ + ": " + key + " = " + n->value + " is out of range (allowed: " +
-                          range.describe(key) + ")");
-    return false;
-  }
-  out = static_cast<int>(v);
-  return true;
-}
-
-bool MapReader::unsigned64(const std::string& key, std::uint64_t& out) {
-  const Node* n = value_of(key, false);
-  if (n == nullptr) return false;
-  std::uint64_t v = 0;
-  bool ok = n->kind == Node::Kind::kScalar && n->plain && !n->value.empty();
-  if (ok) {
-    const auto r = std::from_chars(n->value.data(), n->value.data() + n->value.size(), v);
-    ok = r.ec == std::errc() && r.ptr == n->value.data() + n->value.size();
-  }
-  if (!ok) {
-    r_.error(n->mark, what_ + ": " + key + " must be a whole number from 0 to 18446744073709551615, found " +
-                          (n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n))));
-    return false;
-  }
-  out = v;
-  return true;
-}
-
-bool MapReader::boolean(const std::string& key, bool& out) {
-  const Node* n = value_of(key, false);
-  if (n == nullptr) return false;
-  if (n->kind == Node::Kind::kScalar && n->plain && (n->value == "true" || n->value == "false")) {
-    out = n->value == "true";
-    return true;
-  }
-  r_.error(n->mark, what_ + ": " + key + " must be true or false, found " +
-                        (n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n))));
-  return false;
-}
-
-bool MapReader::text(const std::string& key, std::string& out, bool required, bool non_empty) {
-  const Node* n = value_of(key, required);
-  if (n == nullptr) return false;
-  if (n->kind != Node::Kind::kScalar || (non_empty && n->value.empty())) {
-    r_.error(n->mark, what_ + ": " + key + " must be " + (non_empty ? "a non-empty " : "a ") + "string, found " +
-                          kind_name(*n));
-    return false;
-  }
-  out = n->value;
-  return true;
-}
-
-template <typename T>
-bool MapReader::choice(const std::string& key, T& out, const std::vector<std::pair<std::string, T>>& options,
-                       bool required) {
-  const Node* n = value_of(key, required);
-  if (n == nullptr) return false;
-  std::vector<std::string> names;
-  for (const auto& o : options) names.push_back(o.first);
-  if (n->kind == Node::Kind::kScalar) {
-    for (const auto& o : options) {
-      if (o.first == n->value) {
-        out = o.second;
-        return true;
-      }
-    }
-  }
-  const std::string found = n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n));
-  r_.error(n->mark, what_ + ": " + key + " " + found + " is not one of " + join(names) +
-                        (n->kind == Node::Kind::kScalar ? did_you_mean(n->value, names) : std::string()));
-  return false;
-}
-
-const Node* MapReader::child(const std::string& key, Node::Kind kind, bool required) {
-  const Node* n = value_of(key, required);
-  if (n == nullptr) return nullptr;
-  if (n->kind == kind) return n;
-  r_.error(n->mark, what_ + ": " + key + " must be " +
-                        (kind == Node::Kind::kMap ? "a map of keys" : "a list") + ", found " + kind_name(*n));
-  return nullptr;
-}
+using namespace yaml;  // NOLINT(google-build-using-namespace): the loader is written in its terms
 
 // ---------------------------------------------------------------- playback records
 
@@ -618,45 +170,7 @@ class ScenarioReader {
   }
 
  private:
-  // ------------------------------------------------------------ site
-  void read_site(const Node* n, env::Site& site) {
-    if (n == nullptr) return;
-    MapReader m(r_, n, "site", {"name", "latitude_deg", "longitude_deg", "height_m", "date", "decimal_year"});
-    m.text("name", site.name);
-    m.number("latitude_deg", site.latitude_deg, closed(-90, 90));
-    m.number("longitude_deg", site.longitude_deg, closed(-180, 180));
-    m.number("height_m", site.height_m, closed(-1000, 10000));
-    static const hikz::WorldMagneticModel model = hikz::WorldMagneticModel::parse(env::embedded_wmm_cof());
-    const Range valid = make_range(model.epoch_year(), model.valid_until_year(), false, true);
-    if (m.has("date") && m.has("decimal_year")) {
-      r_.error(m.mark_of("decimal_year"), "site: give either date or decimal_year, not both");
-      return;
-    }
-    if (m.has("date")) {
-      std::string date;
-      if (!m.text("date", date)) return;
-      int y = 0, mo = 0, d = 0;
-      char extra = 0;
-      const bool shaped = date.size() == 10 && std::sscanf(date.c_str(), "%4d-%2d-%2d%c", &y, &mo, &d, &extra) == 3;
-      double year = 0.0;
-      try {
-        if (!shaped) throw std::invalid_argument("shape");
-        year = hikz::decimal_year_from_date(y, mo, d);
-      } catch (const std::exception&) {
-        r_.error(m.mark_of("date"), "site: date '" + date + "' is not a calendar date YYYY-MM-DD");
-        return;
-      }
-      if (!valid.contains(year)) {
-        r_.error(m.mark_of("date"), "site: date " + date + " is outside the validity of the built-in " +
-                                        model.model_name() + " model (allowed: " + fmt_num(valid.lo) +
-                                        " <= decimal year < " + fmt_num(valid.hi) + ")");
-        return;
-      }
-      site.decimal_year = year;
-    } else {
-      m.number("decimal_year", site.decimal_year, valid);
-    }
-  }
+  void read_site(const Node* n, env::Site& site) { scenario::read_site(r_, n, site); }
 
   // ------------------------------------------------------------ tables
   void read_linear_axis(const Node* n, const std::string& what, LinearAxisLimits& a) {
@@ -1347,29 +861,6 @@ LoadResult fail(const std::string& file, ErrorKind kind, std::string message) {
 
 }  // namespace
 
-std::string Diagnostic::to_string() const {
-  std::string s = file.empty() ? std::string("<scenario>") : file;
-  if (line > 0) {
-    s += ":" + std::to_string(line);
-    if (column > 0) s += ":" + std::to_string(column);
-  }
-  return s + ": error: " + message;
-}
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
-    }
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
 LoadResult load_scenario_text(std::string_view text, const std::string& file_name, const LoadOptions& options) {
   try {
     if (text.size() > options.limits.max_bytes) {
@@ -1378,33 +869,9 @@ LoadResult load_scenario_text(std::string_view text, const std::string& file_nam
                       std::to_string(options.limits.max_bytes) + " bytes for a scenario");
     }
     Diagnostics diag(file_name, options.limits.max_diagnostics);
-    std::optional<Node> root;
-    {
-      std::istringstream in{std::string(text)};
-      TreeBuilder builder(diag, options.limits.max_depth);
-      try {
-        YAML::Parser parser(in);
-        if (parser.HandleNextDocument(builder)) {
-          root = builder.take_root();
-          TreeBuilder second(diag, options.limits.max_depth);
-          if (parser.HandleNextDocument(second)) {
-            diag.add(YAML::Mark::null_mark(), "the file holds more than one YAML document (allowed: one)",
-                     ErrorKind::kNotSupported);
-          }
-        }
-      } catch (const TooDeep& e) {
-        diag.add(e.mark, "the document nests deeper than " + std::to_string(options.limits.max_depth) +
-                             " levels of maps and lists (the scenario schema needs at most 5)",
-                 ErrorKind::kNotSupported);
-        return diag.take();
-      } catch (const YAML::DeepRecursion& e) {
-        diag.add(e.mark, "the document nests too deeply for the YAML parser", ErrorKind::kNotSupported);
-        return diag.take();
-      } catch (const YAML::Exception& e) {
-        diag.add(e.mark, "YAML syntax error: " + e.msg);
-        return diag.take();
-      }
-    }
+    const std::optional<Node> root =
+        yaml::parse_tree(text, diag, options.limits.max_depth, "the scenario schema needs at most 5");
+    if (!root && !diag.empty()) return diag.take();
     if (!root || root->kind == Node::Kind::kNull) {
       if (diag.empty()) diag.add(YAML::Mark::null_mark(), "the file is empty; a scenario needs at least tables: and steps:");
       return diag.take();
@@ -1417,12 +884,7 @@ LoadResult load_scenario_text(std::string_view text, const std::string& file_nam
     ScenarioReader reader(diag, base, options);
     reader.read(*root, s);
     if (!diag.empty()) {
-      std::vector<Diagnostic> list = diag.take();
-      // In file order, as a compiler reports them (a diagnostic without a place comes first).
-      std::stable_sort(list.begin(), list.end(), [](const Diagnostic& a, const Diagnostic& b) {
-        return std::pair(a.line, a.column) < std::pair(b.line, b.column);
-      });
-      return list;
+      return diag.take_sorted();  // in file order, as a compiler reports them
     }
     return s;
   } catch (const std::exception& e) {

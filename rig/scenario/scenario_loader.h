@@ -16,45 +16,20 @@
 #include <variant>
 #include <vector>
 
+#include "rig/scenario/diagnostic.h"
 #include "rig/scenario/scenario.h"
 
 namespace rig::scenario {
 
-/// Who is at fault: the scenario (fix the file), the system (the file cannot be read), or a
-/// YAML feature the loader refuses on purpose (anchors, aliases, several documents).
-enum class ErrorKind { kInvalidInput, kSystemFailure, kNotSupported };
+namespace yaml {
+class Reader;
+struct Node;
+}  // namespace yaml
 
-/// One problem with a scenario, at a place in a file (line and column 1-based; 0 = unknown).
-struct Diagnostic {
-  ErrorKind kind = ErrorKind::kInvalidInput;
-  std::string file;
-  int line = 0;
-  int column = 0;
-  std::string message;  ///< what is wrong and what is allowed
-  /// "FILE:LINE:COL: error: MESSAGE", the format compilers use (parts that are 0 are left out).
-  std::string to_string() const;
-};
-
-/// Either a value or the list of diagnostics (never empty) that prevented it.
-template <typename T>
-class Result {
- public:
-  Result(T value) : v_(std::move(value)) {}                               // NOLINT(google-explicit-constructor)
-  Result(std::vector<Diagnostic> errors) : v_(std::move(errors)) {}       // NOLINT(google-explicit-constructor)
-  bool ok() const { return std::holds_alternative<T>(v_); }
-  explicit operator bool() const { return ok(); }
-  const T& value() const& { return std::get<T>(v_); }
-  T& value() & { return std::get<T>(v_); }
-  T&& value() && { return std::get<T>(std::move(v_)); }
-  /// The diagnostics; empty when ok().
-  const std::vector<Diagnostic>& errors() const {
-    static const std::vector<Diagnostic> none;
-    return ok() ? none : std::get<std::vector<Diagnostic>>(v_);
-  }
-
- private:
-  std::variant<T, std::vector<Diagnostic>> v_;
-};
+/// Reads a `site:` map (name, latitude_deg, longitude_deg, height_m, date or decimal_year, each
+/// checked, the year against the built-in WMM's validity) into `site`; shared by every loader
+/// whose files name a site. Problems go to the reader's diagnostics.
+void read_site(yaml::Reader& reader, const yaml::Node* node, env::Site& site);
 
 using LoadResult = Result<Scenario>;
 
@@ -83,8 +58,5 @@ LoadResult load_scenario_text(std::string_view text, const std::string& file_nam
 /// Sum of the steps' durations as commanded (profiles, sine cycles, playback duration_s; a
 /// playback of the whole record counts the record's length when the file tells it, else 0).
 double nominal_duration_s(const Scenario& scenario);
-
-/// Levenshtein distance (insertions, deletions, substitutions), for "did you mean" hints.
-std::size_t edit_distance(std::string_view a, std::string_view b);
 
 }  // namespace rig::scenario

@@ -1,0 +1,101 @@
+#pragma once
+// The format file of a recorded IMU log from any device (FORMAT.yaml): how its table is laid
+// out, which columns hold time, gyroscope, accelerometer and magnetometer readings and in which
+// units, how the sensor's axes map to the body frame, which rows to drop, and where the rest
+// window is. Every key, unit and default is documented in docs/replay.md.
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "hikz/pipelines.h"
+#include "hikz/types.h"
+#include "rig/env/site.h"
+#include "rig/scenario/diagnostic.h"
+
+namespace rig::replay {
+
+inline constexpr int kLogFormatSchemaVersion = 1;
+inline constexpr double kStandardGravity = 9.80665;  ///< the unit "g", m/s^2
+
+/// How the table of one file is laid out.
+enum class HeaderLine { kAuto, kPresent, kAbsent };
+struct TableLayout {
+  char delimiter = ',';      ///< ' ' = any run of blanks (whitespace-aligned tables)
+  int skip_lines = 0;        ///< lines dropped before the table (a preamble)
+  HeaderLine header = HeaderLine::kAuto;  ///< whether the first line after them names the columns
+};
+
+/// The time of each row: a column (scaled to s) or a fixed sample rate from t = 0.
+struct TimeSpec {
+  std::string column;        ///< header name or 1-based index; empty: rate_hz
+  double scale_to_s = 1.0;   ///< s per unit of the column
+  double rate_hz = 0.0;      ///< > 0 when the rows carry no time
+};
+
+/// A three-axis sensor: its columns, the factor from its unit to SI, and a signed permutation
+/// from its own axes to the common sensor axes (a device whose accelerometer reads -1 g up, or
+/// whose gyro x is flipped, says so here; may be a reflection).
+struct SensorSpec {
+  std::array<std::string, 3> columns;
+  double scale_to_si = 1.0;
+  hikz::Mat3 C_sensor_raw = hikz::Mat3::Identity();
+};
+
+/// Where the magnetometer readings are.
+enum class MagSource { kNone, kSameFile, kSecondFile };
+/// The magnetometer's unit. kNormalised readings are multiplied by the site's total field
+/// intensity from the WMM, so that magnitude gates see tesla.
+enum class MagUnit { kTesla, kMicroTesla, kGauss, kNormalised };
+
+struct MagSpec {
+  MagSource source = MagSource::kNone;
+  SensorSpec sensor;
+  MagUnit unit = MagUnit::kTesla;
+  TableLayout layout;        ///< kSecondFile: the layout of the second file
+  TimeSpec time;             ///< kSecondFile: its time column
+  bool only_changed_values = false;  ///< keep a row only when the reading differs from the last
+};
+
+/// Rows removed before estimation, counted in the record. Without them a row that breaks the
+/// rule is an error naming its file and line.
+struct DropRows {
+  int first = 0;                 ///< the first N data rows (a start-up transient)
+  bool repeated_time = false;    ///< a row whose time equals the previous kept row's
+  bool backwards_time = false;   ///< a row whose time is before the previous kept row's
+  bool non_finite = false;       ///< a row with a nan/inf reading
+};
+
+struct LogFormat {
+  int schema_version = kLogFormatSchemaVersion;
+  std::string name;          ///< the format file's stem unless given
+  std::string description;
+  std::string file;          ///< the format file ("" for the built-in rig-run format)
+  TableLayout layout;
+  TimeSpec time;
+  SensorSpec gyro, accel;
+  MagSpec mag;
+  hikz::Mat3 C_bs = hikz::Mat3::Identity();  ///< sensor axes -> body frame (FRD), a rotation
+  DropRows drop;
+  std::optional<hikz::TimeInterval> rest;     ///< in the log's time base, s; absent = detect
+  std::optional<env::Site> site;              ///< absent: the default site
+};
+
+using FormatResult = scenario::Result<LogFormat>;
+
+/// Reads and validates a format file; never throws. Diagnostics name file, line and column.
+FormatResult load_log_format_file(const std::filesystem::path& file);
+/// Validates format YAML text; `file_name` names it in diagnostics.
+FormatResult load_log_format_text(std::string_view text, const std::string& file_name);
+
+/// The built-in format of a `rig run` folder: imu.csv `t,fx,fy,fz,wx,wy,wz` and mag.csv
+/// `t,mx,my,mz`, SI units, already in the body frame.
+LogFormat rig_run_format();
+
+/// A signed axis permutation such as "[+y, -x, +z]" as a matrix: row i of the result picks the
+/// source axis that becomes axis i. std::nullopt (with the reason in `why`) when a word is not
+/// [+|-]x/y/z or an axis repeats.
+std::optional<hikz::Mat3> parse_axis_permutation(const std::array<std::string, 3>& words, std::string& why);
+
+}  // namespace rig::replay

@@ -1,0 +1,234 @@
+#include "rig/replay/log_reader.h"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace rig::replay {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+io::CsvError error_at(const std::string& source, std::size_t line, std::size_t column, std::string message) {
+  return io::CsvError{io::ErrorKind::kInvalidInput, source, line, column, std::move(message)};
+}
+
+/// Reads a file, blanks its first skip_lines lines (line numbers stay those of the file) and
+/// parses the rest as a table.
+io::CsvResult<io::CsvTable> read_table(const fs::path& file, const TableLayout& layout) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    return io::CsvError{io::ErrorKind::kSystemFailure, file.string(), 0, 0,
+                        fs::exists(file, ec) ? "not a regular file" : "no such file"};
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return io::CsvError{io::ErrorKind::kSystemFailure, file.string(), 0, 0, "cannot open for reading"};
+  std::ostringstream content;
+  content << in.rdbuf();
+  std::string text = content.str();
+  std::size_t pos = 0;
+  for (int k = 0; k < layout.skip_lines && pos < text.size(); ++k) {
+    const std::size_t end = text.find('\n', pos);
+    const std::size_t stop = end == std::string::npos ? text.size() : end;
+    std::fill(text.begin() + static_cast<std::ptrdiff_t>(pos), text.begin() + static_cast<std::ptrdiff_t>(stop), ' ');
+    pos = stop + 1;
+  }
+  io::CsvOptions opt;
+  opt.delimiter = layout.delimiter;
+  opt.header = layout.header == HeaderLine::kPresent  ? io::HeaderMode::kPresent
+               : layout.header == HeaderLine::kAbsent ? io::HeaderMode::kAbsent
+                                                      : io::HeaderMode::kAuto;
+  return io::parse_csv(text, file.string(), opt);
+}
+
+/// The columns a table needs, resolved once.
+struct Columns {
+  std::optional<std::size_t> time;
+  std::vector<std::array<std::size_t, 3>> vectors;
+};
+
+io::CsvResult<std::size_t> resolve(const io::CsvTable& t, const std::string& what, const std::string& column) {
+  auto c = t.find_column(column);
+  if (!c) {
+    io::CsvError e = c.error();
+    e.message = what + ": " + e.message;
+    return e;
+  }
+  return c.value();
+}
+
+/// One row's cells as numbers; a missing or non-numeric cell is an error at its line and column.
+struct RowReader {
+  const io::CsvTable& table;
+  const io::CsvTable::Row& row;
+  io::CsvResult<double> cell(std::size_t col) const {
+    if (col >= row.cells.size())
+      return error_at(table.source(), row.line, col + 1,
+                      "missing cell for " + table.column_name(col) + " (the row has " + std::to_string(row.cells.size()) +
+                          " cell(s))");
+    const auto v = io::parse_number(row.cells[col]);
+    if (!v)
+      return error_at(table.source(), row.line, col + 1,
+                      "'" + row.cells[col] + "' in " + table.column_name(col) + " is not a number");
+    return *v;
+  }
+};
+
+/// Walks the rows of a table: drops the first N, reads time and the vectors, applies the time
+/// rules, and hands each kept row to `keep(t, vectors, row)`.
+template <typename Keep>
+std::optional<io::CsvError> walk(const io::CsvTable& table, const TimeSpec& time, const Columns& cols,
+                                 const DropRows& drop, RowCounts& counts, Keep keep) {
+  double prev_t = std::nan("");
+  std::size_t prev_line = 0;
+  std::size_t index = 0;
+  for (const auto& row : table.rows()) {
+    ++counts.read;
+    const std::size_t k = index++;
+    if (k < static_cast<std::size_t>(drop.first)) {
+      ++counts.dropped_first;
+      continue;
+    }
+    RowReader rr{table, row};
+    double t = 0.0;
+    std::size_t time_col = 0;
+    if (cols.time) {
+      time_col = *cols.time;
+      auto v = rr.cell(time_col);
+      if (!v) return v.error();
+      t = v.value() * time.scale_to_s;
+    } else {
+      t = static_cast<double>(k) / time.rate_hz;
+    }
+    std::vector<hikz::Vec3> vecs(cols.vectors.size());
+    bool finite = std::isfinite(t);
+    std::size_t bad_col = time_col;
+    for (std::size_t i = 0; i < cols.vectors.size(); ++i) {
+      for (int a = 0; a < 3; ++a) {
+        const std::size_t c = cols.vectors[i][static_cast<std::size_t>(a)];
+        auto v = rr.cell(c);
+        if (!v) return v.error();
+        vecs[i][a] = v.value();
+        if (finite && !std::isfinite(v.value())) {
+          finite = false;
+          bad_col = c;
+        }
+      }
+    }
+    if (!finite) {
+      if (drop.non_finite) {
+        ++counts.dropped_non_finite;
+        continue;
+      }
+      return error_at(table.source(), row.line, bad_col + 1,
+                      "'" + row.cells[bad_col] + "' in " + table.column_name(bad_col) +
+                          " is not a finite number (set drop_rows.non_finite: true to drop such rows)");
+    }
+    if (!std::isnan(prev_t) && t <= prev_t) {
+      const bool repeated = t == prev_t;
+      if (repeated && drop.repeated_time) {
+        ++counts.dropped_repeated_time;
+        continue;
+      }
+      if (!repeated && drop.backwards_time) {
+        ++counts.dropped_backwards_time;
+        continue;
+      }
+      return error_at(table.source(), row.line, cols.time ? time_col + 1 : 0,
+                      fmt::format("time {} s {} the previous row's ({} s, line {}); set drop_rows.{}: true to drop "
+                                  "such rows",
+                                  t, repeated ? "repeats" : "is before", prev_t, prev_line,
+                                  repeated ? "repeated_time" : "backwards_time"));
+    }
+    prev_t = t;
+    prev_line = row.line;
+    keep(t, vecs, counts);
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, const std::optional<fs::path>& mag_file,
+                                  double field_T) {
+  ReplayLog out;
+  auto table = read_table(imu_file, f.layout);
+  if (!table) return table.error();
+  const io::CsvTable& t = table.value();
+  Columns cols;
+  if (!f.time.column.empty()) {
+    auto c = resolve(t, "time", f.time.column);
+    if (!c) return c.error();
+    cols.time = c.value();
+  }
+  auto add_vector = [&](const std::string& what, const std::array<std::string, 3>& names,
+                        Columns& into, const io::CsvTable& tab) -> std::optional<io::CsvError> {
+    std::array<std::size_t, 3> idx{};
+    for (std::size_t a = 0; a < 3; ++a) {
+      auto c = resolve(tab, what, names[a]);
+      if (!c) return c.error();
+      idx[a] = c.value();
+    }
+    into.vectors.push_back(idx);
+    return std::nullopt;
+  };
+  if (auto e = add_vector("gyroscope", f.gyro.columns, cols, t)) return *e;
+  if (auto e = add_vector("accelerometer", f.accel.columns, cols, t)) return *e;
+  const bool mag_here = f.mag.source == MagSource::kSameFile;
+  if (mag_here)
+    if (auto e = add_vector("magnetometer", f.mag.sensor.columns, cols, t)) return *e;
+
+  const double mag_scale = f.mag.sensor.scale_to_si * (f.mag.unit == MagUnit::kNormalised ? field_T : 1.0);
+  if (f.mag.source != MagSource::kNone && f.mag.unit == MagUnit::kNormalised && !(field_T > 0.0))
+    return error_at(imu_file.string(), 0, 0, "a normalised magnetometer needs the site's field intensity (WMM)");
+  const hikz::Mat3 C_gyro = f.C_bs * f.gyro.C_sensor_raw * f.gyro.scale_to_si;
+  const hikz::Mat3 C_accel = f.C_bs * f.accel.C_sensor_raw * f.accel.scale_to_si;
+  const hikz::Mat3 C_mag = f.C_bs * f.mag.sensor.C_sensor_raw * mag_scale;
+  hikz::Vec3 last_mag_raw = hikz::Vec3::Constant(std::nan(""));
+  auto keep_mag = [&](double time_s, const hikz::Vec3& raw, RowCounts& counts) {
+    if (f.mag.only_changed_values && raw == last_mag_raw) {
+      ++counts.dropped_unchanged;
+      return;
+    }
+    last_mag_raw = raw;
+    out.mag.push_back({time_s, hikz::Vec3(C_mag * raw)});
+  };
+  if (auto e = walk(t, f.time, cols, f.drop, out.imu_rows,
+                    [&](double time_s, const std::vector<hikz::Vec3>& v, RowCounts&) {
+                      out.imu.push_back({time_s, hikz::Vec3(C_accel * v[1]), hikz::Vec3(C_gyro * v[0])});
+                      if (mag_here) keep_mag(time_s, v[2], out.mag_rows);
+                    }))
+    return *e;
+  if (mag_here) out.mag_rows.read = out.imu.size();  // the kept IMU rows carry the readings
+
+  if (f.mag.source == MagSource::kSecondFile) {
+    if (!mag_file)
+      return error_at(imu_file.string(), 0, 0,
+                      "the format's magnetometer is in a second file: give it as a second --input");
+    auto mt = read_table(*mag_file, f.mag.layout);
+    if (!mt) return mt.error();
+    Columns mc;
+    if (!f.mag.time.column.empty()) {
+      auto c = resolve(mt.value(), "magnetometer.time", f.mag.time.column);
+      if (!c) return c.error();
+      mc.time = c.value();
+    }
+    if (auto e = add_vector("magnetometer", f.mag.sensor.columns, mc, mt.value())) return *e;
+    if (auto e = walk(mt.value(), f.mag.time, mc, f.drop, out.mag_rows,
+                      [&](double time_s, const std::vector<hikz::Vec3>& v, RowCounts& counts) {
+                        keep_mag(time_s, v[0], counts);
+                      }))
+      return *e;
+  } else if (mag_file) {
+    return error_at(mag_file->string(), 0, 0,
+                    "a second --input was given but the format has no magnetometer in a second file "
+                    "(magnetometer.file: second)");
+  }
+  if (out.imu.empty()) return error_at(imu_file.string(), 0, 0, "no IMU rows left to replay");
+  return out;
+}
+
+}  // namespace rig::replay

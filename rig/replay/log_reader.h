@@ -1,0 +1,42 @@
+#pragma once
+// Reads a recorded log as its format file describes it: IMU (and magnetometer) samples in SI
+// units and the body frame, with every dropped row counted and every bad row reported with its
+// file, line and column.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hikz/types.h"
+#include "rig/io/csv_table.h"
+#include "rig/replay/log_format.h"
+
+namespace rig::replay {
+
+/// Rows of one file: how many were read and why some were dropped.
+struct RowCounts {
+  std::size_t read = 0;                 ///< data rows in the file
+  std::size_t dropped_first = 0;        ///< drop_rows.first
+  std::size_t dropped_repeated_time = 0;
+  std::size_t dropped_backwards_time = 0;
+  std::size_t dropped_non_finite = 0;
+  std::size_t dropped_unchanged = 0;    ///< magnetometer.only_changed_values
+  std::size_t dropped() const {
+    return dropped_first + dropped_repeated_time + dropped_backwards_time + dropped_non_finite + dropped_unchanged;
+  }
+};
+
+struct ReplayLog {
+  std::vector<hikz::ImuSample> imu;
+  std::vector<hikz::MagSample> mag;
+  RowCounts imu_rows;
+  RowCounts mag_rows;   ///< the magnetometer's rows (of the second file, or of the main one)
+};
+
+/// Reads `imu_file` (and `mag_file` when the format's magnetometer is in a second file).
+/// `field_T` is the site's total field intensity, which scales a normalised magnetometer.
+/// Errors name the file and line (and column for a bad cell).
+io::CsvResult<ReplayLog> read_log(const LogFormat& format, const std::filesystem::path& imu_file,
+                                  const std::optional<std::filesystem::path>& mag_file, double field_T);
+
+}  // namespace rig::replay

@@ -1,0 +1,209 @@
+#include "rig/replay/replay_runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <stdexcept>
+
+#include "hikz/rest_detection.h"
+#include "rig/replay/log_reader.h"
+#include "rig/run/run_writer.h"
+#include "rig/run/scenario_runner.h"
+#include "rig/sim/recording.h"
+#include "rig/version.h"
+
+namespace rig::replay {
+
+namespace fs = std::filesystem;
+
+namespace {
+using Clock = std::chrono::steady_clock;
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+nlohmann::json counts_json(const RowCounts& c) {
+  return {{"read", c.read},
+          {"dropped", c.dropped()},
+          {"dropped_first", c.dropped_first},
+          {"dropped_repeated_time", c.dropped_repeated_time},
+          {"dropped_backwards_time", c.dropped_backwards_time},
+          {"dropped_non_finite", c.dropped_non_finite},
+          {"dropped_unchanged", c.dropped_unchanged}};
+}
+}  // namespace
+
+ReplaySource rig_run_source(const fs::path& given) {
+  std::error_code ec;
+  const fs::path folder = fs::is_directory(given, ec) ? given : given.parent_path();
+  ReplaySource src;
+  src.format = rig_run_format();
+  src.input = fs::is_directory(given, ec) ? folder / "imu.csv" : given;
+  if (!fs::is_regular_file(src.input, ec)) throw std::runtime_error(src.input.string() + ": no such file (a rig run folder holds imu.csv)");
+  const fs::path mag = folder / "mag.csv";
+  if (fs::is_regular_file(mag, ec)) src.mag_input = mag;
+  else src.format.mag.source = MagSource::kNone;
+  const fs::path record_file = folder / "record.json";
+  if (!fs::is_regular_file(record_file, ec)) return src;
+  std::ifstream in(record_file);
+  nlohmann::json rec;
+  try {
+    rec = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::runtime_error(record_file.string() + ": not valid JSON: " + e.what());
+  }
+  if (rec.value("schema", std::string()) != "hikz-rig/run-record")
+    throw std::runtime_error(record_file.string() + ": not a run record (schema is not hikz-rig/run-record)");
+  try {
+    if (rec.contains("recording") && rec["recording"].contains("rest_window_s")) {
+      const auto& w = rec["recording"]["rest_window_s"];
+      src.rest = hikz::TimeInterval{w.at(0).get<double>(), w.at(1).get<double>()};
+    }
+    if (rec.contains("site")) {
+      const auto& s = rec["site"];
+      env::Site site;
+      site.name = s.value("name", site.name);
+      site.latitude_deg = s.at("latitude_deg").get<double>();
+      site.longitude_deg = s.at("longitude_deg").get<double>();
+      site.height_m = s.at("height_m").get<double>();
+      site.decimal_year = s.at("decimal_year").get<double>();
+      src.site = site;
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(record_file.string() + ": malformed site or recording.rest_window_s: " + e.what());
+  }
+  src.origin = "rig run record";
+  return src;
+}
+
+ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
+  const auto t_start = Clock::now();
+  ReplayResult result;
+  nlohmann::json& rec = result.record;
+  if (opt.write_files && fs::exists(opt.out_dir / "record.json"))
+    throw std::runtime_error((opt.out_dir / "record.json").string() +
+                             " already exists: replay into a new folder so that no result is overwritten");
+
+  const env::Site site = src.site ? *src.site : src.format.site.value_or(env::Site{});
+  const env::Environment environment = env::make_environment(site);
+  auto read = read_log(src.format, src.input, src.mag_input, environment.field.total_T);
+  if (!read) {
+    result.input_error = read.error();
+    result.outcome = "ERROR";
+    return result;
+  }
+  ReplayLog data = std::move(read).value();
+
+  rec["schema"] = "hikz-rig/run-record";
+  rec["schema_version"] = run::kRunRecordSchemaVersion;
+  rec["started_utc"] = run::utc_now_iso8601();
+  rec["software"] = {{"name", "rig"}, {"version", software_version()}};
+  rec["scenario"] = {{"name", src.input.stem().string()},
+                     {"file", ""},
+                     {"description", "replay of " + src.input.string()},
+                     {"schema_version", 0}};
+  rec["repetition"] = 0;
+  rec["seed"] = 0;
+  rec["rig"] = {{"kind", "replay"}, {"info", {{"format", src.format.name}, {"device", src.format.description}}}};
+  rec["run_id"] = opt.write_files ? opt.out_dir.filename().string() : std::string();
+  rec["site"] = {{"name", site.name},
+                 {"latitude_deg", site.latitude_deg},
+                 {"longitude_deg", site.longitude_deg},
+                 {"height_m", site.height_m},
+                 {"decimal_year", site.decimal_year},
+                 {"gravity_mps2", environment.gravity_mps2},
+                 {"declination_deg", environment.field.declination_rad * kDeg},
+                 {"inclination_deg", environment.field.inclination_rad * kDeg},
+                 {"field_uT", environment.field.total_T * 1e6}};
+  rec["steps"] = nlohmann::json::array();
+  rec["references"] = nlohmann::json::array();
+
+  // The rest window: the run's record, the format, or the detector, in that order.
+  nlohmann::json rest_json;
+  hikz::TimeInterval rest{};
+  if (src.rest || src.format.rest) {
+    rest = src.rest ? *src.rest : *src.format.rest;
+    rest_json = {{"source", src.rest ? "record" : "format"}};
+  } else if (const auto found = hikz::detect_rest_window(data.imu)) {
+    rest = found->interval;
+    rest_json = {{"source", "detected"},
+                 {"accel_std_threshold_mps2", found->accel_std_threshold_mps2},
+                 {"gyro_std_threshold_radps", found->gyro_std_threshold_radps}};
+  }
+  std::size_t rest_samples = 0;
+  for (const auto& s : data.imu)
+    if (s.t_s >= rest.begin_s && s.t_s <= rest.end_s) ++rest_samples;
+  rest_json["begin_s"] = rest.begin_s;
+  rest_json["end_s"] = rest.end_s;
+  rest_json["imu_samples"] = rest_samples;
+
+  nlohmann::json inputs = nlohmann::json::array({src.input.string()});
+  if (src.mag_input) inputs.push_back(src.mag_input->string());
+  rec["replay"] = {{"inputs", inputs},
+                   {"format", {{"name", src.format.name}, {"file", src.format.file}}},
+                   {"origin", src.origin},
+                   {"rows", {{"imu", counts_json(data.imu_rows)}, {"mag", counts_json(data.mag_rows)}}},
+                   {"rest_window", rest_json}};
+  rec["recording"] = {{"imu_samples", data.imu.size()},
+                      {"mag_samples", data.mag.size()},
+                      {"rest_window_s", {rest.begin_s, rest.end_s}}};
+  if (opt.write_files) {
+    fs::create_directories(opt.out_dir);
+    result.dir = opt.out_dir;
+  }
+  auto finish = [&](const std::string& outcome, const std::string& reason) {
+    result.outcome = outcome;
+    rec["outcome"] = outcome;
+    rec["reason"] = reason;
+    rec["finished_utc"] = run::utc_now_iso8601();
+    rec["timing"]["total_s"] = seconds_since(t_start);
+    if (opt.write_files) run::write_file_atomically(result.dir / "record.json", rec.dump(2) + "\n");
+    return result;
+  };
+  if (rest_samples == 0) {
+    return finish("ERROR", src.format.rest || src.rest
+                               ? "the rest window holds no IMU sample"
+                               : "no rest window found: no interval where the accelerometer and gyroscope norms are "
+                                 "quiet; give rest_window_s in the format");
+  }
+
+  nlohmann::json files = nlohmann::json::object();
+  if (opt.write_files) {
+    Recording r;
+    r.imu = data.imu;
+    r.mag = data.mag;
+    run::write_file_atomically(result.dir / "imu.csv", run::imu_csv(r));
+    run::write_file_atomically(result.dir / "mag.csv", run::mag_csv(r));
+    files = {{"imu", "imu.csv"}, {"mag", "mag.csv"}};
+  }
+  const auto t_est = Clock::now();
+  const std::vector<std::string>& names = opt.algorithms.empty() ? hikz::pipeline_names() : opt.algorithms;
+  nlohmann::json algorithms = nlohmann::json::object();
+  try {
+    const hikz::NavigationContext ctx = environment.navigation_context();
+    for (const auto& name : names) {
+      auto est = hikz::make_estimator(name);
+      const auto track = hikz::run_offline(*est, ctx, data.imu, data.mag, rest);
+      if (opt.write_files) {
+        const std::string file = "estimates_" + name + ".csv";
+        run::write_file_atomically(result.dir / file, run::estimates_csv(track));
+        files["estimates"][name] = file;
+      }
+      algorithms[name] = {{"outcome", "NOT_JUDGED"},
+                          {"metrics", nlohmann::json::object()},
+                          {"rejected_imu_samples", est->rejected_imu_samples()},
+                          {"rejected_mag_samples", est->rejected_mag_samples()}};
+    }
+  } catch (const std::exception& e) {
+    rec["algorithms"] = algorithms;
+    rec["files"] = files;
+    return finish("ERROR", std::string("estimation failed: ") + e.what());
+  }
+  rec["algorithms"] = algorithms;
+  rec["files"] = files;
+  rec["timing"]["estimate_and_score_s"] = seconds_since(t_est);
+  return finish("PASS", "");
+}
+
+}  // namespace rig::replay

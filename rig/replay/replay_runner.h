@@ -1,0 +1,54 @@
+#pragma once
+// Replays a recorded log through the estimators: the same estimate time series and run record
+// (docs/run-record.md) as `rig run`, with rig.kind "replay" and no truth, so no truth metrics.
+// What differs from a run's record is documented in docs/replay.md.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hikz/pipelines.h"
+#include "rig/env/site.h"
+#include "rig/io/csv_table.h"
+#include "rig/replay/log_format.h"
+
+namespace rig::replay {
+
+/// What to replay: the log's file(s), its format, and what a run record beside it tells.
+struct ReplaySource {
+  LogFormat format;
+  std::filesystem::path input;                    ///< IMU (and same-file magnetometer) log
+  std::optional<std::filesystem::path> mag_input;  ///< magnetometer log (magnetometer.file: second)
+  /// A rest window and site that override the format's (a `rig run` folder's record.json).
+  std::optional<hikz::TimeInterval> rest;
+  std::optional<env::Site> site;
+  std::string origin = "format";                  ///< "format" or "rig run record"
+};
+
+/// The source of a folder written by `rig run` (or of its imu.csv): imu.csv, mag.csv and, when
+/// present, the rest window and site of its record.json. Throws std::runtime_error naming the
+/// file when one is missing or the record is not a run record.
+ReplaySource rig_run_source(const std::filesystem::path& folder_or_imu_csv);
+
+struct ReplayOptions {
+  std::filesystem::path out_dir;        ///< written: record.json, imu.csv, mag.csv, estimates_*.csv
+  std::vector<std::string> algorithms;  ///< empty: every pipeline
+  bool write_files = true;
+};
+
+struct ReplayResult {
+  nlohmann::json record;
+  std::filesystem::path dir;            ///< empty when nothing was written
+  std::string outcome;                  ///< PASS (every estimator ran), ERROR (one failed)
+  std::optional<io::CsvError> input_error;  ///< the log could not be read: nothing was written
+};
+
+/// Reads the log, finds the rest window (format, record, or detected), runs the algorithms and
+/// writes their estimates and the record into options.out_dir. A log that cannot be read gives
+/// input_error and writes nothing; an out_dir that already holds a record.json is refused
+/// (std::runtime_error) so that no earlier result is overwritten.
+ReplayResult run_replay(const ReplaySource& source, const ReplayOptions& options);
+
+}  // namespace rig::replay

@@ -1,0 +1,417 @@
+// rig replay: format files, the log reader, and replays of real and of our own recordings.
+#include "rig/replay/replay_runner.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "hikz/rotation.h"
+#include "rig/io/csv_table.h"
+#include "rig/replay/log_format.h"
+#include "rig/replay/log_reader.h"
+#include "rig/run/scenario_runner.h"
+#include "rig/sim/sim_rig.h"
+#include "support/rig_command.h"
+
+using namespace rig;
+namespace fs = std::filesystem;
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("rig_replay_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+}
+
+replay::LogFormat format_from(const std::string& yaml, const std::string& name = "fmt.yaml") {
+  const auto f = replay::load_log_format_text(yaml, name);
+  if (!f) {
+    std::string all;
+    for (const auto& d : f.errors()) all += d.to_string() + "\n";
+    ADD_FAILURE() << all;
+    return {};
+  }
+  return f.value();
+}
+
+std::string all_errors(const replay::FormatResult& r) {
+  std::string all;
+  for (const auto& d : r.errors()) all += d.to_string() + "\n";
+  return all;
+}
+
+/// An estimate CSV as columns by header name.
+struct Track {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> cols;
+  const std::vector<double>& operator[](const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return cols[i];
+    throw std::out_of_range(name);
+  }
+};
+
+Track read_track(const fs::path& file) {
+  const auto t = io::read_csv(file);
+  EXPECT_TRUE(t.ok()) << (t.ok() ? "" : t.error().to_string());
+  Track out;
+  if (!t) return out;
+  out.header = t.value().header();
+  for (std::size_t c = 0; c < out.header.size(); ++c) {
+    auto col = t.value().numeric_column(c);
+    EXPECT_TRUE(col.ok());
+    out.cols.push_back(col.ok() ? col.value() : std::vector<double>{});
+  }
+  return out;
+}
+
+/// Circular mean of yaw over [t0, t1], rad.
+double mean_yaw(const Track& tr, double t0, double t1) {
+  double s = 0.0, c = 0.0;
+  const auto& t = tr["t"];
+  const auto& yaw = tr["yaw"];
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] < t0 || t[i] > t1) continue;
+    s += std::sin(yaw[i]);
+    c += std::cos(yaw[i]);
+  }
+  return std::atan2(s, c);
+}
+
+double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+const fs::path kXioCsv = fs::path(RIG_SHARED_DATA_DIR) / "xio_fusion_sensor_data" / "sensor_data.csv";
+const fs::path kXioFormat = fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / "xio_fusion_sensor_data.yaml";
+
+}  // namespace
+
+// ------------------------------------------------------------------ format files
+
+TEST(LogFormat, SignedAxisPermutationsMapVectorsAsWritten) {
+  // GIVEN [+y, -x, +z]: body x is sensor y, body y is minus sensor x
+  std::string why;
+  const auto c = replay::parse_axis_permutation({"+y", "-x", "+z"}, why);
+  ASSERT_TRUE(c.has_value()) << why;
+  // THEN a sensor vector (1, 2, 3) becomes (2, -1, 3), and the matrix is a rotation
+  EXPECT_TRUE((*c * hikz::Vec3(1, 2, 3)).isApprox(hikz::Vec3(2, -1, 3)));
+  EXPECT_NEAR(c->determinant(), 1.0, 1e-15);
+  EXPECT_FALSE(replay::parse_axis_permutation({"+x", "+x", "+z"}, why).has_value());
+  EXPECT_NE(why.find("used twice"), std::string::npos);
+  EXPECT_FALSE(replay::parse_axis_permutation({"+x", "up", "+z"}, why).has_value());
+  EXPECT_NE(why.find("'up'"), std::string::npos);
+}
+
+TEST(LogFormat, TheShippedFormatsLoad) {
+  for (const char* name : {"xio_fusion_sensor_data.yaml", "mpu6050_static_10min.yaml"}) {
+    const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / name);
+    EXPECT_TRUE(f.ok()) << name << "\n" << all_errors(f);
+  }
+  const auto f = replay::load_log_format_file(kXioFormat);
+  ASSERT_TRUE(f.ok());
+  EXPECT_NEAR(f.value().gyro.scale_to_si, kDeg, 1e-15);
+  EXPECT_NEAR(f.value().accel.scale_to_si, 9.80665, 1e-12);
+  EXPECT_NEAR(f.value().mag.sensor.scale_to_si, 1e-6, 1e-18);
+  EXPECT_TRUE((f.value().C_bs * hikz::Vec3(1, 2, 3)).isApprox(hikz::Vec3(1, -2, -3)));
+}
+
+TEST(LogFormat, BadYamlIsReportedAtFileLineAndColumn) {
+  // GIVEN a format with a wrong unit (line 4), a misspelt key (line 9) and a reflection (line 11)
+  const std::string text =
+      "schema_version: 1\n"
+      "time:\n"
+      "  column: t\n"
+      "  unit: seconds\n"
+      "gyroscope:\n"
+      "  columns: [a, b, c]\n"
+      "  unit: deg/s\n"
+      "accelerometer:\n"
+      "  colums: [d, e, f]\n"
+      "  unit: g\n"
+      "sensor_to_body: [+x, +y, -z]\n";
+  const auto r = replay::load_log_format_text(text, "dev.yaml");
+  ASSERT_FALSE(r.ok());
+  const std::string all = all_errors(r);
+  // THEN each is reported where it is, in file order, as a compiler would
+  EXPECT_NE(all.find("dev.yaml:4:9: error: time: unit 'seconds' is not one of s, ms, us, ns"), std::string::npos) << all;
+  EXPECT_NE(all.find("dev.yaml:9:3: error: unknown key 'colums' in accelerometer; did you mean 'columns'?"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("dev.yaml:11:17: error: sensor_to_body [+x, +y, -z] is a reflection"), std::string::npos) << all;
+  EXPECT_EQ(r.errors().front().line, 4);
+}
+
+TEST(LogFormat, SyntaxErrorsAndMissingSectionsNameTheirPlace) {
+  const auto syntax = replay::load_log_format_text("time: [1, 2\ngyroscope: {}\n", "broken.yaml");
+  ASSERT_FALSE(syntax.ok());
+  EXPECT_EQ(syntax.errors().front().file, "broken.yaml");
+  EXPECT_GT(syntax.errors().front().line, 0);
+  EXPECT_NE(syntax.errors().front().message.find("YAML syntax error"), std::string::npos);
+
+  const auto missing = replay::load_log_format_text("time:\n  rate_hz: 100\n", "short.yaml");
+  ASSERT_FALSE(missing.ok());
+  const std::string all = all_errors(missing);
+  EXPECT_NE(all.find("short.yaml:1:1: error: the log format needs the key 'gyroscope'"), std::string::npos) << all;
+
+  const auto matrix = replay::load_log_format_text(
+      "time: {rate_hz: 100}\ngyroscope: {columns: [1, 2, 3], unit: rad/s}\n"
+      "accelerometer: {columns: [4, 5, 6], unit: m/s^2}\n"
+      "sensor_to_body: [[1, 0, 0], [0, 1, 0], [0, 0.5, 1]]\n",
+      "m.yaml");
+  ASSERT_FALSE(matrix.ok());
+  EXPECT_NE(all_errors(matrix).find("m.yaml:4:17: error: sensor_to_body matrix is not a rotation"), std::string::npos)
+      << all_errors(matrix);
+}
+
+// ------------------------------------------------------------------ the log reader
+
+namespace {
+const std::string kSiFormat =
+    "time: {column: t, unit: s}\n"
+    "gyroscope: {columns: [wx, wy, wz], unit: rad/s}\n"
+    "accelerometer: {columns: [fx, fy, fz], unit: m/s^2}\n";
+}
+
+TEST(LogReader, ABadCellIsReportedWithFileLineAndColumn) {
+  const fs::path dir = temp_dir("badcell");
+  write(dir / "log.csv",
+        "t,fx,fy,fz,wx,wy,wz\n"
+        "0.00,0,0,-9.8,0,0,0\n"
+        "0.01,0,0,-9.8,0,0,0\n"
+        "\n"
+        "0.02,0,0,-9.8,x,0,0\n");
+  const auto r = replay::read_log(format_from(kSiFormat), dir / "log.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().source, (dir / "log.csv").string());
+  EXPECT_EQ(r.error().line, 5u);  // the blank line 4 still counts
+  EXPECT_EQ(r.error().column, 5u);
+  EXPECT_NE(r.error().to_string().find("line 5, column 5: 'x' in 'wx' is not a number"), std::string::npos)
+      << r.error().to_string();
+
+  write(dir / "short.csv", "t,fx,fy,fz,wx,wy,wz\n0.00,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0\n");
+  const auto s = replay::read_log(format_from(kSiFormat), dir / "short.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().line, 3u);
+  EXPECT_EQ(s.error().column, 6u);
+}
+
+TEST(LogReader, RepeatedTimestampsAreAnErrorUnlessTheFormatDropsThem) {
+  const fs::path dir = temp_dir("repeat");
+  write(dir / "log.csv",
+        "t,fx,fy,fz,wx,wy,wz\n"
+        "0.00,0,0,-9.8,0,0,0\n"
+        "0.01,0,0,-9.8,0,0,0\n"
+        "0.01,0,0,-9.8,0,0,0\n"
+        "0.02,0,0,-9.8,0,0,0\n");
+  const auto strict = replay::read_log(format_from(kSiFormat), dir / "log.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(strict.ok());
+  EXPECT_EQ(strict.error().line, 4u);
+  EXPECT_NE(strict.error().message.find("drop_rows.repeated_time"), std::string::npos);
+
+  const auto lenient = replay::read_log(format_from(kSiFormat + "drop_rows: {repeated_time: true}\n"), dir / "log.csv",
+                                        std::nullopt, 0.0);
+  ASSERT_TRUE(lenient.ok()) << lenient.error().to_string();
+  EXPECT_EQ(lenient.value().imu.size(), 3u);
+  EXPECT_EQ(lenient.value().imu_rows.read, 4u);
+  EXPECT_EQ(lenient.value().imu_rows.dropped_repeated_time, 1u);
+}
+
+TEST(LogReader, UnitsAndAxesBecomeSiInTheBodyFrame) {
+  // GIVEN one row: gyro 90 deg/s about sensor z, accel 1 g on sensor z (up), mag 0.5 gauss on x
+  const fs::path dir = temp_dir("units");
+  write(dir / "log.csv", "time_ms;gz;gy;gx;az;ay;ax;mx;my;mz\n0;90;0;0;1;0;0;0.5;0;0\n10;90;0;0;1;0;0;0.5;0;0\n");
+  const auto f = format_from(
+      "delimiter: \";\"\n"
+      "time: {column: time_ms, unit: ms}\n"
+      "gyroscope: {columns: [gx, gy, gz], unit: deg/s}\n"
+      "accelerometer: {columns: [ax, ay, az], unit: g}\n"
+      "magnetometer: {columns: [mx, my, mz], unit: gauss}\n"
+      "sensor_to_body: [+x, -y, -z]\n");
+  const auto r = replay::read_log(f, dir / "log.csv", std::nullopt, 0.0);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  const auto& s = r.value().imu.at(1);
+  // THEN time is in s, the rate is rad/s about body z (down), the force m/s^2 on body z
+  EXPECT_DOUBLE_EQ(s.t_s, 0.01);
+  EXPECT_TRUE(s.omega_b.isApprox(hikz::Vec3(0, 0, -std::numbers::pi / 2)));
+  EXPECT_TRUE(s.specific_force_b.isApprox(hikz::Vec3(0, 0, -9.80665)));
+  EXPECT_TRUE(r.value().mag.at(0).m_b.isApprox(hikz::Vec3(5e-5, 0, 0)));  // 1 gauss = 1e-4 T
+}
+
+// ------------------------------------------------------------------ replays
+
+TEST(Replay, ANormalisedMagnetometerIsScaledToTheSitesFieldAndGivesTheHeading) {
+  // GIVEN 20 s of a level IMU at rest, heading 40 deg, with a unit-less magnetometer that
+  // reports the direction of the site's field in the body frame
+  const env::Environment environment = env::make_environment(env::Site{});
+  const double yaw = 40.0 * kDeg;
+  const hikz::Vec3 m_b = hikz::quat_from_euler(hikz::Vec3(0, 0, yaw)).conjugate() * environment.field.B_n_T.normalized();
+  const fs::path dir = temp_dir("normalised");
+  std::ostringstream csv;
+  csv << "t,fx,fy,fz,wx,wy,wz,mx,my,mz\n";
+  csv.precision(10);
+  for (int k = 0; k < 2000; ++k)
+    csv << k * 0.01 << ",0,0," << -environment.gravity_mps2 << ",0,0,0," << m_b.x() << "," << m_b.y() << "," << m_b.z()
+        << "\n";
+  write(dir / "log.csv", csv.str());
+  const std::string base = kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: ";
+  for (const std::string unit : {"normalised", "T"}) {
+    replay::ReplaySource src;
+    src.format = format_from(base + unit + "}\n");
+    src.input = dir / "log.csv";
+    replay::ReplayOptions opt;
+    opt.out_dir = dir / ("out_" + unit);
+    opt.algorithms = {"hikz", "eskf"};
+    const auto r = replay::run_replay(src, opt);
+    ASSERT_FALSE(r.input_error) << r.input_error->to_string();
+    ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
+    for (const std::string alg : {"hikz", "eskf"}) {
+      const Track tr = read_track(opt.out_dir / ("estimates_" + alg + ".csv"));
+      double rejected = 0.0;
+      for (double v : tr["mag_rejected"]) rejected += v;
+      if (unit == "normalised") {
+        // THEN the readings pass the field-magnitude gates and the compass gives the heading
+        // (noise-free input: only the filters' numerics separate the two)
+        EXPECT_EQ(rejected, 0.0) << alg;
+        EXPECT_NEAR(wrap(tr["yaw"].back() - yaw), 0.0, 0.1 * kDeg) << alg;
+      } else {
+        // AND the same numbers read as tesla are 1 T, 20000 times the Earth's field: rejected
+        EXPECT_GT(rejected, 0.9 * static_cast<double>(tr["t"].size())) << alg;
+      }
+    }
+  }
+}
+
+TEST(Replay, TheXioLogsHeadingReturnsToItsStartAfterTheThreeTurns) {
+  // GIVEN the x-io log: still for ~14 s, tilts and +-60 deg swings (15-57 s), three fast turns
+  // (66-72 s, ~200 deg/s, 1035 deg) finished slowly (80-90 s, to 1081.5 deg of raw gyro z),
+  // a magnetic disturbance at 101-117 s without rotation, and still from 117 s to the end.
+  replay::ReplaySource src;
+  const auto f = replay::load_log_format_file(kXioFormat);
+  ASSERT_TRUE(f.ok()) << all_errors(f);
+  src.format = f.value();
+  src.input = kXioCsv;
+  replay::ReplayOptions opt;
+  opt.out_dir = temp_dir("xio") / "out";
+  const auto r = replay::run_replay(src, opt);
+  ASSERT_FALSE(r.input_error) << r.input_error->to_string();
+  ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
+  EXPECT_EQ(r.record["rig"]["kind"], "replay");
+  EXPECT_EQ(r.record["replay"]["rows"]["imu"]["read"], 13514);
+  EXPECT_EQ(r.record["replay"]["rows"]["imu"]["dropped"], 0);
+  // The detector finds the opening rest (the log is still until the first tilt at ~14 s).
+  const auto& rest = r.record["replay"]["rest_window"];
+  EXPECT_EQ(rest["source"], "detected");
+  EXPECT_LT(rest["begin_s"].get<double>(), 1.0);
+  EXPECT_GT(rest["end_s"].get<double>(), 8.0);
+  EXPECT_LT(rest["end_s"].get<double>(), 15.0);
+
+  // The bound, from the data itself: the pipelines remove the gyro bias measured in the opening
+  // rest, so what is left to integrate is the bias's change over the log. The raw z rate is
+  // averaged over the opening rest (0-10 s) and the closing rest (120-135 s); their difference
+  // times the log's length bounds the heading drift of a gyro-only heading (a bias that changed
+  // at once right after the opening rest). The gyro's scale factor is not known; an error of
+  // 0.1 % (x-io's factory calibration is specified tighter) over the 1080 deg turned adds 1.1 deg.
+  const auto raw = io::read_csv(kXioCsv);
+  ASSERT_TRUE(raw.ok());
+  const auto t = raw.value().numeric_column(0).value();
+  const auto gz = raw.value().numeric_column(3).value();
+  double b0 = 0.0, b1 = 0.0;
+  int n0 = 0, n1 = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] <= 10.0) b0 += gz[i], ++n0;
+    if (t[i] >= 120.0) b1 += gz[i], ++n1;
+  }
+  const double drift_deg = std::abs(b1 / n1 - b0 / n0) * (t.back() - t.front());
+  const double bound_deg = drift_deg + 0.001 * 1080.0;
+  EXPECT_GT(drift_deg, 2.0);  // 0.024 deg/s over 135 s: the bound is not vacuous ...
+  EXPECT_LT(bound_deg, 6.0);  // ... nor loose
+
+  for (const std::string alg : {"strapdown", "ikz", "ikz_cf", "hikz", "eskf"}) {
+    const Track tr = read_track(opt.out_dir / ("estimates_" + alg + ".csv"));
+    ASSERT_EQ(tr["t"].size(), 13514u) << alg;
+    const double change = wrap(mean_yaw(tr, 122.0, 134.0) - mean_yaw(tr, 1.0, 9.0));
+    EXPECT_LT(std::abs(change), bound_deg * kDeg) << alg << ": heading changed by " << change / kDeg << " deg";
+    RecordProperty(alg + "_heading_change_deg", std::to_string(change / kDeg));
+  }
+}
+
+TEST(Replay, ReplayingARigRunReproducesItsEstimates) {
+  // GIVEN a run of the simulated rig: rest, a 0.2 m move, a 90 deg turn, rest
+  scenario::Scenario sc;
+  sc.name = "replay_source";
+  sc.tables.linear.present = true;
+  sc.tables.rotary.present = true;
+  sc.mount.on = scenario::MountOn::kRotaryOnLinear;
+  sc.steps.push_back({"rest", scenario::RestStep{3.0}, {}});
+  scenario::MoveStep m;
+  m.distance_m = 0.2;
+  sc.steps.push_back({"X+", m, {}});
+  scenario::TurnStep turn;
+  turn.angle_rad = std::numbers::pi / 2;
+  sc.steps.push_back({"yaw+", turn, {}});
+  sc.steps.push_back({"rest", scenario::RestStep{2.0}, {}});
+  sim::SimRig rig;
+  run::RunOptions ro;
+  ro.results_dir = temp_dir("rigrun");
+  const auto run = run::run_scenario(sc, rig, 0, ro);
+  ASSERT_EQ(run.outcome, "PASS") << run.record.dump(2);
+
+  // WHEN its folder is replayed without a format file
+  replay::ReplayOptions opt;
+  opt.out_dir = ro.results_dir / "replayed";
+  const auto r = replay::run_replay(replay::rig_run_source(run.dir), opt);
+  ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
+  EXPECT_EQ(r.record["replay"]["rest_window"]["source"], "record");
+  EXPECT_EQ(r.record["recording"]["imu_samples"], run.record["recording"]["imu_samples"]);
+  EXPECT_EQ(r.record["recording"]["mag_samples"], run.record["recording"]["mag_samples"]);
+
+  // THEN every estimate CSV matches the run's within what printing the inputs to 9 significant
+  // digits can change (see kTolerance), and every flag is the same
+  for (const auto& alg : hikz::pipeline_names()) {
+    const Track a = read_track(run.dir / ("estimates_" + alg + ".csv"));
+    const Track b = read_track(opt.out_dir / ("estimates_" + alg + ".csv"));
+    ASSERT_EQ(a.header, b.header);
+    ASSERT_EQ(a.cols.at(0).size(), b.cols.at(0).size()) << alg;
+    double worst = 0.0;
+    std::string worst_col;
+    for (std::size_t c = 0; c < a.header.size(); ++c) {
+      for (std::size_t i = 0; i < a.cols[c].size(); ++i) {
+        const double d = std::abs(a.cols[c][i] - b.cols[c][i]);
+        if (d > worst) worst = d, worst_col = a.header[c];
+      }
+    }
+    RecordProperty(alg + "_max_difference", std::to_string(worst) + " (" + worst_col + ")");
+    EXPECT_LE(worst, 1e-6) << alg << ": largest difference " << worst << " in " << worst_col;
+  }
+}
+
+TEST(ReplayCommand, ReplaysAFolderAndReportsABadRowWithFileAndLine) {
+  const fs::path dir = temp_dir("cli");
+  write(dir / "log.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.02,0,0,-9.8,0,oops,0\n");
+  write(dir / "fmt.yaml", kSiFormat);
+  const auto bad = rig_test::run_rig("replay --input " + (dir / "log.csv").string() + " --format " +
+                                     (dir / "fmt.yaml").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find((dir / "log.csv").string() + ": line 4, column 6: 'oops' in 'wy' is not a number"),
+            std::string::npos)
+      << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "record.json"));  // nothing half-written
+
+  write(dir / "bad.yaml", "time: {column: t, unit: s}\ngyroscope: {columns: [wx, wy, wz], unit: rpm}\n");
+  const auto fmt = rig_test::run_rig("replay --input " + (dir / "log.csv").string() + " --format " +
+                                     (dir / "bad.yaml").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(fmt.exit_code, 2);
+  EXPECT_NE(fmt.output.find((dir / "bad.yaml").string() + ":2:49: error: gyroscope: unit 'rpm'"), std::string::npos)
+      << fmt.output;
+}
