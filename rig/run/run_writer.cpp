@@ -46,14 +46,14 @@ std::string estimates_csv(const std::vector<hikz::Estimate>& track) {
 std::string imu_csv(const Recording& r) {
   std::string out = "t,fx,fy,fz,wx,wy,wz\n";
   for (const auto& s : r.imu)
-    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n"), s.t_s, s.specific_force_b.x(),
+    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{},{},{}\n"), s.t_s, s.specific_force_b.x(),
                        s.specific_force_b.y(), s.specific_force_b.z(), s.omega_b.x(), s.omega_b.y(), s.omega_b.z());
   return out;
 }
 
 std::string mag_csv(const Recording& r) {
   std::string out = "t,mx,my,mz\n";
-  for (const auto& s : r.mag) fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g}\n"), s.t_s, s.m_b.x(), s.m_b.y(), s.m_b.z());
+  for (const auto& s : r.mag) fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{}\n"), s.t_s, s.m_b.x(), s.m_b.y(), s.m_b.z());
   return out;
 }
 

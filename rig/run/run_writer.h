@@ -18,6 +18,8 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 /// The estimate CSV: t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw then one 0/1 column per flag
 /// (SI units, radians, body-to-navigation quaternion).
 std::string estimates_csv(const std::vector<hikz::Estimate>& track);
+/// The samples as the estimators saw them, every number in the shortest form that reads back to
+/// the same double, so that replaying a run (rig replay) feeds the estimators identical samples.
 std::string imu_csv(const Recording& r);
 std::string mag_csv(const Recording& r);
 std::string truth_csv(const Recording& r);

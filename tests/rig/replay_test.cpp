@@ -4,11 +4,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <sstream>
 
+#include "hikz/rest_detection.h"
 #include "hikz/rotation.h"
 #include "rig/io/csv_table.h"
 #include "rig/replay/log_format.h"
@@ -316,12 +319,16 @@ TEST(Replay, TheXioLogsHeadingReturnsToItsStartAfterTheThreeTurns) {
   EXPECT_GT(rest["end_s"].get<double>(), 8.0);
   EXPECT_LT(rest["end_s"].get<double>(), 15.0);
 
-  // The bound, from the data itself: the pipelines remove the gyro bias measured in the opening
-  // rest, so what is left to integrate is the bias's change over the log. The raw z rate is
+  // The bound, from the data itself. (1) The pipelines remove the gyro bias measured in the
+  // opening rest, so what is left to integrate is the bias's change over the log: the raw z rate
   // averaged over the opening rest (0-10 s) and the closing rest (120-135 s); their difference
-  // times the log's length bounds the heading drift of a gyro-only heading (a bias that changed
-  // at once right after the opening rest). The gyro's scale factor is not known; an error of
-  // 0.1 % (x-io's factory calibration is specified tighter) over the 1080 deg turned adds 1.1 deg.
+  // times the log's length bounds the heading drift (a bias that changed at once right after the
+  // opening rest). (2) The gyro's scale factor is not known: 0.1 % (x-io's factory calibration
+  // is specified tighter) of the 1080 deg turned adds 1.1 deg. (3) A pipeline whose vertical is
+  // off by delta during the turns integrates the turn rate about a tilted axis: its yaw rate is
+  // off by a factor within cos(delta) .. 1/cos(delta), i.e. by at most delta^2 (first order)
+  // times the 1080 deg. delta is measured against gravity in the still interval 60-65 s, just
+  // before the turns: the estimated down direction against the mean specific force.
   const auto raw = io::read_csv(kXioCsv);
   ASSERT_TRUE(raw.ok());
   const auto t = raw.value().numeric_column(0).value();
@@ -333,16 +340,36 @@ TEST(Replay, TheXioLogsHeadingReturnsToItsStartAfterTheThreeTurns) {
     if (t[i] >= 120.0) b1 += gz[i], ++n1;
   }
   const double drift_deg = std::abs(b1 / n1 - b0 / n0) * (t.back() - t.front());
-  const double bound_deg = drift_deg + 0.001 * 1080.0;
+  const double scale_deg = 0.001 * 1080.0;
   EXPECT_GT(drift_deg, 2.0);  // 0.024 deg/s over 135 s: the bound is not vacuous ...
-  EXPECT_LT(bound_deg, 6.0);  // ... nor loose
+  EXPECT_LT(drift_deg, 4.0);  // ... nor loose
+  const Track imu = read_track(opt.out_dir / "imu.csv");
+  hikz::Vec3 f_b = hikz::Vec3::Zero();
+  for (std::size_t i = 0; i < imu["t"].size(); ++i)
+    if (imu["t"][i] >= 60.0 && imu["t"][i] <= 65.0) f_b += hikz::Vec3(imu["fx"][i], imu["fy"][i], imu["fz"][i]);
+  const hikz::Vec3 down_measured_b = -f_b.normalized();
 
   for (const std::string alg : {"strapdown", "ikz", "ikz_cf", "hikz", "eskf"}) {
     const Track tr = read_track(opt.out_dir / ("estimates_" + alg + ".csv"));
     ASSERT_EQ(tr["t"].size(), 13514u) << alg;
+    hikz::Vec3 down_b = hikz::Vec3::Zero();
+    for (std::size_t i = 0; i < tr["t"].size(); ++i) {
+      if (tr["t"][i] < 60.0 || tr["t"][i] > 65.0) continue;
+      const hikz::Quat q(tr["qw"][i], tr["qx"][i], tr["qy"][i], tr["qz"][i]);
+      down_b += q.conjugate() * hikz::Vec3(0, 0, 1);
+    }
+    const double delta = std::acos(std::clamp(down_b.normalized().dot(down_measured_b), -1.0, 1.0));
+    const double coupling_deg = delta * delta * 1080.0;
+    const double bound_deg = drift_deg + scale_deg + coupling_deg;
     const double change = wrap(mean_yaw(tr, 122.0, 134.0) - mean_yaw(tr, 1.0, 9.0));
-    EXPECT_LT(std::abs(change), bound_deg * kDeg) << alg << ": heading changed by " << change / kDeg << " deg";
+    EXPECT_LT(std::abs(change), bound_deg * kDeg)
+        << alg << ": heading changed by " << change / kDeg << " deg; bound " << drift_deg << " + " << scale_deg
+        << " + " << coupling_deg << " deg (tilt error " << delta / kDeg << " deg)";
     RecordProperty(alg + "_heading_change_deg", std::to_string(change / kDeg));
+    RecordProperty(alg + "_bound_deg", std::to_string(bound_deg));
+    std::printf("%-9s heading change %+6.2f deg, bound %.2f deg (drift %.2f + scale %.2f + tilt %.2f deg^2-term, "
+                "tilt error %.2f deg)\n",
+                alg.c_str(), change / kDeg, bound_deg, drift_deg, scale_deg, coupling_deg, delta / kDeg);
   }
 }
 
@@ -376,8 +403,11 @@ TEST(Replay, ReplayingARigRunReproducesItsEstimates) {
   EXPECT_EQ(r.record["recording"]["imu_samples"], run.record["recording"]["imu_samples"]);
   EXPECT_EQ(r.record["recording"]["mag_samples"], run.record["recording"]["mag_samples"]);
 
-  // THEN every estimate CSV matches the run's within what printing the inputs to 9 significant
-  // digits can change (see kTolerance), and every flag is the same
+  // THEN every estimate CSV matches the run's: imu.csv and mag.csv hold the samples to the bit
+  // (shortest round-trip printing), the site and rest window come from the record, so the
+  // estimators see what they saw. Numbers agree to the estimate CSV's printing (a unit in its 9th
+  // significant digit) and every flag is the same: a detector sitting at its threshold would flip
+  // on any rounding of its input, so this also checks that nothing was rounded.
   for (const auto& alg : hikz::pipeline_names()) {
     const Track a = read_track(run.dir / ("estimates_" + alg + ".csv"));
     const Track b = read_track(opt.out_dir / ("estimates_" + alg + ".csv"));
@@ -385,14 +415,21 @@ TEST(Replay, ReplayingARigRunReproducesItsEstimates) {
     ASSERT_EQ(a.cols.at(0).size(), b.cols.at(0).size()) << alg;
     double worst = 0.0;
     std::string worst_col;
+    std::size_t flag_mismatches = 0;
     for (std::size_t c = 0; c < a.header.size(); ++c) {
+      const bool flag = c >= 14;
       for (std::size_t i = 0; i < a.cols[c].size(); ++i) {
-        const double d = std::abs(a.cols[c][i] - b.cols[c][i]);
+        if (flag) {
+          flag_mismatches += a.cols[c][i] != b.cols[c][i] ? 1u : 0u;
+          continue;
+        }
+        const double d = std::abs(a.cols[c][i] - b.cols[c][i]) / std::max(1.0, std::abs(a.cols[c][i]));
         if (d > worst) worst = d, worst_col = a.header[c];
       }
     }
-    RecordProperty(alg + "_max_difference", std::to_string(worst) + " (" + worst_col + ")");
-    EXPECT_LE(worst, 1e-6) << alg << ": largest difference " << worst << " in " << worst_col;
+    RecordProperty(alg + "_max_relative_difference", std::to_string(worst));
+    EXPECT_LE(worst, 1e-8) << alg << ": largest difference " << worst << " in " << worst_col;
+    EXPECT_EQ(flag_mismatches, 0u) << alg;
   }
 }
 
@@ -414,4 +451,36 @@ TEST(ReplayCommand, ReplaysAFolderAndReportsABadRowWithFileAndLine) {
   EXPECT_EQ(fmt.exit_code, 2);
   EXPECT_NE(fmt.output.find((dir / "bad.yaml").string() + ":2:49: error: gyroscope: unit 'rpm'"), std::string::npos)
       << fmt.output;
+}
+
+TEST(Replay, TheMpu6050FormatPutsGravityAndTheFieldWhereTheBodyFrameExpectsThem) {
+  // GIVEN the MPU6050 + HMC5883L log (655 s at rest, two files) and its format
+  const fs::path dir = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min";
+  const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / "mpu6050_static_10min.yaml");
+  ASSERT_TRUE(f.ok()) << all_errors(f);
+  const auto r = replay::read_log(f.value(), dir / "unmoved-with-x-pointing-forward-10min_mpu6050.csv",
+                                  dir / "unmoved-with-x-pointing-forward-10min_hmc5883l.csv", 0.0);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  // THEN every row is read (the README: 65,067 IMU samples)
+  EXPECT_EQ(r.value().imu.size(), 65067u);
+  EXPECT_EQ(r.value().mag.size(), 50401u);
+  EXPECT_EQ(r.value().imu_rows.dropped(), 0u);
+  // AND at rest the specific force points up, i.e. along -z of the FRD body (the device reports
+  // gravity, -1 g up, which the format's accelerometer axes undo), with the README's 1.037 g
+  hikz::Vec3 f_mean = hikz::Vec3::Zero(), m_mean = hikz::Vec3::Zero();
+  for (const auto& s : r.value().imu) f_mean += s.specific_force_b;
+  for (const auto& s : r.value().mag) m_mean += s.m_b;
+  f_mean /= static_cast<double>(r.value().imu.size());
+  m_mean /= static_cast<double>(r.value().mag.size());
+  EXPECT_LT(f_mean.z(), -0.99 * f_mean.norm());
+  EXPECT_NEAR(f_mean.norm() / 9.80665, 1.037, 0.005);
+  // AND the field dips down (+z of the body) as it does in the northern hemisphere, at the
+  // README's 0.47-0.485 gauss
+  EXPECT_GT(m_mean.z(), 0.5 * m_mean.norm());
+  EXPECT_NEAR(m_mean.norm() * 1e4, 0.478, 0.01);
+  // AND the rest detector takes (nearly) the whole log, starting at its first second
+  const auto rest = hikz::detect_rest_window(r.value().imu);
+  ASSERT_TRUE(rest.has_value());
+  EXPECT_LT(rest->interval.begin_s, 1.0);
+  EXPECT_GT(rest->interval.end_s - rest->interval.begin_s, 600.0);
 }
