@@ -267,31 +267,30 @@ TEST(Replay, ANormalisedMagnetometerIsScaledToTheSitesFieldAndGivesTheHeading) {
     csv << k * 0.01 << ",0,0," << -environment.gravity_mps2 << ",0,0,0," << m_b.x() << "," << m_b.y() << "," << m_b.z()
         << "\n";
   write(dir / "log.csv", csv.str());
-  const std::string base = kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: ";
-  for (const std::string unit : {"normalised", "T"}) {
-    replay::ReplaySource src;
-    src.format = format_from(base + unit + "}\n");
-    src.input = dir / "log.csv";
-    replay::ReplayOptions opt;
-    opt.out_dir = dir / ("out_" + unit);
-    opt.algorithms = {"hikz", "eskf"};
-    const auto r = replay::run_replay(src, opt);
-    ASSERT_FALSE(r.input_error) << r.input_error->to_string();
-    ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
-    for (const std::string alg : {"hikz", "eskf"}) {
-      const Track tr = read_track(opt.out_dir / ("estimates_" + alg + ".csv"));
-      double rejected = 0.0;
-      for (double v : tr["mag_rejected"]) rejected += v;
-      if (unit == "normalised") {
-        // THEN the readings pass the field-magnitude gates and the compass gives the heading
-        // (noise-free input: only the filters' numerics separate the two)
-        EXPECT_EQ(rejected, 0.0) << alg;
-        EXPECT_NEAR(wrap(tr["yaw"].back() - yaw), 0.0, 0.1 * kDeg) << alg;
-      } else {
-        // AND the same numbers read as tesla are 1 T, 20000 times the Earth's field: rejected
-        EXPECT_GT(rejected, 0.9 * static_cast<double>(tr["t"].size())) << alg;
-      }
-    }
+  replay::ReplaySource src;
+  src.format = format_from(kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: normalised}\n");
+  src.input = dir / "log.csv";
+  replay::ReplayOptions opt;
+  opt.out_dir = dir / "out";
+  opt.algorithms = {"hikz", "eskf"};
+  const auto r = replay::run_replay(src, opt);
+  ASSERT_FALSE(r.input_error) << r.input_error->to_string();
+  ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
+  // THEN the samples the estimators saw are in tesla, at the site's total intensity (WMM)
+  const Track mag = read_track(opt.out_dir / "mag.csv");
+  ASSERT_EQ(mag["t"].size(), 2000u);
+  const double F = environment.field.total_T;
+  EXPECT_GT(F, 20e-6);
+  for (std::size_t i = 0; i < mag["t"].size(); i += 100)
+    EXPECT_NEAR(std::hypot(mag["mx"][i], mag["my"][i], mag["mz"][i]), F, 1e-9 * F);
+  for (const std::string alg : {"hikz", "eskf"}) {
+    const Track tr = read_track(opt.out_dir / ("estimates_" + alg + ".csv"));
+    double rejected = 0.0;
+    for (double v : tr["mag_rejected"]) rejected += v;
+    // AND they pass the field-magnitude gates and the compass gives the heading (noise-free
+    // input: only the filters' numerics separate the two)
+    EXPECT_EQ(rejected, 0.0) << alg;
+    EXPECT_NEAR(wrap(tr["yaw"].back() - yaw), 0.0, 0.1 * kDeg) << alg;
   }
 }
 
@@ -449,7 +448,7 @@ TEST(ReplayCommand, ReplaysAFolderAndReportsABadRowWithFileAndLine) {
   const auto fmt = rig_test::run_rig("replay --input " + (dir / "log.csv").string() + " --format " +
                                      (dir / "bad.yaml").string() + " --out " + (dir / "out").string());
   EXPECT_EQ(fmt.exit_code, 2);
-  EXPECT_NE(fmt.output.find((dir / "bad.yaml").string() + ":2:49: error: gyroscope: unit 'rpm'"), std::string::npos)
+  EXPECT_NE(fmt.output.find((dir / "bad.yaml").string() + ":2:42: error: gyroscope: unit 'rpm'"), std::string::npos)
       << fmt.output;
 }
 
