@@ -11,6 +11,7 @@
 #include "rig/commands/report.h"
 #include "rig/commands/campaign.h"
 #include "rig/commands/history.h"
+#include "rig/commands/replay.h"
 #include "rig/commands/run.h"
 #include "rig/commands/validate.h"
 #include "rig/version.h"
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   rig::commands::add_campaign_command(app);
   rig::commands::add_merge_command(app);
   rig::commands::add_history_command(app);
+  rig::commands::add_replay_command(app);
   rig::add_analyze_commands(app);
   rig::commands::add_report_command(app);
   rig::commands::add_compare_command(app);

@@ -47,14 +47,14 @@ std::string estimates_csv(const std::vector<hikz::Estimate>& track) {
 std::string imu_csv(const Recording& r) {
   std::string out = "t,fx,fy,fz,wx,wy,wz\n";
   for (const auto& s : r.imu)
-    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n"), s.t_s, s.specific_force_b.x(),
+    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{},{},{}\n"), s.t_s, s.specific_force_b.x(),
                        s.specific_force_b.y(), s.specific_force_b.z(), s.omega_b.x(), s.omega_b.y(), s.omega_b.z());
   return out;
 }
 
 std::string mag_csv(const Recording& r) {
   std::string out = "t,mx,my,mz\n";
-  for (const auto& s : r.mag) fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g}\n"), s.t_s, s.m_b.x(), s.m_b.y(), s.m_b.z());
+  for (const auto& s : r.mag) fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{}\n"), s.t_s, s.m_b.x(), s.m_b.y(), s.m_b.z());
   return out;
 }
 
@@ -67,6 +67,15 @@ std::string truth_csv(const Recording& r) {
                        m.a_n.y(), m.a_n.z(), m.q_nb.w(), m.q_nb.x(), m.q_nb.y(), m.q_nb.z(), rpy.x(), rpy.y(), rpy.z());
   }
   return out;
+}
+
+std::string utc_now_iso8601() {
+  const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
 }
 
 bool is_safe_path_component(const std::string& name) {

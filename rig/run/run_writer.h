@@ -18,6 +18,8 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 /// The estimate CSV: t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw then one 0/1 column per flag
 /// (SI units, radians, body-to-navigation quaternion).
 std::string estimates_csv(const std::vector<hikz::Estimate>& track);
+/// The samples as the estimators saw them, every number in the shortest form that reads back to
+/// the same double, so that replaying a run (rig replay) feeds the estimators identical samples.
 std::string imu_csv(const Recording& r);
 std::string mag_csv(const Recording& r);
 std::string truth_csv(const Recording& r);
@@ -31,6 +33,8 @@ std::string make_run_id(const std::filesystem::path& results_dir, const std::str
 /// `.<run-id>.partial` beside it. A folder with this name is an unfinished run and can be removed.
 std::string staging_dir_name(const std::string& run_id);
 bool is_staging_dir_name(const std::string& name);
+/// The current time, ISO 8601 UTC ("2026-12-14T00:57:30Z"), for the records' timestamps.
+std::string utc_now_iso8601();
 
 /// Checks that a name used in a path cannot leave its folder (no separators, no "..").
 bool is_safe_path_component(const std::string& name);
