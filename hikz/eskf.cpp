@@ -29,8 +29,10 @@ bool field_magnitude_plausible(const Vec3& m_b, double field_strength_T, double 
 EskfNominalState boxplus(const EskfNominalState& x, const Vec15& dx) {
   EskfNominalState y = x;
   y.p_n += dx.segment<3>(kP);
-  y.v_n += dx.segment<3>(kV);
-  y.q_nb = (quat_from_rotation_vector(dx.segment<3>(kTheta)) * x.q_nb).normalized();
+  // Right-invariant velocity error (see eskf.h): v_true = Exp(dtheta) v + dv.
+  const Quat dq = quat_from_rotation_vector(dx.segment<3>(kTheta));
+  y.v_n = dq * x.v_n + Vec3(dx.segment<3>(kV));
+  y.q_nb = (dq * x.q_nb).normalized();
   y.b_a += x.q_nb.conjugate() * Vec3(dx.segment<3>(kBa));  // dba_b = C_bn dba_n
   y.b_g += dx.segment<3>(kBg);
   return y;
@@ -38,8 +40,9 @@ EskfNominalState boxplus(const EskfNominalState& x, const Vec15& dx) {
 Vec15 boxminus(const EskfNominalState& a, const EskfNominalState& b) {
   Vec15 d;
   d.segment<3>(kP) = a.p_n - b.p_n;
-  d.segment<3>(kV) = a.v_n - b.v_n;
-  d.segment<3>(kTheta) = rotation_vector_from_quat(a.q_nb * b.q_nb.conjugate());
+  const Quat dq = a.q_nb * b.q_nb.conjugate();
+  d.segment<3>(kTheta) = rotation_vector_from_quat(dq);
+  d.segment<3>(kV) = a.v_n - dq * b.v_n;
   d.segment<3>(kBa) = b.q_nb * Vec3(a.b_a - b.b_a);
   d.segment<3>(kBg) = a.b_g - b.b_g;
   return d;
@@ -161,6 +164,9 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
     zaru_sigma_ = per_sample_sigma(settings_.gyro_noise_density, 1.0 / nominal_dt_s());
   }
 
+  gyro_sigma_per_sample_ = sigma_g;
+  pending_rotation_.setIdentity();
+  pending_steps_ = 0;
   max_segment_steps_ =
       std::max<std::size_t>(2, static_cast<std::size_t>(settings_.max_segment_s / nominal_dt_s()));
   have_prev_ = false;
@@ -178,8 +184,7 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   smoothed_.clear();
 }
 
-void EskfEstimator::predict(const ImuSample& s, double dt, bool at_rest, bool not_rotating,
-                            Mat15& F) {
+void EskfEstimator::predict(const ImuSample& s, double dt, bool not_rotating, Mat15& F) {
   // Trapezoidal (second-order) strapdown step between the previous and this sample: the
   // MPU-9250 gives instantaneous samples, and rest-to-rest moves then integrate to the
   // analytic displacement to O(dt^2). Sola 2017 sec. 5.3 (nominal kinematics) with Earth rate.
@@ -196,40 +201,48 @@ void EskfEstimator::predict(const ImuSample& s, double dt, bool at_rest, bool no
   const Vec3 f_n = 0.5 * (C0 * (a.specific_force_b - x_.b_a) + C1 * (s.specific_force_b - x_.b_a));
   const Vec3 g_n(0.0, 0.0, context().gravity_mps2);
   const Vec3 a_n = f_n + g_n - 2.0 * w_ie.cross(x_.v_n);  // Coriolis is zero when w_ie is
+  const Vec3 v0 = x_.v_n;
   const Vec3 v1 = x_.v_n + a_n * dt;
   x_.p_n += 0.5 * (x_.v_n + v1) * dt;
   x_.v_n = v1;
   x_.q_nb = q1;
 
-  // Error-state transition, global angular error (Sola 2017 sec. 7.2, Euler step of
-  //   dp' = dv,  dv' = -[C f]x dtheta - dba_n - 2 [w_ie]x dv,  dtheta' = -[w_ie]x dtheta - C dbg,
-  //   dba_n' = [omega_nb_n]x dba_n).
+  // Error-state transition, global angular error and right-invariant velocity error
+  // dv = v_true - Exp(dtheta) v (Barrau & Bonnabel 2017; the velocity block of their SE_2(3)
+  // error). With dv_plain = v_true - v, dv = dv_plain - [v]x dtheta, and the specific-force term
+  // of the plain error, -[C f]x dtheta, cancels against d/dt [v]x dtheta = [C f + g]x dtheta:
+  //   dp' = dv - [v]x dtheta,  dv' = [g_n]x dtheta - dba_n - [v]x C dbg (+ Earth-rate terms),
+  //   dtheta' = -[w_ie]x dtheta - C dbg,  dba_n' = [omega_nb_n]x dba_n.
+  // The transition no longer contains the measured specific force. With the plain error it did,
+  // and at rest its noise (0.05 m/s^2 per sample, 5 mrad of direction) told the filter that the
+  // specific force had turned, which separates tilt from horizontal bias: the estimate then
+  // wandered along that unobservable direction, 1-3 mrad in 10 s with the 60 mg prior
+  // (docs/tilt-accuracy.md). Linearising at -g_n only when the detector said stance left every
+  // false "moving" decision at rest to do the same. Only a rotation of the body separates the
+  // two (a linear move rotates the velocity error by the tilt and undoes it at the next rest),
+  // which dba_n' keeps.
   const Mat3 C = 0.5 * (C0 + C1);
   const Mat3 I3 = Mat3::Identity();
-  // At rest, tilt and horizontal accelerometer bias share one unobservable direction (P0 is
-  // built along it). Linearising -[C f]x at the measured, noisy f makes that direction look
-  // slightly observable at every sample, and the estimate then wanders along it (measured:
-  // 30 mrad of tilt in 5 s at rest with no bias at all). During stance the true specific force
-  // is -g_n, so the Jacobian is taken there, in the spirit of the observability-constrained EKF
-  // (Huang, Mourikis & Roumeliotis 2010). In motion the signal dominates the noise.
-  const Vec3 f_lin = at_rest ? Vec3(-g_n) : f_n;
-  // The bias error in n, dba_n = C dba_b, turns with the body: dba_n <- C1 C0^T dba_n. When
-  // the angular-rate test says the body is not rotating, the step's rotation is gyro noise, and
-  // taking it for a real turn would again separate tilt from bias a little at every sample
-  // (measured: the tilt sigma fell from 60 to 53 mrad in 30 s at rest); linearise at no turn.
-  const Mat3 dC = not_rotating ? Mat3::Identity() : Mat3(C1 * C0.transpose());
+  const Vec3 v_mid = 0.5 * (v0 + x_.v_n);
+  const Mat3 dC = bias_frame_rotation(C1 * C0.transpose(), not_rotating, dt);
   F.setIdentity();
   F.block<3, 3>(kP, kV) = I3 * dt;
+  F.block<3, 3>(kP, kTheta) = -skew(v_mid) * dt;
   F.block<3, 3>(kV, kV) = I3 - 2.0 * skew(w_ie) * dt;
-  F.block<3, 3>(kV, kTheta) = -skew(f_lin) * dt;
+  F.block<3, 3>(kV, kTheta) = skew(g_n) * dt;
   F.block<3, 3>(kV, kBa) = -0.5 * (I3 + dC) * dt;
+  F.block<3, 3>(kV, kBg) = -skew(v_mid) * C * dt;
   F.block<3, 3>(kTheta, kTheta) = I3 - skew(w_ie) * dt;
   F.block<3, 3>(kTheta, kBg) = -C * dt;
   F.block<3, 3>(kBa, kBa) = dC;
   // Q_i of Sola 2017 eq. 262 with the white noises as PSDs: sigma_n^2 dt^2 = (q / dt) dt^2. The
-  // noises are isotropic, so rotating them into n (global error) leaves them unchanged.
+  // noises are isotropic, so rotating them into n (global error) leaves them unchanged; the gyro
+  // noise reaches dv through -[v]x as it reaches dtheta through -I.
   P_ = (F * P_ * F.transpose()).eval();
-  P_.diagonal().segment<3>(kV).array() += q_accel_ * dt;
+  const Mat3 Sv = skew(v_mid);
+  P_.block<3, 3>(kV, kV) += (q_accel_ * I3 + q_gyro_ * Sv * Sv.transpose()) * dt;
+  P_.block<3, 3>(kV, kTheta) += q_gyro_ * Sv * dt;
+  P_.block<3, 3>(kTheta, kV) += q_gyro_ * Sv.transpose() * dt;
   P_.diagonal().segment<3>(kTheta).array() += q_gyro_ * dt;
   P_.diagonal().segment<3>(kBa).array() += q_accel_bias_ * dt;
   P_.diagonal().segment<3>(kBg).array() += q_gyro_bias_ * dt;
@@ -260,6 +273,32 @@ bool EskfEstimator::update(const Eigen::Matrix<double, M, 1>& y,
   return true;
 }
 
+Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rotating, double dt) {
+  // The bias error in n turns with the body, dba_n <- dR dba_n. A rotation that the gyro noise
+  // alone could have produced carries no information, but applying it still transfers what the
+  // ZUPTs know of the vertical bias (0.08 mg after a 3 s rest) to the horizontal one (60 mg):
+  // a turn by phi makes the horizontal bias visible with gain phi P_hh / P_zz, 5e5 phi, so
+  // 3e-5 rad of noise over a 50 ms false "rotating" decision moved the tilt by ~1 mrad
+  // (measured: 1.7 mrad rms of roll over 10 s at rest). The step rotations are therefore held
+  // back while their product is within k sigma of what gyro white noise gives over that many
+  // steps (k = the detector's threshold_k_sigma), and applied in one piece once it is not: a real
+  // turn is applied whole and exact (at 0.1 rad/s one step is 30 sigma), noise is never applied.
+  if (not_rotating) {
+    pending_rotation_.setIdentity();
+    pending_steps_ = 0;
+    return Mat3::Identity();
+  }
+  pending_rotation_ = (step_rotation * pending_rotation_).eval();
+  ++pending_steps_;
+  const double noise_rad = gyro_sigma_per_sample_ * dt * std::sqrt(static_cast<double>(pending_steps_));
+  const double angle_rad = Eigen::AngleAxisd(pending_rotation_).angle();
+  if (angle_rad <= settings_.detector.threshold_k_sigma * noise_rad) return Mat3::Identity();
+  const Mat3 out = pending_rotation_;
+  pending_rotation_.setIdentity();
+  pending_steps_ = 0;
+  return out;
+}
+
 void EskfEstimator::inject(const Vec15& dx) {
   x_ = boxplus(x_, dx);
   // ESKF reset (Sola 2017 sec. 6.3 and 7.3): re-expressing the error about the corrected
@@ -272,8 +311,14 @@ void EskfEstimator::inject(const Vec15& dx) {
 
 bool EskfEstimator::zero_velocity_update(bool force) {
   Eigen::Matrix<double, 3, kN> H = Eigen::Matrix<double, 3, kN>::Zero();
+  // The body's velocity is zero: v_b = C_bn v_n = 0. With the right-invariant error its
+  // invariant innovation C_nb z_b - v = -v has the constant Jacobian dv (Barrau & Bonnabel 2017,
+  // sec. 4; Hartley et al. 2020 for contact velocities): no attitude term. Linearising
+  // v_true = Exp(dtheta) v + dv at the estimate instead gives -[v]x dtheta, with v the noise that
+  // the ZUPT is removing: at rest it coupled the innovation to itself along the 60 mrad
+  // tilt/bias direction (measured: 15 mrad of roll in 10 s).
   H.block<3, 3>(0, kV).setIdentity();
-  const Vec3 y = -x_.v_n;  // z = 0, h(x) = v_n
+  const Vec3 y = -x_.v_n;
   const double s2 = settings_.zupt_velocity_sigma_mps * settings_.zupt_velocity_sigma_mps;
   const Mat3 R = Mat3::Identity() * s2;
   const bool ok = update<3>(y, H, R, force ? 0.0 : settings_.zupt_gate_chi2);
@@ -330,7 +375,7 @@ Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
   }
 
   Mat15 F;
-  predict(s, dt, d.stance, d.still, F);
+  predict(s, dt, d.still, F);
   if (settings_.smoothing) {
     if (rest_settled_) {
       current_ = &lead_[lead_head_];

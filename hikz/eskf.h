@@ -186,7 +186,8 @@ class EskfEstimator final : public Estimator {
     Mat15 P_prior = Mat15::Zero(), P_post = Mat15::Zero();
   };
 
-  void predict(const ImuSample& s, double dt_s, bool at_rest, bool not_rotating, Mat15& F);
+  void predict(const ImuSample& s, double dt_s, bool not_rotating, Mat15& F);
+  Mat3 bias_frame_rotation(const Mat3& step_rotation, bool not_rotating, double dt_s);
   template <int M>
   bool update(const Eigen::Matrix<double, M, 1>& innovation,
               const Eigen::Matrix<double, M, kN>& H, const Eigen::Matrix<double, M, M>& R,
@@ -205,6 +206,9 @@ class EskfEstimator final : public Estimator {
   Mat15 P_ = Mat15::Identity();
   double q_accel_ = 0.0, q_gyro_ = 0.0, q_accel_bias_ = 0.0, q_gyro_bias_ = 0.0;  // PSDs
   double zaru_sigma_ = 0.0;
+  double gyro_sigma_per_sample_ = 0.0;  ///< rest-window gyro noise, rad/s
+  Mat3 pending_rotation_ = Mat3::Identity();  ///< step rotations not yet applied to dba_n
+  std::size_t pending_steps_ = 0;
   bool heading_aided_ = false;
   bool have_prev_ = false;
   ImuSample prev_{};
