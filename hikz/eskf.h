@@ -8,7 +8,10 @@
 // the zero-velocity detector (zero_velocity_glrt.h).
 //
 //   nominal state   p_n, v_n, q_nb, b_a (accelerometer bias, b), b_g (gyro bias, b)
-//   error state     dx = [dp, dv, dtheta, dba, dbg] (15), with the attitude error in n:
+//   error state     dx = [dp, dv, dtheta, dba, dbg] (15), with the velocity error
+//                   right-invariant, v_true = Exp(dtheta) v + dv (Barrau & Bonnabel 2017), so no
+//                   measured specific force enters the covariance (docs/tilt-accuracy.md), and
+//                   the attitude error in n:
 //                   q_true = Exp(dtheta) (x) q_nb (Sola 2017 sec. 7, "global angular error"), so a
 //                   yaw error is dtheta_z whatever the tilt, which keeps the heading update simple;
 //                   the accelerometer-bias error is held in n too (dba_n = C_nb dba_b; the
