@@ -60,7 +60,7 @@ TEST(EskfTilt, OnAWedgeAtRestEskfStaysAtTheAccelerometersOwnTilt) {
   // can see without a rotation. Nothing at rest tells tilt from horizontal bias, so eskf has no
   // reason to leave the accelerometer's tilt: allow a third of the floor (the error then stays
   // within 5 % of the floor, sqrt(1 + 1/9)). Before the right-invariant velocity error and the
-  // noise gate on the bias rotation, it wandered 2.1 mrad rms (2.8 in roll at 60 deg).
+  // noise gate on the bias rotation, it was 1.84 mrad rms from the floor on these seeds (2.8 in roll at 60 deg over 10).
   EXPECT_GT(floor, 1.0e-3) << "the sensor model's errors are not what the bound assumes";
   EXPECT_LT(from_floor, floor / 3.0) << "floor " << floor * 1e3 << " mrad";
   EXPECT_LT(from_floor, 1.3e-3);
