@@ -6,6 +6,7 @@
 
 #include "rig/analysis/shm_command.h"
 #include "rig/commands/demo.h"
+#include "rig/commands/ports.h"
 #include "rig/commands/run.h"
 #include "rig/commands/validate.h"
 #include "rig/version.h"
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   rig::commands::add_demo_command(app);
   rig::commands::add_validate_command(app);
   rig::commands::add_run_command(app);
+  rig::commands::add_ports_command(app);
   rig::add_analyze_commands(app);
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;

@@ -7,6 +7,8 @@
 
 #include "rig/run/scenario_runner.h"
 #include "rig/scenario/scenario_loader.h"
+#include "rig/serial/firmware_sim_rig.h"
+#include "rig/serial/serial_rig.h"
 #include "rig/sim/sim_rig.h"
 
 namespace rig::commands {
@@ -18,11 +20,24 @@ struct RunArgs {
   std::string results = "results";
   int repetition = 0;
   bool json = false;
+  std::string table_port, imu_port, rig_config;
 };
 
-std::unique_ptr<RigBackend> make_rig(const std::string& kind) {
-  if (kind == "sim") return std::make_unique<sim::SimRig>();
-  throw CLI::ValidationError("--rig", "rig '" + kind + "' is not available in this build (known: sim)");
+std::unique_ptr<RigBackend> make_rig(const RunArgs& a) {
+  if (a.rig == "sim") return std::make_unique<sim::SimRig>();
+  if (a.rig == "serial") {
+    serial::SerialRigOptions o;
+    o.table_port = a.table_port;
+    o.imu_port = a.imu_port;
+    o.rig_config = a.rig_config;
+    return std::make_unique<serial::SerialRig>(o);
+  }
+  if (a.rig == "firmware-sim") {
+    serial::FirmwareSimOptions o;
+    o.rig_config = a.rig_config;
+    return std::make_unique<serial::FirmwareSimRig>(o);
+  }
+  throw CLI::ValidationError("--rig", "unknown rig '" + a.rig + "' (known: sim, firmware-sim, serial)");
 }
 
 int run(const RunArgs& a) {
@@ -31,7 +46,7 @@ int run(const RunArgs& a) {
     for (const auto& d : loaded.errors()) std::cerr << d.to_string() << "\n";
     return 2;
   }
-  auto rig = make_rig(a.rig);
+  auto rig = make_rig(a);
   run::RunOptions opt;
   opt.results_dir = a.results;
   const run::RunResult r = run::run_scenario(loaded.value(), *rig, a.repetition, opt);
@@ -62,7 +77,10 @@ void add_run_command(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   auto* cmd = app.add_subcommand("run", "run one scenario on a rig and score it");
   cmd->add_option("file", args->file, "scenario YAML")->required();
-  cmd->add_option("--rig", args->rig, "sim (firmware-sim and serial: see docs)");
+  cmd->add_option("--rig", args->rig, "sim, firmware-sim or serial (docs/serial.md)")->capture_default_str();
+  cmd->add_option("--table-port", args->table_port, "serial rig: table controller port, a path or a USB serial number");
+  cmd->add_option("--imu-port", args->imu_port, "serial rig: IMU streamer port, a path or a USB serial number");
+  cmd->add_option("--rig-config", args->rig_config, "rig config YAML: ports and axis mechanics (docs/serial.md)");
   cmd->add_option("--results", args->results, "folder of run folders")->capture_default_str();
   cmd->add_option("--repetition", args->repetition, "repetition index: seed = scenario seed + K");
   cmd->add_flag("--json", args->json, "print the run record on standard output");

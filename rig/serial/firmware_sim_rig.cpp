@@ -1,0 +1,213 @@
+#include "rig/serial/firmware_sim_rig.h"
+
+#include <fcntl.h>
+#include <fmt/core.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+extern char** environ;
+
+namespace rig::serial {
+
+namespace fs = std::filesystem;
+
+namespace {
+fs::path self_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::current_path() : exe.parent_path();
+}
+
+/// The emulator child: terminated (SIGTERM, then SIGKILL after 2 s) when it goes out of scope.
+class Child {
+ public:
+  Child(const std::vector<std::string>& argv) {
+    int fds[2];
+    if (pipe(fds) != 0) throw RigError("cannot create a pipe for the emulator");
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_addclose(&fa, fds[0]);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    const int rc = posix_spawn(&pid_, argv[0].c_str(), &fa, nullptr, args.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    close(fds[1]);
+    if (rc != 0) {
+      close(fds[0]);
+      throw RigError(fmt::format("cannot start the emulator {}: {}", argv[0], std::strerror(rc)));
+    }
+    out_ = fds[0];
+  }
+  ~Child() { stop(); }
+  /// The first line on its standard output, waiting at most timeout_s.
+  std::string first_line(double timeout_s) {
+    std::string line;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (line.find('\n') == std::string::npos) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now()).count();
+      if (left <= 0) throw RigError(fmt::format("the emulator printed no port line within {:.0f} s (got '{}')", timeout_s, line));
+      pollfd p{out_, POLLIN, 0};
+      if (poll(&p, 1, static_cast<int>(left)) <= 0) continue;
+      char buf[256];
+      const ssize_t n = read(out_, buf, sizeof buf);
+      if (n <= 0) {
+        int status = 0;
+        waitpid(pid_, &status, WNOHANG);
+        throw RigError(fmt::format("the emulator exited before printing its ports (output so far: '{}')", line));
+      }
+      line.append(buf, static_cast<std::size_t>(n));
+    }
+    return line.substr(0, line.find('\n'));
+  }
+  void stop() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    int status = 0;
+    for (int i = 0; i < 200; ++i) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, &status, 0);
+      pid_ = -1;
+    }
+    if (out_ >= 0) close(out_), out_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int out_ = -1;
+};
+}  // namespace
+
+std::pair<std::string, std::string> parse_emulator_ports(const std::string& line) {
+  try {
+    const auto j = nlohmann::json::parse(line);
+    return {j.at("table_port").get<std::string>(), j.at("imu_port").get<std::string>()};
+  } catch (const std::exception& e) {
+    throw RigError(fmt::format("the emulator's first line is not {{\"table_port\":...,\"imu_port\":...}}: '{}' ({})", line, e.what()));
+  }
+}
+
+fs::path FirmwareSimRig::find_emulator() const {
+  std::vector<fs::path> tried;
+  if (!o_.emulator.empty()) tried.push_back(o_.emulator);
+  if (const char* e = std::getenv("RIG_FIRMWARE_SIM")) tried.emplace_back(e);
+  tried.push_back(self_dir() / "rig-firmware-sim");
+  tried.push_back(self_dir() / "firmware" / "rig-firmware-sim");
+  for (const auto& p : tried)
+    if (fs::exists(p)) return p;
+  std::string list;
+  for (const auto& p : tried) list += " " + p.string();
+  throw RigError("rig-firmware-sim not found (tried:" + list + "); build it (see docs/serial.md) or set RIG_FIRMWARE_SIM");
+}
+
+fs::path FirmwareSimRig::find_elf(const std::string& name) const {
+  std::vector<fs::path> dirs;
+  if (!o_.firmware_dir.empty()) dirs.push_back(o_.firmware_dir);
+  if (const char* e = std::getenv("RIG_FIRMWARE_DIR")) dirs.emplace_back(e);
+  const fs::path d = self_dir();
+  for (const auto& rel : std::vector<std::string>{"firmware", "../firmware", "firmware/" + name, "../firmware/" + name}) dirs.push_back(d / rel);
+  dirs.push_back(d);
+  for (const auto& dir : dirs)
+    if (fs::exists(dir / (name + ".elf"))) return dir / (name + ".elf");
+  std::string list;
+  for (const auto& p : dirs) list += " " + (p / (name + ".elf")).string();
+  throw RigError(name + ".elf not found (tried:" + list + "); configure with -DBUILD_FIRMWARE=ON or set RIG_FIRMWARE_DIR");
+}
+
+std::vector<hikz::MotionState> read_truth_csv(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw RigError(fmt::format("{}: cannot read the emulator's truth file", file.string()));
+  std::string header;
+  std::getline(in, header);
+  std::map<std::string, std::size_t> col;
+  {
+    std::stringstream ss(header);
+    std::string name;
+    for (std::size_t i = 0; std::getline(ss, name, ','); ++i) {
+      while (!name.empty() && (name.back() == '\r' || name.back() == ' ')) name.pop_back();
+      col[name] = i;
+    }
+  }
+  const std::string tcol = col.count("t") ? "t" : "t_s";
+  if (!col.count(tcol) || !col.count("px")) throw RigError(fmt::format("{}:1:1: error: the truth file needs columns t and px", file.string()));
+  std::vector<hikz::MotionState> out;
+  std::string line;
+  for (int ln = 2; std::getline(in, line); ++ln) {
+    if (line.empty()) continue;
+    std::vector<double> v;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) {
+      try {
+        v.push_back(std::stod(cell));
+      } catch (const std::exception&) {
+        throw RigError(fmt::format("{}:{}:{}: error: '{}' is not a number", file.string(), ln, v.size() + 1, cell));
+      }
+    }
+    auto get = [&](const char* name, double def) {
+      const auto it = col.find(name);
+      return it != col.end() && it->second < v.size() ? v[it->second] : def;
+    };
+    hikz::MotionState m;
+    m.t_s = get(tcol.c_str(), 0.0);
+    m.p_n = {get("px", 0), get("py", 0), get("pz", 0)};
+    m.v_n = {get("vx", 0), get("vy", 0), get("vz", 0)};
+    m.a_n = {get("ax", 0), get("ay", 0), get("az", 0)};
+    m.q_nb = hikz::Quat(get("qw", 1), get("qx", 0), get("qy", 0), get("qz", 0)).normalized();
+    out.push_back(m);
+  }
+  return out;
+}
+
+RunRecording FirmwareSimRig::execute(const scenario::Scenario& sc, std::uint64_t seed) {
+  const fs::path emu = find_emulator();
+  const fs::path table_elf = find_elf("table_controller"), imu_elf = find_elf("imu_streamer");
+  if (sc.file.empty()) throw RigError("the firmware-sim rig passes the scenario file to the emulator: load it from a file");
+  const fs::path truth = fs::temp_directory_path() / fmt::format("rig-truth-{}-{}.csv", getpid(), seed);
+  const std::vector<std::string> argv{emu.string(), "--table-elf", table_elf.string(), "--imu-elf", imu_elf.string(),
+                                      "--scenario", sc.file, "--seed", std::to_string(seed), "--truth-out", truth.string()};
+  Child child(argv);
+  const auto [table_port, imu_port] = parse_emulator_ports(child.first_line(o_.startup_timeout_s));
+  SerialRigOptions so;
+  so.kind = kind();
+  so.table_port = table_port;
+  so.imu_port = imu_port;
+  so.rig_config = o_.rig_config;
+  if (sc.tables.shaker.present) {
+    so.shaker_truth = [&child, truth] {
+      child.stop();  // the emulator writes and closes its truth file when it ends
+      std::error_code ec;
+      if (!fs::exists(truth, ec)) return std::vector<hikz::MotionState>{};
+      auto t = read_truth_csv(truth);
+      fs::remove(truth, ec);
+      return t;
+    };
+  }
+  std::string cmd;
+  for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
+  so.extra_info["emulator"] = cmd;
+  SerialRig rig(so);
+  return rig.execute(sc, seed);
+}
+
+}  // namespace rig::serial

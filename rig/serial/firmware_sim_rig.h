@@ -1,0 +1,42 @@
+#pragma once
+// The `firmware-sim` rig: the real firmware ELFs in the simavr emulator process
+// `rig-firmware-sim`, whose UARTs are ptys; the host talks to them with the serial rig exactly
+// as to hardware. The shaker's truth is the emulator's --truth-out file (the simulated motion
+// of the IMU on the structure), placed on the host time base with the table's clock fit.
+#include <filesystem>
+#include <string>
+
+#include "rig/serial/serial_rig.h"
+
+namespace rig::serial {
+
+struct FirmwareSimOptions {
+  std::filesystem::path emulator;     ///< empty: $RIG_FIRMWARE_SIM, else next to the rig binary
+  std::filesystem::path firmware_dir; ///< empty: $RIG_FIRMWARE_DIR, else the build tree
+  std::string rig_config;             ///< optional, as for the serial rig
+  double startup_timeout_s = 10.0;    ///< bound on waiting for the emulator's JSON line
+};
+
+class FirmwareSimRig final : public RigBackend {
+ public:
+  explicit FirmwareSimRig(FirmwareSimOptions o = {}) : o_(std::move(o)) {}
+  std::string kind() const override { return "firmware-sim"; }
+  RunRecording execute(const scenario::Scenario& scenario, std::uint64_t seed) override;
+
+  /// Where the emulator and the ELFs are looked for; throws RigError listing every place tried.
+  std::filesystem::path find_emulator() const;
+  std::filesystem::path find_elf(const std::string& name) const;
+
+ private:
+  FirmwareSimOptions o_;
+};
+
+/// {"table_port":"/dev/pts/N","imu_port":"/dev/pts/M"} -> the two paths. Throws RigError
+/// quoting the line when it is not that.
+std::pair<std::string, std::string> parse_emulator_ports(const std::string& line);
+
+/// Reads a truth CSV (columns t, px, py, pz, vx, vy, vz, ax, ay, az, qw, qx, qy, qz as
+/// run_writer's truth.csv; extra columns ignored; missing v/a/q columns are zero/identity).
+std::vector<hikz::MotionState> read_truth_csv(const std::filesystem::path& file);
+
+}  // namespace rig::serial

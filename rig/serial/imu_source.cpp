@@ -1,0 +1,95 @@
+#include "rig/serial/imu_source.h"
+
+#include <fmt/core.h>
+
+#include "protocols/command_line.h"
+
+namespace rig::serial {
+
+namespace mpu = protocols::mpu9250;
+
+ImuSource::ImuSource(DeviceLink& link, ImuStreamSettings s) : link_(link), s_(s) {
+  link_.on_frame = [this, alive = alive_](const protocols::Frame& f, double t) {
+    if (*alive) on_frame(f, t);
+  };
+}
+
+ImuSource::~ImuSource() {
+  *alive_ = false;
+  link_.on_frame = nullptr;
+}
+
+void ImuSource::on_frame(const protocols::Frame& f, double) {
+  if (const auto s = protocols::decode_imu_sample(f)) {
+    if (last_index_) index_gaps_ += static_cast<std::uint16_t>(s->sample_index - *last_index_ - 1);
+    last_index_ = s->sample_index;
+    imu_.push_back({link_.clock().unwrap_stream(s->t_us), s->regs});
+  } else if (const auto m = protocols::decode_mag_sample(f)) {
+    mag_.push_back({link_.clock().unwrap_stream(m->t_us), m->regs});
+  } else if (const auto c = protocols::decode_imu_config(f)) {
+    config_ = *c;
+    ++config_frames_;
+  }
+}
+
+void ImuSource::configure() {
+  auto expect_config = [&](const char* verb, std::vector<std::int32_t> args) {
+    const int before = config_frames_;
+    const auto ack = link_.command(verb, args);
+    if (ack.code != RIG_CODE_OK)
+      throw LinkError(fmt::format("{}: {} refused with {}", link_.where(), verb, protocols::code_name(ack.code)));
+    if (!link_.run_until([&] { return config_frames_ > before; }, link_.now_s() + 0.5))
+      throw LinkError(fmt::format("{}: no IMU_CONFIG frame after {}", link_.where(), verb));
+  };
+  expect_config("IMUCFG", {static_cast<int>(s_.accel_fs), static_cast<int>(s_.gyro_fs), s_.dlpf_cfg, s_.smplrt_div});
+  expect_config("MAGCFG", {s_.mag_mode, s_.mag_bits});
+  const auto& c = *config_;
+  if (c.accel_fs != static_cast<int>(s_.accel_fs) || c.gyro_fs != static_cast<int>(s_.gyro_fs))
+    throw LinkError(fmt::format("{}: the chip reports ranges accel_fs {} gyro_fs {}, asked for {} and {}", link_.where(), c.accel_fs,
+                                c.gyro_fs, static_cast<int>(s_.accel_fs), static_cast<int>(s_.gyro_fs)));
+  if (c.who_am_i != 0x71 && c.who_am_i != 0x73)
+    throw LinkError(fmt::format("{}: WHO_AM_I 0x{:02X} is not an MPU-9250 (0x71)", link_.where(), c.who_am_i));
+  if (c.ak_wia != 0x48) throw LinkError(fmt::format("{}: AK8963 WIA 0x{:02X}, expected 0x48", link_.where(), c.ak_wia));
+}
+
+void ImuSource::start() {
+  const std::vector<std::int32_t> on{1};
+  const auto ack = link_.command("STREAM", on);
+  if (ack.code != RIG_CODE_OK) throw LinkError(fmt::format("{}: STREAM 1 refused with {}", link_.where(), protocols::code_name(ack.code)));
+}
+
+void ImuSource::stop(bool quiet) {
+  try {
+    const std::vector<std::int32_t> off{0};
+    link_.command("STREAM", off);
+  } catch (const std::exception&) {
+    if (!quiet) throw;
+  }
+}
+
+Recording ImuSource::recording(double t0_s) const {
+  devices::Mpu9250Config dc;
+  dc.accel_full_scale = s_.accel_fs;
+  dc.gyro_full_scale = s_.gyro_fs;
+  if (config_) dc.asa = config_->asa;
+  dc.mount = s_.mount;
+  const devices::Mpu9250Decoder dec(dc);
+  Recording r;
+  const auto& clock = link_.clock();
+  double last = -1e300;
+  for (const auto& s : imu_) {
+    const double t = clock.to_host_s_unwrapped(s.ticks) - t0_s;
+    if (t < 0.0 || t <= last) continue;  // before the run, or not increasing
+    r.imu.push_back(dec.decode_imu(s.regs, t));
+    last = t;
+  }
+  for (const auto& m : mag_) {
+    const double t = clock.to_host_s_unwrapped(m.ticks) - t0_s;
+    if (t < 0.0) continue;
+    const auto d = dec.decode_mag(m.regs, t);
+    if (d.status == mpu::MagStatus::kOk) r.mag.push_back(d.sample);
+  }
+  return r;
+}
+
+}  // namespace rig::serial

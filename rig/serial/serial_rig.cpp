@@ -1,0 +1,429 @@
+#include "rig/serial/serial_rig.h"
+
+#include <fmt/core.h>
+
+#include <boost/asio/signal_set.hpp>
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <type_traits>
+#include <variant>
+
+#include "hikz/rotation.h"
+#include "protocols/command_line.h"
+#include "rig/io/ground_motion.h"
+#include "rig/serial/port_list.h"
+#include "rig/serial/table_driver.h"
+#include "rig/sim/trajectory.h"
+
+namespace rig::serial {
+
+namespace {
+using hikz::Vec3;
+using sim::MotionProfile;
+using sim::ProfileShape;
+
+std::string where(const scenario::Step& st, std::size_t i) {
+  std::string w = st.where.file.empty() ? "" : fmt::format("{}:{}:{}: ", st.where.file, st.where.line, st.where.column);
+  return w + fmt::format("step {}{}", i + 1, st.label.empty() ? "" : " '" + st.label + "'");
+}
+
+const AxisMechanics& need(const std::optional<AxisMechanics>& a, const std::string& what, const std::string& w) {
+  if (!a) throw RigError(fmt::format("{}: needs the {} axis, which the rig config does not have", w, what));
+  return *a;
+}
+
+const std::optional<AxisMechanics>& linear_axis(const RigConfig& c, scenario::LinearAxis a) {
+  if (a == scenario::LinearAxis::kY) return c.linear_y;
+  if (a == scenario::LinearAxis::kZ) {
+    static const std::optional<AxisMechanics> none;
+    return none;
+  }
+  return c.linear_x;
+}
+
+/// What one step did on the table, for the truth.
+struct Executed {
+  std::size_t step = 0;
+  std::vector<MotionReport> reports;  ///< in axis order of the step (move, then turn)
+  double rest_start_s = 0, rest_end_s = 0;
+  std::vector<std::int16_t> playback;  ///< positions relative to the start, steps
+  std::int32_t playback_dt_us = 0;
+};
+
+/// The commanded profile's shape stretched to the reported START..DONE: time scale k keeps the
+/// distance with v/k and a/k^2.
+double time_scale(double distance, double v, double a, double measured_s) {
+  const MotionProfile p(distance, v, a, ProfileShape::kTrapezoidal);
+  if (p.duration() <= 0 || measured_s <= 0) return 1.0;
+  return measured_s / p.duration();
+}
+
+std::vector<hikz::MotionState> sampled_playback(const std::vector<std::int16_t>& pos, double dt_s, double steps_per_m, const Vec3& dir) {
+  std::vector<hikz::MotionState> out;
+  const std::size_t n = pos.size();
+  out.reserve(n + 1);
+  auto x = [&](std::ptrdiff_t i) {
+    if (i < 0) return 0.0;
+    if (i >= static_cast<std::ptrdiff_t>(n)) return pos.empty() ? 0.0 : pos.back() / steps_per_m;
+    return pos[static_cast<std::size_t>(i)] / steps_per_m;
+  };
+  // sample 0 is the starting rest at 0; sample i + 1 is position i (linear interpolation)
+  for (std::ptrdiff_t i = -1; i < static_cast<std::ptrdiff_t>(n); ++i) {
+    hikz::MotionState m;
+    m.t_s = static_cast<double>(i + 1) * dt_s;
+    m.p_n = dir * x(i);
+    const bool edge = i < 0 || i + 1 >= static_cast<std::ptrdiff_t>(n);
+    m.v_n = edge ? Vec3::Zero() : Vec3(dir * ((x(i + 1) - x(i - 1)) / (2 * dt_s)));
+    m.a_n = edge ? Vec3::Zero() : Vec3(dir * ((x(i + 1) - 2 * x(i) + x(i - 1)) / (dt_s * dt_s)));
+    out.push_back(m);
+  }
+  return out;
+}
+/// The part of a device-clock truth series inside [start_s, end_s] of the recording, mapped to
+/// host time, resampled evenly at its own mean interval and made relative to its first sample.
+std::vector<hikz::MotionState> window_of(const std::vector<hikz::MotionState>& all, double start_s, double end_s,
+                                         const protocols::ClockSync& clock, double t0) {
+  std::vector<hikz::MotionState> in;
+  for (const auto& m : all) {
+    hikz::MotionState h = m;
+    h.t_s = clock.to_host_s_unwrapped(static_cast<std::int64_t>(std::llround(m.t_s * 1e6))) - t0;
+    if (h.t_s >= start_s && h.t_s <= end_s) in.push_back(h);
+  }
+  if (in.size() < 2) return {};
+  const double dt = (in.back().t_s - in.front().t_s) / static_cast<double>(in.size() - 1);
+  std::vector<hikz::MotionState> out;
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const double t = in.front().t_s + dt * static_cast<double>(k);
+    while (j + 2 < in.size() && in[j + 1].t_s < t) ++j;
+    const double u = std::clamp((t - in[j].t_s) / std::max(1e-12, in[j + 1].t_s - in[j].t_s), 0.0, 1.0);
+    hikz::MotionState m = in[j];
+    m.p_n = in[j].p_n + u * (in[j + 1].p_n - in[j].p_n) - in.front().p_n;
+    m.v_n = in[j].v_n + u * (in[j + 1].v_n - in[j].v_n);
+    m.a_n = in[j].a_n + u * (in[j + 1].a_n - in[j].a_n);
+    m.t_s = dt * static_cast<double>(k);
+    out.push_back(m);
+  }
+  return out;
+}
+}  // namespace
+
+void describe_link(const DeviceLink& link, const std::string& p, std::map<std::string, std::string>& info) {
+  const auto& h = link.hello();
+  info[p + ".port"] = link.port();
+  info[p + ".firmware"] = fmt::format("{} {}.{}.{}", h.name, h.fw_major, h.fw_minor, h.fw_patch);
+  info[p + ".protocol"] = protocols::protocol_version_string(h.protocol_version);
+  info[p + ".config_crc"] = fmt::format("0x{:04X}", h.config_crc);
+  const LinkStats s = link.stats();
+  info[p + ".link"] = fmt::format(
+      "frames {} bytes_in {} bytes_out {} crc_errors {} bad_length {} lost {} duplicates {} lines {} retransmissions {} naks {} "
+      "ack_timeouts {}",
+      s.frames, s.bytes_in, s.bytes_out, s.crc_errors, s.bad_length, s.lost, s.duplicates, s.lines, s.retransmissions, s.naks, s.timeouts);
+  if (const auto f = link.clock().fit())
+    info[p + ".clock"] = fmt::format("offset_s {:.6f} drift_ppm {:.2f} residual_us {:.1f} min_rtt_us {:.0f} pairs {}", f->offset_s,
+                                     f->drift * 1e6, f->residual_s * 1e6, f->min_rtt_s * 1e6, f->pairs);
+}
+
+void SerialRig::check_scenario(const scenario::Scenario& sc, const RigConfig& c) {
+  for (std::size_t i = 0; i < sc.steps.size(); ++i) {
+    const auto& st = sc.steps[i];
+    const std::string w = where(st, i);
+    std::visit(
+        [&](const auto& a) {
+          using T = std::decay_t<decltype(a)>;
+          if constexpr (std::is_same_v<T, scenario::TiltStep>) {
+            throw RigError(w + ": tilt is not supported on the serial rig: the table controller drives no tilt stage "
+                               "(tilt the IMU by hand with a wedge and use the mount's rpy_deg instead)");
+          } else if constexpr (std::is_same_v<T, scenario::MoveStep>) {
+            need(linear_axis(c, a.axis), "linear", w);
+          } else if constexpr (std::is_same_v<T, scenario::TurnStep>) {
+            need(c.rotary, "rotary", w);
+          } else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>) {
+            need(linear_axis(c, a.move.axis), "linear", w);
+            need(c.rotary, "rotary", w);
+          } else if constexpr (std::is_same_v<T, scenario::SineStep>) {
+            if (!c.shaker && !c.linear_x) throw RigError(w + ": a sine needs the shaker or the linear x axis");
+            if (std::abs(a.cycles - std::round(a.cycles)) > 1e-9)
+              throw RigError(fmt::format("{}: SINE runs whole cycles; {} is not an integer", w, a.cycles));
+          } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
+            need(c.shaker, "shaker", w);
+          }
+        },
+        st.action);
+  }
+}
+
+RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*seed: the hardware has its own noise*/) {
+  RigConfig cfg = o_.rig_config.empty() ? RigConfig{} : load_rig_config(o_.rig_config);
+  complete_from_scenario(cfg, sc);
+  if (!o_.table_port.empty()) cfg.table_port = o_.table_port;
+  if (!o_.imu_port.empty()) cfg.imu_port = o_.imu_port;
+  if (cfg.table_port.empty() || cfg.imu_port.empty())
+    throw RigError("the serial rig needs --table-port and --imu-port (paths or USB serial numbers) or a --rig-config naming them");
+  check_scenario(sc, cfg);
+  const std::string table_port = resolve_port(cfg.table_port), imu_port = resolve_port(cfg.imu_port);
+
+  std::vector<AxisMechanics> axes;
+  for (const auto* a : {&cfg.shaker, &cfg.linear_x, &cfg.linear_y, &cfg.rotary}) {
+    if (!*a) continue;
+    bool dup = false;
+    for (const auto& b : axes) dup |= b.device_axis == (*a)->device_axis;
+    if (!dup) axes.push_back(**a);
+  }
+
+  boost::asio::io_context io;
+  const auto epoch = SteadyClock::now();
+  DeviceLink table_link(io, table_port, "table", epoch, o_.link);
+  DeviceLink imu_link(io, imu_port, "imu", epoch, o_.link);
+  bool interrupted = false;
+  boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code& ec, int) {
+    if (!ec) interrupted = true;
+  });
+  table_link.set_interrupt_flag(&interrupted);
+  imu_link.set_interrupt_flag(&interrupted);
+
+  ImuStreamSettings iss;
+  if (auto fs = protocols::mpu9250::accel_full_scale_from_range_g(sc.imu.accel_range_g)) iss.accel_fs = *fs;
+  if (auto fs = protocols::mpu9250::gyro_full_scale_from_range_dps(sc.imu.gyro_range_dps)) iss.gyro_fs = *fs;
+  iss.dlpf_cfg = static_cast<std::uint8_t>(sc.imu.dlpf_config);
+  iss.smplrt_div = static_cast<std::uint8_t>(std::lround(1000.0 / sc.imu.rate_hz) - 1);
+  iss.mag_mode = sc.imu.mag_rate_hz > 50 ? 6 : 2;
+
+  std::vector<Executed> done;
+  RunRecording out;
+  out.rig_kind = kind();
+  double t0 = 0.0;
+  std::optional<TableDriver> table;
+  std::optional<ImuSource> imu;
+  bool opened_table = false;
+  try {
+    table_link.open();
+    opened_table = true;
+    imu_link.open();
+    table_link.handshake();
+    imu_link.handshake();
+    table.emplace(table_link, axes);
+    imu.emplace(imu_link, iss);
+    table->configure();
+    imu->configure();
+    imu->start();
+    t0 = table_link.now_s();
+    for (std::size_t i = 0; i < sc.steps.size(); ++i) {
+      const auto& st = sc.steps[i];
+      Executed ex;
+      ex.step = i;
+      StepRecord rec;
+      rec.label = st.label;
+      std::visit(
+          [&](const auto& a) {
+            using T = std::decay_t<decltype(a)>;
+            auto move_cmd = [&](const AxisMechanics& ax, double distance, double v, double acc) {
+              const std::int32_t target = table->position_steps(ax.device_axis) + ax.to_steps(distance);
+              return table->move(ax.device_axis, target, std::max(1, ax.to_steps(v)), std::max(1, ax.to_steps(acc)));
+            };
+            if constexpr (std::is_same_v<T, scenario::RestStep>) {
+              rec.kind = "rest";
+              ex.rest_start_s = table_link.now_s();
+              table->idle(a.duration_s);
+              ex.rest_end_s = table_link.now_s();
+            } else if constexpr (std::is_same_v<T, scenario::MoveStep>) {
+              rec.kind = "move";
+              rec.commanded["distance_m"] = a.distance_m;
+              const auto& ax = *linear_axis(cfg, a.axis);
+              const auto c = move_cmd(ax, a.distance_m, a.speed_mps, a.accel_mps2);
+              const MotionProfile p(a.distance_m, a.speed_mps, a.accel_mps2, ProfileShape::kTrapezoidal);
+              ex.reports = table->wait_done({c}, p.duration());
+            } else if constexpr (std::is_same_v<T, scenario::TurnStep>) {
+              rec.kind = "turn";
+              rec.commanded["angle_rad"] = a.angle_rad;
+              const auto c = move_cmd(*cfg.rotary, a.angle_rad, a.rate_radps, a.accel_radps2);
+              const MotionProfile p(a.angle_rad, a.rate_radps, a.accel_radps2, ProfileShape::kTrapezoidal);
+              ex.reports = table->wait_done({c}, p.duration());
+            } else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>) {
+              rec.kind = "move_turn";
+              rec.commanded["distance_m"] = a.move.distance_m;
+              rec.commanded["angle_rad"] = a.turn.angle_rad;
+              const auto c1 = move_cmd(*linear_axis(cfg, a.move.axis), a.move.distance_m, a.move.speed_mps, a.move.accel_mps2);
+              const auto c2 = move_cmd(*cfg.rotary, a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2);
+              const double d = std::max(MotionProfile(a.move.distance_m, a.move.speed_mps, a.move.accel_mps2, ProfileShape::kTrapezoidal).duration(),
+                                        MotionProfile(a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2, ProfileShape::kTrapezoidal).duration());
+              ex.reports = table->wait_done({c1, c2}, d);
+            } else if constexpr (std::is_same_v<T, scenario::SineStep>) {
+              rec.kind = "sine";
+              rec.commanded["frequency_hz"] = a.frequency_hz;
+              rec.commanded["stroke_m"] = a.stroke_m;
+              const auto& ax = cfg.shaker ? *cfg.shaker : *cfg.linear_x;
+              const auto c = table->sine(ax.device_axis, static_cast<std::int32_t>(std::lround(a.frequency_hz * 1000.0)),
+                                         ax.to_steps(a.stroke_m / 2.0), static_cast<std::int32_t>(std::lround(a.cycles)),
+                                         static_cast<std::int32_t>(std::lround(a.ramp_s * 1000.0)));
+              ex.reports = table->wait_done({c}, a.cycles / a.frequency_hz);
+            } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
+              rec.kind = "playback";
+              io::GroundMotionCsvOptions csv;
+              csv.accel_column = a.column;
+              csv.unit = a.unit == "g" ? io::AccelUnit::kG : io::AccelUnit::kMetresPerSecond2;
+              auto record = io::read_ground_motion(a.file, csv);
+              if (!record) throw RigError(record.error().to_string());
+              io::TableCommandSettings cs;
+              cs.stroke_m = a.scale_to_stroke_m;
+              cs.highpass_hz = a.highpass_hz;
+              cs.duration_s = a.duration_s;
+              auto command = io::to_table_command(record.value(), cs);
+              if (!command) throw RigError(command.error().to_string());
+              rec.commanded["stroke_m"] = command.value().peak_to_peak_m;
+              const auto& cmd = command.value();
+              const auto& ax = *cfg.shaker;
+              std::vector<std::int16_t> pos;
+              for (double x : cmd.x_m) {
+                const double s = std::round((x - cmd.x_m.front()) * ax.steps_per_unit);
+                if (std::abs(s) > 32767) throw RigError(where(st, i) + ": playback position beyond the int16 step range of PDATA");
+                pos.push_back(static_cast<std::int16_t>(s));
+              }
+              ex.playback = pos;
+              ex.playback_dt_us = static_cast<std::int32_t>(std::lround(cmd.dt_s * 1e6));
+              const auto c = table->play(ax.device_axis, ex.playback_dt_us, pos);
+              ex.reports = table->wait_done({c}, cmd.duration_s());
+            }
+          },
+          st.action);
+      out.steps.push_back(rec);
+      done.push_back(std::move(ex));
+    }
+    table_link.query_clock();
+    imu_link.query_clock();
+    table_link.run_until([&] { return false; }, table_link.now_s() + 0.05);
+    imu->stop();
+    const std::vector<std::int32_t> off{0};
+    table_link.command("ENABLE", off);
+  } catch (const std::exception& e) {
+    // Bring the tables to a safe stop first, then report. The ESTOP byte goes out even when
+    // the line protocol is lost: it needs no ACK.
+    if (opened_table) {
+      try {
+        if (table) table->estop();
+        else table_link.realtime_flush(RIG_RT_ESTOP);
+      } catch (...) {
+      }
+    }
+    if (imu) imu->stop(true);
+    throw RigError(std::string(e.what()) + " (ESTOP sent to the table; the run is abandoned)");
+  }
+  table_link.close();
+  imu_link.close();
+
+  // ---- the recording on the host time base, t0 = the first step's start
+  out.data = imu->recording(t0);
+  for (auto& ex : done) {
+    table->finalize_times(ex.reports);
+  }
+  std::vector<hikz::MotionState> device_truth;
+  if (o_.shaker_truth) device_truth = o_.shaker_truth();
+  const double heading = sc.mount.table_heading_rad;
+  const hikz::Quat q_heading(Eigen::AngleAxisd(heading, Vec3::UnitZ()));
+  sim::Trajectory traj(hikz::quat_from_euler(sc.mount.rpy_rad), heading);
+  auto rest_until = [&](double t) {
+    if (t - traj.duration() > 1e-6) traj.rest(t - traj.duration(), "rest");
+  };
+  for (std::size_t k = 0; k < done.size(); ++k) {
+    auto& ex = done[k];
+    auto& rec = out.steps[k];
+    const auto& st = sc.steps[ex.step];
+    if (ex.reports.empty()) {
+      rec.start_s = ex.rest_start_s - t0;
+      rec.end_s = ex.rest_end_s - t0;
+      continue;
+    }
+    double start = 1e300, end = -1e300;
+    for (const auto& r : ex.reports) start = std::min(start, r.start_host_s - t0), end = std::max(end, r.done_host_s - t0);
+    rec.start_s = start;
+    rec.end_s = end;
+    rest_until(start);
+    auto executed_units = [&](const MotionReport& r, const AxisMechanics& ax) {
+      return ax.to_units(static_cast<std::int64_t>(r.done->position_steps) - r.start_position_steps);
+    };
+    auto measured = [&](const MotionReport& r) { return r.done_host_s - r.start_host_s; };
+    std::visit(
+        [&](const auto& a) {
+          using T = std::decay_t<decltype(a)>;
+          if constexpr (std::is_same_v<T, scenario::MoveStep>) {
+            const auto& r = ex.reports[0];
+            const double d = executed_units(r, *linear_axis(cfg, a.axis));
+            rec.executed["distance_m"] = d;
+            rec.executed["step_count"] = r.done->step_count;
+            const double kk = time_scale(d, a.speed_mps, a.accel_mps2, measured(r));
+            const Vec3 dir = a.axis == scenario::LinearAxis::kY ? Vec3::UnitY() : Vec3::UnitX();
+            traj.move(q_heading * dir, d, a.speed_mps / kk, a.accel_mps2 / (kk * kk), ProfileShape::kTrapezoidal, st.label);
+          } else if constexpr (std::is_same_v<T, scenario::TurnStep>) {
+            const auto& r = ex.reports[0];
+            const double ang = executed_units(r, *cfg.rotary);
+            rec.executed["angle_rad"] = ang;
+            rec.executed["step_count"] = r.done->step_count;
+            const double kk = time_scale(ang, a.rate_radps, a.accel_radps2, measured(r));
+            traj.turn(ang, a.rate_radps / kk, a.accel_radps2 / (kk * kk), ProfileShape::kTrapezoidal, st.label);
+          } else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>) {
+            const double d = executed_units(ex.reports[0], *linear_axis(cfg, a.move.axis));
+            const double ang = executed_units(ex.reports[1], *cfg.rotary);
+            rec.executed["distance_m"] = d;
+            rec.executed["angle_rad"] = ang;
+            const double k1 = time_scale(d, a.move.speed_mps, a.move.accel_mps2, measured(ex.reports[0]));
+            const double k2 = time_scale(ang, a.turn.rate_radps, a.turn.accel_radps2, measured(ex.reports[1]));
+            const Vec3 dir = a.move.axis == scenario::LinearAxis::kY ? Vec3::UnitY() : Vec3::UnitX();
+            traj.move_turn(q_heading * dir, d, a.move.speed_mps / k1, a.move.accel_mps2 / (k1 * k1), ang, a.turn.rate_radps / k2,
+                           a.turn.accel_radps2 / (k2 * k2), ProfileShape::kTrapezoidal, st.label);
+          } else if constexpr (std::is_same_v<T, scenario::SineStep>) {
+            const auto& r = ex.reports[0];
+            const auto& ax = cfg.shaker ? *cfg.shaker : *cfg.linear_x;
+            rec.executed["step_count"] = r.done->step_count;
+            rec.executed["final_offset_m"] = executed_units(r, ax);
+            std::vector<hikz::MotionState> s;
+            if (!device_truth.empty()) s = window_of(device_truth, start, end, table_link.clock(), t0);
+            if (s.size() >= 2) {
+              double lo = 1e300, hi = -1e300;
+              for (const auto& m : s) lo = std::min(lo, m.p_n.x()), hi = std::max(hi, m.p_n.x());
+              rec.executed["stroke_m"] = hi - lo;
+              traj.sampled(std::move(s), st.label);
+            } else {
+              rec.executed["stroke_m"] = 2.0 * ax.to_units(ax.to_steps(a.stroke_m / 2.0));
+              traj.sine(q_heading * Vec3::UnitX(), a.frequency_hz, ax.to_units(ax.to_steps(a.stroke_m / 2.0)), std::round(a.cycles), a.ramp_s, st.label);
+            }
+          } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
+            const auto& r = ex.reports[0];
+            rec.executed["step_count"] = r.done->step_count;
+            std::vector<hikz::MotionState> s;
+            if (!device_truth.empty()) s = window_of(device_truth, start, end, table_link.clock(), t0);
+            if (s.size() < 2) s = sampled_playback(ex.playback, ex.playback_dt_us * 1e-6, cfg.shaker->steps_per_unit, q_heading * Vec3::UnitX());
+            double lo = 1e300, hi = -1e300;
+            for (const auto& m : s) lo = std::min(lo, m.p_n.x()), hi = std::max(hi, m.p_n.x());
+            rec.executed["stroke_m"] = hi - lo;
+            traj.sampled(std::move(s), st.label);
+          }
+        },
+        st.action);
+  }
+  const double t_last = out.data.imu.empty() ? 0.0 : out.data.imu.back().t_s;
+  rest_until(t_last + 1e-3);
+  out.data.truth.reserve(out.data.imu.size());
+  for (const auto& s : out.data.imu) {
+    hikz::MotionState m = traj.at(std::min(s.t_s, traj.duration()));
+    m.t_s = s.t_s;
+    out.data.truth.push_back(m);
+  }
+  for (const auto& r : out.steps)
+    if (r.kind == "rest") {
+      out.data.rest = {r.start_s, r.end_s};
+      break;
+    }
+  describe_link(table_link, "table", out.rig_info);
+  describe_link(imu_link, "imu", out.rig_info);
+  out.rig_info["imu.samples"] = std::to_string(imu->imu_samples());
+  out.rig_info["imu.mag_samples"] = std::to_string(imu->mag_samples());
+  out.rig_info["imu.index_gaps"] = std::to_string(imu->index_gaps());
+  if (table->config_crc()) out.rig_info["table.config_ack_crc"] = fmt::format("0x{:04X}", *table->config_crc());
+  if (!cfg.file.empty()) out.rig_info["rig_config"] = cfg.file;
+  for (const auto& [k, v] : o_.extra_info) out.rig_info[k] = v;
+  return out;
+}
+
+}  // namespace rig::serial

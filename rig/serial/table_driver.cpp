@@ -1,0 +1,261 @@
+#include "rig/serial/table_driver.h"
+
+#include <fmt/core.h>
+
+#include <cmath>
+
+#include "protocols/command_line.h"
+
+namespace rig::serial {
+
+using protocols::EventPayload;
+
+std::int32_t AxisMechanics::to_steps(double x) const {
+  const double s = std::round(x * steps_per_unit);
+  if (!(std::abs(s) < 2147483647.0)) throw RigError(fmt::format("{} is beyond the int32 step range of axis {}", x, device_axis));
+  return static_cast<std::int32_t>(s);
+}
+
+TableDriver::TableDriver(DeviceLink& link, std::vector<AxisMechanics> axes, TableDriverSettings s)
+    : link_(link), axes_(std::move(axes)), s_(s), heartbeat_(link.io()) {
+  link_.on_frame = [this, alive = alive_](const protocols::Frame& f, double t) {
+    if (*alive) on_frame(f, t);
+  };
+}
+
+TableDriver::~TableDriver() {
+  *alive_ = false;
+  link_.on_frame = nullptr;
+  heartbeat_.cancel();
+}
+
+const AxisMechanics& TableDriver::axis(int device_axis) const {
+  for (const auto& a : axes_)
+    if (a.device_axis == device_axis) return a;
+  throw RigError(fmt::format("{}: axis {} is not configured", link_.where(), device_axis));
+}
+
+void TableDriver::configure() {
+  for (const auto& a : axes_) {
+    if (a.device_axis < 0 || a.device_axis > 1) throw RigError(fmt::format("axis {}: the controller has axes 0 and 1", a.device_axis));
+    const std::int32_t flags = (a.invert_dir ? 1 : 0) | (a.has_home ? 2 : 0) | (a.has_limits ? 4 : 0);
+    const std::vector<std::int32_t> args{a.device_axis, a.to_steps(a.min), a.to_steps(a.max),
+                                         a.to_steps(a.max_rate), a.to_steps(a.max_accel), flags};
+    const auto ack = link_.command("CONFIG", args);
+    if (ack.code != RIG_CODE_OK)
+      throw LinkError(fmt::format("{}: CONFIG of axis {} refused with {}", link_.where(), a.device_axis, protocols::code_name(ack.code)));
+    config_crc_ = ack.info;
+  }
+  const std::vector<std::int32_t> on{1};
+  const auto ack = link_.command("ENABLE", on);
+  if (ack.code != RIG_CODE_OK) throw LinkError(fmt::format("{}: ENABLE refused with {}", link_.where(), protocols::code_name(ack.code)));
+  const auto st = link_.command("STATUS");
+  if (st.code != RIG_CODE_OK) throw LinkError(fmt::format("{}: STATUS refused with {}", link_.where(), protocols::code_name(st.code)));
+  bool got = false;
+  status_seen_ = &got;
+  link_.run_until([&] { return got; }, link_.now_s() + 0.5);
+  status_seen_ = nullptr;
+  if (!got) throw LinkError(fmt::format("{}: no STATUS frame after STATUS", link_.where()));
+  last_clock_s_ = link_.now_s();
+}
+
+void TableDriver::on_frame(const protocols::Frame& f, double /*t*/) {
+  if (f.type == RIG_FRAME_STATUS) {
+    if (const auto st = protocols::decode_status(f)) {
+      for (std::size_t i = 0; i < 2; ++i) positions_[i] = st->axes[i].position_steps;
+      if (status_seen_) *status_seen_ = true;
+    }
+    return;
+  }
+  if (f.type != RIG_FRAME_EVENT) return;
+  const auto e = protocols::decode_event(f);
+  if (!e) return;
+  if (e->event == RIG_EVENT_ALARM) {
+    alarm_ = *e;
+    return;
+  }
+  const auto it = motions_.find(e->cmd_seq);
+  if (it == motions_.end()) return;
+  MotionReport& m = it->second;
+  auto& clock = link_.clock();
+  if (e->event == RIG_EVENT_MOTION_START) {
+    m.start = *e;
+    m.start_ticks = clock.unwrap_stream(e->t_us);
+  } else if (e->event == RIG_EVENT_MOTION_DONE || e->event == RIG_EVENT_ABORTED || e->event == RIG_EVENT_HOMED) {
+    if (e->event == RIG_EVENT_HOMED && m.verb != "HOME") return;
+    m.done = *e;
+    m.done_ticks = clock.unwrap_stream(e->t_us);
+    m.aborted = e->event == RIG_EVENT_ABORTED;
+    if (e->axis < 2) positions_[e->axis] = e->position_steps;
+    if (!m.start) {  // a motion of zero steps may report only its end
+      m.start = *e;
+      m.start_ticks = m.done_ticks;
+    }
+  }
+}
+
+std::uint8_t TableDriver::start_motion(const std::string& verb, int device_axis, std::vector<std::int32_t> args) {
+  axis(device_axis);
+  MotionReport r;
+  r.verb = verb;
+  r.device_axis = device_axis;
+  r.start_position_steps = positions_[static_cast<std::size_t>(device_axis)];
+  const std::uint8_t seq = link_.send(verb, args);
+  r.cmd_seq = seq;
+  motions_[seq] = r;
+  if (!heartbeat_armed_) heartbeat_tick();
+  const double bound = 6 * (0.1 + 0.01) + 0.05;
+  const auto ack = link_.wait_ack(seq, bound);
+  if (ack.code != RIG_CODE_OK) {
+    motions_.erase(seq);
+    throw LinkError(fmt::format("{}: {} of axis {} refused with {}", link_.where(), verb, device_axis, protocols::code_name(ack.code)));
+  }
+  return seq;
+}
+
+std::uint8_t TableDriver::move(int a, std::int32_t target, std::int32_t rate, std::int32_t accel) {
+  return start_motion("MOVE", a, {a, target, rate, accel});
+}
+std::uint8_t TableDriver::sine(int a, std::int32_t f_mhz, std::int32_t amp, std::int32_t cycles, std::int32_t ramp_ms) {
+  return start_motion("SINE", a, {a, f_mhz, amp, cycles, ramp_ms});
+}
+std::uint8_t TableDriver::home(int a, std::int32_t rate) { return start_motion("HOME", a, {a, rate}); }
+
+std::uint8_t TableDriver::play(int a, std::int32_t dt_us, const std::vector<std::int16_t>& positions) {
+  play_data_ = positions;
+  play_sent_ = 0;
+  play_free_.reset();
+  pdata_in_flight_.clear();
+  play_dt_us_ = dt_us;
+  const std::uint8_t seq = start_motion("PLAY", a, {a, dt_us, static_cast<std::int32_t>(positions.size())});
+  // Prime the buffer: the playback starts when it holds 3/4 of its capacity or every sample.
+  const double deadline = link_.now_s() + 2.0;
+  while (play_sent_ < play_data_.size() && link_.now_s() < deadline && (!play_free_ || *play_free_ > 0 || !pdata_in_flight_.empty())) {
+    feed_playback();
+    link_.run_until([&] { return false; }, link_.now_s() + 0.005);
+    if (motions_.at(seq).start) break;
+  }
+  return seq;
+}
+
+void TableDriver::feed_playback() {
+  for (auto it = pdata_in_flight_.begin(); it != pdata_in_flight_.end();) {
+    const auto ack = link_.take_ack(it->first);
+    if (!ack) {
+      ++it;
+      continue;
+    }
+    if (ack->code == RIG_CODE_OK) {
+      play_free_ = ack->info;
+    } else if (ack->code == RIG_CODE_BUSY || ack->code == RIG_CODE_BUFFER_FULL) {
+      // Not taken: send from this chunk again once the playback has consumed some samples.
+      play_sent_ = std::min(play_sent_, it->second.first);
+      play_free_ = 0;
+      pdata_retry_s_ = link_.now_s() + 8.0 * play_dt_us_ * 1e-6;
+    } else {
+      throw LinkError(fmt::format("{}: PDATA at sample {} refused with {}", link_.where(), it->second.first, protocols::code_name(ack->code)));
+    }
+    it = pdata_in_flight_.erase(it);
+  }
+  if (play_sent_ >= play_data_.size()) return;
+  std::size_t in_flight = 0;
+  for (const auto& [seq, chunk] : pdata_in_flight_) in_flight += chunk.second;
+  // Unknown free space: one chunk at a time until an ACK tells; free 0: probe after a wait.
+  std::size_t budget = play_free_ ? *play_free_ : (pdata_in_flight_.empty() ? protocols::kPdataMaxSamples : 0);
+  while (play_sent_ < play_data_.size()) {
+    const std::size_t n = std::min(protocols::kPdataMaxSamples, play_data_.size() - play_sent_);
+    if (in_flight + n > budget) {
+      // The last report showed too little room: with nothing in flight no ACK will update it,
+      // so probe with one chunk once the playback has had time to consume some samples.
+      if (!pdata_in_flight_.empty() || link_.now_s() < pdata_retry_s_) break;
+      budget = in_flight + n;
+      pdata_retry_s_ = link_.now_s() + 8.0 * play_dt_us_ * 1e-6;
+    }
+    const std::uint8_t seq = link_.send_pdata(static_cast<std::int32_t>(play_sent_), std::span(play_data_).subspan(play_sent_, n));
+    pdata_in_flight_[seq] = {play_sent_, n};
+    play_sent_ += n;
+    in_flight += n;
+  }
+}
+
+void TableDriver::stop(int a) {
+  const std::vector<std::int32_t> args{a};
+  link_.command("STOP", args);
+}
+
+void TableDriver::heartbeat_tick() {
+  bool moving = false;
+  for (const auto& [seq, m] : motions_) moving |= !m.done.has_value();
+  if (!moving) {
+    heartbeat_armed_ = false;
+    return;
+  }
+  heartbeat_armed_ = true;
+  link_.realtime(RIG_RT_HEARTBEAT);
+  heartbeat_.expires_after(std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(s_.heartbeat_interval_s)));
+  heartbeat_.async_wait([this, alive = alive_](const boost::system::error_code& ec) {
+    if (!*alive || ec) return;
+    heartbeat_tick();
+  });
+}
+
+void TableDriver::idle(double duration_s) {
+  const double end = link_.now_s() + duration_s;
+  while (link_.now_s() < end) {
+    if (link_.now_s() - last_clock_s_ >= s_.clock_query_interval_s) {
+      link_.query_clock();
+      last_clock_s_ = link_.now_s();
+    }
+    link_.run_until([&] { return alarm_.has_value(); }, std::min(end, last_clock_s_ + s_.clock_query_interval_s));
+    if (alarm_)
+      throw LinkError(fmt::format("{}: alarm {} at rest", link_.where(), protocols::code_name(alarm_->code)));
+  }
+}
+
+std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>& cmds, double nominal_s) {
+  const double deadline = link_.now_s() + nominal_s + s_.event_margin_s;
+  auto all_done = [&] {
+    for (auto c : cmds)
+      if (!motions_.at(c).done) return false;
+    return true;
+  };
+  while (!all_done()) {
+    if (alarm_)
+      throw LinkError(fmt::format("{}: alarm {} during the motion", link_.where(), protocols::code_name(alarm_->code)));
+    if (link_.now_s() >= deadline) {
+      std::string which;
+      for (auto c : cmds)
+        if (!motions_.at(c).done) which += fmt::format(" {} (line {})", motions_.at(c).verb, c);
+      throw LinkError(fmt::format("{}: no MOTION_DONE within {:.1f} s for{}", link_.where(), nominal_s + s_.event_margin_s, which));
+    }
+    if (link_.now_s() - last_clock_s_ >= s_.clock_query_interval_s) {
+      link_.query_clock();
+      last_clock_s_ = link_.now_s();
+    }
+    if (!play_data_.empty()) feed_playback();
+    // 20 ms slices: the playback feed and the CLOCK queries need the loop; the io_context
+    // sleeps in between.
+    link_.run_until([&] { return all_done() || alarm_.has_value(); }, std::min(deadline, link_.now_s() + 0.02));
+  }
+  std::vector<MotionReport> out;
+  for (auto c : cmds) {
+    out.push_back(motions_.at(c));
+    motions_.erase(c);
+    if (out.back().aborted)
+      throw LinkError(fmt::format("{}: {} of axis {} aborted (code {})", link_.where(), out.back().verb, out.back().device_axis,
+                                  protocols::code_name(out.back().done->code)));
+  }
+  play_data_.clear();
+  return out;
+}
+
+void TableDriver::estop() { link_.realtime_flush(RIG_RT_ESTOP); }
+
+void TableDriver::finalize_times(std::vector<MotionReport>& reports) const {
+  for (auto& r : reports) {
+    r.start_host_s = link_.clock().to_host_s_unwrapped(r.start_ticks);
+    r.done_host_s = link_.clock().to_host_s_unwrapped(r.done_ticks);
+  }
+}
+
+}  // namespace rig::serial

@@ -1,0 +1,106 @@
+#pragma once
+// The table controller over a DeviceLink (protocols/README.md section 6): axis configuration,
+// motions (MOVE, SINE, HOME, PLAY with PDATA), their EVENTs on the host time base, heartbeats
+// while anything moves, and the safe stop (ESTOP) on any fault.
+#include <boost/asio/steady_timer.hpp>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rig/serial/device_link.h"
+
+namespace rig::serial {
+
+/// One axis of the controller in SI (metres or radians) and its step scale.
+struct AxisMechanics {
+  int device_axis = 0;                ///< 0 or 1
+  double steps_per_unit = 80000.0;    ///< steps per metre (linear) or per radian (rotary)
+  double min = -0.3, max = 0.3;       ///< soft limits from home, m or rad
+  double max_rate = 0.2;              ///< m/s or rad/s
+  double max_accel = 1.0;             ///< m/s^2 or rad/s^2
+  bool invert_dir = false, has_home = false, has_limits = false;
+  std::int32_t to_steps(double x) const;
+  double to_units(std::int64_t steps) const { return static_cast<double>(steps) / steps_per_unit; }
+};
+
+/// What the table reported for one motion command.
+struct MotionReport {
+  std::string verb;
+  int device_axis = 0;
+  std::uint8_t cmd_seq = 0;
+  std::int32_t start_position_steps = 0;  ///< where the axis was when the command was sent
+  std::optional<protocols::EventPayload> start, done;
+  double start_host_s = 0.0, done_host_s = 0.0;  ///< mapped with the clock fit at the end
+  std::int64_t start_ticks = 0, done_ticks = 0;  ///< unwrapped device stamps
+  bool aborted = false;
+};
+
+struct TableDriverSettings {
+  double heartbeat_interval_s = 0.200;  ///< section 6
+  double event_margin_s = 2.0;          ///< bound on waiting past a motion's nominal duration
+  double clock_query_interval_s = 1.0;  ///< section 9
+};
+
+class TableDriver {
+ public:
+  TableDriver(DeviceLink& link, std::vector<AxisMechanics> axes, TableDriverSettings s = {});
+  ~TableDriver();
+
+  /// CONFIG of every axis, ENABLE 1, STATUS for the positions. Throws LinkError on a refusal.
+  void configure();
+  /// Starts motions; each returns the command's seq. Throws LinkError when refused (code named).
+  std::uint8_t move(int device_axis, std::int32_t target_steps, std::int32_t rate_sps, std::int32_t accel_sps2);
+  std::uint8_t sine(int device_axis, std::int32_t freq_mhz, std::int32_t amplitude_steps, std::int32_t cycles, std::int32_t ramp_ms);
+  std::uint8_t home(int device_axis, std::int32_t rate_sps);
+  /// PLAY and the PDATA stream (several chunks in flight, bounded by the free slots the device
+  /// reports); returns the PLAY's seq. Feeds the rest of the data while the playback runs.
+  std::uint8_t play(int device_axis, std::int32_t dt_us, const std::vector<std::int16_t>& positions);
+  void stop(int device_axis);
+  /// Waits (heartbeats, CLOCK queries) for MOTION_DONE or ABORTED of each command, at most
+  /// nominal_s + event_margin_s. Throws LinkError on a timeout, an ALARM or an abort.
+  std::vector<MotionReport> wait_done(const std::vector<std::uint8_t>& cmds, double nominal_s);
+  /// Waits `duration_s` with CLOCK queries (a rest).
+  void idle(double duration_s);
+  /// Real-time ESTOP, written at once: every axis stops, drivers off.
+  void estop();
+  /// Maps every report's device stamps with the final clock fit.
+  void finalize_times(std::vector<MotionReport>& reports) const;
+
+  std::int32_t position_steps(int device_axis) const { return positions_.at(static_cast<std::size_t>(device_axis)); }
+  const std::vector<AxisMechanics>& axes() const { return axes_; }
+  DeviceLink& link() { return link_; }
+  std::optional<std::uint16_t> config_crc() const { return config_crc_; }
+  /// The last alarm the controller reported, if any.
+  std::optional<protocols::EventPayload> alarm() const { return alarm_; }
+
+ private:
+  const AxisMechanics& axis(int device_axis) const;
+  std::uint8_t start_motion(const std::string& verb, int device_axis, std::vector<std::int32_t> args);
+  void on_frame(const protocols::Frame& f, double t);
+  void heartbeat_tick();
+  void feed_playback();
+
+  DeviceLink& link_;
+  std::vector<AxisMechanics> axes_;
+  TableDriverSettings s_;
+  boost::asio::steady_timer heartbeat_;
+  bool heartbeat_armed_ = false;
+  std::array<std::int32_t, 2> positions_{};
+  std::map<std::uint8_t, MotionReport> motions_;
+  std::optional<protocols::EventPayload> alarm_;
+  std::optional<std::uint16_t> config_crc_;
+  double last_clock_s_ = 0.0;
+  // playback feed
+  std::vector<std::int16_t> play_data_;
+  std::size_t play_sent_ = 0;
+  std::optional<std::uint16_t> play_free_;
+  std::map<std::uint8_t, std::pair<std::size_t, std::size_t>> pdata_in_flight_;  ///< seq -> first sample, count
+  double pdata_retry_s_ = 0.0;
+  bool* status_seen_ = nullptr;
+  std::int32_t play_dt_us_ = 0;
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
+};
+
+}  // namespace rig::serial
