@@ -49,7 +49,7 @@ std::string encode_pdata_hex(std::span<const std::int16_t> samples) {
   std::string out;
   for (std::int16_t v : samples) {
     const auto u = static_cast<std::uint16_t>(v);
-    const std::uint8_t lo = u & 0xFF, hi = u >> 8;
+    const auto lo = static_cast<std::uint8_t>(u & 0xFF), hi = static_cast<std::uint8_t>(u >> 8);
     out += {kHex[lo >> 4], kHex[lo & 0xF], kHex[hi >> 4], kHex[hi & 0xF]};
   }
   return out;

@@ -40,6 +40,9 @@ class FrameDecoder {
   std::vector<Frame> push(std::span<const std::uint8_t> bytes);
   /// The device restarted its frame counter (after HELLO): the next SEQ starts a new run.
   void reset_sequence() { expected_seq_.reset(); }
+  /// The next SEQ is known (a HELLO reset the device's counter to 0): a loss of the very
+  /// first frame is then counted too.
+  void expect_sequence(std::uint16_t next) { expected_seq_ = next; }
   const FrameStats& stats() const { return stats_; }
   /// The last frame delivered, for error messages.
   const std::optional<Frame>& last_frame() const { return last_; }

@@ -19,3 +19,9 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/WMM2025.COF RIG_WMM_TEXT)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/env/embedded_wmm.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp @ONLY)
 target_sources(riglib PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp)
+
+# Boost.Asio's scheduler (op_queue in scheduler.ipp), inlined at -O2, trips GCC 12's
+# -Wnull-dereference: a false positive inside the library. The files that instantiate the
+# io_context are built without that one warning.
+file(GLOB RIG_ASIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serial/*.cpp)
+set_source_files_properties(${RIG_ASIO_SOURCES} PROPERTIES COMPILE_OPTIONS "-Wno-null-dereference")

@@ -10,6 +10,8 @@ foreach(suite hikz protocols rig)
       RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RIG_SHARED_DATA_DIR="${RIG_SHARED_DATA_DIR}"
       RIG_BINARY="$<TARGET_FILE:rig_cli>")
     add_dependencies(${suite}_tests rig_cli)
+    # The serial link tests run a Boost.Asio io_context: see rig/CMakeLists.txt.
+    set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/rig/serial_link_test.cpp PROPERTIES COMPILE_OPTIONS "-Wno-null-dereference")
     gtest_discover_tests(${suite}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endif()
 endforeach()

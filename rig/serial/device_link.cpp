@@ -22,10 +22,6 @@ std::optional<std::uint8_t> seq_of(const std::string& line) {
   if (i == 0 || v > 255) return std::nullopt;
   return static_cast<std::uint8_t>(v);
 }
-bool is_verb(const std::string& line, std::string_view verb) {
-  const auto sp = line.find(' ');
-  return sp != std::string::npos && line.compare(sp + 1, verb.size() + 1, std::string(verb) + " ") == 0;
-}
 }  // namespace
 
 DeviceLink::DeviceLink(asio::io_context& io, std::string port, std::string role, SteadyClock::time_point epoch,

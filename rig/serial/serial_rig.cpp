@@ -205,6 +205,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     table_link.handshake();
     imu_link.handshake();
     table.emplace(table_link, axes);
+    table->add_clock_peer(&imu_link);
     imu.emplace(imu_link, iss);
     table->configure();
     imu->configure();

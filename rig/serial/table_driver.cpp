@@ -203,8 +203,7 @@ void TableDriver::idle(double duration_s) {
   const double end = link_.now_s() + duration_s;
   while (link_.now_s() < end) {
     if (link_.now_s() - last_clock_s_ >= s_.clock_query_interval_s) {
-      link_.query_clock();
-      last_clock_s_ = link_.now_s();
+      query_clocks();
     }
     link_.run_until([&] { return alarm_.has_value(); }, std::min(end, last_clock_s_ + s_.clock_query_interval_s));
     if (alarm_)
@@ -229,8 +228,7 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
       throw LinkError(fmt::format("{}: no MOTION_DONE within {:.1f} s for{}", link_.where(), nominal_s + s_.event_margin_s, which));
     }
     if (link_.now_s() - last_clock_s_ >= s_.clock_query_interval_s) {
-      link_.query_clock();
-      last_clock_s_ = link_.now_s();
+      query_clocks();
     }
     if (!play_data_.empty()) feed_playback();
     // 20 ms slices: the playback feed and the CLOCK queries need the loop; the io_context
@@ -247,6 +245,12 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
   }
   play_data_.clear();
   return out;
+}
+
+void TableDriver::query_clocks() {
+  link_.query_clock();
+  for (auto* p : clock_peers_) p->query_clock();
+  last_clock_s_ = link_.now_s();
 }
 
 void TableDriver::estop() { link_.realtime_flush(RIG_RT_ESTOP); }

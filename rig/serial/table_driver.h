@@ -71,6 +71,8 @@ class TableDriver {
   std::int32_t position_steps(int device_axis) const { return positions_.at(static_cast<std::size_t>(device_axis)); }
   const std::vector<AxisMechanics>& axes() const { return axes_; }
   DeviceLink& link() { return link_; }
+  /// Other links whose clocks are queried on the same schedule (the IMU streamer's).
+  void add_clock_peer(DeviceLink* peer) { clock_peers_.push_back(peer); }
   std::optional<std::uint16_t> config_crc() const { return config_crc_; }
   /// The last alarm the controller reported, if any.
   std::optional<protocols::EventPayload> alarm() const { return alarm_; }
@@ -99,6 +101,8 @@ class TableDriver {
   std::map<std::uint8_t, std::pair<std::size_t, std::size_t>> pdata_in_flight_;  ///< seq -> first sample, count
   double pdata_retry_s_ = 0.0;
   bool* status_seen_ = nullptr;
+  std::vector<DeviceLink*> clock_peers_;
+  void query_clocks();
   std::int32_t play_dt_us_ = 0;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };

@@ -12,7 +12,7 @@ TEST(TickUnwrapper, ExtendsAWrappingCounterBothWays) {
   EXPECT_EQ(u.unwrap(0xFFFFFF00u), 0xFFFFFF00ll);
   EXPECT_EQ(u.unwrap(0x00000100u), 0x100000100ll);
   EXPECT_EQ(u.unwrap_near(0xFFFFFFF0u), 0xFFFFFFF0ll);  // a late stamp from before the wrap
-  EXPECT_EQ(u.unwrap(0x80000200u), 0x180000200ll);
+  EXPECT_EQ(u.unwrap(0x7FFF0000u), 0x17FFF0000ll);  // forward by less than half a wrap
 }
 
 TEST(ClockSync, RecoversOffsetAnd50PpmDriftAcrossAWrapDespiteRoundTripJitter) {
@@ -33,9 +33,11 @@ TEST(ClockSync, RecoversOffsetAnd50PpmDriftAcrossAWrapDespiteRoundTripJitter) {
   }
   const auto f = cs.fit();
   ASSERT_TRUE(f.has_value());
-  // THEN the drift is within 10 ppm (the midpoint error, at most half the lowest RTTs ~1 ms,
-  // over a 16 s span gives (2 x 0.5 ms)/16 s = 60 ppm at worst, much less fitted over 12 pairs)
-  EXPECT_NEAR(f->drift, 1.0 / (1.0 + drift) - 1.0, 10e-6);
+  // THEN the drift is within 40 ppm: the midpoint error of a pair is (down - up) / 2, uniform
+  // over +-0.675 ms (sigma 0.39 ms), about 0.23 ms for the 12 lowest-RTT pairs; a slope fitted
+  // to 12 points spread over ~16 s (sigma_x ~4.6 s) has sigma 0.23 ms / (sqrt(12) x 4.6 s) =
+  // 14 ppm; 40 ppm is about 3 sigma
+  EXPECT_NEAR(f->drift, 1.0 / (1.0 + drift) - 1.0, 40e-6);
   // and a stamp after the wrap maps to its host time within the half round trip (1.5 ms)
   const double host_probe = 15.9;
   EXPECT_NEAR(cs.to_host_s(device_ticks(host_probe)), host_probe, 1.5e-3);

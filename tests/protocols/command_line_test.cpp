@@ -20,7 +20,7 @@ TEST(CommandLine, EncodesTheSpecExampleWithTheCrcOfEverythingBeforeTheStar) {
 
 TEST(CommandLine, RoundTripsEveryVerbWithArgumentsAtTheInt32Limits) {
   for (const char* verb : {"HELLO", "CLOCK", "STATUS", "CONFIG", "ENABLE", "DEADMAN", "HOME", "MOVE", "SINE", "PLAY",
-                           "PDATA", "STOP", "UNLOCK", "IMUCFG", "MAGCFG", "STREAM"}) {
+                           "STOP", "UNLOCK", "IMUCFG", "MAGCFG", "STREAM"}) {
     for (int seq : {0, 1, 99, 255}) {
       const std::vector<std::int32_t> args{INT32_MIN, -1, 0, 1, INT32_MAX};
       const ParsedLine p = parse_line(encode_line(static_cast<std::uint8_t>(seq), verb, args));

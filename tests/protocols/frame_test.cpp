@@ -65,6 +65,7 @@ TEST(FrameDecoder, EverySingleBitErrorIsDetectedAndNoCorruptFrameIsDelivered) {
       auto bad = bytes;
       bad[i] = static_cast<std::uint8_t>(bad[i] ^ (1u << b));
       FrameDecoder d;
+      d.expect_sequence(100);  // after HELLO the host knows the first SEQ
       const auto got = d.push(bad);
       ++flips;
       // THEN every delivered frame is one of the originals, unaltered, and exactly one is missing,

@@ -62,7 +62,7 @@ TEST(LineWindow, ALostAckIsRecoveredByTimeoutWithoutExecutingTheLineTwice) {
   const auto done = w.on_ack(dev.feed(again[0]), timeout + 0.002);
   ASSERT_EQ(done.size(), 1u);
   EXPECT_EQ(done[0].transmissions, 2);
-  EXPECT_EQ(dev.executed, 2);  // HELLO and the MOVE once
+  EXPECT_EQ(dev.executed, 1);  // the MOVE once
   EXPECT_EQ(w.stats().retransmissions, 1u);
   EXPECT_TRUE(w.idle());
 }
@@ -94,7 +94,7 @@ TEST(LineWindow, ACorruptedLineIsSentAgainWithTheLinesBehindItAndEachRunsOnce) {
   EXPECT_TRUE(w.idle());
   ASSERT_EQ(done.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(done[i].seq, 10 + i);
-  EXPECT_EQ(dev.executed, 1 + 4);
+  EXPECT_EQ(dev.executed, 4);
   EXPECT_GE(w.stats().naks, 1u);
 }
 

@@ -6,7 +6,7 @@ using namespace protocols;
 
 namespace {
 template <typename P, typename D>
-void round_trip(const P& p, D decode, std::size_t expected_len) {
+void round_trip(const P& p, D decode, std::size_t expected_len, bool fixed_length = true) {
   const Frame f = make_frame(p, 77);
   EXPECT_EQ(f.payload.size(), expected_len);
   const auto bytes = encode_frame(f);
@@ -17,6 +17,7 @@ void round_trip(const P& p, D decode, std::size_t expected_len) {
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ(*back, p);
   // a frame of another length is refused, not misread
+  if (!fixed_length) return;  // HELLO's name has a variable length
   Frame shorter = f;
   shorter.payload.pop_back();
   EXPECT_FALSE(decode(shorter).has_value());
@@ -24,7 +25,7 @@ void round_trip(const P& p, D decode, std::size_t expected_len) {
 }  // namespace
 
 TEST(Messages, EveryPayloadRoundTripsWithItsSpecifiedLength) {
-  round_trip(HelloPayload{0x0102, RIG_DEVICE_TABLE, 1, 4, 2, 0x5A5A, 16000000, 63, "table_ctrl"}, decode_hello, 13 + 10);
+  round_trip(HelloPayload{0x0102, RIG_DEVICE_TABLE, 1, 4, 2, 0x5A5A, 16000000, 63, "table_ctrl"}, decode_hello, 13 + 10, false);
   round_trip(AckPayload{255, RIG_CODE_SOFT_LIMIT, 0, 0, 65535}, decode_ack, 6);
   round_trip(StatusPayload{0xFFFFFFFFu, RIG_STATE_ALARM, RIG_CODE_ALARM_DEADMAN, 0x0A, 0x11, {{{INT32_MIN, -27000}, {INT32_MAX, 27000}}}},
              decode_status, 24);
