@@ -30,7 +30,8 @@ LineWindowSettings settings(std::size_t rx = 64) {
 
 TEST(LineWindow, KeepsTheLinesInFlightWithinTheReceiveBuffer) {
   LineWindow w(settings(64));
-  for (int i = 0; i < 10; ++i) w.queue("PDATA", std::vector<std::int32_t>{i * 16, 1234567});
+  const std::vector<std::int16_t> samples(16, -1234);
+  for (int i = 0; i < 10; ++i) w.queue_pdata(i * 16, samples);
   const auto first = w.to_send(0.0);
   std::size_t bytes = 0;
   for (const auto& l : first) bytes += l.size();
@@ -42,6 +43,7 @@ TEST(LineWindow, KeepsTheLinesInFlightWithinTheReceiveBuffer) {
   dev.seq.on_line(parse_line(encode_line(255, "HELLO")));
   const auto done = w.on_ack(dev.feed(first[0]), 0.001);
   ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].ack.code, RIG_CODE_OK);
   EXPECT_EQ(w.to_send(0.001).size(), 1u);
 }
 
@@ -72,7 +74,7 @@ TEST(LineWindow, ACorruptedLineIsSentAgainWithTheLinesBehindItAndEachRunsOnce) {
   Device dev;
   dev.seq.on_line(parse_line(encode_line(9, "HELLO")));
   w.reset(10);
-  for (int i = 0; i < 4; ++i) w.queue("PDATA", std::vector<std::int32_t>{i});
+  for (int i = 0; i < 4; ++i) w.queue("STOP", std::vector<std::int32_t>{i});
   auto lines = w.to_send(0.0);
   ASSERT_EQ(lines.size(), 4u);
   lines[1][3] ^= 0x01;  // corrupted on the wire
@@ -93,7 +95,10 @@ TEST(LineWindow, ACorruptedLineIsSentAgainWithTheLinesBehindItAndEachRunsOnce) {
   }
   EXPECT_TRUE(w.idle());
   ASSERT_EQ(done.size(), 4u);
-  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(done[i].seq, 10 + i);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(done[i].seq, 10 + i);
+    EXPECT_EQ(done[i].ack.code, RIG_CODE_OK);
+  }
   EXPECT_EQ(dev.executed, 4);
   EXPECT_GE(w.stats().naks, 1u);
 }
@@ -115,8 +120,8 @@ TEST(LineWindow, ALaterAckImpliesTheEarlierLinesWhoseAcksWereLost) {
   Device dev;
   dev.seq.on_line(parse_line(encode_line(255, "HELLO")));
   w.reset(0);
-  w.queue("PDATA", std::vector<std::int32_t>{0});
-  w.queue("PDATA", std::vector<std::int32_t>{16});
+  w.queue("STOP", std::vector<std::int32_t>{0});
+  w.queue("STOP", std::vector<std::int32_t>{1});
   const auto l = w.to_send(0.0);
   dev.feed(l[0]);  // ACK lost
   const auto done = w.on_ack(dev.feed(l[1]), 0.002);
