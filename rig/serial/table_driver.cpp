@@ -49,10 +49,13 @@ void TableDriver::configure() {
   const std::vector<std::int32_t> on{1};
   const auto ack = link_.command("ENABLE", on);
   if (ack.code != RIG_CODE_OK) throw LinkError(fmt::format("{}: ENABLE refused with {}", link_.where(), protocols::code_name(ack.code)));
-  const auto st = link_.command("STATUS");
-  if (st.code != RIG_CODE_OK) throw LinkError(fmt::format("{}: STATUS refused with {}", link_.where(), protocols::code_name(st.code)));
   bool got = false;
-  status_seen_ = &got;
+  status_seen_ = &got;  // before the line: its frame may come in the same read as its ACK
+  const auto st = link_.command("STATUS");
+  if (st.code != RIG_CODE_OK) {
+    status_seen_ = nullptr;
+    throw LinkError(fmt::format("{}: STATUS refused with {}", link_.where(), protocols::code_name(st.code)));
+  }
   link_.run_until([&] { return got; }, link_.now_s() + 0.5);
   status_seen_ = nullptr;
   if (!got) throw LinkError(fmt::format("{}: no STATUS frame after STATUS", link_.where()));

@@ -161,7 +161,8 @@ class FakeDevice {
       hello_done_ = false;
       const int host_major = a.empty() ? 0 : a[0] >> 8, host_minor = a.empty() ? 0 : a[0] & 0xFF;
       const int dev_major = o_.protocol_version >> 8, dev_minor = o_.protocol_version & 0xFF;
-      if (host_major != dev_major || host_minor > dev_minor) {
+      // the older side refuses: the device when it is older, else the host after HELLO
+      if (dev_major < host_major || (dev_major == host_major && dev_minor < host_minor)) {
         ack(seq, RIG_CODE_VERSION, o_.protocol_version);
         return;
       }
