@@ -19,6 +19,10 @@
 
 extern char** environ;
 
+// GCC 12 reports -Wrestrict inside libstdc++'s char_traits for std::string concatenation
+// (GCC bug 105329), a false positive.
+#pragma GCC diagnostic ignored "-Wrestrict"
+
 namespace rig::serial {
 
 namespace fs = std::filesystem;

@@ -29,15 +29,15 @@ LineWindowSettings settings(std::size_t rx = 64) {
 }  // namespace
 
 TEST(LineWindow, KeepsTheLinesInFlightWithinTheReceiveBuffer) {
-  LineWindow w(settings(64));
+  // GIVEN a 200-byte receive buffer and PDATA lines of 16 samples (81 bytes each)
+  LineWindow w(settings(200));
   const std::vector<std::int16_t> samples(16, -1234);
   for (int i = 0; i < 10; ++i) w.queue_pdata(i * 16, samples);
   const auto first = w.to_send(0.0);
   std::size_t bytes = 0;
   for (const auto& l : first) bytes += l.size();
-  EXPECT_LE(bytes, 64u);
-  EXPECT_GE(first.size(), 2u);  // several PDATA in flight
-  EXPECT_LT(first.size(), 10u);
+  EXPECT_LE(bytes, 200u);
+  EXPECT_EQ(first.size(), 2u);  // several PDATA in flight, as many as fit
   // an ACK frees room for the next
   Device dev;
   dev.seq.on_line(parse_line(encode_line(255, "HELLO")));
