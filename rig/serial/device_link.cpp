@@ -235,8 +235,10 @@ std::optional<AckPayload> DeviceLink::take_ack(std::uint8_t seq) {
 }
 
 AckPayload DeviceLink::command(std::string_view verb, std::span<const std::int32_t> args) {
-  // The bound covers every retransmission: 6 transmissions of 100 ms plus the line's time.
-  const double bound = std::max(s_.command_timeout_s, (s_.max_retries + 1) * (s_.ack_timeout_s + 0.01) + 0.05);
+  // The window declares the link lost after 6 transmissions 100 ms apart; this bound only
+  // guards against a window that never decides (twice its budget, so that a loaded host's
+  // late timers still let the window give the more precise reason).
+  const double bound = std::max(s_.command_timeout_s, 2.0 * (s_.max_retries + 1) * s_.ack_timeout_s + 0.5);
   return wait_ack(send(verb, args), bound);
 }
 

@@ -107,7 +107,7 @@ std::uint8_t TableDriver::start_motion(const std::string& verb, int device_axis,
   r.cmd_seq = seq;
   motions_[seq] = r;
   if (!heartbeat_armed_) heartbeat_tick();
-  const double bound = 6 * (0.1 + 0.01) + 0.05;
+  const double bound = 2.0 * 6 * 0.1 + 0.5;  // as DeviceLink::command: the window decides first
   const auto ack = link_.wait_ack(seq, bound);
   if (ack.code != RIG_CODE_OK) {
     motions_.erase(seq);
