@@ -12,6 +12,7 @@
 #include "rig/commands/campaign.h"
 #include "rig/commands/history.h"
 #include "rig/commands/replay.h"
+#include "rig/commands/ports.h"
 #include "rig/commands/run.h"
 #include "rig/commands/validate.h"
 #include "rig/version.h"
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   rig::commands::add_merge_command(app);
   rig::commands::add_history_command(app);
   rig::commands::add_replay_command(app);
+  rig::commands::add_ports_command(app);
   rig::add_analyze_commands(app);
   rig::commands::add_report_command(app);
   rig::commands::add_compare_command(app);

@@ -21,11 +21,17 @@ struct RunArgs {
   bool json = false;
   std::string db;       ///< empty: RESULTS/results.sqlite
   bool no_db = false;
+  std::string table_port, imu_port, rig_config;
 };
 
-std::unique_ptr<RigBackend> make_rig(const std::string& kind) {
+std::unique_ptr<RigBackend> make_rig(const RunArgs& a) {
+  run::RigOptions o;
+  o.kind = a.rig;
+  o.table_port = a.table_port;
+  o.imu_port = a.imu_port;
+  o.rig_config = a.rig_config;
   try {
-    return run::make_rig(kind);
+    return run::make_rig(o);
   } catch (const std::invalid_argument& e) {
     throw CLI::ValidationError("--rig", e.what());
   }
@@ -49,7 +55,7 @@ int run(const RunArgs& a) {
     for (const auto& d : loaded.errors()) std::cerr << d.to_string() << "\n";
     return 2;
   }
-  auto rig = make_rig(a.rig);
+  auto rig = make_rig(a);
   run::RunOptions opt;
   opt.results_dir = a.results;
   const run::RunResult r = run::run_scenario(loaded.value(), *rig, a.repetition, opt);
@@ -81,7 +87,10 @@ void add_run_command(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   auto* cmd = app.add_subcommand("run", "run one scenario on a rig and score it");
   cmd->add_option("file", args->file, "scenario YAML")->required();
-  cmd->add_option("--rig", args->rig, "sim (firmware-sim and serial: see docs)");
+  cmd->add_option("--rig", args->rig, "sim, firmware-sim or serial (docs/serial.md)")->capture_default_str();
+  cmd->add_option("--table-port", args->table_port, "serial rig: table controller port, a path or a USB serial number");
+  cmd->add_option("--imu-port", args->imu_port, "serial rig: IMU streamer port, a path or a USB serial number");
+  cmd->add_option("--rig-config", args->rig_config, "rig config YAML: ports and axis mechanics (docs/serial.md)");
   cmd->add_option("--results", args->results, "folder of run folders")->capture_default_str();
   cmd->add_option("--repetition", args->repetition, "repetition index: seed = scenario seed + K");
   cmd->add_flag("--json", args->json, "print the run record on standard output");

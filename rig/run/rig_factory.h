@@ -1,5 +1,5 @@
 #pragma once
-// Makes the rig a scenario runs on from its name on the command line.
+// Makes the rig a scenario runs on from its name and options on the command line.
 #include <memory>
 #include <string>
 
@@ -7,7 +7,19 @@
 
 namespace rig::run {
 
-/// `sim` (the only rig of this build). Throws std::invalid_argument naming the known rigs.
-std::unique_ptr<RigBackend> make_rig(const std::string& kind);
+struct RigOptions {
+  std::string kind = "sim";  ///< sim, firmware-sim, serial
+  std::string table_port;    ///< serial: path or USB serial number of the table controller
+  std::string imu_port;      ///< serial: path or USB serial number of the IMU streamer
+  std::string rig_config;    ///< serial / firmware-sim: rig config YAML (docs/serial.md)
+};
+
+/// Throws std::invalid_argument naming the known rigs.
+std::unique_ptr<RigBackend> make_rig(const RigOptions& options);
+inline std::unique_ptr<RigBackend> make_rig(const std::string& kind) {
+  RigOptions o;
+  o.kind = kind;
+  return make_rig(o);
+}
 
 }  // namespace rig::run
