@@ -1,6 +1,8 @@
 # rig: everything with I/O, time and hardware, and the `rig` command.
 file(GLOB_RECURSE RIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER RIG_SOURCES EXCLUDE REGEX "/main\\.cpp$|/firmware/")
+# Anchored at this folder: a checkout path containing "/firmware/" or "/emulator/" must not
+# empty the library.
+list(FILTER RIG_SOURCES EXCLUDE REGEX "^${CMAKE_CURRENT_SOURCE_DIR}/(main\\.cpp|firmware/|emulator/)")
 add_library(riglib STATIC ${RIG_SOURCES})
 add_library(hikz::rig ALIAS riglib)
 target_include_directories(riglib PUBLIC ${PROJECT_SOURCE_DIR})
@@ -19,3 +21,13 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/WMM2025.COF RIG_WMM_TEXT)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/env/embedded_wmm.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp @ONLY)
 target_sources(riglib PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp)
+
+# The firmware emulator needs simavr (Debian: libsimavr-dev, libelf-dev); without it the rest
+# of the project builds as before.
+pkg_check_modules(SIMAVR IMPORTED_TARGET simavr)
+pkg_check_modules(LIBELF IMPORTED_TARGET libelf)
+if(SIMAVR_FOUND AND LIBELF_FOUND)
+  add_subdirectory(emulator)
+else()
+  message(STATUS "simavr not found: rig-firmware-sim and emulator_tests are not built")
+endif()

@@ -13,3 +13,31 @@ foreach(suite hikz protocols rig)
     gtest_discover_tests(${suite}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endif()
 endforeach()
+
+# The firmware emulator's tests: fixture firmwares built with avr-gcc, the emulator library,
+# and the rig-firmware-sim process on pseudo-terminals.
+find_program(AVR_GCC avr-gcc)
+if(TARGET emulator AND AVR_GCC)
+  file(GLOB EMULATOR_FIXTURES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/emulator/fixtures/*.c)
+  set(EMULATOR_FIXTURE_DIR ${CMAKE_CURRENT_BINARY_DIR}/emulator_fixtures)
+  set(EMULATOR_FIXTURE_ELFS)
+  foreach(src ${EMULATOR_FIXTURES})
+    get_filename_component(stem ${src} NAME_WE)
+    set(elf ${EMULATOR_FIXTURE_DIR}/${stem}.elf)
+    add_custom_command(OUTPUT ${elf}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${EMULATOR_FIXTURE_DIR}
+      COMMAND ${AVR_GCC} -mmcu=atmega328p -DF_CPU=16000000UL -Os -Wall -Werror -o ${elf} ${src}
+      DEPENDS ${src} COMMENT "avr-gcc ${stem}.c" VERBATIM)
+    list(APPEND EMULATOR_FIXTURE_ELFS ${elf})
+  endforeach()
+  add_custom_target(emulator_fixtures DEPENDS ${EMULATOR_FIXTURE_ELFS})
+  file(GLOB EMULATOR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/emulator/*.cpp)
+  add_executable(emulator_tests ${EMULATOR_TEST_SOURCES})
+  target_include_directories(emulator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(emulator_tests PRIVATE emulator GTest::gtest GTest::gtest_main rig_compile_options)
+  target_compile_definitions(emulator_tests PRIVATE
+    RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EMULATOR_FIXTURE_DIR="${EMULATOR_FIXTURE_DIR}"
+    RIG_FIRMWARE_SIM_BINARY="$<TARGET_FILE:rig_firmware_sim>")
+  add_dependencies(emulator_tests emulator_fixtures rig_firmware_sim)
+  gtest_discover_tests(emulator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()

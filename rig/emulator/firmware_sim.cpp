@@ -1,0 +1,151 @@
+#include "rig/emulator/firmware_sim.h"
+
+#include <cmath>
+#include <thread>
+
+#include "protocols/rig_protocol.h"
+
+namespace rig::emulator {
+namespace {
+/// Arduino Uno digital pin -> ATmega328P port and bit (D0-7: PORTD, D8-13: PORTB).
+struct PortPin {
+  char port;
+  int bit;
+};
+constexpr PortPin uno_pin(int d) { return d < 8 ? PortPin{'D', d} : PortPin{'B', d - 8}; }
+}  // namespace
+
+std::uint64_t FirmwareSim::cycles_at(double t_s, double ppm) {
+  return static_cast<std::uint64_t>(std::llround(t_s * kUnoClockHz * (1.0 + ppm * 1e-6)));
+}
+double FirmwareSim::time_at(std::uint64_t cycle, double ppm) {
+  return static_cast<double>(cycle) / (kUnoClockHz * (1.0 + ppm * 1e-6));
+}
+
+FirmwareSim::FirmwareSim(const scenario::Scenario& sc, const FirmwareSimOptions& o)
+    : o_(o), physics_(sc, o.geometry) {
+  if (!o_.table_elf.empty()) {
+    table_ = std::make_unique<AvrDevice>(o_.table_elf, "table controller");
+    wire_table();
+  }
+  scenario::ImuSettings imu = sc.imu;
+  imu.errors.seed = o_.seed;
+  const double ppm = o_.imu_clock_ppm;
+  mpu_ = std::make_unique<VirtualMpu9250>(
+      imu, env::make_environment(sc.site), [this, ppm] {
+        return imu_ ? time_at(imu_->cycle(), ppm) : time_s();
+      });
+  if (!o_.imu_elf.empty()) {
+    imu_ = std::make_unique<AvrDevice>(o_.imu_elf, "IMU streamer");
+    wire_imu();
+  }
+  if (!o_.truth_out.empty()) {
+    truth_.open(o_.truth_out);
+    if (!truth_) throw EmulatorError("cannot write the truth file " + o_.truth_out.string());
+    truth_ << "t_us,p_n_x_m,p_n_y_m,p_n_z_m,v_n_x_mps,v_n_y_mps,v_n_z_mps,a_n_x_mps2,a_n_y_mps2,"
+              "a_n_z_mps2,q_nb_w,q_nb_x,q_nb_y,q_nb_z,omega_nb_b_x_radps,omega_nb_b_y_radps,"
+              "omega_nb_b_z_radps,axis0_steps,axis1_steps,platform_x_m\n";
+    truth_.precision(9);
+  }
+}
+
+FirmwareSim::~FirmwareSim() = default;
+
+void FirmwareSim::wire_table() {
+  // Limit switches open (pull-ups read high): the emulated tables have none closed.
+  for (int d : {RIG_PIN_LIMIT_MIN0, RIG_PIN_LIMIT_MAX0, RIG_PIN_LIMIT_MIN1, RIG_PIN_LIMIT_MAX1}) {
+    const PortPin p = uno_pin(d);
+    table_->set_input(p.port, p.bit, true);
+  }
+  const int dir_pins[2] = {RIG_PIN_DIR0, RIG_PIN_DIR1};
+  const int step_pins[2] = {RIG_PIN_STEP0, RIG_PIN_STEP1};
+  for (int a = 0; a < 2; ++a) {
+    const PortPin dp = uno_pin(dir_pins[a]);
+    table_->on_pin(dp.port, dp.bit, [this, a](std::uint64_t, bool level) {
+      dir_level_[static_cast<std::size_t>(a)] = level;
+    });
+    const PortPin sp = uno_pin(step_pins[a]);
+    table_->on_pin(sp.port, sp.bit, [this, a](std::uint64_t cycle, bool level) {
+      if (!level) return;  // the driver steps on the rising edge (A4988/DRV8825)
+      const int dir = dir_level_[static_cast<std::size_t>(a)] ? 1 : -1;  // DIR high: + direction
+      if (o_.record_steps) edges_.push_back({a, cycle, dir});
+      if (drivers_disabled_) return;  // a disabled driver ignores STEP
+      physics_.step(a, dir, time_at(cycle, o_.table_clock_ppm));
+    });
+  }
+  const PortPin en = uno_pin(RIG_PIN_ENABLE);
+  table_->on_pin(en.port, en.bit, [this](std::uint64_t, bool level) { drivers_disabled_ = level; });
+}
+
+void FirmwareSim::wire_imu() {
+  imu_->attach_i2c(mpu_.get());
+  const PortPin ip = uno_pin(RIG_PIN_IMU_INT);
+  mpu_->on_int([this, ip](bool level) { imu_->set_input(ip.port, ip.bit, level); });
+  imu_->set_input(ip.port, ip.bit, false);  // INT idles low (active high after reset)
+}
+
+double FirmwareSim::time_s() const {
+  return static_cast<double>(quantum_ * o_.quantum_cycles) / kUnoClockHz;
+}
+
+bool FirmwareSim::run_until(double t_s) {
+  while (time_s() < t_s - 1e-12)
+    if (!run_quantum()) return false;
+  return true;
+}
+
+bool FirmwareSim::run_quantum() {
+  const double t1 = static_cast<double>((quantum_ + 1) * o_.quantum_cycles) / kUnoClockHz;
+  bool ok = true;
+  // 1. The table controller: its pulses are stamped as they happen.
+  if (table_) ok = table_->run_until(cycles_at(t1, o_.table_clock_ppm)) && ok;
+  // 2. The tables move with those pulses, to t1.
+  physics_.advance_to(t1);
+  write_truth();
+  // 3. The chip samples that motion; what it makes visible is delivered at the exact cycle.
+  const auto events = mpu_->advance_to(t1, [this](double t) { return physics_.imu_at(t); });
+  if (imu_) {
+    for (const ChipEvent& e : events) {
+      const std::uint64_t c = cycles_at(e.t_s, o_.imu_clock_ppm);
+      imu_->schedule(c, [this, e] { mpu_->deliver(e); });
+      if (e.kind == ChipEvent::Kind::kDataReady)
+        imu_->schedule(c + cycles_at(VirtualMpu9250::kIntPulseS, o_.imu_clock_ppm),
+                       [this] { mpu_->end_int_pulse(); });
+    }
+    ok = imu_->run_until(cycles_at(t1, o_.imu_clock_ppm)) && ok;
+  } else {
+    for (const ChipEvent& e : events) mpu_->deliver(e);
+  }
+  ++quantum_;
+  if (after_quantum_) after_quantum_();
+  if (o_.pace) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!wall_start_) wall_start_ = now;
+    const double wall = std::chrono::duration<double>(now - *wall_start_).count();
+    lag_s_ = std::max(0.0, wall - t1);
+    // Sleep when more than 1 ms ahead: the host's timeouts then see hardware timing.
+    if (t1 - wall > 1e-3) std::this_thread::sleep_for(std::chrono::duration<double>(t1 - wall));
+  }
+  return ok;
+}
+
+void FirmwareSim::write_truth() {
+  if (!truth_.is_open()) return;
+  // Rows at whole steps of the table device's microsecond clock (cycles / 16).
+  const double dt_us = 1e6 / o_.truth_rate_hz;
+  for (;;) {
+    const double t_us = static_cast<double>(next_truth_row_) * dt_us;
+    const double t = time_at(static_cast<std::uint64_t>(std::llround(t_us * 16.0)), o_.table_clock_ppm);
+    if (t > physics_.time_s() + 1e-12) break;
+    const hikz::MotionState m = physics_.imu_at(t);
+    truth_ << t_us << ',' << m.p_n.x() << ',' << m.p_n.y() << ',' << m.p_n.z() << ',' << m.v_n.x()
+           << ',' << m.v_n.y() << ',' << m.v_n.z() << ',' << m.a_n.x() << ',' << m.a_n.y() << ','
+           << m.a_n.z() << ',' << m.q_nb.w() << ',' << m.q_nb.x() << ',' << m.q_nb.y() << ','
+           << m.q_nb.z() << ',' << m.omega_nb_b.x() << ',' << m.omega_nb_b.y() << ','
+           << m.omega_nb_b.z() << ',' << physics_.steps(0) << ',' << physics_.steps(1) << ','
+           << physics_.platform_m() << '\n';
+    ++next_truth_row_;
+  }
+}
+
+}  // namespace rig::emulator
