@@ -66,7 +66,10 @@ void FirmwareSim::wire_table() {
     });
     const PortPin sp = uno_pin(step_pins[a]);
     table_->on_pin(sp.port, sp.bit, [this, a](std::uint64_t cycle, bool level) {
-      if (!level) return;  // the driver steps on the rising edge (A4988/DRV8825)
+      // simavr may report a level twice (a port write and a compare output): edges only.
+      const bool was = step_level_[static_cast<std::size_t>(a)];
+      step_level_[static_cast<std::size_t>(a)] = level;
+      if (!level || was) return;  // the driver steps on the rising edge (A4988/DRV8825)
       const int dir = dir_level_[static_cast<std::size_t>(a)] ? 1 : -1;  // DIR high: + direction
       if (o_.record_steps) edges_.push_back({a, cycle, dir});
       if (drivers_disabled_) return;  // a disabled driver ignores STEP

@@ -80,7 +80,7 @@ class FirmwareSim {
   std::unique_ptr<VirtualMpu9250> mpu_;
   std::uint64_t quantum_ = 0;
   std::vector<StepEdge> edges_;
-  std::array<bool, 2> dir_level_{};
+  std::array<bool, 2> dir_level_{}, step_level_{};
   bool drivers_disabled_ = false;
   std::ofstream truth_;
   std::uint64_t next_truth_row_ = 0;

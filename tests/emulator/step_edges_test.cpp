@@ -13,33 +13,42 @@ scenario::Scenario linear_scenario() {
   return s;
 }
 
-TEST(EmulatorStepEdges, TimerDrivenPulsesAreStampedExactlyOnePeriodApart) {
-  // GIVEN the fixture that pulses STEP0 from a timer compare every 2000 cycles, DIR0 toggling
-  // every 100 pulses
+TEST(EmulatorStepEdges, HardwareTimerPulsesAreStampedExactlyOnePeriodApart) {
+  // GIVEN the fixture whose STEP1 is toggled by Timer2's compare output (no software between
+  // the timer and the pin) and whose STEP0 is pulsed from Timer1's interrupt
   FirmwareSimOptions o;
   o.table_elf = EMULATOR_FIXTURE_DIR "/step_pulses.elf";
   o.pace = false;
   o.record_steps = true;
   FirmwareSim sim(linear_scenario(), o);
-  // WHEN 50 ms of physical time pass (400 timer periods)
+  // WHEN 50 ms of physical time pass (400 periods of Timer1, 200 of STEP1)
   ASSERT_TRUE(sim.run_until(0.05));
-  std::vector<StepEdge> axis0;
-  for (const auto& e : sim.step_edges())
-    if (e.axis == 0) axis0.push_back(e);
-  // THEN every pulse is 2000 cycles after the previous one (the timer's period: OCR1A + 1),
-  // not merely within a quantum
+  std::vector<StepEdge> axis0, axis1;
+  for (const auto& e : sim.step_edges()) (e.axis == 0 ? axis0 : axis1).push_back(e);
+  // THEN STEP1's rising edges are 2 x 250 x 8 = 4000 cycles apart to within one cycle (simavr
+  // lands a timer's pin change on an instruction boundary), exactly 4000 on average: the
+  // stamps come from the cycle counter, not from the quantum (1000 cycles) they fall in
+  ASSERT_GE(axis1.size(), 195u);
+  for (std::size_t i = 1; i < axis1.size(); ++i) {
+    const auto d = static_cast<double>(axis1[i].cycle - axis1[i - 1].cycle);
+    EXPECT_NEAR(d, 4000.0, 1.0) << "STEP1 pulse " << i;
+  }
+  EXPECT_NEAR(static_cast<double>(axis1.back().cycle - axis1.front().cycle),
+              4000.0 * static_cast<double>(axis1.size() - 1), 1.0);
+  // AND STEP0's, from software in an interrupt, are 2000 cycles apart give or take the
+  // interrupt latency (the instruction in flight, waking from sleep: under 8 cycles), and
+  // exactly 2000 on average since the timer itself does not drift
   ASSERT_GE(axis0.size(), 399u);
-  for (std::size_t i = 1; i < axis0.size(); ++i)
-    EXPECT_EQ(axis0[i].cycle - axis0[i - 1].cycle, 2000u) << "pulse " << i;
-  // AND the first one falls in the first period after the timer started
-  EXPECT_GT(axis0.front().cycle, 2000u);
-  EXPECT_LT(axis0.front().cycle, 2000u + 200u);
+  for (std::size_t i = 1; i < axis0.size(); ++i) {
+    const auto d = static_cast<double>(axis0[i].cycle - axis0[i - 1].cycle);
+    EXPECT_NEAR(d, 2000.0, 8.0) << "STEP0 pulse " << i;
+  }
+  const double mean = static_cast<double>(axis0.back().cycle - axis0.front().cycle) /
+                      static_cast<double>(axis0.size() - 1);
+  EXPECT_NEAR(mean, 2000.0, 16.0 / static_cast<double>(axis0.size() - 1));
   // AND the direction follows DIR0: +1 for the first 100 pulses, -1 for the next 100
   for (std::size_t i = 0; i < 200; ++i) EXPECT_EQ(axis0[i].direction, i < 100 ? 1 : -1) << i;
-  // AND STEP1 pulses every 4th period
-  std::size_t axis1 = 0;
-  for (const auto& e : sim.step_edges()) axis1 += e.axis == 1 ? 1u : 0u;
-  EXPECT_NEAR(static_cast<double>(axis1), static_cast<double>(axis0.size()) / 4.0, 1.0);
+  for (const auto& e : axis1) EXPECT_EQ(e.direction, 1);
 }
 
 TEST(EmulatorStepEdges, PulsesMoveTheLinearCarriageByOneMicrostepEach) {
@@ -48,17 +57,17 @@ TEST(EmulatorStepEdges, PulsesMoveTheLinearCarriageByOneMicrostepEach) {
   o.table_elf = EMULATOR_FIXTURE_DIR "/step_pulses.elf";
   o.pace = false;
   FirmwareSim sim(linear_scenario(), o);
-  // WHEN 1.5 s pass: 100 pulses forward, 100 back, ... and the carriage settles on STEP1's
-  // steady +1 per 4 periods along y
+  // WHEN 0.3 s pass: 2400 periods of Timer1 (100 pulses forward, 100 back, ...) and 1200 of
+  // STEP1, always forward
   ASSERT_TRUE(sim.run_until(0.3));
   const auto& p = sim.physics();
-  // THEN the counted steps are the pulses' sum: 2400 periods -> 12 runs of 100 alternating
-  EXPECT_EQ(p.steps(0), 0);
-  EXPECT_EQ(p.steps(1), 600);
-  // AND the carriage's y follows 600 microsteps = 7.5 mm, lagging by the follower's delay
-  // (2 / w = 16 ms at 20 Hz) times the speed (2000 steps/s = 25 mm/s): 0.4 mm
-  EXPECT_NEAR(p.imu().p_n.y(), 7.5e-3 - 0.4e-3, 0.05e-3);
-  EXPECT_NEAR(p.imu().v_n.y(), 25e-3, 0.5e-3);
+  // THEN the counted steps are the pulses' sum: 12 runs of 100 alternating cancel out on x
+  EXPECT_NEAR(static_cast<double>(p.steps(0)), 0.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(p.steps(1)), 1200.0, 1.0);
+  // AND the carriage's y follows 1200 microsteps = 15 mm, lagging by the follower's delay
+  // (2 / w = 16 ms at 20 Hz) times the speed (4000 steps/s = 50 mm/s): 0.8 mm
+  EXPECT_NEAR(p.imu().p_n.y(), 15e-3 - 0.8e-3, 0.05e-3);
+  EXPECT_NEAR(p.imu().v_n.y(), 50e-3, 0.5e-3);
 }
 
 }  // namespace

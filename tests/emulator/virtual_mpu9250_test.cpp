@@ -119,14 +119,23 @@ TEST_F(EmulatorVirtualMpu9250, DataRegistersDecodeToTheKnownMotion) {
 
 TEST_F(EmulatorVirtualMpu9250, DataReadyComesAtTheProgrammedRateOnTheImuCrystal) {
   // SMPLRT_DIV = 1: 500 Hz. INT rises every 2 ms of physical time, which is 2 ms x 16 MHz x
-  // (1 + 50 ppm) = 32001.6 cycles of the IMU's clock.
+  // (1 + 50 ppm) = 32001.6 cycles of the IMU's clock: each edge lands on the first
+  // instruction boundary at or after its cycle (AVR instructions take up to 5 cycles, the
+  // interrupt entry 4), and over 100 periods the mean is exact.
   ASSERT_GT(int_rises_.size(), 100u);
-  for (std::size_t i = int_rises_.size() - 100; i < int_rises_.size(); ++i) {
+  const std::size_t first = int_rises_.size() - 101;
+  for (std::size_t i = first + 1; i < int_rises_.size(); ++i) {
     const double d = static_cast<double>(int_rises_[i] - int_rises_[i - 1]);
-    EXPECT_NEAR(d, 32001.6, 1.0) << i;
+    EXPECT_NEAR(d, 32001.6, 5.0) << i;
   }
-  // AND the firmware got a sample for every interrupt after its set-up
-  EXPECT_NEAR(static_cast<double>(r_.imu.size()), static_cast<double>(int_rises_.size()), 1.0);
+  EXPECT_NEAR(static_cast<double>(int_rises_.back() - int_rises_[first]), 3200160.0, 5.0);
+  // AND after its set-up the firmware got one sample per interrupt: 100 in 0.2 s
+  const std::uint64_t from = FirmwareSim::cycles_at(0.1, 50.0);
+  std::size_t rises = 0, samples = 0;
+  for (auto c : int_rises_) rises += c > from ? 1u : 0u;
+  for (const auto& x : r_.imu) samples += x.first > from ? 1u : 0u;
+  EXPECT_NEAR(static_cast<double>(rises), 100.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(samples), static_cast<double>(rises), 1.0);
 }
 
 TEST_F(EmulatorVirtualMpu9250, MagnetometerAxesAreSwappedAndInvertedEndToEnd) {
