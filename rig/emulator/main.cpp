@@ -64,9 +64,13 @@ int main(int argc, char** argv) {
     imu_port.connect(*sim.imu());
     std::uint64_t quanta = 0;
     sim.on_quantum([&] {
-      table_port.pump();
-      imu_port.pump();
-      if (++quanta % 160 == 0 && watch_stdin && stdin_closed()) g_stop = 1;  // every 10 ms
+      // Every 4 quanta (250 us, 12.5 byte times at 500000 baud): the device's queue and the
+      // UART's 64-byte FIFO hold far more, and the syscalls cost less than per quantum.
+      if (++quanta % 4 == 0) {
+        table_port.pump();
+        imu_port.pump();
+      }
+      if (quanta % 160 == 0 && watch_stdin && stdin_closed()) g_stop = 1;  // every 10 ms
     });
     std::cout << nlohmann::json{{"table_port", table_port.port()}, {"imu_port", imu_port.port()}}.dump()
               << std::endl;
