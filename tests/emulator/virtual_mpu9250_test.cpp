@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "hikz/rotation.h"
 #include "protocols/mpu9250_registers.h"
@@ -62,18 +63,19 @@ Readout parse(const std::vector<std::pair<std::uint64_t, std::uint8_t>>& bytes) 
 
 class EmulatorVirtualMpu9250 : public ::testing::Test {
  protected:
-  void SetUp() override {
+  // One 0.3 s run serves every test of the suite.
+  static void SetUpTestSuite() {
     sc_ = tilted_error_free_scenario();
     FirmwareSimOptions o;
     o.imu_elf = EMULATOR_FIXTURE_DIR "/imu_reader.elf";
     o.pace = false;
     o.imu_clock_ppm = 50.0;
     sim_ = std::make_unique<FirmwareSim>(sc_, o);
-    sim_->imu()->on_uart_byte([this](std::uint64_t c, std::uint8_t b) { bytes_.emplace_back(c, b); });
-    sim_->imu()->on_pin('D', 2, [this](std::uint64_t c, bool level) {
+    sim_->imu()->on_uart_byte([](std::uint64_t c, std::uint8_t b) { bytes_.emplace_back(c, b); });
+    sim_->imu()->on_pin('D', 2, [](std::uint64_t c, bool level) {
       if (level) int_rises_.push_back(c);
     });
-    ASSERT_TRUE(sim_->run_until(0.3));
+    if (!sim_->run_until(0.3)) throw std::runtime_error("the IMU fixture stopped");
     r_ = parse(bytes_);
     env_ = env::make_environment(sc_.site);
     // Expected readings from the mount alone (at rest, heading 0: C_nb = C_pb), in chip axes:
@@ -83,13 +85,14 @@ class EmulatorVirtualMpu9250 : public ::testing::Test {
     f_chip_ = C_cb * C_bn * Vec3(0.0, 0.0, -env_.gravity_mps2);
     m_chip_ = C_cb * C_bn * env_.field.B_n_T;
   }
-  scenario::Scenario sc_;
-  std::unique_ptr<FirmwareSim> sim_;
-  std::vector<std::pair<std::uint64_t, std::uint8_t>> bytes_;
-  std::vector<std::uint64_t> int_rises_;
-  Readout r_;
-  env::Environment env_;
-  Vec3 f_chip_, m_chip_;
+  static void TearDownTestSuite() { sim_.reset(); }
+  static inline scenario::Scenario sc_;
+  static inline std::unique_ptr<FirmwareSim> sim_;
+  static inline std::vector<std::pair<std::uint64_t, std::uint8_t>> bytes_;
+  static inline std::vector<std::uint64_t> int_rises_;
+  static inline Readout r_;
+  static inline env::Environment env_;
+  static inline Vec3 f_chip_, m_chip_;
 };
 
 TEST_F(EmulatorVirtualMpu9250, AnswersWhoAmIAndGivesTheFuseRomOfTheModel) {
