@@ -12,7 +12,7 @@ endif()
 
 option(BUILD_TESTING "Build the GoogleTest suites" ON)
 option(BUILD_BENCHMARKS "Build the Google Benchmark suites" OFF)
-option(BUILD_FIRMWARE "Build the Arduino firmware with avr-gcc" OFF)
+option(RIG_BUILD_FIRMWARE "Build the Arduino firmwares (and their simavr tests) when avr-gcc is found" ON)
 option(RIG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(RIG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
@@ -36,6 +36,22 @@ set(RIG_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH 
 add_subdirectory(hikz)
 add_subdirectory(protocols)
 add_subdirectory(rig)
+
+# Arduino firmwares: built by default when the AVR toolchain is there (.ci/install-deps installs it).
+set(RIG_HAVE_FIRMWARE OFF)
+if(RIG_BUILD_FIRMWARE)
+  find_program(AVR_GCC avr-gcc)
+  find_program(AVR_GXX avr-g++)
+  find_program(AVR_AR avr-ar)
+  find_program(AVR_OBJCOPY avr-objcopy)
+  find_program(AVR_SIZE avr-size)
+  if(AVR_GCC AND AVR_GXX AND AVR_AR AND AVR_OBJCOPY AND AVR_SIZE AND EXISTS /usr/share/arduino/hardware/arduino/avr/cores/arduino)
+    add_subdirectory(rig/firmware)
+    set(RIG_HAVE_FIRMWARE ON)
+  else()
+    message(WARNING "RIG_BUILD_FIRMWARE: avr-gcc or the Arduino core (arduino-core-avr) not found; firmware not built")
+  endif()
+endif()
 
 if(BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

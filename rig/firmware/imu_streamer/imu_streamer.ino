@@ -1,0 +1,4 @@
+// placeholder replaced below
+#include <Arduino.h>
+void setup() {}
+void loop() {}

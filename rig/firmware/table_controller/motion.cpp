@@ -1,0 +1,639 @@
+/// Step generation: segment planner (main loop) and pulse interrupts (Timer1 COMPA/COMPB).
+#include "motion.h"
+
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/pgmspace.h>
+#include <math.h>
+
+#include "rig_link.h"
+#include "rig_protocol.h"
+#include "sine_table.h"
+
+AxisConfig g_axis_config[RIG_AXES];
+
+namespace {
+
+/// Ticks between "now" and the first segment of a new motion (0.5 ms), so the queue is full
+/// before the first pulse is due.
+constexpr uint32_t kLeadTicks = 1000;
+/// The planner stays at most this far ahead of the clock (slow motions have few pulses per
+/// segment, so a full queue can span a long time).
+constexpr int32_t kHorizonTicks = 64L * RIG_SEGMENT_TICKS;
+/// Segments planned per axis and call of motion_poll(), so the main loop stays responsive.
+constexpr uint8_t kSegmentsPerPoll = 4;
+/// Q32 steps per segment for 1 step/s: 2^32 * 128e-6.
+constexpr float kRateToQ32 = 549755.8139f;
+/// Q32 steps per segment^2 for 1 step/s^2: 2^32 * (128e-6)^2.
+constexpr float kAccelToQ32 = 70.368744f;
+/// 2^64 * 128e-9: 64-bit phase step per segment for 1 mHz.
+constexpr uint64_t kPhasePerMilliHz = 2361183241435ULL;
+
+/// One segment as the pulse interrupt consumes it.
+struct Segment {
+  uint32_t t_q8;         ///< time of its first pulse, Timer1 ticks in Q8 (wraps every 8.4 s)
+  uint16_t interval_q8;  ///< ticks between its pulses, Q8
+  uint8_t n;             ///< pulses (>= 1)
+  int8_t dir;            ///< +1 / -1
+};
+
+/// State shared between the planner and the pulse interrupt of one axis.
+struct AxisRt {
+  Segment q[RIG_SEGMENT_QUEUE];
+  volatile uint8_t head;  // written by the planner
+  volatile uint8_t tail;  // written by the interrupt
+  // segment being executed (interrupt only while armed)
+  uint32_t t_q8;
+  uint16_t interval_q8;
+  uint8_t n;
+  int8_t dir;
+  int8_t pin_dir;
+  volatile bool armed;
+  volatile bool planner_done;
+  volatile bool abort;
+  volatile bool started;
+  volatile uint8_t events;
+  volatile int32_t position;
+  volatile uint32_t steps;
+  volatile uint32_t start_us;
+  volatile uint32_t end_us;
+};
+
+/// Planner state of one axis (main loop only).
+struct Plan {
+  MotionKind kind;
+  uint32_t seg_t;  ///< ticks at the start of the next segment
+  int32_t p_q8;    ///< commanded position at seg_t, absolute, Q8
+  int32_t dp_q8;   ///< change over the last segment (rate), Q8 per segment
+  uint32_t j;      ///< segments planned
+  uint32_t n_total;
+  // kinematic motions (MOVE, HOME, DECEL): Q32 steps, steps per segment, per segment^2
+  int64_t p_q32;
+  int64_t v_q32;
+  int64_t a_q32;
+  uint32_t n1, n2;
+  int32_t origin;
+  int32_t target;
+  int8_t sign;
+  // SINE
+  uint64_t phase, dphase, ramp_in, dramp, ramp_out;
+  uint32_t j_out;
+  bool ramp_in_done;
+  uint16_t amp;
+};
+
+AxisRt g_rt[RIG_AXES];
+Plan g_plan[RIG_AXES];
+volatile uint16_t g_max_late_ticks = 0;
+
+// ---- pulse interrupts -------------------------------------------------------------------------
+template <uint8_t A>
+inline void step_pin(bool high) {
+  constexpr uint8_t bit = A == 0 ? PD2 : PD3;
+  if (high)
+    PORTD |= _BV(bit);
+  else
+    PORTD &= static_cast<uint8_t>(~_BV(bit));
+}
+
+template <uint8_t A>
+inline void dir_pin(int8_t dir) {
+  constexpr uint8_t bit = A == 0 ? PD5 : PD6;
+  const bool invert = (g_axis_config[A].flags & 1) != 0;
+  if ((dir > 0) != invert)
+    PORTD |= _BV(bit);
+  else
+    PORTD &= static_cast<uint8_t>(~_BV(bit));
+}
+
+template <uint8_t A>
+inline void set_compare(uint16_t value) {
+  if (A == 0)
+    OCR1A = value;
+  else
+    OCR1B = value;
+}
+
+template <uint8_t A>
+inline void compare_interrupt(bool on) {
+  constexpr uint8_t bit = A == 0 ? OCIE1A : OCIE1B;
+  if (on) {
+    TIFR1 = _BV(A == 0 ? OCF1A : OCF1B);
+    TIMSK1 |= _BV(bit);
+  } else {
+    TIMSK1 &= static_cast<uint8_t>(~_BV(bit));
+  }
+}
+
+/// Programs the compare unit for the next pulse (or an intermediate wake-up when it is further
+/// than the 16-bit timer reaches). Interrupts are off.
+template <uint8_t A>
+inline void schedule(uint32_t now) {
+  const AxisRt& r = g_rt[A];
+  const int32_t ahead = static_cast<int32_t>(r.t_q8 - (now << 8)) >> 8;
+  if (ahead > 30000) {
+    set_compare<A>(static_cast<uint16_t>(TCNT1 + 30000u));
+    return;
+  }
+  uint16_t when = static_cast<uint16_t>(r.t_q8 >> 8);
+  if (static_cast<int16_t>(when - TCNT1) < 8) when = static_cast<uint16_t>(TCNT1 + 8u);
+  set_compare<A>(when);
+}
+
+template <uint8_t A>
+inline void load_next() {
+  AxisRt& r = g_rt[A];
+  const Segment& s = r.q[r.tail];
+  r.t_q8 = s.t_q8;
+  r.interval_q8 = s.interval_q8;
+  r.n = s.n;
+  r.dir = s.dir;
+  r.tail = static_cast<uint8_t>((r.tail + 1u) % RIG_SEGMENT_QUEUE);
+}
+
+template <uint8_t A>
+inline void step_interrupt() {
+  AxisRt& r = g_rt[A];
+  const uint32_t now = rig_ticks();
+  const int32_t early = static_cast<int32_t>(r.t_q8 - (now << 8));
+  if (early > (8L << 8)) {  // woke up on the way to a pulse beyond the timer's reach
+    schedule<A>(now);
+    return;
+  }
+  if (r.dir != r.pin_dir) {
+    dir_pin<A>(r.dir);
+    r.pin_dir = r.dir;
+    __builtin_avr_delay_cycles(12);  // DIR setup time before STEP (DRV8825: 650 ns)
+  }
+  step_pin<A>(true);
+  if (early < 0) {
+    const uint16_t late = static_cast<uint16_t>(static_cast<uint32_t>(-early) >> 8);
+    if (late > g_max_late_ticks) g_max_late_ticks = late;
+  }
+  r.position = r.position + r.dir;
+  r.steps = r.steps + 1u;
+  if (!r.started) {
+    r.started = true;
+    r.start_us = rig_micros();
+    r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_STARTED);
+  }
+  if (--r.n == 0) {
+    if (r.tail != r.head) {
+      load_next<A>();
+    } else {
+      if (r.planner_done) {
+        r.end_us = rig_micros();
+        r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_FINISHED);
+      }
+      r.armed = false;
+      compare_interrupt<A>(false);
+      step_pin<A>(false);
+      return;
+    }
+  } else {
+    r.t_q8 += r.interval_q8;
+  }
+  step_pin<A>(false);  // pulse width >= 2 us (the work above)
+  schedule<A>(now);
+}
+
+template <uint8_t A>
+void arm_if_idle() {
+  AxisRt& r = g_rt[A];
+  if (r.armed || r.tail == r.head) return;
+  load_next<A>();
+  r.armed = true;
+  schedule<A>(rig_ticks());
+  compare_interrupt<A>(true);
+}
+
+void arm(uint8_t axis) {
+  if (axis == 0)
+    arm_if_idle<0>();
+  else
+    arm_if_idle<1>();
+}
+
+// ---- sine -------------------------------------------------------------------------------------
+/// sin(2 pi phase / 2^32) * 2^24, from the quarter-wave table with linear interpolation.
+int32_t sine_q24(uint32_t phase) {
+  const uint8_t quadrant = static_cast<uint8_t>(phase >> 30);
+  uint32_t u = phase & 0x3FFFFFFFUL;
+  if (quadrant & 1u) u = 0x40000000UL - u;
+  const uint16_t index = static_cast<uint16_t>(u >> 22);  // 0..256
+  const uint32_t frac = (u >> 6) & 0xFFFFu;
+  const uint32_t y0 = index >= 256 ? 65536UL : pgm_read_word(&kQuarterSine[index]);
+  const uint32_t y1 = index >= 255 ? 65536UL : pgm_read_word(&kQuarterSine[index + 1]);
+  const uint32_t value = (y0 << 8) + (((y1 - y0) * frac) >> 8);
+  return quadrant >= 2 ? -static_cast<int32_t>(value) : static_cast<int32_t>(value);
+}
+
+/// a * b >> 24 for a, b <= 2^24.
+uint32_t mul_q24(uint32_t a, uint32_t b) {
+  const uint16_t a1 = static_cast<uint16_t>(a >> 12), a0 = static_cast<uint16_t>(a & 0xFFFu);
+  const uint16_t b1 = static_cast<uint16_t>(b >> 12), b0 = static_cast<uint16_t>(b & 0xFFFu);
+  const uint32_t mid = static_cast<uint32_t>(a1) * b0 + static_cast<uint32_t>(a0) * b1;
+  return static_cast<uint32_t>(a1) * b1 + ((mid + 2048u) >> 12);
+}
+
+/// amp * value >> 16 (Q24 -> Q8) for amp < 2^15, value <= 2^24, rounded.
+uint32_t scale_q8(uint16_t amp, uint32_t value) {
+  const uint16_t h = static_cast<uint16_t>(value >> 12), l = static_cast<uint16_t>(value & 0xFFFu);
+  const uint32_t high = static_cast<uint32_t>(amp) * h;  // Q12 of the Q8 result
+  const uint32_t low = static_cast<uint32_t>(amp) * l;
+  return (high + ((low + 2048u) >> 12) + 8u) >> 4;
+}
+
+/// Raised-cosine weight (1 - cos(theta)) / 2 in Q24 for theta = 2 pi acc / 2^64.
+uint32_t ramp_weight_q24(uint64_t acc) {
+  const int32_t c = sine_q24(static_cast<uint32_t>(acc >> 32) + 0x40000000UL);
+  return static_cast<uint32_t>((16777216L - c) >> 1);
+}
+
+// ---- planner ----------------------------------------------------------------------------------
+/// Turns the segment [seg_t, seg_t + T] from p0 to p1 (Q8) into pulses and queues them.
+/// Returns false when the axis was stopped meanwhile.
+bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1) {
+  const int32_t dp = p1 - p0;
+  if (dp == 0) return true;
+  int32_t n;
+  uint32_t offset;  // Q8 distance from p0 to the first crossed level (k + 1/2)
+  int8_t dir;
+  uint32_t adp;
+  if (dp > 0) {
+    const int32_t first = ((p0 - 128) >> 8) + 1;  // smallest k with k*256+128 > p0
+    const int32_t last = (p1 - 128) >> 8;          // largest k with k*256+128 <= p1
+    n = last - first + 1;
+    offset = static_cast<uint32_t>(first * 256L + 128 - p0);
+    dir = 1;
+    adp = static_cast<uint32_t>(dp);
+  } else {
+    const int32_t high = (p0 - 128) >> 8;       // largest k with k*256+128 <= p0
+    const int32_t low = ((p1 - 128) >> 8) + 1;  // smallest k with k*256+128 > p1
+    n = high - low + 1;
+    offset = static_cast<uint32_t>(p0 - (high * 256L + 128));
+    dir = -1;
+    adp = static_cast<uint32_t>(-dp);
+  }
+  if (n <= 0) return true;
+  Segment s;
+  s.n = static_cast<uint8_t>(n > 255 ? 255 : n);
+  s.dir = dir;
+  const uint32_t t_q8 = seg_t << 8;
+  if (n == 1) {
+    s.interval_q8 = 0;
+    s.t_q8 = t_q8 + (offset << 16) / adp;
+  } else {
+    uint32_t interval = (1UL << 24) / adp;
+    if (interval > 0xFFFFu) interval = 0xFFFFu;
+    s.interval_q8 = static_cast<uint16_t>(interval);
+    s.t_q8 = t_q8 + ((offset * interval) >> 8);
+  }
+  AxisRt& r = g_rt[axis];
+  bool ok = false;
+  for (;;) {
+    cli();
+    const uint8_t next = static_cast<uint8_t>((r.head + 1u) % RIG_SEGMENT_QUEUE);
+    if (r.abort) {
+      sei();
+      break;
+    }
+    if (next != r.tail) {
+      r.q[r.head] = s;
+      r.head = next;
+      arm(axis);
+      sei();
+      ok = true;
+      break;
+    }
+    sei();  // full (only when a segment holds more pulses than the queue drains): wait
+  }
+  return ok;
+}
+
+/// Position at the end of the next segment of a kinematic motion (MOVE, HOME, DECEL).
+/// Returns false after the last one.
+bool next_kinematic(Plan& p, int32_t& p1) {
+  bool more = true;
+  switch (p.kind) {
+    case MOTION_MOVE:
+      if (p.j < p.n1) {
+        p.p_q32 += p.v_q32 + (p.a_q32 >> 1);
+        p.v_q32 += p.a_q32;
+      } else if (p.j < p.n1 + p.n2) {
+        p.p_q32 += p.v_q32;
+      } else if (p.j + 1 < p.n_total) {
+        p.p_q32 += p.v_q32 - (p.a_q32 >> 1);
+        p.v_q32 -= p.a_q32;
+      } else {
+        more = false;
+      }
+      if (more) {
+        const int32_t rel = static_cast<int32_t>((p.p_q32 + (1LL << 23)) >> 24);
+        p1 = p.origin * 256L + (p.sign > 0 ? rel : -rel);
+      } else {
+        p1 = p.target * 256L;  // the last segment ends exactly at the target
+      }
+      break;
+    case MOTION_HOME_SEEK:
+    case MOTION_HOME_BACKOFF:
+      p.p_q32 += p.v_q32;
+      p1 = static_cast<int32_t>((p.p_q32 + (1LL << 23)) >> 24);
+      if (p.j + 1 >= p.n_total) more = false;
+      break;
+    default: {  // MOTION_DECEL: v and a have opposite signs
+      const int64_t v = p.v_q32;
+      const int64_t a = p.a_q32;
+      const int64_t av = v < 0 ? -v : v;
+      const int64_t aa = a < 0 ? -a : a;
+      if (av <= aa) {
+        const int64_t rest = (p.p_q32 + v / 2 + (1LL << 31)) >> 32;
+        p1 = static_cast<int32_t>(rest) * 256L;
+        more = false;
+      } else {
+        p.p_q32 += v + a / 2;
+        p.v_q32 += a;
+        p1 = static_cast<int32_t>((p.p_q32 + (1LL << 23)) >> 24);
+      }
+      break;
+    }
+  }
+  return more;
+}
+
+/// Position at the end of the next segment of a SINE. Returns false after the last one.
+bool next_sine(Plan& p, int32_t& p1) {
+  if (p.j + 1 >= p.n_total) {
+    p1 = p.origin * 256L;
+    return false;
+  }
+  p.phase += p.dphase;
+  uint32_t w = 1UL << 24;
+  if (!p.ramp_in_done) {
+    p.ramp_in += p.dramp;
+    if (p.ramp_in < (1ULL << 63))
+      w = ramp_weight_q24(p.ramp_in);
+    else
+      p.ramp_in_done = true;
+  }
+  if (p.j >= p.j_out) {
+    const uint32_t w_out = ramp_weight_q24(p.ramp_out);
+    if (w_out < w) w = w_out;
+    p.ramp_out = p.ramp_out > p.dramp ? p.ramp_out - p.dramp : 0;
+  }
+  const int32_t s = sine_q24(static_cast<uint32_t>(p.phase >> 32));
+  const uint32_t magnitude = w >= (1UL << 24) ? static_cast<uint32_t>(s < 0 ? -s : s)
+                                              : mul_q24(static_cast<uint32_t>(s < 0 ? -s : s), w);
+  const int32_t offset = static_cast<int32_t>(scale_q8(p.amp, magnitude));
+  p1 = p.origin * 256L + (s < 0 ? -offset : offset);
+  return true;
+}
+
+void finish_planning(uint8_t axis) {
+  AxisRt& r = g_rt[axis];
+  g_plan[axis].kind = MOTION_NONE;
+  g_plan[axis].dp_q8 = 0;
+  cli();
+  r.planner_done = true;
+  if (!r.armed && r.tail == r.head && !r.abort) {
+    if (!r.started) {
+      r.start_us = rig_micros();
+      r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_STARTED);
+    }
+    r.end_us = rig_micros();
+    r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_FINISHED);
+  }
+  sei();
+}
+
+void begin_motion(uint8_t axis, MotionKind kind) {
+  AxisRt& r = g_rt[axis];
+  Plan& p = g_plan[axis];
+  cli();
+  r.abort = false;
+  r.planner_done = false;
+  r.started = false;
+  r.events = 0;
+  r.steps = 0;
+  r.head = r.tail = 0;
+  sei();
+  p.kind = kind;
+  p.j = 0;
+  p.seg_t = rig_ticks() + kLeadTicks;
+  p.p_q8 = motion_position(axis) * 256L;
+  p.dp_q8 = 0;
+}
+
+}  // namespace
+
+ISR(TIMER1_COMPA_vect) { step_interrupt<0>(); }
+ISR(TIMER1_COMPB_vect) { step_interrupt<1>(); }
+
+void motion_begin() {
+  DDRD |= _BV(PD2) | _BV(PD3) | _BV(PD5) | _BV(PD6);
+  PORTD &= static_cast<uint8_t>(~(_BV(PD2) | _BV(PD3) | _BV(PD5) | _BV(PD6)));
+  for (uint8_t a = 0; a < RIG_AXES; ++a) {
+    g_rt[a].pin_dir = -1;
+    g_plan[a].kind = MOTION_NONE;
+  }
+}
+
+bool motion_poll() {
+  bool work = false;
+  for (uint8_t a = 0; a < RIG_AXES; ++a) {
+    Plan& p = g_plan[a];
+    if (p.kind == MOTION_NONE) continue;
+    if (g_rt[a].abort) {
+      p.kind = MOTION_NONE;
+      p.dp_q8 = 0;
+      continue;
+    }
+    for (uint8_t k = 0; k < kSegmentsPerPoll && p.kind != MOTION_NONE; ++k) {
+      const uint8_t queued = static_cast<uint8_t>((g_rt[a].head + RIG_SEGMENT_QUEUE - g_rt[a].tail) % RIG_SEGMENT_QUEUE);
+      if (queued + 1u >= RIG_SEGMENT_QUEUE) break;
+      if (static_cast<int32_t>(p.seg_t - rig_ticks()) > kHorizonTicks) break;
+      work = true;
+      int32_t p1;
+      const bool more = p.kind == MOTION_SINE ? next_sine(p, p1) : next_kinematic(p, p1);
+      if (!emit_segment(a, p.seg_t, p.p_q8, p1)) {
+        p.kind = MOTION_NONE;
+        break;
+      }
+      p.dp_q8 = p1 - p.p_q8;
+      p.p_q8 = p1;
+      p.seg_t += RIG_SEGMENT_TICKS;
+      ++p.j;
+      if (!more) finish_planning(a);
+    }
+  }
+  return work;
+}
+
+void motion_start_move(uint8_t axis, int32_t target_steps, int32_t rate_sps, int32_t accel_sps2) {
+  begin_motion(axis, MOTION_MOVE);
+  Plan& p = g_plan[axis];
+  const int32_t from = motion_position(axis);
+  const int32_t distance = target_steps - from;
+  p.sign = distance >= 0 ? 1 : -1;
+  const uint32_t dist = static_cast<uint32_t>(distance >= 0 ? distance : -distance);
+  if (dist == 0) {
+    finish_planning(axis);
+    return;
+  }
+  const float vmax = static_cast<float>(rate_sps) * 128e-6f;                        // steps/segment
+  const float amax = static_cast<float>(accel_sps2) * (128e-6f * 128e-6f);         // steps/segment^2
+  uint32_t n1 = static_cast<uint32_t>(ceil(vmax / amax));
+  uint32_t n2 = 0;
+  if (n1 == 0) n1 = 1;
+  if (static_cast<float>(dist) < vmax * static_cast<float>(n1)) {
+    n1 = static_cast<uint32_t>(ceil(sqrt(static_cast<float>(dist) / amax)));
+    if (n1 == 0) n1 = 1;
+  } else {
+    const float cruise = static_cast<float>(dist) / vmax - static_cast<float>(n1);
+    n2 = cruise > 0 ? static_cast<uint32_t>(ceil(cruise)) : 0;
+  }
+  p.n1 = n1;
+  p.n2 = n2;
+  p.n_total = 2 * n1 + n2;
+  p.v_q32 = 0;
+  const int64_t v_cruise = static_cast<int64_t>((static_cast<uint64_t>(dist) << 32) / (n1 + n2));
+  p.a_q32 = v_cruise / n1;
+  p.p_q32 = 0;  // Q32 steps travelled from `origin` towards the target
+  p.origin = from;
+  p.target = target_steps;
+}
+
+void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps, uint32_t cycles, uint32_t ramp_ms) {
+  begin_motion(axis, MOTION_SINE);
+  Plan& p = g_plan[axis];
+  p.origin = motion_position(axis);
+  p.amp = static_cast<uint16_t>(amplitude_steps);
+  p.phase = 0;
+  p.dphase = static_cast<uint64_t>(freq_mhz) * kPhasePerMilliHz;
+  const uint64_t duration_ticks = (static_cast<uint64_t>(cycles) * 2000000000ULL + freq_mhz / 2) / freq_mhz;
+  p.n_total = static_cast<uint32_t>((duration_ticks + RIG_SEGMENT_TICKS - 1) / RIG_SEGMENT_TICKS);
+  const uint64_t ramp_ticks = static_cast<uint64_t>(ramp_ms) * 2000u;
+  p.ramp_in = 0;
+  p.ramp_in_done = ramp_ticks == 0;
+  if (ramp_ticks == 0) {
+    p.dramp = 0;
+    p.j_out = 0xFFFFFFFFUL;
+    p.ramp_out = 0;
+  } else {
+    const uint64_t per_tick = (1ULL << 63) / ramp_ticks;  // pi / ramp in 2^64-per-turn units
+    p.dramp = per_tick * RIG_SEGMENT_TICKS;
+    const uint64_t out_begin = duration_ticks - ramp_ticks;
+    p.j_out = static_cast<uint32_t>(out_begin / RIG_SEGMENT_TICKS);
+    const int64_t remaining = static_cast<int64_t>(duration_ticks) -
+                              static_cast<int64_t>((static_cast<uint64_t>(p.j_out) + 1u) * RIG_SEGMENT_TICKS);
+    p.ramp_out = remaining > 0 ? static_cast<uint64_t>(remaining) * per_tick : 0;
+  }
+}
+
+void motion_start_home(uint8_t axis, int32_t rate_sps) {
+  begin_motion(axis, MOTION_HOME_SEEK);
+  Plan& p = g_plan[axis];
+  const AxisConfig& c = g_axis_config[axis];
+  p.p_q32 = static_cast<int64_t>(p.p_q8) << 24;
+  p.v_q32 = -static_cast<int64_t>(static_cast<float>(rate_sps) * kRateToQ32);
+  const float travel = static_cast<float>(c.max_steps - c.min_steps) * 1.25f + 1000.0f;
+  p.n_total = static_cast<uint32_t>(travel / (static_cast<float>(rate_sps) * 128e-6f)) + 1u;
+}
+
+void motion_start_home_backoff(uint8_t axis, int32_t rate_sps) {
+  const uint32_t steps = g_rt[axis].steps;
+  begin_motion(axis, MOTION_HOME_BACKOFF);
+  motion_keep_counts(axis, steps);
+  Plan& p = g_plan[axis];
+  p.p_q32 = static_cast<int64_t>(p.p_q8) << 24;
+  const int32_t slow = rate_sps / 4 > 0 ? rate_sps / 4 : 1;
+  p.v_q32 = static_cast<int64_t>(static_cast<float>(slow) * kRateToQ32);
+  p.n_total = static_cast<uint32_t>(2000.0f / (static_cast<float>(slow) * 128e-6f)) + 1u;  // <= 2000 steps
+}
+
+void motion_keep_counts(uint8_t axis, uint32_t steps) {
+  cli();
+  g_rt[axis].steps = steps;
+  g_rt[axis].started = true;
+  sei();
+}
+
+void motion_decelerate(uint8_t axis, int32_t accel_sps2) {
+  Plan& p = g_plan[axis];
+  if (p.kind == MOTION_NONE || p.kind == MOTION_DECEL) return;
+  const int64_t v = static_cast<int64_t>(p.dp_q8) << 24;
+  p.p_q32 = static_cast<int64_t>(p.p_q8) << 24;
+  p.v_q32 = v;
+  const int64_t a = static_cast<int64_t>(static_cast<float>(accel_sps2) * kAccelToQ32) + 1;
+  p.a_q32 = v > 0 ? -a : a;
+  p.kind = MOTION_DECEL;
+}
+
+void motion_stop_now_from_isr(uint8_t axis) {
+  AxisRt& r = g_rt[axis];
+  if (axis == 0)
+    compare_interrupt<0>(false);
+  else
+    compare_interrupt<1>(false);
+  step_pin<0>(false);
+  step_pin<1>(false);
+  const bool moving = r.armed || r.tail != r.head || g_plan[axis].kind != MOTION_NONE || !r.planner_done;
+  r.armed = false;
+  r.tail = r.head;
+  r.abort = true;
+  if (moving) {
+    r.end_us = rig_micros();
+    r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_STOPPED);
+  }
+}
+
+bool motion_axis_busy(uint8_t axis) {
+  const AxisRt& r = g_rt[axis];
+  return g_plan[axis].kind != MOTION_NONE || r.armed || r.tail != r.head;
+}
+
+MotionKind motion_kind(uint8_t axis) { return g_plan[axis].kind; }
+
+int32_t motion_position(uint8_t axis) {
+  cli();
+  const int32_t v = g_rt[axis].position;
+  sei();
+  return v;
+}
+
+void motion_set_position(uint8_t axis, int32_t steps) {
+  cli();
+  g_rt[axis].position = steps;
+  sei();
+}
+
+int32_t motion_rate_sps(uint8_t axis) {
+  if (!motion_axis_busy(axis)) return 0;
+  return static_cast<int32_t>((static_cast<int64_t>(g_plan[axis].dp_q8) * 15625) >> 9);
+}
+
+uint32_t motion_step_count(uint8_t axis) {
+  cli();
+  const uint32_t v = g_rt[axis].steps;
+  sei();
+  return v;
+}
+
+uint8_t motion_take_events(uint8_t axis, uint32_t& start_us, uint32_t& end_us) {
+  AxisRt& r = g_rt[axis];
+  cli();
+  const uint8_t events = r.events;
+  r.events = 0;
+  start_us = r.start_us;
+  end_us = r.end_us;
+  sei();
+  return events;
+}
+
+uint16_t motion_take_max_late_ticks() {
+  cli();
+  const uint16_t v = g_max_late_ticks;
+  g_max_late_ticks = 0;
+  sei();
+  return v;
+}
