@@ -84,6 +84,8 @@ void rig_link_begin() {
   TCCR1A = 0;
   TCCR1B = _BV(CS11);
   TCCR1C = 0;
+  TCNT1 = 0;
+  TIFR1 = 0xFF;  // drop flags left by the Arduino core's PWM setup of Timer1
   TIMSK1 = _BV(TOIE1);
   // USART0: 500000 baud exact at 16 MHz with U2X (UBRR = 16e6 / (8 * 500000) - 1 = 3).
   UCSR0A = _BV(U2X0);

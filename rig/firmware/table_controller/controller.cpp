@@ -444,6 +444,7 @@ ISR(PCINT0_vect) {
 void controller_setup() {
   DDRB = static_cast<uint8_t>((DDRB | _BV(PB0)) & ~kLimitMask);
   PORTB |= _BV(PB0) | kLimitMask;  // drivers off, pull-ups on the switches
+  DDRC |= _BV(PC0);
   PCMSK0 = kLimitMask;
   PCICR |= _BV(PCIE0);
   motion_begin();
@@ -455,7 +456,9 @@ void controller_setup() {
 void controller_loop() {
   RigLine line;
   if (rig_link_poll(line) && rig_link_accept(line)) execute(line);
+  PORTC |= _BV(PC0);  // A0 high while the planner works (a scope shows the CPU load)
   const bool planning = motion_poll();
+  PORTC &= static_cast<uint8_t>(~_BV(PC0));
   for (uint8_t a = 0; a < RIG_AXES; ++a) report_axis(a);
   handle_requests();
   if (motion_take_max_late_ticks() > 400) latch_alarm(RIG_CODE_ALARM_STEP_OVERRUN);  // a pulse 200 us late

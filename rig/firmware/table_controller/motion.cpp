@@ -5,9 +5,11 @@
 #include <avr/io.h>
 #include <avr/pgmspace.h>
 #include <math.h>
+#include <string.h>
 
 #include "rig_link.h"
 #include "rig_protocol.h"
+#include "recip_table.h"
 #include "sine_table.h"
 
 AxisConfig g_axis_config[RIG_AXES];
@@ -19,20 +21,22 @@ namespace {
 constexpr uint32_t kLeadTicks = 1000;
 /// The planner stays at most this far ahead of the clock (slow motions have few pulses per
 /// segment, so a full queue can span a long time).
-constexpr int32_t kHorizonTicks = 64L * RIG_SEGMENT_TICKS;
+constexpr int32_t kHorizonTicks = 64L * RIG_SEGMENT_TICKS;  // 8 ms, well inside 16-bit TCNT1 reach
 /// Segments planned per axis and call of motion_poll(), so the main loop stays responsive.
 constexpr uint8_t kSegmentsPerPoll = 4;
-/// Q32 steps per segment for 1 step/s: 2^32 * 128e-6.
-constexpr float kRateToQ32 = 549755.8139f;
-/// Q32 steps per segment^2 for 1 step/s^2: 2^32 * (128e-6)^2.
-constexpr float kAccelToQ32 = 70.368744f;
-/// 2^64 * 128e-9: 64-bit phase step per segment for 1 mHz.
-constexpr uint64_t kPhasePerMilliHz = 2361183241435ULL;
+/// Segment length in seconds.
+constexpr float kSegmentS = RIG_SEGMENT_TICKS / 2.0e6f;
+/// Q32 steps per segment for 1 step/s.
+constexpr float kRateToQ32 = 4294967296.0f * kSegmentS;
+/// Q32 steps per segment^2 for 1 step/s^2.
+constexpr float kAccelToQ32 = 4294967296.0f * kSegmentS * kSegmentS;
+/// 64-bit phase step per segment for 1 mHz: 2^64 * 1e-3 Hz * T = 2^64 / (2e9 / ticks).
+constexpr uint64_t kPhasePerMilliHz = 0xFFFFFFFFFFFFFFFFULL / (2000000000ULL / RIG_SEGMENT_TICKS);
 
 /// One segment as the pulse interrupt consumes it.
 struct Segment {
   uint32_t t_q8;         ///< time of its first pulse, Timer1 ticks in Q8 (wraps every 8.4 s)
-  uint16_t interval_q8;  ///< ticks between its pulses, Q8
+  uint32_t interval_q8;  ///< ticks between its pulses, Q8
   uint8_t n;             ///< pulses (>= 1)
   int8_t dir;            ///< +1 / -1
 };
@@ -44,7 +48,7 @@ struct AxisRt {
   volatile uint8_t tail;  // written by the interrupt
   // segment being executed (interrupt only while armed)
   uint32_t t_q8;
-  uint16_t interval_q8;
+  uint32_t interval_q8;
   uint8_t n;
   int8_t dir;
   int8_t pin_dir;
@@ -59,6 +63,26 @@ struct AxisRt {
   volatile uint32_t end_us;
 };
 
+/// A 64-bit unsigned accumulator as two 32-bit halves.
+struct Acc64 {
+  uint32_t lo, hi;
+};
+inline void acc_add(Acc64& a, const Acc64& d) {
+  const uint32_t lo = a.lo + d.lo;
+  a.hi += d.hi + (lo < a.lo ? 1u : 0u);
+  a.lo = lo;
+}
+/// a -= d, saturating at 0.
+inline void acc_sub_sat(Acc64& a, const Acc64& d) {
+  if (a.hi < d.hi || (a.hi == d.hi && a.lo < d.lo)) {
+    a.hi = a.lo = 0;
+    return;
+  }
+  a.hi -= d.hi + (a.lo < d.lo ? 1u : 0u);
+  a.lo -= d.lo;
+}
+inline Acc64 acc_of(uint64_t v) { return Acc64{static_cast<uint32_t>(v), static_cast<uint32_t>(v >> 32)}; }
+
 /// Planner state of one axis (main loop only).
 struct Plan {
   MotionKind kind;
@@ -71,12 +95,13 @@ struct Plan {
   int64_t p_q32;
   int64_t v_q32;
   int64_t a_q32;
+  int64_t half_a_q32;
   uint32_t n1, n2;
   int32_t origin;
   int32_t target;
   int8_t sign;
-  // SINE
-  uint64_t phase, dphase, ramp_in, dramp, ramp_out;
+  // SINE: 64-bit phase accumulators kept as 32-bit halves (avr-gcc's 64-bit code is slow)
+  Acc64 phase, dphase, ramp_in, dramp, ramp_out;
   uint32_t j_out;
   bool ramp_in_done;
   uint16_t amp;
@@ -118,30 +143,27 @@ template <uint8_t A>
 inline void compare_interrupt(bool on) {
   constexpr uint8_t bit = A == 0 ? OCIE1A : OCIE1B;
   if (on) {
-    TIFR1 = _BV(A == 0 ? OCF1A : OCF1B);
+    // A stale compare flag only causes an early wake-up, which step_interrupt() tolerates.
     TIMSK1 |= _BV(bit);
   } else {
     TIMSK1 &= static_cast<uint8_t>(~_BV(bit));
   }
 }
 
-/// Programs the compare unit for the next pulse (or an intermediate wake-up when it is further
-/// than the 16-bit timer reaches). Interrupts are off.
+/// Programs the compare unit for the pulse at r.t_q8. Pulses are never more than the planner's
+/// horizon (< 2^15 ticks) ahead, so 16-bit arithmetic on TCNT1 suffices; a pulse already due is
+/// issued 4 us from now. Interrupts are off.
 template <uint8_t A>
-inline void schedule(uint32_t now) {
+inline void schedule() {
   const AxisRt& r = g_rt[A];
-  const int32_t ahead = static_cast<int32_t>(r.t_q8 - (now << 8)) >> 8;
-  if (ahead > 30000) {
-    set_compare<A>(static_cast<uint16_t>(TCNT1 + 30000u));
-    return;
-  }
   uint16_t when = static_cast<uint16_t>(r.t_q8 >> 8);
-  if (static_cast<int16_t>(when - TCNT1) < 8) when = static_cast<uint16_t>(TCNT1 + 8u);
+  const uint16_t count = TCNT1;
+  if (static_cast<int16_t>(when - count) < 8) when = static_cast<uint16_t>(count + 8u);
   set_compare<A>(when);
 }
 
 template <uint8_t A>
-inline void load_next() {
+inline __attribute__((always_inline)) void load_next() {
   AxisRt& r = g_rt[A];
   const Segment& s = r.q[r.tail];
   r.t_q8 = s.t_q8;
@@ -154,22 +176,17 @@ inline void load_next() {
 template <uint8_t A>
 inline void step_interrupt() {
   AxisRt& r = g_rt[A];
-  const uint32_t now = rig_ticks();
-  const int32_t early = static_cast<int32_t>(r.t_q8 - (now << 8));
-  if (early > (8L << 8)) {  // woke up on the way to a pulse beyond the timer's reach
-    schedule<A>(now);
-    return;
-  }
+  // A compare flag left from before arming fires at once: not due yet, the compare set by
+  // schedule() comes back at the right time.
+  if (static_cast<int16_t>(static_cast<uint16_t>(r.t_q8 >> 8) - TCNT1) > 8) return;
   if (r.dir != r.pin_dir) {
     dir_pin<A>(r.dir);
     r.pin_dir = r.dir;
     __builtin_avr_delay_cycles(12);  // DIR setup time before STEP (DRV8825: 650 ns)
   }
   step_pin<A>(true);
-  if (early < 0) {
-    const uint16_t late = static_cast<uint16_t>(static_cast<uint32_t>(-early) >> 8);
-    if (late > g_max_late_ticks) g_max_late_ticks = late;
-  }
+  const int16_t late = static_cast<int16_t>(TCNT1 - static_cast<uint16_t>(r.t_q8 >> 8));
+  if (late > static_cast<int16_t>(g_max_late_ticks)) g_max_late_ticks = static_cast<uint16_t>(late);
   r.position = r.position + r.dir;
   r.steps = r.steps + 1u;
   if (!r.started) {
@@ -194,7 +211,7 @@ inline void step_interrupt() {
     r.t_q8 += r.interval_q8;
   }
   step_pin<A>(false);  // pulse width >= 2 us (the work above)
-  schedule<A>(now);
+  schedule<A>();
 }
 
 template <uint8_t A>
@@ -203,7 +220,7 @@ void arm_if_idle() {
   if (r.armed || r.tail == r.head) return;
   load_next<A>();
   r.armed = true;
-  schedule<A>(rig_ticks());
+  schedule<A>();
   compare_interrupt<A>(true);
 }
 
@@ -214,39 +231,75 @@ void arm(uint8_t axis) {
     arm_if_idle<1>();
 }
 
+// ---- fixed-point helpers (avr-gcc shifts 64-bit values bit by bit: take bytes instead) -------
+/// Bits 24..55 of a Q32 value, rounded: the Q8 part.
+inline int32_t q32_to_q8(int64_t v) {
+  v += 1LL << 23;
+  int32_t out;
+  memcpy(&out, reinterpret_cast<const uint8_t*>(&v) + 3, 4);
+  return out;
+}
+/// Bits 32..63 of a 64-bit phase accumulator.
+inline uint32_t high32(uint64_t v) {
+  uint32_t out;
+  memcpy(&out, reinterpret_cast<const uint8_t*>(&v) + 4, 4);
+  return out;
+}
+/// Q8 int32 -> Q32 int64.
+inline int64_t q8_to_q32(int32_t v) {
+  int64_t out = v < 0 ? -1 : 0;
+  uint8_t* b = reinterpret_cast<uint8_t*>(&out);
+  b[0] = b[1] = b[2] = 0;
+  memcpy(b + 3, &v, 4);
+  return out;
+}
+
 // ---- sine -------------------------------------------------------------------------------------
 /// sin(2 pi phase / 2^32) * 2^24, from the quarter-wave table with linear interpolation.
+/// Written with byte-aligned shifts only (avr-gcc turns other shifts into bit loops).
 int32_t sine_q24(uint32_t phase) {
-  const uint8_t quadrant = static_cast<uint8_t>(phase >> 30);
+  const uint8_t quadrant = static_cast<uint8_t>(static_cast<uint8_t>(phase >> 24) >> 6);
   uint32_t u = phase & 0x3FFFFFFFUL;
   if (quadrant & 1u) u = 0x40000000UL - u;
-  const uint16_t index = static_cast<uint16_t>(u >> 22);  // 0..256
-  const uint32_t frac = (u >> 6) & 0xFFFFu;
-  const uint32_t y0 = index >= 256 ? 65536UL : pgm_read_word(&kQuarterSine[index]);
-  const uint32_t y1 = index >= 255 ? 65536UL : pgm_read_word(&kQuarterSine[index + 1]);
-  const uint32_t value = (y0 << 8) + (((y1 - y0) * frac) >> 8);
+  uint32_t value;
+  if (u >= 0x40000000UL) {
+    value = 1UL << 24;
+  } else {
+    const uint32_t u2 = u << 2;                                    // quarter turn = 2^32
+    const uint8_t index = static_cast<uint8_t>(u2 >> 24);          // 0..255
+    const uint16_t frac = static_cast<uint16_t>(u2 >> 8);          // 16 bits below the index
+    const uint32_t y0 = pgm_read_dword(&kQuarterSine[index]);
+    const uint32_t y1 = index == 255 ? (1UL << 24) : pgm_read_dword(&kQuarterSine[index + 1]);
+    const uint32_t dy = y1 - y0;  // <= 102943: times a 12-bit fraction fits 32 bits
+    value = y0 + ((dy * static_cast<uint16_t>(frac >> 4)) >> 12);
+  }
   return quadrant >= 2 ? -static_cast<int32_t>(value) : static_cast<int32_t>(value);
 }
 
-/// a * b >> 24 for a, b <= 2^24.
+/// a * b >> 24 for a, b <= 2^24 (byte-aligned partial products).
 uint32_t mul_q24(uint32_t a, uint32_t b) {
-  const uint16_t a1 = static_cast<uint16_t>(a >> 12), a0 = static_cast<uint16_t>(a & 0xFFFu);
-  const uint16_t b1 = static_cast<uint16_t>(b >> 12), b0 = static_cast<uint16_t>(b & 0xFFFu);
-  const uint32_t mid = static_cast<uint32_t>(a1) * b0 + static_cast<uint32_t>(a0) * b1;
-  return static_cast<uint32_t>(a1) * b1 + ((mid + 2048u) >> 12);
+  if (a >= (1UL << 24)) return b;
+  if (b >= (1UL << 24)) return a;
+  const uint16_t a1 = static_cast<uint16_t>(a >> 8), b1 = static_cast<uint16_t>(b >> 8);
+  const uint8_t a0 = static_cast<uint8_t>(a), b0 = static_cast<uint8_t>(b);
+  const uint32_t high = static_cast<uint32_t>(a1) * b1;  // weight 2^16
+  const uint32_t mid = static_cast<uint32_t>(a1) * b0 + static_cast<uint32_t>(b1) * a0;  // weight 2^8
+  return (high >> 8) + ((mid + (high & 0xFFu) * 256u + 32768u) >> 16);
 }
 
 /// amp * value >> 16 (Q24 -> Q8) for amp < 2^15, value <= 2^24, rounded.
 uint32_t scale_q8(uint16_t amp, uint32_t value) {
-  const uint16_t h = static_cast<uint16_t>(value >> 12), l = static_cast<uint16_t>(value & 0xFFFu);
-  const uint32_t high = static_cast<uint32_t>(amp) * h;  // Q12 of the Q8 result
-  const uint32_t low = static_cast<uint32_t>(amp) * l;
-  return (high + ((low + 2048u) >> 12) + 8u) >> 4;
+  if (value >= (1UL << 24)) return static_cast<uint32_t>(amp) << 8;
+  const uint16_t h = static_cast<uint16_t>(value >> 8);
+  const uint8_t l = static_cast<uint8_t>(value);
+  const uint32_t high = static_cast<uint32_t>(amp) * h;  // weight 2^8
+  const uint32_t low = static_cast<uint32_t>(amp) * l;   // weight 1
+  return (high + ((low + 128u) >> 8) + 128u) >> 8;
 }
 
-/// Raised-cosine weight (1 - cos(theta)) / 2 in Q24 for theta = 2 pi acc / 2^64.
-uint32_t ramp_weight_q24(uint64_t acc) {
-  const int32_t c = sine_q24(static_cast<uint32_t>(acc >> 32) + 0x40000000UL);
+/// Raised-cosine weight (1 - cos(theta)) / 2 in Q24 for theta = 2 pi turn / 2^32.
+uint32_t ramp_weight_q24(uint32_t turn) {
+  const int32_t c = sine_q24(turn + 0x40000000UL);
   return static_cast<uint32_t>((16777216L - c) >> 1);
 }
 
@@ -280,15 +333,12 @@ bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1) {
   s.n = static_cast<uint8_t>(n > 255 ? 255 : n);
   s.dir = dir;
   const uint32_t t_q8 = seg_t << 8;
-  if (n == 1) {
-    s.interval_q8 = 0;
-    s.t_q8 = t_q8 + (offset << 16) / adp;
-  } else {
-    uint32_t interval = (1UL << 24) / adp;
-    if (interval > 0xFFFFu) interval = 0xFFFFu;
-    s.interval_q8 = static_cast<uint16_t>(interval);
-    s.t_q8 = t_q8 + ((offset * interval) >> 8);
-  }
+  // interval = T * 2^16 / adp Q8 ticks per pulse; offset <= adp, so offset * interval <= T * 2^16
+  constexpr uint8_t kScale = RIG_SEGMENT_TICKS / 256u;  // the table holds 256 ticks * 2^16 / adp
+  const uint32_t interval =
+      adp < RIG_RECIP_TABLE_SIZE ? pgm_read_dword(&kRecip24[adp]) * kScale : (static_cast<uint32_t>(RIG_SEGMENT_TICKS) << 16) / adp;
+  s.interval_q8 = interval;
+  s.t_q8 = t_q8 + ((offset * interval) >> 8);
   AxisRt& r = g_rt[axis];
   bool ok = false;
   for (;;) {
@@ -318,18 +368,18 @@ bool next_kinematic(Plan& p, int32_t& p1) {
   switch (p.kind) {
     case MOTION_MOVE:
       if (p.j < p.n1) {
-        p.p_q32 += p.v_q32 + (p.a_q32 >> 1);
+        p.p_q32 += p.v_q32 + p.half_a_q32;
         p.v_q32 += p.a_q32;
       } else if (p.j < p.n1 + p.n2) {
         p.p_q32 += p.v_q32;
       } else if (p.j + 1 < p.n_total) {
-        p.p_q32 += p.v_q32 - (p.a_q32 >> 1);
+        p.p_q32 += p.v_q32 - p.half_a_q32;
         p.v_q32 -= p.a_q32;
       } else {
         more = false;
       }
       if (more) {
-        const int32_t rel = static_cast<int32_t>((p.p_q32 + (1LL << 23)) >> 24);
+        const int32_t rel = q32_to_q8(p.p_q32);
         p1 = p.origin * 256L + (p.sign > 0 ? rel : -rel);
       } else {
         p1 = p.target * 256L;  // the last segment ends exactly at the target
@@ -338,7 +388,7 @@ bool next_kinematic(Plan& p, int32_t& p1) {
     case MOTION_HOME_SEEK:
     case MOTION_HOME_BACKOFF:
       p.p_q32 += p.v_q32;
-      p1 = static_cast<int32_t>((p.p_q32 + (1LL << 23)) >> 24);
+      p1 = q32_to_q8(p.p_q32);
       if (p.j + 1 >= p.n_total) more = false;
       break;
     default: {  // MOTION_DECEL: v and a have opposite signs
@@ -351,9 +401,9 @@ bool next_kinematic(Plan& p, int32_t& p1) {
         p1 = static_cast<int32_t>(rest) * 256L;
         more = false;
       } else {
-        p.p_q32 += v + a / 2;
+        p.p_q32 += v + p.half_a_q32;
         p.v_q32 += a;
-        p1 = static_cast<int32_t>((p.p_q32 + (1LL << 23)) >> 24);
+        p1 = q32_to_q8(p.p_q32);
       }
       break;
     }
@@ -367,21 +417,21 @@ bool next_sine(Plan& p, int32_t& p1) {
     p1 = p.origin * 256L;
     return false;
   }
-  p.phase += p.dphase;
+  acc_add(p.phase, p.dphase);
   uint32_t w = 1UL << 24;
   if (!p.ramp_in_done) {
-    p.ramp_in += p.dramp;
-    if (p.ramp_in < (1ULL << 63))
-      w = ramp_weight_q24(p.ramp_in);
+    acc_add(p.ramp_in, p.dramp);
+    if (p.ramp_in.hi < 0x80000000UL)
+      w = ramp_weight_q24(p.ramp_in.hi);
     else
       p.ramp_in_done = true;
   }
   if (p.j >= p.j_out) {
-    const uint32_t w_out = ramp_weight_q24(p.ramp_out);
+    const uint32_t w_out = ramp_weight_q24(p.ramp_out.hi);
     if (w_out < w) w = w_out;
-    p.ramp_out = p.ramp_out > p.dramp ? p.ramp_out - p.dramp : 0;
+    acc_sub_sat(p.ramp_out, p.dramp);
   }
-  const int32_t s = sine_q24(static_cast<uint32_t>(p.phase >> 32));
+  const int32_t s = sine_q24(p.phase.hi);
   const uint32_t magnitude = w >= (1UL << 24) ? static_cast<uint32_t>(s < 0 ? -s : s)
                                               : mul_q24(static_cast<uint32_t>(s < 0 ? -s : s), w);
   const int32_t offset = static_cast<int32_t>(scale_q8(p.amp, magnitude));
@@ -431,6 +481,7 @@ ISR(TIMER1_COMPB_vect) { step_interrupt<1>(); }
 
 void motion_begin() {
   DDRD |= _BV(PD2) | _BV(PD3) | _BV(PD5) | _BV(PD6);
+  DDRC |= _BV(PC1) | _BV(PC2);
   PORTD &= static_cast<uint8_t>(~(_BV(PD2) | _BV(PD3) | _BV(PD5) | _BV(PD6)));
   for (uint8_t a = 0; a < RIG_AXES; ++a) {
     g_rt[a].pin_dir = -1;
@@ -454,8 +505,13 @@ bool motion_poll() {
       if (static_cast<int32_t>(p.seg_t - rig_ticks()) > kHorizonTicks) break;
       work = true;
       int32_t p1;
+      PORTC |= _BV(PC1);
       const bool more = p.kind == MOTION_SINE ? next_sine(p, p1) : next_kinematic(p, p1);
-      if (!emit_segment(a, p.seg_t, p.p_q8, p1)) {
+      PORTC &= static_cast<uint8_t>(~_BV(PC1));
+      PORTC |= _BV(PC2);
+      const bool emitted = emit_segment(a, p.seg_t, p.p_q8, p1);
+      PORTC &= static_cast<uint8_t>(~_BV(PC2));
+      if (!emitted) {
         p.kind = MOTION_NONE;
         break;
       }
@@ -480,8 +536,8 @@ void motion_start_move(uint8_t axis, int32_t target_steps, int32_t rate_sps, int
     finish_planning(axis);
     return;
   }
-  const float vmax = static_cast<float>(rate_sps) * 128e-6f;                        // steps/segment
-  const float amax = static_cast<float>(accel_sps2) * (128e-6f * 128e-6f);         // steps/segment^2
+  const float vmax = static_cast<float>(rate_sps) * kSegmentS;                   // steps/segment
+  const float amax = static_cast<float>(accel_sps2) * (kSegmentS * kSegmentS);  // steps/segment^2
   uint32_t n1 = static_cast<uint32_t>(ceil(vmax / amax));
   uint32_t n2 = 0;
   if (n1 == 0) n1 = 1;
@@ -498,6 +554,7 @@ void motion_start_move(uint8_t axis, int32_t target_steps, int32_t rate_sps, int
   p.v_q32 = 0;
   const int64_t v_cruise = static_cast<int64_t>((static_cast<uint64_t>(dist) << 32) / (n1 + n2));
   p.a_q32 = v_cruise / n1;
+  p.half_a_q32 = p.a_q32 / 2;
   p.p_q32 = 0;  // Q32 steps travelled from `origin` towards the target
   p.origin = from;
   p.target = target_steps;
@@ -508,25 +565,25 @@ void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps,
   Plan& p = g_plan[axis];
   p.origin = motion_position(axis);
   p.amp = static_cast<uint16_t>(amplitude_steps);
-  p.phase = 0;
-  p.dphase = static_cast<uint64_t>(freq_mhz) * kPhasePerMilliHz;
+  p.phase = acc_of(0);
+  p.dphase = acc_of(static_cast<uint64_t>(freq_mhz) * kPhasePerMilliHz);
   const uint64_t duration_ticks = (static_cast<uint64_t>(cycles) * 2000000000ULL + freq_mhz / 2) / freq_mhz;
   p.n_total = static_cast<uint32_t>((duration_ticks + RIG_SEGMENT_TICKS - 1) / RIG_SEGMENT_TICKS);
   const uint64_t ramp_ticks = static_cast<uint64_t>(ramp_ms) * 2000u;
-  p.ramp_in = 0;
+  p.ramp_in = acc_of(0);
   p.ramp_in_done = ramp_ticks == 0;
   if (ramp_ticks == 0) {
-    p.dramp = 0;
+    p.dramp = acc_of(0);
     p.j_out = 0xFFFFFFFFUL;
-    p.ramp_out = 0;
+    p.ramp_out = acc_of(0);
   } else {
     const uint64_t per_tick = (1ULL << 63) / ramp_ticks;  // pi / ramp in 2^64-per-turn units
-    p.dramp = per_tick * RIG_SEGMENT_TICKS;
+    p.dramp = acc_of(per_tick * RIG_SEGMENT_TICKS);
     const uint64_t out_begin = duration_ticks - ramp_ticks;
     p.j_out = static_cast<uint32_t>(out_begin / RIG_SEGMENT_TICKS);
     const int64_t remaining = static_cast<int64_t>(duration_ticks) -
                               static_cast<int64_t>((static_cast<uint64_t>(p.j_out) + 1u) * RIG_SEGMENT_TICKS);
-    p.ramp_out = remaining > 0 ? static_cast<uint64_t>(remaining) * per_tick : 0;
+    p.ramp_out = acc_of(remaining > 0 ? static_cast<uint64_t>(remaining) * per_tick : 0);
   }
 }
 
@@ -534,10 +591,10 @@ void motion_start_home(uint8_t axis, int32_t rate_sps) {
   begin_motion(axis, MOTION_HOME_SEEK);
   Plan& p = g_plan[axis];
   const AxisConfig& c = g_axis_config[axis];
-  p.p_q32 = static_cast<int64_t>(p.p_q8) << 24;
+  p.p_q32 = q8_to_q32(p.p_q8);
   p.v_q32 = -static_cast<int64_t>(static_cast<float>(rate_sps) * kRateToQ32);
   const float travel = static_cast<float>(c.max_steps - c.min_steps) * 1.25f + 1000.0f;
-  p.n_total = static_cast<uint32_t>(travel / (static_cast<float>(rate_sps) * 128e-6f)) + 1u;
+  p.n_total = static_cast<uint32_t>(travel / (static_cast<float>(rate_sps) * kSegmentS)) + 1u;
 }
 
 void motion_start_home_backoff(uint8_t axis, int32_t rate_sps) {
@@ -545,10 +602,10 @@ void motion_start_home_backoff(uint8_t axis, int32_t rate_sps) {
   begin_motion(axis, MOTION_HOME_BACKOFF);
   motion_keep_counts(axis, steps);
   Plan& p = g_plan[axis];
-  p.p_q32 = static_cast<int64_t>(p.p_q8) << 24;
+  p.p_q32 = q8_to_q32(p.p_q8);
   const int32_t slow = rate_sps / 4 > 0 ? rate_sps / 4 : 1;
   p.v_q32 = static_cast<int64_t>(static_cast<float>(slow) * kRateToQ32);
-  p.n_total = static_cast<uint32_t>(2000.0f / (static_cast<float>(slow) * 128e-6f)) + 1u;  // <= 2000 steps
+  p.n_total = static_cast<uint32_t>(2000.0f / (static_cast<float>(slow) * kSegmentS)) + 1u;  // <= 2000 steps
 }
 
 void motion_keep_counts(uint8_t axis, uint32_t steps) {
@@ -561,11 +618,12 @@ void motion_keep_counts(uint8_t axis, uint32_t steps) {
 void motion_decelerate(uint8_t axis, int32_t accel_sps2) {
   Plan& p = g_plan[axis];
   if (p.kind == MOTION_NONE || p.kind == MOTION_DECEL) return;
-  const int64_t v = static_cast<int64_t>(p.dp_q8) << 24;
-  p.p_q32 = static_cast<int64_t>(p.p_q8) << 24;
+  const int64_t v = q8_to_q32(p.dp_q8);
+  p.p_q32 = q8_to_q32(p.p_q8);
   p.v_q32 = v;
   const int64_t a = static_cast<int64_t>(static_cast<float>(accel_sps2) * kAccelToQ32) + 1;
   p.a_q32 = v > 0 ? -a : a;
+  p.half_a_q32 = p.a_q32 / 2;
   p.kind = MOTION_DECEL;
 }
 
@@ -609,7 +667,8 @@ void motion_set_position(uint8_t axis, int32_t steps) {
 
 int32_t motion_rate_sps(uint8_t axis) {
   if (!motion_axis_busy(axis)) return 0;
-  return static_cast<int32_t>((static_cast<int64_t>(g_plan[axis].dp_q8) * 15625) >> 9);
+  // dp_q8 / 256 steps per segment -> steps/s
+  return static_cast<int32_t>(static_cast<float>(g_plan[axis].dp_q8) / (256.0f * kSegmentS));
 }
 
 uint32_t motion_step_count(uint8_t axis) {

@@ -1,5 +1,5 @@
 /// Step generation of the table controller: a planner in the main loop cuts every motion into
-/// 128 us segments and turns each into the exact times of the step pulses it contains; Timer1's
+/// 256 us segments and turns each into the exact times of the step pulses it contains; Timer1's
 /// two compare units (A: axis 0, B: axis 1) fire at those times and pulse STEP.
 ///
 /// Position model: the commanded position x(t) in 1/256 step (Q8); the axis's integer position
@@ -11,8 +11,8 @@
 #include <stdint.h>
 
 #define RIG_AXES 2
-/// Segment length in Timer1 ticks (2 MHz): 256 ticks = 128 us.
-#define RIG_SEGMENT_TICKS 256u
+/// Segment length in Timer1 ticks (2 MHz): 512 ticks = 256 us (a multiple of 256).
+#define RIG_SEGMENT_TICKS 512u
 /// Segments planned ahead per axis.
 #define RIG_SEGMENT_QUEUE 8u
 
