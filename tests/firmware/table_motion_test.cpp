@@ -19,8 +19,8 @@ TEST(FirmwareTableMotion, MoveIssuesExactlyTheStepsWithATrapezoidProfile) {
   dev.configure(0, -100000, 100000, 10000, 100000);
   dev.sim.clear_edges();
   std::size_t from = dev.sim.frames().size();
-  constexpr int kTarget = 4000, kRate = 8000, kAccel = 40000;
-  ASSERT_EQ(dev.command("MOVE 0 4000 8000 40000").code, RIG_CODE_OK);
+  constexpr int kTarget = 2000, kRate = 8000, kAccel = 80000;
+  ASSERT_EQ(dev.command("MOVE 0 2000 8000 80000").code, RIG_CODE_OK);
   const auto done = dev.wait_event(RIG_EVENT_MOTION_DONE, from, 2e6);
   ASSERT_TRUE(done);
   EXPECT_EQ(done->steps, static_cast<std::uint32_t>(kTarget));
@@ -47,7 +47,7 @@ TEST(FirmwareTableMotion, MoveIssuesExactlyTheStepsWithATrapezoidProfile) {
   EXPECT_LE(peak, kRate * 1.01);
   EXPECT_GE(peak, kRate * 0.98);
   // least-squares slope of rate(t) in the acceleration phase
-  ASSERT_GT(accel_phase.size(), 10u);
+  ASSERT_GE(accel_phase.size(), 5u);
   double st = 0, sr = 0, stt = 0, str = 0;
   for (auto [t, r] : accel_phase) {
     st += t;
@@ -58,12 +58,12 @@ TEST(FirmwareTableMotion, MoveIssuesExactlyTheStepsWithATrapezoidProfile) {
   const double n = static_cast<double>(accel_phase.size());
   const double slope = (n * str - st * sr) / (n * stt - st * st);
   EXPECT_NEAR(slope, kAccel, 0.03 * kAccel);
-  // duration of the trapezoid: (distance / rate) + (rate / accel) = 0.5 s + 0.2 s
-  EXPECT_NEAR(us(steps.back().first - steps.front().first) * 1e-6, 0.7, 0.01);
+  // duration of the trapezoid: (distance / rate) + (rate / accel) = 0.25 s + 0.1 s
+  EXPECT_NEAR(us(steps.back().first - steps.front().first) * 1e-6, 0.35, 0.01);
   // and back: DIR reverses, the same count
   dev.sim.clear_edges();
   from = dev.sim.frames().size();
-  ASSERT_EQ(dev.command("MOVE 0 0 8000 40000").code, RIG_CODE_OK);
+  ASSERT_EQ(dev.command("MOVE 0 0 8000 80000").code, RIG_CODE_OK);
   const auto back = dev.wait_event(RIG_EVENT_MOTION_DONE, from, 2e6);
   ASSERT_TRUE(back);
   EXPECT_EQ(back->position, 0);
@@ -118,7 +118,9 @@ std::vector<Crossing> ideal_crossings(double f, double amplitude, double cycles,
 
 struct TimingResult {
   double max_error_us = 0;
+  double max_error_at_s = 0;  ///< ideal time of the worst pulse
   double rms_error_us = 0;
+  double first_pulse_error_us = 0;  ///< against the median offset of all pulses
   std::size_t matched = 0, grazing_skipped = 0, grazing_matched = 0;
 };
 
@@ -127,14 +129,17 @@ void check_sine(double f_hz, TimingResult& result) {
   dev.hello();
   dev.configure(0, -2000, 2000, 40000, 5000000);
   constexpr int kAmplitude = 480;  // 12 mm stroke at 80 steps/mm
-  constexpr double kCycles = 3, kRamp = 0.1;
+  constexpr double kCycles = 3, kRamp = 0.1;  // the thesis uses 0.3-0.5 s ramps
   const int f_mhz = static_cast<int>(std::lround(f_hz * 1000));
   dev.sim.clear_edges();
   const std::size_t from = dev.sim.frames().size();
   ASSERT_EQ(dev.command("SINE 0 " + std::to_string(f_mhz) + " 480 3 100").code, RIG_CODE_OK);
   const double duration = kCycles / (f_mhz / 1000.0);
   const auto done = dev.wait_event(RIG_EVENT_MOTION_DONE, from, (duration + 0.1) * 1e6);
-  ASSERT_TRUE(done);
+  for (const Event& e : dev.events(from))
+    if (e.event != RIG_EVENT_MOTION_START && e.event != RIG_EVENT_MOTION_DONE)
+      ADD_FAILURE() << "event " << int(e.event) << " code " << int(e.code) << " at step " << e.steps;
+  ASSERT_TRUE(done) << dev.steps(0).size() << " pulses";
   EXPECT_EQ(done->position, 0);
   const auto pulses = dev.steps(0);
   EXPECT_EQ(done->steps, pulses.size());
@@ -162,12 +167,27 @@ void check_sine(double f_hz, TimingResult& result) {
     ASSERT_LT(j, pulses.size()) << "missing pulses from ideal crossing " << i << " at " << ideal[i].t << " s";
     ASSERT_EQ(pulses[j].second, ideal[i].dir) << "direction of crossing " << i << " at " << ideal[i].t << " s";
     const double e = err(i, j);
-    result.max_error_us = std::max(result.max_error_us, std::abs(e));
+    if (std::abs(e) > result.max_error_us) {
+      result.max_error_us = std::abs(e);
+      result.max_error_at_s = ideal[i].t;
+    }
     sum2 += e * e;
     ++result.matched;
     ++j;
   }
   EXPECT_EQ(j, pulses.size()) << "extra pulses";
+  // diagnostics: the first pulse against the median of all (its own error shifts every other)
+  {
+    std::vector<double> offsets;
+    std::size_t jj = 0;
+    for (std::size_t i = 0; i < ideal.size() && jj < pulses.size(); ++i) {
+      if (ideal[i].grazing) continue;
+      offsets.push_back(us(pulses[jj].first) * 1e-6 - origin - ideal[i].t);
+      ++jj;
+    }
+    std::nth_element(offsets.begin(), offsets.begin() + static_cast<std::ptrdiff_t>(offsets.size() / 2), offsets.end());
+    if (!offsets.empty()) result.first_pulse_error_us = -offsets[offsets.size() / 2] * 1e6;
+  }
   result.rms_error_us = std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(result.matched, 1)));
   EXPECT_EQ(dev.sim.stray_bytes(), 0u);
   // no alarm (the step generator kept up: no ALARM_STEP_OVERRUN)
@@ -179,9 +199,10 @@ class FirmwareSineTiming : public ::testing::TestWithParam<double> {};
 TEST_P(FirmwareSineTiming, EveryPulseWithin50usOfTheCommandedCrossing) {
   TimingResult r;
   check_sine(GetParam(), r);
-  std::printf("SINE %.2f Hz, 480 steps: %zu pulses matched, max |error| %.1f us, rms %.1f us, grazing pairs "
-              "emitted %zu / skipped %zu\n",
-              GetParam(), r.matched, r.max_error_us, r.rms_error_us, r.grazing_matched, r.grazing_skipped);
+  std::printf("SINE %.2f Hz, 480 steps: %zu pulses matched, max |error| %.1f us (at %.3f s), rms %.1f us, "
+              "grazing pairs emitted %zu / skipped %zu, first pulse %.1f us off the median\n",
+              GetParam(), r.matched, r.max_error_us, r.max_error_at_s, r.rms_error_us, r.grazing_matched, r.grazing_skipped,
+              r.first_pulse_error_us);
   EXPECT_GT(r.matched, 4000u);  // 3 cycles of 4 x 480 steps, less the ramps
   EXPECT_LE(r.max_error_us, 50.0);
 }

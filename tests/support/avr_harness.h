@@ -75,6 +75,9 @@ class AvrHarness {
     avr_->log = LOG_ERROR;
     avr_load_firmware(avr_, &firmware);
     avr_->frequency = 16000000;
+    // run as fast as the host can: no wall-clock sync while the firmware sleeps (stamps come
+    // from the emulated cycle counter anyway)
+    avr_->sleep = [](avr_t*, avr_cycle_count_t) {};
     const std::uint32_t uart = AVR_IOCTL_UART_GETIRQ('0');
     std::uint32_t flags = 0;
     avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);

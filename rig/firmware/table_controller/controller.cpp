@@ -455,13 +455,26 @@ void controller_setup() {
 
 void controller_loop() {
   RigLine line;
-  if (rig_link_poll(line) && rig_link_accept(line)) execute(line);
+  const bool got_line = rig_link_poll(line);
+  if (got_line && rig_link_accept(line)) execute(line);
   PORTC |= _BV(PC0);  // A0 high while the planner works (a scope shows the CPU load)
   const bool planning = motion_poll();
   PORTC &= static_cast<uint8_t>(~_BV(PC0));
-  for (uint8_t a = 0; a < RIG_AXES; ++a) report_axis(a);
-  handle_requests();
-  if (motion_take_max_late_ticks() > 400) latch_alarm(RIG_CODE_ALARM_STEP_OVERRUN);  // a pulse 200 us late
+  // Housekeeping (events, requests, dead-man) every 0.5 ms or when something asks for it: the
+  // loop also wakes up after every step pulse, and at 27 000 pulses/s doing it each time would
+  // take more CPU than the step generator has.
+  static uint16_t last_housekeeping = 0;
+  const uint16_t now = TCNT1;
+  if (got_line || g_status_requested || g_hold_requested || g_resume_requested || g_alarm_to_report != 0 ||
+      static_cast<uint16_t>(now - last_housekeeping) >= 1000u) {
+    last_housekeeping = now;
+    for (uint8_t a = 0; a < RIG_AXES; ++a) report_axis(a);
+    handle_requests();
+    if (motion_take_max_late_ticks() > 400 && g_alarm == 0) {  // a pulse 200 us late
+      latch_alarm(RIG_CODE_ALARM_STEP_OVERRUN);
+      decelerate_all(END_ALARM);
+    }
+  }
   // Sleep (idle mode) until the next interrupt when there is nothing to do.
   cli();
   if (!planning && !rig_link_rx_pending() && !g_status_requested && !g_hold_requested && !g_resume_requested &&

@@ -18,10 +18,10 @@ namespace {
 
 /// Ticks between "now" and the first segment of a new motion (0.5 ms), so the queue is full
 /// before the first pulse is due.
-constexpr uint32_t kLeadTicks = 1000;
+constexpr uint32_t kLeadTicks = 8000;
 /// The planner stays at most this far ahead of the clock (slow motions have few pulses per
 /// segment, so a full queue can span a long time).
-constexpr int32_t kHorizonTicks = 64L * RIG_SEGMENT_TICKS;  // 8 ms, well inside 16-bit TCNT1 reach
+constexpr int32_t kHorizonTicks = 48L * RIG_SEGMENT_TICKS;  // 12 ms, inside the 16-bit TCNT1 reach
 /// Segments planned per axis and call of motion_poll(), so the main loop stays responsive.
 constexpr uint8_t kSegmentsPerPoll = 4;
 /// Segment length in seconds.
@@ -59,8 +59,12 @@ struct AxisRt {
   volatile uint8_t events;
   volatile int32_t position;
   volatile uint32_t steps;
-  volatile uint32_t start_us;
+  volatile uint32_t start_us;  ///< set by the main loop (from the stamps below) or by stop/finish there
   volatile uint32_t end_us;
+  volatile uint16_t start_tcnt;  ///< TCNT1 at the first pulse (the interrupt calls no function: fewer pushes)
+  volatile uint16_t end_tcnt;    ///< TCNT1 at the last pulse
+  volatile bool start_stamped;   ///< start_tcnt is waiting for conversion
+  volatile bool end_stamped;
 };
 
 /// A 64-bit unsigned accumulator as two 32-bit halves.
@@ -103,6 +107,11 @@ struct Plan {
   // SINE: 64-bit phase accumulators kept as 32-bit halves (avr-gcc's 64-bit code is slow)
   Acc64 phase, dphase, ramp_in, dramp, ramp_out;
   uint32_t j_out;
+  uint32_t w_prev_q24;   ///< ramp weight at the end of the previous segment
+  uint32_t w_last_q24;   ///< weight used for the last segment's end
+  uint16_t curv_q24;     ///< (2 pi f)^2 T^2 / 8 in Q24: the arc's sag over a segment per step of offset
+  uint32_t w_ahead_q24;  ///< ramp weight at the end of the next segment
+  bool ramps;
   bool ramp_in_done;
   uint16_t amp;
 };
@@ -191,7 +200,8 @@ inline void step_interrupt() {
   r.steps = r.steps + 1u;
   if (!r.started) {
     r.started = true;
-    r.start_us = rig_micros();
+    r.start_tcnt = TCNT1;
+    r.start_stamped = true;
     r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_STARTED);
   }
   if (--r.n == 0) {
@@ -199,7 +209,8 @@ inline void step_interrupt() {
       load_next<A>();
     } else {
       if (r.planner_done) {
-        r.end_us = rig_micros();
+        r.end_tcnt = TCNT1;
+        r.end_stamped = true;
         r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_FINISHED);
       }
       r.armed = false;
@@ -306,7 +317,7 @@ uint32_t ramp_weight_q24(uint32_t turn) {
 // ---- planner ----------------------------------------------------------------------------------
 /// Turns the segment [seg_t, seg_t + T] from p0 to p1 (Q8) into pulses and queues them.
 /// Returns false when the axis was stopped meanwhile.
-bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1) {
+bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1, bool half = false) {
   const int32_t dp = p1 - p0;
   if (dp == 0) return true;
   int32_t n;
@@ -334,9 +345,10 @@ bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1) {
   s.dir = dir;
   const uint32_t t_q8 = seg_t << 8;
   // interval = T * 2^16 / adp Q8 ticks per pulse; offset <= adp, so offset * interval <= T * 2^16
-  constexpr uint8_t kScale = RIG_SEGMENT_TICKS / 256u;  // the table holds 256 ticks * 2^16 / adp
+  const uint16_t ticks = half ? RIG_SEGMENT_TICKS / 2u : RIG_SEGMENT_TICKS;
+  const uint8_t scale = static_cast<uint8_t>(ticks / 256u);  // the table holds 256 ticks * 2^16 / adp
   const uint32_t interval =
-      adp < RIG_RECIP_TABLE_SIZE ? pgm_read_dword(&kRecip24[adp]) * kScale : (static_cast<uint32_t>(RIG_SEGMENT_TICKS) << 16) / adp;
+      adp < RIG_RECIP_TABLE_SIZE ? pgm_read_dword(&kRecip24[adp]) * scale : (static_cast<uint32_t>(ticks) << 16) / adp;
   s.interval_q8 = interval;
   s.t_q8 = t_q8 + ((offset * interval) >> 8);
   AxisRt& r = g_rt[axis];
@@ -411,31 +423,75 @@ bool next_kinematic(Plan& p, int32_t& p1) {
   return more;
 }
 
-/// Position at the end of the next segment of a SINE. Returns false after the last one.
-bool next_sine(Plan& p, int32_t& p1) {
+/// Commanded offset A w sin(phase) in Q8.
+int32_t sine_offset_q8(uint16_t amp, uint32_t phase, uint32_t w) {
+  const int32_t s = sine_q24(phase);
+  const uint32_t mag = static_cast<uint32_t>(s < 0 ? -s : s);
+  const int32_t offset = static_cast<int32_t>(scale_q8(amp, w >= (1UL << 24) ? mag : mul_q24(mag, w)));
+  return s < 0 ? -offset : offset;
+}
+
+/// Below this change per segment (Q8; 2 steps per 256 us, 7800 steps/s) a SINE segment is cut
+/// in two: near the turning points, where the chord of a segment is furthest from the curve in
+/// time (the error in position divided by a small velocity), and the CPU has time to spare.
+constexpr int32_t kSplitBelowQ8 = 2 * 256;
+constexpr bool kSplitSegments = false;
+
+/// Position at the end of the next segment of a SINE, and at its middle in `mid` when
+/// `want_mid` (the caller decides from the previous rate). Returns false after the last one.
+bool next_sine(Plan& p, int32_t& p1, bool want_mid, int32_t& mid) {
   if (p.j + 1 >= p.n_total) {
     p1 = p.origin * 256L;
+    mid = (p.p_q8 + p1) / 2;
     return false;
   }
+  const uint32_t w_before = p.w_last_q24;
   acc_add(p.phase, p.dphase);
-  uint32_t w = 1UL << 24;
+  // accumulators at the end of this segment
   if (!p.ramp_in_done) {
     acc_add(p.ramp_in, p.dramp);
-    if (p.ramp_in.hi < 0x80000000UL)
-      w = ramp_weight_q24(p.ramp_in.hi);
-    else
-      p.ramp_in_done = true;
+    if (p.ramp_in.hi >= 0x80000000UL) p.ramp_in_done = true;
   }
-  if (p.j >= p.j_out) {
-    const uint32_t w_out = ramp_weight_q24(p.ramp_out.hi);
-    if (w_out < w) w = w_out;
-    acc_sub_sat(p.ramp_out, p.dramp);
+  if (p.j > p.j_out) acc_sub_sat(p.ramp_out, p.dramp);
+  // Ramp weight, evaluated every second segment (at the end of the next one) and interpolated
+  // for this one: the raised cosine's curvature bounds the error by A (pi/R)^2 T^2 / 16, i.e.
+  // 0.008 steps for A = 480 and R = 0.1 s, 0.0009 steps for R = 0.3 s. It halves the ramps'
+  // share of the CPU, which the fastest shaking frequencies need.
+  uint32_t w = 1UL << 24;
+  const bool ramping = p.ramps && (!p.ramp_in_done || p.j + 2 >= p.j_out);
+  if (!ramping) {
+    p.w_prev_q24 = p.w_ahead_q24 = w;
+  } else if ((p.j & 1u) == 0) {
+    uint32_t w2 = 1UL << 24;
+    if (!p.ramp_in_done) {
+      Acc64 in2 = p.ramp_in;
+      acc_add(in2, p.dramp);
+      if (in2.hi < 0x80000000UL) w2 = ramp_weight_q24(in2.hi);
+    }
+    if (p.j + 1 >= p.j_out) {
+      Acc64 out2 = p.ramp_out;
+      if (p.j + 1 > p.j_out) acc_sub_sat(out2, p.dramp);
+      const uint32_t o = ramp_weight_q24(out2.hi);
+      if (o < w2) w2 = o;
+    }
+    w = (p.w_prev_q24 + w2) >> 1;
+    p.w_ahead_q24 = w2;
+  } else {
+    w = p.w_ahead_q24;
+    p.w_prev_q24 = w;
   }
-  const int32_t s = sine_q24(p.phase.hi);
-  const uint32_t magnitude = w >= (1UL << 24) ? static_cast<uint32_t>(s < 0 ? -s : s)
-                                              : mul_q24(static_cast<uint32_t>(s < 0 ? -s : s), w);
-  const int32_t offset = static_cast<int32_t>(scale_q8(p.amp, magnitude));
-  p1 = p.origin * 256L + (s < 0 ? -offset : offset);
+  p1 = p.origin * 256L + sine_offset_q8(p.amp, p.phase.hi, w);
+  (void)w_before;
+  mid = 0;
+  if (want_mid && ((p.p_q8 - 128) >> 8) != ((p1 - 128) >> 8)) {
+    // midpoint of the arc: the chord's middle corrected by the curvature x'' = -w^2 (x - x0),
+    // i.e. by w^2 T^2 / 8 (x - x0) (the ramp's own curvature is far smaller)
+    const int32_t avg = (p.p_q8 + p1) >> 1;
+    const int32_t rel = avg - p.origin * 256L;
+    const int32_t corr = static_cast<int32_t>((static_cast<int32_t>(rel) * static_cast<int32_t>(p.curv_q24) + (1L << 23)) >> 24);
+    if (corr != 0) mid = avg - corr;
+  }
+  p.w_last_q24 = w;
   return true;
 }
 
@@ -465,6 +521,7 @@ void begin_motion(uint8_t axis, MotionKind kind) {
   r.started = false;
   r.events = 0;
   r.steps = 0;
+  r.start_stamped = r.end_stamped = false;
   r.head = r.tail = 0;
   sei();
   p.kind = kind;
@@ -501,15 +558,20 @@ bool motion_poll() {
     }
     for (uint8_t k = 0; k < kSegmentsPerPoll && p.kind != MOTION_NONE; ++k) {
       const uint8_t queued = static_cast<uint8_t>((g_rt[a].head + RIG_SEGMENT_QUEUE - g_rt[a].tail) % RIG_SEGMENT_QUEUE);
-      if (queued + 1u >= RIG_SEGMENT_QUEUE) break;
+      if (queued + 2u >= RIG_SEGMENT_QUEUE) break;  // room for a split segment
       if (static_cast<int32_t>(p.seg_t - rig_ticks()) > kHorizonTicks) break;
       work = true;
       int32_t p1;
       PORTC |= _BV(PC1);
-      const bool more = p.kind == MOTION_SINE ? next_sine(p, p1) : next_kinematic(p, p1);
+      int32_t mid = 0;
+      const bool split = kSplitSegments && p.kind == MOTION_SINE && p.dp_q8 < kSplitBelowQ8 && p.dp_q8 > -kSplitBelowQ8;
+      const bool more = p.kind == MOTION_SINE ? next_sine(p, p1, split, mid) : next_kinematic(p, p1);
       PORTC &= static_cast<uint8_t>(~_BV(PC1));
       PORTC |= _BV(PC2);
-      const bool emitted = emit_segment(a, p.seg_t, p.p_q8, p1);
+      const bool emitted =
+          (split && mid != 0) ? emit_segment(a, p.seg_t, p.p_q8, mid, true) &&
+                      emit_segment(a, p.seg_t + RIG_SEGMENT_TICKS / 2u, mid, p1, true)
+                : emit_segment(a, p.seg_t, p.p_q8, p1);
       PORTC &= static_cast<uint8_t>(~_BV(PC2));
       if (!emitted) {
         p.kind = MOTION_NONE;
@@ -572,6 +634,14 @@ void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps,
   const uint64_t ramp_ticks = static_cast<uint64_t>(ramp_ms) * 2000u;
   p.ramp_in = acc_of(0);
   p.ramp_in_done = ramp_ticks == 0;
+  p.ramps = ramp_ticks != 0;
+  p.w_prev_q24 = p.ramps ? 0 : (1UL << 24);
+  p.w_ahead_q24 = p.w_prev_q24;
+  p.w_last_q24 = p.w_prev_q24;
+  {
+    const float omega_t = 6.2831853f * 1e-3f * static_cast<float>(freq_mhz) * kSegmentS;
+    p.curv_q24 = static_cast<uint16_t>(omega_t * omega_t / 8.0f * 16777216.0f + 0.5f);
+  }
   if (ramp_ticks == 0) {
     p.dramp = acc_of(0);
     p.j_out = 0xFFFFFFFFUL;
@@ -681,6 +751,17 @@ uint32_t motion_step_count(uint8_t axis) {
 uint8_t motion_take_events(uint8_t axis, uint32_t& start_us, uint32_t& end_us) {
   AxisRt& r = g_rt[axis];
   cli();
+  // pulse stamps: TCNT1 (2 MHz) at the pulse, at most a few ms old -> device microseconds
+  const uint16_t count = TCNT1;
+  const uint32_t now_us = rig_micros();
+  if (r.start_stamped) {
+    r.start_us = now_us - (static_cast<uint16_t>(count - r.start_tcnt) >> 1);
+    r.start_stamped = false;
+  }
+  if (r.end_stamped) {
+    r.end_us = now_us - (static_cast<uint16_t>(count - r.end_tcnt) >> 1);
+    r.end_stamped = false;
+  }
   const uint8_t events = r.events;
   r.events = 0;
   start_us = r.start_us;

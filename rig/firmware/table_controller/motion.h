@@ -14,7 +14,7 @@
 /// Segment length in Timer1 ticks (2 MHz): 512 ticks = 256 us (a multiple of 256).
 #define RIG_SEGMENT_TICKS 512u
 /// Segments planned ahead per axis.
-#define RIG_SEGMENT_QUEUE 8u
+#define RIG_SEGMENT_QUEUE 32u
 
 /// Axis configuration (CONFIG).
 struct AxisConfig {
