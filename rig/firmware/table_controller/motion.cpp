@@ -108,8 +108,6 @@ struct Plan {
   Acc64 phase, dphase, ramp_in, dramp, ramp_out;
   uint32_t j_out;
   uint32_t w_prev_q24;   ///< ramp weight at the end of the previous segment
-  uint32_t w_last_q24;   ///< weight used for the last segment's end
-  uint16_t curv_q24;     ///< (2 pi f)^2 T^2 / 8 in Q24: the arc's sag over a segment per step of offset
   uint32_t w_ahead_q24;  ///< ramp weight at the end of the next segment
   bool ramps;
   bool ramp_in_done;
@@ -317,7 +315,7 @@ uint32_t ramp_weight_q24(uint32_t turn) {
 // ---- planner ----------------------------------------------------------------------------------
 /// Turns the segment [seg_t, seg_t + T] from p0 to p1 (Q8) into pulses and queues them.
 /// Returns false when the axis was stopped meanwhile.
-bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1, bool half = false) {
+bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1) {
   const int32_t dp = p1 - p0;
   if (dp == 0) return true;
   int32_t n;
@@ -345,10 +343,9 @@ bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1, bool hal
   s.dir = dir;
   const uint32_t t_q8 = seg_t << 8;
   // interval = T * 2^16 / adp Q8 ticks per pulse; offset <= adp, so offset * interval <= T * 2^16
-  const uint16_t ticks = half ? RIG_SEGMENT_TICKS / 2u : RIG_SEGMENT_TICKS;
-  const uint8_t scale = static_cast<uint8_t>(ticks / 256u);  // the table holds 256 ticks * 2^16 / adp
-  const uint32_t interval =
-      adp < RIG_RECIP_TABLE_SIZE ? pgm_read_dword(&kRecip24[adp]) * scale : (static_cast<uint32_t>(ticks) << 16) / adp;
+  constexpr uint8_t kScale = RIG_SEGMENT_TICKS / 256u;  // the table holds 256 ticks * 2^16 / adp
+  const uint32_t interval = adp < RIG_RECIP_TABLE_SIZE ? pgm_read_dword(&kRecip24[adp]) * kScale
+                                                       : (static_cast<uint32_t>(RIG_SEGMENT_TICKS) << 16) / adp;
   s.interval_q8 = interval;
   s.t_q8 = t_q8 + ((offset * interval) >> 8);
   AxisRt& r = g_rt[axis];
@@ -431,21 +428,12 @@ int32_t sine_offset_q8(uint16_t amp, uint32_t phase, uint32_t w) {
   return s < 0 ? -offset : offset;
 }
 
-/// Below this change per segment (Q8; 2 steps per 256 us, 7800 steps/s) a SINE segment is cut
-/// in two: near the turning points, where the chord of a segment is furthest from the curve in
-/// time (the error in position divided by a small velocity), and the CPU has time to spare.
-constexpr int32_t kSplitBelowQ8 = 2 * 256;
-constexpr bool kSplitSegments = false;
-
-/// Position at the end of the next segment of a SINE, and at its middle in `mid` when
-/// `want_mid` (the caller decides from the previous rate). Returns false after the last one.
-bool next_sine(Plan& p, int32_t& p1, bool want_mid, int32_t& mid) {
+/// Position at the end of the next segment of a SINE. Returns false after the last one.
+bool next_sine(Plan& p, int32_t& p1) {
   if (p.j + 1 >= p.n_total) {
     p1 = p.origin * 256L;
-    mid = (p.p_q8 + p1) / 2;
     return false;
   }
-  const uint32_t w_before = p.w_last_q24;
   acc_add(p.phase, p.dphase);
   // accumulators at the end of this segment
   if (!p.ramp_in_done) {
@@ -481,17 +469,6 @@ bool next_sine(Plan& p, int32_t& p1, bool want_mid, int32_t& mid) {
     p.w_prev_q24 = w;
   }
   p1 = p.origin * 256L + sine_offset_q8(p.amp, p.phase.hi, w);
-  (void)w_before;
-  mid = 0;
-  if (want_mid && ((p.p_q8 - 128) >> 8) != ((p1 - 128) >> 8)) {
-    // midpoint of the arc: the chord's middle corrected by the curvature x'' = -w^2 (x - x0),
-    // i.e. by w^2 T^2 / 8 (x - x0) (the ramp's own curvature is far smaller)
-    const int32_t avg = (p.p_q8 + p1) >> 1;
-    const int32_t rel = avg - p.origin * 256L;
-    const int32_t corr = static_cast<int32_t>((static_cast<int32_t>(rel) * static_cast<int32_t>(p.curv_q24) + (1L << 23)) >> 24);
-    if (corr != 0) mid = avg - corr;
-  }
-  p.w_last_q24 = w;
   return true;
 }
 
@@ -538,7 +515,6 @@ ISR(TIMER1_COMPB_vect) { step_interrupt<1>(); }
 
 void motion_begin() {
   DDRD |= _BV(PD2) | _BV(PD3) | _BV(PD5) | _BV(PD6);
-  DDRC |= _BV(PC1) | _BV(PC2);
   PORTD &= static_cast<uint8_t>(~(_BV(PD2) | _BV(PD3) | _BV(PD5) | _BV(PD6)));
   for (uint8_t a = 0; a < RIG_AXES; ++a) {
     g_rt[a].pin_dir = -1;
@@ -558,21 +534,12 @@ bool motion_poll() {
     }
     for (uint8_t k = 0; k < kSegmentsPerPoll && p.kind != MOTION_NONE; ++k) {
       const uint8_t queued = static_cast<uint8_t>((g_rt[a].head + RIG_SEGMENT_QUEUE - g_rt[a].tail) % RIG_SEGMENT_QUEUE);
-      if (queued + 2u >= RIG_SEGMENT_QUEUE) break;  // room for a split segment
+      if (queued + 1u >= RIG_SEGMENT_QUEUE) break;
       if (static_cast<int32_t>(p.seg_t - rig_ticks()) > kHorizonTicks) break;
       work = true;
       int32_t p1;
-      PORTC |= _BV(PC1);
-      int32_t mid = 0;
-      const bool split = kSplitSegments && p.kind == MOTION_SINE && p.dp_q8 < kSplitBelowQ8 && p.dp_q8 > -kSplitBelowQ8;
-      const bool more = p.kind == MOTION_SINE ? next_sine(p, p1, split, mid) : next_kinematic(p, p1);
-      PORTC &= static_cast<uint8_t>(~_BV(PC1));
-      PORTC |= _BV(PC2);
-      const bool emitted =
-          (split && mid != 0) ? emit_segment(a, p.seg_t, p.p_q8, mid, true) &&
-                      emit_segment(a, p.seg_t + RIG_SEGMENT_TICKS / 2u, mid, p1, true)
-                : emit_segment(a, p.seg_t, p.p_q8, p1);
-      PORTC &= static_cast<uint8_t>(~_BV(PC2));
+      const bool more = p.kind == MOTION_SINE ? next_sine(p, p1) : next_kinematic(p, p1);
+      const bool emitted = emit_segment(a, p.seg_t, p.p_q8, p1);
       if (!emitted) {
         p.kind = MOTION_NONE;
         break;
@@ -637,11 +604,7 @@ void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps,
   p.ramps = ramp_ticks != 0;
   p.w_prev_q24 = p.ramps ? 0 : (1UL << 24);
   p.w_ahead_q24 = p.w_prev_q24;
-  p.w_last_q24 = p.w_prev_q24;
-  {
-    const float omega_t = 6.2831853f * 1e-3f * static_cast<float>(freq_mhz) * kSegmentS;
-    p.curv_q24 = static_cast<uint16_t>(omega_t * omega_t / 8.0f * 16777216.0f + 0.5f);
-  }
+
   if (ramp_ticks == 0) {
     p.dramp = acc_of(0);
     p.j_out = 0xFFFFFFFFUL;
