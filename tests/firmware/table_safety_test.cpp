@@ -163,5 +163,34 @@ TEST(FirmwareTableSafety, HomingFindsTheSwitchBacksOffAndSetsTheMinimum) {
   EXPECT_EQ(dev.command("MOVE 0 -400 1000 10000").code, RIG_CODE_OK);
 }
 
+TEST(FirmwareTableSafety, HoldDeceleratesAndResumeFinishesTheMove) {
+  TableDevice dev;
+  dev.hello();
+  dev.configure(0, -100000, 100000, 10000, 100000);
+  const std::size_t from = dev.sim.frames().size();
+  ASSERT_EQ(dev.command("MOVE 0 3000 4000 40000").code, RIG_CODE_OK);
+  dev.sim.run_for_us(150000);
+  dev.sim.send_byte(RIG_RT_HOLD);
+  const auto held = dev.wait_event(RIG_EVENT_HELD, from, 300000);
+  ASSERT_TRUE(held);
+  const std::size_t at_hold = dev.steps(0).size();
+  EXPECT_LT(at_hold, 3000u);
+  EXPECT_EQ(held->steps, at_hold);
+  dev.sim.run_for_us(50000);
+  EXPECT_EQ(dev.steps(0).size(), at_hold) << "at rest while held";
+  std::size_t mark = dev.sim.frames().size();
+  dev.sim.send_byte(RIG_RT_STATUS);
+  const auto st = dev.sim.wait_frame(RIG_FRAME_STATUS, mark, 5000);
+  ASSERT_TRUE(st);
+  EXPECT_EQ(dev.sim.frames()[*st].payload[4], RIG_STATE_HOLD);
+  dev.sim.send_byte(RIG_RT_RESUME);
+  ASSERT_TRUE(dev.wait_event(RIG_EVENT_RESUMED, from, 10000));
+  const auto done = dev.wait_event(RIG_EVENT_MOTION_DONE, from, 2e6);
+  ASSERT_TRUE(done);
+  EXPECT_EQ(done->position, 3000);
+  EXPECT_EQ(done->steps, 3000u) << "the step count runs on across the hold";
+  EXPECT_EQ(dev.steps(0).size(), 3000u);
+}
+
 }  // namespace
 }  // namespace rig_test
