@@ -230,11 +230,7 @@ uint8_t cmd_home(const RigLine& l) {
   g_home_switch_hit[a] = false;
   if (switches() & (1u << (2 * a))) {  // already on the switch: only back off
     g_cmd[a].verb = MOTION_HOME_BACKOFF;
-    motion_start_home_backoff(a, rate);
-    motion_keep_counts(a, 0);
-    // MOTION_START is reported at the first back-off pulse
-    cli();
-    sei();
+    motion_start_home_backoff(a, rate, false);
   } else {
     motion_start_home(a, rate);
   }
@@ -306,10 +302,8 @@ void report_axis(uint8_t a) {
     if (g_home_switch_hit[a] && g_alarm == 0) {
       g_home_switch_hit[a] = false;
       if (c.verb == MOTION_HOME_SEEK) {
-        const uint32_t steps = motion_step_count(a);
         c.verb = MOTION_HOME_BACKOFF;
-        motion_start_home_backoff(a, c.rate);
-        motion_keep_counts(a, steps);
+        motion_start_home_backoff(a, c.rate, true);
         return;
       }
       // back-off done: the switch opened

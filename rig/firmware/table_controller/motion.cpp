@@ -630,10 +630,10 @@ void motion_start_home(uint8_t axis, int32_t rate_sps) {
   p.n_total = static_cast<uint32_t>(travel / (static_cast<float>(rate_sps) * kSegmentS)) + 1u;
 }
 
-void motion_start_home_backoff(uint8_t axis, int32_t rate_sps) {
+void motion_start_home_backoff(uint8_t axis, int32_t rate_sps, bool after_seek) {
   const uint32_t steps = g_rt[axis].steps;
   begin_motion(axis, MOTION_HOME_BACKOFF);
-  motion_keep_counts(axis, steps);
+  if (after_seek) motion_keep_counts(axis, steps);
   Plan& p = g_plan[axis];
   p.p_q32 = q8_to_q32(p.p_q8);
   const int32_t slow = rate_sps / 4 > 0 ? rate_sps / 4 : 1;

@@ -46,7 +46,8 @@ void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps,
 /// Homing: seek the min switch at rate_sps, back off at rate/4 until it opens.
 void motion_start_home(uint8_t axis, int32_t rate_sps);
 /// Second phase of homing: away from the min switch at a quarter of the rate until it opens.
-void motion_start_home_backoff(uint8_t axis, int32_t rate_sps);
+/// `after_seek`: continues the seek's step count (no second MOTION_START).
+void motion_start_home_backoff(uint8_t axis, int32_t rate_sps, bool after_seek);
 /// After a start: continue the step count of an earlier part of the same command (RESUME,
 /// homing back-off) and do not report MOTION_START again.
 void motion_keep_counts(uint8_t axis, uint32_t steps);
