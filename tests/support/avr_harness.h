@@ -11,6 +11,7 @@
 #include <simavr/sim_irq.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <functional>
@@ -65,7 +66,7 @@ inline std::string command_line(unsigned seq, std::string_view body) {
 class AvrHarness {
  public:
   explicit AvrHarness(const std::string& elf_path) {
-    elf_firmware_t firmware{};
+    elf_firmware_t& firmware = firmware_;
     if (elf_read_firmware(elf_path.c_str(), &firmware) != 0) throw std::runtime_error("cannot read " + elf_path);
     std::strcpy(firmware.mmcu, "atmega328p");
     firmware.frequency = 16000000;
@@ -88,7 +89,17 @@ class AvrHarness {
     avr_irq_register_notify(avr_io_getirq(avr_, uart, UART_IRQ_OUT_XON), &AvrHarness::on_xon, this);
     avr_irq_register_notify(avr_io_getirq(avr_, uart, UART_IRQ_OUT_XOFF), &AvrHarness::on_xoff, this);
   }
-  ~AvrHarness() { avr_terminate(avr_); }
+  ~AvrHarness() {
+    avr_terminate(avr_);
+    std::free(avr_);
+    // what elf_read_firmware() allocated (the AVR copied the flash image)
+    std::free(firmware_.flash);
+    std::free(firmware_.eeprom);
+    std::free(firmware_.fuse);
+    std::free(firmware_.lockbits);
+    for (std::uint32_t i = 0; i < firmware_.symbolcount; ++i) std::free(firmware_.symbol[i]);
+    std::free(firmware_.symbol);
+  }
   AvrHarness(const AvrHarness&) = delete;
   AvrHarness& operator=(const AvrHarness&) = delete;
 
@@ -216,6 +227,7 @@ class AvrHarness {
     w->self->edges_.push_back(PinEdge{w->self->avr_->cycle, w->port, w->pin, value != 0});
   }
 
+  elf_firmware_t firmware_{};
   avr_t* avr_ = nullptr;
   avr_irq_t* uart_in_ = nullptr;
   bool xon_ = true;

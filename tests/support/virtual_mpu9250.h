@@ -25,6 +25,10 @@ class VirtualMpu9250 {
     fuse_asa = {0xB0, 0xB1, 0xB2};
   }
 
+  ~VirtualMpu9250() { avr_free_irq(irq_, 2); }
+  VirtualMpu9250(const VirtualMpu9250&) = delete;
+  VirtualMpu9250& operator=(const VirtualMpu9250&) = delete;
+
   /// Loads a new accel/temp/gyro sample into registers 0x3B..0x48.
   void set_sample(const std::array<std::uint8_t, 14>& regs) {
     for (std::size_t i = 0; i < 14; ++i) mpu[0x3B + i] = regs[i];
