@@ -1,6 +1,14 @@
 # rig: everything with I/O, time and hardware, and the `rig` command.
 file(GLOB_RECURSE RIG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER RIG_SOURCES EXCLUDE REGEX "/main\\.cpp$|/firmware/")
+# not main.cpp (the `rig` command) and nothing under rig/firmware/ (AVR code); matched on the
+# path below this folder, so a checkout whose own path contains "firmware" still builds
+list(REMOVE_ITEM RIG_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+foreach(source IN LISTS RIG_SOURCES)
+  file(RELATIVE_PATH relative ${CMAKE_CURRENT_SOURCE_DIR} ${source})
+  if(relative MATCHES "^firmware/")
+    list(REMOVE_ITEM RIG_SOURCES ${source})
+  endif()
+endforeach()
 add_library(riglib STATIC ${RIG_SOURCES})
 add_library(hikz::rig ALIAS riglib)
 target_include_directories(riglib PUBLIC ${PROJECT_SOURCE_DIR})
