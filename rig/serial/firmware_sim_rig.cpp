@@ -152,8 +152,13 @@ std::vector<hikz::MotionState> read_truth_csv(const fs::path& file) {
       col[name] = i;
     }
   }
-  const std::string tcol = col.count("t") ? "t" : "t_s";
-  if (!col.count(tcol) || !col.count("px")) throw RigError(fmt::format("{}:1:1: error: the truth file needs columns t and px", file.string()));
+  // rig-firmware-sim writes t_us (the table controller's microseconds) and SI names with frames
+  // (p_n_x_m, ...); truth.csv-style names (t in s, px, ...) are accepted too.
+  const bool micro = col.count("t_us") > 0;
+  const std::string tcol = micro ? "t_us" : (col.count("t") ? "t" : "t_s");
+  const bool framed = col.count("p_n_x_m") > 0;
+  if (!col.count(tcol) || !(framed || col.count("px")))
+    throw RigError(fmt::format("{}:1:1: error: the truth file needs a time column (t_us, t or t_s) and positions (p_n_x_m or px)", file.string()));
   std::vector<hikz::MotionState> out;
   std::string line;
   for (int ln = 2; std::getline(in, line); ++ln) {
@@ -173,11 +178,16 @@ std::vector<hikz::MotionState> read_truth_csv(const fs::path& file) {
       return it != col.end() && it->second < v.size() ? v[it->second] : def;
     };
     hikz::MotionState m;
-    m.t_s = get(tcol.c_str(), 0.0);
-    m.p_n = {get("px", 0), get("py", 0), get("pz", 0)};
-    m.v_n = {get("vx", 0), get("vy", 0), get("vz", 0)};
-    m.a_n = {get("ax", 0), get("ay", 0), get("az", 0)};
-    m.q_nb = hikz::Quat(get("qw", 1), get("qx", 0), get("qy", 0), get("qz", 0)).normalized();
+    auto pick = [&](const char* with_frame, const char* plain, double def) {
+      return framed ? get(with_frame, def) : get(plain, def);
+    };
+    m.t_s = get(tcol.c_str(), 0.0) * (micro ? 1e-6 : 1.0);
+    m.p_n = {pick("p_n_x_m", "px", 0), pick("p_n_y_m", "py", 0), pick("p_n_z_m", "pz", 0)};
+    m.v_n = {pick("v_n_x_mps", "vx", 0), pick("v_n_y_mps", "vy", 0), pick("v_n_z_mps", "vz", 0)};
+    m.a_n = {pick("a_n_x_mps2", "ax", 0), pick("a_n_y_mps2", "ay", 0), pick("a_n_z_mps2", "az", 0)};
+    m.q_nb = hikz::Quat(pick("q_nb_w", "qw", 1), pick("q_nb_x", "qx", 0), pick("q_nb_y", "qy", 0),
+                        pick("q_nb_z", "qz", 0)).normalized();
+    m.omega_nb_b = {get("omega_nb_b_x_radps", 0), get("omega_nb_b_y_radps", 0), get("omega_nb_b_z_radps", 0)};
     out.push_back(m);
   }
   return out;
