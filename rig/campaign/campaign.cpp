@@ -264,12 +264,13 @@ constexpr const char* kSettingsName = ".campaign-settings.json";
 struct StoredSettings {
   std::vector<AlgorithmPair> pairs;
   bool write_series = true;
+  int series_repetitions = -1;
 };
 
 void write_settings(const fs::path& dir, const StoredSettings& st) {
   json pairs = json::array();
   for (const auto& p : st.pairs) pairs.push_back(p.algorithm + ":" + p.baseline);
-  run::write_file_atomically(dir / kSettingsName, json{{"pairs", pairs}, {"write_series", st.write_series}}.dump(1) + "\n");
+  run::write_file_atomically(dir / kSettingsName, json{{"pairs", pairs}, {"write_series", st.write_series}, {"series_repetitions", st.series_repetitions}}.dump(1) + "\n");
 }
 
 StoredSettings read_settings(const fs::path& dir) {
@@ -278,6 +279,7 @@ StoredSettings read_settings(const fs::path& dir) {
   const json j = read_json_file(dir / kSettingsName);
   for (const auto& p : j.value("pairs", json::array())) st.pairs.push_back(parse_pair(p.get<std::string>()));
   st.write_series = j.value("write_series", true);
+  st.series_repetitions = j.value("series_repetitions", -1);
   return st;
 }
 }  // namespace
@@ -317,6 +319,7 @@ struct Session {
   std::string rig;
   int jobs = 1;
   bool write_series = true;
+  int series_repetitions = -1;
   std::unique_ptr<results::ResultsDb> db;
   CampaignResult result;
 };
@@ -427,7 +430,7 @@ void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progre
         if (!rig) rig = run::make_rig(s.rig);
         run::RunOptions opt;
         opt.results_dir = s.dir;
-        opt.write_series = s.write_series;
+        opt.write_series = s.write_series && (s.series_repetitions < 0 || p.repetition < s.series_repetitions);
         f.result = run::run_scenario(s.scenarios[p.scenario_index], *rig, p.repetition, opt);
       } catch (const std::exception& e) {
         f.error = e.what();
@@ -525,13 +528,14 @@ CampaignResult run_campaign(const CampaignSettings& c, const std::atomic<bool>& 
   s.rig = c.rig;
   s.jobs = c.jobs;
   s.write_series = c.write_series;
+  s.series_repetitions = c.series_repetitions;
   s.pairs = c.pairs;
   run::make_rig(c.rig);  // an unknown rig is an error before anything is written
   s.plan = plan_runs(s.scenarios.size(), c.repetitions, c.shard);
   open_db(s, c.db);
   fs::create_directories(c.dir);
   s.manifest = new_manifest(new_campaign_id(), c, s.scenarios);
-  write_settings(s.dir, {c.pairs, c.write_series});
+  write_settings(s.dir, {c.pairs, c.write_series, c.series_repetitions});
   write_manifest(s.dir, s.manifest);
   execute(s, stop, progress);
   finish(s);
@@ -556,6 +560,7 @@ CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::
   const StoredSettings stored = read_settings(dir);
   s.pairs = pairs.empty() ? stored.pairs : pairs;
   s.write_series = stored.write_series;
+  s.series_repetitions = stored.series_repetitions;
   std::optional<Shard> shard;
   if (s.manifest["shard"].is_object()) shard = Shard{s.manifest["shard"].value("index", 0), s.manifest["shard"].value("count", 1)};
   s.plan = plan_runs(s.scenarios.size(), s.manifest.value("repetitions", 1), shard);
@@ -705,7 +710,8 @@ json merge_campaigns(const std::vector<fs::path>& shards, const fs::path& output
   const CampaignStatistics st = compute_statistics(names, ordered, pairs);
   m["statistics"] = st.statistics;
   m["paired"] = st.paired;
-  write_settings(output, {pairs, read_settings(shards.front()).write_series});
+  const StoredSettings first = read_settings(shards.front());
+  write_settings(output, {pairs, first.write_series, first.series_repetitions});
   write_manifest(output, m);
   if (db) {
     results::ResultsDb rdb(*db);

@@ -86,6 +86,7 @@ struct CampaignSettings {
   std::vector<AlgorithmPair> pairs;
   int jobs = 1;                              ///< worker threads (the sim rig only; others run one at a time)
   bool write_series = true;                  ///< the CSV series of every run, as `rig run` writes them
+  int series_repetitions = -1;               ///< >= 0: series only for repetitions below this
   std::optional<std::filesystem::path> db;   ///< the results database, if any
 };
 

@@ -1,5 +1,7 @@
 #include "rig/commands/campaign.h"
 
+#include "rig/report/report_writer.h"
+
 #include <fmt/core.h>
 #include <malloc.h>
 
@@ -70,6 +72,8 @@ struct CampaignArgs {
   std::string db;
   bool no_db = false;
   bool no_series = false;
+  int series_repetitions = -1;
+  bool report = false;
   bool quiet = false;
   std::vector<std::string> pairs;
 };
@@ -143,6 +147,7 @@ int run(const CampaignArgs& a) {
       c.jobs = jobs;
       c.pairs = pairs;
       c.write_series = !a.no_series;
+      c.series_repetitions = a.series_repetitions;
       c.db = db_path(a);
       if (!a.shard.empty()) c.shard = campaign::parse_shard(a.shard);
       c.repetitions = a.repetitions;
@@ -178,6 +183,24 @@ int run(const CampaignArgs& a) {
   for (const auto& w : r.warnings) std::cerr << "rig campaign: warning: " << w << "\n";
   if (!r.fatal.empty()) std::cerr << "rig campaign: stopped: " << r.fatal << "\n";
   print_summary(r.manifest, dir);
+  if (a.report && !r.interrupted) {
+    // The campaign's own report, in DIR/report: every number in it traced to a run record.
+    try {
+      const report::ResultSet set = report::load_results({dir});
+      report::ReportOptions opt;
+      opt.out_dir = dir / "report";
+      opt.title = "Campaign " + dir.filename().string();
+      opt.inputs = {dir.string()};
+      const auto written = report::write_report(set, opt);
+      for (const auto& w : written.warnings) std::cerr << "rig campaign: report: warning: " << w << "\n";
+      fmt::print("report: open file://{} ({} runs, {} figures, {} tables)\n",
+                 fs::absolute(written.html).lexically_normal().string(), set.runs.size(), written.figures,
+                 written.tables);
+    } catch (const report::ResultsError& e) {
+      std::cerr << "rig campaign: report: error: " << e.what() << "\n";
+      return kRunErrors;
+    }
+  }
   if (r.interrupted) {
     fmt::print("interrupted after {} runs of this session; continue with: rig campaign --resume {}\n",
                r.runs_this_session, dir.string());
@@ -226,7 +249,12 @@ void add_campaign_command(CLI::App& app) {
   cmd->add_flag("--no-db", a->no_db, "do not write the results database");
   cmd->add_option("--pair", a->pairs, "paired improvement ALG:BASELINE (repeatable; default: every algorithm against ikz)");
   cmd->add_flag("--no-series", a->no_series, "write only record.json per run, not the CSV series");
+  cmd->add_option("--series-repetitions", a->series_repetitions,
+                  "write the CSV series only for the first K repetitions of each scenario (the report's "
+                  "figures need one); the others keep record.json only")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--quiet,-q", a->quiet, "no progress display");
+  cmd->add_flag("--report", a->report, "when complete, write the campaign's report to DIR/report (as `rig report DIR`)");
   cmd->callback([a] {
     const int rc = run(*a);
     if (rc != 0) throw CLI::RuntimeError(rc);
