@@ -710,8 +710,8 @@ json merge_campaigns(const std::vector<fs::path>& shards, const fs::path& output
   const CampaignStatistics st = compute_statistics(names, ordered, pairs);
   m["statistics"] = st.statistics;
   m["paired"] = st.paired;
-  const StoredSettings first = read_settings(shards.front());
-  write_settings(output, {pairs, first.write_series, first.series_repetitions});
+  const StoredSettings first_settings = read_settings(shards.front());
+  write_settings(output, {pairs, first_settings.write_series, first_settings.series_repetitions});
   write_manifest(output, m);
   if (db) {
     results::ResultsDb rdb(*db);
