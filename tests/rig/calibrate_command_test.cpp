@@ -387,7 +387,12 @@ TEST_F(Calibrate, AScenarioCalibrationCorrectsTheEstimatorsInputAndNotTheRecordi
                                      (dir_ / s).string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
   }
-  const auto run_dir = [&](const char* s) { return fs::directory_iterator(dir_ / s)->path(); };
+  // the run's folder (the results folder also holds the results database)
+  const auto run_dir = [&](const char* s) {
+    for (const auto& e : fs::directory_iterator(dir_ / s))
+      if (fs::exists(e.path() / "record.json")) return e.path();
+    return fs::path();
+  };
   // THEN the recorded readings are the same (same seed, raw data kept)
   std::stringstream a, b;
   a << std::ifstream(run_dir("plain") / "imu.csv").rdbuf();
