@@ -38,20 +38,31 @@ fs::path self_dir() {
 class Child {
  public:
   Child(const std::vector<std::string>& argv) {
-    int fds[2];
+    // stdout: the port line; stdin: a pipe this process holds open, so the emulator also ends
+    // when this process dies without stopping it (it exits on end of input).
+    int fds[2], in[2];
     if (pipe(fds) != 0) throw RigError("cannot create a pipe for the emulator");
+    if (pipe(in) != 0) {
+      close(fds[0]), close(fds[1]);
+      throw RigError("cannot create a pipe for the emulator");
+    }
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&fa, in[0], STDIN_FILENO);
     posix_spawn_file_actions_addclose(&fa, fds[0]);
+    posix_spawn_file_actions_addclose(&fa, in[1]);
     std::vector<char*> args;
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
     const int rc = posix_spawn(&pid_, argv[0].c_str(), &fa, nullptr, args.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
     close(fds[1]);
+    close(in[0]);
+    in_ = in[1];
     if (rc != 0) {
       close(fds[0]);
+      close(in_), in_ = -1;
       throw RigError(fmt::format("cannot start the emulator {}: {}", argv[0], std::strerror(rc)));
     }
     out_ = fds[0];
@@ -78,7 +89,10 @@ class Child {
     return line.substr(0, line.find('\n'));
   }
   void stop() {
-    if (pid_ <= 0) return;
+    if (pid_ <= 0) {
+      if (in_ >= 0) close(in_), in_ = -1;
+      return;
+    }
     kill(pid_, SIGTERM);
     int status = 0;
     for (int i = 0; i < 200; ++i) {
@@ -94,11 +108,13 @@ class Child {
       pid_ = -1;
     }
     if (out_ >= 0) close(out_), out_ = -1;
+    if (in_ >= 0) close(in_), in_ = -1;
   }
 
  private:
   pid_t pid_ = -1;
   int out_ = -1;
+  int in_ = -1;
 };
 }  // namespace
 
@@ -116,7 +132,7 @@ fs::path FirmwareSimRig::find_emulator() const {
   if (!o_.emulator.empty()) tried.push_back(o_.emulator);
   if (const char* e = std::getenv("RIG_FIRMWARE_SIM")) tried.emplace_back(e);
   tried.push_back(self_dir() / "rig-firmware-sim");
-  tried.push_back(self_dir() / "firmware" / "rig-firmware-sim");
+  tried.push_back(self_dir() / "emulator" / "rig-firmware-sim");  // the build tree
   for (const auto& p : tried)
     if (fs::exists(p)) return p;
   std::string list;
