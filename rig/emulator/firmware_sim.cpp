@@ -124,7 +124,18 @@ bool FirmwareSim::run_quantum() {
   if (o_.pace) {
     const auto now = std::chrono::steady_clock::now();
     if (!wall_start_) wall_start_ = now;
-    const double wall = std::chrono::duration<double>(now - *wall_start_).count();
+    double wall = std::chrono::duration<double>(now - *wall_start_).count();
+    // Never catch up in a burst: when the emulator has fallen more than 5 ms behind the wall
+    // clock (a loaded machine, the start-up), the wall clock's origin moves so that emulated time
+    // goes on at most at real speed. A burst would squeeze the host's 200 ms heartbeats into
+    // more than the firmware's dead-man timeout of emulated time.
+    constexpr double kMaxLag = 5e-3;
+    if (wall - t1 > kMaxLag) {
+      const double slip = wall - t1 - kMaxLag;
+      *wall_start_ += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(slip));
+      slipped_s_ += slip;
+      wall -= slip;
+    }
     lag_s_ = std::max(0.0, wall - t1);
     // Sleep when more than 1 ms ahead: the host's timeouts then see hardware timing.
     if (t1 - wall > 1e-3) std::this_thread::sleep_for(std::chrono::duration<double>(t1 - wall));

@@ -86,6 +86,7 @@ class FirmwareSim {
   std::uint64_t next_truth_row_ = 0;
   std::function<void()> after_quantum_;
   std::optional<std::chrono::steady_clock::time_point> wall_start_;
+  double slipped_s_ = 0.0;  ///< wall time by which the emulation fell behind real time, in all
   double lag_s_ = 0.0;
 };
 

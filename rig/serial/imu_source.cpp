@@ -8,7 +8,7 @@ namespace rig::serial {
 
 namespace mpu = protocols::mpu9250;
 
-ImuSource::ImuSource(DeviceLink& link, ImuStreamSettings s) : link_(link), s_(s) {
+ImuSource::ImuSource(DeviceLink& link, ImuStreamSettings s) : link_(link), s_(s), heartbeat_(link.io()) {
   link_.on_frame = [this, alive = alive_](const protocols::Frame& f, double t) {
     if (*alive) on_frame(f, t);
   };
@@ -17,6 +17,18 @@ ImuSource::ImuSource(DeviceLink& link, ImuStreamSettings s) : link_(link), s_(s)
 ImuSource::~ImuSource() {
   *alive_ = false;
   link_.on_frame = nullptr;
+  heartbeat_.cancel();
+}
+
+void ImuSource::heartbeat_tick() {
+  if (!streaming_) return;
+  link_.realtime(RIG_RT_HEARTBEAT);
+  heartbeat_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(s_.heartbeat_interval_s)));
+  heartbeat_.async_wait([this, alive = alive_](const boost::system::error_code& ec) {
+    if (!*alive || ec) return;
+    heartbeat_tick();
+  });
 }
 
 void ImuSource::on_frame(const protocols::Frame& f, double) {
@@ -56,9 +68,15 @@ void ImuSource::start() {
   const std::vector<std::int32_t> on{1};
   const auto ack = link_.command("STREAM", on);
   if (ack.code != RIG_CODE_OK) throw LinkError(fmt::format("{}: STREAM 1 refused with {}", link_.where(), protocols::code_name(ack.code)));
+  // The streamer's dead-man stops the stream when the host is silent (section 7): CLOCK queries
+  // alone come once a second, the timeout's own length, so the host beats every 200 ms.
+  streaming_ = true;
+  heartbeat_tick();
 }
 
 void ImuSource::stop(bool quiet) {
+  streaming_ = false;
+  heartbeat_.cancel();
   try {
     const std::vector<std::int32_t> off{0};
     link_.command("STREAM", off);

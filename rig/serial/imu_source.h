@@ -21,6 +21,7 @@ struct ImuStreamSettings {
   std::uint8_t mag_mode = 6;         ///< AK8963 CNTL1 mode 6: 100 Hz continuous
   std::uint8_t mag_bits = 16;
   devices::ChipMount mount = devices::ChipMount::flat_x_forward_z_up();
+  double heartbeat_interval_s = 0.200;  ///< real-time HEARTBEAT while streaming
 };
 
 class ImuSource {
@@ -43,6 +44,7 @@ class ImuSource {
 
  private:
   void on_frame(const protocols::Frame& f, double t);
+  void heartbeat_tick();
   struct RawImu {
     std::int64_t ticks;
     protocols::mpu9250::AccelGyroRegisters regs;
@@ -60,6 +62,8 @@ class ImuSource {
   std::optional<std::uint16_t> last_index_;
   std::uint64_t index_gaps_ = 0;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
+  boost::asio::steady_timer heartbeat_;
+  bool streaming_ = false;
 };
 
 }  // namespace rig::serial

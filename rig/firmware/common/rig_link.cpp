@@ -104,6 +104,12 @@ uint32_t rig_link_last_host_us() {
   SREG = sreg;
   return t;
 }
+uint32_t rig_link_silent_us() {
+  const uint32_t last = rig_link_last_host_us();
+  const uint32_t now = rig_micros();
+  const int32_t silent = static_cast<int32_t>(now - last);
+  return silent > 0 ? static_cast<uint32_t>(silent) : 0u;
+}
 void rig_link_touch_from_isr() { g_last_host_us = rig_micros(); }
 uint16_t rig_link_discarded_bytes() { return g_discarded; }
 

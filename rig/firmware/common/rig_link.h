@@ -65,6 +65,10 @@ void rig_send_clock();
 
 /// Microseconds stamp of the last valid byte from the host (a line with a good CRC, or a
 /// real-time byte). Used by the dead-man timers.
+/// Microseconds since the host's last valid byte (line or real-time byte), never negative: the
+/// stamp is read before the clock, so a byte arriving between the two reads cannot make the
+/// unsigned difference wrap to ~71 minutes and trip the dead-man.
+uint32_t rig_link_silent_us();
 uint32_t rig_link_last_host_us();
 /// Marks the host as alive now (the receive interrupt calls it for real-time bytes).
 void rig_link_touch_from_isr();

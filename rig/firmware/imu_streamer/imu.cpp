@@ -262,7 +262,7 @@ void imu_loop() {
   if (rig_link_poll(line) && rig_link_accept(line)) execute(line);
   if (g_streaming) {
     stream_sample();
-    if (g_deadman_ms != 0 && rig_micros() - rig_link_last_host_us() > static_cast<uint32_t>(g_deadman_ms) * 1000u) {
+    if (g_deadman_ms != 0 && rig_link_silent_us() > static_cast<uint32_t>(g_deadman_ms) * 1000u) {
       g_streaming = false;
       latch_alarm(RIG_CODE_ALARM_DEADMAN);
     }

@@ -375,7 +375,7 @@ void handle_requests() {
   }
   // dead-man: only while something moves
   if (g_deadman_ms != 0 && any_busy() && g_alarm == 0) {
-    const uint32_t silent = rig_micros() - rig_link_last_host_us();
+    const uint32_t silent = rig_link_silent_us();
     if (silent > static_cast<uint32_t>(g_deadman_ms) * 1000u) {
       latch_alarm(RIG_CODE_ALARM_DEADMAN);
       decelerate_all(END_ALARM);
