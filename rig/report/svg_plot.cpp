@@ -180,8 +180,8 @@ std::vector<std::size_t> minmax_decimate(const std::vector<double>& y, std::size
   std::vector<std::size_t> idx;
   const std::size_t n = y.size();
   if (buckets == 0 || n <= 3 * buckets) {
-    idx.resize(n);
-    for (std::size_t i = 0; i < n; ++i) idx[i] = i;
+    idx.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) idx.push_back(i);
     return idx;
   }
   for (std::size_t b = 0; b < buckets; ++b) {
