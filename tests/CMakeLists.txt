@@ -40,7 +40,13 @@ if(TARGET emulator AND AVR_GCC)
   target_compile_definitions(emulator_tests PRIVATE
     RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EMULATOR_FIXTURE_DIR="${EMULATOR_FIXTURE_DIR}"
     RIG_FIRMWARE_SIM_BINARY="$<TARGET_FILE:rig_firmware_sim>")
-  add_dependencies(emulator_tests emulator_fixtures rig_firmware_sim)
+  add_dependencies(emulator_tests emulator_fixtures rig_firmware_sim rig_cli)
+  target_compile_definitions(emulator_tests PRIVATE RIG_BINARY="$<TARGET_FILE:rig_cli>")
+  if(TARGET firmware_table_controller AND TARGET firmware_imu_streamer)
+    # the end-to-end runs need the real firmware next to the rig binary's build folder
+    add_dependencies(emulator_tests firmware_table_controller firmware_imu_streamer)
+    target_compile_definitions(emulator_tests PRIVATE RIG_HAVE_FIRMWARE_ELFS=1)
+  endif()
   gtest_discover_tests(emulator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()
 

@@ -215,7 +215,18 @@ void TableDriver::idle(double duration_s) {
 }
 
 std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>& cmds, double nominal_s) {
-  const double deadline = link_.now_s() + nominal_s + s_.event_margin_s;
+  // The motion takes nominal_s of the device's clock. A device (an emulator on a loaded machine)
+  // can run slower than the host's clock: the fitted drift says by how much, so the deadline
+  // stretches with it, up to four times the nominal wait; the firmware's dead-man guards the
+  // table meanwhile.
+  const double started = link_.now_s();
+  const double hard_cap = started + 4.0 * (nominal_s + s_.event_margin_s);
+  auto current_deadline = [&] {
+    const auto f = link_.clock().fit();
+    const double slow = f ? std::max(0.0, f->drift) : 0.0;
+    return std::min(hard_cap, started + nominal_s * (1.0 + slow) + s_.event_margin_s);
+  };
+  double deadline = current_deadline();
   auto all_done = [&] {
     for (auto c : cmds)
       if (!motions_.at(c).done) return false;
@@ -224,11 +235,12 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
   while (!all_done()) {
     if (alarm_)
       throw LinkError(fmt::format("{}: alarm {} during the motion", link_.where(), protocols::code_name(alarm_->code)));
+    deadline = current_deadline();
     if (link_.now_s() >= deadline) {
       std::string which;
       for (auto c : cmds)
         if (!motions_.at(c).done) which += fmt::format(" {} (line {})", motions_.at(c).verb, c);
-      throw LinkError(fmt::format("{}: no MOTION_DONE within {:.1f} s for{}", link_.where(), nominal_s + s_.event_margin_s, which));
+      throw LinkError(fmt::format("{}: no MOTION_DONE within {:.1f} s for{}", link_.where(), deadline - started, which));
     }
     if (link_.now_s() - last_clock_s_ >= s_.clock_query_interval_s) {
       query_clocks();

@@ -1,0 +1,109 @@
+// End to end on the `firmware-sim` rig: `rig run --rig firmware-sim` starts rig-firmware-sim,
+// which runs the real table_controller and imu_streamer ELFs in simavr behind two ptys; the host
+// drives them over the serial protocol exactly as on a bench. The same scenario and seed on the
+// `sim` rig is the reference. Each run takes its real duration (the emulator is paced to the wall
+// clock), about 10 s per scenario.
+//
+// How close the two scores are, and why they differ at all:
+// - the table's ground truth on firmware-sim is what the firmware reports it executed (step
+//   counts between MOTION_START and MOTION_DONE, stamped by its clock), not the sim's analytic
+//   trajectory, and the carriage follows the steps through the emulator's 20 Hz compliance;
+// - the IMU samples are stamped by the streamer's own clock (+50 ppm crystal) and mapped to the
+//   host's time base by the fitted clock map; the emulator runs slower than real time on this
+//   machine (1-3 % unloaded, more under load), and the time base of the recording is the
+//   host's clock, so frequencies measured on firmware-sim read low by the fitted drift
+//   (docs/emulator.md); the shaker test checks the error against that drift.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "support/rig_command.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json run_record(const std::string& scenario, const std::string& rig, const fs::path& out) {
+  const auto r = rig_test::run_rig("run " + std::string(RIG_SOURCE_DIR) + "/scenarios/thesis/" + scenario +
+                                       " --rig " + rig + " --results " + out.string() + " --no-db --json",
+                                   /*with_stderr=*/false);
+  EXPECT_NE(r.exit_code, 3) << "the " << rig << " rig failed: " << r.output.substr(0, 2000);
+  return json::parse(r.output.substr(r.output.find('{')));
+}
+
+double metric(const json& rec, const char* algorithm, const char* name) {
+  return rec["algorithms"][algorithm]["metrics"][name]["value"].get<double>();
+}
+
+class FirmwareSimRig : public ::testing::Test {
+ protected:
+  void SetUp() override {
+#ifndef RIG_HAVE_FIRMWARE_ELFS
+    GTEST_SKIP() << "the firmware ELFs are not built here (avr-gcc or arduino-core-avr missing)";
+#endif
+    dir_ = fs::temp_directory_path() / ("rig-fwsim-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+void expect_clean_link(const json& rec) {
+  const auto& info = rec["rig"]["info"];
+  EXPECT_EQ(rec["rig"]["kind"], "firmware-sim");
+  EXPECT_EQ(info["table.firmware"], "table_controller 1.0.0");
+  EXPECT_EQ(info["imu.firmware"], "imu_streamer 1.0.0");
+  for (const char* link : {"table.link", "imu.link"}) {
+    const std::string s = info[link].get<std::string>();
+    EXPECT_NE(s.find("crc_errors 0 "), std::string::npos) << s;
+    EXPECT_NE(s.find("lost 0 "), std::string::npos) << s;
+  }
+  EXPECT_EQ(info["imu.index_gaps"], "0");
+}
+
+TEST_F(FirmwareSimRig, LinearTableMoveScoresLikeTheSimRig) {
+  const json fw = run_record("exp1_x_plus.yaml", "firmware-sim", dir_ / "fw");
+  const json sim = run_record("exp1_x_plus.yaml", "sim", dir_ / "sim");
+  expect_clean_link(fw);
+  ASSERT_NE(fw["outcome"], "ERROR") << fw["reason"];
+  // the table executed the commanded 0.2 m: 16000 microsteps at 80 000 per metre
+  EXPECT_EQ(fw["steps"][1]["executed"]["step_count"].get<double>(), 16000.0);
+  // IMU at 500 Hz over the whole run (every sample of the streamer's counter arrived)
+  const double duration = fw["steps"].back()["end_s"].get<double>();
+  EXPECT_GT(fw["recording"]["imu_samples"].get<double>(), 0.97 * 500.0 * duration);
+  // hikz's final error is the move's length on both rigs (ZVOB zeroes the whole move,
+  // docs/thesis-results.md): within 5 mm of each other
+  EXPECT_NEAR(metric(fw, "hikz", "final_position_error"), metric(sim, "hikz", "final_position_error"), 5e-3);
+  // eskf tracks the move on both: 5 mm on sim; on firmware-sim within 5 cm (the time base)
+  EXPECT_LT(metric(sim, "eskf", "final_position_error"), 0.02);
+  EXPECT_LT(metric(fw, "eskf", "final_position_error"), 0.05);
+  // and beats hikz on both
+  EXPECT_LT(metric(fw, "eskf", "final_position_error"), metric(fw, "hikz", "final_position_error"));
+}
+
+TEST_F(FirmwareSimRig, ShakingTableDwellScoresLikeTheSimRig) {
+  const json fw = run_record("shaker_6_25hz.yaml", "firmware-sim", dir_ / "fw");
+  const json sim = run_record("shaker_6_25hz.yaml", "sim", dir_ / "sim");
+  expect_clean_link(fw);
+  ASSERT_NE(fw["outcome"], "ERROR") << fw["reason"];
+  // the structural-monitoring chain finds the dwell's frequency on both rigs; on firmware-sim
+  // the host's time base stretches by the emulator's slowdown, which the record reports as the
+  // table clock's fitted drift: the frequency reads f / (1 + drift), and must agree with that
+  // within 0.05 Hz (the spectrum's resolution over the dwell is about 0.03 Hz)
+  EXPECT_LT(std::abs(metric(sim, "shm", "dominant_frequency_error_1")), 0.05);
+  const std::string clock = fw["rig"]["info"]["table.clock"].get<std::string>();
+  const double drift = std::stod(clock.substr(clock.find("drift_ppm ") + 10)) * 1e-6;
+  const double f = 6.25, expected_error = f / (1.0 + drift) - f;
+  EXPECT_NEAR(metric(fw, "shm", "dominant_frequency_error_1"), expected_error, 0.05) << clock;
+  // and the estimators' peak-to-peak displacement is within 2 mm of the truth's on both
+  for (const char* alg : {"eskf", "ikz_cf"}) {
+    EXPECT_LT(std::abs(metric(sim, alg, "peak_to_peak_error_1")), 2e-3) << alg;
+    EXPECT_LT(std::abs(metric(fw, alg, "peak_to_peak_error_1")), 2e-3) << alg;
+  }
+}
+
+}  // namespace
