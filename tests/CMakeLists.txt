@@ -12,6 +12,8 @@ foreach(suite hikz protocols rig)
     add_dependencies(${suite}_tests rig_cli)
     # The serial link tests run a Boost.Asio io_context: see rig/CMakeLists.txt.
     set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/rig/serial_link_test.cpp PROPERTIES COMPILE_OPTIONS "-Wno-null-dereference")
+    # GCC 12's false -Wrestrict on assigning a short literal to a std::string member (PR 105329)
+    set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/rig/report_statistics_test.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")
     gtest_discover_tests(${suite}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endif()
 endforeach()
