@@ -49,7 +49,8 @@ if(TARGET emulator AND AVR_GCC)
     add_dependencies(emulator_tests firmware_table_controller firmware_imu_streamer)
     target_compile_definitions(emulator_tests PRIVATE RIG_HAVE_FIRMWARE_ELFS=1)
   endif()
-  gtest_discover_tests(emulator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # RUN_SERIAL: the end-to-end runs are paced to the wall clock and need a core of their own.
+  gtest_discover_tests(emulator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
 # Firmware tests: the real ELFs in libsimavr (needs the firmware build and libsimavr-dev).

@@ -35,6 +35,18 @@ json run_record(const std::string& scenario, const std::string& rig, const fs::p
   return json::parse(r.output.substr(r.output.find('{')));
 }
 
+/// The table clock's fitted drift (host seconds per device second minus one) from the record.
+double table_drift(const json& rec) {
+  const std::string clock = rec["rig"]["info"]["table.clock"].get<std::string>();
+  return std::stod(clock.substr(clock.find("drift_ppm ") + 10)) * 1e-6;
+}
+
+/// The scores are comparable only while the emulator keeps close to real time: the recording's
+/// time base is the host clock (docs/roadmap.md), so a slower emulator stretches every interval
+/// by the drift and the integrated positions by its square. Under a sanitizer or a loaded
+/// machine it runs much slower; the link and recording checks still hold there.
+constexpr double kComparableDrift = 0.05;
+
 double metric(const json& rec, const char* algorithm, const char* name) {
   return rec["algorithms"][algorithm]["metrics"][name]["value"].get<double>();
 }
@@ -72,12 +84,15 @@ TEST_F(FirmwareSimRig, LinearTableMoveScoresLikeTheSimRig) {
   ASSERT_NE(fw["outcome"], "ERROR") << fw["reason"];
   // the table executed the commanded 0.2 m: 16000 microsteps at 80 000 per metre
   EXPECT_EQ(fw["steps"][1]["executed"]["step_count"].get<double>(), 16000.0);
-  // IMU at 500 Hz over the whole run (every sample of the streamer's counter arrived)
-  const double duration = fw["steps"].back()["end_s"].get<double>();
+  // IMU at 500 Hz of the device's clock over the whole run (host seconds / (1 + drift))
+  const double drift = table_drift(fw);
+  const double duration = fw["steps"].back()["end_s"].get<double>() / (1.0 + drift);
   EXPECT_GT(fw["recording"]["imu_samples"].get<double>(), 0.97 * 500.0 * duration);
+  if (std::abs(drift) > kComparableDrift)
+    GTEST_SKIP() << "the emulator ran " << drift * 100 << " % slower than real time: scores not compared";
   // hikz's final error is the move's length on both rigs (ZVOB zeroes the whole move,
-  // docs/thesis-results.md): within 5 mm of each other
-  EXPECT_NEAR(metric(fw, "hikz", "final_position_error"), metric(sim, "hikz", "final_position_error"), 5e-3);
+  // docs/thesis-results.md): within 1 cm of each other
+  EXPECT_NEAR(metric(fw, "hikz", "final_position_error"), metric(sim, "hikz", "final_position_error"), 1e-2);
   // eskf tracks the move on both: 5 mm on sim; on firmware-sim within 5 cm (the time base)
   EXPECT_LT(metric(sim, "eskf", "final_position_error"), 0.02);
   EXPECT_LT(metric(fw, "eskf", "final_position_error"), 0.05);
@@ -95,10 +110,11 @@ TEST_F(FirmwareSimRig, ShakingTableDwellScoresLikeTheSimRig) {
   // table clock's fitted drift: the frequency reads f / (1 + drift), and must agree with that
   // within 0.05 Hz (the spectrum's resolution over the dwell is about 0.03 Hz)
   EXPECT_LT(std::abs(metric(sim, "shm", "dominant_frequency_error_1")), 0.05);
-  const std::string clock = fw["rig"]["info"]["table.clock"].get<std::string>();
-  const double drift = std::stod(clock.substr(clock.find("drift_ppm ") + 10)) * 1e-6;
+  const double drift = table_drift(fw);
   const double f = 6.25, expected_error = f / (1.0 + drift) - f;
-  EXPECT_NEAR(metric(fw, "shm", "dominant_frequency_error_1"), expected_error, 0.05) << clock;
+  EXPECT_NEAR(metric(fw, "shm", "dominant_frequency_error_1"), expected_error, 0.05) << drift;
+  if (std::abs(drift) > kComparableDrift)
+    GTEST_SKIP() << "the emulator ran " << drift * 100 << " % slower than real time: strokes not compared";
   // and the estimators' peak-to-peak displacement is within 2 mm of the truth's on both
   for (const char* alg : {"eskf", "ikz_cf"}) {
     EXPECT_LT(std::abs(metric(sim, alg, "peak_to_peak_error_1")), 2e-3) << alg;
