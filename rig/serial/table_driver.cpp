@@ -224,7 +224,9 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
   auto current_deadline = [&] {
     const auto f = link_.clock().fit();
     const double slow = f ? std::max(0.0, f->drift) : 0.0;
-    return std::min(hard_cap, started + nominal_s * (1.0 + slow) + s_.event_margin_s);
+    // at least twice the nominal duration: an emulator's table physics can run well below real
+    // time while the shaker moves, before the clock fit (one query a second) has seen it
+    return std::min(hard_cap, started + nominal_s * std::max(2.0, 1.0 + slow) + s_.event_margin_s);
   };
   double deadline = current_deadline();
   auto all_done = [&] {

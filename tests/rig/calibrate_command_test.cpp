@@ -125,7 +125,8 @@ TEST_F(Calibrate, SixPositionOfTheSimulatedGimbalRecoversBiasAndScalePerAxis) {
   const auto run = rig_test::run_rig("run " + scenario.string() + " --results " + (dir_ / "results").string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   fs::path run_dir;
-  for (const auto& e : fs::directory_iterator(dir_ / "results")) run_dir = e.path();
+  for (const auto& e : fs::directory_iterator(dir_ / "results"))
+    if (fs::exists(e.path() / "record.json")) run_dir = e.path();  // not results.sqlite
   // WHEN `rig calibrate six-position` reads the run folder (one log with six rests)
   const auto r = calibrate("six-position " + run_dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
