@@ -318,3 +318,22 @@ bool rig_link_hello(const RigLine& line) {
   if (!compatible) rig_link_ack(line, RIG_CODE_VERSION, RIG_PROTOCOL_VERSION);
   return compatible;
 }
+
+void rig_send_hello(uint8_t device_kind, uint8_t fw_major, uint8_t fw_minor, uint8_t fw_patch,
+                    uint16_t config_crc, const char* name) {
+  uint8_t p[13 + 16];
+  rig_put_u16(p, RIG_PROTOCOL_VERSION);
+  p[2] = device_kind;
+  p[3] = fw_major;
+  p[4] = fw_minor;
+  p[5] = fw_patch;
+  rig_put_u16(p + 6, config_crc);
+  rig_put_u32(p + 8, RIG_DEVICE_CLOCK_HZ);
+  p[12] = RIG_LINK_RX_BYTES;
+  uint8_t n = 0;
+  while (n < 16 && name[n] != '\0') {
+    p[13 + n] = static_cast<uint8_t>(name[n]);
+    ++n;
+  }
+  rig_send_frame(RIG_FRAME_HELLO, p, static_cast<uint8_t>(13 + n));
+}

@@ -60,6 +60,10 @@ bool rig_link_hello(const RigLine& line);
 
 /// Queues one frame (blocks while the transmit ring is full; main-loop context only).
 void rig_send_frame(uint8_t type, const void* payload, uint8_t length);
+/// The HELLO frame (protocols/README.md section 4): protocol version, device kind, firmware
+/// version, config CRC, clock rate, receive buffer size and the name (at most 16 characters).
+void rig_send_hello(uint8_t device_kind, uint8_t fw_major, uint8_t fw_minor, uint8_t fw_patch,
+                    uint16_t config_crc, const char* name);
 /// Sends a CLOCK frame stamped now.
 void rig_send_clock();
 

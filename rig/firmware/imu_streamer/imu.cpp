@@ -92,17 +92,7 @@ uint16_t config_crc() {
 }
 
 void send_hello() {
-  uint8_t p[25];
-  rig_put_u16(p, RIG_PROTOCOL_VERSION);
-  p[2] = RIG_DEVICE_IMU;
-  p[3] = RIG_IMU_FW_MAJOR;
-  p[4] = RIG_IMU_FW_MINOR;
-  p[5] = RIG_IMU_FW_PATCH;
-  rig_put_u16(p + 6, config_crc());
-  rig_put_u32(p + 8, RIG_DEVICE_CLOCK_HZ);
-  p[12] = RIG_LINK_RX_BYTES;
-  memcpy(p + 13, "imu_streamer", 12);
-  rig_send_frame(RIG_FRAME_HELLO, p, sizeof p);
+  rig_send_hello(RIG_DEVICE_IMU, RIG_IMU_FW_MAJOR, RIG_IMU_FW_MINOR, RIG_IMU_FW_PATCH, config_crc(), "imu_streamer");
 }
 
 /// STATUS in the common layout: the two "axes" carry the stream counters (documented in

@@ -112,17 +112,7 @@ void send_status() {
 }
 
 void send_hello() {
-  uint8_t p[29];
-  rig_put_u16(p, RIG_PROTOCOL_VERSION);
-  p[2] = RIG_DEVICE_TABLE;
-  p[3] = RIG_TABLE_FW_MAJOR;
-  p[4] = RIG_TABLE_FW_MINOR;
-  p[5] = RIG_TABLE_FW_PATCH;
-  rig_put_u16(p + 6, config_crc());
-  rig_put_u32(p + 8, RIG_DEVICE_CLOCK_HZ);
-  p[12] = RIG_LINK_RX_BYTES;
-  memcpy(p + 13, "table_controller", 16);
-  rig_send_frame(RIG_FRAME_HELLO, p, sizeof p);
+  rig_send_hello(RIG_DEVICE_TABLE, RIG_TABLE_FW_MAJOR, RIG_TABLE_FW_MINOR, RIG_TABLE_FW_PATCH, config_crc(), "table_controller");
 }
 
 /// Decelerates every moving axis at its maximum acceleration.
