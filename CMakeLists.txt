@@ -55,9 +55,17 @@ endif()
 
 if(BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  add_executable(rig_bench tests/bench/pipelines_bench.cpp)
-  target_link_libraries(rig_bench PRIVATE riglib benchmark::benchmark rig_compile_options)
+  # One executable, one suite per layer (docs/performance.md); tests/tools/bench.sh runs it
+  # with the campaign and memory measurements and prints the table.
+  add_executable(rig_bench tests/bench/pipelines_bench.cpp tests/bench/protocols_bench.cpp)
+  target_link_libraries(rig_bench PRIVATE riglib benchmark::benchmark benchmark::benchmark_main rig_compile_options)
   target_compile_definitions(rig_bench PRIVATE RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(TARGET emulator AND RIG_HAVE_FIRMWARE)
+    target_sources(rig_bench PRIVATE tests/bench/firmware_sim_bench.cpp)
+    target_link_libraries(rig_bench PRIVATE emulator)
+    target_compile_definitions(rig_bench PRIVATE RIG_FIRMWARE_DIR="${CMAKE_BINARY_DIR}/rig/firmware")
+    add_dependencies(rig_bench firmware_table_controller firmware_imu_streamer)
+  endif()
 endif()
 
 if(BUILD_TESTING)

@@ -125,11 +125,14 @@ bool FirmwareSim::run_quantum() {
     const auto now = std::chrono::steady_clock::now();
     if (!wall_start_) wall_start_ = now;
     double wall = std::chrono::duration<double>(now - *wall_start_).count();
-    // Never catch up in a burst: when the emulator has fallen more than 5 ms behind the wall
-    // clock (a loaded machine, the start-up), the wall clock's origin moves so that emulated time
-    // goes on at most at real speed. A burst would squeeze the host's 200 ms heartbeats into
-    // more than the firmware's dead-man timeout of emulated time.
-    constexpr double kMaxLag = 5e-3;
+    // Catch up on short lags (the scheduler took the core for a few time slices), but never on
+    // long ones: when the emulator has fallen more than kMaxLag behind the wall clock (a loaded
+    // machine, the start-up), the wall clock's origin moves so that emulated time goes on at
+    // most at real speed. A long burst would squeeze the host's 200 ms heartbeats into more
+    // than the firmware's 1 s dead-man timeout of emulated time; with 100 ms of catch-up two
+    // heartbeats are at most 300 ms of emulated time apart. (A 5 ms bound made every lost time
+    // slice permanent: the emulated clock ran 1-3 % slow beside other work.)
+    constexpr double kMaxLag = 100e-3;
     if (wall - t1 > kMaxLag) {
       const double slip = wall - t1 - kMaxLag;
       *wall_start_ += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(slip));

@@ -54,9 +54,9 @@ PIPELINE_BENCH(ikz_cf, hikz::make_estimator("ikz_cf"));
 PIPELINE_BENCH(hikz, hikz::make_estimator("hikz"));
 PIPELINE_BENCH(eskf, hikz::make_estimator("eskf"));
 PIPELINE_BENCH(eskf_no_smoothing, [] {
-  hikz::EskfSettings s;
-  s.smoothing = false;
-  return std::make_unique<hikz::EskfEstimator>(s);
+  hikz::EskfSettings settings;
+  settings.smoothing = false;
+  return std::make_unique<hikz::EskfEstimator>(settings);
 }());
 
 void BM_sim_rig_record(benchmark::State& state, const char* scenario) {
@@ -90,4 +90,4 @@ BENCHMARK_CAPTURE(BM_run_scenario, exp7_move_turn, "exp7_move_turn.yaml")->Unit(
 BENCHMARK_CAPTURE(BM_run_scenario, shaker_8_92hz, "shaker_8_92hz.yaml")->Unit(benchmark::kMillisecond);
 }  // namespace
 
-BENCHMARK_MAIN();
+

@@ -431,6 +431,13 @@ void controller_setup() {
   DDRC |= _BV(PC0);
   PCMSK0 = kLimitMask;
   PCICR |= _BV(PCIE0);
+  // STEP0/STEP1 are the INT0/INT1 pins (D2/D3). EIMSK keeps both interrupts off, but with the
+  // reset default (interrupt on low level) simavr's external-interrupt model polls a low pin on
+  // every cycle whatever EIMSK says, so an idle table controller, its STEP pins low, ran the
+  // emulator at a fraction of real time (docs/performance.md). Rising-edge sense: the same
+  // nothing on the chip, and an idle core in the emulator sleeps to its next timer.
+  EICRA = _BV(ISC11) | _BV(ISC10) | _BV(ISC01) | _BV(ISC00);
+  EIMSK = 0;
   motion_begin();
   rig_link_begin();
   set_sleep_mode(SLEEP_MODE_IDLE);
