@@ -170,11 +170,8 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
 
   nlohmann::json files = nlohmann::json::object();
   if (opt.write_files) {
-    Recording r;
-    r.imu = data.imu;
-    r.mag = data.mag;
-    run::write_file_atomically(result.dir / "imu.csv", run::imu_csv(r));
-    run::write_file_atomically(result.dir / "mag.csv", run::mag_csv(r));
+    run::write_series_atomically(result.dir / "imu.csv", run::format_imu_csv, std::span<const hikz::ImuSample>(data.imu));
+    run::write_series_atomically(result.dir / "mag.csv", run::format_mag_csv, std::span<const hikz::MagSample>(data.mag));
     files = {{"imu", "imu.csv"}, {"mag", "mag.csv"}};
   }
   const auto t_est = Clock::now();
@@ -187,7 +184,7 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
       const auto track = hikz::run_offline(*est, ctx, data.imu, data.mag, rest);
       if (opt.write_files) {
         const std::string file = "estimates_" + name + ".csv";
-        run::write_file_atomically(result.dir / file, run::estimates_csv(track));
+        run::write_series_atomically(result.dir / file, run::format_estimates_csv, std::span<const hikz::Estimate>(track));
         files["estimates"][name] = file;
       }
       algorithms[name] = {{"outcome", "NOT_JUDGED"},

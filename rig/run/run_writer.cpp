@@ -3,7 +3,9 @@
 #include <fmt/compile.h>
 #include <fmt/core.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -14,59 +16,122 @@
 
 namespace rig::run {
 
-void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
-  std::string tmp_name = path.filename().string();
+namespace {
+constexpr std::size_t kChunkBytes = 64 * 1024;
+}  // namespace
+
+AtomicFile::AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
+  std::string tmp_name = path_.filename().string();
   tmp_name.insert(0, 1, '.');
   tmp_name.append(fmt::format(".tmp{}", ::getpid()));
-  const auto tmp = path.parent_path() / tmp_name;
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-    f.write(text.data(), static_cast<std::streamsize>(text.size()));
-    f.flush();
-    if (!f) throw std::runtime_error("write failed: " + tmp.string() + " (disk full?)");
-  }
-  std::filesystem::rename(tmp, path);
+  tmp_ = path_.parent_path() / tmp_name;
+  f_ = std::fopen(tmp_.c_str(), "wb");
+  if (!f_) throw std::runtime_error("cannot write " + tmp_.string() + ": " + std::strerror(errno));
+  buf.reserve(kChunkBytes + 4096);
 }
 
-std::string estimates_csv(const std::vector<hikz::Estimate>& track) {
-  std::string out = "t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw";
-  for (const char* n : hikz::kFlagNames) out += std::string(",") + n;
-  out += "\n";
-  out.reserve(track.size() * 200);
-  for (const auto& e : track) {
-    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}"),
-                       e.t_s, e.p_n.x(), e.p_n.y(), e.p_n.z(), e.v_n.x(), e.v_n.y(), e.v_n.z(), e.q_nb.w(),
-                       e.q_nb.x(), e.q_nb.y(), e.q_nb.z(), e.rpy.x(), e.rpy.y(), e.rpy.z());
-    for (int b = 0; b < hikz::kFlagCount; ++b) out += (e.flags & (1u << b)) ? ",1" : ",0";
-    out += "\n";
+AtomicFile::~AtomicFile() {
+  if (f_) {
+    std::fclose(f_);
+    std::error_code ec;
+    std::filesystem::remove(tmp_, ec);
   }
-  return out;
+}
+
+void AtomicFile::spill() {
+  if (buf.size() >= kChunkBytes) write_out();
+}
+
+void AtomicFile::write_out() {
+  if (!buf.empty() && std::fwrite(buf.data(), 1, buf.size(), f_) != buf.size())
+    throw std::runtime_error("write failed: " + tmp_.string() + ": " + std::strerror(errno) + " (disk full?)");
+  buf.clear();
+}
+
+void AtomicFile::commit() {
+  write_out();
+  const bool ok = std::fflush(f_) == 0;
+  const int err = errno;
+  std::fclose(f_);
+  f_ = nullptr;
+  if (!ok) {
+    std::error_code ec;
+    std::filesystem::remove(tmp_, ec);
+    throw std::runtime_error("write failed: " + tmp_.string() + ": " + std::strerror(err) + " (disk full?)");
+  }
+  std::filesystem::rename(tmp_, path_);
+}
+
+void write_file_atomically(const std::filesystem::path& path, std::string_view text) {
+  AtomicFile f(path);
+  f.buf.assign(text);
+  f.commit();
+}
+
+void format_estimates_csv(TextSink& out, std::span<const hikz::Estimate> track) {
+  out.buf += "t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw";
+  for (const char* n : hikz::kFlagNames) (out.buf += ',') += n;
+  out.buf += '\n';
+  for (const auto& e : track) {
+    fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}"),
+                   e.t_s, e.p_n.x(), e.p_n.y(), e.p_n.z(), e.v_n.x(), e.v_n.y(), e.v_n.z(), e.q_nb.w(),
+                   e.q_nb.x(), e.q_nb.y(), e.q_nb.z(), e.rpy.x(), e.rpy.y(), e.rpy.z());
+    for (int b = 0; b < hikz::kFlagCount; ++b) out.buf += (e.flags & (1u << b)) ? ",1" : ",0";
+    out.buf += '\n';
+    out.spill();
+  }
+}
+
+void format_imu_csv(TextSink& out, std::span<const hikz::ImuSample> imu) {
+  out.buf += "t,fx,fy,fz,wx,wy,wz\n";
+  for (const auto& s : imu) {
+    fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{},{},{},{},{},{},{}\n"), s.t_s, s.specific_force_b.x(),
+                   s.specific_force_b.y(), s.specific_force_b.z(), s.omega_b.x(), s.omega_b.y(), s.omega_b.z());
+    out.spill();
+  }
+}
+
+void format_mag_csv(TextSink& out, std::span<const hikz::MagSample> mag) {
+  out.buf += "t,mx,my,mz\n";
+  for (const auto& s : mag) {
+    fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{},{},{},{}\n"), s.t_s, s.m_b.x(), s.m_b.y(), s.m_b.z());
+    out.spill();
+  }
+}
+
+void format_truth_csv(TextSink& out, std::span<const hikz::MotionState> truth) {
+  out.buf += "t,px,py,pz,vx,vy,vz,ax,ay,az,qw,qx,qy,qz,roll,pitch,yaw\n";
+  for (const auto& m : truth) {
+    const hikz::Vec3 rpy = hikz::euler_from_quat(m.q_nb);
+    fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}\n"),
+                   m.t_s, m.p_n.x(), m.p_n.y(), m.p_n.z(), m.v_n.x(), m.v_n.y(), m.v_n.z(), m.a_n.x(),
+                   m.a_n.y(), m.a_n.z(), m.q_nb.w(), m.q_nb.x(), m.q_nb.y(), m.q_nb.z(), rpy.x(), rpy.y(), rpy.z());
+    out.spill();
+  }
+}
+
+std::string estimates_csv(std::span<const hikz::Estimate> track) {
+  TextSink s;
+  format_estimates_csv(s, track);
+  return std::move(s.buf);
 }
 
 std::string imu_csv(const Recording& r) {
-  std::string out = "t,fx,fy,fz,wx,wy,wz\n";
-  for (const auto& s : r.imu)
-    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{},{},{},{}\n"), s.t_s, s.specific_force_b.x(),
-                       s.specific_force_b.y(), s.specific_force_b.z(), s.omega_b.x(), s.omega_b.y(), s.omega_b.z());
-  return out;
+  TextSink s;
+  format_imu_csv(s, r.imu);
+  return std::move(s.buf);
 }
 
 std::string mag_csv(const Recording& r) {
-  std::string out = "t,mx,my,mz\n";
-  for (const auto& s : r.mag) fmt::format_to(std::back_inserter(out), FMT_COMPILE("{},{},{},{}\n"), s.t_s, s.m_b.x(), s.m_b.y(), s.m_b.z());
-  return out;
+  TextSink s;
+  format_mag_csv(s, r.mag);
+  return std::move(s.buf);
 }
 
 std::string truth_csv(const Recording& r) {
-  std::string out = "t,px,py,pz,vx,vy,vz,ax,ay,az,qw,qx,qy,qz,roll,pitch,yaw\n";
-  for (const auto& m : r.truth) {
-    const hikz::Vec3 rpy = hikz::euler_from_quat(m.q_nb);
-    fmt::format_to(std::back_inserter(out), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}\n"),
-                       m.t_s, m.p_n.x(), m.p_n.y(), m.p_n.z(), m.v_n.x(), m.v_n.y(), m.v_n.z(), m.a_n.x(),
-                       m.a_n.y(), m.a_n.z(), m.q_nb.w(), m.q_nb.x(), m.q_nb.y(), m.q_nb.z(), rpy.x(), rpy.y(), rpy.z());
-  }
-  return out;
+  TextSink s;
+  format_truth_csv(s, r.truth);
+  return std::move(s.buf);
 }
 
 std::string utc_now_iso8601() {

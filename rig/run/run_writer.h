@@ -1,8 +1,11 @@
 #pragma once
 // Files of a run under results/<run-id>/: time series as CSV and the run record as JSON, each
 // written to a temporary name and renamed into place, so a reader never sees half a file.
+#include <cstdio>
 #include <filesystem>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -12,17 +15,59 @@
 
 namespace rig::run {
 
+/// Text written in pieces: formatters append to `buf` and call spill() after each row; a sink
+/// that goes to a file writes the buffer out once it holds a chunk, so writing a series needs
+/// a chunk of memory, not the whole file's text.
+class TextSink {
+ public:
+  virtual ~TextSink() = default;
+  std::string buf;
+  virtual void spill() {}
+};
+
+/// A file written atomically: the text goes to a temporary name in the same folder in 64 KiB
+/// chunks; commit() flushes it and renames it into place. Not committed (an exception, a
+/// full disk): the temporary file is removed and `path` is untouched.
+class AtomicFile final : public TextSink {
+ public:
+  explicit AtomicFile(std::filesystem::path path);
+  ~AtomicFile() override;
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  void spill() override;
+  void commit();
+
+ private:
+  void write_out();
+  std::filesystem::path path_, tmp_;
+  std::FILE* f_ = nullptr;
+};
+
 /// Writes `text` to `path` atomically (temporary file in the same folder, flush, rename).
-void write_file_atomically(const std::filesystem::path& path, const std::string& text);
+void write_file_atomically(const std::filesystem::path& path, std::string_view text);
 
 /// The estimate CSV: t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw then one 0/1 column per flag
 /// (SI units, radians, body-to-navigation quaternion).
-std::string estimates_csv(const std::vector<hikz::Estimate>& track);
+void format_estimates_csv(TextSink& out, std::span<const hikz::Estimate> track);
 /// The samples as the estimators saw them, every number in the shortest form that reads back to
 /// the same double, so that replaying a run (rig replay) feeds the estimators identical samples.
+void format_imu_csv(TextSink& out, std::span<const hikz::ImuSample> imu);
+void format_mag_csv(TextSink& out, std::span<const hikz::MagSample> mag);
+void format_truth_csv(TextSink& out, std::span<const hikz::MotionState> truth);
+
+/// The same as whole strings (small files, tests).
+std::string estimates_csv(std::span<const hikz::Estimate> track);
 std::string imu_csv(const Recording& r);
 std::string mag_csv(const Recording& r);
 std::string truth_csv(const Recording& r);
+
+/// Formats a series straight into `path`, atomically, a chunk at a time.
+template <class Rows>
+void write_series_atomically(const std::filesystem::path& path, void (*format)(TextSink&, Rows), Rows rows) {
+  AtomicFile f(path);
+  format(f, rows);
+  f.commit();
+}
 
 /// A run id that sorts by time: 20261214T001500Z-<scenario>-r<repetition>-s<seed>; a numeric
 /// suffix is added when the folder (or its staging folder) already exists.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <ctime>
 #include <numbers>
+#include <optional>
 
 #include "hikz/pipelines.h"
 #include "rig/calibration/calibration_file.h"
@@ -115,14 +116,17 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   nlohmann::json files = {{"imu", "imu.csv"}, {"mag", "mag.csv"}, {"truth", "truth.csv"}};
   // The estimators see the recording corrected by the scenario's calibration file, if any; the
   // files written below keep the raw readings.
-  Recording input = run.data;
+  // Without one they see the recording itself (no copy: a copy is a recording's size again).
+  std::optional<Recording> corrected;
   if (!sc.calibration_file.empty()) {
     const auto correction = calibration::load_imu_correction(sc.calibration_file);
     if (!correction) return finish("ERROR", "calibration: " + correction.error().to_string());
-    for (auto& sample : input.imu) sample = correction.value().apply(sample);
-    for (auto& reading : input.mag) reading = correction.value().apply(reading);
+    corrected = run.data;
+    for (auto& sample : corrected->imu) sample = correction.value().apply(sample);
+    for (auto& reading : corrected->mag) reading = correction.value().apply(reading);
     rec["calibration"] = sc.calibration_file;
   }
+  const Recording& input = corrected ? *corrected : run.data;
   try {
     const hikz::NavigationContext ctx = environment.navigation_context();
     for (const auto& name : sc.algorithms) {
@@ -131,13 +135,13 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
         metrics = scoring::score_shm(run);
       } else {
         auto est = hikz::make_estimator(name);
-        const auto track = hikz::run_offline(*est, ctx, input.imu, input.mag, input.rest);
-        metrics = scoring::score_track(run, track);
+        auto track = hikz::run_offline(*est, ctx, input.imu, input.mag, input.rest);
         if (opt.write_files && opt.write_series) {
           const std::string file = "estimates_" + name + ".csv";
-          write_file_atomically(staging / file, estimates_csv(track));
+          write_series_atomically(staging / file, format_estimates_csv, std::span<const hikz::Estimate>(track));
           files["estimates"][name] = file;
         }
+        metrics = scoring::score_track(run, std::move(track));  // aligned in place: no second track
       }
       const auto score = scoring::judge(name, metrics, sc.limits);
       std::string outcome;
@@ -164,9 +168,9 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     refs.push_back({{"source", r.source}, {"algorithm", r.algorithm}, {"metric", r.metric}, {"value", r.value}, {"unit", r.unit}});
   rec["references"] = refs;
   if (opt.write_files && opt.write_series) {
-    write_file_atomically(staging / "imu.csv", imu_csv(run.data));
-    write_file_atomically(staging / "mag.csv", mag_csv(run.data));
-    write_file_atomically(staging / "truth.csv", truth_csv(run.data));
+    write_series_atomically(staging / "imu.csv", format_imu_csv, std::span<const hikz::ImuSample>(run.data.imu));
+    write_series_atomically(staging / "mag.csv", format_mag_csv, std::span<const hikz::MagSample>(run.data.mag));
+    write_series_atomically(staging / "truth.csv", format_truth_csv, std::span<const hikz::MotionState>(run.data.truth));
     rec["files"] = files;
   }
   if (overall == "FAIL" && reason.empty()) reason = "a metric is outside its limits";

@@ -9,6 +9,12 @@ namespace rig::scoring {
 
 std::vector<hikz::Estimate> align_initial_heading(const std::vector<hikz::Estimate>& track,
                                                   const std::vector<hikz::MotionState>& truth) {
+  std::vector<hikz::Estimate> out = track;
+  align_initial_heading_in_place(out, truth);
+  return out;
+}
+
+void align_initial_heading_in_place(std::vector<hikz::Estimate>& track, const std::vector<hikz::MotionState>& truth) {
   if (track.empty() || track.size() != truth.size()) {
     throw std::invalid_argument("scoring needs one estimate per truth sample");
   }
@@ -16,14 +22,12 @@ std::vector<hikz::Estimate> align_initial_heading(const std::vector<hikz::Estima
   const double delta = hikz::wrap_pi(truth_yaw0 - track.front().rpy.z());
   const hikz::Quat qz(Eigen::AngleAxisd(delta, hikz::Vec3::UnitZ()));
   const hikz::Vec3 p0 = track.front().p_n;
-  std::vector<hikz::Estimate> out = track;
-  for (auto& e : out) {
+  for (auto& e : track) {
     e.p_n = qz * (e.p_n - p0) + truth.front().p_n;
     e.v_n = qz * e.v_n;
     e.q_nb = (qz * e.q_nb).normalized();
     e.rpy = hikz::euler_from_quat(e.q_nb);
   }
-  return out;
 }
 
 std::vector<Metric> trajectory_metrics(const std::vector<hikz::Estimate>& track,

@@ -71,8 +71,13 @@ const JudgedMetric* AlgorithmScore::find(const std::string& name) const {
 }
 
 std::vector<Metric> score_track(const RunRecording& run, const std::vector<hikz::Estimate>& raw) {
+  return score_track(run, std::vector<hikz::Estimate>(raw));
+}
+
+std::vector<Metric> score_track(const RunRecording& run, std::vector<hikz::Estimate>&& aligned) {
   const Recording& r = run.data;
-  const auto track = align_initial_heading(raw, r.truth);
+  align_initial_heading_in_place(aligned, r.truth);
+  const std::vector<hikz::Estimate>& track = aligned;
   std::vector<Metric> out = trajectory_metrics(track, r.truth);
 
   int turn = 0, rest = 0, sine = 0;

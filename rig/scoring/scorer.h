@@ -36,6 +36,8 @@ const std::vector<std::string>& algorithm_names();
 /// zero-velocity detection precision/recall against commanded rest, and for sine steps the
 /// dominant frequency and peak-to-peak of the estimated displacement along the shaking axis.
 std::vector<Metric> score_track(const RunRecording& run, const std::vector<hikz::Estimate>& track);
+/// The same, taking the track over (it is heading-aligned in place instead of in a copy).
+std::vector<Metric> score_track(const RunRecording& run, std::vector<hikz::Estimate>&& track);
 
 /// The structural monitoring chain (thesis 3.4) on the raw accelerometer, for each sine step.
 std::vector<Metric> score_shm(const RunRecording& run);
