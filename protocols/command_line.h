@@ -25,7 +25,7 @@ std::string encode_pdata_hex(std::span<const std::int16_t> samples);
 std::optional<std::vector<std::int16_t>> decode_pdata_hex(std::string_view hex);
 /// `"<seq> PDATA <index> <hex> *<CRC>\n"`.
 std::string encode_pdata_line(std::uint8_t seq, std::int32_t index, std::span<const std::int16_t> samples);
-inline constexpr std::size_t kPdataMaxSamples = 16;
+inline constexpr std::size_t kPdataMaxSamples = RIG_PDATA_MAX_SAMPLES;
 
 /// The CRC text of a line body ("7 MOVE 0 16000 " -> "29B1"-like four upper-case hex digits).
 std::string line_crc_hex(std::string_view body);

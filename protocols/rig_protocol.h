@@ -27,6 +27,8 @@
  * upper-case hex digits. At most RIG_MAX_LINE bytes including the '\n'. */
 #define RIG_MAX_LINE 96
 #define RIG_MAX_ARGS 8
+/* PDATA carries at most this many int16 samples (4 hex digits each) after its index. */
+#define RIG_PDATA_MAX_SAMPLES 16
 
 /* ---- host -> device: real-time bytes (0x80-0xFF never occur in a line) ----------------------
  * Acted on in the receive interrupt, never buffered: they work when the line buffer is full. */

@@ -104,6 +104,15 @@ class AvrHarness {
   AvrHarness& operator=(const AvrHarness&) = delete;
 
   avr_t* avr() { return avr_; }
+  /// Value of a symbol of the ELF (RAM addresses as the AVR sees them, without simavr's
+  /// 0x800000 data offset), if the ELF has it.
+  std::optional<std::uint32_t> symbol(std::string_view name) const {
+    for (std::uint32_t i = 0; i < firmware_.symbolcount; ++i)
+      if (name == firmware_.symbol[i]->symbol) return firmware_.symbol[i]->addr & 0xFFFFu;
+    return std::nullopt;
+  }
+  /// The stack pointer (SPH:SPL).
+  std::uint16_t stack_pointer() const { return static_cast<std::uint16_t>(avr_->data[0x5D] | avr_->data[0x5E] << 8); }
   std::uint64_t cycle() const { return avr_->cycle; }
   double now_us() const { return static_cast<double>(avr_->cycle) / 16.0; }
 

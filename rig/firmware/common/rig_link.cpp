@@ -3,6 +3,7 @@
 
 #include <avr/interrupt.h>
 #include <avr/io.h>
+#include <avr/pgmspace.h>
 #include <string.h>
 
 // ---- device clock: Timer1, normal mode, clk/8 = 2 MHz, overflow extends it to 32+ bits -------
@@ -189,6 +190,8 @@ static void parse_line(const char* s, uint8_t n, RigLine& line) {
   line.code = RIG_CODE_SYNTAX;
   line.verb[0] = '\0';
   line.argc = 0;
+  line.hex = nullptr;
+  line.hex_length = 0;
   if (n > 0 && s[n - 1] == '\r') --n;
   uint8_t i = 0;
   uint8_t seq = 0;
@@ -216,10 +219,21 @@ static void parse_line(const char* s, uint8_t n, RigLine& line) {
     line.verb[v++] = s[i++];
   }
   line.verb[v] = '\0';
+  // PDATA's second argument is its samples in hex (protocols/README.md section 6), not an int
+  const bool pdata = strcmp_P(line.verb, PSTR("PDATA")) == 0;
   // arguments: each " int"; the last space (before '*') ends the list
   while (i < body - 1u) {
     if (s[i] != ' ') return;
     ++i;
+    if (pdata && line.argc == 1 && line.hex == nullptr) {
+      const uint8_t start = i;
+      while (i < body && hex_value(s[i]) >= 0) ++i;
+      const uint8_t length = static_cast<uint8_t>(i - start);
+      if (length == 0 || length % 4u != 0 || length > 4u * RIG_PDATA_MAX_SAMPLES) return;
+      line.hex = s + start;
+      line.hex_length = length;
+      continue;
+    }
     bool negative = false;
     if (s[i] == '-') {
       negative = true;
@@ -283,7 +297,7 @@ bool rig_link_accept(const RigLine& line) {
     send_ack(line.seq, line.code, 0);
     return false;
   }
-  if (line.code == RIG_CODE_OK && strcmp(line.verb, "HELLO") == 0) return true;
+  if (line.code == RIG_CODE_OK && strcmp_P(line.verb, PSTR("HELLO")) == 0) return true;
   if (line.seq == g_expected_seq) {
     if (line.code != RIG_CODE_OK) {
       rig_link_ack(line, line.code, 0);  // a malformed line consumes its seq like any other

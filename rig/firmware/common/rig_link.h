@@ -23,6 +23,11 @@ struct RigLine {
   char verb[12];               ///< NUL-terminated verb (upper case letters and digits)
   uint8_t argc;                ///< number of integer arguments
   int32_t args[RIG_MAX_ARGS];  ///< the arguments, device units
+  /// PDATA only: its samples argument (4 upper-case hex digits per int16, low byte first, at
+  /// most 16 samples), pointing into the link's line buffer, valid until the next
+  /// rig_link_poll(); nullptr when the line has none. It is not counted in argc.
+  const char* hex;
+  uint8_t hex_length;  ///< characters at `hex` (a multiple of 4, 4..64)
 };
 
 /// Called from the receive interrupt for every byte 0x80-0xFF (real-time bytes). Each firmware

@@ -3,10 +3,12 @@
 
 #include <avr/interrupt.h>
 #include <avr/io.h>
+#include <avr/pgmspace.h>
 #include <avr/sleep.h>
 #include <string.h>
 
 #include "motion.h"
+#include "playback.h"
 #include "rig_link.h"
 #include "rig_protocol.h"
 
@@ -125,7 +127,8 @@ void decelerate_all(EndReason reason) {
 }
 
 // ---- commands ---------------------------------------------------------------------------------
-bool verb_is(const RigLine& l, const char* v) { return strcmp(l.verb, v) == 0; }
+/// `v` is a verb in flash (PSTR): string literals would otherwise be copied into RAM.
+bool verb_is(const RigLine& l, const char* v) { return strcmp_P(l.verb, v) == 0; }
 
 /// Checks common to motion commands on axis args[0]; returns RIG_CODE_OK or the refusal.
 uint8_t check_motion_axis(const RigLine& l, uint8_t argc) {
@@ -227,37 +230,58 @@ uint8_t cmd_home(const RigLine& l) {
   return RIG_CODE_OK;
 }
 
-void execute(const RigLine& l) {
+uint8_t cmd_play(const RigLine& l) {
+  const uint8_t code = check_motion_axis(l, 3);
+  if (code != RIG_CODE_OK) return code;
+  const uint8_t a = static_cast<uint8_t>(l.args[0]);
+  if ((g_axis_config[a].flags & 2) && !g_cmd[a].homed) return RIG_CODE_NOT_HOMED;
+  const uint8_t prepared = playback_prepare(a, l.args[1], l.args[2]);
+  if (prepared == RIG_CODE_OK) start_command(a, l, MOTION_PLAY);
+  return prepared;
+}
+
+uint8_t cmd_pdata(const RigLine& l, uint16_t& info) {
+  if (l.argc != 1 || l.hex == nullptr) return RIG_CODE_SYNTAX;
+  if (g_alarm != 0) return RIG_CODE_LOCKED;
+  return playback_data(l.args[0], l.hex, l.hex_length, info);
+}
+
+/// Out of line: its commands' locals then never sit on the stack beside the planner's.
+__attribute__((noinline)) void execute(const RigLine& l) {
   uint16_t info = 0;
   uint8_t code = RIG_CODE_OK;
   void (*after)() = nullptr;
-  if (verb_is(l, "HELLO")) {
+  if (verb_is(l, PSTR("HELLO"))) {
     if (!rig_link_hello(l)) return;
     after = send_hello;
-  } else if (verb_is(l, "CLOCK")) {
+  } else if (verb_is(l, PSTR("CLOCK"))) {
     code = l.argc == 0 ? RIG_CODE_OK : RIG_CODE_SYNTAX;
     if (code == RIG_CODE_OK) after = rig_send_clock;
-  } else if (verb_is(l, "STATUS")) {
+  } else if (verb_is(l, PSTR("STATUS"))) {
     code = l.argc == 0 ? RIG_CODE_OK : RIG_CODE_SYNTAX;
     if (code == RIG_CODE_OK) after = send_status;
-  } else if (verb_is(l, "CONFIG")) {
+  } else if (verb_is(l, PSTR("CONFIG"))) {
     code = cmd_config(l, info);
-  } else if (verb_is(l, "ENABLE")) {
+  } else if (verb_is(l, PSTR("ENABLE"))) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (l.args[0] != 0 && l.args[0] != 1) code = RIG_CODE_RANGE;
     else drivers(l.args[0] == 1);
-  } else if (verb_is(l, "DEADMAN")) {
+  } else if (verb_is(l, PSTR("DEADMAN"))) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (l.args[0] < 0 || l.args[0] > 60000) code = RIG_CODE_RANGE;
     else if (l.args[0] == 0 && any_busy()) code = RIG_CODE_BUSY;
     else g_deadman_ms = static_cast<uint16_t>(l.args[0]);
-  } else if (verb_is(l, "HOME")) {
+  } else if (verb_is(l, PSTR("HOME"))) {
     code = cmd_home(l);
-  } else if (verb_is(l, "MOVE")) {
+  } else if (verb_is(l, PSTR("MOVE"))) {
     code = cmd_move(l);
-  } else if (verb_is(l, "SINE")) {
+  } else if (verb_is(l, PSTR("SINE"))) {
     code = cmd_sine(l);
-  } else if (verb_is(l, "STOP")) {
+  } else if (verb_is(l, PSTR("PDATA"))) {
+    code = cmd_pdata(l, info);
+  } else if (verb_is(l, PSTR("PLAY"))) {
+    code = cmd_play(l);
+  } else if (verb_is(l, PSTR("STOP"))) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (l.args[0] < 0 || l.args[0] >= RIG_AXES) code = RIG_CODE_RANGE;
     else if (motion_axis_busy(static_cast<uint8_t>(l.args[0]))) {
@@ -265,7 +289,7 @@ void execute(const RigLine& l) {
       g_cmd[a].reason = END_STOP;
       motion_decelerate(a, g_axis_config[a].max_accel_sps2);
     }
-  } else if (verb_is(l, "UNLOCK")) {
+  } else if (verb_is(l, PSTR("UNLOCK"))) {
     if (l.argc != 0) code = RIG_CODE_SYNTAX;
     else if (g_alarm == RIG_CODE_ALARM_HARD_LIMIT) {
       uint8_t watched = 0;
@@ -275,18 +299,22 @@ void execute(const RigLine& l) {
     }
     if (code == RIG_CODE_OK) g_alarm = 0;
   } else {
-    code = RIG_CODE_SYNTAX;  // unknown verb (PLAY and PDATA are not implemented in 1.0.0)
+    code = RIG_CODE_SYNTAX;  // unknown verb
   }
   rig_link_ack(l, code, info);
   if (after != nullptr) after();
 }
 
 // ---- motion events ----------------------------------------------------------------------------
-void report_axis(uint8_t a) {
+__attribute__((noinline)) void report_axis(uint8_t a) {
   uint32_t start_us, end_us;
   const uint8_t ev = motion_take_events(a, start_us, end_us);
   if (ev == 0) return;
   AxisCommand& c = g_cmd[a];
+  if (ev & AXIS_EVENT_UNDERRUN) {  // the planner already decelerates this axis
+    latch_alarm(RIG_CODE_ALARM_UNDERRUN);
+    decelerate_all(END_ALARM);
+  }
   if (ev & AXIS_EVENT_STARTED) send_event(start_us, RIG_EVENT_MOTION_START, a, c.seq, 0, motion_position(a), 0);
   if (ev & AXIS_EVENT_STOPPED) {
     if (g_home_switch_hit[a] && g_alarm == 0) {
@@ -324,7 +352,7 @@ void report_axis(uint8_t a) {
   }
 }
 
-void handle_requests() {
+__attribute__((noinline)) void handle_requests() {
   if (g_alarm_to_report != 0) {
     cli();
     const uint8_t code = g_alarm_to_report;

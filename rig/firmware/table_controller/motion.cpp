@@ -7,6 +7,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "playback.h"
 #include "rig_link.h"
 #include "rig_protocol.h"
 #include "recip_table.h"
@@ -95,27 +96,44 @@ struct Plan {
   int32_t dp_q8;   ///< change over the last segment (rate), Q8 per segment
   uint32_t j;      ///< segments planned
   uint32_t n_total;
-  // kinematic motions (MOVE, HOME, DECEL): Q32 steps, steps per segment, per segment^2
-  int64_t p_q32;
-  int64_t v_q32;
-  int64_t a_q32;
-  int64_t half_a_q32;
-  uint32_t n1, n2;
   int32_t origin;
-  int32_t target;
-  int8_t sign;
-  // SINE: 64-bit phase accumulators kept as 32-bit halves (avr-gcc's 64-bit code is slow)
-  Acc64 phase, dphase, ramp_in, dramp, ramp_out;
-  uint32_t j_out;
-  uint32_t w_prev_q24;   ///< ramp weight at the end of the previous segment
-  uint32_t w_ahead_q24;  ///< ramp weight at the end of the next segment
-  bool ramps;
-  bool ramp_in_done;
-  uint16_t amp;
+  // One motion's state at a time (RAM is short): a SINE that is decelerated becomes DECEL, which
+  // sets the kinematic fields from p_q8 and dp_q8 and never reads the SINE's again.
+  union {
+    struct {  // kinematic motions (MOVE, HOME, DECEL, PLAY): Q32 steps, per segment, per segment^2
+      int64_t p_q32;
+      int64_t v_q32;
+      int64_t a_q32;
+      int64_t half_a_q32;
+      uint32_t n1, n2;
+      int32_t target;
+      int8_t sign;
+    };
+    struct {  // SINE: 64-bit phase accumulators kept as 32-bit halves (avr-gcc's 64-bit code is slow)
+      Acc64 phase, dphase, ramp_in, dramp, ramp_out;
+      uint32_t j_out;
+      uint32_t w_prev_q24;   ///< ramp weight at the end of the previous segment
+      uint32_t w_ahead_q24;  ///< ramp weight at the end of the next segment
+      bool ramps;
+      bool ramp_in_done;
+      uint16_t amp;
+    };
+  };
+};
+
+/// Planner state of the playback (one at a time, on the axis whose Plan is MOTION_PLAY); its
+/// position and rate are the Plan's p_q32 and v_q32.
+struct PlayPlan {
+  uint32_t dt_ticks;   ///< interval between samples
+  uint32_t left;       ///< ticks left in the current interval (0: take the next sample)
+  float q32_per_q8;    ///< Q32 steps per segment for an interval's change of 1/256 step: 2^33 / dt_ticks
+  int32_t target_q8;   ///< the current interval's end: x0 + s_i, absolute, Q8
+  bool last;           ///< the current interval is the playback's last
 };
 
 AxisRt g_rt[RIG_AXES];
 Plan g_plan[RIG_AXES];
+PlayPlan g_pp;
 volatile uint16_t g_max_late_ticks = 0;
 
 // ---- pulse interrupts -------------------------------------------------------------------------
@@ -206,11 +224,11 @@ inline void step_interrupt() {
     if (r.tail != r.head) {
       load_next<A>();
     } else {
-      if (r.planner_done) {
-        r.end_tcnt = TCNT1;
-        r.end_stamped = true;
-        r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_FINISHED);
-      }
+      // the last pulse so far: MOTION_DONE's time, also when the planner ends later with
+      // segments that hold no pulse (a playback's last samples at rest)
+      r.end_tcnt = TCNT1;
+      r.end_stamped = true;
+      if (r.planner_done) r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_FINISHED);
       r.armed = false;
       compare_interrupt<A>(false);
       step_pin<A>(false);
@@ -313,9 +331,10 @@ uint32_t ramp_weight_q24(uint32_t turn) {
 }
 
 // ---- planner ----------------------------------------------------------------------------------
-/// Turns the segment [seg_t, seg_t + T] from p0 to p1 (Q8) into pulses and queues them.
+/// Turns the segment [seg_t, seg_t + dur] from p0 to p1 (Q8) into pulses and queues them; dur
+/// is T (RIG_SEGMENT_TICKS) but for a playback interval's last piece (1..T ticks).
 /// Returns false when the axis was stopped meanwhile.
-bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1) {
+bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1, uint16_t dur) {
   const int32_t dp = p1 - p0;
   if (dp == 0) return true;
   int32_t n;
@@ -342,10 +361,14 @@ bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1) {
   s.n = static_cast<uint8_t>(n > 255 ? 255 : n);
   s.dir = dir;
   const uint32_t t_q8 = seg_t << 8;
-  // interval = T * 2^16 / adp Q8 ticks per pulse; offset <= adp, so offset * interval <= T * 2^16
+  // interval = dur * 2^16 / adp Q8 ticks per pulse; offset <= adp, so offset * interval <= dur * 2^16
   constexpr uint8_t kScale = RIG_SEGMENT_TICKS / 256u;  // the table holds 256 ticks * 2^16 / adp
-  const uint32_t interval = adp < RIG_RECIP_TABLE_SIZE ? pgm_read_dword(&kRecip24[adp]) * kScale
-                                                       : (static_cast<uint32_t>(RIG_SEGMENT_TICKS) << 16) / adp;
+  uint32_t interval;
+  if (dur != RIG_SEGMENT_TICKS)
+    interval = (static_cast<uint32_t>(dur) << 16) / adp;  // once per playback interval
+  else
+    interval = adp < RIG_RECIP_TABLE_SIZE ? pgm_read_dword(&kRecip24[adp]) * kScale
+                                          : (static_cast<uint32_t>(RIG_SEGMENT_TICKS) << 16) / adp;
   s.interval_q8 = interval;
   s.t_q8 = t_q8 + ((offset * interval) >> 8);
   AxisRt& r = g_rt[axis];
@@ -372,7 +395,9 @@ bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1) {
 
 /// Position at the end of the next segment of a kinematic motion (MOVE, HOME, DECEL).
 /// Returns false after the last one.
-bool next_kinematic(Plan& p, int32_t& p1) {
+// The next_* planners are kept out of line: inlined into motion_poll() their locals would share
+// one stack frame on top of the line being executed (RAM is short; the call costs ~10 cycles).
+__attribute__((noinline)) bool next_kinematic(Plan& p, int32_t& p1) {
   bool more = true;
   switch (p.kind) {
     case MOTION_MOVE:
@@ -429,7 +454,7 @@ int32_t sine_offset_q8(uint16_t amp, uint32_t phase, uint32_t w) {
 }
 
 /// Position at the end of the next segment of a SINE. Returns false after the last one.
-bool next_sine(Plan& p, int32_t& p1) {
+__attribute__((noinline)) bool next_sine(Plan& p, int32_t& p1) {
   if (p.j + 1 >= p.n_total) {
     p1 = p.origin * 256L;
     return false;
@@ -472,6 +497,38 @@ bool next_sine(Plan& p, int32_t& p1) {
   return true;
 }
 
+enum PlayStep : uint8_t { PLAY_STEP_MORE, PLAY_STEP_END, PLAY_STEP_UNDERRUN };
+
+/// The next piece of a playback: the interval from the last sample to the next is one line at
+/// a constant rate, cut into segments of T and a last piece of dt mod T (or T) that ends on the
+/// sample exactly, so every pulse lies on the interpolated line and the kink at each sample is
+/// exact. Takes a sample from the ring at each interval's start.
+__attribute__((noinline)) PlayStep next_play(Plan& p, int32_t& p1, uint16_t& dur) {
+  if (g_pp.left == 0) {
+    int16_t s;
+    const PlaySample got = playback_take(s);
+    if (got == PLAY_SAMPLE_EMPTY) return PLAY_STEP_UNDERRUN;
+    g_pp.last = got == PLAY_SAMPLE_LAST;
+    g_pp.target_q8 = (p.origin + s) * 256L;
+    g_pp.left = g_pp.dt_ticks;
+    p.p_q32 = q8_to_q32(p.p_q8);  // the previous piece ended on the previous sample exactly
+    // |change| <= 65535 * 256 < 2^24: exact as a float; the rate's relative error (2^-24) moves
+    // no pulse by more than 0.004 steps' worth before the piece that ends on the sample
+    p.v_q32 = static_cast<int64_t>(static_cast<float>(g_pp.target_q8 - p.p_q8) * g_pp.q32_per_q8);
+  }
+  if (g_pp.left <= RIG_SEGMENT_TICKS) {
+    dur = static_cast<uint16_t>(g_pp.left);
+    g_pp.left = 0;
+    p1 = g_pp.target_q8;
+    return g_pp.last ? PLAY_STEP_END : PLAY_STEP_MORE;
+  }
+  dur = RIG_SEGMENT_TICKS;
+  g_pp.left -= RIG_SEGMENT_TICKS;
+  p.p_q32 += p.v_q32;
+  p1 = q32_to_q8(p.p_q32);
+  return PLAY_STEP_MORE;
+}
+
 void finish_planning(uint8_t axis) {
   AxisRt& r = g_rt[axis];
   g_plan[axis].kind = MOTION_NONE;
@@ -479,11 +536,11 @@ void finish_planning(uint8_t axis) {
   cli();
   r.planner_done = true;
   if (!r.armed && r.tail == r.head && !r.abort) {
-    if (!r.started) {
+    if (!r.started) {  // no pulse at all
       r.start_us = rig_micros();
+      r.end_us = r.start_us;
       r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_STARTED);
-    }
-    r.end_us = rig_micros();
+    }  // otherwise the pulse interrupt stamped the last pulse when the queue ran dry
     r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_FINISHED);
   }
   sei();
@@ -532,21 +589,40 @@ bool motion_poll() {
       p.dp_q8 = 0;
       continue;
     }
+    if (p.kind == MOTION_PLAY_WAIT) continue;
     for (uint8_t k = 0; k < kSegmentsPerPoll && p.kind != MOTION_NONE; ++k) {
       const uint8_t queued = static_cast<uint8_t>((g_rt[a].head + RIG_SEGMENT_QUEUE - g_rt[a].tail) % RIG_SEGMENT_QUEUE);
       if (queued + 1u >= RIG_SEGMENT_QUEUE) break;
       if (static_cast<int32_t>(p.seg_t - rig_ticks()) > kHorizonTicks) break;
       work = true;
       int32_t p1;
-      const bool more = p.kind == MOTION_SINE ? next_sine(p, p1) : next_kinematic(p, p1);
-      const bool emitted = emit_segment(a, p.seg_t, p.p_q8, p1);
+      uint16_t dur = RIG_SEGMENT_TICKS;
+      bool more;
+      if (p.kind == MOTION_SINE) {
+        more = next_sine(p, p1);
+      } else if (p.kind == MOTION_PLAY) {
+        const PlayStep step = next_play(p, p1, dur);
+        if (step == PLAY_STEP_UNDERRUN) {
+          // never jump: continue from the last interval's rate and decelerate to rest
+          cli();
+          g_rt[a].events = static_cast<uint8_t>(g_rt[a].events | AXIS_EVENT_UNDERRUN);
+          sei();
+          motion_decelerate(a, g_axis_config[a].max_accel_sps2);
+          continue;
+        }
+        more = step == PLAY_STEP_MORE;
+      } else {
+        more = next_kinematic(p, p1);
+      }
+      const bool emitted = emit_segment(a, p.seg_t, p.p_q8, p1, dur);
       if (!emitted) {
         p.kind = MOTION_NONE;
         break;
       }
-      p.dp_q8 = p1 - p.p_q8;
+      // the rate per segment T (a playback's last piece of an interval is shorter)
+      p.dp_q8 = p.kind == MOTION_PLAY ? q32_to_q8(p.v_q32) : p1 - p.p_q8;
       p.p_q8 = p1;
-      p.seg_t += RIG_SEGMENT_TICKS;
+      p.seg_t += dur;
       ++p.j;
       if (!more) finish_planning(a);
     }
@@ -620,6 +696,24 @@ void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps,
   }
 }
 
+void motion_prepare_play(uint8_t axis, uint32_t dt_us) {
+  begin_motion(axis, MOTION_PLAY_WAIT);
+  Plan& p = g_plan[axis];
+  p.origin = motion_position(axis);
+  g_pp.dt_ticks = 2u * dt_us;
+  g_pp.left = 0;
+  g_pp.last = false;
+  g_pp.q32_per_q8 = 8589934592.0f / static_cast<float>(g_pp.dt_ticks);
+}
+
+void motion_start_play(uint8_t axis) {
+  Plan& p = g_plan[axis];
+  if (p.kind != MOTION_PLAY_WAIT) return;
+  p.kind = MOTION_PLAY;
+  p.j = 0;
+  p.seg_t = rig_ticks() + kLeadTicks;
+}
+
 void motion_start_home(uint8_t axis, int32_t rate_sps) {
   begin_motion(axis, MOTION_HOME_SEEK);
   Plan& p = g_plan[axis];
@@ -651,6 +745,10 @@ void motion_keep_counts(uint8_t axis, uint32_t steps) {
 void motion_decelerate(uint8_t axis, int32_t accel_sps2) {
   Plan& p = g_plan[axis];
   if (p.kind == MOTION_NONE || p.kind == MOTION_DECEL) return;
+  if (p.kind == MOTION_PLAY_WAIT) {  // not started: ends without a pulse
+    finish_planning(axis);
+    return;
+  }
   const int64_t v = q8_to_q32(p.dp_q8);
   p.p_q32 = q8_to_q32(p.p_q8);
   p.v_q32 = v;
@@ -674,6 +772,7 @@ void motion_stop_now_from_isr(uint8_t axis) {
   r.abort = true;
   if (moving) {
     r.end_us = rig_micros();
+    r.end_stamped = false;  // the stop's time, not an earlier pulse's
     r.events = static_cast<uint8_t>(r.events | AXIS_EVENT_STOPPED);
   }
 }

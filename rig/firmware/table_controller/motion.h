@@ -13,7 +13,8 @@
 #define RIG_AXES 2
 /// Segment length in Timer1 ticks (2 MHz): 512 ticks = 256 us (a multiple of 256).
 #define RIG_SEGMENT_TICKS 512u
-/// Segments planned ahead per axis.
+/// Segments planned ahead per axis (a power of two: the pulse interrupt masks its index and
+/// calls no function).
 #define RIG_SEGMENT_QUEUE 32u
 
 /// Axis configuration (CONFIG).
@@ -26,13 +27,23 @@ struct AxisConfig {
   bool configured;
 };
 
-enum MotionKind : uint8_t { MOTION_NONE, MOTION_MOVE, MOTION_SINE, MOTION_HOME_SEEK, MOTION_HOME_BACKOFF, MOTION_DECEL };
+enum MotionKind : uint8_t {
+  MOTION_NONE,
+  MOTION_MOVE,
+  MOTION_SINE,
+  MOTION_HOME_SEEK,
+  MOTION_HOME_BACKOFF,
+  MOTION_DECEL,
+  MOTION_PLAY_WAIT,  ///< PLAY accepted, waiting for the sample ring to fill (no pulses yet)
+  MOTION_PLAY,       ///< playback running (playback.h)
+};
 
 /// Flags the interrupts raise for the main loop (per axis).
 enum AxisEventFlags : uint8_t {
   AXIS_EVENT_STARTED = 1,   ///< first pulse of the motion issued
   AXIS_EVENT_FINISHED = 2,  ///< last pulse issued (or the motion had none)
   AXIS_EVENT_STOPPED = 4,   ///< stopped at once by a switch, an e-stop or an overrun
+  AXIS_EVENT_UNDERRUN = 8,  ///< a playback's ring ran dry: the axis is decelerating to rest
 };
 
 void motion_begin();
@@ -43,6 +54,12 @@ bool motion_poll();
 void motion_start_move(uint8_t axis, int32_t target_steps, int32_t rate_sps, int32_t accel_sps2);
 /// freq in mHz, amplitude in steps (<= 32767), ramp in ms; checked by motion_check_sine().
 void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps, uint32_t cycles, uint32_t ramp_ms);
+/// PLAY accepted: the axis is busy (MOTION_PLAY_WAIT) until motion_start_play(); dt checked by
+/// playback_prepare(). A deceleration request before the start ends it without a pulse.
+void motion_prepare_play(uint8_t axis, uint32_t dt_us);
+/// The ring is full enough: the playback's first interval starts 0.5 ms from now. On an
+/// underrun the axis decelerates at its maximum acceleration and raises AXIS_EVENT_UNDERRUN.
+void motion_start_play(uint8_t axis);
 /// Homing: seek the min switch at rate_sps, back off at rate/4 until it opens.
 void motion_start_home(uint8_t axis, int32_t rate_sps);
 /// Second phase of homing: away from the min switch at a quarter of the rate until it opens.
