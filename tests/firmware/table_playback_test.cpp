@@ -152,7 +152,7 @@ TEST(FirmwarePlayback, PulsesFollowTheInterpolatedCommandRelativeToTheStart) {
   const std::size_t moved = dev.steps(0).size();  // the MOVE's pulses (DIR stays known: no clear_edges)
   ASSERT_EQ(moved, 1000u);
   constexpr int kDtUs = 5000;
-  constexpr std::size_t kN = 400;  // 2 s, three ring capacities
+  constexpr std::size_t kN = 240;  // 1.2 s, almost four ring capacities
   const auto s = two_tone_record(kN, kDtUs * 1e-6, 600);
   from = dev.sim.frames().size();
   const Ack play = dev.command("PLAY 0 " + std::to_string(kDtUs) + " " + std::to_string(kN));
@@ -441,27 +441,28 @@ TEST(FirmwarePlayback, StackStaysClearOfTheStaticDataDuringPlaybackAndSine) {
   for (std::uint32_t a = *bss_end; a < sp - 8u; ++a) ram[a] = 0xC3;
   dev.hello();
   dev.configure(0, -5000, 5000, 40000, 5000000);
-  dev.configure(1, -5000, 5000, 40000, 5000000);
-  const std::size_t from = dev.sim.frames().size();
-  ASSERT_EQ(dev.command("SINE 1 3000 240 2 100").code, RIG_CODE_OK);  // axis 1 shakes meanwhile (4500 steps/s)
-  ASSERT_EQ(dev.command("PLAY 0 5000 400").code, RIG_CODE_OK);
-  Feeder feed(dev, two_tone_record(400, 0.005, 300), 5000);  // 9000 steps/s beside the sine's 9000
-  for (int i = 0; i < 25; ++i) {
-    feed.feed(std::min<std::size_t>(400, 16 * static_cast<std::size_t>(i + 6)));
-    for (const Event& e : dev.events(from)) ASSERT_NE(e.event, RIG_EVENT_ALARM) << "alarm " << int(e.code) << " after " << feed.sent();
+  // the deepest planner path first: a SINE at the thesis's fastest frequency (one axis at a time:
+  // two axes at once are outside the firmware's verified budget, docs/firmware.md)
+  std::size_t from = dev.sim.frames().size();
+  ASSERT_EQ(dev.command("SINE 0 8920 480 2 100").code, RIG_CODE_OK);
+  ASSERT_TRUE(dev.wait_event(RIG_EVENT_MOTION_DONE, from, 400000));
+  // then a playback with every other kind of traffic beside it
+  from = dev.sim.frames().size();
+  ASSERT_EQ(dev.command("PLAY 0 5000 240").code, RIG_CODE_OK);
+  Feeder feed(dev, two_tone_record(240, 0.005, 600), 5000);
+  for (std::size_t i = 0; i < 12; ++i) {
+    feed.feed(std::min<std::size_t>(240, 16 * (i + 3)));
     dev.sim.send_byte(RIG_RT_STATUS);
     dev.sim.send_byte(RIG_RT_HEARTBEAT);
     (void)dev.command("CLOCK");
+    (void)dev.command("STATUS");
   }
   feed.feed();
-  ASSERT_TRUE(dev.sim.run_until(
-      [&] {
-        for (const Event& e : dev.events(from))
-          if (e.event == RIG_EVENT_MOTION_DONE && e.axis == 0) return true;
-        return false;
-      },
-      3e6));
+  ASSERT_TRUE(dev.wait_event(RIG_EVENT_MOTION_DONE, from, 2e6));
   for (const Event& e : dev.events(from)) EXPECT_NE(e.event, RIG_EVENT_ALARM) << "alarm " << int(e.code);
+  ASSERT_EQ(dev.command("PLAY 0 5000 240").code, RIG_CODE_OK);
+  Feeder again(dev, two_tone_record(240, 0.005, 600), 5000);
+  again.feed(80);
   dev.sim.send_byte(RIG_RT_ESTOP);  // the e-stop path runs in the receive interrupt
   dev.sim.run_for_us(5000);
   std::uint32_t untouched = 0;
