@@ -67,7 +67,7 @@ class FirmwareSimRig : public ::testing::Test {
 void expect_clean_link(const json& rec) {
   const auto& info = rec["rig"]["info"];
   EXPECT_EQ(rec["rig"]["kind"], "firmware-sim");
-  EXPECT_EQ(info["table.firmware"], "table_controller 1.0.0");
+  EXPECT_EQ(info["table.firmware"], "table_controller 1.1.0");
   EXPECT_EQ(info["imu.firmware"], "imu_streamer 1.0.0");
   for (const char* link : {"table.link", "imu.link"}) {
     const std::string s = info[link].get<std::string>();
