@@ -311,8 +311,9 @@ __attribute__((noinline)) void report_axis(uint8_t a) {
   const uint8_t ev = motion_take_events(a, start_us, end_us);
   if (ev == 0) return;
   AxisCommand& c = g_cmd[a];
-  if (ev & AXIS_EVENT_UNDERRUN) {  // the planner already decelerates this axis
+  if (ev & AXIS_EVENT_UNDERRUN) {  // the planner already decelerates this axis (maybe done already)
     latch_alarm(RIG_CODE_ALARM_UNDERRUN);
+    c.reason = END_ALARM;
     decelerate_all(END_ALARM);
   }
   if (ev & AXIS_EVENT_STARTED) send_event(start_us, RIG_EVENT_MOTION_START, a, c.seq, 0, motion_position(a), 0);
