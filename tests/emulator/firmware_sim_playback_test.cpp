@@ -12,8 +12,8 @@
 //   Catmull-Rom splines; the two differ by at most about a_max dt^2 / 8 on the platform (the
 //   linear chord's sag), and the firmware starts one interval later (sample 0 is reached at dt);
 // - the time base: the recording is on the host's clock and the emulator runs slower than real
-//   time by the table clock's fitted drift, which stretches the playback (as in
-//   firmware_sim_rig_test.cpp); the strokes are compared only while that drift is small.
+//   time by the table clock's fitted drift (as in firmware_sim_rig_test.cpp); the strokes come
+//   from each rig's physics in its own time and do not depend on it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -141,17 +141,21 @@ TEST_F(FirmwareSimPlayback, ElCentroPlaybackMovesTheShakerAsOnTheSimRig) {
   std::printf("El Centro 8 s: %ld pulses; top-floor stroke %.3f mm on firmware-sim, %.3f mm on sim (command %.3f mm); "
               "table clock drift %.0f ppm\n",
               total_variation, fw_stroke * 1e3, sim_stroke * 1e3, pf["commanded"]["stroke_m"].get<double>() * 1e3, drift * 1e6);
-  if (std::abs(drift) > 0.05) GTEST_SKIP() << "the emulator ran " << drift * 100 << " % slower than real time: strokes not compared";
-  // The structure's top floor moves with the same physics on both rigs; what differs is the
-  // platform command, by the linear chord's sag a dt^2 / 8 (a <= the command's peak
-  // acceleration) plus one step, and its timing. Bound: the stroke difference within twice that
-  // platform difference times the structure's largest dynamic amplification at the command's
-  // frequencies, taken as 1 + the top floor's stroke over the command's, plus 5 % for the drift.
+  // The strokes come from each rig's own physics in its own (device or simulated) time, so the
+  // emulator running slower than real time (the drift) does not enter them; it only stretches the
+  // host's time base. The structure's top floor moves with the same physics on both rigs; what
+  // differs is the platform command, by the linear chord's sag a dt^2 / 8 (a <= the command's
+  // peak acceleration) plus one step, and a delay of one interval (no effect on a stroke). The
+  // structure is linear, so the top floors differ by its response to that difference: bound the
+  // stroke difference by twice the difference (both extremes) times an amplification taken as
+  // 1 + the top floor's stroke over the command's (conservative: the sag's content sits at the
+  // 50 Hz sample rate and above, far above the structure's modes, where it is attenuated).
   const double dt = command.value().dt_s;
   const double sag = command.value().peak_accel_mps2 * dt * dt / 8.0 + 1.0 / kStepsPerM;
   const double gain = 1.0 + sim_stroke / pf["commanded"]["stroke_m"].get<double>();
-  const double bound = 2.0 * sag * gain + 0.05 * sim_stroke;
-  std::printf("bound %.3f mm (chord sag %.3f mm, gain %.2f)\n", bound * 1e3, sag * 1e3, gain);
+  const double bound = 2.0 * sag * gain;
+  std::printf("bound %.3f mm (chord sag %.3f mm at %.2f m/s^2, gain %.2f)\n", bound * 1e3, sag * 1e3,
+              command.value().peak_accel_mps2, gain);
   EXPECT_NEAR(fw_stroke, sim_stroke, bound);
 }
 
