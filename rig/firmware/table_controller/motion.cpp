@@ -17,7 +17,7 @@ AxisConfig g_axis_config[RIG_AXES];
 
 namespace {
 
-/// Ticks between "now" and the first segment of a new motion (0.5 ms), so the queue is full
+/// Ticks between "now" and the first segment of a new motion (4 ms), so the queue is full
 /// before the first pulse is due.
 constexpr uint32_t kLeadTicks = 8000;
 /// The planner stays at most this far ahead of the clock (slow motions have few pulses per

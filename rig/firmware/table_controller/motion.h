@@ -57,7 +57,7 @@ void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps,
 /// PLAY accepted: the axis is busy (MOTION_PLAY_WAIT) until motion_start_play(); dt checked by
 /// playback_prepare(). A deceleration request before the start ends it without a pulse.
 void motion_prepare_play(uint8_t axis, uint32_t dt_us);
-/// The ring is full enough: the playback's first interval starts 0.5 ms from now. On an
+/// The ring is full enough: the playback's first interval starts 4 ms from now. On an
 /// underrun the axis decelerates at its maximum acceleration and raises AXIS_EVENT_UNDERRUN.
 void motion_start_play(uint8_t axis);
 /// Homing: seek the min switch at rate_sps, back off at rate/4 until it opens.
