@@ -22,6 +22,7 @@ struct RunArgs {
   std::string db;       ///< empty: RESULTS/results.sqlite
   bool no_db = false;
   std::string table_port, imu_port, rig_config;
+  std::vector<std::string> faults;
 };
 
 std::unique_ptr<RigBackend> make_rig(const RunArgs& a) {
@@ -30,6 +31,7 @@ std::unique_ptr<RigBackend> make_rig(const RunArgs& a) {
   o.table_port = a.table_port;
   o.imu_port = a.imu_port;
   o.rig_config = a.rig_config;
+  o.faults = a.faults;
   try {
     return run::make_rig(o);
   } catch (const std::invalid_argument& e) {
@@ -56,6 +58,9 @@ int run(const RunArgs& a) {
     return 2;
   }
   auto rig = make_rig(a);
+  if (!loaded.value().faults.empty() && a.rig != "firmware-sim")
+    std::cerr << "rig run: warning: " << a.file << ": the scenario's faults: apply on --rig firmware-sim only; the " << a.rig
+              << " rig runs without them\n";
   run::RunOptions opt;
   opt.results_dir = a.results;
   const run::RunResult r = run::run_scenario(loaded.value(), *rig, a.repetition, opt);
@@ -92,6 +97,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--imu-port", args->imu_port, "serial rig: IMU streamer port, a path or a USB serial number");
   cmd->add_option("--rig-config", args->rig_config, "rig config YAML: ports and axis mechanics (docs/serial.md)");
   cmd->add_option("--results", args->results, "folder of run folders")->capture_default_str();
+  cmd->add_option("--fault", args->faults,
+                  "firmware-sim: inject a fault, KIND,key=value,... e.g. silence,device=table,dir=to-device,at=step+0.5 "
+                  "(docs/emulator.md); repeatable");
   cmd->add_option("--repetition", args->repetition, "repetition index: seed = scenario seed + K");
   cmd->add_flag("--json", args->json, "print the run record on standard output");
   cmd->add_option("--db", args->db, "results database (default: RESULTS/results.sqlite)");

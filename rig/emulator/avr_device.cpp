@@ -77,7 +77,19 @@ AvrDevice::~AvrDevice() {
   }
 }
 
-std::uint64_t AvrDevice::cycle() const { return avr_->cycle; }
+std::uint64_t AvrDevice::cycle() const { return avr_->cycle + base_; }
+
+void AvrDevice::reset() {
+  // simavr's avr_reset restarts the cycle counter and drops the cycle timers; this device's
+  // cycle keeps counting (the lock-step loop and every stamp use it) and its events stay.
+  const std::uint64_t now = cycle();
+  avr_reset(avr_);
+  base_ = now - avr_->cycle;
+  to_uart_.clear();   // a line in flight is lost with the receiver's state
+  uart_room_ = true;  // the receive FIFO is empty after a reset
+  arm_timer();
+  ++resets_;
+}
 
 bool AvrDevice::stopped() const {
   return avr_->state == cpu_Done || avr_->state == cpu_Crashed;
@@ -86,9 +98,9 @@ bool AvrDevice::stopped() const {
 bool AvrDevice::run_until(std::uint64_t target) {
   if (stopped()) return false;
   // A sleeping core jumps to its next cycle timer; this event bounds the jump at the target.
-  if (avr_->cycle < target) schedule(target, [] {});
+  if (cycle() < target) schedule(target, [] {});
   flush_uart();
-  while (avr_->cycle < target) {
+  while (cycle() < target) {
     const int state = avr_run(avr_);
     if (state == cpu_Done || state == cpu_Crashed) return false;
     flush_uart();
@@ -114,7 +126,7 @@ void AvrDevice::flush_uart() {
 
 void AvrDevice::uart_output_hook(avr_irq_t*, std::uint32_t value, void* self) {
   auto* d = static_cast<AvrDevice*>(self);
-  if (d->uart_out_) d->uart_out_(d->avr_->cycle, static_cast<std::uint8_t>(value));
+  if (d->uart_out_) d->uart_out_(d->cycle(), static_cast<std::uint8_t>(value));
 }
 
 void AvrDevice::uart_xon_hook(avr_irq_t*, std::uint32_t, void* self) {
@@ -136,7 +148,7 @@ void AvrDevice::on_pin(char port, int bit, PinCallback cb) {
 
 void AvrDevice::pin_hook(avr_irq_t*, std::uint32_t value, void* param) {
   auto* w = static_cast<PinWatch*>(param);
-  w->cb(w->self->avr_->cycle, (value & 1u) != 0);
+  w->cb(w->self->cycle(), (value & 1u) != 0);
 }
 
 void AvrDevice::set_input(char port, int bit, bool level) {
@@ -161,7 +173,7 @@ void AvrDevice::schedule(std::uint64_t cycle, std::function<void()> fn) {
 void AvrDevice::arm_timer() {
   if (events_.empty()) return;
   const std::uint64_t when = events_.begin()->first;
-  const std::uint64_t now = avr_->cycle;
+  const std::uint64_t now = cycle();
   // Registering the same timer and parameter again moves it (simavr cancels the old slot).
   avr_cycle_timer_register(avr_, when > now ? when - now : 1, timer_hook, this);
 }
@@ -169,14 +181,14 @@ void AvrDevice::arm_timer() {
 std::uint64_t AvrDevice::timer_hook(avr_t* avr, std::uint64_t, void* self) {
   auto* d = static_cast<AvrDevice*>(self);
   d->in_timer_ = true;
-  while (!d->events_.empty() && d->events_.begin()->first <= avr->cycle) {
+  while (!d->events_.empty() && d->events_.begin()->first <= avr->cycle + d->base_) {
     auto fn = std::move(d->events_.begin()->second);
     d->events_.erase(d->events_.begin());
     fn();
   }
   d->in_timer_ = false;
   // Returning an absolute cycle re-arms this timer there; 0 retires it.
-  return d->events_.empty() ? 0 : std::max<std::uint64_t>(d->events_.begin()->first, avr->cycle + 1);
+  return d->events_.empty() ? 0 : std::max<std::uint64_t>(d->events_.begin()->first - d->base_, avr->cycle + 1);
 }
 
 // ---------------------------------------------------------------- TWI

@@ -58,6 +58,11 @@ class AvrDevice {
   /// (sleeping with interrupts off, a crash).
   bool run_until(std::uint64_t target);
   bool stopped() const;
+  /// The RESET pin pulled low and released: the firmware starts again from its reset vector
+  /// with its RAM and I/O registers cleared (a watchdog, a brown-out, the reset button).
+  /// cycle() keeps counting through it; scheduled events stay.
+  void reset();
+  int resets() const { return resets_; }
 
   // ---- UART0
   /// Bytes the host sends: queued, then handed to the UART's receive FIFO while it has room
@@ -113,6 +118,8 @@ class AvrDevice {
   I2cSlave* i2c_ = nullptr;
   avr_irq_t* twi_irq_ = nullptr;  ///< ours: [0] to the TWI, [1] from it
   bool i2c_selected_ = false;
+  std::uint64_t base_ = 0;  ///< cycles before the last reset (simavr restarts its counter)
+  int resets_ = 0;
 };
 
 }  // namespace rig::emulator

@@ -1,5 +1,6 @@
 #include "rig/emulator/firmware_sim.h"
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
 
@@ -13,6 +14,27 @@ struct PortPin {
   int bit;
 };
 constexpr PortPin uno_pin(int d) { return d < 8 ? PortPin{'D', d} : PortPin{'B', d - 8}; }
+constexpr int kLimitPins[4] = {RIG_PIN_LIMIT_MIN0, RIG_PIN_LIMIT_MAX0, RIG_PIN_LIMIT_MIN1, RIG_PIN_LIMIT_MAX1};
+
+/// The bus between the IMU streamer and the chip, where an injected fault can silence the chip.
+class I2cGate final : public I2cSlave {
+ public:
+  I2cGate(I2cSlave& chip, const ImuChipState& state) : chip_(chip), state_(state) {}
+  bool start(std::uint8_t address, bool read) override {
+    open_ = state_ != ImuChipState::kNack;
+    return open_ && chip_.start(address, read);
+  }
+  bool write(std::uint8_t byte) override { return open_ && chip_.write(byte); }
+  std::uint8_t read() override { return open_ ? chip_.read() : 0xFF; }
+  void stop() override {
+    if (open_) chip_.stop();
+  }
+
+ private:
+  I2cSlave& chip_;
+  const ImuChipState& state_;
+  bool open_ = true;
+};
 }  // namespace
 
 std::uint64_t FirmwareSim::cycles_at(double t_s, double ppm) {
@@ -22,18 +44,58 @@ double FirmwareSim::time_at(std::uint64_t cycle, double ppm) {
   return static_cast<double>(cycle) / (kUnoClockHz * (1.0 + ppm * 1e-6));
 }
 
+DeviceClock::DeviceClock(double ppm, double jitter_ppm, std::uint64_t seed)
+    : ppm_(ppm), jitter_ppm_(jitter_ppm), state_(seed * 0x9E3779B97F4A7C15ull + 1) {
+  if (jitter_ppm_ > 0.0) segments_.push_back({0.0, 0.0, ppm_});
+}
+
+void DeviceClock::extend_to(double t_s) {
+  constexpr double kSegmentS = 0.01;
+  while (segments_.back().t0 + kSegmentS <= t_s) {
+    const Segment& b = segments_.back();
+    // a normal step of the random walk from two uniforms (Box-Muller), splitmix64 underneath
+    auto uniform = [this] {
+      std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      return (static_cast<double>((z ^ (z >> 31)) >> 11) + 0.5) / 9007199254740992.0;
+    };
+    const double n = std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * 3.141592653589793 * uniform());
+    segments_.push_back({b.t0 + kSegmentS, b.c0 + kUnoClockHz * (1.0 + b.ppm * 1e-6) * kSegmentS,
+                         b.ppm + jitter_ppm_ * std::sqrt(kSegmentS) * n});
+  }
+}
+
+std::uint64_t DeviceClock::cycles_at(double t_s) {
+  if (segments_.empty()) return FirmwareSim::cycles_at(t_s, ppm_);
+  extend_to(t_s);
+  auto it = std::upper_bound(segments_.begin(), segments_.end(), t_s, [](double t, const Segment& s) { return t < s.t0; });
+  const Segment& s = *std::prev(it == segments_.begin() ? std::next(it) : it);
+  return static_cast<std::uint64_t>(std::llround(s.c0 + kUnoClockHz * (1.0 + s.ppm * 1e-6) * (t_s - s.t0)));
+}
+
+double DeviceClock::time_at(std::uint64_t cycle) const {
+  if (segments_.empty()) return FirmwareSim::time_at(cycle, ppm_);
+  const double c = static_cast<double>(cycle);
+  auto it = std::upper_bound(segments_.begin(), segments_.end(), c, [](double v, const Segment& s) { return v < s.c0; });
+  const Segment& s = *std::prev(it == segments_.begin() ? std::next(it) : it);
+  return s.t0 + (c - s.c0) / (kUnoClockHz * (1.0 + s.ppm * 1e-6));
+}
+
 FirmwareSim::FirmwareSim(const scenario::Scenario& sc, const FirmwareSimOptions& o)
-    : o_(o), physics_(sc, o.geometry) {
+    : o_(o),
+      table_clock_(o.table_clock_ppm, o.table_jitter_ppm, o.jitter_seed),
+      imu_clock_(o.imu_clock_ppm, o.imu_jitter_ppm, o.jitter_seed + 1),
+      physics_(sc, o.geometry) {
   if (!o_.table_elf.empty()) {
     table_ = std::make_unique<AvrDevice>(o_.table_elf, "table controller");
     wire_table();
   }
   scenario::ImuSettings imu = sc.imu;
   imu.errors.seed = o_.seed;
-  const double ppm = o_.imu_clock_ppm;
   mpu_ = std::make_unique<VirtualMpu9250>(
-      imu, env::make_environment(sc.site), [this, ppm] {
-        return imu_ ? time_at(imu_->cycle(), ppm) : time_s();
+      imu, env::make_environment(sc.site), [this] {
+        return imu_ ? imu_clock_.time_at(imu_->cycle()) : time_s();
       });
   if (!o_.imu_elf.empty()) {
     imu_ = std::make_unique<AvrDevice>(o_.imu_elf, "IMU streamer");
@@ -52,8 +114,8 @@ FirmwareSim::FirmwareSim(const scenario::Scenario& sc, const FirmwareSimOptions&
 FirmwareSim::~FirmwareSim() = default;
 
 void FirmwareSim::wire_table() {
-  // Limit switches open (pull-ups read high): the emulated tables have none closed.
-  for (int d : {RIG_PIN_LIMIT_MIN0, RIG_PIN_LIMIT_MAX0, RIG_PIN_LIMIT_MIN1, RIG_PIN_LIMIT_MAX1}) {
+  // Limit switches open (pull-ups read high) until a fault closes one.
+  for (int d : kLimitPins) {
     const PortPin p = uno_pin(d);
     table_->set_input(p.port, p.bit, true);
   }
@@ -73,15 +135,40 @@ void FirmwareSim::wire_table() {
       const int dir = dir_level_[static_cast<std::size_t>(a)] ? 1 : -1;  // DIR high: + direction
       if (o_.record_steps) edges_.push_back({a, cycle, dir});
       if (drivers_disabled_) return;  // a disabled driver ignores STEP
-      physics_.step(a, dir, time_at(cycle, o_.table_clock_ppm));
+      const double t = table_clock_.time_at(cycle);
+      if (!first_step_s_) first_step_s_ = t;
+      if (step_filter_ && !step_filter_(a, t)) return;  // a stalled motor misses the pulse
+      physics_.step(a, dir, t);
     });
   }
   const PortPin en = uno_pin(RIG_PIN_ENABLE);
   table_->on_pin(en.port, en.bit, [this](std::uint64_t, bool level) { drivers_disabled_ = level; });
 }
 
+void FirmwareSim::set_limit_switch(int axis, bool max_side, bool closed) {
+  const std::size_t k = static_cast<std::size_t>(2 * axis + (max_side ? 1 : 0));
+  switch_closed_.at(k) = closed;
+  if (!table_) return;
+  const PortPin p = uno_pin(kLimitPins[k]);
+  table_->set_input(p.port, p.bit, !closed);  // a closed switch pulls the pin low
+}
+
+void FirmwareSim::reset_device(AvrDevice& device) {
+  device.reset();
+  if (&device == table_.get()) {
+    for (std::size_t k = 0; k < 4; ++k) {
+      const PortPin p = uno_pin(kLimitPins[k]);
+      table_->set_input(p.port, p.bit, !switch_closed_[k]);
+    }
+  } else if (&device == imu_.get()) {
+    const PortPin ip = uno_pin(RIG_PIN_IMU_INT);
+    imu_->set_input(ip.port, ip.bit, false);
+  }
+}
+
 void FirmwareSim::wire_imu() {
-  imu_->attach_i2c(mpu_.get());
+  i2c_gate_ = std::make_unique<I2cGate>(*mpu_, chip_state_);
+  imu_->attach_i2c(i2c_gate_.get());
   const PortPin ip = uno_pin(RIG_PIN_IMU_INT);
   mpu_->on_int([this, ip](bool level) { imu_->set_input(ip.port, ip.bit, level); });
   imu_->set_input(ip.port, ip.bit, false);  // INT idles low (active high after reset)
@@ -101,7 +188,7 @@ bool FirmwareSim::run_quantum() {
   const double t1 = static_cast<double>((quantum_ + 1) * o_.quantum_cycles) / kUnoClockHz;
   bool ok = true;
   // 1. The table controller: its pulses are stamped as they happen.
-  if (table_) ok = table_->run_until(cycles_at(t1, o_.table_clock_ppm)) && ok;
+  if (table_) ok = table_->run_until(table_clock_.cycles_at(t1)) && ok;
   // 2. The tables move with those pulses, to t1.
   physics_.advance_to(t1);
   write_truth();
@@ -109,13 +196,14 @@ bool FirmwareSim::run_quantum() {
   const auto events = mpu_->advance_to(t1, [this](double t) { return physics_.imu_at(t); });
   if (imu_) {
     for (const ChipEvent& e : events) {
-      const std::uint64_t c = cycles_at(e.t_s, o_.imu_clock_ppm);
+      if (chip_state_ == ImuChipState::kNoDataReady) continue;  // no sample, no INT
+      const std::uint64_t c = imu_clock_.cycles_at(e.t_s);
       imu_->schedule(c, [this, e] { mpu_->deliver(e); });
       if (e.kind == ChipEvent::Kind::kDataReady)
-        imu_->schedule(c + cycles_at(VirtualMpu9250::kIntPulseS, o_.imu_clock_ppm),
+        imu_->schedule(c + cycles_at(VirtualMpu9250::kIntPulseS, imu_clock_.ppm_now()),
                        [this] { mpu_->end_int_pulse(); });
     }
-    ok = imu_->run_until(cycles_at(t1, o_.imu_clock_ppm)) && ok;
+    ok = imu_->run_until(imu_clock_.cycles_at(t1)) && ok;
   } else {
     for (const ChipEvent& e : events) mpu_->deliver(e);
   }
@@ -149,7 +237,7 @@ void FirmwareSim::write_truth() {
   const double dt_us = 1e6 / o_.truth_rate_hz;
   for (;;) {
     const double t_us = static_cast<double>(next_truth_row_) * dt_us;
-    const double t = time_at(static_cast<std::uint64_t>(std::llround(t_us * 16.0)), o_.table_clock_ppm);
+    const double t = table_clock_.time_at(static_cast<std::uint64_t>(std::llround(t_us * 16.0)));
     if (t > physics_.time_s() + 1e-12) break;
     const hikz::MotionState m = physics_.imu_at(t);
     truth_ << t_us << ',' << m.p_n.x() << ',' << m.p_n.y() << ',' << m.p_n.z() << ',' << m.v_n.x()
@@ -158,7 +246,8 @@ void FirmwareSim::write_truth() {
            << m.q_nb.z() << ',' << m.omega_nb_b.x() << ',' << m.omega_nb_b.y() << ','
            << m.omega_nb_b.z() << ',' << physics_.steps(0) << ',' << physics_.steps(1) << ','
            << physics_.platform_m() << '\n';
-    ++next_truth_row_;
+    // flushed every 100 rows: a reader (a test, a crash) sees the motion to within 0.1 s
+    if (++next_truth_row_ % 100 == 0) truth_.flush();
   }
 }
 

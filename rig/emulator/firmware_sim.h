@@ -22,11 +22,35 @@
 
 namespace rig::emulator {
 
+/// A device's crystal: cycles executed by physical time t. Offset `ppm`; with `jitter_ppm` its
+/// error also wanders as a random walk of jitter_ppm per square root of a second, changing
+/// every 10 ms (temperature, supply): the clock map's drift then moves during a run.
+class DeviceClock {
+ public:
+  explicit DeviceClock(double ppm = 0.0, double jitter_ppm = 0.0, std::uint64_t seed = 1);
+  std::uint64_t cycles_at(double t_s);
+  double time_at(std::uint64_t cycle) const;
+  /// The crystal error now, ppm.
+  double ppm_now() const { return segments_.empty() ? ppm_ : segments_.back().ppm; }
+
+ private:
+  struct Segment {
+    double t0, c0, ppm;
+  };
+  void extend_to(double t_s);
+  double ppm_, jitter_ppm_;
+  std::uint64_t state_;
+  std::vector<Segment> segments_;  ///< one per 10 ms with jitter; empty without
+};
+
 struct FirmwareSimOptions {
   std::filesystem::path table_elf;  ///< empty: no table controller
   std::filesystem::path imu_elf;    ///< empty: no IMU streamer
   double table_clock_ppm = 0.0;     ///< crystal error of the table controller
   double imu_clock_ppm = 50.0;      ///< crystal error of the IMU streamer
+  double table_jitter_ppm = 0.0;    ///< random walk of the table's crystal error, ppm / sqrt(s)
+  double imu_jitter_ppm = 0.0;
+  std::uint64_t jitter_seed = 1;
   std::uint64_t quantum_cycles = 1000;  ///< lock-step quantum, cycles at 16 MHz (62.5 us)
   bool pace = true;                 ///< never run ahead of the wall clock
   TableGeometry geometry;
@@ -35,6 +59,10 @@ struct FirmwareSimOptions {
   std::uint64_t seed = 1;           ///< sensor-model errors
   bool record_steps = false;        ///< keep every STEP edge (tests)
 };
+
+/// What the virtual MPU-9250 does (fault injection): answer, NACK every I2C transfer, or stop
+/// raising data-ready.
+enum class ImuChipState { kWorking, kNack, kNoDataReady };
 
 /// One STEP rising edge as the table controller issued it.
 struct StepEdge {
@@ -65,6 +93,18 @@ class FirmwareSim {
   /// How far the emulation lags the wall clock now, s (0 when not paced).
   double lag_s() const { return lag_s_; }
 
+  // ---- fault injection (rig/emulator/fault_injector.h)
+  /// Called with each STEP pulse before it reaches the physics; false: the motor misses it.
+  void set_step_filter(std::function<bool(int axis, double t_s)> f) { step_filter_ = std::move(f); }
+  /// Physical time of the table's first STEP pulse, if any yet.
+  std::optional<double> first_step_s() const { return first_step_s_; }
+  /// Resets a device's AVR; its inputs (switches, INT) are driven again at their levels.
+  void reset_device(AvrDevice& device);
+  /// Closes (true) or opens a limit switch of an axis (D9-D12, active low).
+  void set_limit_switch(int axis, bool max_side, bool closed);
+  void set_imu_chip_state(ImuChipState s) { chip_state_ = s; }
+  ImuChipState imu_chip_state() const { return chip_state_; }
+
   /// Device cycle at physical time t, and back.
   static std::uint64_t cycles_at(double t_s, double ppm);
   static double time_at(std::uint64_t cycle, double ppm);
@@ -75,6 +115,7 @@ class FirmwareSim {
   void write_truth();
 
   FirmwareSimOptions o_;
+  DeviceClock table_clock_, imu_clock_;
   TablePhysics physics_;
   std::unique_ptr<AvrDevice> table_, imu_;
   std::unique_ptr<VirtualMpu9250> mpu_;
@@ -88,6 +129,11 @@ class FirmwareSim {
   std::optional<std::chrono::steady_clock::time_point> wall_start_;
   double slipped_s_ = 0.0;  ///< wall time by which the emulation fell behind real time, in all
   double lag_s_ = 0.0;
+  std::function<bool(int, double)> step_filter_;
+  std::optional<double> first_step_s_;
+  std::array<bool, 4> switch_closed_{};  ///< min0, max0, min1, max1
+  ImuChipState chip_state_ = ImuChipState::kWorking;
+  std::unique_ptr<I2cSlave> i2c_gate_;
 };
 
 }  // namespace rig::emulator

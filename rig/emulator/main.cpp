@@ -10,6 +10,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "rig/emulator/fault_injector.h"
 #include "rig/emulator/firmware_sim.h"
 #include "rig/emulator/pty_bridge.h"
 #include "rig/scenario/scenario_loader.h"
@@ -33,6 +34,8 @@ int main(int argc, char** argv) {
   rig::emulator::FirmwareSimOptions o;
   std::string scenario_file;
   bool watch_stdin = true;
+  std::vector<std::string> fault_texts;
+  std::string fault_log;
   app.add_option("--table-elf", o.table_elf, "table controller firmware (ELF)")->required()->check(CLI::ExistingFile);
   app.add_option("--imu-elf", o.imu_elf, "IMU streamer firmware (ELF)")->required()->check(CLI::ExistingFile);
   app.add_option("--scenario", scenario_file, "scenario YAML: mechanics, sensor model, site")->required();
@@ -47,7 +50,27 @@ int main(int argc, char** argv) {
   app.add_option("--carriage-bandwidth-hz", o.geometry.carriage_bandwidth_hz, "linear/rotary carriage response to the steps, Hz")->capture_default_str();
   app.add_flag("!--no-stdin-watch", watch_stdin, "keep running when standard input ends");
   app.add_flag("!--no-pacing", o.pace, "run as fast as possible (faster than real time)");
+  app.add_option("--fault", fault_texts, "a fault to inject: KIND,key=value,... (docs/emulator.md); repeatable");
+  app.add_option("--fault-log", fault_log, "JSON lines: each fault's begin and end, with the table's clock; counters at the end");
   CLI11_PARSE(app, argc, argv);
+
+  std::vector<rig::scenario::FaultSpec> faults;
+  for (const auto& t : fault_texts) {
+    auto f = rig::scenario::parse_fault(t);
+    if (auto* msg = std::get_if<std::string>(&f)) {
+      std::cerr << "rig-firmware-sim: --fault: " << *msg << '\n';
+      return 2;
+    }
+    const auto& spec = std::get<rig::scenario::FaultSpec>(f);
+    if (spec.kind == rig::scenario::FaultKind::kClock) {
+      // A crystal error is a property of the device: it replaces the ppm option.
+      (spec.device == rig::scenario::FaultDevice::kTable ? o.table_clock_ppm : o.imu_clock_ppm) = spec.ppm;
+      if (spec.device == rig::scenario::FaultDevice::kTable) o.table_jitter_ppm = spec.jitter_ppm;
+      else o.imu_jitter_ppm = spec.jitter_ppm;
+      o.jitter_seed = spec.seed;
+    }
+    faults.push_back(spec);
+  }
 
   auto loaded = rig::scenario::load_scenario_file(scenario_file);
   if (!loaded) {
@@ -62,8 +85,11 @@ int main(int argc, char** argv) {
     rig::emulator::PtyBridge table_port, imu_port;
     table_port.connect(*sim.table());
     imu_port.connect(*sim.imu());
+    rig::emulator::FaultInjector injector(sim, table_port, imu_port, faults, fault_log,
+                                          [](const std::string& line) { std::cout << line << std::endl; });
     std::uint64_t quanta = 0;
     sim.on_quantum([&] {
+      injector.on_quantum();
       // Every 4 quanta (250 us, 12.5 byte times at 500000 baud): the device's queue and the
       // UART's 64-byte FIFO hold far more, and the syscalls cost less than per quantum.
       if (++quanta % 4 == 0) {

@@ -4,6 +4,7 @@
 // emulated UART0. Each bridge has its own pty and makes no fixed symlink, so several emulators
 // run side by side (simavr's uart_pty part links /tmp/simavr-uart0 to whichever started last).
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -29,11 +30,28 @@ class PtyBridge {
   /// pty's own buffer (as by a USB serial adapter's) instead of piling up here.
   void pump(std::size_t max_pending = 4096);
 
+  /// Applied to each batch of bytes on its way (fault injection, rig/emulator/fault_injector.h):
+  /// the filter may change, remove or add bytes. Empty: bytes pass untouched.
+  using Filter = std::function<void(std::vector<std::uint8_t>&)>;
+  void set_filters(Filter to_host, Filter to_device) {
+    to_host_filter_ = std::move(to_host);
+    to_device_filter_ = std::move(to_device);
+  }
+  /// The cable pulled: the pty closes (the host's reads and writes fail) and what the device
+  /// sends meanwhile is lost.
+  void unplug();
+  /// Plugged back: a new pty (a new name, as a USB port may get); port() names it.
+  void replug();
+  bool plugged() const { return master_ >= 0; }
+
  private:
+  void open_pty();
   int master_ = -1, slave_keep_ = -1;
   std::string slave_name_;
   AvrDevice* device_ = nullptr;
   std::vector<std::uint8_t> to_host_;
+  Filter to_host_filter_, to_device_filter_;
+  std::size_t filtered_ = 0;  ///< bytes at the front of to_host_ that have passed the filter
 };
 
 }  // namespace rig::emulator

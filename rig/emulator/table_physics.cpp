@@ -47,6 +47,13 @@ TablePhysics::TablePhysics(const scenario::Scenario& s, const TableGeometry& g) 
   update_imu(0.0);
 }
 
+double TablePhysics::position(int axis) const {
+  const auto k = static_cast<std::size_t>(axis);
+  if (roles_[k] == AxisRole::kRotaryYaw) return static_cast<double>(steps_[k]) * rad_per_step_;
+  if (roles_[k] == AxisRole::kShaker && motor_) return platform_m();
+  return static_cast<double>(steps_[k]) * m_per_step_;
+}
+
 void TablePhysics::step(int axis, int direction, double t_s) {
   if (axis < 0 || axis > 1 || roles_[static_cast<std::size_t>(axis)] == AxisRole::kNone) return;
   std::array<int, 2> d{};

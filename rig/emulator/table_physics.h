@@ -69,6 +69,8 @@ class TablePhysics {
   /// Pulses counted per axis (signed microsteps).
   std::int64_t steps(int axis) const { return steps_[static_cast<std::size_t>(axis)]; }
   AxisRole role(int axis) const { return roles_[static_cast<std::size_t>(axis)]; }
+  /// The step position of an axis from power-up, in m (linear, shaker) or rad (rotary).
+  double position(int axis) const;
   /// The shaker's platform position along x_p (0 without a shaker), m.
   double platform_m() const;
   const tables::StepperReport* shaker_report() const;

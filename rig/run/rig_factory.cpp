@@ -9,6 +9,8 @@
 namespace rig::run {
 
 std::unique_ptr<RigBackend> make_rig(const RigOptions& a) {
+  if (!a.faults.empty() && a.kind != "firmware-sim")
+    throw std::invalid_argument("--fault needs --rig firmware-sim: only the emulator can inject faults (docs/emulator.md)");
   if (a.kind == "sim") return std::make_unique<sim::SimRig>();
   if (a.kind == "serial") {
     serial::SerialRigOptions o;
@@ -20,6 +22,11 @@ std::unique_ptr<RigBackend> make_rig(const RigOptions& a) {
   if (a.kind == "firmware-sim") {
     serial::FirmwareSimOptions o;
     o.rig_config = a.rig_config;
+    for (const auto& t : a.faults) {
+      auto f = scenario::parse_fault(t);
+      if (auto* msg = std::get_if<std::string>(&f)) throw std::invalid_argument("--fault: " + *msg);
+      o.faults.push_back(std::get<scenario::FaultSpec>(f));
+    }
     return std::make_unique<serial::FirmwareSimRig>(o);
   }
   throw std::invalid_argument("unknown rig '" + a.kind + "' (known: sim, firmware-sim, serial)");

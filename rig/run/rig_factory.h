@@ -2,6 +2,7 @@
 // Makes the rig a scenario runs on from its name and options on the command line.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "rig/run/rig_backend.h"
 
@@ -12,9 +13,12 @@ struct RigOptions {
   std::string table_port;    ///< serial: path or USB serial number of the table controller
   std::string imu_port;      ///< serial: path or USB serial number of the IMU streamer
   std::string rig_config;    ///< serial / firmware-sim: rig config YAML (docs/serial.md)
+  /// firmware-sim: faults to inject, each `KIND,key=value,...` (docs/emulator.md); other rigs
+  /// refuse them.
+  std::vector<std::string> faults;
 };
 
-/// Throws std::invalid_argument naming the known rigs.
+/// Throws std::invalid_argument naming the known rigs, or a fault spec that does not parse.
 std::unique_ptr<RigBackend> make_rig(const RigOptions& options);
 inline std::unique_ptr<RigBackend> make_rig(const std::string& kind) {
   RigOptions o;

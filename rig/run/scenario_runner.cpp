@@ -83,8 +83,16 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   RunRecording run;
   try {
     const auto t0 = Clock::now();
+    rig.set_run_folder(staging);
     run = rig.execute(sc, seed);
     rec["timing"]["execute_s"] = seconds_since(t0);
+  } catch (const RigAbort& e) {
+    const RunProgress& p = e.progress;
+    rec["progress"] = {{"phase", p.phase},         {"steps_total", p.steps_total}, {"steps_done", p.steps_done},
+                       {"failed_step", p.failed_step}, {"elapsed_s", p.elapsed_s},   {"imu_samples", p.imu_samples},
+                       {"mag_samples", p.mag_samples}, {"safe_stop_sent", p.safe_stop_sent}};
+    rec["rig"]["info"] = e.rig_info;
+    return finish("ERROR", std::string("the rig failed: ") + e.what());
   } catch (const std::exception& e) {
     return finish("ERROR", std::string("the rig failed: ") + e.what());
   }

@@ -11,6 +11,7 @@
 
 #include "hikz/types.h"
 #include "rig/env/site.h"
+#include "rig/scenario/fault_spec.h"
 #include "rig/sim/imu_error_model.h"
 #include "rig/sim/motion_profile.h"
 
@@ -223,6 +224,8 @@ struct Scenario {
   /// magnetometer correction are applied to the estimators' input; empty: none. The recorded
   /// imu.csv / mag.csv stay raw.
   std::string calibration_file;
+  /// Faults the `firmware-sim` rig injects (`faults:`, docs/emulator.md); other rigs ignore them.
+  std::vector<FaultSpec> faults;
 };
 
 }  // namespace rig::scenario

@@ -149,7 +149,7 @@ class ScenarioReader {
   void read(const Node& root, Scenario& s) {
     MapReader top(r_, &root, "the scenario",
                   {"schema_version", "name", "description", "site", "tables", "mount", "imu", "steps",
-                   "algorithms", "metrics", "references", "repetitions", "seed", "calibration"});
+                   "algorithms", "metrics", "references", "repetitions", "seed", "calibration", "faults"});
     if (!top.valid()) return;
     if (top.integer("schema_version", s.schema_version, closed(1, 1000)) && s.schema_version != 1) {
       r_.error(top.mark_of("schema_version"), "schema_version " + std::to_string(s.schema_version) +
@@ -170,6 +170,7 @@ class ScenarioReader {
     s.imu.errors.seed = s.seed;  // one seed for the scenario; the runner adds the repetition index
     read_steps(top.child("steps", Node::Kind::kSequence, true), s);
     read_calibration(top, s);
+    read_faults(top.child("faults", Node::Kind::kSequence), s);
   }
 
  private:
@@ -189,6 +190,22 @@ class ScenarioReader {
                                                   " (relative paths resolve against the scenario file's folder)",
                   loaded.error().kind == io::ErrorKind::kSystemFailure ? ErrorKind::kSystemFailure
                                                                        : ErrorKind::kInvalidInput);
+  }
+
+  // ------------------------------------------------------------ faults
+  /// `faults:` a list of fault specs, each the text of a `rig run --fault` option.
+  void read_faults(const Node* n, Scenario& s) {
+    if (n == nullptr) return;
+    for (const Node& c : n->children) {
+      if (c.kind != Node::Kind::kScalar) {
+        r_.error(c.mark, std::string("faults: each item is a fault spec text such as "
+                                     "'silence,device=table,dir=to-device,at=step+0.5,for=2', not ") + kind_name(c));
+        continue;
+      }
+      auto f = parse_fault(c.value);
+      if (auto* msg = std::get_if<std::string>(&f)) r_.error(c.mark, "faults: " + *msg);
+      else s.faults.push_back(std::get<FaultSpec>(f));
+    }
   }
 
   // ------------------------------------------------------------ site

@@ -7,6 +7,7 @@
 #include <boost/system/error_code.hpp>
 
 #include "protocols/command_line.h"
+#include "rig/serial/raw_capture.h"
 
 namespace rig::serial {
 
@@ -77,7 +78,8 @@ void DeviceLink::start_read() {
   port_obj_.async_read_some(asio::buffer(rx_), [this, alive = alive_](const boost::system::error_code& ec, std::size_t n) {
     if (!*alive) return;
     if (ec) {
-      if (ec != asio::error::operation_aborted) io_error_ = ec.message();
+      if (ec != asio::error::operation_aborted)
+        io_error_ = fmt::format("read failed: {} (the port went away: device unplugged or powered off?)", ec.message());
       return;
     }
     on_bytes({rx_.data(), n});
@@ -87,10 +89,59 @@ void DeviceLink::start_read() {
 
 void DeviceLink::on_bytes(std::span<const std::uint8_t> bytes) {
   const double t = now_s();
+  if (capture_) capture_->received(t, bytes);  // before anything can go wrong with them
+  const std::uint64_t dup0 = decoder_.stats().duplicates;
+  const std::uint16_t expected0 = decoder_.last_frame() ? static_cast<std::uint16_t>(decoder_.last_frame()->seq + 1) : 0;
+  const std::uint64_t lost0 = decoder_.stats().lost;
   for (const auto& f : decoder_.push(bytes)) {
     last_frame_s_ = t;
+    // A device restarts its frame counter only at HELLO; after the handshake a counter that
+    // goes back to the first few values means the device itself restarted. The decoder drops
+    // such frames as repeats (or, far along the counter, counts a huge gap).
+    if (watch_restarts_ && f.seq < 16 && decoder_.stats().lost - lost0 > 64 && !restart_detected_) {
+      restart_detected_ = true;
+      fail(fmt::format("{}: the device restarted: its frame counter went from {} back to {} (a reset, a brown-out or a "
+                       "replug; its configuration and position are lost)", where(), expected0, f.seq));
+    }
     handle_frame(f, t);
   }
+  if (watch_restarts_ && decoder_.stats().duplicates > dup0 && !restart_detected_) {
+    restart_detected_ = true;
+    fail(fmt::format("{}: the device restarted: {} frames repeated sequence numbers already seen (expected {}): its frame "
+                     "counter started again (a reset, a brown-out or a replug; its configuration and position are lost)",
+                     where(), decoder_.stats().duplicates - dup0, expected0));
+  }
+}
+
+void DeviceLink::fail(const std::string& reason) {
+  if (!failure_) failure_ = reason;
+}
+
+std::optional<std::string> DeviceLink::failure() const {
+  if (failure_) return failure_;
+  if (io_error_) return fmt::format("{}: {}", where(), *io_error_);
+  if (window_.lost())
+    return fmt::format("{}: no ACK after {} retries of '{}'", where(), s_.max_retries,
+                       window_.lost_line().value_or("?").substr(0, window_.lost_line().value_or("?").find('*')));
+  return std::nullopt;
+}
+
+std::optional<protocols::HelloPayload> DeviceLink::probe_hello(double timeout_s) {
+  if (!port_obj_.is_open() || io_error_) return std::nullopt;
+  have_hello_ = false;
+  hello_ack_.reset();
+  watch_restarts_ = false;
+  decoder_.reset_sequence();
+  if (capture_) capture_->hello_sent(now_s());
+  hello_once(0);
+  const double deadline = now_s() + timeout_s;
+  if (io_.stopped()) io_.restart();
+  while (!have_hello_ && !io_error_ && now_s() < deadline) {
+    io_.run_one_for(std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(deadline - now_s())));
+    if (io_.stopped()) io_.restart();
+  }
+  if (!have_hello_) return std::nullopt;
+  return hello_;
 }
 
 void DeviceLink::handle_frame(const Frame& f, double t) {
@@ -195,11 +246,13 @@ std::uint8_t DeviceLink::send_pdata(std::int32_t index, std::span<const std::int
 
 void DeviceLink::realtime(std::uint8_t byte) { write_raw(std::string(1, static_cast<char>(byte)), true); }
 
-void DeviceLink::realtime_flush(std::uint8_t byte, double timeout_s) {
-  if (!port_obj_.is_open()) return;
+bool DeviceLink::realtime_flush(std::uint8_t byte, double timeout_s) {
+  if (!port_obj_.is_open() || io_error_) return false;
   realtime(byte);
   const double deadline = now_s() + timeout_s;
-  while (writing_ && now_s() < deadline) io_.run_one_for(std::chrono::milliseconds(10));
+  if (io_.stopped()) io_.restart();
+  while (writing_ && !io_error_ && now_s() < deadline) io_.run_one_for(std::chrono::milliseconds(10));
+  return !writing_ && !io_error_;
 }
 
 bool DeviceLink::run_until(const std::function<bool()>& pred, double deadline_s) {
@@ -207,10 +260,9 @@ bool DeviceLink::run_until(const std::function<bool()>& pred, double deadline_s)
   for (;;) {
     if (pred()) return true;
     if (interrupt_ && *interrupt_) throw LinkError(fmt::format("{}: interrupted (SIGINT/SIGTERM)", where()));
-    if (window_.lost())
-      throw LinkError(fmt::format("{}: no ACK after {} retries of '{}'", where(), s_.max_retries,
-                                  window_.lost_line().value_or("?").substr(0, window_.lost_line().value_or("?").find('*'))));
-    if (io_error_) throw LinkError(fmt::format("{}: {}", where(), *io_error_));
+    if (const auto f = failure()) throw LinkError(*f);
+    for (const DeviceLink* p : peers_)
+      if (const auto f = p->failure()) throw LinkError(*f);
     const double left = deadline_s - now_s();
     if (left <= 0) return pred();
     io_.run_one_for(std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(left)));
@@ -254,8 +306,10 @@ const protocols::HelloPayload& DeviceLink::handshake() {
   hello_ack_.reset();
   const double start = now_s();
   const std::uint8_t seq = 0;
+  watch_restarts_ = false;
   while (!have_hello_) {
     decoder_.reset_sequence();  // the device restarts its frame counter at HELLO
+    if (capture_) capture_->hello_sent(now_s());
     hello_once(seq);
     const double until = std::min(now_s() + s_.hello_interval_s, start + s_.hello_timeout_s);
     run_until([&] { return have_hello_ || (hello_ack_ && hello_ack_->code == RIG_CODE_VERSION); }, until);
@@ -285,6 +339,7 @@ const protocols::HelloPayload& DeviceLink::handshake() {
     run_until([&] { return clock_sends_.empty(); }, now_s() + 0.2);
   }
   if (!clock_.fit()) throw LinkError(fmt::format("{}: no CLOCK frame after {} queries", where(), s_.handshake_clock_queries));
+  watch_restarts_ = true;
   return hello_;
 }
 

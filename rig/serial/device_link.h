@@ -25,6 +25,8 @@
 
 namespace rig::serial {
 
+class RawCapture;
+
 using SteadyClock = std::chrono::steady_clock;
 
 /// A link failure: the message names the port and the last frame seen.
@@ -78,8 +80,9 @@ class DeviceLink {
   std::optional<protocols::AckPayload> take_ack(std::uint8_t seq);
   /// A real-time byte (ESTOP, HOLD, RESUME, STATUS, HEARTBEAT), written ahead of any line.
   void realtime(std::uint8_t byte);
-  /// Writes a real-time byte and waits (bounded) until the OS has taken it.
-  void realtime_flush(std::uint8_t byte, double timeout_s = 0.2);
+  /// Writes a real-time byte and waits (bounded) until the OS has taken it; true when it has,
+  /// without an error on the port.
+  bool realtime_flush(std::uint8_t byte, double timeout_s = 0.2);
   /// A CLOCK query; its reply feeds the clock map.
   void query_clock();
 
@@ -106,6 +109,23 @@ class DeviceLink {
   boost::asio::io_context& io() { return io_; }
   /// A flag (set by a signal handler on the same io_context) that makes every wait throw.
   void set_interrupt_flag(const bool* flag) { interrupt_ = flag; }
+
+  /// Every chunk read from the port goes to it as it arrives (nullptr: none).
+  void set_capture(RawCapture* capture) { capture_ = capture; }
+  /// Declares the link failed (a watchdog, a restarted device): the next wait on this link or
+  /// on a peer throws with this reason. The first reason stays.
+  void fail(const std::string& reason);
+  /// A link whose failure also ends this link's waits (the two devices of one rig share a
+  /// run: a dead IMU stops a wait on the table at once).
+  void add_peer(const DeviceLink* peer) { peers_.push_back(peer); }
+  /// Why this link can no longer be used (failure, I/O error, retries exhausted), or nullopt.
+  std::optional<std::string> failure() const;
+  /// The device's frame counter went back after the handshake: it restarted (a reset, a
+  /// brown-out, a replug) and has lost its configuration.
+  bool restart_detected() const { return restart_detected_; }
+  /// One HELLO and its reply within timeout_s, whatever state the link is in (after a fault,
+  /// to learn what the device is now). Never throws; nullopt when nothing answers.
+  std::optional<protocols::HelloPayload> probe_hello(double timeout_s);
 
  private:
   void start_read();
@@ -139,6 +159,10 @@ class DeviceLink {
   std::optional<std::string> io_error_;
   double last_frame_s_ = -1.0;
   const bool* interrupt_ = nullptr;
+  RawCapture* capture_ = nullptr;
+  std::optional<std::string> failure_;
+  std::vector<const DeviceLink*> peers_;
+  bool watch_restarts_ = false, restart_detected_ = false;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);  ///< guards handlers after destruction
 };
 

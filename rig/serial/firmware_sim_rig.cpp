@@ -213,9 +213,25 @@ RunRecording FirmwareSimRig::execute(const scenario::Scenario& sc, std::uint64_t
   const fs::path emu = find_emulator();
   const fs::path table_elf = find_elf("table_controller"), imu_elf = find_elf("imu_streamer");
   if (sc.file.empty()) throw RigError("the firmware-sim rig passes the scenario file to the emulator: load it from a file");
-  const fs::path truth = fs::temp_directory_path() / fmt::format("rig-truth-{}-{}.csv", getpid(), seed);
-  const std::vector<std::string> argv{emu.string(), "--table-elf", table_elf.string(), "--imu-elf", imu_elf.string(),
-                                      "--scenario", sc.file, "--seed", std::to_string(seed), "--truth-out", truth.string()};
+  // With a run folder the emulator's truth and fault log stay beside the run's files (the
+  // emulator's own account of what happened: steps, faults); else a temporary truth file.
+  const bool keep = !run_folder_.empty();
+  const fs::path truth = keep ? run_folder_ / kEmulatorTruthName
+                              : fs::temp_directory_path() / fmt::format("rig-truth-{}-{}.csv", getpid(), seed);
+  std::vector<std::string> argv{emu.string(), "--table-elf", table_elf.string(), "--imu-elf", imu_elf.string(),
+                                "--scenario", sc.file, "--seed", std::to_string(seed), "--truth-out", truth.string()};
+  if (keep) argv.insert(argv.end(), {"--fault-log", (run_folder_ / kEmulatorFaultLogName).string()});
+  // The scenario's faults for this repetition (seed = scenario seed + repetition), then the
+  // command line's.
+  std::string faults;
+  auto add_fault = [&](const scenario::FaultSpec& f) {
+    argv.insert(argv.end(), {"--fault", f.text()});
+    faults += (faults.empty() ? "" : "; ") + f.text();
+  };
+  const auto repetition = static_cast<int>(seed - sc.seed);
+  for (const auto& f : sc.faults)
+    if (!f.repetition || *f.repetition == repetition) add_fault(f);
+  for (const auto& f : o_.faults) add_fault(f);
   Child child(argv);
   const auto [table_port, imu_port] = parse_emulator_ports(child.first_line(o_.startup_timeout_s));
   SerialRigOptions so;
@@ -224,15 +240,17 @@ RunRecording FirmwareSimRig::execute(const scenario::Scenario& sc, std::uint64_t
   so.imu_port = imu_port;
   so.rig_config = o_.rig_config;
   if (sc.tables.shaker.present) {
-    so.shaker_truth = [&child, truth] {
+    so.shaker_truth = [&child, truth, keep] {
       child.stop();  // the emulator writes and closes its truth file when it ends
       std::error_code ec;
       if (!fs::exists(truth, ec)) return std::vector<hikz::MotionState>{};
       auto t = read_truth_csv(truth);
-      fs::remove(truth, ec);
+      if (!keep) fs::remove(truth, ec);
       return t;
     };
   }
+  so.run_folder = run_folder_;
+  if (!faults.empty()) so.extra_info["faults"] = faults;
   std::string cmd;
   for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
   so.extra_info["emulator"] = cmd;

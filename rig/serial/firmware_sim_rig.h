@@ -15,12 +15,19 @@ struct FirmwareSimOptions {
   std::filesystem::path firmware_dir; ///< empty: $RIG_FIRMWARE_DIR, else the build tree
   std::string rig_config;             ///< optional, as for the serial rig
   double startup_timeout_s = 10.0;    ///< bound on waiting for the emulator's JSON line
+  /// Faults to inject (`rig run --fault`), on top of the scenario's `faults:` (docs/emulator.md).
+  std::vector<scenario::FaultSpec> faults;
 };
+
+/// The emulator's files kept in the run folder.
+inline constexpr const char* kEmulatorTruthName = "emulator_truth.csv";
+inline constexpr const char* kEmulatorFaultLogName = "emulator_faults.jsonl";  ///< rig-firmware-sim --fault-log
 
 class FirmwareSimRig final : public RigBackend {
  public:
   explicit FirmwareSimRig(FirmwareSimOptions o = {}) : o_(std::move(o)) {}
   std::string kind() const override { return "firmware-sim"; }
+  void set_run_folder(const std::filesystem::path& folder) override { run_folder_ = folder; }
   RunRecording execute(const scenario::Scenario& scenario, std::uint64_t seed) override;
 
   /// Where the emulator and the ELFs are looked for; throws RigError listing every place tried.
@@ -29,6 +36,7 @@ class FirmwareSimRig final : public RigBackend {
 
  private:
   FirmwareSimOptions o_;
+  std::filesystem::path run_folder_;
 };
 
 /// {"table_port":"/dev/pts/N","imu_port":"/dev/pts/M"} -> the two paths. Throws RigError

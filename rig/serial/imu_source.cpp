@@ -8,7 +8,8 @@ namespace rig::serial {
 
 namespace mpu = protocols::mpu9250;
 
-ImuSource::ImuSource(DeviceLink& link, ImuStreamSettings s) : link_(link), s_(s), heartbeat_(link.io()) {
+ImuSource::ImuSource(DeviceLink& link, ImuStreamSettings s)
+    : link_(link), s_(s), heartbeat_(link.io()), watchdog_(link.io()) {
   link_.on_frame = [this, alive = alive_](const protocols::Frame& f, double t) {
     if (*alive) on_frame(f, t);
   };
@@ -18,6 +19,22 @@ ImuSource::~ImuSource() {
   *alive_ = false;
   link_.on_frame = nullptr;
   heartbeat_.cancel();
+  watchdog_.cancel();
+}
+
+void ImuSource::watchdog_tick() {
+  if (!streaming_) return;
+  const double silent = link_.now_s() - last_sample_s_;
+  if (silent > s_.stall_timeout_s) {
+    link_.fail(fmt::format("{}: no IMU sample for {:.0f} ms while streaming (the chip or the streamer stopped)", link_.where(),
+                           silent * 1e3));
+    return;
+  }
+  watchdog_.expires_after(std::chrono::milliseconds(20));
+  watchdog_.async_wait([this, alive = alive_](const boost::system::error_code& ec) {
+    if (!*alive || ec) return;
+    watchdog_tick();
+  });
 }
 
 void ImuSource::heartbeat_tick() {
@@ -31,8 +48,14 @@ void ImuSource::heartbeat_tick() {
   });
 }
 
-void ImuSource::on_frame(const protocols::Frame& f, double) {
+void ImuSource::on_frame(const protocols::Frame& f, double t) {
+  if (f.type == RIG_FRAME_EVENT) {
+    if (const auto e = protocols::decode_event(f); e && e->event == RIG_EVENT_ALARM)
+      link_.fail(fmt::format("{}: the IMU streamer reports alarm {}", link_.where(), protocols::code_name(e->code)));
+    return;
+  }
   if (const auto s = protocols::decode_imu_sample(f)) {
+    last_sample_s_ = t;
     if (last_index_) index_gaps_ += static_cast<std::uint16_t>(s->sample_index - *last_index_ - 1);
     last_index_ = s->sample_index;
     imu_.push_back({link_.clock().unwrap_stream(s->t_us), s->regs});
@@ -71,12 +94,15 @@ void ImuSource::start() {
   // The streamer's dead-man stops the stream when the host is silent (section 7): CLOCK queries
   // alone come once a second, the timeout's own length, so the host beats every 200 ms.
   streaming_ = true;
+  last_sample_s_ = link_.now_s();
   heartbeat_tick();
+  watchdog_tick();
 }
 
 void ImuSource::stop(bool quiet) {
   streaming_ = false;
   heartbeat_.cancel();
+  watchdog_.cancel();
   try {
     const std::vector<std::int32_t> off{0};
     link_.command("STREAM", off);

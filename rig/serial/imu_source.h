@@ -22,6 +22,9 @@ struct ImuStreamSettings {
   std::uint8_t mag_bits = 16;
   devices::ChipMount mount = devices::ChipMount::flat_x_forward_z_up();
   double heartbeat_interval_s = 0.200;  ///< real-time HEARTBEAT while streaming
+  /// While streaming, no IMU_SAMPLE for this long fails the link: the chip or the streamer
+  /// stopped (at 500 Hz, 250 samples missing).
+  double stall_timeout_s = 0.5;
 };
 
 class ImuSource {
@@ -45,6 +48,7 @@ class ImuSource {
  private:
   void on_frame(const protocols::Frame& f, double t);
   void heartbeat_tick();
+  void watchdog_tick();
   struct RawImu {
     std::int64_t ticks;
     protocols::mpu9250::AccelGyroRegisters regs;
@@ -62,8 +66,9 @@ class ImuSource {
   std::optional<std::uint16_t> last_index_;
   std::uint64_t index_gaps_ = 0;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
-  boost::asio::steady_timer heartbeat_;
+  boost::asio::steady_timer heartbeat_, watchdog_;
   bool streaming_ = false;
+  double last_sample_s_ = 0.0;
 };
 
 }  // namespace rig::serial

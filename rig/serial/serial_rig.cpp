@@ -13,6 +13,7 @@
 #include "protocols/command_line.h"
 #include "rig/io/ground_motion.h"
 #include "rig/serial/port_list.h"
+#include "rig/serial/raw_capture.h"
 #include "rig/serial/table_driver.h"
 #include "rig/sim/trajectory.h"
 
@@ -40,6 +41,17 @@ const std::optional<AxisMechanics>& linear_axis(const RigConfig& c, scenario::Li
     return none;
   }
   return c.linear_x;
+}
+
+template <typename T>
+std::string step_kind(const T&) {
+  if constexpr (std::is_same_v<T, scenario::RestStep>) return "rest";
+  else if constexpr (std::is_same_v<T, scenario::MoveStep>) return "move";
+  else if constexpr (std::is_same_v<T, scenario::TurnStep>) return "turn";
+  else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>) return "move_turn";
+  else if constexpr (std::is_same_v<T, scenario::SineStep>) return "sine";
+  else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) return "playback";
+  else return "tilt";
 }
 
 /// What one step did on the table, for the truth.
@@ -183,6 +195,21 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   });
   table_link.set_interrupt_flag(&interrupted);
   imu_link.set_interrupt_flag(&interrupted);
+  // A fault on either device ends the wait on the other at once (a dead IMU during a move).
+  table_link.add_peer(&imu_link);
+  imu_link.add_peer(&table_link);
+  std::optional<RawCapture> table_capture, imu_capture;
+  if (!o_.run_folder.empty()) {
+    const double epoch_unix_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
+                                std::chrono::duration<double>(SteadyClock::now() - epoch).count();
+    auto start = [&](const char* role, const std::string& port) {
+      return fmt::format(R"({{"role":"{}","port":"{}","epoch_unix_s":{:.6f}}})", role, port, epoch_unix_s);
+    };
+    table_capture.emplace(o_.run_folder / kTableCaptureName, start("table", table_port));
+    imu_capture.emplace(o_.run_folder / kImuCaptureName, start("imu", imu_port));
+    table_link.set_capture(&*table_capture);
+    imu_link.set_capture(&*imu_capture);
+  }
 
   ImuStreamSettings iss;
   if (auto fs = protocols::mpu9250::accel_full_scale_from_range_g(sc.imu.accel_range_g)) iss.accel_fs = *fs;
@@ -198,12 +225,17 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   std::optional<TableDriver> table;
   std::optional<ImuSource> imu;
   bool opened_table = false;
+  RunProgress progress;
+  progress.phase = "connecting";
+  progress.steps_total = sc.steps.size();
+  std::optional<std::size_t> current_step;
   try {
     table_link.open();
     opened_table = true;
     imu_link.open();
     table_link.handshake();
     imu_link.handshake();
+    progress.phase = "configuring";
     table.emplace(table_link, axes);
     table->add_clock_peer(&imu_link);
     imu.emplace(imu_link, iss);
@@ -211,8 +243,10 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     imu->configure();
     imu->start();
     t0 = table_link.now_s();
+    progress.phase = "running";
     for (std::size_t i = 0; i < sc.steps.size(); ++i) {
       const auto& st = sc.steps[i];
+      current_step = i;
       Executed ex;
       ex.step = i;
       StepRecord rec;
@@ -291,7 +325,10 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
           st.action);
       out.steps.push_back(rec);
       done.push_back(std::move(ex));
+      progress.steps_done = i + 1;
+      current_step.reset();
     }
+    progress.phase = "finishing";
     table_link.query_clock();
     imu_link.query_clock();
     table_link.run_until([&] { return false; }, table_link.now_s() + 0.05);
@@ -303,13 +340,42 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     // the line protocol is lost: it needs no ACK.
     if (opened_table) {
       try {
-        if (table) table->estop();
-        else table_link.realtime_flush(RIG_RT_ESTOP);
+        progress.safe_stop_sent = table ? table->estop() : table_link.realtime_flush(RIG_RT_ESTOP);
       } catch (...) {
       }
     }
     if (imu) imu->stop(true);
-    throw RigError(std::string(e.what()) + " (ESTOP sent to the table; the run is abandoned)");
+    std::string why = e.what();
+    // A device that restarted has lost its configuration and its position: never resume on it
+    // blind. Ask it who it is now (HELLO) for the record; the table must be re-homed.
+    for (DeviceLink* l : {&table_link, &imu_link}) {
+      if (!l->restart_detected()) continue;
+      const std::uint16_t before = l->hello().config_crc;
+      if (const auto h = l->probe_hello(0.5)) {
+        why += fmt::format("; HELLO after the restart: {} {}.{}.{}, config CRC 0x{:04X} (0x{:04X} before)", h->name, h->fw_major,
+                           h->fw_minor, h->fw_patch, h->config_crc, before);
+        if (l == &table_link) table_link.realtime_flush(RIG_RT_ESTOP);  // the restarted firmware latches it too
+      } else {
+        why += "; no HELLO reply after the restart";
+      }
+      if (l == &table_link) why += "; its position is unknown: home the table before the next run";
+    }
+    if (current_step) {
+      const auto& st = sc.steps[*current_step];
+      progress.failed_step = where(st, *current_step) + " (" + std::visit([](const auto& a) { return step_kind(a); }, st.action) + ")";
+    }
+    progress.elapsed_s = t0 > 0.0 ? table_link.now_s() - t0 : 0.0;
+    if (imu) progress.imu_samples = imu->imu_samples(), progress.mag_samples = imu->mag_samples();
+    std::map<std::string, std::string> info;
+    describe_link(table_link, "table", info);
+    describe_link(imu_link, "imu", info);
+    for (const auto& [k, v] : o_.extra_info) info[k] = v;
+    if (imu) info["imu.index_gaps"] = std::to_string(imu->index_gaps());
+    throw RigAbort(fmt::format("{} (ESTOP {}; the run is abandoned in phase '{}' after {} of {} steps{})", why,
+                               progress.safe_stop_sent ? "sent to the table" : "could not reach the table", progress.phase,
+                               progress.steps_done, progress.steps_total,
+                               progress.failed_step.empty() ? "" : ", during " + progress.failed_step),
+                   progress, info);
   }
   table_link.close();
   imu_link.close();

@@ -3,6 +3,7 @@
 // the firmware in simavr on ptys). Scenario steps become table commands; the executed ground
 // truth is built from what the table reports (EVENT device times mapped to host time, step
 // counts), with the trapezoid of the commanded profile between MOTION_START and MOTION_DONE.
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -28,12 +29,19 @@ struct SerialRigOptions {
   std::function<std::vector<hikz::MotionState>()> shaker_truth;
   /// Extra facts for rig_info (the emulator's command line, ...).
   std::map<std::string, std::string> extra_info;
+  /// When set, every byte read from each device is captured there as it arrives
+  /// (raw_table.rcap, raw_imu.rcap: rig/serial/raw_capture.h).
+  std::filesystem::path run_folder;
 };
+
+inline constexpr const char* kTableCaptureName = "raw_table.rcap";
+inline constexpr const char* kImuCaptureName = "raw_imu.rcap";
 
 class SerialRig final : public RigBackend {
  public:
   explicit SerialRig(SerialRigOptions o) : o_(std::move(o)) {}
   std::string kind() const override { return o_.kind; }
+  void set_run_folder(const std::filesystem::path& folder) override { o_.run_folder = folder; }
   RunRecording execute(const scenario::Scenario& scenario, std::uint64_t seed) override;
 
   /// The table commands of a scenario, checked before anything moves: throws RigError naming

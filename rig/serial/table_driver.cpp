@@ -270,7 +270,7 @@ void TableDriver::query_clocks() {
   last_clock_s_ = link_.now_s();
 }
 
-void TableDriver::estop() { link_.realtime_flush(RIG_RT_ESTOP); }
+bool TableDriver::estop() { return link_.realtime_flush(RIG_RT_ESTOP); }
 
 void TableDriver::finalize_times(std::vector<MotionReport>& reports) const {
   for (auto& r : reports) {

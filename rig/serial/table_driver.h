@@ -63,8 +63,8 @@ class TableDriver {
   std::vector<MotionReport> wait_done(const std::vector<std::uint8_t>& cmds, double nominal_s);
   /// Waits `duration_s` with CLOCK queries (a rest).
   void idle(double duration_s);
-  /// Real-time ESTOP, written at once: every axis stops, drivers off.
-  void estop();
+  /// Real-time ESTOP, written at once: every axis stops, drivers off. True when the OS took it.
+  bool estop();
   /// Maps every report's device stamps with the final clock fit.
   void finalize_times(std::vector<MotionReport>& reports) const;
 

@@ -1,0 +1,545 @@
+// Faults injected into the firmware-sim rig (rig-firmware-sim --fault, docs/emulator.md) and
+// what the host and the firmware must do about each (docs/reliability.md, "Faults"). Every run
+// is `rig run --rig firmware-sim` on scenarios/faults/short_move.yaml (a 0.2 m move of 2.5 s
+// between short rests), under `timeout -s KILL` and a watchdog, so no fault can hang the suite.
+// The oracle is the emulator's own account in the run folder: emulator_faults.jsonl (when each
+// fault began, on the table controller's clock) and emulator_truth.csv (the step count of each
+// axis every millisecond of that clock), not what the host believes.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fmt/core.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "protocols/messages.h"
+#include "rig/serial/raw_capture.h"
+#include "support/reliability_log.h"
+#include "support/watchdog.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kRunLimitS = 90.0;  // one rig run: ~6 s paced, far more on a loaded machine
+const std::string kScenario = std::string(RIG_SOURCE_DIR) + "/scenarios/faults/short_move.yaml";
+constexpr double kMoveSteps = 16000.0;  // 0.2 m at 80 000 microsteps per metre
+
+struct TruthRow {
+  double t_us = 0.0;
+  long long steps0 = 0;
+};
+
+struct FaultRun {
+  int exit_code = -1;
+  std::string output;
+  json record;
+  fs::path dir;
+  std::vector<json> log;
+  std::vector<TruthRow> truth;
+
+  std::string reason() const { return record.value("reason", std::string()); }
+  std::string info(const std::string& key) const {
+    const auto& i = record["rig"]["info"];
+    return i.contains(key) ? i[key].get<std::string>() : std::string();
+  }
+  /// The first log line of `event` for a fault whose text starts with `kind`.
+  const json* event(const std::string& kind, const std::string& ev) const {
+    for (const auto& j : log)
+      if (j.value("event", "") == ev && j.value("fault", "").rfind(kind, 0) == 0) return &j;
+    return nullptr;
+  }
+  const json* summary(const std::string& ev, const std::string& device, const std::string& direction = "") const {
+    for (const auto& j : log)
+      if (j.value("event", "") == ev && j.value("device", "") == device && (direction.empty() || j.value("direction", "") == direction))
+        return &j;
+    return nullptr;
+  }
+  /// Table-clock time of the last change of axis 0's step count, us (-1: it never moved).
+  double last_motion_us() const {
+    double t = -1.0;
+    for (std::size_t i = 1; i < truth.size(); ++i)
+      if (truth[i].steps0 != truth[i - 1].steps0) t = truth[i].t_us;
+    return t;
+  }
+  double first_motion_us() const {
+    for (std::size_t i = 1; i < truth.size(); ++i)
+      if (truth[i].steps0 != truth[i - 1].steps0) return truth[i].t_us;
+    return -1.0;
+  }
+  long long final_steps() const { return truth.empty() ? 0 : truth.back().steps0; }
+};
+
+std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
+
+std::vector<TruthRow> read_truth(const fs::path& file) {
+  std::vector<TruthRow> rows;
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);  // header: t_us, ..., axis0_steps (column 18), ...
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    TruthRow r;
+    for (int c = 0; std::getline(ss, cell, ','); ++c) {
+      if (c == 0) r.t_us = std::stod(cell);
+      if (c == 17) r.steps0 = std::stoll(cell);
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::vector<json> read_log(const fs::path& file) {
+  std::vector<json> out;
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty()) out.push_back(json::parse(line));
+  return out;
+}
+
+/// `rig run --rig firmware-sim` with faults, under a hard kill after kRunLimitS.
+FaultRun run_with_faults(const fs::path& results, const std::vector<std::string>& faults, const std::string& extra = "",
+                         const std::string& scenario = kScenario) {
+  std::string cmd = fmt::format("timeout -s KILL {:.0f} {} run {} --rig firmware-sim --results {} --no-db --json {}", kRunLimitS,
+                                RIG_BINARY, scenario, results.string(), extra);
+  for (const auto& f : faults) cmd += " --fault " + shell_quote(f);
+  cmd += " 2>/dev/null";
+  FaultRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const auto brace = r.output.find('{');
+  if (brace == std::string::npos) return r;
+  r.record = json::parse(r.output.substr(brace));
+  r.dir = results / r.record.value("run_id", std::string());
+  if (fs::exists(r.dir / "emulator_faults.jsonl")) r.log = read_log(r.dir / "emulator_faults.jsonl");
+  if (fs::exists(r.dir / "emulator_truth.csv")) r.truth = read_truth(r.dir / "emulator_truth.csv");
+  return r;
+}
+
+/// One "key N" field of a link statistics line ("frames 12 bytes_in 340 ...").
+long long link_field(const std::string& stats, const std::string& key) {
+  const auto k = stats.find(key + " ");
+  return k == std::string::npos ? -1 : std::stoll(stats.substr(k + key.size() + 1));
+}
+
+class FirmwareSimFaults : public ::testing::Test {
+ protected:
+  void SetUp() override {
+#ifndef RIG_HAVE_FIRMWARE_ELFS
+    GTEST_SKIP() << "the firmware ELFs are not built here (avr-gcc or arduino-core-avr missing)";
+#endif
+    dir_ = fs::temp_directory_path() / fmt::format("rig-faults-{}-{}", ::getpid(),
+                                                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);  // kept for a look when something failed
+  }
+  fs::path dir_;
+};
+
+// ------------------------------------------------------------------ corruption, drops, repeats
+
+TEST_F(FirmwareSimFaults, CorruptedDroppedAndRepeatedBytesAreAllDetectedAndTheRunCompletes) {
+  rig_test::Watchdog wd(2 * kRunLimitS);
+  // GIVEN byte faults both ways on both links: 1e-3 of the bytes to the host corrupted, 5e-4
+  // dropped and 5e-4 repeated; to the table 5e-3 of the command bytes corrupted
+  const auto r = run_with_faults(dir_, {"corrupt,device=both,dir=to-host,rate=1e-3,seed=3",
+                                        "drop,device=both,dir=to-host,rate=5e-4,seed=4",
+                                        "duplicate,device=both,dir=to-host,rate=5e-4,seed=5",
+                                        "corrupt,device=table,dir=to-device,rate=5e-3,seed=6"});
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  // THEN the run completes: every command got through within its retries
+  EXPECT_NE(r.record["outcome"], "ERROR") << r.reason();
+  const json* imu_bytes = r.summary("bytes", "imu", "to-host");
+  const json* imu_frames = r.summary("frames", "imu");
+  ASSERT_TRUE(imu_bytes && imu_frames) << "no counters in the emulator's fault log";
+  const long long hit = (*imu_bytes)["corrupted"].get<long long>() + (*imu_bytes)["dropped"].get<long long>() +
+                        (*imu_bytes)["duplicated"].get<long long>();
+  ASSERT_GT(hit, 10) << "the faults did not fire: the test proves nothing";
+  // AND every frame the IMU sent is accounted for: delivered + counted missing = sent (the
+  // emulator counts them before the faults), give or take the last frames after the host's
+  // final read
+  const std::string imu = r.info("imu.link");
+  const long long delivered = link_field(imu, "frames"), lost = link_field(imu, "lost");
+  const long long sent = (*imu_frames)["frames"].get<long long>();
+  EXPECT_GT(lost, 0) << imu;
+  EXPECT_LE(delivered + lost, sent) << imu;
+  EXPECT_GE(delivered + lost, sent - 3) << imu << " sent " << sent;
+  EXPECT_GT(link_field(imu, "crc_errors") + link_field(imu, "bad_length"), 0) << imu;
+  // AND no damaged frame reached the recording: decode the host's raw capture; every IMU
+  // sample keeps the streamer's 2 ms cadence against its own index and reads about 1 g
+  const auto cap = rig::serial::read_raw_capture(r.dir / "raw_imu.rcap");
+  protocols::FrameStats st;
+  const auto frames = rig::serial::captured_frames(cap, &st);
+  EXPECT_EQ(static_cast<long long>(st.frames), delivered);
+  std::optional<double> offset_us;
+  long long bad = 0, samples = 0;
+  for (const auto& cf : frames) {
+    const auto s = protocols::decode_imu_sample(cf.frame);
+    if (!s) continue;
+    ++samples;
+    const double off = static_cast<double>(s->t_us) - 2000.0 * (1.0 + 50e-6) * s->sample_index;  // +50 ppm crystal
+    if (!offset_us) offset_us = off;
+    auto be16 = [&](std::size_t k) { return static_cast<double>(static_cast<std::int16_t>((s->regs[k] << 8) | s->regs[k + 1])); };
+    const double g = std::sqrt(be16(0) * be16(0) + be16(2) * be16(2) + be16(4) * be16(4)) / 8192.0;  // +-4 g: 8192 LSB/g
+    if (std::abs(off - *offset_us) > 200.0 || g < 0.9 || g > 1.1) ++bad;
+  }
+  EXPECT_GT(samples, 1000);
+  EXPECT_EQ(bad, 0);
+  // AND the retransmissions are bounded: at most 5 per line, and they happened
+  const std::string table = r.info("table.link");
+  const long long lines = link_field(table, "lines"), rtx = link_field(table, "retransmissions");
+  EXPECT_GT(rtx, 0) << table;
+  EXPECT_LE(rtx, 5 * lines) << table;
+  rig_test::record_outcome(
+      "fault", "corrupted/dropped/repeated bytes (1e-3/5e-4/5e-4 to host, 5e-3 to table)", 1,
+      fmt::format("run {}; IMU {} bytes hit, {} frames sent = {} delivered + {} counted missing (+{} after the last read); "
+                  "{} damaged samples delivered; table {} retransmissions for {} lines",
+                  r.record.value("outcome", "?"), hit, sent, delivered, lost, sent - delivered - lost, bad, rtx, lines),
+      !HasFailure());
+}
+
+// ------------------------------------------------------------------ dead-man, silence
+
+/// Forks `rig run` in its own process group so it can be stopped and killed like a crashed host.
+pid_t spawn_rig(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    const int devnull = open("/dev/null", O_RDWR);
+    dup2(devnull, STDOUT_FILENO);
+    dup2(devnull, STDERR_FILENO);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(RIG_BINARY));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(RIG_BINARY, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+/// The one staging folder (.*.partial) of a running rig run.
+fs::path staging_dir(const fs::path& results) {
+  if (!fs::exists(results)) return {};
+  for (const auto& e : fs::directory_iterator(results))
+    if (e.path().filename().string().rfind('.', 0) == 0 && e.path().extension() == ".partial") return e.path();
+  return {};
+}
+
+/// Waits (bounded) until pred() holds; false on timeout.
+template <typename P>
+bool wait_for(P pred, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return pred();
+}
+
+TEST_F(FirmwareSimFaults, FirmwareDeadManStopsTheTableWhenTheHostVanishesMidMove) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN a run whose host process freezes (SIGSTOP) mid-move: no heartbeat, no line
+  const pid_t pid = spawn_rig({"run", kScenario, "--rig", "firmware-sim", "--results", dir_.string(), "--no-db"});
+  ASSERT_GT(pid, 0);
+  fs::path staging;
+  const bool moving = wait_for([&] {
+    staging = staging_dir(dir_);
+    if (staging.empty() || !fs::exists(staging / "raw_table.rcap")) return false;
+    // the move has begun once the table's capture holds MOTION_START
+    for (const auto& f : rig::serial::captured_frames(rig::serial::read_raw_capture(staging / "raw_table.rcap")))
+      if (const auto e = protocols::decode_event(f.frame); e && e->event == RIG_EVENT_MOTION_START) return true;
+    return false;
+  }, 40.0);
+  if (!moving) kill(-pid, SIGKILL), waitpid(pid, nullptr, 0);
+  ASSERT_TRUE(moving) << "the move never started";
+  // 0.3 s into the move: the dead-man (1 s) trips in its cruise, before its own deceleration at 2 s
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGSTOP);  // the host is gone, its ports still open: only the firmware can stop
+  // WHEN the firmware is left alone for 3 s (its dead-man timeout is 1 s)
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+  kill(pid, SIGKILL);  // the emulator (same group, not stopped) sees its stdin close and writes its logs
+  waitpid(pid, nullptr, 0);
+  const fs::path log_file = staging / "emulator_faults.jsonl";
+  ASSERT_TRUE(wait_for([&] { return fs::exists(log_file) && read_log(log_file).size() >= 9; }, 10.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the truth file is closed after the log
+  FaultRun r;
+  r.log = read_log(log_file);
+  r.truth = read_truth(staging / "emulator_truth.csv");
+  const json* host = r.summary("host_bytes", "table");
+  ASSERT_TRUE(host);
+  const double last_host_us = (*host)["last_table_us"].get<double>();
+  // THEN the table stopped on its own, short of the commanded move, within the dead-man
+  // timeout (1 s after the last byte from the host) plus the deceleration from 0.1 m/s at the
+  // axis's 1 m/s^2 (0.1 s) plus its 0.5 ms housekeeping period
+  const double stop_ms = (r.last_motion_us() - last_host_us) / 1e3;
+  EXPECT_LT(r.final_steps(), kMoveSteps);
+  EXPECT_GT(r.final_steps(), 0);
+  EXPECT_GE(stop_ms, 1000.0);
+  EXPECT_LE(stop_ms, 1000.0 + 100.0 + 5.0);
+  rig_test::record_outcome("fault", "host vanished mid-move (rig run SIGSTOPped, then kill -9)", 1,
+                           fmt::format("firmware dead-man stopped the table {:.0f} ms after the host's last byte "
+                                       "(bound 1105 ms); {} of {} steps done",
+                                       stop_ms, r.final_steps(), kMoveSteps),
+                           !HasFailure());
+}
+
+TEST_F(FirmwareSimFaults, SilentLineToTheTableEndsTheRunAndTheFirmwareStopsOnItsOwn) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN the line to the table goes silent 0.5 s into the move (nothing the host sends arrives)
+  const auto r = run_with_faults(dir_, {"silence,device=table,dir=to-device,at=step+0.5"});
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  const json* begin = r.event("silence", "begin");
+  ASSERT_TRUE(begin);
+  const double fault_us = (*begin)["table_us"].get<double>();
+  // THEN the host gives up within its bounds (no ACK to a CLOCK query after 5 retries, or
+  // the firmware's dead-man alarm) and says why and how far it got
+  EXPECT_EQ(r.record["outcome"], "ERROR");
+  EXPECT_NE(r.reason().find("table link"), std::string::npos) << r.reason();
+  EXPECT_EQ(r.record["progress"]["steps_done"], 1) << r.record["progress"].dump();
+  EXPECT_NE(r.record["progress"]["failed_step"].get<std::string>().find("X+ move"), std::string::npos);
+  // AND the table stopped within the dead-man bound of the silence (its last byte came at
+  // most one 200 ms heartbeat before it), before the end of the move
+  const double stop_ms = (r.last_motion_us() - fault_us) / 1e3;
+  EXPECT_LT(r.final_steps(), kMoveSteps);
+  EXPECT_GE(stop_ms, 800.0);
+  EXPECT_LE(stop_ms, 1105.0);
+  const double total_s = r.record["timing"]["total_s"].get<double>();
+  rig_test::record_outcome("fault", "line to the table silent mid-move", 1,
+                           fmt::format("run ERROR after {:.1f} s ('{}'); table stopped {:.0f} ms after the silence by its "
+                                       "dead-man (bound 1105 ms); {} of {} steps",
+                                       total_s, r.reason().substr(0, 90), stop_ms, r.final_steps(), kMoveSteps),
+                           !HasFailure());
+}
+
+// ------------------------------------------------------------------ unplug, IMU stop: host stops the table
+
+TEST_F(FirmwareSimFaults, UnpluggedImuMidMoveStopsTheTableAtOnce) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN the IMU streamer's port closes 0.5 s into the move and comes back 1 s later
+  const auto r = run_with_faults(dir_, {"unplug,device=imu,at=step+0.5,for=1"});
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  const json* begin = r.event("unplug", "begin");
+  const json* end = r.event("unplug", "end");
+  ASSERT_TRUE(begin);
+  // THEN the host sees the port go, sends ESTOP, and the table stops within 50 ms
+  const double stop_ms = (r.last_motion_us() - (*begin)["table_us"].get<double>()) / 1e3;
+  EXPECT_LT(stop_ms, 50.0);
+  EXPECT_LT(r.final_steps(), kMoveSteps);
+  EXPECT_EQ(r.record["outcome"], "ERROR");
+  EXPECT_NE(r.reason().find("imu link"), std::string::npos) << r.reason();
+  EXPECT_NE(r.reason().find("unplugged"), std::string::npos) << r.reason();
+  EXPECT_TRUE(r.record["progress"]["safe_stop_sent"].get<bool>());
+  EXPECT_EQ(r.record["progress"]["steps_done"], 1);
+  // AND the port came back under a new name, which the emulator announced
+  if (end) {
+    EXPECT_TRUE((*end).contains("port"));
+  }
+  rig_test::record_outcome("fault", "IMU unplugged mid-move (pty closed, back after 1 s)", 1,
+                           fmt::format("host ESTOP; table stopped {:.1f} ms after the unplug (bound 50 ms); run ERROR, "
+                                       "progress: 1 of 3 steps, failed in the move",
+                                       stop_ms),
+                           !HasFailure());
+}
+
+TEST_F(FirmwareSimFaults, UnpluggedTableMidMoveIsStoppedByItsDeadMan) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN the table's own port closes 0.5 s into the move (the board keeps its power)
+  const auto r = run_with_faults(dir_, {"unplug,device=table,at=step+0.5,for=2"});
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  const json* begin = r.event("unplug", "begin");
+  ASSERT_TRUE(begin);
+  // THEN the host cannot reach it (its ESTOP fails and the record says so) and the firmware's
+  // dead-man stops it within 1 s + 0.1 s deceleration of its last byte
+  const double stop_ms = (r.last_motion_us() - (*begin)["table_us"].get<double>()) / 1e3;
+  EXPECT_EQ(r.record["outcome"], "ERROR");
+  EXPECT_NE(r.reason().find("table link"), std::string::npos) << r.reason();
+  EXPECT_FALSE(r.record["progress"]["safe_stop_sent"].get<bool>());
+  EXPECT_LT(r.final_steps(), kMoveSteps);
+  EXPECT_GE(stop_ms, 800.0);
+  EXPECT_LE(stop_ms, 1105.0);
+  rig_test::record_outcome("fault", "table unplugged mid-move", 1,
+                           fmt::format("host: ERROR at once, ESTOP could not be sent (recorded); firmware dead-man stopped "
+                                       "the table {:.0f} ms after the unplug (bound 1105 ms)",
+                                       stop_ms),
+                           !HasFailure());
+}
+
+class ImuStop : public FirmwareSimFaults, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(ImuStop, TheHostStopsTheTableWithinItsStreamTimeout) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN the MPU-9250 dies 0.5 s into the move: no I2C answer (the streamer raises
+  // ALARM_SENSOR_LOST) or no data-ready (the stream just stops)
+  const std::string mode = GetParam();
+  const auto r = run_with_faults(dir_, {"imu-stop,mode=" + mode + ",at=step+0.5"});
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  const json* begin = r.event("imu-stop", "begin");
+  ASSERT_TRUE(begin);
+  const double stop_ms = (r.last_motion_us() - (*begin)["table_us"].get<double>()) / 1e3;
+  // THEN the host stops the table: at once on the alarm, or within its 500 ms stream timeout
+  // plus one 20 ms watchdog period and the ESTOP's way
+  const double bound_ms = mode == "nack" ? 50.0 : 500.0 + 20.0 + 50.0;
+  EXPECT_EQ(r.record["outcome"], "ERROR");
+  EXPECT_NE(r.reason().find(mode == "nack" ? "ALARM_SENSOR_LOST" : "no IMU sample"), std::string::npos) << r.reason();
+  EXPECT_LT(stop_ms, bound_ms);
+  EXPECT_LT(r.final_steps(), kMoveSteps);
+  rig_test::record_outcome("fault", "IMU stopped mid-move (" + mode + ")", 1,
+                           fmt::format("host ESTOP; table stopped {:.0f} ms after the chip died (bound {:.0f} ms); '{}'", stop_ms,
+                                       bound_ms, r.reason().substr(0, 80)),
+                           !HasFailure());
+}
+INSTANTIATE_TEST_SUITE_P(Modes, ImuStop, ::testing::Values("nack", "no-drdy"));
+
+// ------------------------------------------------------------------ firmware reset
+
+TEST_F(FirmwareSimFaults, TableResetMidMoveIsNoticedAndNothingMovesAfterIt) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN the table controller resets 0.5 s into the move (a watchdog, a brown-out)
+  const auto r = run_with_faults(dir_, {"reset,device=table,at=step+0.5"});
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  const json* begin = r.event("reset", "begin");
+  ASSERT_TRUE(begin);
+  const double reset_us = (*begin)["table_us"].get<double>();
+  // THEN the host notices the restart (its frame counter started again), asks HELLO, and
+  // abandons the run instead of resuming blind; the table must be homed again
+  EXPECT_EQ(r.record["outcome"], "ERROR");
+  EXPECT_NE(r.reason().find("restarted"), std::string::npos) << r.reason();
+  EXPECT_NE(r.reason().find("HELLO after the restart"), std::string::npos) << r.reason();
+  EXPECT_NE(r.reason().find("home the table"), std::string::npos) << r.reason();
+  // AND no step came after the reset: the host sent nothing the restarted firmware executed
+  EXPECT_LE(r.last_motion_us(), reset_us + 1000.0);
+  EXPECT_LT(r.final_steps(), kMoveSteps);
+  const double noticed_s = r.record["progress"]["elapsed_s"].get<double>();
+  rig_test::record_outcome("fault", "table controller reset mid-move", 1,
+                           fmt::format("host noticed (frame counter restarted; HELLO confirmed), aborted {:.1f} s into the run; "
+                                       "0 steps after the reset; {} of {} steps done",
+                                       noticed_s, r.final_steps(), kMoveSteps),
+                           !HasFailure());
+}
+
+// ------------------------------------------------------------------ limit switch
+
+TEST_F(FirmwareSimFaults, LimitSwitchHitStopsTheAxisAtTheSwitch) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN a bench whose x axis has limit switches, the max one closing at +0.1 m (half way)
+  const fs::path cfg = dir_ / "bench.yaml";
+  std::ofstream(cfg) << "axes:\n  linear_x: {axis: 0, steps_per_m: 80000, min_m: -0.3, max_m: 0.3, max_speed_mps: 0.2, "
+                        "max_accel_mps2: 1.0, limit_switches: true}\n";
+  const auto r = run_with_faults(dir_, {"limit,axis=0,side=max,position=0.1"}, "--rig-config " + cfg.string());
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  const json* closed = r.event("limit", "closed");
+  ASSERT_TRUE(closed);
+  // THEN the firmware stops the axis at once (ALARM_HARD_LIMIT) and the host ends the run
+  const double stop_ms = (r.last_motion_us() - (*closed)["table_us"].get<double>()) / 1e3;
+  EXPECT_LT(stop_ms, 2.0);
+  EXPECT_NEAR(static_cast<double>(r.final_steps()), 8000.0, 5.0);
+  EXPECT_EQ(r.record["outcome"], "ERROR");
+  EXPECT_NE(r.reason().find("ALARM_HARD_LIMIT"), std::string::npos) << r.reason();
+  rig_test::record_outcome("fault", "limit switch hit mid-move", 1,
+                           fmt::format("firmware stopped the axis {:.1f} ms after the switch closed, {} steps (switch at "
+                                       "8000); run ERROR with ALARM_HARD_LIMIT",
+                                       stop_ms, r.final_steps()),
+                           !HasFailure());
+}
+
+// ------------------------------------------------------------------ raw capture and kill -9
+
+TEST_F(FirmwareSimFaults, RawCaptureKeepsEveryFrameUpToAKillMinus9) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN a run killed with SIGKILL 2.5 s after it began streaming
+  const pid_t pid = spawn_rig({"run", kScenario, "--rig", "firmware-sim", "--results", dir_.string(), "--no-db"});
+  ASSERT_GT(pid, 0);
+  fs::path staging;
+  const bool streaming = wait_for([&] {
+    staging = staging_dir(dir_);
+    return !staging.empty() && fs::exists(staging / "raw_imu.rcap") && fs::file_size(staging / "raw_imu.rcap") > 20000;
+  }, 40.0);
+  if (!streaming) kill(-pid, SIGKILL), waitpid(pid, nullptr, 0);
+  ASSERT_TRUE(streaming);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  kill(pid, SIGKILL);  // the host only: the emulator notices its stdin close and exits cleanly
+  waitpid(pid, nullptr, 0);
+  const fs::path log_file = staging / "emulator_faults.jsonl";
+  ASSERT_TRUE(wait_for([&] { return fs::exists(log_file) && read_log(log_file).size() >= 9; }, 10.0));
+  FaultRun em;
+  em.log = read_log(log_file);
+  // THEN the capture reads back whole, and every frame the IMU sent is in it, but for those
+  // that were still in the pty when the host died (at most the 10 ms the emulator takes to
+  // notice, about 6 frames, and what the host had not read yet)
+  const auto cap = rig::serial::read_raw_capture(staging / "raw_imu.rcap");
+  protocols::FrameStats st;
+  const auto frames = rig::serial::captured_frames(cap, &st);
+  const long long sent = (*em.summary("frames", "imu"))["frames"].get<long long>();
+  const long long got = static_cast<long long>(st.frames + st.duplicates);
+  EXPECT_EQ(st.crc_errors, 0u);
+  EXPECT_EQ(st.lost, 0u);
+  EXPECT_EQ(cap.skipped_bytes, 0u);
+  EXPECT_LE(got, sent);
+  EXPECT_GE(got, sent - 40) << "sent " << sent;
+  long long samples = 0;
+  std::optional<std::uint16_t> last;
+  long long gaps = 0;
+  for (const auto& f : frames)
+    if (const auto s = protocols::decode_imu_sample(f.frame)) {
+      if (last) gaps += static_cast<std::uint16_t>(s->sample_index - *last - 1);
+      last = s->sample_index;
+      ++samples;
+    }
+  EXPECT_EQ(gaps, 0);
+  EXPECT_GT(samples, 1000);
+  rig_test::record_outcome("fault", "kill -9 of rig run mid-run (raw capture)", 1,
+                           fmt::format("capture read back: {} records, torn tail {} B; {} of {} IMU frames sent are in it "
+                                       "({} in flight at the kill), 0 CRC errors, 0 sample gaps",
+                                       cap.records.size(), cap.torn_tail_bytes, got, sent, sent - got),
+                           !HasFailure());
+}
+
+// ------------------------------------------------------------------ campaign
+
+TEST_F(FirmwareSimFaults, ACampaignGoesOnToTheNextRepetitionAfterADeviceFault) {
+  rig_test::Watchdog wd(2 * kRunLimitS);
+  // GIVEN a scenario whose repetition 0 loses its IMU mid-move
+  const std::string scen = std::string(RIG_SOURCE_DIR) + "/scenarios/faults/imu_unplug_first_repetition.yaml";
+  const std::string cmd = fmt::format("timeout -s KILL {:.0f} {} campaign {} --rig firmware-sim --repetitions 2 --output {} "
+                                      "--no-db > /dev/null 2>&1",
+                                      2 * kRunLimitS, RIG_BINARY, scen, (dir_ / "c").string());
+  const int rc = std::system(cmd.c_str());
+  (void)rc;
+  // THEN both repetitions ran: 0 ended in ERROR with its reason, 1 passed
+  std::ifstream in(dir_ / "c" / "campaign.json");
+  ASSERT_TRUE(in) << "no campaign.json";
+  const json manifest = json::parse(in);
+  std::map<int, std::string> outcome;
+  for (const auto& run : manifest["runs"]) outcome[run["repetition"].get<int>()] = run["outcome"].get<std::string>();
+  EXPECT_EQ(outcome[0], "ERROR");
+  EXPECT_EQ(outcome[1], "PASS");
+  rig_test::record_outcome("fault", "device fault in one repetition of a campaign", 1,
+                           fmt::format("repetition 0 {}, repetition 1 {}: the campaign went on", outcome[0], outcome[1]),
+                           !HasFailure());
+}
+
+}  // namespace
