@@ -93,6 +93,20 @@ void DeviceLink::on_bytes(std::span<const std::uint8_t> bytes) {
   const std::uint64_t dup0 = decoder_.stats().duplicates;
   const std::uint16_t expected0 = decoder_.last_frame() ? static_cast<std::uint16_t>(decoder_.last_frame()->seq + 1) : 0;
   const std::uint64_t lost0 = decoder_.stats().lost;
+  if (hello_hunt_) {
+    // Until the HELLO frame comes, frames the device queued before it took the HELLO (an
+    // alarm, a stream) carry the old counter and the HELLO's ACK and frame start again at 0:
+    // each byte is decoded with no sequence expectation, so none is dropped as a repeat.
+    for (std::size_t i = 0; i < bytes.size(); ++i) {
+      if (!have_hello_) decoder_.reset_sequence();
+      for (const auto& f : decoder_.push(bytes.subspan(i, 1))) {
+        last_frame_s_ = t;
+        handle_frame(f, t);
+      }
+    }
+    if (have_hello_) hello_hunt_ = false;
+    return;
+  }
   for (const auto& f : decoder_.push(bytes)) {
     last_frame_s_ = t;
     // A device restarts its frame counter only at HELLO; after the handshake a counter that
@@ -131,7 +145,7 @@ std::optional<protocols::HelloPayload> DeviceLink::probe_hello(double timeout_s)
   have_hello_ = false;
   hello_ack_.reset();
   watch_restarts_ = false;
-  decoder_.reset_sequence();
+  hello_hunt_ = true;
   if (capture_) capture_->hello_sent(now_s());
   hello_once(0);
   const double deadline = now_s() + timeout_s;
@@ -140,6 +154,7 @@ std::optional<protocols::HelloPayload> DeviceLink::probe_hello(double timeout_s)
     io_.run_one_for(std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(deadline - now_s())));
     if (io_.stopped()) io_.restart();
   }
+  hello_hunt_ = false;
   if (!have_hello_) return std::nullopt;
   return hello_;
 }
@@ -307,6 +322,7 @@ const protocols::HelloPayload& DeviceLink::handshake() {
   const double start = now_s();
   const std::uint8_t seq = 0;
   watch_restarts_ = false;
+  hello_hunt_ = true;
   while (!have_hello_) {
     decoder_.reset_sequence();  // the device restarts its frame counter at HELLO
     if (capture_) capture_->hello_sent(now_s());

@@ -163,6 +163,7 @@ class DeviceLink {
   std::optional<std::string> failure_;
   std::vector<const DeviceLink*> peers_;
   bool watch_restarts_ = false, restart_detected_ = false;
+  bool hello_hunt_ = false;  ///< decoding without sequence expectation until a HELLO frame
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);  ///< guards handlers after destruction
 };
 

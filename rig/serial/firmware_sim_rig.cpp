@@ -255,7 +255,42 @@ RunRecording FirmwareSimRig::execute(const scenario::Scenario& sc, std::uint64_t
   for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
   so.extra_info["emulator"] = cmd;
   SerialRig rig(so);
-  return rig.execute(sc, seed);
+  try {
+    return rig.execute(sc, seed);
+  } catch (const RigError&) {
+    // The bench does not switch off when the host gives up: the emulated tables run on for
+    // o_.after_fault_s of their own time, so that the emulator's truth shows how they came to
+    // rest (a table the host could not reach stops by its dead-man, 1 s after the host's last byte).
+    wait_emulated(truth, o_.after_fault_s, 10.0 * o_.after_fault_s + 5.0);
+    throw;
+  }
+}
+
+double last_truth_time_s(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  if (!in) return -1.0;
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
+  in.seekg(from);
+  std::string tail(static_cast<std::size_t>(size - from), '\0');
+  in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  const auto end = tail.rfind('\n');
+  if (end == std::string::npos || end == 0) return -1.0;
+  const auto begin = tail.rfind('\n', end - 1);
+  const std::string line = tail.substr(begin == std::string::npos ? 0 : begin + 1, end - (begin == std::string::npos ? 0 : begin + 1));
+  try {
+    return std::stod(line.substr(0, line.find(','))) * 1e-6;
+  } catch (const std::exception&) {
+    return -1.0;
+  }
+}
+
+void wait_emulated(const fs::path& truth, double emulated_s, double wall_timeout_s) {
+  const double from = last_truth_time_s(truth);
+  if (from < 0.0) return;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wall_timeout_s);
+  while (std::chrono::steady_clock::now() < end && last_truth_time_s(truth) < from + emulated_s)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 
 }  // namespace rig::serial

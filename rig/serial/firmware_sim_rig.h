@@ -17,6 +17,9 @@ struct FirmwareSimOptions {
   double startup_timeout_s = 10.0;    ///< bound on waiting for the emulator's JSON line
   /// Faults to inject (`rig run --fault`), on top of the scenario's `faults:` (docs/emulator.md).
   std::vector<scenario::FaultSpec> faults;
+  /// After a fault the emulator runs on for this long of emulated time before it is stopped,
+  /// so that its truth shows how the tables came to rest (the dead-man needs 1 s + braking).
+  double after_fault_s = 1.5;
 };
 
 /// The emulator's files kept in the run folder.
@@ -46,5 +49,10 @@ std::pair<std::string, std::string> parse_emulator_ports(const std::string& line
 /// Reads a truth CSV (columns t, px, py, pz, vx, vy, vz, ax, ay, az, qw, qx, qy, qz as
 /// run_writer's truth.csv; extra columns ignored; missing v/a/q columns are zero/identity).
 std::vector<hikz::MotionState> read_truth_csv(const std::filesystem::path& file);
+
+/// The time of the last complete row of an emulator truth file (its t_us in s), -1 if none.
+double last_truth_time_s(const std::filesystem::path& file);
+/// Waits until the emulator's truth file has advanced by emulated_s (at most wall_timeout_s).
+void wait_emulated(const std::filesystem::path& truth, double emulated_s, double wall_timeout_s);
 
 }  // namespace rig::serial

@@ -351,7 +351,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     for (DeviceLink* l : {&table_link, &imu_link}) {
       if (!l->restart_detected()) continue;
       const std::uint16_t before = l->hello().config_crc;
-      if (const auto h = l->probe_hello(0.5)) {
+      if (const auto h = l->probe_hello(1.5)) {
         why += fmt::format("; HELLO after the restart: {} {}.{}.{}, config CRC 0x{:04X} (0x{:04X} before)", h->name, h->fw_major,
                            h->fw_minor, h->fw_patch, h->config_crc, before);
         if (l == &table_link) table_link.realtime_flush(RIG_RT_ESTOP);  // the restarted firmware latches it too
@@ -487,6 +487,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   out.rig_info["imu.samples"] = std::to_string(imu->imu_samples());
   out.rig_info["imu.mag_samples"] = std::to_string(imu->mag_samples());
   out.rig_info["imu.index_gaps"] = std::to_string(imu->index_gaps());
+  out.rig_info["table.events_recovered"] = std::to_string(table->events_recovered());
   if (table->config_crc()) out.rig_info["table.config_ack_crc"] = fmt::format("0x{:04X}", *table->config_crc());
   if (!cfg.file.empty()) out.rig_info["rig_config"] = cfg.file;
   for (const auto& [k, v] : o_.extra_info) out.rig_info[k] = v;

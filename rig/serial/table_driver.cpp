@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "protocols/command_line.h"
 
@@ -67,6 +68,7 @@ void TableDriver::on_frame(const protocols::Frame& f, double /*t*/) {
     if (const auto st = protocols::decode_status(f)) {
       for (std::size_t i = 0; i < 2; ++i) positions_[i] = st->axes[i].position_steps;
       if (status_seen_) *status_seen_ = true;
+      last_status_ = *st;
     }
     return;
   }
@@ -234,7 +236,42 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
       if (!motions_.at(c).done) return false;
     return true;
   };
+  // Frames are not retransmitted: a MOTION_DONE lost on the line would leave the motion
+  // waiting for ever. Once the table link has lost a frame during this wait, a STATUS request
+  // every 200 ms tells whether the controller is idle again; if it is, the motions are complete
+  // at the STATUS's time and position (the start stays the MOTION_START's, or the STATUS's).
+  const std::uint64_t lost_at_start = link_.stats().lost;
+  double next_status_s = 0.0;
+  auto recover_from_status = [&] {
+    if (!last_status_ || last_status_->state != RIG_STATE_IDLE) return;
+    auto& clock = link_.clock();
+    for (auto c : cmds) {
+      MotionReport& m = motions_.at(c);
+      if (m.done) continue;
+      const auto& ax = last_status_->axes[static_cast<std::size_t>(m.device_axis)];
+      protocols::EventPayload e;
+      e.t_us = last_status_->t_us;
+      e.event = RIG_EVENT_MOTION_DONE;
+      e.axis = static_cast<std::uint8_t>(m.device_axis);
+      e.cmd_seq = c;
+      e.position_steps = ax.position_steps;
+      e.step_count = static_cast<std::uint32_t>(std::llabs(static_cast<long long>(ax.position_steps) - m.start_position_steps));
+      m.done = e;
+      m.done_ticks = clock.unwrap_stream(e.t_us);
+      if (!m.start) m.start = e, m.start_ticks = m.done_ticks;
+      m.from_status = true;
+      ++events_recovered_;
+    }
+  };
   while (!all_done()) {
+    if (link_.stats().lost > lost_at_start && link_.now_s() >= next_status_s && link_.now_s() - started >= 0.05) {
+      if (last_status_ && status_requests_ > 0) recover_from_status();
+      if (all_done()) break;
+      last_status_.reset();
+      link_.realtime(RIG_RT_STATUS);
+      ++status_requests_;
+      next_status_s = link_.now_s() + 0.2;
+    }
     if (alarm_)
       throw LinkError(fmt::format("{}: alarm {} during the motion", link_.where(), protocols::code_name(alarm_->code)));
     deadline = current_deadline();

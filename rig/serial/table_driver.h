@@ -35,6 +35,7 @@ struct MotionReport {
   double start_host_s = 0.0, done_host_s = 0.0;  ///< mapped with the clock fit at the end
   std::int64_t start_ticks = 0, done_ticks = 0;  ///< unwrapped device stamps
   bool aborted = false;
+  bool from_status = false;  ///< its MOTION_DONE was lost on the line: completed from a STATUS
 };
 
 struct TableDriverSettings {
@@ -74,6 +75,8 @@ class TableDriver {
   /// Other links whose clocks are queried on the same schedule (the IMU streamer's).
   void add_clock_peer(DeviceLink* peer) { clock_peers_.push_back(peer); }
   std::optional<std::uint16_t> config_crc() const { return config_crc_; }
+  /// Motions whose MOTION_DONE frame was lost and which a STATUS showed finished.
+  int events_recovered() const { return events_recovered_; }
   /// The last alarm the controller reported, if any.
   std::optional<protocols::EventPayload> alarm() const { return alarm_; }
 
@@ -104,6 +107,9 @@ class TableDriver {
   std::vector<DeviceLink*> clock_peers_;
   void query_clocks();
   std::int32_t play_dt_us_ = 0;
+  int events_recovered_ = 0;
+  std::optional<protocols::StatusPayload> last_status_;
+  std::uint64_t status_requests_ = 0;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };
 

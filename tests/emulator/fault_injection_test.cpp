@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "protocols/messages.h"
+#include "rig/serial/firmware_sim_rig.h"
 #include "rig/serial/raw_capture.h"
 #include "support/reliability_log.h"
 #include "support/watchdog.h"
@@ -37,6 +38,10 @@ namespace {
 constexpr double kRunLimitS = 90.0;  // one rig run: ~6 s paced, far more on a loaded machine
 const std::string kScenario = std::string(RIG_SOURCE_DIR) + "/scenarios/faults/short_move.yaml";
 constexpr double kMoveSteps = 16000.0;  // 0.2 m at 80 000 microsteps per metre
+/// The firmware's dead-man (1 s without a byte from the host) plus its braking from 0.1 m/s
+/// at 1 m/s^2 (0.1 s), the step segments already queued (32 x 256 us), its 0.5 ms housekeeping
+/// period and the truth file's 1 ms rows.
+constexpr double kDeadManBoundMs = 1000.0 + 100.0 + 8.2 + 0.5 + 1.0;
 
 struct TruthRow {
   double t_us = 0.0;
@@ -279,8 +284,10 @@ TEST_F(FirmwareSimFaults, FirmwareDeadManStopsTheTableWhenTheHostVanishesMidMove
   // 0.3 s into the move: the dead-man (1 s) trips in its cruise, before its own deceleration at 2 s
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(pid, SIGSTOP);  // the host is gone, its ports still open: only the firmware can stop
-  // WHEN the firmware is left alone for 3 s (its dead-man timeout is 1 s)
-  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+  // WHEN the firmware is left alone for 1.6 s of its own time (its dead-man timeout is 1 s;
+  // on a loaded machine the emulator runs slower than the wall clock)
+  const double stopped_at = rig::serial::last_truth_time_s(staging / "emulator_truth.csv");
+  const bool waited = wait_for([&] { return rig::serial::last_truth_time_s(staging / "emulator_truth.csv") >= stopped_at + 1.6; }, 40.0);
   kill(pid, SIGKILL);  // the emulator (same group, not stopped) sees its stdin close and writes its logs
   waitpid(pid, nullptr, 0);
   const fs::path log_file = staging / "emulator_faults.jsonl";
@@ -292,17 +299,19 @@ TEST_F(FirmwareSimFaults, FirmwareDeadManStopsTheTableWhenTheHostVanishesMidMove
   const json* host = r.summary("host_bytes", "table");
   ASSERT_TRUE(host);
   const double last_host_us = (*host)["last_table_us"].get<double>();
+  EXPECT_TRUE(waited) << "the emulator did not get 1.6 s further within 40 s";
   // THEN the table stopped on its own, short of the commanded move, within the dead-man
   // timeout (1 s after the last byte from the host) plus the deceleration from 0.1 m/s at the
-  // axis's 1 m/s^2 (0.1 s) plus its 0.5 ms housekeeping period
+  // axis's 1 m/s^2 (0.1 s), the segments already queued (32 x 256 us = 8.2 ms), its 0.5 ms
+  // housekeeping period and the truth's 1 ms rows: 1110 ms
   const double stop_ms = (r.last_motion_us() - last_host_us) / 1e3;
   EXPECT_LT(r.final_steps(), kMoveSteps);
   EXPECT_GT(r.final_steps(), 0);
   EXPECT_GE(stop_ms, 1000.0);
-  EXPECT_LE(stop_ms, 1000.0 + 100.0 + 5.0);
+  EXPECT_LE(stop_ms, kDeadManBoundMs);
   rig_test::record_outcome("fault", "host vanished mid-move (rig run SIGSTOPped, then kill -9)", 1,
                            fmt::format("firmware dead-man stopped the table {:.0f} ms after the host's last byte "
-                                       "(bound 1105 ms); {} of {} steps done",
+                                       "(bound 1110 ms); {} of {} steps done",
                                        stop_ms, r.final_steps(), kMoveSteps),
                            !HasFailure());
 }
@@ -326,11 +335,11 @@ TEST_F(FirmwareSimFaults, SilentLineToTheTableEndsTheRunAndTheFirmwareStopsOnIts
   const double stop_ms = (r.last_motion_us() - fault_us) / 1e3;
   EXPECT_LT(r.final_steps(), kMoveSteps);
   EXPECT_GE(stop_ms, 800.0);
-  EXPECT_LE(stop_ms, 1105.0);
+  EXPECT_LE(stop_ms, kDeadManBoundMs);
   const double total_s = r.record["timing"]["total_s"].get<double>();
   rig_test::record_outcome("fault", "line to the table silent mid-move", 1,
                            fmt::format("run ERROR after {:.1f} s ('{}'); table stopped {:.0f} ms after the silence by its "
-                                       "dead-man (bound 1105 ms); {} of {} steps",
+                                       "dead-man (bound 1110 ms); {} of {} steps",
                                        total_s, r.reason().substr(0, 90), stop_ms, r.final_steps(), kMoveSteps),
                            !HasFailure());
 }
@@ -380,10 +389,10 @@ TEST_F(FirmwareSimFaults, UnpluggedTableMidMoveIsStoppedByItsDeadMan) {
   EXPECT_FALSE(r.record["progress"]["safe_stop_sent"].get<bool>());
   EXPECT_LT(r.final_steps(), kMoveSteps);
   EXPECT_GE(stop_ms, 800.0);
-  EXPECT_LE(stop_ms, 1105.0);
+  EXPECT_LE(stop_ms, kDeadManBoundMs);
   rig_test::record_outcome("fault", "table unplugged mid-move", 1,
                            fmt::format("host: ERROR at once, ESTOP could not be sent (recorded); firmware dead-man stopped "
-                                       "the table {:.0f} ms after the unplug (bound 1105 ms)",
+                                       "the table {:.0f} ms after the unplug (bound 1110 ms)",
                                        stop_ms),
                            !HasFailure());
 }
@@ -470,17 +479,20 @@ TEST_F(FirmwareSimFaults, LimitSwitchHitStopsTheAxisAtTheSwitch) {
 
 TEST_F(FirmwareSimFaults, RawCaptureKeepsEveryFrameUpToAKillMinus9) {
   rig_test::Watchdog wd(kRunLimitS);
-  // GIVEN a run killed with SIGKILL 2.5 s after it began streaming
+  // GIVEN a run killed with SIGKILL once its capture holds 1200 IMU samples (2.4 s of streaming)
   const pid_t pid = spawn_rig({"run", kScenario, "--rig", "firmware-sim", "--results", dir_.string(), "--no-db"});
   ASSERT_GT(pid, 0);
   fs::path staging;
   const bool streaming = wait_for([&] {
     staging = staging_dir(dir_);
-    return !staging.empty() && fs::exists(staging / "raw_imu.rcap") && fs::file_size(staging / "raw_imu.rcap") > 20000;
-  }, 40.0);
+    if (staging.empty() || !fs::exists(staging / "raw_imu.rcap")) return false;
+    long long n = 0;
+    for (const auto& f : rig::serial::captured_frames(rig::serial::read_raw_capture(staging / "raw_imu.rcap")))
+      n += f.frame.type == RIG_FRAME_IMU_SAMPLE;
+    return n >= 1200;
+  }, 60.0);
   if (!streaming) kill(-pid, SIGKILL), waitpid(pid, nullptr, 0);
   ASSERT_TRUE(streaming);
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   kill(pid, SIGKILL);  // the host only: the emulator notices its stdin close and exits cleanly
   waitpid(pid, nullptr, 0);
   const fs::path log_file = staging / "emulator_faults.jsonl";
@@ -510,7 +522,7 @@ TEST_F(FirmwareSimFaults, RawCaptureKeepsEveryFrameUpToAKillMinus9) {
       ++samples;
     }
   EXPECT_EQ(gaps, 0);
-  EXPECT_GT(samples, 1000);
+  EXPECT_GE(samples, 1200);
   rig_test::record_outcome("fault", "kill -9 of rig run mid-run (raw capture)", 1,
                            fmt::format("capture read back: {} records, torn tail {} B; {} of {} IMU frames sent are in it "
                                        "({} in flight at the kill), 0 CRC errors, 0 sample gaps",
