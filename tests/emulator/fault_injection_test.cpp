@@ -450,6 +450,31 @@ TEST_F(FirmwareSimFaults, TableResetMidMoveIsNoticedAndNothingMovesAfterIt) {
                            !HasFailure());
 }
 
+// ------------------------------------------------------------------ stalled stepper
+
+TEST_F(FirmwareSimFaults, AStalledStepperIsInTheEmulatorsTruthButNotSeenByTheOpenLoopHost) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN the motor misses every pulse for 0.5 s in the middle of the move (0.1 m/s: 4000)
+  const auto r = run_with_faults(dir_, {"stall,axis=0,at=step+0.8,for=0.5"});
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  const json* steps = nullptr;
+  for (const auto& j : r.log)
+    if (j.value("event", "") == "steps") steps = &j;
+  ASSERT_TRUE(steps);
+  const long long missed = (*steps)["missed"].get<long long>();
+  // THEN the emulator's truth is short by exactly the pulses the motor missed
+  EXPECT_NEAR(static_cast<double>(missed), 4000.0, 50.0);
+  EXPECT_EQ(r.final_steps(), static_cast<long long>(kMoveSteps) - missed);
+  // AND the host, with no encoder, records the firmware's count: the whole move (this is the
+  // limitation the record carries; the emulator's truth is the only witness)
+  EXPECT_EQ(r.record["steps"][1]["executed"]["step_count"].get<double>(), kMoveSteps);
+  rig_test::record_outcome("fault", "stalled stepper mid-move (0.5 s of missed pulses)", 1,
+                           fmt::format("not detected by the host (open loop): record says {} steps, the emulator's truth {} "
+                                       "({} missed)",
+                                       kMoveSteps, r.final_steps(), missed),
+                           !HasFailure());
+}
+
 // ------------------------------------------------------------------ limit switch
 
 TEST_F(FirmwareSimFaults, LimitSwitchHitStopsTheAxisAtTheSwitch) {

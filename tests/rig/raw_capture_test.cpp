@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "protocols/frame.h"
+#include "rig/run/rig_backend.h"
 #include "rig/serial/raw_capture.h"
 #include "support/reliability_log.h"
 
