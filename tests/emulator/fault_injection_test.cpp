@@ -153,8 +153,10 @@ class FirmwareSimFaults : public ::testing::Test {
 #ifndef RIG_HAVE_FIRMWARE_ELFS
     GTEST_SKIP() << "the firmware ELFs are not built here (avr-gcc or arduino-core-avr missing)";
 #endif
-    dir_ = fs::temp_directory_path() / fmt::format("rig-faults-{}-{}", ::getpid(),
-                                                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    for (char& c : name)
+      if (c == '/') c = '_';  // a parameterised test's name ("Test/0") is one folder
+    dir_ = fs::temp_directory_path() / fmt::format("rig-faults-{}-{}", ::getpid(), name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
