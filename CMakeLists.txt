@@ -15,6 +15,16 @@ option(BUILD_BENCHMARKS "Build the Google Benchmark suites" OFF)
 option(RIG_BUILD_FIRMWARE "Build the Arduino firmwares (and their simavr tests) when avr-gcc is found" ON)
 option(RIG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(RIG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RIG_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only; docs/reliability.md)" OFF)
+if(RIG_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RIG_BUILD_FUZZERS needs clang++ (libFuzzer): cmake --preset fuzz")
+  endif()
+  # Every library a fuzzer links is instrumented for coverage and checked by ASan and UBSan; a
+  # UBSan finding aborts, so that libFuzzer keeps it as a crash.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(RigWarnings)
@@ -58,6 +68,11 @@ if(BUILD_BENCHMARKS)
   add_executable(rig_bench tests/bench/pipelines_bench.cpp)
   target_link_libraries(rig_bench PRIVATE riglib benchmark::benchmark rig_compile_options)
   target_compile_definitions(rig_bench PRIVATE RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+if(RIG_BUILD_FUZZERS)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(BUILD_TESTING)

@@ -45,7 +45,8 @@ std::string line_crc_hex(std::string_view body) {
 
 std::string encode_pdata_hex(std::span<const std::int16_t> samples) {
   static constexpr char kHex[] = "0123456789ABCDEF";
-  if (samples.size() > kPdataMaxSamples) throw std::invalid_argument("PDATA carries at most 16 samples");
+  // An empty block would write "PDATA <index>  *CRC", which the device rejects as SYNTAX.
+  if (samples.empty() || samples.size() > kPdataMaxSamples) throw std::invalid_argument("PDATA carries 1 to 16 samples");
   std::string out;
   for (std::int16_t v : samples) {
     const auto u = static_cast<std::uint16_t>(v);

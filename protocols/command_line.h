@@ -19,7 +19,8 @@ namespace protocols {
 std::string encode_line(std::uint8_t seq, std::string_view verb, std::span<const std::int32_t> args = {});
 
 /// PDATA's sample block (section 6): up to 16 int16 samples, each as 4 upper-case hex digits,
-/// low byte first. It is the one argument of the grammar that is not a decimal int.
+/// low byte first. It is the one argument of the grammar that is not a decimal int. Throws
+/// std::invalid_argument for no samples or more than 16 (the device's parser refuses both).
 std::string encode_pdata_hex(std::span<const std::int16_t> samples);
 /// The samples of a PDATA block, or nullopt when it is not 4k hex digits (k <= 16).
 std::optional<std::vector<std::int16_t>> decode_pdata_hex(std::string_view hex);

@@ -14,9 +14,10 @@ void LineWindow::reset(std::uint8_t next_seq) {
 
 std::uint8_t LineWindow::queue(std::string_view verb, std::span<const std::int32_t> args) {
   Entry e;
-  e.seq = next_seq_++;
+  e.seq = next_seq_;
   e.verb = std::string(verb);
-  e.text = encode_line(e.seq, verb, args);
+  e.text = encode_line(e.seq, verb, args);  // may throw: the seq is only taken once the line exists
+  ++next_seq_;
   pending_.push_back(std::move(e));
   ++stats_.lines;
   return pending_.back().seq;
@@ -24,9 +25,10 @@ std::uint8_t LineWindow::queue(std::string_view verb, std::span<const std::int32
 
 std::uint8_t LineWindow::queue_pdata(std::int32_t index, std::span<const std::int16_t> samples) {
   Entry e;
-  e.seq = next_seq_++;
+  e.seq = next_seq_;
   e.verb = "PDATA";
   e.text = encode_pdata_line(e.seq, index, samples);
+  ++next_seq_;
   pending_.push_back(std::move(e));
   ++stats_.lines;
   return pending_.back().seq;

@@ -47,7 +47,8 @@ class LineWindow {
   void reset(std::uint8_t next_seq);
   std::uint8_t next_seq() const { return next_seq_; }
 
-  /// Queues a line; returns its seq. Lines are written when send_ready() allows.
+  /// Queues a line; returns its seq. Lines are written when to_send() allows. A line the
+  /// encoder refuses (std::invalid_argument) takes no seq: the device's sequence stays in step.
   std::uint8_t queue(std::string_view verb, std::span<const std::int32_t> args = {});
   /// Queues an already encoded line body with this window's next seq (PDATA).
   std::uint8_t queue_pdata(std::int32_t index, std::span<const std::int16_t> samples);

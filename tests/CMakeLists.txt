@@ -1,10 +1,27 @@
 include(GoogleTest)
+# The fuzz targets' regression inputs are replayed by the suites (fuzz_regressions_test.cpp) with
+# the targets' own code, which reads its input through clang's header-only FuzzedDataProvider.
+file(GLOB RIG_CLANG_INCLUDE_DIRS /usr/lib/llvm-*/lib/clang/*/include)
+find_path(RIG_FUZZED_DATA_PROVIDER_DIR fuzzer/FuzzedDataProvider.h PATHS ${RIG_CLANG_INCLUDE_DIRS})
+if(RIG_FUZZED_DATA_PROVIDER_DIR)
+  # That folder also holds clang's own stddef.h and intrinsics headers: copy the one header only.
+  configure_file(${RIG_FUZZED_DATA_PROVIDER_DIR}/fuzzer/FuzzedDataProvider.h
+                 ${CMAKE_CURRENT_BINARY_DIR}/fuzz_include/fuzzer/FuzzedDataProvider.h COPYONLY)
+else()
+  message(WARNING "fuzzer/FuzzedDataProvider.h (Debian: clang) not found: the fuzz regression inputs are not replayed")
+endif()
 # One test executable per library; each test file sits under the folder of what it tests.
 foreach(suite hikz protocols rig)
   file(GLOB_RECURSE SUITE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*.cpp)
+  if(NOT RIG_FUZZED_DATA_PROVIDER_DIR)
+    list(FILTER SUITE_SOURCES EXCLUDE REGEX "/fuzz_regressions_test\\.cpp$")
+  endif()
   if(SUITE_SOURCES)
     add_executable(${suite}_tests ${SUITE_SOURCES})
     target_include_directories(${suite}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    if(RIG_FUZZED_DATA_PROVIDER_DIR)
+      target_include_directories(${suite}_tests SYSTEM PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/fuzz_include)
+    endif()
     target_link_libraries(${suite}_tests PRIVATE riglib GTest::gtest GTest::gtest_main rig_compile_options)
     target_compile_definitions(${suite}_tests PRIVATE
       RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RIG_SHARED_DATA_DIR="${RIG_SHARED_DATA_DIR}"

@@ -132,10 +132,32 @@ hikz::MagSample ImuCorrection::apply(const hikz::MagSample& raw) const {
   return c;
 }
 
+namespace {
+io::CsvResult<ImuCorrection> read_imu_correction(const std::filesystem::path& file, const YAML::Node& doc);
+}  // namespace
+
 io::CsvResult<ImuCorrection> load_imu_correction(const std::filesystem::path& file) {
   auto doc_or = read_document(file, true);
   if (!doc_or) return doc_or.error();
   const YAML::Node doc = doc_or.value();
+  for (const char* section : {"six_position", "imu_bias", "mag"}) {
+    const YAML::Node n = doc[section];
+    if (n && !n.IsMap())
+      return file_error(file, std::string(section) + " must be a map of keys", static_cast<std::size_t>(n.Mark().line + 1),
+                        static_cast<std::size_t>(n.Mark().column + 1));
+  }
+  // yaml-cpp throws on a value of the wrong shape deeper down (a subscript of a scalar): an
+  // error of the file, never an exception out of the loader.
+  try {
+    return read_imu_correction(file, doc);
+  } catch (const YAML::Exception& e) {
+    return file_error(file, "not a valid calibration: " + e.msg, static_cast<std::size_t>(e.mark.line + 1),
+                      static_cast<std::size_t>(e.mark.column + 1));
+  }
+}
+
+namespace {
+io::CsvResult<ImuCorrection> read_imu_correction(const std::filesystem::path& file, const YAML::Node& doc) {
   ImuCorrection c;
   const auto vec = [&](const YAML::Node& n, const char* key, std::optional<hikz::Vec3>& out) -> std::optional<io::CsvError> {
     auto v = read_vector(file, n, key);
@@ -180,5 +202,6 @@ io::CsvResult<ImuCorrection> load_imu_correction(const std::filesystem::path& fi
   }
   return c;
 }
+}  // namespace
 
 }  // namespace rig::calibration

@@ -1,6 +1,7 @@
 #include "rig/calibration/sensor_log.h"
 
 #include <array>
+#include <cmath>
 #include <initializer_list>
 #include <utility>
 #include <numbers>
@@ -144,7 +145,15 @@ io::CsvResult<SensorLog> read_sensor_log(const std::filesystem::path& path, LogC
                         : key[0] == 'f'  ? format.accel_scale_mps2
                         : key[0] == 'w'  ? format.gyro_scale_radps
                                          : format.mag_scale_T;
-    for (double& x : v.value()) x *= ref.sign * unit;
+    for (std::size_t i = 0; i < v.value().size(); ++i) {
+      double& x = v.value()[i];
+      x *= ref.sign * unit;
+      // A finite cell can overflow in its unit's conversion (1e308 g): an error, not an infinity.
+      if (!std::isfinite(x))
+        return input_error(log.source, "'" + table.rows()[i].cells[col.value()] + "' in " + table.column_name(col.value()) +
+                                           " is too large to convert to SI units",
+                           table.rows()[i].line, col.value() + 1);
+    }
     values[key] = std::move(v).value();
     if (key == "t") {
       const auto& t = values[key];

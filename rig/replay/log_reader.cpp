@@ -78,7 +78,8 @@ struct RowReader {
 };
 
 /// Walks the rows of a table: drops the first N, reads time and the vectors, applies the time
-/// rules, and hands each kept row to `keep(t, vectors, row)`.
+/// rules, and hands each kept row to `keep(t, vectors, counts)`, which returns false when the row's
+/// readings do not convert to finite SI values.
 template <typename Keep>
 std::optional<io::CsvError> walk(const io::CsvTable& table, const TimeSpec& time, const Columns& cols,
                                  const DropRows& drop, RowCounts& counts, Keep keep) {
@@ -143,9 +144,13 @@ std::optional<io::CsvError> walk(const io::CsvTable& table, const TimeSpec& time
                                   t, repeated ? "repeats" : "is before", prev_t, prev_line,
                                   repeated ? "repeated_time" : "backwards_time"));
     }
+    // A finite reading can still overflow when its unit is converted (1e308 g): refused, never
+    // handed to the estimators as an infinity.
+    if (!keep(t, vecs, counts))
+      return error_at(table.source(), row.line, 0,
+                      "a reading of this row is too large to convert to SI units (overflows to infinity)");
     prev_t = t;
     prev_line = row.line;
-    keep(t, vecs, counts);
   }
   return std::nullopt;
 }
@@ -191,15 +196,21 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
   auto keep_mag = [&](double time_s, const hikz::Vec3& raw, RowCounts& counts) {
     if (f.mag.only_changed_values && raw == last_mag_raw) {
       ++counts.dropped_unchanged;
-      return;
+      return true;
     }
+    const hikz::Vec3 m_b = C_mag * raw;
+    if (!m_b.allFinite()) return false;
     last_mag_raw = raw;
-    out.mag.push_back({time_s, hikz::Vec3(C_mag * raw)});
+    out.mag.push_back({time_s, m_b});
+    return true;
   };
   if (auto e = walk(t, f.time, cols, f.drop, out.imu_rows,
                     [&](double time_s, const std::vector<hikz::Vec3>& v, RowCounts&) {
-                      out.imu.push_back({time_s, hikz::Vec3(C_accel * v[1]), hikz::Vec3(C_gyro * v[0])});
-                      if (mag_here) keep_mag(time_s, v[2], out.mag_rows);
+                      const hikz::Vec3 f_b = C_accel * v[1], omega_b = C_gyro * v[0];
+                      if (!f_b.allFinite() || !omega_b.allFinite()) return false;
+                      if (mag_here && !keep_mag(time_s, v[2], out.mag_rows)) return false;
+                      out.imu.push_back({time_s, f_b, omega_b});
+                      return true;
                     }))
     return *e;
   if (mag_here) out.mag_rows.read = out.imu.size();  // the kept IMU rows carry the readings
@@ -219,7 +230,7 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
     if (auto e = add_vector("magnetometer", f.mag.sensor.columns, mc, mt.value())) return *e;
     if (auto e = walk(mt.value(), f.mag.time, mc, f.drop, out.mag_rows,
                       [&](double time_s, const std::vector<hikz::Vec3>& v, RowCounts& counts) {
-                        keep_mag(time_s, v[0], counts);
+                        return keep_mag(time_s, v[0], counts);
                       }))
       return *e;
   } else if (mag_file) {

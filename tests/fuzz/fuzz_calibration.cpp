@@ -1,0 +1,86 @@
+// The readers of `rig calibrate` and of a scenario's `calibration:` file on any file content,
+// picked by the first byte: the calibration file (rig/calibration/calibration_file.h) and the
+// sensor log reader (rig/calibration/sensor_log.h) with our own headers or a column mapping with
+// units and sign flips. Properties: no exception escapes; a loaded correction holds finite values
+// and a gain matrix far from singular; a sensor log has at least two samples with strictly
+// increasing times and finite SI values; an error names the file and a line that exists in it.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "rig/calibration/calibration_file.h"
+#include "rig/calibration/sensor_log.h"
+#include "tests/fuzz/fuzz_check.h"
+#include "tests/fuzz/fuzz_temp_file.h"
+
+namespace {
+
+std::filesystem::path g_file;
+rig::calibration::LogFormat g_mapped;
+
+std::size_t text_lines(std::string_view s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')) + 1; }
+
+void check_error(const rig::io::CsvError& e, std::string_view text) {
+  RIG_FUZZ_CHECK(!e.message.empty());
+  RIG_FUZZ_CHECK(e.source == g_file.string());
+  RIG_FUZZ_CHECK(e.line <= text_lines(text) + 1);
+}
+
+}  // namespace
+
+RIG_FUZZ_INIT(calibration) {
+  g_file = rig_fuzz::temp_path("calibration");
+  const auto columns = rig::calibration::parse_column_mapping("t=1,fx=-2,fy=3,fz=4,wx=5,wy=-6,wz=7,mx=2,my=3,mz=-4");
+  RIG_FUZZ_CHECK(columns.ok());
+  g_mapped.columns = columns.value();
+  g_mapped.time_scale_s = rig::calibration::time_unit_scale("ms").value();
+  g_mapped.accel_scale_mps2 = rig::calibration::accel_unit_scale("g").value();
+  g_mapped.gyro_scale_radps = rig::calibration::gyro_unit_scale("deg/s").value();
+  g_mapped.mag_scale_T = rig::calibration::mag_unit_scale("uT").value();
+  g_mapped.delimiter = ';';
+  return 0;
+}
+
+RIG_FUZZ_TARGET(calibration) {
+  if (size == 0) return 0;
+  const std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
+  rig_fuzz::write_file(g_file, text);
+  const int mode = data[0] % 5;
+  if (mode == 0) {
+    const auto c = rig::calibration::load_imu_correction(g_file);
+    if (!c) {
+      check_error(c.error(), text);
+      return 0;
+    }
+    const auto& v = c.value();
+    if (v.gyro_bias_radps) RIG_FUZZ_CHECK(v.gyro_bias_radps->allFinite());
+    if (v.accel_bias_mps2) RIG_FUZZ_CHECK(v.accel_bias_mps2->allFinite());
+    if (v.accel_gain) RIG_FUZZ_CHECK(v.accel_gain->allFinite() && std::abs(v.accel_gain->determinant()) >= 0.5);
+    if (v.mag) RIG_FUZZ_CHECK(v.mag->offset_T.allFinite() && v.mag->soft_iron.allFinite());
+    return 0;
+  }
+  const auto content = mode % 2 == 1 ? rig::calibration::LogContent::kImu : rig::calibration::LogContent::kMag;
+  const auto log = rig::calibration::read_sensor_log(g_file, content, mode >= 3 ? g_mapped : rig::calibration::LogFormat{});
+  if (!log) {
+    check_error(log.error(), text);
+    return 0;
+  }
+  const auto& l = log.value();
+  if (content == rig::calibration::LogContent::kImu) {
+    RIG_FUZZ_CHECK(l.imu.size() >= 2 && l.mag.empty());
+    for (std::size_t i = 0; i < l.imu.size(); ++i) {
+      RIG_FUZZ_CHECK(std::isfinite(l.imu[i].t_s) && l.imu[i].specific_force_b.allFinite() && l.imu[i].omega_b.allFinite());
+      if (i > 0) RIG_FUZZ_CHECK(l.imu[i].t_s > l.imu[i - 1].t_s);
+    }
+  } else {
+    RIG_FUZZ_CHECK(l.mag.size() >= 2 && l.imu.empty());
+    for (std::size_t i = 0; i < l.mag.size(); ++i) {
+      RIG_FUZZ_CHECK(std::isfinite(l.mag[i].t_s) && l.mag[i].m_b.allFinite());
+      if (i > 0) RIG_FUZZ_CHECK(l.mag[i].t_s > l.mag[i - 1].t_s);
+    }
+  }
+  return 0;
+}
