@@ -150,7 +150,7 @@ io::CsvResult<SensorLog> read_sensor_log(const std::filesystem::path& path, LogC
       x *= ref.sign * unit;
       // A finite cell can overflow in its unit's conversion (1e308 g): an error, not an infinity.
       if (!std::isfinite(x))
-        return input_error(log.source, "'" + table.rows()[i].cells[col.value()] + "' in " + table.column_name(col.value()) +
+        return input_error(log.source, io::quote_cell(table.rows()[i].cells[col.value()]) + " in " + table.column_name(col.value()) +
                                            " is too large to convert to SI units",
                            table.rows()[i].line, col.value() + 1);
     }

@@ -65,6 +65,12 @@ std::string CsvError::to_string() const {
   return os.str();
 }
 
+std::string quote_cell(std::string_view cell) {
+  constexpr std::size_t kShown = 32;
+  if (cell.size() <= kShown) return "'" + std::string(cell) + "'";
+  return "'" + std::string(cell.substr(0, kShown)) + "...' (" + std::to_string(cell.size()) + " characters)";
+}
+
 std::optional<double> parse_number(std::string_view cell) {
   if (cell.empty()) return std::nullopt;
   // from_chars rejects a leading '+', which spreadsheets do write.
@@ -126,10 +132,10 @@ CsvResult<std::vector<double>> CsvTable::numeric_column(std::size_t col,
     const std::optional<double> v = parse_number(cell);
     if (!v)
       return error_at(source_, r.line, col + 1,
-                      "'" + cell + "' in " + column_name(col) + " is not a number");
+                      quote_cell(cell) + " in " + column_name(col) + " is not a number");
     if (non_finite == NonFinite::kReject && !std::isfinite(*v))
       return error_at(source_, r.line, col + 1,
-                      "'" + cell + "' in " + column_name(col) + " is not a finite number");
+                      quote_cell(cell) + " in " + column_name(col) + " is not a finite number");
     values.push_back(*v);
   }
   return values;

@@ -100,6 +100,10 @@ CsvResult<CsvTable> parse_csv(std::string_view text, std::string source,
 /// Reads and parses a file. An unreadable file is ErrorKind::kSystemFailure.
 CsvResult<CsvTable> read_csv(const std::filesystem::path& file, const CsvOptions& options = {});
 
+/// A cell quoted for an error message: 'text', or its first 32 characters and its length when it
+/// is longer (a hostile 1 MB cell must not become a 1 MB message).
+std::string quote_cell(std::string_view cell);
+
 /// Parses one trimmed cell as a double (whole cell, C locale). std::nullopt if it is not one.
 std::optional<double> parse_number(std::string_view cell);
 

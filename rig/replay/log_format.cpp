@@ -333,6 +333,11 @@ FormatResult load_log_format_file(const fs::path& file) {
     std::error_code ec;
     if (!fs::is_regular_file(file, ec))
       return fail(name, ErrorKind::kSystemFailure, fs::exists(file, ec) ? "not a regular file" : "no such file");
+    const auto size = fs::file_size(file, ec);
+    if (!ec && size > kMaxFormatBytes)
+      return fail(name, ErrorKind::kNotSupported,
+                  "the file is " + std::to_string(size) + " bytes, more than the limit of " +
+                      std::to_string(kMaxFormatBytes) + " bytes for a log format");
     std::ifstream in(file, std::ios::binary);
     if (!in) return fail(name, ErrorKind::kSystemFailure, "cannot open the file for reading");
     std::string text(kMaxFormatBytes + 1, '\0');

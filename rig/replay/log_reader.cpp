@@ -72,7 +72,7 @@ struct RowReader {
     const auto v = io::parse_number(row.cells[col]);
     if (!v)
       return error_at(table.source(), row.line, col + 1,
-                      "'" + row.cells[col] + "' in " + table.column_name(col) + " is not a number");
+                      io::quote_cell(row.cells[col]) + " in " + table.column_name(col) + " is not a number");
     return *v;
   }
 };
@@ -125,7 +125,7 @@ std::optional<io::CsvError> walk(const io::CsvTable& table, const TimeSpec& time
         continue;
       }
       return error_at(table.source(), row.line, bad_col + 1,
-                      "'" + row.cells[bad_col] + "' in " + table.column_name(bad_col) +
+                      io::quote_cell(row.cells[bad_col]) + " in " + table.column_name(bad_col) +
                           " is not a finite number (set drop_rows.non_finite: true to drop such rows)");
     }
     if (!std::isnan(prev_t) && t <= prev_t) {

@@ -57,9 +57,23 @@ std::string csv_quote(const std::string& s) {
   return out + "\"";
 }
 
+/// Text for report.md: '<', '>' and '&' as entities, so that markup from a record (a scenario
+/// name, a device's error text) is shown as text by Markdown viewers, which pass HTML through.
+std::string md_text(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+/// A Markdown table cell: md_text with '|' escaped.
 std::string md_escape(const std::string& s) {
   std::string out;
-  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  for (char c : md_text(s)) out += c == '|' ? std::string("\\|") : std::string(1, c);
   return out;
 }
 
@@ -90,13 +104,13 @@ class Document {
   void heading(int level, const std::string& id, const std::string& title) {
     html_ << "<h" << level << " id=\"" << xml_escape(id) << "\">" << xml_escape(title) << "</h"
           << level << ">\n";
-    md_ << std::string(static_cast<std::size_t>(level), '#') << ' ' << title << "\n\n";
+    md_ << std::string(static_cast<std::size_t>(level), '#') << ' ' << md_text(title) << "\n\n";
     if (level <= 3) toc_.push_back({level, id, title});
   }
 
   void paragraph(const std::string& text) {
     html_ << "<p>" << xml_escape(text) << "</p>\n";
-    md_ << text << "\n\n";
+    md_ << md_text(text) << "\n\n";
   }
 
   void list(const std::vector<std::string>& items, const std::string& cls = "") {
@@ -104,7 +118,7 @@ class Document {
     html_ << "<ul" << (cls.empty() ? "" : " class=\"" + cls + "\"") << ">\n";
     for (const auto& i : items) {
       html_ << "<li>" << xml_escape(i) << "</li>\n";
-      md_ << "- " << i << "\n";
+      md_ << "- " << md_text(i) << "\n";
     }
     html_ << "</ul>\n";
     md_ << "\n";
@@ -122,7 +136,7 @@ class Document {
           << xml_escape(csv_name) << "\">CSV</a></figcaption>\n<table>\n<thead><tr>";
     for (const auto& c : t.columns) html_ << "<th>" << xml_escape(c) << "</th>";
     html_ << "</tr></thead>\n<tbody>\n";
-    md_ << "**" << t.title << "** " << t.caption << "\n\n|";
+    md_ << "**" << md_text(t.title) << "** " << md_text(t.caption) << "\n\n|";
     for (const auto& c : t.columns) md_ << ' ' << md_escape(c) << " |";
     md_ << "\n|";
     for (std::size_t i = 0; i < t.columns.size(); ++i) md_ << (i < 2 ? "---|" : "---:|");
@@ -170,7 +184,7 @@ class Document {
           << f.svg << "<figcaption>" << xml_escape(f.caption) << " <a href=\""
           << xml_escape(svg_name) << "\">SVG</a> <a href=\"" << xml_escape(csv_name)
           << "\">CSV</a></figcaption></figure>\n";
-    md_ << "![" << f.title << "](" << svg_name << ")\n\n" << f.caption << " Data: [" << csv_name
+    md_ << "![" << md_text(f.title) << "](" << svg_name << ")\n\n" << md_text(f.caption) << " Data: [" << csv_name
         << "](" << csv_name << ").\n\n";
     run::write_file_atomically(out_ / svg_name, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + f.svg);
     run::write_file_atomically(out_ / csv_name, f.csv);
@@ -179,7 +193,7 @@ class Document {
 
   void warning(const std::string& text) {
     html_ << "<p class=\"warning\">" << xml_escape(text) << "</p>\n";
-    md_ << "> **warning:** " << text << "\n\n";
+    md_ << "> **warning:** " << md_text(text) << "\n\n";
   }
 
   ReportSummary finish() {

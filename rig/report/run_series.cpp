@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "rig/io/csv_table.h"
+#include "rig/run/run_writer.h"
 
 namespace rig::report {
 
@@ -38,15 +39,23 @@ SeriesFile read_series(const fs::path& path) {
 
 RunSeries load_run_series(const RunEntry& run, const std::vector<std::string>& algorithms) {
   const auto files = run.record.value("files", nlohmann::json::object());
+  // record.json names its series files; a name that leaves the run folder ("../x", "/etc/x") is
+  // refused, so that a crafted results folder cannot pull other files into a report.
+  const auto in_run = [&](const std::string& name) {
+    if (!run::is_safe_path_component(name))
+      throw ResultsError((run.dir / "record.json").string() + ": file '" + name +
+                         "' is not a file name inside the run folder");
+    return run.dir / name;
+  };
   RunSeries s;
-  s.truth = read_series(run.dir / files.value("truth", std::string("truth.csv")));
-  s.imu = read_series(run.dir / files.value("imu", std::string("imu.csv")));
+  s.truth = read_series(in_run(files.value("truth", std::string("truth.csv"))));
+  s.imu = read_series(in_run(files.value("imu", std::string("imu.csv"))));
   for (const auto& [alg, name] : object_member(files, "estimates").items()) {
     if (!algorithms.empty() &&
         std::find(algorithms.begin(), algorithms.end(), alg) == algorithms.end())
       continue;
     if (!name.is_string()) continue;
-    s.estimates[alg] = read_series(run.dir / name.get<std::string>());
+    s.estimates[alg] = read_series(in_run(name.get<std::string>()));
   }
   return s;
 }

@@ -2,6 +2,7 @@
 
 #include "rig/calibration/calibration_file.h"
 
+#include "rig/run/run_writer.h"
 #include "rig/scoring/scorer.h"
 #include "rig/scenario/yaml_reader.h"
 
@@ -155,7 +156,13 @@ class ScenarioReader {
       r_.error(top.mark_of("schema_version"), "schema_version " + std::to_string(s.schema_version) +
                                                   " is not supported (allowed: 1)");
     }
-    top.text("name", s.name);
+    if (top.text("name", s.name) && !run::is_safe_path_component(s.name)) {
+      // The name becomes part of the run's folder (results/<time>-<name>-r<k>-s<seed>): a name
+      // that could leave the results folder ("../x", "/tmp/x") is refused before anything runs.
+      r_.error(top.mark_of("name"), "name '" + s.name +
+                                        "' cannot name a results folder (allowed: letters, digits, '_', '-', '.', "
+                                        "at most 128 characters, not '.' or '..')");
+    }
     top.text("description", s.description, false, false);
     read_site(top.child("site", Node::Kind::kMap), s.site);
     const Node* tables = top.child("tables", Node::Kind::kMap, true);

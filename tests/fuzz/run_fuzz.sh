@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One fuzz run of a libFuzzer target, as ctest runs it (tests/fuzz/CMakeLists.txt):
 #   run_fuzz.sh FUZZER SEED_CORPUS WORK_DIR SECONDS [extra libFuzzer flags...]
-# Fuzzes from the seed corpus and the regression inputs (tests/fuzz/regressions/<target>/) into a
+# Fuzzes (with tests/fuzz/<target>.dict when there is one) from the seed corpus and the regression inputs (tests/fuzz/regressions/<target>/) into a
 # working corpus in WORK_DIR (the seeds in the source tree are never written), for SECONDS. Fails
 # when libFuzzer finds a crash, a property violation, a leak, a hang (-timeout) or a blow-up of
 # memory (-rss_limit_mb); the input is then WORK_DIR/crash-* (or timeout-*, oom-*). Prints the
@@ -16,10 +16,13 @@ regressions=$(dirname "$0")/regressions/$target
 mkdir -p "$work/corpus"
 dirs=("$work/corpus" "$seeds")
 [ -d "$regressions" ] && dirs+=("$regressions")
+dict=$(dirname "$0")/$target.dict
+dict_flag=()
+[ -f "$dict" ] && dict_flag=(-dict="$dict")
 log="$work/last-run.log"
 # -timeout: a single input may take at most 5 s (a hang); -rss_limit_mb: memory per process.
 "$fuzzer" -max_total_time="$seconds" -timeout=5 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
-  -artifact_prefix="$work/" "$@" "${dirs[@]}" >"$log" 2>&1
+  -artifact_prefix="$work/" "${dict_flag[@]}" "$@" "${dirs[@]}" >"$log" 2>&1
 rc=$?
 execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
 rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Regenerates docs/reliability.md's table from the test runs themselves.
 #
-#   tests/tools/reliability_table.sh [BUILD_DIR]     (default build/release)
+#   tests/tools/reliability_table.sh [BUILD_DIR] [FUZZ_BUILD_DIR]
+#       (default build/release; the fuzz runs' rows come from FUZZ_BUILD_DIR, default build/fuzz,
+#        when it holds the fuzz targets: `cmake --preset fuzz && cmake --build --preset fuzz`)
 #
 # Runs every test executable of BUILD_DIR with RIG_RELIABILITY_LOG set; each reliability test
 # appends the outcome it observed (tests/support/reliability_log.h). The rows are then merged
@@ -10,6 +12,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:-build/release}
+fuzz_build=${2:-build/fuzz}
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 export RIG_RELIABILITY_LOG=$log
@@ -17,6 +20,9 @@ for t in "$build"/tests/*_tests; do
   [ -x "$t" ] || continue
   "$t" --gtest_brief=1 >/dev/null 2>&1 || echo "warning: $t had failures (rows marked FAIL below)" >&2
 done
+if [ -f "$fuzz_build/tests/fuzz/CTestTestfile.cmake" ]; then
+  ctest --test-dir "$fuzz_build" -L fuzz -j2 >/dev/null 2>&1 || echo "warning: a fuzz run failed (rows marked FAIL below)" >&2
+fi
 doc=docs/reliability.md
 table=$(mktemp)
 {
