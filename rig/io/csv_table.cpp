@@ -67,8 +67,11 @@ std::string CsvError::to_string() const {
 
 std::string quote_cell(std::string_view cell) {
   constexpr std::size_t kShown = 32;
-  if (cell.size() <= kShown) return "'" + std::string(cell) + "'";
-  return "'" + std::string(cell.substr(0, kShown)) + "...' (" + std::to_string(cell.size()) + " characters)";
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict, PR 105329) on "'" + std::string.
+  std::string out(1, '\'');
+  out.append(cell.substr(0, kShown));
+  if (cell.size() <= kShown) return out.append(1, '\'');
+  return out.append("...' (").append(std::to_string(cell.size())).append(" characters)");
 }
 
 std::optional<double> parse_number(std::string_view cell) {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "protocols/command_line.h"
@@ -20,7 +21,8 @@ using namespace protocols;  // NOLINT(google-build-using-namespace)
 TEST(RefusedLines, AnEmptyPdataBlockIsRefusedAsTheDeviceWouldRefuseIt) {
   // The device's parser refuses a PDATA line without samples (two spaces before the CRC)...
   const std::vector<std::int16_t> none;
-  EXPECT_EQ(parse_line("5 PDATA 0  *0000\n").status, LineStatus::kSyntax);
+  const std::string body = "5 PDATA 0  ";
+  EXPECT_EQ(parse_line(body + "*" + line_crc_hex(body) + "\n").status, LineStatus::kSyntax);
   // ...so the host's encoder does not write one.
   EXPECT_THROW(encode_pdata_hex(none), std::invalid_argument);
   EXPECT_THROW(encode_pdata_line(5, 0, none), std::invalid_argument);

@@ -112,7 +112,7 @@ TEST(HostileScenario, DeepNestingIsRefusedWithItsPlace) {
   TempDir dir("rig-hostile-deep");
   const std::string deep = "x: " + std::string(100000, '[') + std::string(100000, ']') + "\n";
   const auto r = run_scenario(dir, "deep.yaml", deep + scenario());
-  expect_refused("nesting 100000 levels deep", r, (dir.path() / "deep.yaml").string() + ":1:", "nests deeper than 16 levels");
+  expect_refused("nesting 100000 levels deep", r, (dir.path() / "deep.yaml").string() + ":1:19", "nests deeper than 16 levels");
 }
 
 TEST(HostileScenario, HugeNanAndInfiniteNumbersAreRefusedAtTheirValue) {
