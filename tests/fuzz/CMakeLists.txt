@@ -3,7 +3,7 @@
 # readers, the rig sources below built into one library, so that the fuzz build does not compile
 # the whole controller.
 set(RIG_FUZZ_PARSER_SOURCES
-  scenario/scenario_loader.cpp scenario/yaml_reader.cpp
+  scenario/scenario_loader.cpp scenario/yaml_reader.cpp scenario/fault_spec.cpp
   replay/log_format.cpp replay/log_reader.cpp
   io/csv_table.cpp
   calibration/calibration_file.cpp calibration/sensor_log.cpp
