@@ -7,21 +7,13 @@
 #include <limits>
 #include <stdexcept>
 
+#include "rig/report/svg_plot.h"
+
 namespace rig::calibration {
 namespace {
 /// IEEE 952 annex C: the bias-instability floor is B sqrt(2 ln 2 / pi) (hikz/allan_variance.h).
 const double kFloor = std::sqrt(2.0 * std::log(2.0) / 3.14159265358979323846);
 
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
 }  // namespace
 
 AllanAnalysis analyse_allan(std::span<const hikz::ImuSample> x, double rate_hz, const hikz::AllanFitSettings& s) {
@@ -63,7 +55,7 @@ std::string allan_svg(const AllanAnalysis& a, const std::string& title) {
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
       "font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
       "<text x=\"{2}\" y=\"24\" font-size=\"15\">{3}</text>\n",
-      W, H, left, escape(title));
+      W, H, left, report::xml_escape(title));
   const char* colours[3] = {"#d62728", "#2ca02c", "#1f77b4"};
   for (int p = 0; p < 2; ++p) {
     const double y0 = top + p * (panel_h + gap);
@@ -136,7 +128,7 @@ std::string allan_svg(const AllanAnalysis& a, const std::string& title) {
       if (ch.fit.bias_instability) legend += fmt::format("  B {:.3g}", *ch.fit.bias_instability);
       if (ch.fit.rate_random_walk_ieee) legend += fmt::format("  K {:.3g}", *ch.fit.rate_random_walk_ieee);
       svg += fmt::format("<text x=\"{}\" y=\"{}\" fill=\"{}\">{}</text>\n", left + plot_w - 330, y0 + 18 + 16 * k,
-                         colours[k], escape(legend));
+                         colours[k], report::xml_escape(legend));
     }
   }
   svg += fmt::format("<text x=\"{}\" y=\"{}\" fill=\"#555\">dashed: fitted white noise (slope -1/2), rate random "

@@ -12,6 +12,7 @@
 #include "hikz/rotation.h"
 #include "protocols/command_line.h"
 #include "rig/io/ground_motion.h"
+#include "rig/run/playback_command.h"
 #include "rig/serial/port_list.h"
 #include "rig/serial/raw_capture.h"
 #include "rig/serial/table_driver.h"
@@ -296,19 +297,8 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
               ex.reports = table->wait_done({c}, a.cycles / a.frequency_hz);
             } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
               rec.kind = "playback";
-              io::GroundMotionCsvOptions csv;
-              csv.accel_column = a.column;
-              csv.unit = a.unit == "g" ? io::AccelUnit::kG : io::AccelUnit::kMetresPerSecond2;
-              auto record = io::read_ground_motion(a.file, csv);
-              if (!record) throw RigError(record.error().to_string());
-              io::TableCommandSettings cs;
-              cs.stroke_m = a.scale_to_stroke_m;
-              cs.highpass_hz = a.highpass_hz;
-              cs.duration_s = a.duration_s;
-              auto command = io::to_table_command(record.value(), cs);
-              if (!command) throw RigError(command.error().to_string());
-              rec.commanded["stroke_m"] = command.value().peak_to_peak_m;
-              const auto& cmd = command.value();
+              const io::TableCommand cmd = rig::run::playback_command(a);
+              rec.commanded["stroke_m"] = cmd.peak_to_peak_m;
               const auto& ax = *cfg.shaker;
               std::vector<std::int16_t> pos;
               for (double x : cmd.x_m) {

@@ -5,6 +5,7 @@
 
 #include "hikz/rotation.h"
 #include "rig/io/ground_motion.h"
+#include "rig/run/playback_command.h"
 #include "rig/sim/simulated_imu.h"
 #include "rig/tables/shaking_table.h"
 
@@ -103,23 +104,13 @@ Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<St
           } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
             rec.kind = "playback";
             if (!sc.tables.shaker.present) throw RigError("playback needs the shaking table (step '" + step.label + "')");
-            io::GroundMotionCsvOptions csv;
-            csv.accel_column = a.column;
-            csv.unit = a.unit == "g" ? io::AccelUnit::kG : io::AccelUnit::kMetresPerSecond2;
-            auto record = io::read_ground_motion(a.file, csv);
-            if (!record) throw RigError(record.error().to_string());
-            io::TableCommandSettings cs;
-            cs.stroke_m = a.scale_to_stroke_m;
-            cs.highpass_hz = a.highpass_hz;
-            cs.duration_s = a.duration_s;
-            auto command = io::to_table_command(record.value(), cs);
-            if (!command) throw RigError(command.error().to_string());
-            rec.commanded["stroke_m"] = command.value().peak_to_peak_m;
+            const io::TableCommand command = rig::run::playback_command(a);
+            rec.commanded["stroke_m"] = command.peak_to_peak_m;
             ring_s = following_rest_s(i);
-            const tables::ShakeResult r = shaker_with_ring_down(ring_s).run(command.value());
+            const tables::ShakeResult r = shaker_with_ring_down(ring_s).run(command);
             record_shake(rec, r);
             t.sampled(r.imu, step.label);
-            if (ring_s > 0.0) rec.end_s = rec.start_s + command.value().duration_s();
+            if (ring_s > 0.0) rec.end_s = rec.start_s + command.duration_s();
           }
         },
         step.action);
