@@ -70,13 +70,13 @@ struct Record {
 // sampling) cannot represent.
 double sample_rate_from_time(const io::CsvTable& table, std::size_t col,
                              const std::vector<double>& t) {
-  const auto line_of = [&](std::size_t i) { return table.rows()[i].line; };
+  const auto line_of = [&](std::size_t i) { return table.line(i); };
   for (std::size_t i = 1; i < t.size(); ++i)
     if (!(t[i] > t[i - 1]))
       throw InputError{io::CsvError{
           io::ErrorKind::kInvalidInput, table.source(), line_of(i), col + 1,
-          "time " + table.rows()[i].cells[col] + " does not increase (previous " +
-              table.rows()[i - 1].cells[col] + " on line " + std::to_string(line_of(i - 1)) + ")"}
+          "time " + std::string(table.cell(i, col)) + " does not increase (previous " +
+              std::string(table.cell(i - 1, col)) + " on line " + std::to_string(line_of(i - 1)) + ")"}
                            .to_string()};
   const double dt = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
   for (std::size_t i = 1; i < t.size(); ++i) {
@@ -96,8 +96,8 @@ Record load(const ShmCommandOptions& o) {
       io::read_csv(o.input, {parse_delimiter(o.delimiter), io::HeaderMode::kAuto});
   if (!table_or) throw InputError{table_or.error().to_string()};
   const io::CsvTable& table = table_or.value();
-  if (table.rows().size() < hikz::kShmMinimumSamples)
-    throw InputError{table.source() + ": only " + std::to_string(table.rows().size()) +
+  if (table.row_count() < hikz::kShmMinimumSamples)
+    throw InputError{table.source() + ": only " + std::to_string(table.row_count()) +
                      " data row(s); at least " + std::to_string(hikz::kShmMinimumSamples) +
                      " are needed"};
   const auto resolve = [&](const std::string& spec) {
@@ -106,7 +106,7 @@ Record load(const ShmCommandOptions& o) {
     return c.value();
   };
   std::size_t width = table.header().size();
-  for (const auto& r : table.rows()) width = std::max(width, r.cells.size());
+  for (std::size_t r = 0; r < table.row_count(); ++r) width = std::max(width, table.width(r));
 
   std::optional<std::size_t> time_col;
   if (o.time_column.empty()) {

@@ -150,9 +150,9 @@ io::CsvResult<SensorLog> read_sensor_log(const std::filesystem::path& path, LogC
       x *= ref.sign * unit;
       // A finite cell can overflow in its unit's conversion (1e308 g): an error, not an infinity.
       if (!std::isfinite(x))
-        return input_error(log.source, io::quote_cell(table.rows()[i].cells[col.value()]) + " in " + table.column_name(col.value()) +
+        return input_error(log.source, io::quote_cell(table.cell(i, col.value())) + " in " + table.column_name(col.value()) +
                                            " is too large to convert to SI units",
-                           table.rows()[i].line, col.value() + 1);
+                           table.line(i), col.value() + 1);
     }
     values[key] = std::move(v).value();
     if (key == "t") {
@@ -160,10 +160,10 @@ io::CsvResult<SensorLog> read_sensor_log(const std::filesystem::path& path, LogC
       for (std::size_t i = 1; i < t.size(); ++i)
         if (!(t[i] > t[i - 1]))
           return input_error(log.source,
-                             "time " + table.rows()[i].cells[col.value()] + " does not increase (previous " +
-                                 table.rows()[i - 1].cells[col.value()] + " on line " +
-                                 std::to_string(table.rows()[i - 1].line) + ")",
-                             table.rows()[i].line, col.value() + 1);
+                             "time " + std::string(table.cell(i, col.value())) + " does not increase (previous " +
+                                 std::string(table.cell(i - 1, col.value())) + " on line " +
+                                 std::to_string(table.line(i - 1)) + ")",
+                             table.line(i), col.value() + 1);
     }
   }
   const std::vector<double>& t = values["t"];

@@ -4,8 +4,12 @@
 // No quoting: cells are split at the delimiter and trimmed of blanks. Blank lines and lines whose
 // first non-blank character is '#' are skipped, '\r' line endings and a UTF-8 byte-order mark are
 // accepted. Every row keeps the line it came from, so every error names file, line and column.
+// Two ways in: CsvReader streams a file a row at a time (long logs), CsvTable holds a table whose
+// columns are wanted whole (it is built by the same reader).
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -61,20 +65,80 @@ struct CsvOptions {
   /// Cell separator. ' ' means "any run of spaces and tabs" (whitespace-aligned tables).
   char delimiter = ',';
   HeaderMode header = HeaderMode::kAuto;
+  /// Lines dropped before the table (a preamble in a format of its own); line numbers in errors
+  /// stay those of the file.
+  std::size_t skip_lines = 0;
 };
 
-class CsvTable {
+/// One data row as the streaming reader hands it out: views into the reader's line buffer,
+/// valid until the next call to CsvReader::next().
+struct CsvRowView {
+  std::size_t line = 0;  ///< 1-based line in the source
+  std::vector<std::string_view> cells;
+};
+
+/// Reads a table a row at a time, holding one line in memory however long the file is: the reader
+/// for logs that can be hours long (`rig replay`). The header (if any) is read on opening.
+class CsvReader {
  public:
-  struct Row {
-    std::size_t line = 0;  ///< 1-based line in the source
-    std::vector<std::string> cells;
-  };
+  /// Opens a file and reads up to its first data row. An unreadable file is kSystemFailure.
+  static CsvResult<CsvReader> open(const std::filesystem::path& file, const CsvOptions& options = {});
+  /// Reads text already in memory (which must outlive the reader); source names it in errors.
+  static CsvReader over_text(std::string_view text, std::string source, const CsvOptions& options = {});
+
+  CsvReader(CsvReader&&) noexcept;
+  CsvReader& operator=(CsvReader&&) noexcept;
+  ~CsvReader();
 
   const std::string& source() const { return source_; }
   const std::vector<std::string>& header() const { return header_; }
   bool has_header() const { return !header_.empty(); }
   std::size_t header_line() const { return header_line_; }
-  const std::vector<Row>& rows() const { return rows_; }
+  /// As CsvTable::find_column; an index is checked against the header and the first data row.
+  CsvResult<std::size_t> find_column(std::string_view name_or_index) const;
+  std::string column_name(std::size_t col) const;
+
+  /// The next data row into `row` (its buffers are reused: no allocation once they have grown).
+  /// False at the end of the input or on a read error (then error() says which).
+  bool next(CsvRowView& row);
+  /// A read error that ended next(), if any.
+  const std::optional<CsvError>& error() const { return error_; }
+
+ private:
+  struct Input;
+  CsvReader() = default;
+  void start(const CsvOptions& options);
+  /// The next line that is neither blank, a comment nor skipped; false at the end.
+  bool next_line(std::string_view& line);
+
+  std::unique_ptr<Input> in_;
+  std::string source_;
+  char delimiter_ = ',';
+  std::vector<std::string> header_;
+  std::size_t header_line_ = 0;
+  std::size_t first_row_width_ = 0;
+  bool pending_ = false;  ///< the first data line is in the line buffer, not yet handed out
+  std::size_t pending_line_ = 0;
+  std::string_view pending_text_;
+  std::optional<CsvError> error_;
+};
+
+/// A whole table in memory, compactly: the cells' text in one buffer and an offset per cell
+/// (about the file's size plus 4 bytes per cell), for files that are read as columns.
+class CsvTable {
+ public:
+  const std::string& source() const { return source_; }
+  const std::vector<std::string>& header() const { return header_; }
+  bool has_header() const { return !header_.empty(); }
+  std::size_t header_line() const { return header_line_; }
+
+  std::size_t row_count() const { return row_line_.size(); }
+  /// 1-based source line of 0-based data row r.
+  std::size_t line(std::size_t r) const { return row_line_[r]; }
+  /// Number of cells in row r.
+  std::size_t width(std::size_t r) const { return row_first_cell(r + 1) - row_first_cell(r); }
+  /// Cell c of row r (trimmed); empty when the row is shorter.
+  std::string_view cell(std::size_t r, std::size_t c) const;
 
   /// Resolves a column given by header name (exact match first, then case-insensitive) or by
   /// 1-based index ("2" = the second column). The error names the source and what was asked.
@@ -87,11 +151,18 @@ class CsvTable {
   std::string column_name(std::size_t col) const;
 
  private:
-  friend CsvResult<CsvTable> parse_csv(std::string_view, std::string, const CsvOptions&);
+  friend CsvResult<CsvTable> read_all(CsvReader reader);
+  std::size_t row_first_cell(std::size_t r) const {
+    return r < row_first_.size() ? row_first_[r] : cell_end_.size();
+  }
   std::string source_;
   std::vector<std::string> header_;
   std::size_t header_line_ = 0;
-  std::vector<Row> rows_;
+  std::size_t widest_ = 0;
+  std::string text_;                      ///< every cell's text, one after the other
+  std::vector<std::uint32_t> cell_end_;   ///< end of each cell in text_ (its start: the previous end)
+  std::vector<std::uint32_t> row_first_;  ///< index of each row's first cell
+  std::vector<std::uint32_t> row_line_;
 };
 
 /// Parses text already in memory; source names it in errors.

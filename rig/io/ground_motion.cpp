@@ -125,7 +125,7 @@ CsvResult<GroundMotion> read_ground_motion_csv(const std::filesystem::path& file
   auto table = read_csv(file);
   if (!table) return table.error();
   const CsvTable& t = table.value();
-  const std::size_t ncols = t.rows().empty() ? t.header().size() : t.rows().front().cells.size();
+  const std::size_t ncols = t.row_count() == 0 ? t.header().size() : t.width(0);
   const std::string_view default_accel = ncols >= 2 ? "2" : "1";
   auto accel_col = t.find_column(options.accel_column.empty() ? default_accel
                                                               : std::string_view(options.accel_column));
@@ -150,10 +150,10 @@ CsvResult<GroundMotion> read_ground_motion_csv(const std::filesystem::path& file
     const std::vector<double>& ts = time.value();
     const double first = ts[1] - ts[0];
     if (!(first > 0.0))
-      return invalid(t.source(), t.rows()[1].line, time_col.value() + 1, "time does not increase");
+      return invalid(t.source(), t.line(1), time_col.value() + 1, "time does not increase");
     for (std::size_t i = 1; i < ts.size(); ++i) {
       if (std::abs(ts[i] - ts[i - 1] - first) > options.dt_tolerance * first)
-        return invalid(t.source(), t.rows()[i].line, time_col.value() + 1,
+        return invalid(t.source(), t.line(i), time_col.value() + 1,
                        "uneven time step " + std::to_string(ts[i] - ts[i - 1]) + " s (the first is " +
                            std::to_string(first) + " s); resample the record first");
     }

@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 namespace rig::replay {
 
@@ -17,40 +15,32 @@ io::CsvError error_at(const std::string& source, std::size_t line, std::size_t c
   return io::CsvError{io::ErrorKind::kInvalidInput, source, line, column, std::move(message)};
 }
 
-/// Reads a file, blanks its first skip_lines lines (line numbers stay those of the file) and
-/// parses the rest as a table.
-io::CsvResult<io::CsvTable> read_table(const fs::path& file, const TableLayout& layout) {
+/// Opens a log for reading a row at a time: however long the log, one line is in memory.
+io::CsvResult<io::CsvReader> open_table(const fs::path& file, const TableLayout& layout) {
   std::error_code ec;
-  if (!fs::is_regular_file(file, ec))
-    return io::CsvError{io::ErrorKind::kSystemFailure, file.string(), 0, 0,
-                        fs::exists(file, ec) ? "not a regular file" : "no such file"};
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return io::CsvError{io::ErrorKind::kSystemFailure, file.string(), 0, 0, "cannot open for reading"};
-  std::ostringstream content;
-  content << in.rdbuf();
-  std::string text = content.str();
-  std::size_t pos = 0;
-  for (int k = 0; k < layout.skip_lines && pos < text.size(); ++k) {
-    const std::size_t end = text.find('\n', pos);
-    const std::size_t stop = end == std::string::npos ? text.size() : end;
-    std::fill(text.begin() + static_cast<std::ptrdiff_t>(pos), text.begin() + static_cast<std::ptrdiff_t>(stop), ' ');
-    pos = stop + 1;
-  }
+  if (fs::exists(file, ec) && !fs::is_directory(file, ec) && !fs::is_regular_file(file, ec))
+    return io::CsvError{io::ErrorKind::kSystemFailure, file.string(), 0, 0, "not a regular file"};
   io::CsvOptions opt;
   opt.delimiter = layout.delimiter;
+  opt.skip_lines = static_cast<std::size_t>(layout.skip_lines);
   opt.header = layout.header == HeaderLine::kPresent  ? io::HeaderMode::kPresent
                : layout.header == HeaderLine::kAbsent ? io::HeaderMode::kAbsent
                                                       : io::HeaderMode::kAuto;
-  return io::parse_csv(text, file.string(), opt);
+  return io::CsvReader::open(file, opt);
 }
 
 /// The columns a table needs, resolved once.
 struct Columns {
+  static constexpr std::size_t kMaxVectors = 3;  // gyroscope, accelerometer, magnetometer
   std::optional<std::size_t> time;
-  std::vector<std::array<std::size_t, 3>> vectors;
+  std::array<std::array<std::size_t, 3>, kMaxVectors> vectors{};
+  std::size_t count = 0;
+  void add(const std::array<std::size_t, 3>& v) { vectors.at(count++) = v; }
 };
+/// One row's readings, as read (before units and axes).
+using RowVectors = std::array<hikz::Vec3, Columns::kMaxVectors>;
 
-io::CsvResult<std::size_t> resolve(const io::CsvTable& t, const std::string& what, const std::string& column) {
+io::CsvResult<std::size_t> resolve(const io::CsvReader& t, const std::string& what, const std::string& column) {
   auto c = t.find_column(column);
   if (!c) {
     io::CsvError e = c.error();
@@ -62,8 +52,8 @@ io::CsvResult<std::size_t> resolve(const io::CsvTable& t, const std::string& wha
 
 /// One row's cells as numbers; a missing or non-numeric cell is an error at its line and column.
 struct RowReader {
-  const io::CsvTable& table;
-  const io::CsvTable::Row& row;
+  const io::CsvReader& table;
+  const io::CsvRowView& row;
   io::CsvResult<double> cell(std::size_t col) const {
     if (col >= row.cells.size())
       return error_at(table.source(), row.line, col + 1,
@@ -81,12 +71,14 @@ struct RowReader {
 /// rules, and hands each kept row to `keep(t, vectors, counts)`, which returns false when the row's
 /// readings do not convert to finite SI values.
 template <typename Keep>
-std::optional<io::CsvError> walk(const io::CsvTable& table, const TimeSpec& time, const Columns& cols,
+std::optional<io::CsvError> walk(io::CsvReader& table, const TimeSpec& time, const Columns& cols,
                                  const DropRows& drop, RowCounts& counts, Keep keep) {
   double prev_t = std::nan("");
   std::size_t prev_line = 0;
   std::size_t index = 0;
-  for (const auto& row : table.rows()) {
+  io::CsvRowView row;
+  RowVectors vecs;
+  while (table.next(row)) {
     ++counts.read;
     const std::size_t k = index++;
     if (k < static_cast<std::size_t>(drop.first)) {
@@ -104,10 +96,9 @@ std::optional<io::CsvError> walk(const io::CsvTable& table, const TimeSpec& time
     } else {
       t = static_cast<double>(k) / time.rate_hz;
     }
-    std::vector<hikz::Vec3> vecs(cols.vectors.size());
     bool finite = std::isfinite(t);
     std::size_t bad_col = time_col;
-    for (std::size_t i = 0; i < cols.vectors.size(); ++i) {
+    for (std::size_t i = 0; i < cols.count; ++i) {
       for (int a = 0; a < 3; ++a) {
         const std::size_t c = cols.vectors[i][static_cast<std::size_t>(a)];
         auto v = rr.cell(c);
@@ -152,7 +143,7 @@ std::optional<io::CsvError> walk(const io::CsvTable& table, const TimeSpec& time
     prev_t = t;
     prev_line = row.line;
   }
-  return std::nullopt;
+  return table.error();
 }
 
 }  // namespace
@@ -160,9 +151,9 @@ std::optional<io::CsvError> walk(const io::CsvTable& table, const TimeSpec& time
 io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, const std::optional<fs::path>& mag_file,
                                   double field_T) {
   ReplayLog out;
-  auto table = read_table(imu_file, f.layout);
+  auto table = open_table(imu_file, f.layout);
   if (!table) return table.error();
-  const io::CsvTable& t = table.value();
+  io::CsvReader& t = table.value();
   Columns cols;
   if (!f.time.column.empty()) {
     auto c = resolve(t, "time", f.time.column);
@@ -170,14 +161,14 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
     cols.time = c.value();
   }
   auto add_vector = [&](const std::string& what, const std::array<std::string, 3>& names,
-                        Columns& into, const io::CsvTable& tab) -> std::optional<io::CsvError> {
+                        Columns& into, const io::CsvReader& tab) -> std::optional<io::CsvError> {
     std::array<std::size_t, 3> idx{};
     for (std::size_t a = 0; a < 3; ++a) {
       auto c = resolve(tab, what, names[a]);
       if (!c) return c.error();
       idx[a] = c.value();
     }
-    into.vectors.push_back(idx);
+    into.add(idx);
     return std::nullopt;
   };
   if (auto e = add_vector("gyroscope", f.gyro.columns, cols, t)) return *e;
@@ -205,7 +196,7 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
     return true;
   };
   if (auto e = walk(t, f.time, cols, f.drop, out.imu_rows,
-                    [&](double time_s, const std::vector<hikz::Vec3>& v, RowCounts&) {
+                    [&](double time_s, const RowVectors& v, RowCounts&) {
                       const hikz::Vec3 f_b = C_accel * v[1], omega_b = C_gyro * v[0];
                       if (!f_b.allFinite() || !omega_b.allFinite()) return false;
                       if (mag_here && !keep_mag(time_s, v[2], out.mag_rows)) return false;
@@ -219,7 +210,7 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
     if (!mag_file)
       return error_at(imu_file.string(), 0, 0,
                       "the format's magnetometer is in a second file: give it as a second --input");
-    auto mt = read_table(*mag_file, f.mag.layout);
+    auto mt = open_table(*mag_file, f.mag.layout);
     if (!mt) return mt.error();
     Columns mc;
     if (!f.mag.time.column.empty()) {
@@ -229,7 +220,7 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
     }
     if (auto e = add_vector("magnetometer", f.mag.sensor.columns, mc, mt.value())) return *e;
     if (auto e = walk(mt.value(), f.mag.time, mc, f.drop, out.mag_rows,
-                      [&](double time_s, const std::vector<hikz::Vec3>& v, RowCounts& counts) {
+                      [&](double time_s, const RowVectors& v, RowCounts& counts) {
                         return keep_mag(time_s, v[0], counts);
                       }))
       return *e;

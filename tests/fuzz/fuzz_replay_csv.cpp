@@ -76,23 +76,34 @@ void check_table(std::string_view text) {
     const auto& table = t.value();
     std::size_t prev = table.header_line();
     std::size_t width = table.header().size();
-    for (const auto& r : table.rows()) {
-      RIG_FUZZ_CHECK(r.line > prev && r.line <= line_count(text));
-      prev = r.line;
-      width = std::max(width, r.cells.size());
+    for (std::size_t r = 0; r < table.row_count(); ++r) {
+      RIG_FUZZ_CHECK(table.line(r) > prev && table.line(r) <= line_count(text));
+      prev = table.line(r);
+      width = std::max(width, table.width(r));
     }
     for (std::size_t c = 0; c < std::min<std::size_t>(width, 8); ++c) {
       const auto col = table.find_column(std::to_string(c + 1));
       RIG_FUZZ_CHECK(col.ok() && col.value() < width);
       const auto v = table.numeric_column(c);
       if (v) {
-        RIG_FUZZ_CHECK(v.value().size() == table.rows().size());
+        RIG_FUZZ_CHECK(v.value().size() == table.row_count());
         for (double x : v.value()) RIG_FUZZ_CHECK(std::isfinite(x));
       } else {
         RIG_FUZZ_CHECK(v.error().line >= 1 && v.error().line <= line_count(text) && v.error().column == c + 1);
       }
     }
     for (const auto& h : table.header()) RIG_FUZZ_CHECK(table.find_column(h).ok());
+    // The compact table holds exactly what the streaming reader hands out, cell for cell.
+    auto reader = rig::io::CsvReader::over_text(text, "fuzz.csv", {delimiter, rig::io::HeaderMode::kAuto});
+    RIG_FUZZ_CHECK(reader.header() == table.header() && reader.header_line() == table.header_line());
+    rig::io::CsvRowView row;
+    std::size_t r = 0;
+    while (reader.next(row)) {
+      RIG_FUZZ_CHECK(r < table.row_count() && row.line == table.line(r) && row.cells.size() == table.width(r));
+      for (std::size_t c = 0; c < row.cells.size(); ++c) RIG_FUZZ_CHECK(row.cells[c] == table.cell(r, c));
+      ++r;
+    }
+    RIG_FUZZ_CHECK(r == table.row_count() && !reader.error());
   }
 }
 

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 using namespace rig::io;
 
 TEST(CsvTable, AutoDetectsAHeaderTrimsCellsAndSkipsBlankAndCommentLines) {
@@ -11,9 +14,11 @@ TEST(CsvTable, AutoDetectsAHeaderTrimsCellsAndSkipsBlankAndCommentLines) {
   ASSERT_TRUE(t.value().has_header());
   EXPECT_EQ(t.value().header_line(), 2u);
   EXPECT_EQ(t.value().header()[1], "ax");
-  ASSERT_EQ(t.value().rows().size(), 2u);
-  EXPECT_EQ(t.value().rows()[0].line, 4u);
-  EXPECT_EQ(t.value().rows()[1].line, 6u);
+  ASSERT_EQ(t.value().row_count(), 2u);
+  EXPECT_EQ(t.value().line(0), 4u);
+  EXPECT_EQ(t.value().line(1), 6u);
+  EXPECT_EQ(t.value().cell(1, 1), "+2e-1");
+  EXPECT_EQ(t.value().cell(1, 2), "");
   const auto ax = t.value().numeric_column(t.value().find_column("AX").value());
   ASSERT_TRUE(ax.ok());
   EXPECT_DOUBLE_EQ(ax.value()[1], 0.2);
@@ -23,7 +28,7 @@ TEST(CsvTable, NumericFirstLineIsData) {
   const auto t = parse_csv("1 2\n3   4\n", "x", {' ', HeaderMode::kAuto});
   ASSERT_TRUE(t.ok());
   EXPECT_FALSE(t.value().has_header());
-  EXPECT_EQ(t.value().rows().size(), 2u);
+  EXPECT_EQ(t.value().row_count(), 2u);
   EXPECT_EQ(t.value().find_column("2").value(), 1u);
   EXPECT_FALSE(t.value().find_column("ax").ok());
   EXPECT_FALSE(t.value().find_column("0").ok());
@@ -52,4 +57,56 @@ TEST(CsvTable, MissingFileIsASystemFailure) {
   ASSERT_FALSE(t.ok());
   EXPECT_EQ(t.error().kind, ErrorKind::kSystemFailure);
   EXPECT_NE(t.error().to_string().find("/nonexistent/dir/x.csv"), std::string::npos);
+}
+
+TEST(CsvReader, StreamsAFileRowByRowWithTheLinesOfTheFile) {
+  const auto file = std::filesystem::temp_directory_path() / "rig_csv_reader_test.csv";
+  {
+    std::ofstream out(file, std::ios::binary);
+    out << "\xEF\xBB\xBFpreamble, not a table\r\n# comment\r\nt;ax;ay\r\n\r\n0;1;2\r\n0.5;+3; 4 \r\n1;5\r\n";
+  }
+  CsvOptions opt;
+  opt.delimiter = ';';
+  opt.skip_lines = 1;
+  auto reader = CsvReader::open(file, opt);
+  ASSERT_TRUE(reader.ok()) << reader.error().to_string();
+  CsvReader& r = reader.value();
+  ASSERT_EQ(r.header(), (std::vector<std::string>{"t", "ax", "ay"}));
+  EXPECT_EQ(r.header_line(), 3u);
+  EXPECT_EQ(r.find_column("AY").value(), 2u);
+  EXPECT_EQ(r.find_column("3").value(), 2u);
+  EXPECT_FALSE(r.find_column("4").ok());
+  CsvRowView row;
+  std::vector<std::size_t> lines;
+  std::vector<std::vector<std::string>> cells;
+  while (r.next(row)) {
+    lines.push_back(row.line);
+    cells.emplace_back(row.cells.begin(), row.cells.end());
+  }
+  EXPECT_FALSE(r.error().has_value());
+  EXPECT_EQ(lines, (std::vector<std::size_t>{5, 6, 7}));
+  ASSERT_EQ(cells.size(), 3u);
+  EXPECT_EQ(cells[1], (std::vector<std::string>{"0.5", "+3", "4"}));
+  EXPECT_EQ(cells[2], (std::vector<std::string>{"1", "5"}));
+  // The whole-table reader sees the same rows, and its errors name the file's lines.
+  const auto table = read_csv(file, opt);
+  ASSERT_TRUE(table.ok());
+  ASSERT_EQ(table.value().row_count(), 3u);
+  EXPECT_EQ(table.value().line(2), 7u);
+  EXPECT_EQ(table.value().width(2), 2u);
+  const auto ay = table.value().numeric_column(2);
+  ASSERT_FALSE(ay.ok());
+  EXPECT_EQ(ay.error().line, 7u);
+  EXPECT_EQ(ay.error().column, 3u);
+  std::filesystem::remove(file);
+}
+
+TEST(CsvReader, ATableOfOnlyAHeaderOrNothingHasNoRows) {
+  for (const char* text : {"", "\n\n# only comments\n", "a,b\n"}) {
+    auto r = CsvReader::over_text(text, "x");
+    CsvRowView row;
+    EXPECT_FALSE(r.next(row)) << text;
+    EXPECT_FALSE(r.next(row)) << text;
+    EXPECT_EQ(parse_csv(text, "x").value().row_count(), 0u) << text;
+  }
 }

@@ -175,7 +175,8 @@ TEST_F(ReportCommand, TheShakerSpectrumPeaksAtTheCommandedFrequency) {
   // 4.96 s of shaking: bins 0.2 Hz apart.
   EXPECT_NEAR(f.value()[static_cast<std::size_t>(peak)], 6.25, 0.21);
   // Every row names the run.
-  for (const auto& row : table.value().rows()) EXPECT_NE(row.cells[0].find("shaker_6_25hz"), std::string::npos);
+  for (std::size_t r = 0; r < table.value().row_count(); ++r)
+    EXPECT_NE(table.value().cell(r, 0).find("shaker_6_25hz"), std::string::npos);
 }
 
 TEST_F(ReportCommand, GivesTheSameBytesForTheSameInputs) {
