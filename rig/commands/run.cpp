@@ -58,9 +58,9 @@ int run(const RunArgs& a) {
     return 2;
   }
   auto rig = make_rig(a);
-  if (!loaded.value().faults.empty() && a.rig != "firmware-sim")
-    std::cerr << "rig run: warning: " << a.file << ": the scenario's faults: apply on --rig firmware-sim only; the " << a.rig
-              << " rig runs without them\n";
+  if (!loaded.value().faults.empty() && a.rig == "serial")
+    std::cerr << "rig run: warning: " << a.file << ": the scenario's faults: apply on --rig sim and firmware-sim only; the "
+              << "serial rig runs without them\n";
   run::RunOptions opt;
   opt.results_dir = a.results;
   const run::RunResult r = run::run_scenario(loaded.value(), *rig, a.repetition, opt);
@@ -98,8 +98,8 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--rig-config", args->rig_config, "rig config YAML: ports and axis mechanics (docs/serial.md)");
   cmd->add_option("--results", args->results, "folder of run folders")->capture_default_str();
   cmd->add_option("--fault", args->faults,
-                  "firmware-sim: inject a fault, KIND,key=value,... e.g. silence,device=table,dir=to-device,at=step+0.5 "
-                  "(docs/emulator.md); repeatable");
+                  "sim, firmware-sim: inject a fault, KIND,key=value,... e.g. silence,device=table,dir=to-device,at=step+0.5 "
+                  "(docs/emulator.md; on the sim rig: docs/reliability.md); repeatable");
   cmd->add_option("--repetition", args->repetition, "repetition index: seed = scenario seed + K");
   cmd->add_flag("--json", args->json, "print the run record on standard output");
   cmd->add_option("--db", args->db, "results database (default: RESULTS/results.sqlite)");

@@ -19,28 +19,23 @@
 #include "rig/emulator/table_physics.h"
 #include "rig/emulator/virtual_mpu9250.h"
 #include "rig/scenario/scenario.h"
+#include "rig/sim/crystal_clock.h"
 
 namespace rig::emulator {
 
-/// A device's crystal: cycles executed by physical time t. Offset `ppm`; with `jitter_ppm` its
-/// error also wanders as a random walk of jitter_ppm per square root of a second, changing
-/// every 10 ms (temperature, supply): the clock map's drift then moves during a run.
+/// A device's crystal in AVR cycles: rig::sim::CrystalClock (offset `ppm`, random walk of
+/// `jitter_ppm` per square root of a second) counted at kUnoClockHz.
 class DeviceClock {
  public:
-  explicit DeviceClock(double ppm = 0.0, double jitter_ppm = 0.0, std::uint64_t seed = 1);
+  explicit DeviceClock(double ppm = 0.0, double jitter_ppm = 0.0, std::uint64_t seed = 1)
+      : clock_(ppm, jitter_ppm, seed) {}
   std::uint64_t cycles_at(double t_s);
   double time_at(std::uint64_t cycle) const;
   /// The crystal error now, ppm.
-  double ppm_now() const { return segments_.empty() ? ppm_ : segments_.back().ppm; }
+  double ppm_now() const { return clock_.ppm_now(); }
 
  private:
-  struct Segment {
-    double t0, c0, ppm;
-  };
-  void extend_to(double t_s);
-  double ppm_, jitter_ppm_;
-  std::uint64_t state_;
-  std::vector<Segment> segments_;  ///< one per 10 ms with jitter; empty without
+  sim::CrystalClock clock_;
 };
 
 struct FirmwareSimOptions {

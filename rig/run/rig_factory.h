@@ -13,8 +13,8 @@ struct RigOptions {
   std::string table_port;    ///< serial: path or USB serial number of the table controller
   std::string imu_port;      ///< serial: path or USB serial number of the IMU streamer
   std::string rig_config;    ///< serial / firmware-sim: rig config YAML (docs/serial.md)
-  /// firmware-sim: faults to inject, each `KIND,key=value,...` (docs/emulator.md); other rigs
-  /// refuse them.
+  /// sim, firmware-sim: faults to inject, each `KIND,key=value,...` (docs/emulator.md;
+  /// rig/sim/sim_faults.h for what the sim rig makes of them); the serial rig refuses them.
   std::vector<std::string> faults;
 };
 

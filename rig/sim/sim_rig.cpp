@@ -6,6 +6,7 @@
 #include "hikz/rotation.h"
 #include "rig/io/ground_motion.h"
 #include "rig/run/playback_command.h"
+#include "rig/sim/sim_faults.h"
 #include "rig/sim/simulated_imu.h"
 #include "rig/tables/shaking_table.h"
 
@@ -135,6 +136,15 @@ Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<St
 }
 
 RunRecording SimRig::execute(const scenario::Scenario& sc, std::uint64_t seed) {
+  // The scenario's faults for this repetition (seed = scenario seed + repetition), then the
+  // rig's own; refused before anything is simulated when the sim rig cannot model one.
+  std::vector<scenario::FaultSpec> faults;
+  const auto repetition = static_cast<int>(seed - sc.seed);
+  for (const auto& f : sc.faults)
+    if (!f.repetition || *f.repetition == repetition) faults.push_back(f);
+  faults.insert(faults.end(), faults_.begin(), faults_.end());
+  for (const auto& f : faults)
+    if (const std::string why = sim_fault_refusal(f); !why.empty()) throw RigError(why);
   RunRecording out;
   out.rig_kind = kind();
   const Trajectory traj = trajectory_from_scenario(sc, &out.steps);
@@ -146,6 +156,7 @@ RunRecording SimRig::execute(const scenario::Scenario& sc, std::uint64_t seed) {
   sampling.mag_rate_hz = sc.imu.mag_rate_hz;
   out.data = record_trajectory(traj, environment, errors, sampling);
   out.rig_info["sensor_model"] = "rig::sim::ImuErrorModel";
+  apply_sim_faults(faults, traj, out);
   return out;
 }
 

@@ -10,8 +10,13 @@ Trajectory trajectory_from_scenario(const scenario::Scenario& s, std::vector<Ste
 
 class SimRig final : public RigBackend {
  public:
+  /// faults: injected into every run, after the scenario's own (rig/sim/sim_faults.h).
+  explicit SimRig(std::vector<scenario::FaultSpec> faults = {}) : faults_(std::move(faults)) {}
   std::string kind() const override { return "sim"; }
   RunRecording execute(const scenario::Scenario& scenario, std::uint64_t seed) override;
+
+ private:
+  std::vector<scenario::FaultSpec> faults_;
 };
 
 }  // namespace rig::sim

@@ -72,6 +72,8 @@ class Trajectory {
 
   hikz::MotionState at(double t_s) const;
   double duration() const;
+  /// Heading of the table's x axis from true North, rad.
+  double table_heading_rad() const { return heading_rad_; }
   const std::vector<Segment>& segments() const { return segments_; }
   const Quat& mount() const { return q_pb_; }
 
