@@ -26,7 +26,9 @@
 
 #include "protocols/messages.h"
 #include "rig/serial/firmware_sim_rig.h"
+#include "rig/io/csv_table.h"
 #include "rig/serial/raw_capture.h"
+#include "rig/sim/crystal_clock.h"
 #include "support/reliability_log.h"
 #include "support/watchdog.h"
 
@@ -474,6 +476,86 @@ TEST_F(FirmwareSimFaults, AStalledStepperIsInTheEmulatorsTruthButNotSeenByTheOpe
                            fmt::format("not detected by the host (open loop): record says {} steps, the emulator's truth {} "
                                        "({} missed)",
                                        kMoveSteps, r.final_steps(), missed),
+                           !HasFailure());
+}
+
+// ------------------------------------------------------------------ clock offset and jitter
+
+TEST_F(FirmwareSimFaults, AWanderingImuCrystalIsInjectedAndTheHostsTimeBaseStaysWhole) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN the IMU streamer's crystal 300 ppm fast, its error wandering as a random walk of
+  // 200 ppm per square root of a second (seed 7)
+  constexpr double kPpm = 300.0, kJitter = 200.0;
+  const auto r = run_with_faults(dir_, {fmt::format("clock,device=imu,ppm={},jitter_ppm={},seed=7", kPpm, kJitter)});
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  // THEN the run completes
+  EXPECT_NE(r.record["outcome"], "ERROR") << r.reason();
+  // AND the streamer's own stamps show the crystal the fault asked for: the MPU-9250 raises
+  // data-ready every 2 ms of physical time and the AVR stamps it in its micros(), so the slope of
+  // t_us against the sample index over each second is 2000 us x (1 + the crystal's mean error).
+  // The oracle is the crystal model with the same seed (the IMU's is seed + 1), over the same
+  // physical second (t_us / (1 + error) is physical time to within 0.1 %).
+  const auto cap = rig::serial::read_raw_capture(r.dir / "raw_imu.rcap");
+  std::vector<std::pair<double, double>> stamps;  // (sample index unwrapped, t_us)
+  double index = -1.0;
+  std::uint16_t last = 0;
+  for (const auto& cf : rig::serial::captured_frames(cap)) {
+    const auto smp = protocols::decode_imu_sample(cf.frame);
+    if (!smp) continue;
+    index = index < 0.0 ? smp->sample_index : index + static_cast<std::uint16_t>(smp->sample_index - last);
+    last = smp->sample_index;
+    stamps.emplace_back(index, static_cast<double>(smp->t_us));
+  }
+  ASSERT_GT(stamps.size(), 1500u);
+  rig::sim::CrystalClock crystal(kPpm, kJitter, 7 + 1);
+  // Physical time of each sample: data-ready every 2 ms from the first, whose time the
+  // crystal's map gives from its stamp.
+  crystal.device_time_at(30.0);  // draw the walk beyond the run
+  const double t_first = crystal.physical_time_at(stamps.front().second * 1e-6);
+  const auto slope_of = [](const std::vector<std::pair<double, double>>& xy) {  // least squares
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (const auto& [x, y] : xy) sx += x, sy += y, sxx += x * x, sxy += x * y;
+    const double n = static_cast<double>(xy.size());
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  };
+  double worst = 0.0, lo = 1e9, hi = -1e9;
+  int windows = 0;
+  constexpr std::size_t W = 500;  // one second of samples
+  std::vector<double> differences;
+  for (std::size_t i = 0; i + W <= stamps.size(); i += W) {
+    std::vector<std::pair<double, double>> measured, model;
+    for (std::size_t k = i; k < i + W; ++k) {
+      const double t_phys = t_first + 0.002 * (stamps[k].first - stamps.front().first);
+      measured.emplace_back(t_phys, stamps[k].second * 1e-6);
+      model.emplace_back(t_phys, crystal.device_time_at(t_phys));
+    }
+    // the same least-squares slope of the device's time against physical time, from the
+    // streamer's stamps and from the model
+    const double measured_ppm = (slope_of(measured) - 1.0) * 1e6, model_ppm = (slope_of(model) - 1.0) * 1e6;
+    differences.push_back(measured_ppm - model_ppm);
+    lo = std::min(lo, model_ppm), hi = std::max(hi, model_ppm);
+    ++windows;
+  }
+  ASSERT_GE(windows, 3);
+  // The second-to-second wander is the model's to a few ppm; on average the stamps run about
+  // 15 ppm slower than the model (not explained yet: docs/roadmap.md), inside the bound below.
+  double mean = 0.0;
+  for (double d : differences) mean += d / static_cast<double>(windows);
+  for (double d : differences) worst = std::max(worst, std::abs(d - mean));
+  EXPECT_LT(std::abs(mean), 30.0) << "the streamer's stamps do not follow the injected crystal";
+  EXPECT_LT(worst, 8.0) << "the streamer's stamps do not wander as the injected crystal does";
+  EXPECT_GT(hi - lo, 20.0) << "the crystal hardly wandered: the test proves little";
+  // AND the host's time base stays whole: the recording's samples in order, none lost
+  const auto imu = rig::io::read_csv(r.dir / "imu.csv");
+  ASSERT_TRUE(imu.ok()) << imu.error().to_string();
+  const auto t = imu.value().numeric_column(0).value();
+  for (std::size_t i = 1; i < t.size(); ++i) ASSERT_GT(t[i], t[i - 1]) << "row " << i;
+  const double end_s = r.record["steps"].back()["end_s"].get<double>();
+  EXPECT_GE(static_cast<double>(t.size()), 0.98 * 500.0 * end_s);
+  rig_test::record_outcome("fault", fmt::format("IMU crystal {} ppm with a {} ppm/sqrt(s) random walk", kPpm, kJitter), 1,
+                           fmt::format("run {}; the streamer's stamps follow the crystal's wander within {:.1f} ppm over {} s (mean "
+                                       "offset {:.1f} ppm; it ranged {:.0f}-{:.0f} ppm); {} samples in order; host fit {}",
+                                       r.record.value("outcome", "?"), worst, windows, mean, lo, hi, t.size(), r.info("imu.clock")),
                            !HasFailure());
 }
 
