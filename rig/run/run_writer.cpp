@@ -20,13 +20,22 @@ namespace {
 constexpr std::size_t kChunkBytes = 64 * 1024;
 }  // namespace
 
+std::uintmax_t estimated_run_bytes(double imu_samples, double mag_samples, std::size_t algorithms) {
+  // Bytes per row measured on scenarios/thesis/exp1_x_plus.yaml: imu.csv 132, truth.csv 51,
+  // estimates_*.csv 222, mag.csv 63; a raw capture record per frame about 45 (serial rigs).
+  const double per_imu = 132.0 + 51.0 + 222.0 * static_cast<double>(algorithms) + 45.0;
+  const double per_mag = 63.0 + 35.0;
+  const double bytes = 1.5 * (imu_samples * per_imu + mag_samples * per_mag) + 256.0 * 1024.0;  // + record, logs
+  return static_cast<std::uintmax_t>(bytes);
+}
+
 AtomicFile::AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
   std::string tmp_name = path_.filename().string();
   tmp_name.insert(0, 1, '.');
   tmp_name.append(fmt::format(".tmp{}", ::getpid()));
   tmp_ = path_.parent_path() / tmp_name;
   f_ = std::fopen(tmp_.c_str(), "wb");
-  if (!f_) throw std::runtime_error("cannot write " + tmp_.string() + ": " + std::strerror(errno));
+  if (!f_) throw WriteError("cannot write " + tmp_.string() + ": " + std::strerror(errno));
   buf.reserve(kChunkBytes + 4096);
 }
 
@@ -44,7 +53,7 @@ void AtomicFile::spill() {
 
 void AtomicFile::write_out() {
   if (!buf.empty() && std::fwrite(buf.data(), 1, buf.size(), f_) != buf.size())
-    throw std::runtime_error("write failed: " + tmp_.string() + ": " + std::strerror(errno) + " (disk full?)");
+    throw WriteError("write failed: " + tmp_.string() + ": " + std::strerror(errno) + " (disk full?)");
   buf.clear();
 }
 
@@ -57,9 +66,14 @@ void AtomicFile::commit() {
   if (!ok) {
     std::error_code ec;
     std::filesystem::remove(tmp_, ec);
-    throw std::runtime_error("write failed: " + tmp_.string() + ": " + std::strerror(err) + " (disk full?)");
+    throw WriteError("write failed: " + tmp_.string() + ": " + std::strerror(err) + " (disk full?)");
   }
-  std::filesystem::rename(tmp_, path_);
+  std::error_code ec;
+  std::filesystem::rename(tmp_, path_, ec);
+  if (ec) {
+    std::filesystem::remove(tmp_, ec);
+    throw WriteError("cannot rename " + tmp_.string() + " to " + path_.filename().string() + ": " + ec.message());
+  }
 }
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view text) {

@@ -1,7 +1,9 @@
 #pragma once
 // Files of a run under results/<run-id>/: time series as CSV and the run record as JSON, each
 // written to a temporary name and renamed into place, so a reader never sees half a file.
+#include <cstdint>
 #include <cstdio>
+#include <stdexcept>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -14,6 +16,18 @@
 #include "rig/sim/recording.h"
 
 namespace rig::run {
+
+/// A file of the run could not be written (disk full, quota, file too large, permissions): the
+/// message names the file and the system's reason.
+class WriteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Bytes a run of `imu_samples` and `mag_samples` with `algorithms` estimate tracks puts in its
+/// folder (series, raw captures, record), from the measured size of each file's row; about 1.5x
+/// over, so that a run that starts has the room to finish.
+std::uintmax_t estimated_run_bytes(double imu_samples, double mag_samples, std::size_t algorithms);
 
 /// Text written in pieces: formatters append to `buf` and call spill() after each row; a sink
 /// that goes to a file writes the buffer out once it holds a chunk, so writing a series needs

@@ -6,9 +6,12 @@
 #include <numbers>
 #include <optional>
 
+#include <fmt/core.h>
+
 #include "hikz/pipelines.h"
 #include "rig/calibration/calibration_file.h"
 #include "rig/run/run_writer.h"
+#include "rig/scenario/scenario_loader.h"
 #include "rig/scoring/scorer.h"
 #include "rig/version.h"
 
@@ -74,12 +77,34 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     rec["finished_utc"] = utc_now_iso8601();
     rec["timing"]["total_s"] = seconds_since(t_start);
     if (opt.write_files) {
-      write_file_atomically(staging / "record.json", rec.dump(2) + "\n");
+      try {
+        write_file_atomically(staging / "record.json", rec.dump(2) + "\n");
+      } catch (const WriteError& e) {
+        // Whatever the rig wrote as it went (raw captures) stays in the staging folder.
+        throw WriteError(std::string("the run record could not be written: ") + e.what() + "; the run (" + outcome +
+                         ": " + reason + ") is not in " + opt.results_dir.string() + "; what was written is in " +
+                         staging.string());
+      }
       result.dir = opt.results_dir / run_id;
       std::filesystem::rename(staging, result.dir);
     }
     return result;
   };
+
+  // Room for the run's files before anything moves: a full disk found at the end would cost
+  // the run (and a full disk mid-run stops the serial rigs, whose raw captures fail).
+  if (opt.write_files) {
+    std::error_code ec;
+    const auto space = std::filesystem::space(opt.results_dir, ec);
+    const double duration_s = scenario::nominal_duration_s(sc);
+    const std::uintmax_t need = estimated_run_bytes(duration_s * sc.imu.rate_hz, duration_s * sc.imu.mag_rate_hz,
+                                                    opt.write_series ? sc.algorithms.size() : 0);
+    if (!ec && space.available < need)
+      return finish("ERROR", fmt::format("not enough room for the run's files: {:.1f} MiB free in {}, the run needs about "
+                                         "{:.1f} MiB; nothing was moved",
+                                         static_cast<double>(space.available) / 1048576.0, opt.results_dir.string(),
+                                         static_cast<double>(need) / 1048576.0));
+  }
 
   RunRecording run;
   try {
@@ -122,6 +147,7 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   std::string reason;
   nlohmann::json algorithms = nlohmann::json::object();
   nlohmann::json files = {{"imu", "imu.csv"}, {"mag", "mag.csv"}, {"truth", "truth.csv"}};
+  std::string write_error;  ///< the first file that could not be written
   // The estimators see the recording corrected by the scenario's calibration file, if any; the
   // files written below keep the raw readings.
   // Without one they see the recording itself (no copy: a copy is a recording's size again).
@@ -146,8 +172,12 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
         auto track = hikz::run_offline(*est, ctx, input.imu, input.mag, input.rest);
         if (opt.write_files && opt.write_series) {
           const std::string file = "estimates_" + name + ".csv";
-          write_series_atomically(staging / file, format_estimates_csv, std::span<const hikz::Estimate>(track));
-          files["estimates"][name] = file;
+          try {
+            write_series_atomically(staging / file, format_estimates_csv, std::span<const hikz::Estimate>(track));
+            files["estimates"][name] = file;
+          } catch (const WriteError& e) {
+            if (write_error.empty()) write_error = e.what();  // scored all the same, below
+          }
         }
         metrics = scoring::score_track(run, std::move(track));  // aligned in place: no second track
       }
@@ -176,11 +206,24 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     refs.push_back({{"source", r.source}, {"algorithm", r.algorithm}, {"metric", r.metric}, {"value", r.value}, {"unit", r.unit}});
   rec["references"] = refs;
   if (opt.write_files && opt.write_series) {
-    write_series_atomically(staging / "imu.csv", format_imu_csv, std::span<const hikz::ImuSample>(run.data.imu));
-    write_series_atomically(staging / "mag.csv", format_mag_csv, std::span<const hikz::MagSample>(run.data.mag));
-    write_series_atomically(staging / "truth.csv", format_truth_csv, std::span<const hikz::MotionState>(run.data.truth));
-    rec["files"] = files;
+    const auto series = [&](const char* key, auto format, auto samples) {
+      try {
+        write_series_atomically(staging / files[key].get<std::string>(), format, samples);
+      } catch (const WriteError& e) {
+        files.erase(key);
+        if (write_error.empty()) write_error = e.what();
+      }
+    };
+    series("imu", format_imu_csv, std::span<const hikz::ImuSample>(run.data.imu));
+    series("mag", format_mag_csv, std::span<const hikz::MagSample>(run.data.mag));
+    series("truth", format_truth_csv, std::span<const hikz::MotionState>(run.data.truth));
+    rec["files"] = files;  // what was written
   }
+  // A file that could not be written (disk full) costs the run its files, not its scores: the
+  // estimators saw the whole recording.
+  if (!write_error.empty())
+    return finish("ERROR", "the time series could not all be written: " + write_error +
+                               " (the scores are from the whole recording; `files` lists what was written)");
   if (overall == "FAIL" && reason.empty()) reason = "a metric is outside its limits";
   return finish(overall, reason);
 }

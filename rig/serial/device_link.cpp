@@ -89,7 +89,14 @@ void DeviceLink::start_read() {
 
 void DeviceLink::on_bytes(std::span<const std::uint8_t> bytes) {
   const double t = now_s();
-  if (capture_) capture_->received(t, bytes);  // before anything can go wrong with them
+  if (capture_) {
+    capture_->received(t, bytes);  // before anything can go wrong with them
+    // A capture that can no longer be written (disk full) ends the run: the tables are not kept
+    // moving while what they do goes unrecorded.
+    if (!capture_->error().empty())
+      fail(fmt::format("{}: the raw capture could not be written ({}); stopped rather than run unrecorded", where(),
+                       capture_->error()));
+  }
   const std::uint64_t dup0 = decoder_.stats().duplicates;
   const std::uint16_t expected0 = decoder_.last_frame() ? static_cast<std::uint16_t>(decoder_.last_frame()->seq + 1) : 0;
   const std::uint64_t lost0 = decoder_.stats().lost;

@@ -33,7 +33,8 @@ class RawCapture {
   void received(double host_time_s, std::span<const std::uint8_t> bytes);
   void hello_sent(double host_time_s);
   const std::filesystem::path& path() const { return path_; }
-  /// A write failed (disk full): the first error, else empty. The link goes on.
+  /// A write failed (disk full): the first error, else empty. The DeviceLink then fails, and
+  /// the rig stops the tables.
   const std::string& error() const { return error_; }
 
  private:

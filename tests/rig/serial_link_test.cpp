@@ -2,6 +2,11 @@
 // handshake, version refusals, retransmissions, duplicates, a dead link, the clock map and a
 // whole scenario on the serial rig.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
 
 #include <chrono>
 #include <cmath>
@@ -9,9 +14,11 @@
 
 #include "protocols/command_line.h"
 #include "rig/serial/device_link.h"
+#include "rig/serial/raw_capture.h"
 #include "rig/serial/serial_rig.h"
 #include "rig/serial/table_driver.h"
 #include "support/fake_rig_device.h"
+#include "support/reliability_log.h"
 
 using namespace rig;
 using namespace rig::serial;
@@ -269,4 +276,41 @@ TEST(SerialRigBackend, ADeadTableLinkSendsEstopAndNamesThePortAndTheLastFrame) {
   EXPECT_NE(msg.find("ESTOP sent"), std::string::npos) << msg;
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_EQ(table.realtime_count(RIG_RT_ESTOP), 1);
+}
+
+TEST(SerialRigBackend, ARawCaptureThatCannotBeWrittenStopsTheRunWithEstop) {
+  FakeDevice table(table_options());
+  FakeDeviceOptions io;
+  io.kind = RIG_DEVICE_IMU;
+  FakeDevice imu(io);
+  SerialRigOptions o;
+  o.table_port = table.slave_path();
+  o.imu_port = imu.slave_path();
+  SerialRig rig(o);
+  const auto folder = std::filesystem::temp_directory_path() / ("rig-capture-full-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  rig.set_run_folder(folder);
+  // GIVEN the disk fills once the IMU's capture holds 6 KiB (about a quarter of a second of the
+  // stream; RLIMIT_FSIZE makes the write fail as ENOSPC would, with SIGXFSZ ignored)
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  rlimit small = old;
+  small.rlim_cur = 6 * 1024;
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  const std::string msg = what_of([&] { rig.execute(short_move(), 1); });
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, old_handler);
+  // THEN the run stops with that reason, and the table got its ESTOP
+  EXPECT_NE(msg.find("raw capture could not be written"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("File too large"), std::string::npos) << msg;
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_GE(table.realtime_count(RIG_RT_ESTOP), 1);
+  // AND what the capture holds is still readable
+  const auto cap = read_raw_capture(folder / "raw_imu.rcap");
+  EXPECT_GT(cap.records.size(), 1u);
+  std::filesystem::remove_all(folder);
+  rig_test::record_outcome("fault", "disk full under the serial rig's raw capture", 1,
+                           "run stopped with ESTOP: " + msg.substr(0, 160), !HasFailure());
 }
