@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "hikz/rotation.h"
@@ -290,9 +291,23 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   }
   pending_rotation_ = (step_rotation * pending_rotation_).eval();
   ++pending_steps_;
-  const double noise_rad = gyro_sigma_per_sample_ * dt * std::sqrt(static_cast<double>(pending_steps_));
+  //
+  // A fixed k sigma sqrt(n) is crossed sooner or later by the random walk of a long false
+  // "rotating" stretch (the law of the iterated logarithm), and each crossing applied a noise
+  // rotation (0.5-1 mrad of tilt on the static wedges). The boundary is therefore
+  // z_n sigma sqrt(n) with z_n^2 = 4 ln n + 2 ln(pi^2 / (6 alpha)): by the union bound over n,
+  // noise crosses it with probability at most sum_n exp(-z_n^2 / 2) = alpha over the whole
+  // stretch. It is never below the detector's k, and grows slowly (n = 1: 3.2, 100: 5.4,
+  // 10 000: 6.9 for alpha = 0.01), so a real turn (30 sigma per step at 0.1 rad/s) still
+  // crosses it on its first step and is applied whole.
+  const double n = static_cast<double>(pending_steps_);
+  const double noise_rad = gyro_sigma_per_sample_ * dt * std::sqrt(n);
+  const double z = std::max(settings_.detector.threshold_k_sigma,
+                            std::sqrt(4.0 * std::log(n) +
+                                      2.0 * std::log(std::numbers::pi * std::numbers::pi /
+                                                     (6.0 * settings_.rotation_gate_false_alarm))));
   const double angle_rad = Eigen::AngleAxisd(pending_rotation_).angle();
-  if (angle_rad <= settings_.detector.threshold_k_sigma * noise_rad) return Mat3::Identity();
+  if (angle_rad <= z * noise_rad) return Mat3::Identity();
   const Mat3 out = pending_rotation_;
   pending_rotation_.setIdentity();
   pending_steps_ = 0;

@@ -131,6 +131,10 @@ struct EskfSettings {
   /// A segment longer than this is closed without waiting for rest (memory bound: each step
   /// stores three 15x15 matrices, 5.4 kB, so 30 s at 500 Hz is 81 MB).
   double max_segment_s = 30.0;
+  /// The bias-frame rotation is held back while it is within what gyro white noise could have
+  /// produced; this is the probability that noise alone ever crosses that boundary during one
+  /// "rotating" stretch, however long (a first-passage bound, eskf.cpp bias_frame_rotation).
+  double rotation_gate_false_alarm = 0.01;
   /// A segment ends this long after the zero-velocity updates of the next rest began; the rest of
   /// that rest keeps its forward estimates (already pinned by the ZUPTs), s.
   double smoothing_settle_s = 1.0;
