@@ -58,11 +58,13 @@ TEST(EskfTilt, OnAWedgeAtRestEskfStaysAtTheAccelerometersOwnTilt) {
   // THEN the tilt error is the floor's: the sim's 3 mg bias, 0.3 % scale-factor and 2 mrad
   // cross-axis errors give 3.8-3.9 mrad rms per axis (docs/tilt-accuracy.md), which no estimator
   // can see without a rotation. Nothing at rest tells tilt from horizontal bias, so eskf has no
-  // reason to leave the accelerometer's tilt: allow a third of the floor (the error then stays
-  // within 5 % of the floor, sqrt(1 + 1/9)). Before the right-invariant velocity error and the
-  // noise gate on the bias rotation, it was 1.84 mrad rms from the floor on these seeds (2.8 in roll at 60 deg over 10).
+  // reason to leave the accelerometer's tilt: allow a sixth of the floor (the error then stays
+  // within 1.4 % of the floor, sqrt(1 + 1/36)). Before the right-invariant velocity error and the
+  // noise gate on the bias rotation, it was 1.84 mrad rms from the floor on these seeds (2.8 in
+  // roll at 60 deg over 10); with a fixed k-sigma gate 0.73 (fails this); with the first-passage
+  // boundary 0.37.
   EXPECT_GT(floor, 1.0e-3) << "the sensor model's errors are not what the bound assumes";
-  EXPECT_LT(from_floor, floor / 3.0) << "floor " << floor * 1e3 << " mrad";
+  EXPECT_LT(from_floor, floor / 6.0) << "floor " << floor * 1e3 << " mrad";
   EXPECT_LT(from_floor, 1.3e-3);
   std::printf("eskf - floor: %.2f mrad rms; floor - truth: %.2f mrad rms\n", from_floor * 1e3, floor * 1e3);
 }
