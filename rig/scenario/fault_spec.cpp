@@ -78,6 +78,7 @@ std::string FaultSpec::text() const {
   } else if (kind == FaultKind::kClock) {
     add("ppm", num(ppm));
     add("jitter_ppm", num(jitter_ppm));
+    add("seed", std::to_string(seed));  // of the random walk: the emulator must draw the same one
   } else {
     add("at", (after_first_step ? "step+" : "") + num(at_s));
     if (std::isfinite(duration_s)) add("for", num(duration_s));

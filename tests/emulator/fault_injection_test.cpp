@@ -537,13 +537,13 @@ TEST_F(FirmwareSimFaults, AWanderingImuCrystalIsInjectedAndTheHostsTimeBaseStays
     ++windows;
   }
   ASSERT_GE(windows, 3);
-  // The second-to-second wander is the model's to a few ppm; on average the stamps run about
-  // 15 ppm slower than the model (not explained yet: docs/roadmap.md), inside the bound below.
+  // Measured: within 0.04 ppm of the model in every second. (Before the fault's text carried its
+  // seed, the emulator drew another walk and this was 13-19 ppm off.)
   double mean = 0.0;
   for (double d : differences) mean += d / static_cast<double>(windows);
   for (double d : differences) worst = std::max(worst, std::abs(d - mean));
-  EXPECT_LT(std::abs(mean), 30.0) << "the streamer's stamps do not follow the injected crystal";
-  EXPECT_LT(worst, 8.0) << "the streamer's stamps do not wander as the injected crystal does";
+  EXPECT_LT(std::abs(mean), 1.0) << "the streamer's stamps do not follow the injected crystal";
+  EXPECT_LT(worst, 1.0) << "the streamer's stamps do not wander as the injected crystal does";
   EXPECT_GT(hi - lo, 20.0) << "the crystal hardly wandered: the test proves little";
   // AND the host's time base stays whole: the recording's samples in order, none lost
   const auto imu = rig::io::read_csv(r.dir / "imu.csv");

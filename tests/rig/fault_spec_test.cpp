@@ -30,7 +30,31 @@ TEST(FaultSpec, ParsesEveryKindAndItsTextParsesBackToTheSame) {
     const auto f = ok(t);
     const auto g = ok(f.text());
     EXPECT_EQ(g.text(), f.text()) << t;
+    // The text carries every field (the emulator gets the spec as text): a field left out of
+    // it would round-trip to its default on both sides and still compare equal above.
+    EXPECT_EQ(g.kind, f.kind) << t;
+    EXPECT_EQ(g.device, f.device) << t;
+    EXPECT_EQ(g.direction, f.direction) << t;
+    EXPECT_EQ(g.rate, f.rate) << t;
+    EXPECT_EQ(g.at_s, f.at_s) << t;
+    EXPECT_EQ(g.after_first_step, f.after_first_step) << t;
+    EXPECT_EQ(g.duration_s, f.duration_s) << t;
+    EXPECT_EQ(g.axis, f.axis) << t;
+    EXPECT_EQ(g.max_side, f.max_side) << t;
+    EXPECT_EQ(g.imu_nack, f.imu_nack) << t;
+    EXPECT_EQ(g.ppm, f.ppm) << t;
+    EXPECT_EQ(g.jitter_ppm, f.jitter_ppm) << t;
+    EXPECT_EQ(g.repetition, f.repetition) << t;
+    const bool seeded = f.kind == FaultKind::kCorrupt || f.kind == FaultKind::kDrop || f.kind == FaultKind::kDuplicate ||
+                        f.kind == FaultKind::kClock;
+    if (seeded) {
+      EXPECT_EQ(g.seed, f.seed) << t;
+    }
+    if (f.kind == FaultKind::kLimit) {
+      EXPECT_EQ(g.position, f.position) << t;
+    }
   }
+  EXPECT_EQ(ok("clock,device=imu,ppm=300,jitter_ppm=20,seed=2").text(), "clock,device=imu,ppm=300,jitter_ppm=20,seed=2");
   const auto s = ok("silence,device=table,dir=to-device,at=step+0.5,for=2");
   EXPECT_EQ(s.kind, FaultKind::kSilence);
   EXPECT_TRUE(s.after_first_step);
