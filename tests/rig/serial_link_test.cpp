@@ -39,6 +39,20 @@ FakeDeviceOptions table_options() {
   return o;
 }
 
+FakeDeviceOptions imu_options() {
+  FakeDeviceOptions o;
+  o.kind = RIG_DEVICE_IMU;
+  return o;
+}
+
+/// The serial rig's options for the two fake devices' ports.
+SerialRigOptions ports_of(const FakeDevice& table, const FakeDevice& imu) {
+  SerialRigOptions o;
+  o.table_port = table.slave_path();
+  o.imu_port = imu.slave_path();
+  return o;
+}
+
 std::string what_of(const std::function<void()>& f) {
   try {
     f();
@@ -262,13 +276,8 @@ TEST(SerialRigBackend, ADeadTableLinkSendsEstopAndNamesThePortAndTheLastFrame) {
   auto to = table_options();
   to.silent_after_lines = 13;  // HELLO, 8 CLOCKs, CONFIG, ENABLE, STATUS... then silence
   FakeDevice table(to);
-  FakeDeviceOptions io;
-  io.kind = RIG_DEVICE_IMU;
-  FakeDevice imu(io);
-  SerialRigOptions o;
-  o.table_port = table.slave_path();
-  o.imu_port = imu.slave_path();
-  SerialRig rig(o);
+  FakeDevice imu(imu_options());
+  SerialRig rig(ports_of(table, imu));
   const std::string msg = what_of([&] { rig.execute(short_move(), 1); });
   EXPECT_NE(msg.find(table.slave_path()), std::string::npos) << msg;
   EXPECT_NE(msg.find("last frame: "), std::string::npos) << msg;
@@ -280,13 +289,8 @@ TEST(SerialRigBackend, ADeadTableLinkSendsEstopAndNamesThePortAndTheLastFrame) {
 
 TEST(SerialRigBackend, ARawCaptureThatCannotBeWrittenStopsTheRunWithEstop) {
   FakeDevice table(table_options());
-  FakeDeviceOptions io;
-  io.kind = RIG_DEVICE_IMU;
-  FakeDevice imu(io);
-  SerialRigOptions o;
-  o.table_port = table.slave_path();
-  o.imu_port = imu.slave_path();
-  SerialRig rig(o);
+  FakeDevice imu(imu_options());
+  SerialRig rig(ports_of(table, imu));
   const auto folder = std::filesystem::temp_directory_path() / ("rig-capture-full-" + std::to_string(::getpid()));
   std::filesystem::remove_all(folder);
   std::filesystem::create_directories(folder);
