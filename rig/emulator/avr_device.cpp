@@ -85,6 +85,14 @@ void AvrDevice::reset() {
   const std::uint64_t now = cycle();
   avr_reset(avr_);
   base_ = now - avr_->cycle;
+  // avr_reset clears the PIN registers, but simavr's pin IRQs remember the last level raised
+  // and drop a raise of the same value: an open switch (high) would read closed after a
+  // reset. Drive every external level again through its opposite.
+  for (const auto& [pin, level] : inputs_) {
+    avr_irq_t* irq = avr_io_getirq(avr_, ioport(pin.first), pin.second);
+    avr_raise_irq(irq, level ? 0u : 1u);
+    avr_raise_irq(irq, level ? 1u : 0u);
+  }
   to_uart_.clear();   // a line in flight is lost with the receiver's state
   uart_room_ = true;  // the receive FIFO is empty after a reset
   arm_timer();
@@ -152,6 +160,7 @@ void AvrDevice::pin_hook(avr_irq_t*, std::uint32_t value, void* param) {
 }
 
 void AvrDevice::set_input(char port, int bit, bool level) {
+  inputs_[{port, bit}] = level;
   avr_raise_irq(avr_io_getirq(avr_, ioport(port), bit), level ? 1u : 0u);
 }
 

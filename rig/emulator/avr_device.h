@@ -78,6 +78,7 @@ class AvrDevice {
   /// Output edges of pin `bit` of `port` ('B', 'C', 'D'), stamped with the cycle counter.
   void on_pin(char port, int bit, PinCallback cb);
   /// Drives an input pin from outside (a switch, an interrupt line).
+  /// The level stays on the pin across reset(), as an external circuit's does.
   void set_input(char port, int bit, bool level);
   /// PORTx and DDRx now.
   std::uint8_t port_register(char port) const;
@@ -120,6 +121,7 @@ class AvrDevice {
   bool i2c_selected_ = false;
   std::uint64_t base_ = 0;  ///< cycles before the last reset (simavr restarts its counter)
   int resets_ = 0;
+  std::map<std::pair<char, int>, bool> inputs_;  ///< the levels driven from outside
 };
 
 }  // namespace rig::emulator

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 #include "protocols/rig_protocol.h"
@@ -57,6 +58,19 @@ FirmwareSim::FirmwareSim(const scenario::Scenario& sc, const FirmwareSimOptions&
       table_clock_(o.table_clock_ppm, o.table_jitter_ppm, o.jitter_seed),
       imu_clock_(o.imu_clock_ppm, o.imu_jitter_ppm, o.jitter_seed + 1),
       physics_(sc, o.geometry) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 2; ++a) {
+    double lo = -inf, hi = inf;
+    switch (physics_.role(a)) {
+      case AxisRole::kLinearX: lo = sc.tables.linear.x.min_m, hi = sc.tables.linear.x.max_m; break;
+      case AxisRole::kLinearY: lo = sc.tables.linear.y.min_m, hi = sc.tables.linear.y.max_m; break;
+      case AxisRole::kRotaryYaw: lo = sc.tables.rotary.min_angle_rad, hi = sc.tables.rotary.max_angle_rad; break;
+      case AxisRole::kShaker: lo = -sc.tables.shaker.stroke_limit_m / 2.0, hi = sc.tables.shaker.stroke_limit_m / 2.0; break;
+      case AxisRole::kNone: break;
+    }
+    travel_[static_cast<std::size_t>(2 * a)] = lo;
+    travel_[static_cast<std::size_t>(2 * a + 1)] = hi;
+  }
   if (!o_.table_elf.empty()) {
     table_ = std::make_unique<AvrDevice>(o_.table_elf, "table controller");
     wire_table();
@@ -84,10 +98,11 @@ FirmwareSim::FirmwareSim(const scenario::Scenario& sc, const FirmwareSimOptions&
 FirmwareSim::~FirmwareSim() = default;
 
 void FirmwareSim::wire_table() {
-  // Limit switches open (pull-ups read high) until a fault closes one.
-  for (int d : kLimitPins) {
-    const PortPin p = uno_pin(d);
-    table_->set_input(p.port, p.bit, true);
+  // The switches start open (pull-ups read high) unless the axis powers up beyond an end.
+  follow_end_switches();
+  for (std::size_t k = 0; k < 4; ++k) {
+    const PortPin p = uno_pin(kLimitPins[k]);
+    table_->set_input(p.port, p.bit, !driven_closed_[k]);
   }
   const int dir_pins[2] = {RIG_PIN_DIR0, RIG_PIN_DIR1};
   const int step_pins[2] = {RIG_PIN_STEP0, RIG_PIN_STEP1};
@@ -117,23 +132,40 @@ void FirmwareSim::wire_table() {
 
 void FirmwareSim::set_limit_switch(int axis, bool max_side, bool closed) {
   const std::size_t k = static_cast<std::size_t>(2 * axis + (max_side ? 1 : 0));
-  switch_closed_.at(k) = closed;
+  fault_closed_.at(k) = closed;
+  drive_switch(k);
+}
+
+bool FirmwareSim::switch_closed(int axis, bool max_side) const {
+  return driven_closed_.at(static_cast<std::size_t>(2 * axis + (max_side ? 1 : 0)));
+}
+
+void FirmwareSim::drive_switch(std::size_t k) {
+  const bool closed = fault_closed_[k] || travel_closed_[k];
+  if (closed == driven_closed_[k]) return;
+  driven_closed_[k] = closed;
   if (!table_) return;
   const PortPin p = uno_pin(kLimitPins[k]);
   table_->set_input(p.port, p.bit, !closed);  // a closed switch pulls the pin low
 }
 
-void FirmwareSim::reset_device(AvrDevice& device) {
-  device.reset();
-  if (&device == table_.get()) {
-    for (std::size_t k = 0; k < 4; ++k) {
-      const PortPin p = uno_pin(kLimitPins[k]);
-      table_->set_input(p.port, p.bit, !switch_closed_[k]);
-    }
-  } else if (&device == imu_.get()) {
-    const PortPin ip = uno_pin(RIG_PIN_IMU_INT);
-    imu_->set_input(ip.port, ip.bit, false);
+void FirmwareSim::follow_end_switches() {
+  // The actuator of a switch is the axis's step position (linear, rotary) or the shaker
+  // motor's platform: strictly beyond the end, so that a move to the limit itself leaves the
+  // switch open and the HOME back-off opens it exactly at the limit's step.
+  for (int a = 0; a < 2; ++a) {
+    if (physics_.role(a) == AxisRole::kNone) continue;
+    const double x = physics_.position(a);
+    const auto k = static_cast<std::size_t>(2 * a);
+    travel_closed_[k] = x < travel_[k] - physics_.step_size(a) / 2.0;
+    travel_closed_[k + 1] = x > travel_[k + 1] + physics_.step_size(a) / 2.0;
+    drive_switch(k);
+    drive_switch(k + 1);
   }
+}
+
+void FirmwareSim::reset_device(AvrDevice& device) {
+  device.reset();  // the switches and INT keep their levels (AvrDevice::set_input)
 }
 
 void FirmwareSim::wire_imu() {
@@ -161,6 +193,7 @@ bool FirmwareSim::run_quantum() {
   if (table_) ok = table_->run_until(table_clock_.cycles_at(t1)) && ok;
   // 2. The tables move with those pulses, to t1.
   physics_.advance_to(t1);
+  follow_end_switches();
   write_truth();
   // 3. The chip samples that motion; what it makes visible is delivered at the exact cycle.
   const auto events = mpu_->advance_to(t1, [this](double t) { return physics_.imu_at(t); });

@@ -95,8 +95,16 @@ class FirmwareSim {
   std::optional<double> first_step_s() const { return first_step_s_; }
   /// Resets a device's AVR; its inputs (switches, INT) are driven again at their levels.
   void reset_device(AvrDevice& device);
-  /// Closes (true) or opens a limit switch of an axis (D9-D12, active low).
+  /// Closes (true) or opens a limit switch of an axis (D9-D12, active low) by a fault; the
+  /// switch also closes on its own when the axis runs past its end of travel (below).
   void set_limit_switch(int axis, bool max_side, bool closed);
+  /// Where an axis's end-of-travel switches sit, m or rad from the power-up position: the
+  /// scenario's table limits (linear min_m/max_m, rotary min/max angle, shaker +-stroke/2).
+  /// The min switch is closed while the axis is below min, the max one while above max: the
+  /// home switch the firmware's HOME seeks, and the hard limits it watches when CONFIG says so.
+  double end_of_travel(int axis, bool max_side) const { return travel_[static_cast<std::size_t>(2 * axis + (max_side ? 1 : 0))]; }
+  /// Whether a switch pin reads closed now (either an end of travel or a fault).
+  bool switch_closed(int axis, bool max_side) const;
   void set_imu_chip_state(ImuChipState s) { chip_state_ = s; }
   ImuChipState imu_chip_state() const { return chip_state_; }
 
@@ -126,7 +134,12 @@ class FirmwareSim {
   double lag_s_ = 0.0;
   std::function<bool(int, double)> step_filter_;
   std::optional<double> first_step_s_;
-  std::array<bool, 4> switch_closed_{};  ///< min0, max0, min1, max1
+  void follow_end_switches();
+  void drive_switch(std::size_t k);
+  std::array<bool, 4> fault_closed_{};   ///< min0, max0, min1, max1, closed by a `limit` fault
+  std::array<bool, 4> travel_closed_{};  ///< the axis is beyond that end of travel
+  std::array<double, 4> travel_{};       ///< the switches' positions, m or rad
+  std::array<bool, 4> driven_closed_{};  ///< what the pins show
   ImuChipState chip_state_ = ImuChipState::kWorking;
   std::unique_ptr<I2cSlave> i2c_gate_;
 };

@@ -62,6 +62,10 @@ int main(int argc, char** argv) {
       return 2;
     }
     const auto& spec = std::get<rig::scenario::FaultSpec>(f);
+    if (spec.kind == rig::scenario::FaultKind::kDisk) {
+      std::cerr << "rig-firmware-sim: --fault: " << t << ": a disk fault is the host's (rig run --fault), not the emulator's\n";
+      return 2;
+    }
     if (spec.kind == rig::scenario::FaultKind::kClock) {
       // A crystal error is a property of the device: it replaces the ppm option.
       (spec.device == rig::scenario::FaultDevice::kTable ? o.table_clock_ppm : o.imu_clock_ppm) = spec.ppm;

@@ -54,6 +54,13 @@ double TablePhysics::position(int axis) const {
   return static_cast<double>(steps_[k]) * m_per_step_;
 }
 
+double TablePhysics::step_size(int axis) const {
+  const auto k = static_cast<std::size_t>(axis);
+  if (roles_[k] == AxisRole::kRotaryYaw) return rad_per_step_;
+  if (roles_[k] == AxisRole::kShaker && motor_) return motor_->metres_per_microstep();
+  return m_per_step_;
+}
+
 void TablePhysics::step(int axis, int direction, double t_s) {
   if (axis < 0 || axis > 1 || roles_[static_cast<std::size_t>(axis)] == AxisRole::kNone) return;
   std::array<int, 2> d{};

@@ -71,6 +71,8 @@ class TablePhysics {
   AxisRole role(int axis) const { return roles_[static_cast<std::size_t>(axis)]; }
   /// The step position of an axis from power-up, in m (linear, shaker) or rad (rotary).
   double position(int axis) const;
+  /// One microstep of an axis, m or rad.
+  double step_size(int axis) const;
   /// The shaker's platform position along x_p (0 without a shaker), m.
   double platform_m() const;
   const tables::StepperReport* shaker_report() const;

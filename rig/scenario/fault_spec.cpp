@@ -17,8 +17,9 @@ constexpr KindName kKinds[] = {{FaultKind::kCorrupt, "corrupt"}, {FaultKind::kDr
                                {FaultKind::kDuplicate, "duplicate"}, {FaultKind::kSilence, "silence"},
                                {FaultKind::kUnplug, "unplug"}, {FaultKind::kReset, "reset"},
                                {FaultKind::kStall, "stall"}, {FaultKind::kLimit, "limit"},
-                               {FaultKind::kImuStop, "imu-stop"}, {FaultKind::kClock, "clock"}};
-constexpr const char* kKindList = "corrupt, drop, duplicate, silence, unplug, reset, stall, limit, imu-stop, clock";
+                               {FaultKind::kImuStop, "imu-stop"}, {FaultKind::kClock, "clock"},
+                               {FaultKind::kDisk, "disk"}};
+constexpr const char* kKindList = "corrupt, drop, duplicate, silence, unplug, reset, stall, limit, imu-stop, clock, disk";
 
 std::optional<double> number(std::string_view s) {
   double v = 0.0;
@@ -70,6 +71,9 @@ std::string FaultSpec::text() const {
       break;
     case FaultKind::kImuStop:
       add("mode", imu_nack ? "nack" : "no-drdy");
+      break;
+    case FaultKind::kDisk:
+      add("delay_ms", num(delay_ms));
       break;
   }
   if (kind == FaultKind::kLimit) {
@@ -160,11 +164,12 @@ std::variant<FaultSpec, std::string> parse_fault(std::string_view text) {
   if ((err = need_number("position", -1e3, 1e3, position))) return *err;
   if ((err = need_number("ppm", -1e5, 1e5, f.ppm))) return *err;
   if ((err = need_number("jitter_ppm", 0, 1e5, f.jitter_ppm))) return *err;
+  if ((err = need_number("delay_ms", 0, 3.6e6, f.delay_ms))) return *err;
   if ((err = need_number("seed", 0, 4294967295.0, seed))) return *err;
   if ((err = need_number("repetition", 0, 1e6, rep))) return *err;
   if (!kv.empty()) {
     return fmt::format("fault '{}': unknown key '{}' (keys: device, dir, rate, at, for, axis, side, position, mode, ppm, "
-                       "jitter_ppm, seed, repetition)", text, kv.begin()->first);
+                       "jitter_ppm, delay_ms, seed, repetition)", text, kv.begin()->first);
   }
   f.axis = static_cast<int>(axis);
   f.seed = static_cast<std::uint64_t>(seed);
@@ -176,6 +181,11 @@ std::variant<FaultSpec, std::string> parse_fault(std::string_view text) {
   if (f.kind == FaultKind::kLimit) {
     if (std::isnan(position)) return fmt::format("fault '{}': limit needs position=P (m or rad from the start)", text);
     f.position = position;
+  }
+  if (f.kind == FaultKind::kDisk) {
+    if (!(f.delay_ms > 0.0)) return fmt::format("fault '{}': disk needs delay_ms=D (how long each write of the raw capture takes)", text);
+    if (f.after_first_step)
+      return fmt::format("fault '{}': a disk fault's at= counts from the opening of the raw capture (the host does not see step pulses)", text);
   }
   if (f.kind == FaultKind::kUnplug && !std::isfinite(f.duration_s)) f.duration_s = 1e6;  // never plugged back
   return f;

@@ -24,6 +24,8 @@ enum class FaultKind {
   kLimit,      ///< the `side` limit switch of `axis` closes beyond `position` (m or rad from the start)
   kImuStop,    ///< the MPU-9250 stops: `mode` nack (no I2C answer) or no-drdy (no data-ready)
   kClock,      ///< the device's crystal: `ppm` offset plus a random walk of `jitter_ppm` per sqrt(s)
+  kDisk,       ///< the host's disk: every write of the raw capture takes `delay_ms` from `at` for `for`
+               ///< (s from the capture's opening; applied by the host, not the emulator)
 };
 enum class FaultDevice { kTable, kImu, kBoth };
 enum class FaultDirection { kToHost, kToDevice, kBoth };
@@ -41,6 +43,7 @@ struct FaultSpec {
   double position = 0.0;         ///< limit: closes at or beyond this position, m or rad from the start
   bool imu_nack = true;          ///< imu-stop: NACK every I2C transfer (else: no data-ready)
   double ppm = 0.0, jitter_ppm = 0.0;  ///< clock
+  double delay_ms = 0.0;         ///< disk: how long each write takes
   std::uint64_t seed = 1;        ///< of the byte faults' random choices
   std::optional<int> repetition; ///< scenario `faults:` only: applies to this repetition only
 

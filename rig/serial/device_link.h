@@ -112,6 +112,7 @@ class DeviceLink {
 
   /// Every chunk read from the port goes to it as it arrives (nullptr: none).
   void set_capture(RawCapture* capture) { capture_ = capture; }
+  const RawCapture* capture() const { return capture_; }
   /// Declares the link failed (a watchdog, a restarted device): the next wait on this link or
   /// on a peer throws with this reason. The first reason stays.
   void fail(const std::string& reason);

@@ -223,9 +223,12 @@ RunRecording FirmwareSimRig::execute(const scenario::Scenario& sc, std::uint64_t
   if (keep) argv.insert(argv.end(), {"--fault-log", (run_folder_ / kEmulatorFaultLogName).string()});
   // The scenario's faults for this repetition (seed = scenario seed + repetition), then the
   // command line's.
+  // A disk fault is the host's (its raw capture); the emulator gets the others.
   std::string faults;
+  std::vector<scenario::FaultSpec> disk_faults;
   auto add_fault = [&](const scenario::FaultSpec& f) {
-    argv.insert(argv.end(), {"--fault", f.text()});
+    if (f.kind == scenario::FaultKind::kDisk) disk_faults.push_back(f);
+    else argv.insert(argv.end(), {"--fault", f.text()});
     faults += (faults.empty() ? "" : "; ") + f.text();
   };
   const auto repetition = static_cast<int>(seed - sc.seed);
@@ -250,6 +253,7 @@ RunRecording FirmwareSimRig::execute(const scenario::Scenario& sc, std::uint64_t
     };
   }
   so.run_folder = run_folder_;
+  so.disk_faults = std::move(disk_faults);
   if (!faults.empty()) so.extra_info["faults"] = faults;
   std::string cmd;
   for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;

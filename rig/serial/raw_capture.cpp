@@ -4,6 +4,7 @@
 #include <fmt/core.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -36,53 +37,144 @@ std::uint64_t get_le(const std::uint8_t* p, int n) {
 }
 }  // namespace
 
-RawCapture::RawCapture(const std::filesystem::path& file, const std::string& start_json) : path_(file) {
+namespace {
+using SteadyTime = std::chrono::steady_clock::time_point;
+double seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+/// One record, whole: sync, kind, length, time, payload, CRC.
+void encode_record(std::vector<std::uint8_t>& r, char kind, double t, std::span<const std::uint8_t> part) {
+  r.push_back(kSync0);
+  r.push_back(kSync1);
+  r.push_back(static_cast<std::uint8_t>(kind));
+  put_le(r, part.size(), 2);
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &t, 8);
+  put_le(r, bits, 8);
+  const std::size_t from = r.size() - (kHeader - 2);
+  r.insert(r.end(), part.begin(), part.end());
+  put_le(r, crc32(r.data() + from, r.size() - from), 4);
+}
+}  // namespace
+
+RawCapture::RawCapture(const std::filesystem::path& file, const std::string& start_json, RawCaptureSettings settings)
+    : path_(file), s_(std::move(settings)), opened_(std::chrono::steady_clock::now()) {
   fd_ = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw RigError(fmt::format("{}: cannot write the raw capture: {}", file.string(), std::strerror(errno)));
-  if (::lseek(fd_, 0, SEEK_END) == 0 && ::write(fd_, kRawCaptureMagic, 8) != 8)
-    throw RigError(fmt::format("{}: cannot write the raw capture: {}", file.string(), std::strerror(errno)));
-  record('S', 0.0, std::span(reinterpret_cast<const std::uint8_t*>(start_json.data()), start_json.size()));
+  std::vector<std::uint8_t> head;
+  if (::lseek(fd_, 0, SEEK_END) == 0) head.assign(kRawCaptureMagic, kRawCaptureMagic + 8);
+  encode_record(head, 'S', 0.0, std::span(reinterpret_cast<const std::uint8_t*>(start_json.data()), start_json.size()));
+  write_all(head);
+  if (!error_.empty()) {
+    ::close(fd_);
+    throw RigError(fmt::format("{}: cannot write the raw capture: {}", file.string(), error_));
+  }
+  thread_ = std::thread([this] { writer(); });
 }
 
 RawCapture::~RawCapture() {
+  {
+    std::lock_guard lock(m_);
+    stop_ = true;
+  }
+  wake_.notify_one();
+  if (thread_.joinable()) thread_.join();
   if (fd_ >= 0) {
     ::fdatasync(fd_);
     ::close(fd_);
   }
 }
 
-void RawCapture::record(char kind, double t, std::span<const std::uint8_t> payload) {
-  if (fd_ < 0) return;
-  for (std::size_t off = 0; off < payload.size() || (off == 0 && payload.empty()); off += 65535) {
-    const auto part = payload.subspan(off, std::min<std::size_t>(65535, payload.size() - off));
-    std::vector<std::uint8_t> r;
-    r.reserve(kHeader + part.size() + 4);
-    r.push_back(kSync0);
-    r.push_back(kSync1);
-    r.push_back(static_cast<std::uint8_t>(kind));
-    put_le(r, part.size(), 2);
-    std::uint64_t bits = 0;
-    std::memcpy(&bits, &t, 8);
-    put_le(r, bits, 8);
-    r.insert(r.end(), part.begin(), part.end());
-    put_le(r, crc32(r.data() + 2, r.size() - 2), 4);
-    // One write per record: O_APPEND puts it whole at the end; a kill between records loses
-    // nothing already written, a crash inside one leaves a torn tail the reader drops.
-    std::size_t done = 0;
-    while (done < r.size()) {
-      const ssize_t n = ::write(fd_, r.data() + done, r.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        if (error_.empty()) error_ = fmt::format("{}: write failed: {}", path_.string(), std::strerror(errno));
-        return;
-      }
-      done += static_cast<std::size_t>(n);
+void RawCapture::set_error(const std::string& e) {
+  std::lock_guard lock(m_);
+  if (error_.empty()) error_ = e;
+}
+
+std::string RawCapture::error() const {
+  std::lock_guard lock(m_);
+  return error_;
+}
+
+RawCaptureStats RawCapture::stats() const {
+  std::lock_guard lock(m_);
+  return stats_;
+}
+
+void RawCapture::write_all(const std::vector<std::uint8_t>& r) {
+  std::size_t done = 0;
+  while (done < r.size()) {
+    const ssize_t n = ::write(fd_, r.data() + done, r.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      set_error(fmt::format("{}: write failed: {}", path_.string(), std::strerror(errno)));
+      return;
     }
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+void RawCapture::record(char kind, double t, std::span<const std::uint8_t> payload) {
+  std::vector<std::uint8_t> r;
+  r.reserve(kHeader + payload.size() + 4);
+  std::uint64_t n = 0;
+  for (std::size_t off = 0; off < payload.size() || (off == 0 && payload.empty()); off += 65535) {
+    encode_record(r, kind, t, payload.subspan(off, std::min<std::size_t>(65535, payload.size() - off)));
+    ++n;
     if (payload.empty()) break;
   }
-  if (t - last_sync_s_ >= 1.0) {
-    ::fdatasync(fd_);
-    last_sync_s_ = t;
+  const SteadyTime now = std::chrono::steady_clock::now();
+  std::string late;
+  {
+    std::lock_guard lock(m_);
+    if (queue_.empty()) queue_since_ = now;
+    if (!oldest_waiting_) oldest_waiting_ = now;
+    queue_.insert(queue_.end(), r.begin(), r.end());
+    queued_records_ += n;
+    const std::uint64_t waiting = queue_.size() + in_flight_bytes_;
+    stats_.max_backlog_bytes = std::max(stats_.max_backlog_bytes, waiting);
+    const double age = seconds(now - *oldest_waiting_);
+    if (age > s_.max_backlog_s && error_.empty())
+      error_ = fmt::format("{}: the disk has taken none of the last {:.1f} s of the raw capture ({} bytes waiting, bound {:.1f} s)",
+                           path_.string(), age, waiting, s_.max_backlog_s);
+  }
+  wake_.notify_one();
+}
+
+void RawCapture::writer() {
+  std::vector<std::uint8_t> batch;
+  for (;;) {
+    SteadyTime batch_oldest;
+    std::uint64_t records = 0;
+    {
+      std::unique_lock lock(m_);
+      wake_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping, everything written
+      batch.clear();
+      batch.swap(queue_);
+      records = queued_records_;
+      queued_records_ = 0;
+      batch_oldest = *oldest_waiting_;
+      in_flight_bytes_ = batch.size();
+    }
+    const SteadyTime begin = std::chrono::steady_clock::now();
+    if (s_.write_delay_s) {
+      const double d = s_.write_delay_s(seconds(begin - opened_));
+      if (d > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(d));
+    }
+    write_all(batch);
+    const SteadyTime end = std::chrono::steady_clock::now();
+    if (seconds(end - last_sync_) >= 1.0) {
+      ::fdatasync(fd_);  // the link's thread goes on meanwhile
+      last_sync_ = end;
+    }
+    std::lock_guard lock(m_);
+    in_flight_bytes_ = 0;
+    if (queue_.empty()) oldest_waiting_.reset();
+    else oldest_waiting_ = queue_since_;
+    stats_.records += records;
+    stats_.bytes += batch.size();
+    ++stats_.writes;
+    stats_.max_write_s = std::max(stats_.max_write_s, seconds(end - begin));
+    stats_.max_backlog_s = std::max(stats_.max_backlog_s, seconds(end - batch_oldest));
   }
 }
 

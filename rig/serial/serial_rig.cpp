@@ -133,6 +133,12 @@ void describe_link(const DeviceLink& link, const std::string& p, std::map<std::s
       "frames {} bytes_in {} bytes_out {} crc_errors {} bad_length {} lost {} duplicates {} lines {} retransmissions {} naks {} "
       "ack_timeouts {}",
       s.frames, s.bytes_in, s.bytes_out, s.crc_errors, s.bad_length, s.lost, s.duplicates, s.lines, s.retransmissions, s.naks, s.timeouts);
+  if (const RawCapture* c = link.capture()) {
+    const RawCaptureStats cs = c->stats();
+    info[p + ".capture"] = fmt::format("records {} bytes {} writes {} max_backlog_ms {:.1f} max_backlog_bytes {} max_write_ms {:.1f}",
+                                       cs.records, cs.bytes, cs.writes, cs.max_backlog_s * 1e3, cs.max_backlog_bytes,
+                                       cs.max_write_s * 1e3);
+  }
   if (const auto f = link.clock().fit())
     info[p + ".clock"] = fmt::format("offset_s {:.6f} drift_ppm {:.2f} residual_us {:.1f} min_rtt_us {:.0f} pairs {}", f->offset_s,
                                      f->drift * 1e6, f->residual_s * 1e6, f->min_rtt_s * 1e6, f->pairs);
@@ -206,8 +212,17 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     auto start = [&](const char* role, const std::string& port) {
       return fmt::format(R"({{"role":"{}","port":"{}","epoch_unix_s":{:.6f}}})", role, port, epoch_unix_s);
     };
-    table_capture.emplace(o_.run_folder / kTableCaptureName, start("table", table_port));
-    imu_capture.emplace(o_.run_folder / kImuCaptureName, start("imu", imu_port));
+    RawCaptureSettings cs;
+    if (!o_.disk_faults.empty()) {
+      cs.write_delay_s = [faults = o_.disk_faults](double since_open_s) {
+        double d = 0.0;
+        for (const auto& f : faults)
+          if (since_open_s >= f.at_s && since_open_s < f.at_s + f.duration_s) d = std::max(d, f.delay_ms * 1e-3);
+        return d;
+      };
+    }
+    table_capture.emplace(o_.run_folder / kTableCaptureName, start("table", table_port), cs);
+    imu_capture.emplace(o_.run_folder / kImuCaptureName, start("imu", imu_port), cs);
     table_link.set_capture(&*table_capture);
     imu_link.set_capture(&*imu_capture);
   }
@@ -230,6 +245,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   progress.phase = "connecting";
   progress.steps_total = sc.steps.size();
   std::optional<std::size_t> current_step;
+  std::string homing;
   try {
     table_link.open();
     opened_table = true;
@@ -241,6 +257,11 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     table->add_clock_peer(&imu_link);
     imu.emplace(imu_link, iss);
     table->configure();
+    // Axes with a home switch start from a known position, whatever the last run or a reset
+    // left (the controller reports itself not homed after either).
+    progress.phase = "homing";
+    homing = table->bring_to_start();
+    progress.phase = "configuring";
     imu->configure();
     imu->start();
     t0 = table_link.now_s();
@@ -360,6 +381,8 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     describe_link(table_link, "table", info);
     describe_link(imu_link, "imu", info);
     for (const auto& [k, v] : o_.extra_info) info[k] = v;
+    if (!homing.empty()) info["table.homing"] = homing;
+    if (table && table->alarm_before_run()) info["table.alarm_before_run"] = protocols::code_name(*table->alarm_before_run());
     if (imu) info["imu.index_gaps"] = std::to_string(imu->index_gaps());
     throw RigAbort(fmt::format("{} (ESTOP {}; the run is abandoned in phase '{}' after {} of {} steps{})", why,
                                progress.safe_stop_sent ? "sent to the table" : "could not reach the table", progress.phase,
@@ -479,6 +502,8 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   out.rig_info["imu.index_gaps"] = std::to_string(imu->index_gaps());
   out.rig_info["table.events_recovered"] = std::to_string(table->events_recovered());
   if (table->config_crc()) out.rig_info["table.config_ack_crc"] = fmt::format("0x{:04X}", *table->config_crc());
+  if (!homing.empty()) out.rig_info["table.homing"] = homing;
+  if (table->alarm_before_run()) out.rig_info["table.alarm_before_run"] = protocols::code_name(*table->alarm_before_run());
   if (!cfg.file.empty()) out.rig_info["rig_config"] = cfg.file;
   for (const auto& [k, v] : o_.extra_info) out.rig_info[k] = v;
   return out;

@@ -12,6 +12,7 @@
 #include "rig/run/rig_backend.h"
 #include "rig/serial/device_link.h"
 #include "rig/serial/imu_source.h"
+#include "rig/scenario/fault_spec.h"
 #include "rig/serial/rig_config.h"
 
 namespace rig::serial {
@@ -32,6 +33,9 @@ struct SerialRigOptions {
   /// When set, every byte read from each device is captured there as it arrives
   /// (raw_table.rcap, raw_imu.rcap: rig/serial/raw_capture.h).
   std::filesystem::path run_folder;
+  /// `disk` faults (rig/scenario/fault_spec.h): every write of the raw captures takes their
+  /// delay while they are on (firmware-sim's --fault; the emulator gets the others).
+  std::vector<scenario::FaultSpec> disk_faults;
 };
 
 inline constexpr const char* kTableCaptureName = "raw_table.rcap";

@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -47,20 +48,81 @@ void TableDriver::configure() {
       throw LinkError(fmt::format("{}: CONFIG of axis {} refused with {}", link_.where(), a.device_axis, protocols::code_name(ack.code)));
     config_crc_ = ack.info;
   }
+  request_status();
+  if (last_status_->alarm_code != RIG_CODE_OK) {
+    alarm_before_run_ = last_status_->alarm_code;
+    const auto un = link_.command("UNLOCK");
+    if (un.code != RIG_CODE_OK)
+      throw LinkError(fmt::format("{}: the controller holds {} from before this run and refuses UNLOCK with {} (a limit switch "
+                                  "still closed: move the table off it by hand)",
+                                  link_.where(), protocols::code_name(*alarm_before_run_), protocols::code_name(un.code)));
+  }
   const std::vector<std::int32_t> on{1};
   const auto ack = link_.command("ENABLE", on);
   if (ack.code != RIG_CODE_OK) throw LinkError(fmt::format("{}: ENABLE refused with {}", link_.where(), protocols::code_name(ack.code)));
-  bool got = false;
-  status_seen_ = &got;  // before the line: its frame may come in the same read as its ACK
-  const auto st = link_.command("STATUS");
-  if (st.code != RIG_CODE_OK) {
-    status_seen_ = nullptr;
-    throw LinkError(fmt::format("{}: STATUS refused with {}", link_.where(), protocols::code_name(st.code)));
-  }
-  link_.run_until([&] { return got; }, link_.now_s() + 0.5);
-  status_seen_ = nullptr;
-  if (!got) throw LinkError(fmt::format("{}: no STATUS frame after STATUS", link_.where()));
   last_clock_s_ = link_.now_s();
+}
+
+void TableDriver::request_status() {
+  // The STATUS frame is data, not an ACK: a noisy line can lose it, so ask up to three times.
+  constexpr int kTries = 3;
+  for (int k = 0; k < kTries; ++k) {
+    bool got = false;
+    status_seen_ = &got;  // before the line: its frame may come in the same read as its ACK
+    const auto st = link_.command("STATUS");
+    if (st.code != RIG_CODE_OK) {
+      status_seen_ = nullptr;
+      throw LinkError(fmt::format("{}: STATUS refused with {}", link_.where(), protocols::code_name(st.code)));
+    }
+    link_.run_until([&] { return got; }, link_.now_s() + 0.5);
+    status_seen_ = nullptr;
+    if (got) return;
+  }
+  throw LinkError(fmt::format("{}: no STATUS frame after {} STATUS requests", link_.where(), kTries));
+}
+
+bool TableDriver::homed(int device_axis) const {
+  return last_status_ && (last_status_->flags & (1u << device_axis)) != 0;
+}
+
+std::string TableDriver::bring_to_start() {
+  std::string out;
+  for (const auto& a : axes_) {
+    if (!a.has_home) continue;
+    const double t_begin = link_.now_s();
+    const bool was_homed = homed(a.device_axis) && !alarm_before_run_;
+    std::string line = fmt::format("axis {}: ", a.device_axis);
+    if (!was_homed) {
+      if (alarm_before_run_) line += fmt::format("{} before the run, ", protocols::code_name(*alarm_before_run_));
+      const std::int32_t rate = std::max(4, a.to_steps(a.home_rate > 0.0 ? a.home_rate : a.max_rate / 4.0));
+      // The firmware's own bounds: the seek gives up after 1.25 travels + 1000 steps, the
+      // back-off after 2000 steps at a quarter of the rate.
+      const double seek_s = (1.25 * (a.max - a.min) * a.steps_per_unit + 1000.0) / rate + 2000.0 / std::max(1, rate / 4);
+      const std::uint8_t c = home(a.device_axis, rate);
+      const auto r = wait_done({c}, seek_s);
+      request_status();
+      if (!homed(a.device_axis))
+        throw LinkError(fmt::format("{}: HOME of axis {} finished but the controller does not report it homed", link_.where(),
+                                    a.device_axis));
+      const std::int64_t travelled = r.empty() || !r.front().done ? 0 : r.front().done->step_count;
+      line += fmt::format("not homed: HOME at {} steps/s, {} steps to the switch and off it, position set to {} (the minimum); ",
+                          rate, travelled, positions_[static_cast<std::size_t>(a.device_axis)]);
+    } else {
+      line += fmt::format("homed, at {} steps; ", positions_[static_cast<std::size_t>(a.device_axis)]);
+    }
+    const std::int32_t from = positions_[static_cast<std::size_t>(a.device_axis)];
+    if (from != 0) {
+      const double v = a.max_rate / 2.0, acc = a.max_accel / 2.0, d = std::abs(a.to_units(from));
+      const double nominal = d > v * v / acc ? d / v + v / acc : 2.0 * std::sqrt(d / acc);
+      const std::uint8_t c = move(a.device_axis, 0, std::max(1, a.to_steps(v)), std::max(1, a.to_steps(acc)));
+      wait_done({c}, nominal);
+      line += fmt::format("moved to 0 from {} steps", from);
+    } else {
+      line += "at 0";
+    }
+    out += fmt::format("{}{} ({:.2f} s)", out.empty() ? "" : "; ", line, link_.now_s() - t_begin);
+  }
+  return out;
 }
 
 void TableDriver::on_frame(const protocols::Frame& f, double /*t*/) {

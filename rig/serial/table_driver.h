@@ -20,6 +20,7 @@ struct AxisMechanics {
   double min = -0.3, max = 0.3;       ///< soft limits from home, m or rad
   double max_rate = 0.2;              ///< m/s or rad/s
   double max_accel = 1.0;             ///< m/s^2 or rad/s^2
+  double home_rate = 0.0;             ///< HOME seek rate, m/s or rad/s (0: max_rate / 4)
   bool invert_dir = false, has_home = false, has_limits = false;
   std::int32_t to_steps(double x) const;
   double to_units(std::int64_t steps) const { return static_cast<double>(steps) / steps_per_unit; }
@@ -49,12 +50,27 @@ class TableDriver {
   TableDriver(DeviceLink& link, std::vector<AxisMechanics> axes, TableDriverSettings s = {});
   ~TableDriver();
 
-  /// CONFIG of every axis, ENABLE 1, STATUS for the positions. Throws LinkError on a refusal.
+  /// CONFIG of every axis, ENABLE 1, STATUS for the positions. An alarm the controller still
+  /// holds from before (the e-stop that ended the last run, a dead-man) is cleared with UNLOCK:
+  /// starting a run is the operator's decision to go on; it is kept in alarm_before_run() and
+  /// the axes with a home switch are homed again (an e-stop can lose steps). Throws LinkError
+  /// on a refusal (UNLOCK too, while a limit switch is still closed).
   void configure();
+  /// The alarm latched when the run began, cleared by configure().
+  std::optional<std::uint8_t> alarm_before_run() const { return alarm_before_run_; }
   /// Starts motions; each returns the command's seq. Throws LinkError when refused (code named).
   std::uint8_t move(int device_axis, std::int32_t target_steps, std::int32_t rate_sps, std::int32_t accel_sps2);
   std::uint8_t sine(int device_axis, std::int32_t freq_mhz, std::int32_t amplitude_steps, std::int32_t cycles, std::int32_t ramp_ms);
   std::uint8_t home(int device_axis, std::int32_t rate_sps);
+  /// Brings every axis with a home switch to its start position (0): HOME first when the
+  /// controller's STATUS says it is not homed (power-up, a reset, a CONFIG that changed its
+  /// switches), then a MOVE to 0 at half its rate and acceleration limits. A run then starts
+  /// from a known position whatever happened before. Returns one line per axis for the run
+  /// record ("" when no axis has a home switch). Throws LinkError when HOME fails (no switch
+  /// found within 1.25 travels) or the controller does not report the axis homed after it.
+  std::string bring_to_start();
+  /// The homed bit of the axis in the controller's last STATUS.
+  bool homed(int device_axis) const;
   /// PLAY and the PDATA stream (several chunks in flight, bounded by the free slots the device
   /// reports); returns the PLAY's seq. Feeds the rest of the data while the playback runs.
   std::uint8_t play(int device_axis, std::int32_t dt_us, const std::vector<std::int16_t>& positions);
@@ -84,6 +100,8 @@ class TableDriver {
   const AxisMechanics& axis(int device_axis) const;
   std::uint8_t start_motion(const std::string& verb, int device_axis, std::vector<std::int32_t> args);
   void on_frame(const protocols::Frame& f, double t);
+  /// STATUS and its frame (positions, homed bits), within 0.5 s.
+  void request_status();
   void heartbeat_tick();
   void feed_playback();
 
@@ -95,6 +113,7 @@ class TableDriver {
   std::array<std::int32_t, 2> positions_{};
   std::map<std::uint8_t, MotionReport> motions_;
   std::optional<protocols::EventPayload> alarm_;
+  std::optional<std::uint8_t> alarm_before_run_;
   std::optional<std::uint16_t> config_crc_;
   double last_clock_s_ = 0.0;
   // playback feed

@@ -114,6 +114,9 @@ std::string sim_fault_refusal(const FaultSpec& f) {
         return name + ": on the sim rig only the IMU's crystal can be set (device=imu); the table's needs "
                       "--rig firmware-sim";
       return {};
+    case FaultKind::kDisk:
+      return name + ": the sim rig writes no raw capture as it runs; a slow disk acts on the serial host's capture "
+                    "(--rig firmware-sim)";
   }
   return name + ": unknown fault";
 }

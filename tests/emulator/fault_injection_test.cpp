@@ -29,6 +29,7 @@
 #include "rig/io/csv_table.h"
 #include "rig/serial/raw_capture.h"
 #include "rig/sim/crystal_clock.h"
+#include "support/emulator_process.h"
 #include "support/reliability_log.h"
 #include "support/watchdog.h"
 
@@ -119,13 +120,11 @@ std::vector<json> read_log(const fs::path& file) {
   return out;
 }
 
-/// `rig run --rig firmware-sim` with faults, under a hard kill after kRunLimitS.
-FaultRun run_with_faults(const fs::path& results, const std::vector<std::string>& faults, const std::string& extra = "",
-                         const std::string& scenario = kScenario) {
-  std::string cmd = fmt::format("timeout -s KILL {:.0f} {} run {} --rig firmware-sim --results {} --no-db --json {}", kRunLimitS,
-                                RIG_BINARY, scenario, results.string(), extra);
-  for (const auto& f : faults) cmd += " --fault " + shell_quote(f);
-  cmd += " 2>/dev/null";
+/// `rig run SCENARIO --results RESULTS --no-db --json EXTRA`, under a hard kill after
+/// kRunLimitS; the emulator's files are read from the run folder when it kept them.
+FaultRun run_rig(const fs::path& results, const std::string& scenario, const std::string& extra) {
+  const std::string cmd = fmt::format("timeout -s KILL {:.0f} {} run {} --results {} --no-db --json {} 2>/dev/null", kRunLimitS,
+                                      RIG_BINARY, scenario, results.string(), extra);
   FaultRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -141,6 +140,14 @@ FaultRun run_with_faults(const fs::path& results, const std::vector<std::string>
   if (fs::exists(r.dir / "emulator_faults.jsonl")) r.log = read_log(r.dir / "emulator_faults.jsonl");
   if (fs::exists(r.dir / "emulator_truth.csv")) r.truth = read_truth(r.dir / "emulator_truth.csv");
   return r;
+}
+
+/// `rig run --rig firmware-sim` with faults.
+FaultRun run_with_faults(const fs::path& results, const std::vector<std::string>& faults, const std::string& extra = "",
+                         const std::string& scenario = kScenario) {
+  std::string more = "--rig firmware-sim " + extra;
+  for (const auto& f : faults) more += " --fault " + shell_quote(f);
+  return run_rig(results, scenario, more);
 }
 
 /// One "key N" field of a link statistics line ("frames 12 bytes_in 340 ...").
@@ -454,6 +461,75 @@ TEST_F(FirmwareSimFaults, TableResetMidMoveIsNoticedAndNothingMovesAfterIt) {
                            !HasFailure());
 }
 
+// ------------------------------------------------------------------ re-homing after a reset
+
+TEST_F(FirmwareSimFaults, AfterAResetMidMoveTheNextRunRehomesAndStartsFromTheTrueOrigin) {
+  rig_test::Watchdog wd(3 * kRunLimitS);
+  // GIVEN one emulator kept running across two runs, as a bench is (the serial rig on its
+  // ptys), with a home switch at the table's minimum 5 cm behind the start, and the table
+  // controller resetting 4 s after its first step pulse: in the first run's move (2.5 s), after
+  // that run homed the fresh firmware (1 s to the switch, 0.7 s back to 0, 1 s rest)
+  const std::string scen = std::string(RIG_SOURCE_DIR) + "/scenarios/faults/homing_short_travel.yaml";
+  const std::string bench = std::string(RIG_SOURCE_DIR) + "/tests/emulator/fixtures/homing_bench.yaml";
+  const fs::path elfs = fs::path(RIG_BINARY).parent_path() / "firmware";
+  const fs::path truth = dir_ / "truth.csv", faults = dir_ / "faults.jsonl";
+  rig_test::EmulatorProcess emu((elfs / "table_controller.elf").string(), (elfs / "imu_streamer.elf").string(), scen,
+                                {"--truth-out", truth.string(), "--fault", "reset,device=table,at=step+4", "--fault-log",
+                                 faults.string(), "--no-stdin-watch"});
+  const std::string line = emu.first_line(std::chrono::seconds(20));
+  ASSERT_FALSE(line.empty()) << "the emulator printed no ports";
+  const json ports = json::parse(line);
+  const std::string serial = fmt::format("--rig serial --table-port {} --imu-port {} --rig-config {}",
+                                         ports.at("table_port").get<std::string>(), ports.at("imu_port").get<std::string>(), bench);
+  // WHEN a run is cut by the reset, and a second run follows on the same table
+  const auto first = run_rig(dir_ / "first", scen, serial);
+  ASSERT_FALSE(first.record.is_null()) << first.output.substr(0, 2000);
+  const auto second = run_rig(dir_ / "second", scen, serial);
+  ASSERT_FALSE(second.record.is_null()) << second.output.substr(0, 2000);
+  emu.terminate();
+  ASSERT_EQ(emu.wait_exit(std::chrono::seconds(5)), 0);
+  const auto rows = read_truth(truth);
+  const auto log = read_log(faults);
+  const json* reset = nullptr;
+  for (const auto& j : log)
+    if (j.value("event", "") == "begin" && j.value("fault", "").rfind("reset", 0) == 0) reset = &j;
+  ASSERT_TRUE(reset) << "the reset did not happen: the test proves nothing";
+  // The truth's rows and the fault log share the table's crystal time line.
+  const double reset_us = (*reset)["table_us"].get<double>();
+  std::size_t at_reset = 0;
+  while (at_reset + 1 < rows.size() && rows[at_reset + 1].t_us <= reset_us) ++at_reset;
+  ASSERT_LT(at_reset + 1, rows.size()) << "no truth after the reset";
+  const long long steps_at_reset = rows[at_reset].steps0;
+  // THEN the first run homed the fresh controller, then ended on the reset and said the table
+  // must be homed
+  EXPECT_NE(first.info("table.homing").find("not homed: HOME"), std::string::npos) << first.info("table.homing");
+  EXPECT_EQ(first.record["outcome"], "ERROR");
+  EXPECT_NE(first.reason().find("restarted"), std::string::npos) << first.reason();
+  EXPECT_NE(first.reason().find("home the table"), std::string::npos) << first.reason();
+  // AND the reset left the carriage away from the origin (mid-move), a position the restarted
+  // firmware does not know (it counts from 0 again)
+  EXPECT_GT(steps_at_reset, 800) << "the reset came before the move: the table was still at its origin";
+  EXPECT_LT(steps_at_reset, 16000);
+  // AND the second run found the controller not homed, homed it (the carriage went to the
+  // switch at -0.05 m: -4000 steps), came back to the true origin and ran its move from there
+  EXPECT_NE(second.record["outcome"], "ERROR") << second.reason();
+  EXPECT_NE(second.info("table.homing").find("not homed: HOME"), std::string::npos) << second.info("table.homing");
+  // (the e-stop the first run sent the restarted firmware was still latched: cleared with
+  // UNLOCK at the start of the second and kept in its record)
+  EXPECT_EQ(second.info("table.alarm_before_run"), "ALARM_ESTOP");
+  long long lowest = 0;
+  for (std::size_t i = at_reset; i < rows.size(); ++i) lowest = std::min(lowest, rows[i].steps0);
+  EXPECT_LE(lowest, -4000);
+  EXPECT_GE(lowest, -4000 - 40);  // the seek stops within a few steps past the switch
+  ASSERT_FALSE(rows.empty());
+  EXPECT_NEAR(static_cast<double>(rows.back().steps0), 16000.0, 1.0);
+  rig_test::record_outcome("fault", "table reset mid-move, then the next run", 1,
+                           fmt::format("run 1 ERROR (restart noticed, 'home the table'); carriage left at {} steps; run 2 "
+                                       "homed (switch at {} steps), ended at {} steps (16000 from the origin)",
+                                       steps_at_reset, lowest, rows.back().steps0),
+                           !HasFailure());
+}
+
 // ------------------------------------------------------------------ stalled stepper
 
 TEST_F(FirmwareSimFaults, AStalledStepperIsInTheEmulatorsTruthButNotSeenByTheOpenLoopHost) {
@@ -636,6 +712,73 @@ TEST_F(FirmwareSimFaults, RawCaptureKeepsEveryFrameUpToAKillMinus9) {
                            fmt::format("capture read back: {} records, torn tail {} B; {} of {} IMU frames sent are in it "
                                        "({} in flight at the kill), 0 CRC errors, 0 sample gaps",
                                        cap.records.size(), cap.torn_tail_bytes, got, sent, sent - got),
+                           !HasFailure());
+}
+
+// ------------------------------------------------------------------ slow and stalled disk
+
+/// One "key N" field of the rig's capture statistics ("records 12 bytes 340 ...").
+double capture_field(const std::string& stats, const std::string& key) {
+  const auto k = stats.find(key + " ");
+  return k == std::string::npos ? -1.0 : std::stod(stats.substr(k + key.size() + 1));
+}
+
+TEST_F(FirmwareSimFaults, ASlowDiskDelaysTheRawCaptureButTheRunAndEveryFrameGoOn) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN a disk on which every write of the raw captures takes 300 ms (a USB stick, a busy
+  // network share), for the whole run
+  const auto r = run_with_faults(dir_, {"disk,delay_ms=300"});
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  // THEN the run completes: the link's thread never waits for the disk (its heartbeats and
+  // reads go on), the records queue meanwhile
+  EXPECT_NE(r.record["outcome"], "ERROR") << r.reason();
+  const std::string cap_stats = r.info("imu.capture");
+  EXPECT_GE(capture_field(cap_stats, "max_write_ms"), 300.0) << cap_stats;
+  EXPECT_GE(capture_field(cap_stats, "max_backlog_ms"), 300.0) << cap_stats;
+  EXPECT_LT(capture_field(cap_stats, "max_backlog_ms"), 2000.0) << cap_stats;  // within the bound
+  // AND every frame the host received is in the capture, in order, none damaged
+  const std::string imu = r.info("imu.link");
+  const auto cap = rig::serial::read_raw_capture(r.dir / "raw_imu.rcap");
+  protocols::FrameStats st;
+  rig::serial::captured_frames(cap, &st);
+  EXPECT_EQ(static_cast<long long>(st.frames), link_field(imu, "frames")) << imu;
+  EXPECT_EQ(st.crc_errors, 0u);
+  EXPECT_EQ(cap.skipped_bytes, 0u);
+  EXPECT_EQ(cap.torn_tail_bytes, 0u);
+  rig_test::record_outcome("fault", "slow disk (300 ms per write of the raw capture)", 1,
+                           fmt::format("run {}; capture {} writes, backlog up to {:.0f} ms (bound 2000); {} of {} IMU frames "
+                                       "received are in it",
+                                       r.record["outcome"].get<std::string>(), capture_field(cap_stats, "writes"),
+                                       capture_field(cap_stats, "max_backlog_ms"), st.frames, link_field(imu, "frames")),
+                           !HasFailure());
+}
+
+TEST_F(FirmwareSimFaults, AStalledDiskStopsTheTableAndTheCaptureKeepsEveryFrame) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN a disk that stops taking writes for 10 s, 0.8 s after the captures open (in the
+  // opening rest, after the handshake): the 2 s bound then falls in the move
+  const auto r = run_with_faults(dir_, {"disk,delay_ms=10000,at=0.8"});
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  // THEN once no write has returned for 2 s the capture fails, the link with it, and the
+  // host stops the table with ESTOP: the run does not go on unrecorded
+  EXPECT_EQ(r.record["outcome"], "ERROR");
+  EXPECT_NE(r.reason().find("the disk has taken none of the last"), std::string::npos) << r.reason();
+  EXPECT_NE(r.reason().find("ESTOP sent to the table"), std::string::npos) << r.reason();
+  EXPECT_LT(r.final_steps(), kMoveSteps);
+  // AND the capture, written once the disk came back (the host waits for it before it ends),
+  // holds every frame the host received, none damaged
+  const auto cap = rig::serial::read_raw_capture(r.dir / "raw_imu.rcap");
+  protocols::FrameStats st;
+  rig::serial::captured_frames(cap, &st);
+  const std::string imu = r.info("imu.link");
+  EXPECT_GE(static_cast<long long>(st.frames), link_field(imu, "frames")) << imu;
+  EXPECT_GT(st.frames, 500u);  // 1 s of streaming at least
+  EXPECT_EQ(st.crc_errors, 0u);
+  EXPECT_EQ(cap.skipped_bytes, 0u);
+  rig_test::record_outcome("fault", "disk stalled for 10 s mid-run", 1,
+                           fmt::format("run ERROR after the 2 s backlog bound ('{}'); ESTOP sent; table stopped at {} of {} "
+                                       "steps; capture holds {} IMU frames, 0 damaged",
+                                       r.reason().substr(0, 70), r.final_steps(), kMoveSteps, st.frames),
                            !HasFailure());
 }
 

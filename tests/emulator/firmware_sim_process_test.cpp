@@ -14,78 +14,14 @@
 #include <string>
 #include <vector>
 
+#include "support/emulator_process.h"
+
 namespace {
 
+using rig_test::EmulatorProcess;
+const std::string kEchoScenario = std::string(RIG_SOURCE_DIR) + "/scenarios/examples/linear_x_plus.yaml";
+
 using Clock = std::chrono::steady_clock;
-
-/// One rig-firmware-sim child with a pipe on its stdin and its stdout.
-class EmulatorProcess {
- public:
-  explicit EmulatorProcess(const std::string& table_elf, const std::string& imu_elf) {
-    int in[2], out[2];
-    if (pipe(in) != 0 || pipe(out) != 0) throw std::runtime_error("pipe");
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(in[0], STDIN_FILENO);
-      dup2(out[1], STDOUT_FILENO);
-      close(in[1]);
-      close(out[0]);
-      const std::string scenario = std::string(RIG_SOURCE_DIR) + "/scenarios/examples/linear_x_plus.yaml";
-      execl(RIG_FIRMWARE_SIM_BINARY, RIG_FIRMWARE_SIM_BINARY, "--table-elf", table_elf.c_str(),
-            "--imu-elf", imu_elf.c_str(), "--scenario", scenario.c_str(), "--seed", "7",
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    close(in[0]);
-    close(out[1]);
-    stdin_ = in[1];
-    stdout_ = out[0];
-  }
-  ~EmulatorProcess() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-    if (stdin_ >= 0) close(stdin_);
-    close(stdout_);
-  }
-  /// The first line it prints, within 5 s.
-  std::string first_line() {
-    std::string line;
-    const auto end = Clock::now() + std::chrono::seconds(5);
-    while (Clock::now() < end) {
-      pollfd p{stdout_, POLLIN, 0};
-      if (poll(&p, 1, 100) <= 0) continue;
-      char c;
-      if (read(stdout_, &c, 1) != 1) break;
-      if (c == '\n') return line;
-      line += c;
-    }
-    return line;
-  }
-  void close_stdin() {
-    close(stdin_);
-    stdin_ = -1;
-  }
-  /// Exit status after waiting up to timeout, or -1 if still running.
-  int wait_exit(std::chrono::milliseconds timeout) {
-    const auto end = Clock::now() + timeout;
-    while (Clock::now() < end) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      usleep(10000);
-    }
-    return -1;
-  }
-  void terminate() { kill(pid_, SIGTERM); }
-
- private:
-  pid_t pid_ = -1;
-  int stdin_ = -1, stdout_ = -1;
-};
 
 int open_port(const std::string& path) {
   const int fd = open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
@@ -122,7 +58,7 @@ const std::string kEcho = EMULATOR_FIXTURE_DIR "/uart_echo.elf";
 
 TEST(EmulatorProcess, PrintsItsTwoPortsAndEchoesTenKilobytesWithoutLoss) {
   // GIVEN the emulator running the echo fixture on both devices
-  EmulatorProcess p(kEcho, kEcho);
+  EmulatorProcess p(kEcho, kEcho, kEchoScenario);
   const auto ports = nlohmann::json::parse(p.first_line());
   const std::string table = ports.at("table_port"), imu = ports.at("imu_port");
   EXPECT_EQ(table.rfind("/dev/pts/", 0), 0u);
@@ -150,7 +86,7 @@ TEST(EmulatorProcess, PrintsItsTwoPortsAndEchoesTenKilobytesWithoutLoss) {
 
 TEST(EmulatorProcess, TwoInstancesRunAtOnceOnTheirOwnPorts) {
   // GIVEN two emulators started together
-  EmulatorProcess a(kEcho, kEcho), b(kEcho, kEcho);
+  EmulatorProcess a(kEcho, kEcho, kEchoScenario), b(kEcho, kEcho, kEchoScenario);
   const auto pa = nlohmann::json::parse(a.first_line());
   const auto pb = nlohmann::json::parse(b.first_line());
   // THEN all four ports differ

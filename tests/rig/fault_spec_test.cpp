@@ -26,7 +26,7 @@ TEST(FaultSpec, ParsesEveryKindAndItsTextParsesBackToTheSame) {
                         "silence,device=table,dir=to-device,at=step+0.5,for=2", "unplug,device=imu,at=step+0.3,for=1",
                         "reset,device=table,at=step+0.5", "stall,axis=1,at=3,for=0.5", "limit,axis=0,side=min,position=-0.05",
                         "imu-stop,mode=no-drdy,at=1", "clock,device=imu,ppm=300,jitter_ppm=20,seed=2",
-                        "unplug,device=imu,at=1,repetition=0"}) {
+                        "unplug,device=imu,at=1,repetition=0", "disk,delay_ms=250,at=1.5,for=2"}) {
     const auto f = ok(t);
     const auto g = ok(f.text());
     EXPECT_EQ(g.text(), f.text()) << t;
@@ -44,6 +44,7 @@ TEST(FaultSpec, ParsesEveryKindAndItsTextParsesBackToTheSame) {
     EXPECT_EQ(g.imu_nack, f.imu_nack) << t;
     EXPECT_EQ(g.ppm, f.ppm) << t;
     EXPECT_EQ(g.jitter_ppm, f.jitter_ppm) << t;
+    EXPECT_EQ(g.delay_ms, f.delay_ms) << t;
     EXPECT_EQ(g.repetition, f.repetition) << t;
     const bool seeded = f.kind == FaultKind::kCorrupt || f.kind == FaultKind::kDrop || f.kind == FaultKind::kDuplicate ||
                         f.kind == FaultKind::kClock;
@@ -75,6 +76,8 @@ TEST(FaultSpec, RefusesABadSpecNamingTheKeyAndWhatIsAllowed) {
       {"silence,colour=red", "unknown key 'colour'"},
       {"silence,at", "'at' is not key=value"},
       {"stall,axis=2", "axis=2"},
+      {"disk", "disk needs delay_ms"},
+      {"disk,delay_ms=100,at=step+1", "counts from the opening of the raw capture"},
   };
   long n = 0;
   for (const auto& [text, want] : cases) {

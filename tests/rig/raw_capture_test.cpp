@@ -5,7 +5,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <chrono>
 #include <random>
+#include <thread>
 #include <unistd.h>
 
 #include "protocols/frame.h"
@@ -15,6 +17,8 @@
 
 namespace fs = std::filesystem;
 using rig::serial::RawCapture;
+using rig::serial::RawCaptureSettings;
+using rig::serial::RawCaptureStats;
 
 namespace {
 
@@ -116,6 +120,62 @@ TEST_F(RawCaptureFile, ANonCaptureFileIsRefusedWithItsName) {
     EXPECT_NE(std::string(e.what()).find(file_.string()), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("not a raw capture"), std::string::npos);
   }
+}
+
+TEST_F(RawCaptureFile, ASlowDiskNeverHoldsUpTheLinkAndLosesNothing) {
+  // GIVEN a disk on which every write takes 200 ms
+  RawCaptureSettings s;
+  s.write_delay_s = [](double) { return 0.2; };
+  double longest_call_s = 0.0;
+  RawCaptureStats stats;
+  {
+    RawCapture cap(file_, R"({"role":"imu"})", s);
+    // WHEN a chunk arrives every 10 ms for 0.6 s
+    for (int c = 0; c < 60; ++c) {
+      const std::vector<std::uint8_t> chunk(30, static_cast<std::uint8_t>(c));
+      const auto t0 = std::chrono::steady_clock::now();
+      cap.received(c * 0.01, chunk);
+      longest_call_s = std::max(longest_call_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_TRUE(cap.error().empty()) << cap.error();
+    stats = cap.stats();
+  }  // the destructor waits for the last writes
+  // THEN no call waited for the disk (a queue and a lock, microseconds; 20 ms for a loaded machine)
+  EXPECT_LT(longest_call_s, 0.020);
+  // AND the writer batched what queued behind each slow write
+  EXPECT_GE(stats.max_backlog_s, 0.2);
+  EXPECT_LT(stats.writes, 20u);
+  EXPECT_GT(stats.max_backlog_bytes, 30u * 10u);
+  // AND every chunk is in the file, in order
+  const auto c = rig::serial::read_raw_capture(file_);
+  ASSERT_EQ(c.records.size(), 61u);
+  for (int k = 0; k < 60; ++k) EXPECT_EQ(c.records[static_cast<std::size_t>(k + 1)].payload.front(), k);
+  EXPECT_EQ(c.torn_tail_bytes, 0u);
+}
+
+TEST_F(RawCaptureFile, ADiskFallingBehindItsBoundFailsTheCaptureAndKeepsEveryRecord) {
+  // GIVEN a 0.3 s bound and a disk whose writes take 1 s
+  RawCaptureSettings s;
+  s.max_backlog_s = 0.3;
+  s.write_delay_s = [](double) { return 1.0; };
+  std::string error;
+  {
+    RawCapture cap(file_, R"({"role":"imu"})", s);
+    // WHEN chunks keep coming for 0.5 s
+    for (int c = 0; c < 25 && cap.error().empty(); ++c) {
+      cap.received(c * 0.02, std::vector<std::uint8_t>(30, 1));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    error = cap.error();
+    // THEN the capture reports it, with how far behind the disk is
+    EXPECT_NE(error.find("the disk has taken none of the last"), std::string::npos) << error;
+    EXPECT_NE(error.find("bound 0.3 s"), std::string::npos) << error;
+  }
+  // AND what was queued is written once the disk answers
+  const auto c = rig::serial::read_raw_capture(file_);
+  EXPECT_GE(c.records.size(), 1u + 15u);  // 0.3 s of 20 ms chunks at least
+  EXPECT_EQ(c.skipped_bytes, 0u);
 }
 
 }  // namespace

@@ -208,7 +208,7 @@ TEST(SimFaults, TheImuCrystalsOffsetCancelsInTheHostsFitAndItsJitterRemains) {
 
 TEST(SimFaults, FaultsTheSimRigCannotModelAreRefusedBeforeTheRun) {
   for (const char* text : {"stall,axis=0,at=1,for=0.5", "silence,device=table,dir=to-device,at=1", "clock,device=table,ppm=100",
-                           "drop,device=table,rate=1e-3", "corrupt,dir=to-device,rate=1e-3"}) {
+                           "drop,device=table,rate=1e-3", "corrupt,dir=to-device,rate=1e-3", "disk,delay_ms=300"}) {
     EXPECT_FALSE(rig::sim::sim_fault_refusal(spec(text)).empty()) << text;
     rig::run::RigOptions o;
     o.kind = "sim";
@@ -231,7 +231,7 @@ TEST(SimFaults, FaultsTheSimRigCannotModelAreRefusedBeforeTheRun) {
   serial.kind = "serial";
   serial.faults = {"drop,rate=1e-3"};
   EXPECT_THROW(rig::run::make_rig(serial), std::invalid_argument);
-  rig_test::record_outcome("bad input", "sim rig: faults it cannot model (stall, faults of the table link or clock)", 5,
+  rig_test::record_outcome("bad input", "sim rig: faults it cannot model (stall, faults of the table link or clock, a slow disk)", 6,
                            "refused before the run, naming firmware-sim", !HasFailure());
 }
 
