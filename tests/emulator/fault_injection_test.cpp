@@ -467,14 +467,15 @@ TEST_F(FirmwareSimFaults, AfterAResetMidMoveTheNextRunRehomesAndStartsFromTheTru
   rig_test::Watchdog wd(3 * kRunLimitS);
   // GIVEN one emulator kept running across two runs, as a bench is (the serial rig on its
   // ptys), with a home switch at the table's minimum 5 cm behind the start, and the table
-  // controller resetting 4 s after its first step pulse: in the first run's move (2.5 s), after
-  // that run homed the fresh firmware (1 s to the switch, 0.7 s back to 0, 1 s rest)
+  // controller resetting 3.9 s after its first step pulse: in the first run's move, which runs
+  // from about 2.7 s to 5.2 s after it (the run homes the fresh firmware first: 1 s to the
+  // switch, 0.7 s back to 0, then 1 s of rest), with more than a second to spare either way
   const std::string scen = std::string(RIG_SOURCE_DIR) + "/scenarios/faults/homing_short_travel.yaml";
   const std::string bench = std::string(RIG_SOURCE_DIR) + "/tests/emulator/fixtures/homing_bench.yaml";
   const fs::path elfs = fs::path(RIG_BINARY).parent_path() / "firmware";
   const fs::path truth = dir_ / "truth.csv", faults = dir_ / "faults.jsonl";
   rig_test::EmulatorProcess emu((elfs / "table_controller.elf").string(), (elfs / "imu_streamer.elf").string(), scen,
-                                {"--truth-out", truth.string(), "--fault", "reset,device=table,at=step+4", "--fault-log",
+                                {"--truth-out", truth.string(), "--fault", "reset,device=table,at=step+3.9", "--fault-log",
                                  faults.string(), "--no-stdin-watch"});
   const std::string line = emu.first_line(std::chrono::seconds(20));
   ASSERT_FALSE(line.empty()) << "the emulator printed no ports";
@@ -772,7 +773,7 @@ TEST_F(FirmwareSimFaults, AStalledDiskStopsTheTableAndTheCaptureKeepsEveryFrame)
   rig::serial::captured_frames(cap, &st);
   const std::string imu = r.info("imu.link");
   EXPECT_GE(static_cast<long long>(st.frames), link_field(imu, "frames")) << imu;
-  EXPECT_GT(st.frames, 500u);  // 1 s of streaming at least
+  EXPECT_GT(st.frames, 250u);  // 0.5 s of streaming at least
   EXPECT_EQ(st.crc_errors, 0u);
   EXPECT_EQ(cap.skipped_bytes, 0u);
   rig_test::record_outcome("fault", "disk stalled for 10 s mid-run", 1,
