@@ -355,9 +355,17 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
   for (auto c : cmds) {
     out.push_back(motions_.at(c));
     motions_.erase(c);
-    if (out.back().aborted)
-      throw LinkError(fmt::format("{}: {} of axis {} aborted (code {})", link_.where(), out.back().verb, out.back().device_axis,
-                                  protocols::code_name(out.back().done->code)));
+    if (out.back().aborted) {
+      const MotionReport& m = out.back();
+      // A HOME that ends without an alarm ended without its switch: the seek ran its 1.25
+      // travels (or the back-off its 2000 steps) without the switch changing.
+      const bool no_switch = m.verb == "HOME" && m.done->code == RIG_CODE_OK;
+      throw LinkError(fmt::format("{}: {} of axis {} aborted (code {}){}", link_.where(), m.verb, m.device_axis,
+                                  protocols::code_name(m.done->code),
+                                  no_switch ? ": the home switch was not found within 1.25 travels of the axis (or did not open "
+                                              "within 2000 steps of backing off); check its wiring and the axis's min"
+                                            : ""));
+    }
   }
   play_data_.clear();
   return out;

@@ -531,6 +531,39 @@ TEST_F(FirmwareSimFaults, AfterAResetMidMoveTheNextRunRehomesAndStartsFromTheTru
                            !HasFailure());
 }
 
+TEST_F(FirmwareSimFaults, AHomeSwitchOutOfReachStopsTheSeekAndTheRunSaysSo) {
+  rig_test::Watchdog wd(kRunLimitS);
+  // GIVEN a bench that believes its home switch 5 cm behind the start while the table's real
+  // end of travel (where the emulator's switch is) lies 1 m behind it: a miswired or moved switch
+  std::ifstream in(std::string(RIG_SOURCE_DIR) + "/scenarios/faults/homing_short_travel.yaml");
+  std::stringstream whole;
+  whole << in.rdbuf();
+  std::string text = whole.str();
+  const auto at = text.find("min_m: -0.05");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 12, "min_m: -1.00");
+  const fs::path scen = dir_ / "far_switch.yaml";
+  std::ofstream(scen) << text;
+  const std::string bench = std::string(RIG_SOURCE_DIR) + "/tests/emulator/fixtures/homing_bench.yaml";
+  const auto r = run_with_faults(dir_, {}, "--rig-config " + bench, scen.string());
+  ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
+  // THEN the firmware's seek gives up after 1.25 travels of the axis + 1000 steps (31000 steps
+  // of the bench's 0.30 m at 80000/m), and the run ends in the homing phase, saying why
+  EXPECT_EQ(r.record["outcome"], "ERROR");
+  EXPECT_NE(r.reason().find("the home switch was not found"), std::string::npos) << r.reason();
+  EXPECT_NE(r.reason().find("phase 'homing'"), std::string::npos) << r.reason();
+  long long lowest = 0;
+  for (const auto& row : r.truth) lowest = std::min(lowest, row.steps0);
+  EXPECT_NEAR(static_cast<double>(lowest), -31000.0, 20.0);
+  // AND nothing moved after the seek stopped: no move back, no scenario step
+  EXPECT_EQ(r.final_steps(), lowest);
+  rig_test::record_outcome("fault", "home switch out of reach (1 m behind, the bench says 5 cm)", 1,
+                           fmt::format("seek stopped after {} steps (bound 31000); run ERROR in phase 'homing', nothing moved "
+                                       "after it",
+                                       -lowest),
+                           !HasFailure());
+}
+
 // ------------------------------------------------------------------ stalled stepper
 
 TEST_F(FirmwareSimFaults, AStalledStepperIsInTheEmulatorsTruthButNotSeenByTheOpenLoopHost) {
