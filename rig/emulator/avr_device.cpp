@@ -170,6 +170,9 @@ std::uint8_t AvrDevice::port_register(char port) const {
 std::uint8_t AvrDevice::ddr_register(char port) const {
   return static_cast<std::uint8_t>(port_state(avr_, port).ddr);
 }
+std::uint8_t AvrDevice::pin_register(char port) const {
+  return static_cast<std::uint8_t>(port_state(avr_, port).pin);
+}
 
 // ---------------------------------------------------------------- events
 

@@ -83,6 +83,8 @@ class AvrDevice {
   /// PORTx and DDRx now.
   std::uint8_t port_register(char port) const;
   std::uint8_t ddr_register(char port) const;
+  /// What the firmware reads from PINx now.
+  std::uint8_t pin_register(char port) const;
 
   // ---- events
   /// Calls `fn` when the cycle counter reaches `cycle` (in order; a sleeping core wakes for it).

@@ -49,6 +49,41 @@ TEST(EmulatorTablePhysics, StepPulsesDriveTheShakingTableAndTheImuRidesTheStruct
   EXPECT_LT(max_rel, 2e-3);
 }
 
+TEST(EmulatorTablePhysics, EndOfTravelSwitchesCloseBeyondTheTableLimitsAndKeepTheirLevelThroughAReset) {
+  // GIVEN a linear table whose travel ends 5 mm (400 microsteps) ahead of the start, and the
+  // fixture stepping axis 0 forward at 1000 pulses/s
+  scenario::Scenario s;
+  s.tables.linear.present = true;
+  s.tables.linear.x.min_m = -0.005;
+  s.tables.linear.x.max_m = 0.005;
+  s.mount.on = scenario::MountOn::kLinear;
+  FirmwareSimOptions o;
+  o.table_elf = EMULATOR_FIXTURE_DIR "/slow_steps.elf";
+  o.pace = false;
+  FirmwareSim sim(s, o);
+  EXPECT_DOUBLE_EQ(sim.end_of_travel(0, true), 0.005);
+  EXPECT_DOUBLE_EQ(sim.end_of_travel(0, false), -0.005);
+  // D9 (min0) and D10 (max0) are PB1 and PB2, pulled up: high = open
+  auto pin = [&](int bit) { return (sim.table()->pin_register('B') >> bit) & 1; };
+  ASSERT_TRUE(sim.run_until(0.35));  // 350 steps: inside
+  EXPECT_FALSE(sim.switch_closed(0, true));
+  EXPECT_EQ(pin(2), 1);
+  // WHEN the axis runs past its end (0.45 s: 450 steps)
+  ASSERT_TRUE(sim.run_until(0.45));
+  // THEN the max switch reads closed on its pin, the min one open
+  EXPECT_GT(sim.physics().steps(0), 400);
+  EXPECT_TRUE(sim.switch_closed(0, true));
+  EXPECT_FALSE(sim.switch_closed(0, false));
+  EXPECT_EQ(pin(2), 0);
+  EXPECT_EQ(pin(1), 1);
+  // AND a reset of the controller leaves both pins as the switches are (simavr would have
+  // left the open one reading low)
+  sim.reset_device(*sim.table());
+  ASSERT_TRUE(sim.run_until(0.46));
+  EXPECT_EQ(pin(2), 0);
+  EXPECT_EQ(pin(1), 1);
+}
+
 TEST(EmulatorTablePhysics, TruthFileHasARowPerMillisecondOfTheTableClock) {
   // GIVEN the step fixture on a linear table, with a truth file
   scenario::Scenario s;
