@@ -122,7 +122,6 @@ void RawCapture::record(char kind, double t, std::span<const std::uint8_t> paylo
     if (payload.empty()) break;
   }
   const SteadyTime now = std::chrono::steady_clock::now();
-  std::string late;
   {
     std::lock_guard lock(m_);
     if (queue_.empty()) queue_since_ = now;

@@ -246,6 +246,12 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   progress.steps_total = sc.steps.size();
   std::optional<std::size_t> current_step;
   std::string homing;
+  // What the start of the run found and did (an alarm cleared, axes homed): in the record
+  // whether the run completes or not.
+  auto start_facts = [&](std::map<std::string, std::string>& info) {
+    if (!homing.empty()) info["table.homing"] = homing;
+    if (table && table->alarm_before_run()) info["table.alarm_before_run"] = protocols::code_name(*table->alarm_before_run());
+  };
   try {
     table_link.open();
     opened_table = true;
@@ -381,8 +387,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     describe_link(table_link, "table", info);
     describe_link(imu_link, "imu", info);
     for (const auto& [k, v] : o_.extra_info) info[k] = v;
-    if (!homing.empty()) info["table.homing"] = homing;
-    if (table && table->alarm_before_run()) info["table.alarm_before_run"] = protocols::code_name(*table->alarm_before_run());
+    start_facts(info);
     if (imu) info["imu.index_gaps"] = std::to_string(imu->index_gaps());
     throw RigAbort(fmt::format("{} (ESTOP {}; the run is abandoned in phase '{}' after {} of {} steps{})", why,
                                progress.safe_stop_sent ? "sent to the table" : "could not reach the table", progress.phase,
@@ -502,8 +507,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   out.rig_info["imu.index_gaps"] = std::to_string(imu->index_gaps());
   out.rig_info["table.events_recovered"] = std::to_string(table->events_recovered());
   if (table->config_crc()) out.rig_info["table.config_ack_crc"] = fmt::format("0x{:04X}", *table->config_crc());
-  if (!homing.empty()) out.rig_info["table.homing"] = homing;
-  if (table->alarm_before_run()) out.rig_info["table.alarm_before_run"] = protocols::code_name(*table->alarm_before_run());
+  start_facts(out.rig_info);
   if (!cfg.file.empty()) out.rig_info["rig_config"] = cfg.file;
   for (const auto& [k, v] : o_.extra_info) out.rig_info[k] = v;
   return out;
