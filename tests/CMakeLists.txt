@@ -31,7 +31,7 @@ foreach(suite hikz protocols rig)
     set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/rig/serial_link_test.cpp PROPERTIES COMPILE_OPTIONS "-Wno-null-dereference")
     # GCC 12's false -Wrestrict on assigning a short literal to a std::string member (PR 105329)
     set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/rig/report_statistics_test.cpp PROPERTIES COMPILE_OPTIONS "-Wno-restrict")
-    gtest_discover_tests(${suite}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+    gtest_discover_tests(${suite}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${suite})
   endif()
 endforeach()
 
@@ -71,7 +71,7 @@ if(TARGET emulator AND AVR_GCC)
     target_compile_definitions(emulator_tests PRIVATE RIG_HAVE_FIRMWARE_ELFS=1)
   endif()
   # RUN_SERIAL: the end-to-end runs are paced to the wall clock and need a core of their own.
-  gtest_discover_tests(emulator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  gtest_discover_tests(emulator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS emulator)
 endif()
 
 # Firmware tests: the real ELFs in libsimavr (needs the firmware build and libsimavr-dev).
@@ -87,7 +87,7 @@ if(RIG_HAVE_FIRMWARE)
     target_compile_definitions(firmware_tests PRIVATE RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       RIG_FIRMWARE_DIR="${CMAKE_BINARY_DIR}/rig/firmware")
     add_dependencies(firmware_tests firmware_table_controller firmware_imu_streamer)
-    gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+    gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS firmware)
   else()
     message(WARNING "libsimavr (simavr.pc) not found: firmware_tests not built")
   endif()

@@ -98,8 +98,9 @@ env::Site site_of(const CommonArgs& a, const calibration::SensorLog& log, std::s
       } catch (const std::exception& e) {
         throw InputError{"--site: date '" + parts[3] + "': " + e.what()};
       }
-      if (site.decimal_year < 2025.0 || site.decimal_year >= 2030.0)
-        throw InputError{"--site: date " + parts[3] + " is outside the built-in WMM2025's validity [2025, 2030)"};
+      if (env::magnetic_model_at(site.decimal_year) == nullptr)
+        throw InputError{"--site: date " + parts[3] + " is outside every built-in magnetic model (" +
+                         env::magnetic_model_list() + ")"};
     }
     *from = "--site";
     return site;

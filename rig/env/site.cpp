@@ -1,6 +1,10 @@
 #include "rig/env/site.h"
 
+#include <fmt/core.h>
+
+#include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "hikz/earth.h"
 
@@ -8,11 +12,30 @@ namespace rig::env {
 
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
-const hikz::WorldMagneticModel& embedded_model() {
-  static const hikz::WorldMagneticModel model = hikz::WorldMagneticModel::parse(embedded_wmm_cof());
-  return model;
-}
 }  // namespace
+
+std::span<const hikz::WorldMagneticModel> magnetic_models() {
+  static const std::vector<hikz::WorldMagneticModel> models = [] {
+    std::vector<hikz::WorldMagneticModel> m;
+    for (const char* cof : embedded_wmm_cofs()) m.push_back(hikz::WorldMagneticModel::parse(cof));
+    return m;
+  }();
+  return models;
+}
+
+const hikz::WorldMagneticModel* magnetic_model_at(double decimal_year) {
+  const hikz::WorldMagneticModel* found = nullptr;
+  for (const auto& m : magnetic_models())  // oldest first: a later model wins an overlap
+    if (m.date_is_valid(decimal_year)) found = &m;
+  return found;
+}
+
+std::string magnetic_model_list() {
+  std::string out;
+  for (const auto& m : magnetic_models())
+    out += fmt::format("{}{} {:.1f}-{:.1f}", out.empty() ? "" : ", ", m.model_name(), m.epoch_year(), m.valid_until_year());
+  return out;
+}
 
 hikz::SiteEarth Environment::earth() const {
   hikz::SiteEarth e;
@@ -36,8 +59,16 @@ Environment make_environment(const Site& site) {
   Environment env;
   env.site = site;
   env.gravity_mps2 = hikz::normal_gravity(site.latitude_deg * kDeg, site.height_m);
-  env.field = embedded_model().evaluate({site.latitude_deg * kDeg, site.longitude_deg * kDeg, site.height_m},
-                                        site.decimal_year);
+  const hikz::WorldMagneticModel* model = magnetic_model_at(site.decimal_year);
+  if (model == nullptr) {  // the nearest model in time; the field's flags say it is outside
+    double best = INFINITY;
+    for (const auto& m : magnetic_models()) {
+      const double d = std::min(std::abs(site.decimal_year - m.epoch_year()), std::abs(site.decimal_year - m.valid_until_year()));
+      if (d < best) best = d, model = &m;
+    }
+  }
+  env.magnetic_model = model->model_name();
+  env.field = model->evaluate({site.latitude_deg * kDeg, site.longitude_deg * kDeg, site.height_m}, site.decimal_year);
   return env;
 }
 

@@ -65,13 +65,40 @@ std::string CsvError::to_string() const {
   return os.str();
 }
 
+namespace {
+/// Length of the well-formed UTF-8 sequence at the start of `s`, 0 when it is not one.
+std::size_t utf8_sequence_length(std::string_view s) {
+  const auto b = static_cast<unsigned char>(s[0]);
+  const std::size_t n = b >= 0xF0 && b <= 0xF4 ? 4 : b >= 0xE0 ? 3 : b >= 0xC2 && b < 0xE0 ? 2 : 0;
+  if (n == 0 || s.size() < n) return 0;
+  for (std::size_t i = 1; i < n; ++i)
+    if ((static_cast<unsigned char>(s[i]) & 0xC0) != 0x80) return 0;
+  return n;
+}
+}  // namespace
+
 std::string quote_cell(std::string_view cell) {
+  // What a message repeats from a file is cut (a hostile 1 MB cell must not become a 1 MB
+  // message) and made printable: control bytes and bytes that are not UTF-8 (a binary file
+  // given as a log) are written as \xNN, so nothing reaches the terminal as a control code.
   constexpr std::size_t kShown = 32;
-  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict, PR 105329) on "'" + std::string.
   std::string out(1, '\'');
-  out.append(cell.substr(0, kShown));
-  if (cell.size() <= kShown) return out.append(1, '\'');
-  return out.append("...' (").append(std::to_string(cell.size())).append(" characters)");
+  std::size_t shown = 0, i = 0;
+  for (; i < cell.size() && shown < kShown; ++shown) {
+    const auto b = static_cast<unsigned char>(cell[i]);
+    if (b >= 0x20 && b < 0x7F) {
+      out.push_back(cell[i++]);
+    } else if (const std::size_t n = b >= 0x80 ? utf8_sequence_length(cell.substr(i)) : 0; n > 0) {
+      out.append(cell.substr(i, n));
+      i += n;
+    } else {
+      constexpr char kHex[] = "0123456789abcdef";
+      out.append("\\x").append(1, kHex[b >> 4]).append(1, kHex[b & 0xF]);
+      ++i;
+    }
+  }
+  if (i >= cell.size()) return out.append(1, '\'');
+  return out.append("...' (").append(std::to_string(cell.size())).append(" bytes)");
 }
 
 std::optional<double> parse_number(std::string_view cell) {
@@ -88,7 +115,7 @@ std::optional<double> parse_number(std::string_view cell) {
 namespace {
 
 std::string column_name_in(const std::vector<std::string>& header, std::size_t col) {
-  if (col < header.size() && !header[col].empty()) return "'" + header[col] + "'";
+  if (col < header.size() && !header[col].empty()) return quote_cell(header[col]);
   return "column " + std::to_string(col + 1);
 }
 
@@ -114,16 +141,16 @@ CsvResult<std::size_t> find_column_in(const std::string& source, const std::vect
                       "column " + std::string(wanted) + " requested but the widest row has " +
                           std::to_string(width) + " column(s)");
     }
-    return error_at(source, 0, 0, "column indices start at 1, got '" + std::string(wanted) + "'");
+    return error_at(source, 0, 0, "column indices start at 1, got " + quote_cell(wanted));
   }
   if (header.empty())
     return error_at(source, 0, 0,
-                    "no column named '" + std::string(wanted) +
-                        "': the file has no header row; give a 1-based index");
+                    "no column named " + quote_cell(wanted) + ": the file has no header row; give a 1-based index");
+  constexpr std::size_t kNamesShown = 12;
   std::string names;
-  for (const std::string& h : header) names += (names.empty() ? "" : ", ") + h;
-  return error_at(source, header_line, 0,
-                  "no column named '" + std::string(wanted) + "' (header: " + names + ")");
+  for (std::size_t i = 0; i < header.size() && i < kNamesShown; ++i) names += (names.empty() ? "" : ", ") + quote_cell(header[i]);
+  if (header.size() > kNamesShown) names += ", ... (" + std::to_string(header.size()) + " columns)";
+  return error_at(source, header_line, 0, "no column named " + quote_cell(wanted) + " (header: " + names + ")");
 }
 
 }  // namespace
@@ -139,6 +166,7 @@ struct CsvReader::Input {
   std::string buffer;  ///< the current line of a file
   std::size_t line_no = 0;
   std::size_t skip = 0;
+  bool terminated = true;  ///< the last line read ended with '\n'
 
   /// The next raw line; false at the end. A read error sets `error`.
   bool read(std::string_view& out, const std::string& source, std::optional<CsvError>& error) {
@@ -147,10 +175,12 @@ struct CsvReader::Input {
         if (file.bad()) error = error_at(source, line_no + 1, 0, "read error", ErrorKind::kSystemFailure);
         return false;
       }
+      terminated = !file.eof();  // getline stops at end of file without a '\n' only on the last line
       out = buffer;
     } else {
       if (pos > text.size()) return false;
       const std::size_t end = text.find('\n', pos);
+      terminated = end != std::string_view::npos;
       out = text.substr(pos, end == std::string_view::npos ? std::string_view::npos : end - pos);
       pos = (end == std::string_view::npos) ? text.size() + 1 : end + 1;
     }
@@ -222,18 +252,21 @@ void CsvReader::start(const CsvOptions& options) {
   pending_ = true;
   pending_line_ = in_->line_no;
   pending_text_ = line;  // stays valid: Input lives on the heap and is not read again until next()
+  pending_terminated_ = in_->terminated;
 }
 
 bool CsvReader::next(CsvRowView& row) {
   if (pending_) {  // the first data line, read on opening, is still in the buffer or the text
     pending_ = false;
     row.line = pending_line_;
+    row.terminated = pending_terminated_;
     split(pending_text_, delimiter_, row.cells);
     return true;
   }
   std::string_view line;
   if (!next_line(line)) return false;
   row.line = in_->line_no;
+  row.terminated = in_->terminated;
   split(line, delimiter_, row.cells);
   return true;
 }

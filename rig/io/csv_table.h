@@ -75,6 +75,8 @@ struct CsvOptions {
 struct CsvRowView {
   std::size_t line = 0;  ///< 1-based line in the source
   std::vector<std::string_view> cells;
+  /// False for a last line with no line end: what a logger leaves when it stops mid-write.
+  bool terminated = true;
 };
 
 /// Reads a table a row at a time, holding one line in memory however long the file is: the reader
@@ -97,6 +99,8 @@ class CsvReader {
   /// As CsvTable::find_column; an index is checked against the header and the first data row.
   CsvResult<std::size_t> find_column(std::string_view name_or_index) const;
   std::string column_name(std::size_t col) const;
+  /// Cells in the first data row (0 when there is none): the width a complete row has.
+  std::size_t first_row_width() const { return first_row_width_; }
 
   /// The next data row into `row` (its buffers are reused: no allocation once they have grown).
   /// False at the end of the input or on a read error (then error() says which).
@@ -120,6 +124,7 @@ class CsvReader {
   bool pending_ = false;  ///< the first data line is in the line buffer, not yet handed out
   std::size_t pending_line_ = 0;
   std::string_view pending_text_;
+  bool pending_terminated_ = true;
   std::optional<CsvError> error_;
 };
 

@@ -74,7 +74,9 @@ class FormatReader {
     if (const Node* n = top.find("rest_window_s")) read_rest(*n, f);
     if (const Node* n = top.child("site", Node::Kind::kMap)) {
       env::Site site;
-      scenario::read_site(r_, n, site);
+      // a log without a magnetometer needs no magnetic model: any date reads (gravity only)
+      scenario::read_site(r_, n, site,
+                          f.mag.source == MagSource::kNone ? scenario::SiteField::kNotNeeded : scenario::SiteField::kNeeded);
       f.site = site;
     }
   }

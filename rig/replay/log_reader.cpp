@@ -67,6 +67,14 @@ struct RowReader {
   }
 };
 
+/// A bad cell on a last line with no line end is the logger's cut (the row is dropped and
+/// counted: no error); anywhere else it is the error.
+std::optional<io::CsvError> truncated_or(io::CsvError e, const io::CsvRowView& row, RowCounts& counts) {
+  if (row.terminated) return e;
+  ++counts.dropped_truncated_last;
+  return std::nullopt;
+}
+
 /// Walks the rows of a table: drops the first N, reads time and the vectors, applies the time
 /// rules, and hands each kept row to `keep(t, vectors, counts)`, which returns false when the row's
 /// readings do not convert to finite SI values.
@@ -85,13 +93,21 @@ std::optional<io::CsvError> walk(io::CsvReader& table, const TimeSpec& time, con
       ++counts.dropped_first;
       continue;
     }
+    // The last line of a log whose writer stopped mid-line: no line end and short of a whole
+    // row's cells, or a cell cut inside a number. Dropped and counted; a short row anywhere
+    // else, or a short last row that was written whole, is an error below.
+    const bool cut_off = !row.terminated && row.cells.size() < table.first_row_width();
+    if (cut_off) {
+      ++counts.dropped_truncated_last;
+      break;
+    }
     RowReader rr{table, row};
     double t = 0.0;
     std::size_t time_col = 0;
     if (cols.time) {
       time_col = *cols.time;
       auto v = rr.cell(time_col);
-      if (!v) return v.error();
+      if (!v) return truncated_or(v.error(), row, counts);
       t = v.value() * time.scale_to_s;
     } else {
       t = static_cast<double>(k) / time.rate_hz;
@@ -102,7 +118,7 @@ std::optional<io::CsvError> walk(io::CsvReader& table, const TimeSpec& time, con
       for (int a = 0; a < 3; ++a) {
         const std::size_t c = cols.vectors[i][static_cast<std::size_t>(a)];
         auto v = rr.cell(c);
-        if (!v) return v.error();
+        if (!v) return truncated_or(v.error(), row, counts);
         vecs[i][a] = v.value();
         if (finite && !std::isfinite(v.value())) {
           finite = false;

@@ -21,8 +21,12 @@ struct RowCounts {
   std::size_t dropped_backwards_time = 0;
   std::size_t dropped_non_finite = 0;
   std::size_t dropped_unchanged = 0;    ///< magnetometer.only_changed_values
+  /// The file's last line, cut off mid-write (no line end, fewer cells than a whole row, or a
+  /// cell that does not read): what a logger leaves when it stops. Any other short row is an error.
+  std::size_t dropped_truncated_last = 0;
   std::size_t dropped() const {
-    return dropped_first + dropped_repeated_time + dropped_backwards_time + dropped_non_finite + dropped_unchanged;
+    return dropped_first + dropped_repeated_time + dropped_backwards_time + dropped_non_finite + dropped_unchanged +
+           dropped_truncated_last;
   }
 };
 

@@ -30,7 +30,8 @@ nlohmann::json counts_json(const RowCounts& c) {
           {"dropped_repeated_time", c.dropped_repeated_time},
           {"dropped_backwards_time", c.dropped_backwards_time},
           {"dropped_non_finite", c.dropped_non_finite},
-          {"dropped_unchanged", c.dropped_unchanged}};
+          {"dropped_unchanged", c.dropped_unchanged},
+          {"dropped_truncated_last", c.dropped_truncated_last}};
 }
 }  // namespace
 
@@ -107,15 +108,7 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
   rec["seed"] = 0;
   rec["rig"] = {{"kind", "replay"}, {"info", {{"format", src.format.name}, {"device", src.format.description}}}};
   rec["run_id"] = opt.write_files ? opt.out_dir.filename().string() : std::string();
-  rec["site"] = {{"name", site.name},
-                 {"latitude_deg", site.latitude_deg},
-                 {"longitude_deg", site.longitude_deg},
-                 {"height_m", site.height_m},
-                 {"decimal_year", site.decimal_year},
-                 {"gravity_mps2", environment.gravity_mps2},
-                 {"declination_deg", environment.field.declination_rad * kDeg},
-                 {"inclination_deg", environment.field.inclination_rad * kDeg},
-                 {"field_uT", environment.field.total_T * 1e6}};
+  rec["site"] = run::site_record(environment);
   rec["steps"] = nlohmann::json::array();
   rec["references"] = nlohmann::json::array();
 
@@ -130,7 +123,10 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
     rest_json = {{"source", "detected"},
                  {"accel_std_threshold_mps2", found->accel_std_threshold_mps2},
                  {"gyro_std_threshold_radps", found->gyro_std_threshold_radps}};
+  } else {
+    rest_json = {{"source", "none"}};  // none found: the record says so, the log is refused below
   }
+  const bool have_rest = rest_json["source"] != "none";
   std::size_t rest_samples = 0;
   for (const auto& s : data.imu)
     if (s.t_s >= rest.begin_s && s.t_s <= rest.end_s) ++rest_samples;
@@ -161,11 +157,14 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
     if (opt.write_files) run::write_file_atomically(result.dir / "record.json", rec.dump(2) + "\n");
     return result;
   };
-  if (rest_samples == 0) {
-    return finish("ERROR", src.format.rest || src.rest
-                               ? "the rest window holds no IMU sample"
-                               : "no rest window found: no interval where the accelerometer and gyroscope norms are "
-                                 "quiet; give rest_window_s in the format");
+  if (!have_rest || rest_samples == 0) {
+    // A log the estimators cannot start on is a bad input (exit 2), not an estimator's failure;
+    // the record still says why, so that a campaign of replays keeps it.
+    const std::string why = have_rest ? "the rest window holds no IMU sample"
+                                      : "no rest window found: no interval of at least 1 s where the accelerometer and "
+                                  "gyroscope norms are quiet; give rest_window_s in the format";
+    result.input_error = io::CsvError{io::ErrorKind::kInvalidInput, src.input.string(), 0, 0, why};
+    return finish("ERROR", why);
   }
 
   nlohmann::json files = nlohmann::json::object();

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hikz/types.h"
+#include "rig/env/site.h"
 #include "rig/sim/recording.h"
 
 namespace rig::run {
@@ -94,6 +95,10 @@ std::string staging_dir_name(const std::string& run_id);
 bool is_staging_dir_name(const std::string& name);
 /// The current time, ISO 8601 UTC ("2026-12-14T00:57:30Z"), for the records' timestamps.
 std::string utc_now_iso8601();
+
+/// The record's `site` object (docs/run-record.md): the site and what the environment models
+/// gave there (gravity, the field, and which magnetic model), for every writer of a record.
+nlohmann::json site_record(const env::Environment& environment);
 
 /// Checks that a name used in a path cannot leave its folder (no separators, no "..").
 bool is_safe_path_component(const std::string& name);

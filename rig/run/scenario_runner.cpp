@@ -124,15 +124,7 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   }
   rec["rig"]["info"] = run.rig_info;
   const env::Environment environment = env::make_environment(sc.site);
-  rec["site"] = {{"name", sc.site.name},
-                 {"latitude_deg", sc.site.latitude_deg},
-                 {"longitude_deg", sc.site.longitude_deg},
-                 {"height_m", sc.site.height_m},
-                 {"decimal_year", sc.site.decimal_year},
-                 {"gravity_mps2", environment.gravity_mps2},
-                 {"declination_deg", environment.field.declination_rad * kDeg},
-                 {"inclination_deg", environment.field.inclination_rad * kDeg},
-                 {"field_uT", environment.field.total_T * 1e6}};
+  rec["site"] = run::site_record(environment);
   nlohmann::json steps = nlohmann::json::array();
   for (const auto& s : run.steps)
     steps.push_back({{"kind", s.kind}, {"label", s.label}, {"start_s", s.start_s}, {"end_s", s.end_s},

@@ -27,7 +27,7 @@ namespace rig::scenario {
 
 namespace fs = std::filesystem;
 
-void read_site(yaml::Reader& r, const yaml::Node* n, env::Site& site) {
+void read_site(yaml::Reader& r, const yaml::Node* n, env::Site& site, SiteField field) {
   using namespace yaml;  // NOLINT(google-build-using-namespace)
   if (n == nullptr) return;
   MapReader m(r, n, "site", {"name", "latitude_deg", "longitude_deg", "height_m", "date", "decimal_year"});
@@ -35,12 +35,18 @@ void read_site(yaml::Reader& r, const yaml::Node* n, env::Site& site) {
   m.number("latitude_deg", site.latitude_deg, closed(-90, 90));
   m.number("longitude_deg", site.longitude_deg, closed(-180, 180));
   m.number("height_m", site.height_m, closed(-1000, 10000));
-  static const hikz::WorldMagneticModel model = hikz::WorldMagneticModel::parse(env::embedded_wmm_cof());
-  const Range valid = make_range(model.epoch_year(), model.valid_until_year(), false, true);
   if (m.has("date") && m.has("decimal_year")) {
     r.error(m.mark_of("decimal_year"), "site: give either date or decimal_year, not both");
     return;
   }
+  // Any date of the satellite era reads; a magnetic model is needed only where a magnetometer
+  // is (the WMM's field, declination and intensity), and then the date must be inside one.
+  const Range any_date = make_range(1900.0, 2100.0, false, true);
+  const auto check_model = [&](const YAML::Mark& at, const std::string& what, double year) {
+    if (field == SiteField::kNeeded && env::magnetic_model_at(year) == nullptr)
+      r.error(at, "site: " + what + " is outside every built-in magnetic model (" + env::magnetic_model_list() +
+                      "); only a log without a magnetometer may have such a date");
+  };
   if (m.has("date")) {
     std::string date;
     if (!m.text("date", date)) return;
@@ -55,15 +61,15 @@ void read_site(yaml::Reader& r, const yaml::Node* n, env::Site& site) {
       r.error(m.mark_of("date"), "site: date '" + date + "' is not a calendar date YYYY-MM-DD");
       return;
     }
-    if (!valid.contains(year)) {
-      r.error(m.mark_of("date"), "site: date " + date + " is outside the validity of the built-in " +
-                                      model.model_name() + " model (allowed: " + fmt_num(valid.lo) +
-                                      " <= decimal year < " + fmt_num(valid.hi) + ")");
+    if (!any_date.contains(year)) {
+      r.error(m.mark_of("date"), "site: date " + date + " is outside 1900-2100");
       return;
     }
+    check_model(m.mark_of("date"), "date " + date, year);
     site.decimal_year = year;
-  } else {
-    m.number("decimal_year", site.decimal_year, valid);
+  } else if (m.has("decimal_year")) {
+    if (m.number("decimal_year", site.decimal_year, any_date))
+      check_model(m.mark_of("decimal_year"), "decimal_year " + fmt_num(site.decimal_year), site.decimal_year);
   }
 }
 

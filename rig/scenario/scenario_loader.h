@@ -26,10 +26,14 @@ class Reader;
 struct Node;
 }  // namespace yaml
 
+/// Whether the file that names a site uses a magnetometer, and so needs the geomagnetic field.
+enum class SiteField { kNeeded, kNotNeeded };
+
 /// Reads a `site:` map (name, latitude_deg, longitude_deg, height_m, date or decimal_year, each
-/// checked, the year against the built-in WMM's validity) into `site`; shared by every loader
-/// whose files name a site. Problems go to the reader's diagnostics.
-void read_site(yaml::Reader& reader, const yaml::Node* node, env::Site& site);
+/// checked; with kNeeded the date must lie inside one of the built-in WMMs, env::magnetic_models)
+/// into `site`; shared by every loader whose files name a site. Problems go to the reader's
+/// diagnostics.
+void read_site(yaml::Reader& reader, const yaml::Node* node, env::Site& site, SiteField field = SiteField::kNeeded);
 
 using LoadResult = Result<Scenario>;
 

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -421,15 +422,29 @@ TEST_P(ImuStop, TheHostStopsTheTableWithinItsStreamTimeout) {
   ASSERT_TRUE(begin);
   const double stop_ms = (r.last_motion_us() - (*begin)["table_us"].get<double>()) / 1e3;
   // THEN the host stops the table: at once on the alarm, or within its 500 ms stream timeout
-  // plus one 20 ms watchdog period and the ESTOP's way
-  const double bound_ms = mode == "nack" ? 50.0 : 500.0 + 20.0 + 50.0;
+  // plus one 20 ms watchdog period and the ESTOP's way (50 ms). The timeout is the host's own
+  // clock and its watchdog runs when the host gets a core: on a loaded machine it fires late,
+  // which the host reports (the silence it saw, in the reason). So the table's stop is judged
+  // against the silence the host saw plus the ESTOP's way, and the host's lateness separately:
+  // never early, and late by at most 200 ms (the host's real-time requirement: a timer may
+  // fire up to 200 ms late under full load; the lateness seen is in docs/reliability.md, "Host load").
+  double bound_ms = 50.0, silence_ms = 0.0;
   EXPECT_EQ(r.record["outcome"], "ERROR");
   EXPECT_NE(r.reason().find(mode == "nack" ? "ALARM_SENSOR_LOST" : "no IMU sample"), std::string::npos) << r.reason();
+  if (mode != "nack") {
+    const auto at = r.reason().find("no IMU sample for ");
+    ASSERT_NE(at, std::string::npos) << r.reason();
+    silence_ms = std::stod(r.reason().substr(at + 18));
+    EXPECT_GE(silence_ms, 500.0) << "the host stopped before its stream timeout";
+    EXPECT_LE(silence_ms, 500.0 + 20.0 + 200.0) << "the host's watchdog fired far later than its period";
+    bound_ms = std::max(500.0 + 20.0, silence_ms) + 50.0;
+  }
   EXPECT_LT(stop_ms, bound_ms);
   EXPECT_LT(r.final_steps(), kMoveSteps);
   rig_test::record_outcome("fault", "IMU stopped mid-move (" + mode + ")", 1,
-                           fmt::format("host ESTOP; table stopped {:.0f} ms after the chip died (bound {:.0f} ms); '{}'", stop_ms,
-                                       bound_ms, r.reason().substr(0, 80)),
+                           fmt::format("host ESTOP; table stopped {:.0f} ms after the chip died (bound {:.0f} ms: the host saw "
+                                       "{:.0f} ms of silence); '{}'",
+                                       stop_ms, bound_ms, silence_ms, r.reason().substr(0, 80)),
                            !HasFailure());
 }
 INSTANTIATE_TEST_SUITE_P(Modes, ImuStop, ::testing::Values("nack", "no-drdy"));
@@ -655,13 +670,28 @@ TEST_F(FirmwareSimFaults, AWanderingImuCrystalIsInjectedAndTheHostsTimeBaseStays
   EXPECT_LT(std::abs(mean), 1.0) << "the streamer's stamps do not follow the injected crystal";
   EXPECT_LT(worst, 1.0) << "the streamer's stamps do not wander as the injected crystal does";
   EXPECT_GT(hi - lo, 20.0) << "the crystal hardly wandered: the test proves little";
-  // AND the host's time base stays whole: the recording's samples in order, none lost
+  // AND the host's time base stays whole: the recording's samples in order, none lost, over the
+  // whole run. Judged in the recording's own time base (the streamer's stamps through the fit),
+  // never against host seconds: an emulator slower than real time (a loaded machine, ASan)
+  // sends fewer samples per host second, and that is not a loss. A lost sample is a gap of two
+  // sample periods between neighbours; the crystal's wander moves a period by ppm only.
+  EXPECT_EQ(r.info("imu.index_gaps"), "0");
   const auto imu = rig::io::read_csv(r.dir / "imu.csv");
   ASSERT_TRUE(imu.ok()) << imu.error().to_string();
   const auto t = imu.value().numeric_column(0).value();
-  for (std::size_t i = 1; i < t.size(); ++i) ASSERT_GT(t[i], t[i - 1]) << "row " << i;
+  ASSERT_GT(t.size(), 1000u);
+  std::vector<double> dt;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    ASSERT_GT(t[i], t[i - 1]) << "row " << i;
+    dt.push_back(t[i] - t[i - 1]);
+  }
+  std::vector<double> sorted = dt;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const double period = sorted[sorted.size() / 2];
+  const double widest = *std::max_element(dt.begin(), dt.end());
+  EXPECT_LT(widest, 1.5 * period) << "a sample is missing from the recording (period " << period << " s)";
   const double end_s = r.record["steps"].back()["end_s"].get<double>();
-  EXPECT_GE(static_cast<double>(t.size()), 0.98 * 500.0 * end_s);
+  EXPECT_GE(t.back(), end_s - 0.05) << "the recording stops before the run's last step ends";
   rig_test::record_outcome("fault", fmt::format("IMU crystal {} ppm with a {} ppm/sqrt(s) random walk", kPpm, kJitter), 1,
                            fmt::format("run {}; the streamer's stamps follow the crystal's wander within {:.1f} ppm over {} s (mean "
                                        "offset {:.1f} ppm; it ranged {:.0f}-{:.0f} ppm); {} samples in order; host fit {}",

@@ -302,7 +302,7 @@ TEST_F(Calibrate, AForeignHeaderWithoutAMappingSaysHowToMapIt) {
   const fs::path f = write("log.csv", "time_s,acc_x_g\n0,1\n");
   const auto r = calibrate("allan " + f.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("no column named 'fx' (header: time_s, acc_x_g)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no column named 'fx' (header: 'time_s', 'acc_x_g')"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("--columns"), std::string::npos) << r.output;
 }
 

@@ -7,8 +7,11 @@
 // observed for docs/reliability.md (area "bad input").
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -244,9 +247,62 @@ TEST(HostileReplay, AnOversizedCellAndAnOversizedFormatAreRefused) {
   std::string log = rest_log(200);
   log += "2.0,0,0," + std::string(1u << 20, '9') + ",0,0,0\n";  // a 1 MB number: not a reading
   expect_replay_refused("replay cell of 1 MB of digits", log, kFormat, ": line 202, column 4",
-                        "'99999999999999999999999999999999...' (1048576 characters) in 'fz' is not a number");
+                        "'99999999999999999999999999999999...' (1048576 bytes) in 'fz' is not a number");
   expect_replay_refused("replay format file of 100 KiB (limit 64 KiB)", rest_log(200), kFormat + "# " + std::string(100 * 1024, 'x'),
                         "", "more than the limit of 65536 bytes", true);
+}
+
+TEST(HostileReplay, ABinaryFileGivenAsALogIsRefusedWithItsBytesEscaped) {
+  // GIVEN a log whose "header" is binary: control bytes, an escape sequence, invalid UTF-8
+  std::string log = "\x1b[2J\x01\x02\xff\xfe,\x07\x08\x7f\n";
+  for (int i = 0; i < 50; ++i) log += std::string(1, static_cast<char>(i * 5 + 1)) + "\xc3\x28\n";
+  TempDir dir("rig-hostile-binary");
+  write_text(dir.path() / "log.bin", log);
+  write_text(dir.path() / "fmt.yaml", kFormat);
+  const auto r = run_rig("replay --input " + (dir.path() / "log.bin").string() + " --format " +
+                         (dir.path() / "fmt.yaml").string() + " --out " + (dir.path() / "out").string());
+  // THEN refused (exit 2), and the message quotes the header with every non-printable byte as
+  // \xNN: nothing the terminal would execute
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("no column named 't'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\\x1b[2J\\x01\\x02\\xff\\xfe"), std::string::npos) << r.output;
+  const bool printable = std::all_of(r.output.begin(), r.output.end(), [](char c) {
+    const auto b = static_cast<unsigned char>(c);
+    return b == '\n' || (b >= 0x20 && b != 0x7f);
+  });
+  EXPECT_TRUE(printable) << "a control byte reached the terminal";
+  EXPECT_TRUE(files_under(dir.path() / "out").empty());
+  rig_test::record_outcome("bad input", "a binary file given as a replay log", 1,
+                           "exit " + std::to_string(r.exit_code) + ", no output; control bytes quoted as \\xNN: \"" +
+                               first_line(r.output).substr(0, 140) + "\"",
+                           !::testing::Test::HasFailure());
+}
+
+TEST(HostileReplay, ALogWithNoRestIsABadLogThatSaysWhy) {
+  // GIVEN a log that moves from its first sample (a turn at a varying rate throughout)
+  std::ostringstream log;
+  log << "t,fx,fy,fz,wx,wy,wz\n";
+  for (int i = 0; i < 1000; ++i) {
+    const double t = 0.01 * i;
+    log << t << ',' << 2.0 * std::sin(7.0 * t) << ",0,-9.81," << std::cos(3.0 * t) << ',' << 0.5 * std::sin(11.0 * t) << ",0.3\n";
+  }
+  TempDir dir("rig-hostile-norest");
+  write_text(dir.path() / "log.csv", log.str());
+  write_text(dir.path() / "fmt.yaml", kFormat);
+  const auto r = run_rig("replay --input " + (dir.path() / "log.csv").string() + " --format " +
+                         (dir.path() / "fmt.yaml").string() + " --out " + (dir.path() / "out").string());
+  // THEN a bad log (exit 2) with the reason, naming the file; no JSON library text
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find((dir.path() / "log.csv").string() + ": no rest window found"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rest_window_s"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("json"), std::string::npos) << r.output;
+  // AND the record that says so is kept
+  const auto rec = nlohmann::json::parse(std::ifstream(dir.path() / "out" / "record.json"));
+  EXPECT_EQ(rec["outcome"], "ERROR");
+  EXPECT_EQ(rec["replay"]["rest_window"]["source"], "none");
+  rig_test::record_outcome("bad input", "a replay log with no rest window (moving from its first sample)", 1,
+                           "exit " + std::to_string(r.exit_code) + "; \"" + first_line(r.output).substr(0, 140) + "\"",
+                           !::testing::Test::HasFailure());
 }
 
 // ------------------------------------------------------------------------------------------------ reports

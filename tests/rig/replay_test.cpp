@@ -117,7 +117,7 @@ TEST(LogFormat, SignedAxisPermutationsMapVectorsAsWritten) {
 }
 
 TEST(LogFormat, TheShippedFormatsLoad) {
-  for (const char* name : {"xio_fusion_sensor_data.yaml", "mpu6050_static_10min.yaml"}) {
+  for (const char* name : {"xio_fusion_sensor_data.yaml", "mpu6050_static_10min.yaml", "openshoe_walks.yaml", "repoimu.yaml"}) {
     const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / name);
     EXPECT_TRUE(f.ok()) << name << "\n" << all_errors(f);
   }
@@ -207,6 +207,83 @@ TEST(LogReader, ABadCellIsReportedWithFileLineAndColumn) {
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().line, 3u);
   EXPECT_EQ(s.error().column, 6u);
+}
+
+TEST(LogReader, ALastRowCutOffMidWriteIsDroppedAndCountedAnyOtherShortRowIsAnError) {
+  const fs::path dir = temp_dir("truncated");
+  // GIVEN a log whose writer stopped inside its last row: no line end, fewer cells
+  write(dir / "cut.csv", "t,fx,fy,fz,wx,wy,wz\n0.00,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.02,0,0,-9.8,0.00");
+  const auto cut = replay::read_log(format_from(kSiFormat), dir / "cut.csv", std::nullopt, 0.0);
+  // THEN the row is dropped and counted, the others kept
+  ASSERT_TRUE(cut.ok()) << cut.error().to_string();
+  EXPECT_EQ(cut.value().imu.size(), 2u);
+  EXPECT_EQ(cut.value().imu_rows.dropped_truncated_last, 1u);
+  EXPECT_EQ(cut.value().imu_rows.dropped(), 1u);
+  // AND a cut inside a cell that no longer reads as a number is the same cut
+  write(dir / "cut_cell.csv", "t,fx,fy,fz,wx,wy,wz\n0.00,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,1e");
+  const auto cell = replay::read_log(format_from(kSiFormat), dir / "cut_cell.csv", std::nullopt, 0.0);
+  ASSERT_TRUE(cell.ok()) << cell.error().to_string();
+  EXPECT_EQ(cell.value().imu_rows.dropped_truncated_last, 1u);
+  // AND the same short row written whole (with its line end) is an error, as is a short row
+  // before the last
+  write(dir / "whole.csv", "t,fx,fy,fz,wx,wy,wz\n0.00,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0\n");
+  const auto whole = replay::read_log(format_from(kSiFormat), dir / "whole.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(whole.ok());
+  EXPECT_EQ(whole.error().line, 3u);
+  write(dir / "middle.csv", "t,fx,fy,fz,wx,wy,wz\n0.00,0,0,-9.8,0\n0.01,0,0,-9.8,0,0,0");
+  const auto middle = replay::read_log(format_from(kSiFormat), dir / "middle.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(middle.ok());
+  EXPECT_EQ(middle.error().line, 2u);
+  // AND blank lines and stray CRs (\r\r\n) stay fine
+  write(dir / "crlf.csv", "t,fx,fy,fz,wx,wy,wz\r\r\n0.00,0,0,-9.8,0,0,0\r\r\n\r\n0.01,0,0,-9.8,0,0,0\r\n");
+  const auto crlf = replay::read_log(format_from(kSiFormat), dir / "crlf.csv", std::nullopt, 0.0);
+  ASSERT_TRUE(crlf.ok()) << crlf.error().to_string();
+  EXPECT_EQ(crlf.value().imu.size(), 2u);
+  EXPECT_EQ(crlf.value().imu_rows.dropped(), 0u);
+}
+
+TEST(LogReader, TheOpenShoeWalksReadWholeTheirCutLastRowsDropped) {
+  // The shared walks: sets 31 and 32 end in a row cut off mid-write, sets 3 and 30 do not
+  const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / "openshoe_walks.yaml");
+  ASSERT_TRUE(f.ok()) << all_errors(f);
+  for (const auto& [set, cut] : {std::pair{3, 0}, {30, 0}, {31, 1}, {32, 1}}) {
+    const fs::path file = fs::path(RIG_SHARED_DATA_DIR) / "openshoe_walks" / ("data_inert_" + std::to_string(set) + ".txt");
+    const auto log = replay::read_log(f.value(), file, std::nullopt, 0.0);
+    ASSERT_TRUE(log.ok()) << log.error().to_string();
+    EXPECT_EQ(log.value().imu_rows.dropped_truncated_last, static_cast<std::size_t>(cut)) << set;
+    EXPECT_EQ(log.value().imu_rows.dropped(), static_cast<std::size_t>(cut)) << set;
+    EXPECT_EQ(log.value().imu.size() + static_cast<std::size_t>(cut), log.value().imu_rows.read) << set;
+    // 250 Hz, and at rest at the start: about 1 g of specific force, up (body z down: -g)
+    const auto& first = log.value().imu.front();
+    EXPECT_NEAR(first.specific_force_b.norm(), 9.81, 0.3) << set;
+    EXPECT_LT(first.specific_force_b.z(), -9.0) << set;
+    const double rate = static_cast<double>(log.value().imu.size() - 1) / (log.value().imu.back().t_s - first.t_s);
+    EXPECT_NEAR(rate, 250.0, 1.0) << set;
+  }
+}
+
+TEST(LogFormat, AnOldSiteDateIsRefusedOnlyWhereAMagnetometerNeedsTheField) {
+  // GIVEN a 2010 site: without a magnetometer it reads (gravity is all the site gives then)
+  const std::string site = "site: {name: KTH, latitude_deg: 59.35, longitude_deg: 18.07, date: 2010-05-21}\n";
+  const auto no_mag = replay::load_log_format_text(kSiFormat + site, "old.yaml");
+  ASSERT_TRUE(no_mag.ok()) << all_errors(no_mag);
+  ASSERT_TRUE(no_mag.value().site.has_value());
+  EXPECT_NEAR(no_mag.value().site->decimal_year, 2010.39, 0.01);
+  // AND with one it is refused at the date, naming the models there are
+  const auto with_mag = replay::load_log_format_text(
+      kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: uT}\n" + site, "old_mag.yaml");
+  ASSERT_FALSE(with_mag.ok());
+  const std::string e = all_errors(with_mag);
+  EXPECT_NE(e.find("old_mag.yaml:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("date 2010-05-21 is outside every built-in magnetic model (WMM-2015v2 2015.0-2020.0, WMM-2020 "
+                   "2020.0-2025.0, WMM-2025 2025.0-2030.0)"),
+            std::string::npos)
+      << e;
+  // AND a 2016 log with a magnetometer uses WMM2015v2
+  const auto y2016 = replay::load_log_format_text(
+      kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: uT}\nsite: {date: 2016-06-01}\n", "y2016.yaml");
+  ASSERT_TRUE(y2016.ok()) << all_errors(y2016);
+  EXPECT_EQ(env::make_environment(*y2016.value().site).magnetic_model, "WMM-2015v2");
 }
 
 TEST(LogReader, RepeatedTimestampsAreAnErrorUnlessTheFormatDropsThem) {
