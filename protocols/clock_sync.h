@@ -61,6 +61,13 @@ class ClockSync {
     return stream_.unwrap(ticks);
   }
   std::size_t size() const { return pairs_.size(); }
+  /// The device's time at its newest CLOCK reply, s of its own clock (unwrapped); nullopt
+  /// before any. What a deadline on the device's own work is judged against: it advances as
+  /// fast as the device does, whatever the host's load.
+  std::optional<double> latest_device_s() const {
+    if (pairs_.empty()) return std::nullopt;
+    return static_cast<double>(pairs_.back().ticks) / s_.device_hz;
+  }
 
  private:
   struct Pair {

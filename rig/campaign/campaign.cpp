@@ -265,12 +265,16 @@ struct StoredSettings {
   std::vector<AlgorithmPair> pairs;
   bool write_series = true;
   int series_repetitions = -1;
+  run::RigOptions rig;  ///< ports, rig config and faults; the kind is the manifest's `rig`
 };
 
 void write_settings(const fs::path& dir, const StoredSettings& st) {
   json pairs = json::array();
   for (const auto& p : st.pairs) pairs.push_back(p.algorithm + ":" + p.baseline);
-  run::write_file_atomically(dir / kSettingsName, json{{"pairs", pairs}, {"write_series", st.write_series}, {"series_repetitions", st.series_repetitions}}.dump(1) + "\n");
+  const json rig = {{"table_port", st.rig.table_port}, {"imu_port", st.rig.imu_port}, {"rig_config", st.rig.rig_config},
+                    {"faults", st.rig.faults}, {"clear_alarm", st.rig.clear_alarm}};
+  run::write_file_atomically(dir / kSettingsName, json{{"pairs", pairs}, {"write_series", st.write_series}, {"series_repetitions", st.series_repetitions},
+                                                        {"rig", rig}}.dump(1) + "\n");
 }
 
 StoredSettings read_settings(const fs::path& dir) {
@@ -280,6 +284,12 @@ StoredSettings read_settings(const fs::path& dir) {
   for (const auto& p : j.value("pairs", json::array())) st.pairs.push_back(parse_pair(p.get<std::string>()));
   st.write_series = j.value("write_series", true);
   st.series_repetitions = j.value("series_repetitions", -1);
+  const json rig = j.value("rig", json::object());
+  st.rig.table_port = rig.value("table_port", "");
+  st.rig.imu_port = rig.value("imu_port", "");
+  st.rig.rig_config = rig.value("rig_config", "");
+  st.rig.faults = rig.value("faults", std::vector<std::string>{});
+  st.rig.clear_alarm = rig.value("clear_alarm", false);
   return st;
 }
 }  // namespace
@@ -316,7 +326,7 @@ struct Session {
   std::vector<PlannedRun> plan;
   std::map<std::pair<std::size_t, int>, json> records;  ///< (scenario, repetition) -> statistics slice
   std::vector<AlgorithmPair> pairs;
-  std::string rig;
+  run::RigOptions rig;
   int jobs = 1;
   bool write_series = true;
   int series_repetitions = -1;
@@ -408,7 +418,7 @@ void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progre
   for (std::size_t i = 0; i < s.plan.size(); ++i)
     if (!s.records.count({s.plan[i].scenario_index, s.plan[i].repetition})) todo.push_back(i);
   const std::size_t total = s.plan.size();
-  const int jobs = std::max(1, rig_runs_in_parallel(s.rig) ? std::min<int>(s.jobs, static_cast<int>(std::max<std::size_t>(todo.size(), 1))) : 1);
+  const int jobs = std::max(1, rig_runs_in_parallel(s.rig.kind) ? std::min<int>(s.jobs, static_cast<int>(std::max<std::size_t>(todo.size(), 1))) : 1);
 
   std::mutex mu;
   std::condition_variable cv;
@@ -464,6 +474,20 @@ void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progre
           s.result.fatal = fmt::format("{} r{}: {}", s.scenarios[p.scenario_index].name, p.repetition, f.error);
         continue;
       }
+      if (f.result.outcome == "ABORTED") {
+        // Stopped by the operator mid-run: its folder stays (what it did, how far it got), but
+        // it is not one of the campaign's runs; --resume runs the repetition again.
+        ++s.result.aborted_runs;
+        if (progress) {
+          ProgressUpdate u;
+          u.done = s.records.size();
+          u.total = total;
+          u.stopping = true;
+          u.last = describe(s.scenarios[p.scenario_index], p.repetition, "ABORTED (stopped by the operator)");
+          progress(u);
+        }
+        continue;
+      }
       add_run(s, p, f.result.record, f.result.dir.filename().string());
       write_manifest(s.dir, s.manifest);
       store_in_db(s, f.result.record, fs::absolute(f.result.dir));
@@ -503,7 +527,7 @@ json new_manifest(const std::string& id, const CampaignSettings& c, const std::v
           {"state", "running"},
           {"started_utc", utc_now()},
           {"finished_utc", nullptr},
-          {"rig", c.rig},
+          {"rig", c.rig.kind},
           {"repetitions", c.repetitions},
           {"shard", c.shard ? json{{"index", c.shard->index}, {"count", c.shard->count}} : json(nullptr)},
           {"scenarios", scenarios},
@@ -530,12 +554,12 @@ CampaignResult run_campaign(const CampaignSettings& c, const std::atomic<bool>& 
   s.write_series = c.write_series;
   s.series_repetitions = c.series_repetitions;
   s.pairs = c.pairs;
-  run::make_rig(c.rig);  // an unknown rig is an error before anything is written
+  run::make_rig(c.rig);  // an unknown rig or a bad fault is an error before anything is written
   s.plan = plan_runs(s.scenarios.size(), c.repetitions, c.shard);
   open_db(s, c.db);
   fs::create_directories(c.dir);
   s.manifest = new_manifest(new_campaign_id(), c, s.scenarios);
-  write_settings(s.dir, {c.pairs, c.write_series, c.series_repetitions});
+  write_settings(s.dir, {c.pairs, c.write_series, c.series_repetitions, c.rig});
   write_manifest(s.dir, s.manifest);
   execute(s, stop, progress);
   finish(s);
@@ -555,7 +579,8 @@ CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::
     if (s.scenarios[i].name != expected)
       throw CampaignError(files[i] + " now names scenario '" + s.scenarios[i].name + "', the campaign ran '" + expected + "'");
   }
-  s.rig = s.manifest.value("rig", "sim");
+  s.rig = read_settings(dir).rig;
+  s.rig.kind = s.manifest.value("rig", "sim");
   s.jobs = jobs;
   const StoredSettings stored = read_settings(dir);
   s.pairs = pairs.empty() ? stored.pairs : pairs;
@@ -596,6 +621,7 @@ CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::
     }
     if (known_dirs.count(name) || !fs::exists(e / "record.json")) continue;
     const json rec = read_json_file(e / "record.json");
+    if (rec.value("outcome", "") == "ABORTED") continue;  // stopped by the operator: runs again
     const auto idx = scenario_index(s, scenario_name(rec));
     const PlannedRun p{idx.value_or(0), rec.value("repetition", -1)};
     const bool planned = idx && std::find(s.plan.begin(), s.plan.end(), p) != s.plan.end();
@@ -711,7 +737,7 @@ json merge_campaigns(const std::vector<fs::path>& shards, const fs::path& output
   m["statistics"] = st.statistics;
   m["paired"] = st.paired;
   const StoredSettings first_settings = read_settings(shards.front());
-  write_settings(output, {pairs, first_settings.write_series, first_settings.series_repetitions});
+  write_settings(output, {pairs, first_settings.write_series, first_settings.series_repetitions, first_settings.rig});
   write_manifest(output, m);
   if (db) {
     results::ResultsDb rdb(*db);

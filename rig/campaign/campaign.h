@@ -13,6 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rig/run/rig_factory.h"
+
 namespace rig::campaign {
 
 inline constexpr int kCampaignSchemaVersion = 1;
@@ -80,7 +82,9 @@ using ProgressFn = std::function<void(const ProgressUpdate&)>;
 struct CampaignSettings {
   std::filesystem::path dir;                 ///< the campaign folder
   std::vector<std::string> scenario_files;
-  std::string rig = "sim";
+  /// The rig and how to reach it (ports, rig config, faults): one instance for the whole
+  /// campaign on a rig that has tables (its ports opened by each run), a pool on `sim`.
+  run::RigOptions rig;
   int repetitions = 1;
   std::optional<Shard> shard;
   std::vector<AlgorithmPair> pairs;
@@ -94,13 +98,16 @@ struct CampaignResult {
   nlohmann::json manifest;
   std::size_t runs_this_session = 0;
   std::size_t error_runs = 0;                ///< runs whose outcome is ERROR (all sessions)
+  std::size_t aborted_runs = 0;              ///< runs the operator stopped (not in the manifest's runs)
   bool interrupted = false;
   std::string fatal;                         ///< why the campaign stopped by itself (a write failed)
   std::vector<std::string> warnings;
 };
 
 /// Starts a new campaign in `settings.dir` (which must not hold a campaign yet). Stops taking new
-/// runs once `stop` is true; runs in flight finish and are kept. Throws CampaignError for
+/// runs once `stop` is true; runs in flight finish and are kept (on a rig with tables the run in
+/// flight ends at once with ESTOP: its record says ABORTED, and it is not one of the campaign's
+/// runs: --resume runs that repetition again). Throws CampaignError for
 /// scenarios that do not load (with every diagnostic) or a folder that already holds a campaign.
 CampaignResult run_campaign(const CampaignSettings& settings, const std::atomic<bool>& stop,
                             const ProgressFn& progress = {});

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "rig/campaign/campaign.h"
+#include "rig/run/stop_request.h"
 #include "rig/campaign/progress.h"
 #include "rig/scenario/scenario_loader.h"
 
@@ -29,43 +30,15 @@ constexpr int kInvalidInput = 2;
 constexpr int kRunErrors = 3;
 constexpr int kInterrupted = 128 + SIGINT;
 
-/// Set by SIGINT or SIGTERM (Slurm's scancel and time limit). The handler resets itself, so a
-/// second Ctrl-C ends the program at once; the run folders are written atomically and the
-/// manifest after every run, so even then nothing finished is lost and --resume continues.
-std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-extern "C" void on_stop_signal(int) { g_stop.store(true); }
-
-/// Installs the stop handler for the lifetime of the object.
-class StopOnSignal {
- public:
-  StopOnSignal() {
-    g_stop = false;
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = static_cast<int>(SA_RESETHAND);  // glibc defines it as an unsigned 0x80000000
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopOnSignal() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  StopOnSignal(const StopOnSignal&) = delete;
-  StopOnSignal& operator=(const StopOnSignal&) = delete;
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
-
 struct CampaignArgs {
   std::vector<std::string> files;
   std::string resume;
   int repetitions = 0;
   int jobs = 0;
   std::string rig = "sim";
+  std::string table_port, imu_port, rig_config;
+  std::vector<std::string> faults;
+  bool clear_alarm = false;
   std::string shard;
   std::string output;
   std::string results = "results";
@@ -130,7 +103,17 @@ int run(const CampaignArgs& a) {
   const int jobs = a.jobs > 0 ? a.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const auto style = campaign::progress_style_for(stderr);
   const campaign::ProgressFn progress = a.quiet ? campaign::ProgressFn{} : campaign::make_progress_display(stderr, style);
-  StopOnSignal stop_on_signal;
+  // The process's one SIGINT/SIGTERM handler (run::StopRequest): no new run once it is set; on
+  // a rig with tables the run in flight ends with ESTOP (ABORTED); a second signal writes ESTOP
+  // to the table and exits at once. The manifest is rewritten after every run, so even then
+  // nothing finished is lost and --resume continues.
+  run::StopRequest& stop = run::StopRequest::process();
+  stop.reset();
+  stop.install_signal_handlers();
+  struct Restore {
+    run::StopRequest& s;
+    ~Restore() { s.restore_signal_handlers(); }
+  } restore{stop};
   campaign::CampaignResult r;
   fs::path dir;
   try {
@@ -138,12 +121,17 @@ int run(const CampaignArgs& a) {
       if (!a.files.empty() || !a.shard.empty() || a.repetitions != 0)
         throw campaign::CampaignError("--resume takes the scenarios, repetitions and shard from the campaign's manifest");
       dir = a.resume;
-      r = campaign::resume_campaign(dir, jobs, db_path(a), pairs, g_stop, progress);
+      r = campaign::resume_campaign(dir, jobs, db_path(a), pairs, stop.flag(), progress);
     } else {
       if (a.files.empty()) throw campaign::CampaignError("no scenario files (or --resume DIR)");
       campaign::CampaignSettings c;
       c.scenario_files = a.files;
-      c.rig = a.rig;
+      c.rig.kind = a.rig;
+      c.rig.table_port = a.table_port;
+      c.rig.imu_port = a.imu_port;
+      c.rig.rig_config = a.rig_config;
+      c.rig.faults = a.faults;
+      c.rig.clear_alarm = a.clear_alarm;  // unattended: no prompt; the operator decides at launch
       c.jobs = jobs;
       c.pairs = pairs;
       c.write_series = !a.no_series;
@@ -170,7 +158,7 @@ int run(const CampaignArgs& a) {
       std::strftime(stamp, sizeof stamp, "campaign-%Y%m%dT%H%M%SZ", &tm);
       dir = a.output.empty() ? fs::path(a.results) / stamp : fs::path(a.output);
       c.dir = dir;
-      r = campaign::run_campaign(c, g_stop, progress);
+      r = campaign::run_campaign(c, stop.flag(), progress);
     }
   } catch (const campaign::CampaignError& e) {
     std::cerr << "rig campaign: " << e.what() << "\n";
@@ -202,8 +190,10 @@ int run(const CampaignArgs& a) {
     }
   }
   if (r.interrupted) {
-    fmt::print("interrupted after {} runs of this session; continue with: rig campaign --resume {}\n",
-               r.runs_this_session, dir.string());
+    fmt::print("interrupted after {} runs of this session{}; continue with: rig campaign --resume {}\n", r.runs_this_session,
+               r.aborted_runs > 0 ? fmt::format(" ({} stopped mid-run with ESTOP by {}: ABORTED, it runs again)", r.aborted_runs, stop.cause())
+                                  : std::string(),
+               dir.string());
     return r.fatal.empty() ? kInterrupted : kRunErrors;
   }
   return r.error_runs > 0 ? kRunErrors : 0;
@@ -241,7 +231,14 @@ void add_campaign_command(CLI::App& app) {
   cmd->add_option("--resume", a->resume, "continue the interrupted campaign in DIR");
   cmd->add_option("--repetitions,-n", a->repetitions, "runs per scenario (seeds seed..seed+N-1); default: the scenarios' own");
   cmd->add_option("--jobs,-j", a->jobs, "parallel runs on the sim rig (default: hardware threads); other rigs run one at a time");
-  cmd->add_option("--rig", a->rig, "sim")->capture_default_str();
+  cmd->add_option("--rig", a->rig, "sim, firmware-sim or serial (one run at a time on the last two)")->capture_default_str();
+  cmd->add_option("--table-port", a->table_port, "serial rig: table controller port, a path or a USB serial number");
+  cmd->add_option("--imu-port", a->imu_port, "serial rig: IMU streamer port, a path or a USB serial number");
+  cmd->add_option("--rig-config", a->rig_config, "rig config YAML: ports and axis mechanics (docs/serial.md)");
+  cmd->add_option("--fault", a->faults, "sim, firmware-sim: inject a fault in every run, as `rig run --fault` (repeatable)");
+  cmd->add_flag("--clear-alarm", a->clear_alarm,
+                "serial: clear an alarm the table controller holds when a run starts (left by an earlier run's fault), so an "
+                "unattended campaign goes on; without it such runs are refused");
   cmd->add_option("--shard", a->shard, "run slice i of N (0 <= i < N); combine the slices with `rig merge`");
   cmd->add_option("--output,-o", a->output, "campaign folder (default: RESULTS/campaign-<time>)");
   cmd->add_option("--results", a->results, "results folder (holds the default campaign folder and database)")->capture_default_str();

@@ -2,11 +2,13 @@
 
 #include <fmt/core.h>
 
+#include <csignal>
 #include <iostream>
 #include <memory>
 
 #include "rig/results/results_db.h"
 #include "rig/run/rig_factory.h"
+#include "rig/run/stop_request.h"
 #include "rig/run/scenario_runner.h"
 #include "rig/scenario/scenario_loader.h"
 
@@ -23,6 +25,7 @@ struct RunArgs {
   bool no_db = false;
   std::string table_port, imu_port, rig_config;
   std::vector<std::string> faults;
+  bool clear_alarm = false;
 };
 
 std::unique_ptr<RigBackend> make_rig(const RunArgs& a) {
@@ -32,6 +35,8 @@ std::unique_ptr<RigBackend> make_rig(const RunArgs& a) {
   o.imu_port = a.imu_port;
   o.rig_config = a.rig_config;
   o.faults = a.faults;
+  o.clear_alarm = a.clear_alarm;
+  o.ask_at_terminal = !a.json;  // a JSON run is a script's: it never waits on a prompt
   try {
     return run::make_rig(o);
   } catch (const std::invalid_argument& e) {
@@ -63,7 +68,12 @@ int run(const RunArgs& a) {
               << "serial rig runs without them\n";
   run::RunOptions opt;
   opt.results_dir = a.results;
+  // One SIGINT/SIGTERM handler for the process: the rig ends the running step with ESTOP and the
+  // record says ABORTED; a second signal writes ESTOP to the table and exits at once.
+  run::StopRequest& stop = run::StopRequest::process();
+  stop.install_signal_handlers();
   const run::RunResult r = run::run_scenario(loaded.value(), *rig, a.repetition, opt);
+  stop.restore_signal_handlers();
   store_in_db(a, r);
   if (a.json) {
     std::cout << r.record.dump(2) << "\n";
@@ -84,6 +94,7 @@ int run(const RunArgs& a) {
   }
   if (r.outcome == "PASS") return 0;
   if (r.outcome == "FAIL") return 1;
+  if (r.outcome == "ABORTED") return 128 + (stop.signal() != 0 ? stop.signal() : SIGINT);
   return 3;
 }
 }  // namespace
@@ -101,6 +112,9 @@ void add_run_command(CLI::App& app) {
                   "sim, firmware-sim: inject a fault, KIND,key=value,... e.g. silence,device=table,dir=to-device,at=step+0.5 "
                   "(docs/emulator.md; on the sim rig: docs/reliability.md); repeatable");
   cmd->add_option("--repetition", args->repetition, "repetition index: seed = scenario seed + K");
+  cmd->add_flag("--clear-alarm", args->clear_alarm,
+                "serial: clear an alarm the table controller still holds from before (the e-stop that ended the last run); "
+                "without it such a run is refused, or asked for at a terminal");
   cmd->add_flag("--json", args->json, "print the run record on standard output");
   cmd->add_option("--db", args->db, "results database (default: RESULTS/results.sqlite)");
   cmd->add_flag("--no-db", args->no_db, "do not write the results database");

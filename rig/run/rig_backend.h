@@ -42,7 +42,8 @@ class RigBackend {
   /// data there as it arrives (the serial rigs' captures, the emulator's logs). Empty: none.
   virtual void set_run_folder(const std::filesystem::path& folder) { (void)folder; }
   /// Runs the whole scenario once with the given seed. Throws RigError on a fault (after having
-  /// brought the tables to a safe stop).
+  /// brought the tables to a safe stop). A rig that moves tables ends the run the same way, with
+  /// RunProgress::stopped_by_operator, when run::StopRequest::process() is set.
   virtual RunRecording execute(const scenario::Scenario& scenario, std::uint64_t seed) = 0;
 };
 
@@ -60,6 +61,9 @@ struct RunProgress {
   double elapsed_s = 0.0;           ///< since the first step started (host clock)
   std::uint64_t imu_samples = 0, mag_samples = 0;  ///< received before the fault
   bool safe_stop_sent = false;      ///< ESTOP written to the table
+  /// The operator stopped the run (run::StopRequest: SIGINT, SIGTERM): not a fault of the rig,
+  /// so the record's outcome is ABORTED, and a campaign runs this repetition again on --resume.
+  bool stopped_by_operator = false;
 };
 
 /// A fault during execute(), after the tables were brought to a safe stop: the reason, how far

@@ -1,6 +1,10 @@
 #include "rig/run/rig_factory.h"
 
+#include <unistd.h>
+
+#include <iostream>
 #include <stdexcept>
+#include <string>
 
 #include "rig/serial/firmware_sim_rig.h"
 #include "rig/serial/serial_rig.h"
@@ -27,6 +31,17 @@ std::unique_ptr<RigBackend> make_rig(const RigOptions& a) {
     o.table_port = a.table_port;
     o.imu_port = a.imu_port;
     o.rig_config = a.rig_config;
+    if (a.clear_alarm) {
+      o.clear_latched_alarm = [](const std::string&) { return true; };
+    } else if (a.ask_at_terminal && ::isatty(STDIN_FILENO) != 0) {
+      o.clear_latched_alarm = [](const std::string& alarm) {
+        std::cerr << "rig: the table controller holds " << alarm
+                  << " latched from before this run. Is the bench safe to move? Clear it and go on [y/N]: " << std::flush;
+        std::string answer;
+        std::getline(std::cin, answer);
+        return answer == "y" || answer == "Y" || answer == "yes";
+      };
+    }
     return std::make_unique<serial::SerialRig>(o);
   }
   if (a.kind == "firmware-sim") {

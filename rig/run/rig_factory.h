@@ -16,6 +16,11 @@ struct RigOptions {
   /// sim, firmware-sim: faults to inject, each `KIND,key=value,...` (docs/emulator.md;
   /// rig/sim/sim_faults.h for what the sim rig makes of them); the serial rig refuses them.
   std::vector<std::string> faults;
+  /// serial: an alarm the table controller still holds from before the run (the e-stop that
+  /// ended the last one) is cleared (`--clear-alarm`); otherwise the run is refused, unless
+  /// `ask_at_terminal` and the operator answers yes on standard input.
+  bool clear_alarm = false;
+  bool ask_at_terminal = false;
 };
 
 /// Throws std::invalid_argument naming the known rigs, or a fault spec that does not parse.

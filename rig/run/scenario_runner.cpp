@@ -116,8 +116,10 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     const RunProgress& p = e.progress;
     rec["progress"] = {{"phase", p.phase},         {"steps_total", p.steps_total}, {"steps_done", p.steps_done},
                        {"failed_step", p.failed_step}, {"elapsed_s", p.elapsed_s},   {"imu_samples", p.imu_samples},
-                       {"mag_samples", p.mag_samples}, {"safe_stop_sent", p.safe_stop_sent}};
+                       {"mag_samples", p.mag_samples}, {"safe_stop_sent", p.safe_stop_sent},
+                       {"stopped_by_operator", p.stopped_by_operator}};
     rec["rig"]["info"] = e.rig_info;
+    if (p.stopped_by_operator) return finish("ABORTED", e.what());
     return finish("ERROR", std::string("the rig failed: ") + e.what());
   } catch (const std::exception& e) {
     return finish("ERROR", std::string("the rig failed: ") + e.what());

@@ -63,6 +63,9 @@ class DeviceLink {
   /// Opens the port at 500000 8N1 and starts reading. Throws LinkError naming the port.
   void open();
   void close();
+  /// The open port's file descriptor (-1 when closed): for the ESTOP a second Ctrl-C writes
+  /// from the signal handler (run::StopRequest::register_emergency_port).
+  int native_fd() { return port_obj_.is_open() ? port_obj_.native_handle() : -1; }
   /// HELLO every 250 ms until the device answers (bounded by hello_timeout_s), refuses an
   /// incompatible firmware naming both versions, then 8 CLOCK queries for the clock map.
   const protocols::HelloPayload& handshake();

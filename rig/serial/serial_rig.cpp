@@ -2,9 +2,11 @@
 
 #include <fmt/core.h>
 
-#include <boost/asio/signal_set.hpp>
+#include <boost/asio/posix/stream_descriptor.hpp>
 #include <algorithm>
 #include <cmath>
+#include <unistd.h>
+
 #include <csignal>
 #include <type_traits>
 #include <variant>
@@ -13,6 +15,7 @@
 #include "protocols/command_line.h"
 #include "rig/io/ground_motion.h"
 #include "rig/run/playback_command.h"
+#include "rig/run/stop_request.h"
 #include "rig/serial/port_list.h"
 #include "rig/serial/raw_capture.h"
 #include "rig/serial/table_driver.h"
@@ -195,9 +198,13 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   const auto epoch = SteadyClock::now();
   DeviceLink table_link(io, table_port, "table", epoch, o_.link);
   DeviceLink imu_link(io, imu_port, "imu", epoch, o_.link);
-  bool interrupted = false;
-  boost::asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](const boost::system::error_code& ec, int) {
+  // The operator's stop (run::StopRequest: the process's one SIGINT/SIGTERM handler, installed
+  // by the command): its wake descriptor ends any wait of either link at once, the step ends
+  // with ESTOP below. A stop already set before the run means it never starts.
+  run::StopRequest& stop = run::StopRequest::process();
+  bool interrupted = stop.requested();
+  boost::asio::posix::stream_descriptor stop_wake(io, ::dup(stop.wake_fd()));
+  stop_wake.async_wait(boost::asio::posix::stream_descriptor::wait_read, [&](const boost::system::error_code& ec) {
     if (!ec) interrupted = true;
   });
   table_link.set_interrupt_flag(&interrupted);
@@ -241,6 +248,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   std::optional<TableDriver> table;
   std::optional<ImuSource> imu;
   bool opened_table = false;
+  run::StopRequest::EmergencyPort emergency;
   RunProgress progress;
   progress.phase = "connecting";
   progress.steps_total = sc.steps.size();
@@ -255,11 +263,15 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   try {
     table_link.open();
     opened_table = true;
+    // a second Ctrl-C writes ESTOP to the table from the signal handler and exits at once
+    emergency = stop.register_emergency_port(table_link.native_fd(), RIG_RT_ESTOP);
     imu_link.open();
     table_link.handshake();
     imu_link.handshake();
     progress.phase = "configuring";
-    table.emplace(table_link, axes);
+    TableDriverSettings tds;
+    tds.clear_latched_alarm = o_.clear_latched_alarm;
+    table.emplace(table_link, axes, tds);
     table->add_clock_peer(&imu_link);
     imu.emplace(imu_link, iss);
     table->configure();
@@ -363,6 +375,10 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     }
     if (imu) imu->stop(true);
     std::string why = e.what();
+    if (interrupted) {  // the operator's stop, not a fault: said so, and the record says ABORTED
+      progress.stopped_by_operator = true;
+      why = fmt::format("stopped by the operator ({})", stop.cause());
+    }
     // A device that restarted has lost its configuration and its position: never resume on it
     // blind. Ask it who it is now (HELLO) for the record; the table must be re-homed.
     for (DeviceLink* l : {&table_link, &imu_link}) {
@@ -395,6 +411,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
                                progress.failed_step.empty() ? "" : ", during " + progress.failed_step),
                    progress, info);
   }
+  emergency = {};  // before the port's descriptor is closed (and could be reused)
   table_link.close();
   imu_link.close();
 

@@ -36,6 +36,9 @@ struct SerialRigOptions {
   /// `disk` faults (rig/scenario/fault_spec.h): every write of the raw captures takes their
   /// delay while they are on (firmware-sim's --fault; the emulator gets the others).
   std::vector<scenario::FaultSpec> disk_faults;
+  /// An alarm the table controller still holds when a run starts may be cleared (UNLOCK) only
+  /// when this answers yes (rig/serial/table_driver.h). Unset: the run is refused.
+  std::function<bool(const std::string& alarm)> clear_latched_alarm;
 };
 
 inline constexpr const char* kTableCaptureName = "raw_table.rcap";

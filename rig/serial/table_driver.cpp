@@ -50,6 +50,11 @@ void TableDriver::configure() {
   }
   request_status();
   if (last_status_->alarm_code != RIG_CODE_OK) {
+    const std::string alarm = protocols::code_name(last_status_->alarm_code);
+    if (!s_.clear_latched_alarm || !s_.clear_latched_alarm(alarm))
+      throw RigError(fmt::format("{}: the controller holds {} latched from before this run (the stop or fault that ended the "
+                                 "last one): nothing was moved; check the bench, then run again with --clear-alarm",
+                                 link_.where(), alarm));
     alarm_before_run_ = last_status_->alarm_code;
     const auto un = link_.command("UNLOCK");
     if (un.code != RIG_CODE_OK)
@@ -279,18 +284,27 @@ void TableDriver::idle(double duration_s) {
 }
 
 std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>& cmds, double nominal_s) {
-  // The motion takes nominal_s of the device's clock. A device (an emulator on a loaded machine)
-  // can run slower than the host's clock: the fitted drift says by how much, so the deadline
-  // stretches with it, up to four times the nominal wait; the firmware's dead-man guards the
-  // table meanwhile.
+  // The motion takes nominal_s of the device's clock, so the wait is judged on that clock: it
+  // ends in a timeout once the controller's own time (its newest CLOCK reply, queried every
+  // clock_query_interval_s) has passed nominal_s + event_margin_s since the wait began without
+  // the MOTION_DONE. A device slower than the host's clock (an emulator on a loaded machine,
+  // under a sanitizer) is then waited for as long as it takes, while it answers; one that stops
+  // answering fails the link (no ACK to its CLOCK queries). A host-clock bound of ten times
+  // the wait remains as the last resort; the firmware's dead-man guards the table meanwhile.
   const double started = link_.now_s();
-  const double hard_cap = started + 4.0 * (nominal_s + s_.event_margin_s);
+  const double wait_s = nominal_s + s_.event_margin_s;
+  const double hard_cap = started + 10.0 * wait_s;
+  // The controller's time when the wait began, from the clock fit (its newest reply can be a
+  // second old). A fit that lags a device slowing down puts this later than it was, so the
+  // wait only gets longer.
+  std::optional<double> device_started;
+  if (const auto f = link_.clock().fit()) device_started = (started - f->offset_s) / (1.0 + f->drift);
   auto current_deadline = [&] {
-    const auto f = link_.clock().fit();
-    const double slow = f ? std::max(0.0, f->drift) : 0.0;
-    // at least twice the nominal duration: an emulator's table physics can run well below real
-    // time while the shaker moves, before the clock fit (one query a second) has seen it
-    return std::min(hard_cap, started + nominal_s * std::max(2.0, 1.0 + slow) + s_.event_margin_s);
+    const auto device_now = link_.clock().latest_device_s();
+    if (!device_started || !device_now) return started + wait_s;  // no CLOCK reply yet: the host's clock
+    const double device_left = wait_s - (*device_now - *device_started);
+    // the next CLOCK reply is due within one query interval: keep waiting until it says
+    return std::min(hard_cap, link_.now_s() + std::max(device_left, 0.0) + (device_left > 0.0 ? s_.clock_query_interval_s : 0.0));
   };
   double deadline = current_deadline();
   auto all_done = [&] {
@@ -341,7 +355,10 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
       std::string which;
       for (auto c : cmds)
         if (!motions_.at(c).done) which += fmt::format(" {} (line {})", motions_.at(c).verb, c);
-      throw LinkError(fmt::format("{}: no MOTION_DONE within {:.1f} s for{}", link_.where(), deadline - started, which));
+      const auto device_now = link_.clock().latest_device_s();
+      throw LinkError(fmt::format("{}: no MOTION_DONE within {:.1f} s of the controller's clock ({:.1f} s of the host's) for{}",
+                                  link_.where(), device_started && device_now ? *device_now - *device_started : link_.now_s() - started,
+                                  link_.now_s() - started, which));
     }
     if (link_.now_s() - last_clock_s_ >= s_.clock_query_interval_s) {
       query_clocks();

@@ -5,6 +5,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <cstdint>
 #include <map>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,6 +44,11 @@ struct TableDriverSettings {
   double heartbeat_interval_s = 0.200;  ///< section 6
   double event_margin_s = 2.0;          ///< bound on waiting past a motion's nominal duration
   double clock_query_interval_s = 1.0;  ///< section 9
+  /// What configure() does with an alarm the controller still holds from before the run (the
+  /// e-stop that ended the last one, a dead-man, a limit): clears it (UNLOCK) only when this
+  /// says yes, with the alarm's name; otherwise the run is refused before anything moves.
+  /// Unset: refuse. Clearing a latched stop is the operator's decision, never the next run's.
+  std::function<bool(const std::string& alarm)> clear_latched_alarm;
 };
 
 class TableDriver {
@@ -51,10 +57,11 @@ class TableDriver {
   ~TableDriver();
 
   /// CONFIG of every axis, ENABLE 1, STATUS for the positions. An alarm the controller still
-  /// holds from before (the e-stop that ended the last run, a dead-man) is cleared with UNLOCK:
-  /// starting a run is the operator's decision to go on; it is kept in alarm_before_run() and
-  /// the axes with a home switch are homed again (an e-stop can lose steps). Throws LinkError
-  /// on a refusal (UNLOCK too, while a limit switch is still closed).
+  /// holds from before (the e-stop that ended the last run, a dead-man) is cleared with UNLOCK
+  /// only when settings.clear_latched_alarm says so (`--clear-alarm`, or the operator's yes at a
+  /// terminal); it is kept in alarm_before_run() and the axes with a home switch are homed again
+  /// (an e-stop can lose steps). Throws RigError when the alarm may not be cleared, LinkError on
+  /// a refusal (UNLOCK too, while a limit switch is still closed).
   void configure();
   /// The alarm latched when the run began, cleared by configure().
   std::optional<std::uint8_t> alarm_before_run() const { return alarm_before_run_; }

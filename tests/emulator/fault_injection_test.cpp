@@ -449,6 +449,68 @@ TEST_P(ImuStop, TheHostStopsTheTableWithinItsStreamTimeout) {
 }
 INSTANTIATE_TEST_SUITE_P(Modes, ImuStop, ::testing::Values("nack", "no-drdy"));
 
+// ------------------------------------------------------------------ the operator's stop
+
+TEST_F(FirmwareSimFaults, CtrlCDuringACampaignStopsTheTableAndNoFurtherRunStarts) {
+  rig_test::Watchdog wd(2 * kRunLimitS);
+  // GIVEN a campaign of three repetitions of a move on firmware-sim
+  const fs::path out = dir_ / "campaign";
+  const pid_t pid = spawn_rig({"campaign", kScenario, "-n", "3", "--rig", "firmware-sim", "--output", out.string(), "--no-db"});
+  ASSERT_GT(pid, 0);
+  // WHEN the operator presses Ctrl-C 0.3 s into the first run's move (the move lasts 2.5 s)
+  fs::path staging;
+  const bool moving = wait_for([&] {
+    staging = staging_dir(out);
+    if (staging.empty() || !fs::exists(staging / "raw_table.rcap")) return false;
+    for (const auto& f : rig::serial::captured_frames(rig::serial::read_raw_capture(staging / "raw_table.rcap")))
+      if (const auto e = protocols::decode_event(f.frame); e && e->event == RIG_EVENT_MOTION_START) return true;
+    return false;
+  }, 40.0);
+  if (!moving) kill(-pid, SIGKILL), waitpid(pid, nullptr, 0);
+  ASSERT_TRUE(moving) << "the move never started";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGINT);  // to the host only (a terminal's Ctrl-C reaches its group; the emulator has its own)
+  int status = 0;
+  const bool exited = wait_for([&] { return waitpid(pid, &status, WNOHANG) == pid; }, 60.0);
+  if (!exited) kill(-pid, SIGKILL), waitpid(pid, &status, 0);
+  ASSERT_TRUE(exited) << "the campaign did not end after SIGINT";
+  // THEN the campaign ends as interrupted (exit 130) with no run of its own: the stopped run is
+  // ABORTED, kept in its folder, and not counted (--resume runs it again)
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130) << "status " << status;
+  const json manifest = json::parse(std::ifstream(out / "campaign.json"));
+  EXPECT_EQ(manifest["state"], "interrupted");
+  EXPECT_EQ(manifest["runs"].size(), 0u) << manifest["runs"].dump();
+  std::vector<fs::path> runs;
+  for (const auto& e : fs::directory_iterator(out))
+    if (e.is_directory() && fs::exists(e.path() / "record.json")) runs.push_back(e.path());
+  ASSERT_EQ(runs.size(), 1u) << "a further run started after the stop";
+  const json rec = json::parse(std::ifstream(runs[0] / "record.json"));
+  EXPECT_EQ(rec["outcome"], "ABORTED");
+  EXPECT_NE(rec.value("reason", "").find("stopped by the operator (SIGINT)"), std::string::npos) << rec.value("reason", "");
+  EXPECT_TRUE(rec["progress"]["stopped_by_operator"].get<bool>());
+  EXPECT_TRUE(rec["progress"]["safe_stop_sent"].get<bool>());
+  EXPECT_EQ(rec["progress"]["steps_done"], 1) << rec["progress"].dump();
+  // AND the emulator's truth shows the axis stopped short of the move, at the ESTOP: no step
+  // pulse after the host's last byte (the ESTOP) beyond the firmware's own reaction (its RX
+  // interrupt stops the pulses; the truth's rows are 1 ms)
+  FaultRun r;
+  r.log = read_log(runs[0] / "emulator_faults.jsonl");
+  r.truth = read_truth(runs[0] / "emulator_truth.csv");
+  const json* host = r.summary("host_bytes", "table");
+  ASSERT_TRUE(host) << "no host_bytes line in the emulator's log";
+  const double stop_ms = (r.last_motion_us() - (*host)["last_table_us"].get<double>()) / 1e3;
+  EXPECT_GT(r.final_steps(), 0);
+  EXPECT_LT(r.final_steps(), kMoveSteps);
+  EXPECT_LE(stop_ms, 2.0);
+  rig_test::record_outcome("stop", "Ctrl-C (SIGINT) mid-move during a firmware-sim campaign of 3 runs", 1,
+                           fmt::format("campaign exit 130, interrupted, 0 runs counted; run ABORTED ({}), ESTOP sent; the "
+                                       "table's last step {:.1f} ms after the host's last byte, at {} of {} steps; no further "
+                                       "run started",
+                                       rec["progress"]["failed_step"].get<std::string>().substr(0, 40), stop_ms, r.final_steps(),
+                                       kMoveSteps),
+                           !HasFailure());
+}
+
 // ------------------------------------------------------------------ firmware reset
 
 TEST_F(FirmwareSimFaults, TableResetMidMoveIsNoticedAndNothingMovesAfterIt) {
@@ -500,7 +562,11 @@ TEST_F(FirmwareSimFaults, AfterAResetMidMoveTheNextRunRehomesAndStartsFromTheTru
   // WHEN a run is cut by the reset, and a second run follows on the same table
   const auto first = run_rig(dir_ / "first", scen, serial);
   ASSERT_FALSE(first.record.is_null()) << first.output.substr(0, 2000);
-  const auto second = run_rig(dir_ / "second", scen, serial);
+  // (the first run's ESTOP stays latched in the restarted controller: a run that does not say
+  // --clear-alarm is refused before anything moves; the operator's flag clears it)
+  const auto refused = run_rig(dir_ / "refused", scen, serial);
+  ASSERT_FALSE(refused.record.is_null()) << refused.output.substr(0, 2000);
+  const auto second = run_rig(dir_ / "second", scen, serial + " --clear-alarm");
   ASSERT_FALSE(second.record.is_null()) << second.output.substr(0, 2000);
   emu.terminate();
   ASSERT_EQ(emu.wait_exit(std::chrono::seconds(5)), 0);
@@ -526,6 +592,11 @@ TEST_F(FirmwareSimFaults, AfterAResetMidMoveTheNextRunRehomesAndStartsFromTheTru
   // firmware does not know (it counts from 0 again)
   EXPECT_GT(steps_at_reset, 800) << "the reset came before the move: the table was still at its origin";
   EXPECT_LT(steps_at_reset, 16000);
+  // AND a run without --clear-alarm was refused in the configuring phase, naming the alarm
+  EXPECT_EQ(refused.record["outcome"], "ERROR");
+  EXPECT_NE(refused.reason().find("holds ALARM_ESTOP latched from before this run"), std::string::npos) << refused.reason();
+  EXPECT_NE(refused.reason().find("--clear-alarm"), std::string::npos) << refused.reason();
+  EXPECT_EQ(refused.record["progress"]["phase"], "configuring") << refused.record["progress"].dump();
   // AND the second run found the controller not homed, homed it (the carriage went to the
   // switch at -0.05 m: -4000 steps), came back to the true origin and ran its move from there
   EXPECT_NE(second.record["outcome"], "ERROR") << second.reason();
