@@ -1,5 +1,6 @@
 #include "rig/commands/history.h"
 
+#include <algorithm>
 #include <fmt/core.h>
 
 #include <filesystem>
@@ -81,11 +82,15 @@ int history(const HistoryArgs& a) {
       pass[groups[i]].first += points[i].verdict == "PASS";
     }
   }
-  fmt::print("{:<28} {:>5} {:>12} {:>12} {:>12} {:>12} {:>12} {:>6}\n", a.by, "n", "mean", "std", "median", "min", "max", "pass");
+  // the group column as wide as its longest label (two firmwares' names are ~45 characters),
+  // within reason: a label longer than 64 is cut
+  std::size_t width = std::max<std::size_t>(28, a.by.size());
+  for (const auto& g : order) width = std::max(width, std::min<std::size_t>(g.size(), 64));
+  fmt::print("{:<{}} {:>5} {:>12} {:>12} {:>12} {:>12} {:>12} {:>6}\n", a.by, width, "n", "mean", "std", "median", "min", "max", "pass");
   for (const auto& g : order) {
     const auto s = campaign::summarize(by_group[g]);
     const auto [passed, judged] = pass[g];
-    fmt::print("{:<28} {:>5} {:>12} {:>12} {:>12} {:>12} {:>12} {:>6}\n", g.substr(0, 28), s.n, num(s.mean), num(s.std),
+    fmt::print("{:<{}} {:>5} {:>12} {:>12} {:>12} {:>12} {:>12} {:>6}\n", g.substr(0, 64), width, s.n, num(s.mean), num(s.std),
                num(s.median), num(s.min), num(s.max), judged ? fmt::format("{:.0f}%", 100.0 * static_cast<double>(passed) / static_cast<double>(judged)) : "-");
   }
   if (a.table) {

@@ -133,11 +133,19 @@ const nlohmann::json& object_at(const nlohmann::json& j, const char* key) {
   return it != j.end() && it->is_object() ? *it : empty;
 }
 
-/// The firmware version a rig reports in its info (the serial and firmware-sim rigs), if any.
+/// The firmwares a rig reports in its info (the serial and firmware-sim rigs write what each
+/// device's HELLO said, `table.firmware` and `imu.firmware`: "table_controller 1.1.0"), as one
+/// version string: "table_controller 1.1.0 + imu_streamer 1.0.0"; empty for the sim rig.
 std::string firmware_version(const nlohmann::json& record) {
   const auto rig = record.find("rig");
-  if (rig == record.end() || !rig->contains("info")) return {};
-  return string_at((*rig)["info"], "firmware_version");
+  if (rig == record.end() || !rig->is_object() || !rig->contains("info")) return {};
+  const auto& info = (*rig)["info"];
+  std::string out;
+  for (const char* key : {"table.firmware", "imu.firmware"}) {
+    const std::string v = string_at(info, key);
+    if (!v.empty()) out += (out.empty() ? "" : " + ") + v;
+  }
+  return out;
 }
 }  // namespace
 

@@ -124,4 +124,19 @@ TEST_F(FirmwareSimRig, ShakingTableDwellScoresLikeTheSimRig) {
   }
 }
 
+TEST_F(FirmwareSimRig, HistoryGroupsItsRunsByTheFirmwareTheBoardsReported) {
+  // GIVEN a firmware-sim run written to a results database (the record as the rig wrote it)
+  const fs::path db = dir_ / "results.sqlite";
+  const auto r = rig_test::run_rig("run " + std::string(RIG_SOURCE_DIR) + "/scenarios/faults/short_move.yaml --rig firmware-sim --results " +
+                                       (dir_ / "runs").string() + " --db " + db.string(),
+                                   /*with_stderr=*/false);
+  ASSERT_NE(r.exit_code, 3) << r.output.substr(0, 2000);
+  // WHEN the history is grouped by firmware (the default)
+  const auto h = rig_test::run_rig("history -s fault_short_move -a ikz_cf -m final_position_error --db " + db.string());
+  EXPECT_EQ(h.exit_code, 0) << h.output;
+  // THEN the group is what both boards said in their HELLO, not "(no firmware: ...)"
+  EXPECT_NE(h.output.find("table_controller 1.1.0 + imu_streamer 1.0.0"), std::string::npos) << h.output;
+  EXPECT_EQ(h.output.find("no firmware"), std::string::npos) << h.output;
+}
+
 }  // namespace

@@ -29,7 +29,7 @@ nlohmann::json record(const std::string& id, const std::string& started, double 
                       {"reason", ""},
                       {"started_utc", started},
                       {"finished_utc", started}};
-  if (!firmware.empty()) r["rig"]["info"]["firmware_version"] = firmware;
+  if (!firmware.empty()) r["rig"]["info"]["table.firmware"] = firmware;  // as the serial rigs write it
   r["algorithms"]["hikz"]["metrics"]["final_position_error"] = {
       {"value", value}, {"unit", "m"}, {"min", nullptr}, {"max", 0.3}, {"verdict", value <= 0.3 ? "PASS" : "FAIL"}};
   r["algorithms"]["hikz"]["metrics"]["zero_velocity_precision"] = {
