@@ -523,6 +523,26 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   out.rig_info["imu.mag_samples"] = std::to_string(imu->mag_samples());
   out.rig_info["imu.index_gaps"] = std::to_string(imu->index_gaps());
   out.rig_info["table.events_recovered"] = std::to_string(table->events_recovered());
+  // The controller plans trapezoids only (docs/firmware.md): a move or turn the scenario asked
+  // as an S-curve ran as the trapezoid with the same rate and acceleration limits, and the
+  // truth is that trapezoid. Said in the record, so that a comparison with the sim rig (which
+  // runs the S-curve) knows the two executed different motions.
+  std::size_t s_curves = 0;
+  for (const auto& st : sc.steps)
+    std::visit(
+        [&](const auto& a) {
+          using T = std::decay_t<decltype(a)>;
+          if constexpr (std::is_same_v<T, scenario::MoveStep> || std::is_same_v<T, scenario::TurnStep>)
+            s_curves += a.profile == sim::ProfileShape::kSCurve;
+          else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>)
+            s_curves += (a.move.profile == sim::ProfileShape::kSCurve) + (a.turn.profile == sim::ProfileShape::kSCurve);
+        },
+        st.action);
+  out.rig_info["table.executed_profile"] =
+      s_curves == 0 ? "trapezoid (as the scenario asks)"
+                    : fmt::format("trapezoid: {} move(s)/turn(s) the scenario asks as s_curve ran as trapezoids with the same "
+                                  "rate and acceleration limits (the controller plans trapezoids only)",
+                                  s_curves);
   if (table->config_crc()) out.rig_info["table.config_ack_crc"] = fmt::format("0x{:04X}", *table->config_crc());
   start_facts(out.rig_info);
   if (!cfg.file.empty()) out.rig_info["rig_config"] = cfg.file;
