@@ -533,9 +533,10 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
         [&](const auto& a) {
           using T = std::decay_t<decltype(a)>;
           if constexpr (std::is_same_v<T, scenario::MoveStep> || std::is_same_v<T, scenario::TurnStep>)
-            s_curves += a.profile == sim::ProfileShape::kSCurve;
+            s_curves += static_cast<std::size_t>(a.profile == sim::ProfileShape::kSCurve);
           else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>)
-            s_curves += (a.move.profile == sim::ProfileShape::kSCurve) + (a.turn.profile == sim::ProfileShape::kSCurve);
+            s_curves += static_cast<std::size_t>(a.move.profile == sim::ProfileShape::kSCurve) +
+                        static_cast<std::size_t>(a.turn.profile == sim::ProfileShape::kSCurve);
         },
         st.action);
   out.rig_info["table.executed_profile"] =
