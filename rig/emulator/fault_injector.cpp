@@ -69,7 +69,7 @@ void FaultInjector::log(const Active* a, const std::string& event, const std::st
   if (!log_.is_open()) return;
   const double t = sim_.time_s();
   const double table_us = sim_.table() ? static_cast<double>(sim_.table()->cycle()) / 16.0 : t * 1e6;
-  nlohmann::json j = {{"t_s", t}, {"table_us", table_us}, {"event", event}};
+  nlohmann::json j = {{"t_s", t}, {"table_us", table_us}, {"wall_s", wall_s()}, {"event", event}};
   if (a) j["fault"] = a->spec.text();
   if (!extra.empty()) j.update(nlohmann::json::parse(extra));
   log_ << j.dump() << '\n';
@@ -81,6 +81,7 @@ void FaultInjector::filter(int device, int direction, std::vector<std::uint8_t>&
   if (direction == 0) clean_[device].push(bytes);
   if (direction == 1 && !bytes.empty()) {
     last_from_host_s_[device] = t;
+    last_from_host_wall_s_[device] = wall_s();
     last_from_host_table_us_[device] = sim_.table() ? static_cast<double>(sim_.table()->cycle()) / 16.0 : t * 1e6;
   }
   Counters& c = counters_[device][direction];
@@ -199,8 +200,8 @@ void FaultInjector::finish() {
     log(nullptr, "frames", fmt::format(R"({{"device":"{}","frames":{}}})", kDeviceNames[d], frames_sent(d)));
     // When the host's last byte reached the bridge (before any fault): a host that vanished
     // stopped there, and the dead-man's delay counts from it.
-    log(nullptr, "host_bytes", fmt::format(R"({{"device":"{}","last_s":{},"last_table_us":{}}})", kDeviceNames[d],
-                                           last_from_host_s_[d], last_from_host_table_us_[d]));
+    log(nullptr, "host_bytes", fmt::format(R"({{"device":"{}","last_s":{},"last_table_us":{},"last_wall_s":{}}})", kDeviceNames[d],
+                                           last_from_host_s_[d], last_from_host_table_us_[d], last_from_host_wall_s_[d]));
   }
   log(nullptr, "steps", fmt::format(R"({{"missed":{}}})", missed_steps_));
 }

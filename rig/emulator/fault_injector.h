@@ -4,6 +4,7 @@
 // switches driven by the axis position, a dead MPU-9250. Each fault's start and end, with the
 // emulated time on the table controller's clock, goes to a log of JSON lines, flushed line by
 // line, so a test can measure what the host did about it from the emulator's own truth.
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -67,6 +68,12 @@ class FaultInjector {
   protocols::FrameDecoder clean_[2];  ///< what each device sent before any fault touched it
   std::uint64_t missed_steps_ = 0;
   double last_from_host_s_[2] = {-1.0, -1.0}, last_from_host_table_us_[2] = {-1.0, -1.0};
+  /// Wall-clock seconds (steady clock, since the injector began) of the host's last byte: the
+  /// log carries both time lines, so a test can tell the host's and the links' part of a delay
+  /// (wall) from the firmware's (emulated), whatever the emulator's pace.
+  double last_from_host_wall_s_[2] = {-1.0, -1.0};
+  std::chrono::steady_clock::time_point wall_epoch_ = std::chrono::steady_clock::now();
+  double wall_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_epoch_).count(); }
   bool finished_ = false;
 };
 

@@ -420,31 +420,48 @@ TEST_P(ImuStop, TheHostStopsTheTableWithinItsStreamTimeout) {
   ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
   const json* begin = r.event("imu-stop", "begin");
   ASSERT_TRUE(begin);
-  const double stop_ms = (r.last_motion_us() - (*begin)["table_us"].get<double>()) / 1e3;
+  const json* host = r.summary("host_bytes", "table");
+  ASSERT_TRUE(host) << "no host_bytes line in the emulator's log";
   // THEN the host stops the table: at once on the alarm, or within its 500 ms stream timeout
-  // plus one 20 ms watchdog period and the ESTOP's way (50 ms). The timeout is the host's own
-  // clock and its watchdog runs when the host gets a core: on a loaded machine it fires late,
-  // which the host reports (the silence it saw, in the reason). So the table's stop is judged
-  // against the silence the host saw plus the ESTOP's way, and the host's lateness separately:
-  // never early, and late by at most 200 ms (the host's real-time requirement: a timer may
-  // fire up to 200 ms late under full load; the lateness seen is in docs/reliability.md, "Host load").
-  double bound_ms = 50.0, silence_ms = 0.0;
+  // plus one 20 ms watchdog period, and the ESTOP's way (50 ms). Each part is judged in the time
+  // line it lives in, so that neither the host's load nor the emulator's pace enters another's:
+  // - the host's: the timeout runs on the host's clock, and its watchdog runs when the host gets
+  //   a core; on a loaded machine it fires late, and the host says how late (the silence it saw,
+  //   in the reason): never early, at most 200 ms late (the host's real-time requirement);
+  // - the host's and the links' together, in wall-clock time (the emulator logs both time
+  //   lines): from the chip's death to the ESTOP byte reaching the table's port, at most the
+  //   silence the host saw + the ESTOP's way;
+  // - the firmware's, in its own emulated time: from the ESTOP byte to the last step, 2 ms.
+  // End to end in emulated time it is then the sum, plus the emulator's own lag behind the wall
+  // clock, which is no property of the host or the firmware: reported, bounded only when the
+  // emulator kept pace (its fitted drift within 5 %, as the FirmwareSimRig comparisons).
   EXPECT_EQ(r.record["outcome"], "ERROR");
   EXPECT_NE(r.reason().find(mode == "nack" ? "ALARM_SENSOR_LOST" : "no IMU sample"), std::string::npos) << r.reason();
+  double silence_ms = 0.0;
   if (mode != "nack") {
     const auto at = r.reason().find("no IMU sample for ");
     ASSERT_NE(at, std::string::npos) << r.reason();
     silence_ms = std::stod(r.reason().substr(at + 18));
     EXPECT_GE(silence_ms, 500.0) << "the host stopped before its stream timeout";
     EXPECT_LE(silence_ms, 500.0 + 20.0 + 200.0) << "the host's watchdog fired far later than its period";
-    bound_ms = std::max(500.0 + 20.0, silence_ms) + 50.0;
   }
-  EXPECT_LT(stop_ms, bound_ms);
+  const double host_and_links_ms = ((*host)["last_wall_s"].get<double>() - (*begin)["wall_s"].get<double>()) * 1e3;
+  const double firmware_ms = (r.last_motion_us() - (*host)["last_table_us"].get<double>()) / 1e3;
+  const double stop_ms = (r.last_motion_us() - (*begin)["table_us"].get<double>()) / 1e3;
+  EXPECT_LT(host_and_links_ms, std::max(500.0 + 20.0, silence_ms) * (mode == "nack" ? 0.0 : 1.0) + 50.0);
+  EXPECT_LE(firmware_ms, 2.0);
+  const std::string clock = r.info("table.clock");
+  const double drift = std::stod(clock.substr(clock.find("drift_ppm ") + 10)) * 1e-6;
+  const double bound_ms = (mode == "nack" ? 0.0 : std::max(500.0 + 20.0, silence_ms)) + 50.0 + 2.0;
+  if (std::abs(drift) < 0.05) {
+    EXPECT_LT(stop_ms, bound_ms) << "emulator drift " << drift;
+  }
   EXPECT_LT(r.final_steps(), kMoveSteps);
   rig_test::record_outcome("fault", "IMU stopped mid-move (" + mode + ")", 1,
-                           fmt::format("host ESTOP; table stopped {:.0f} ms after the chip died (bound {:.0f} ms: the host saw "
-                                       "{:.0f} ms of silence); '{}'",
-                                       stop_ms, bound_ms, silence_ms, r.reason().substr(0, 80)),
+                           fmt::format("host ESTOP; table stopped {:.0f} ms after the chip died (bound {:.0f} ms): the host "
+                                       "saw {:.0f} ms of silence, ESTOP at the table's port {:.0f} ms after the death (wall "
+                                       "clock), last step {:.1f} ms after it (emulated); '{}'",
+                                       stop_ms, bound_ms, silence_ms, host_and_links_ms, firmware_ms, r.reason().substr(0, 60)),
                            !HasFailure());
 }
 INSTANTIATE_TEST_SUITE_P(Modes, ImuStop, ::testing::Values("nack", "no-drdy"));
