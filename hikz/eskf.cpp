@@ -168,6 +168,8 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   gyro_sigma_per_sample_ = sigma_g;
   pending_rotation_.setIdentity();
   pending_steps_ = 0;
+  pending_noise_var_ = 0.0;
+    pending_time_s_ = 0.0;
   max_segment_steps_ =
       std::max<std::size_t>(2, static_cast<std::size_t>(settings_.max_segment_s / nominal_dt_s()));
   have_prev_ = false;
@@ -259,6 +261,7 @@ bool EskfEstimator::update(const Eigen::Matrix<double, M, 1>& y,
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
   if (llt.info() != Eigen::Success) return false;
   const double nis = y.dot(llt.solve(y));
+  last_nis_ = nis;
   if (gate_chi2 > 0.0 && nis > gate_chi2) return false;
   // K = P H^T S^-1, S symmetric: K^T = S^-1 H P.
   const Eigen::Matrix<double, kN, M> K = llt.solve(PHt.transpose()).transpose();
@@ -287,10 +290,19 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   if (not_rotating) {
     pending_rotation_.setIdentity();
     pending_steps_ = 0;
+    pending_noise_var_ = 0.0;
+    pending_time_s_ = 0.0;
     return Mat3::Identity();
   }
   pending_rotation_ = (step_rotation * pending_rotation_).eval();
   ++pending_steps_;
+  // The noise of each step's angle is sigma_g dt_k (per-sample noise times that step's own dt),
+  // so the held-back product has variance sigma_g^2 sum dt_k^2. With host timestamps that come
+  // in bursts (steps of 2 ms and of 500 ms in one log at a nominal 10 ms) sigma_g dt sqrt(n)
+  // with the newest dt understated it by up to 250x after a long step, and the gate then let gyro
+  // noise through as a rotation (measured on a static MPU6050 log: 12-16 deg of tilt wander).
+  pending_noise_var_ += std::pow(gyro_sigma_per_sample_ * dt, 2);
+  pending_time_s_ += dt;
   //
   // A fixed k sigma sqrt(n) is crossed sooner or later by the random walk of a long false
   // "rotating" stretch (the law of the iterated logarithm), and each crossing applied a noise
@@ -301,7 +313,10 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   // 10 000: 6.9 for alpha = 0.01), so a real turn (30 sigma per step at 0.1 rad/s) still
   // crosses it on its first step and is applied whole.
   const double n = static_cast<double>(pending_steps_);
-  const double noise_rad = gyro_sigma_per_sample_ * dt * std::sqrt(n);
+  // The gyro bias is known only to sigma_bg (P's bias block): over the held-back time T it
+  // turns the estimate by up to sigma_bg T, which is no more a rotation of the body than noise is.
+  const double bias_var = P_.block<3, 3>(kBg, kBg).trace() / 3.0;
+  const double noise_rad = std::sqrt(pending_noise_var_ + bias_var * pending_time_s_ * pending_time_s_);
   const double z = std::max(settings_.detector.threshold_k_sigma,
                             std::sqrt(4.0 * std::log(n) +
                                       2.0 * std::log(std::numbers::pi * std::numbers::pi /
@@ -311,6 +326,8 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   const Mat3 out = pending_rotation_;
   pending_rotation_.setIdentity();
   pending_steps_ = 0;
+  pending_noise_var_ = 0.0;
+    pending_time_s_ = 0.0;
   return out;
 }
 
@@ -336,7 +353,19 @@ bool EskfEstimator::zero_velocity_update(bool force) {
   const Vec3 y = -x_.v_n;
   const double s2 = settings_.zupt_velocity_sigma_mps * settings_.zupt_velocity_sigma_mps;
   const Mat3 R = Mat3::Identity() * s2;
-  const bool ok = update<3>(y, H, R, force ? 0.0 : settings_.zupt_gate_chi2);
+  // The gate is there for one case: a body gliding at constant velocity without having turned
+  // since its last stance (a table's cruise), which any test on specific force passes. A body that
+  // has turned since (the detector dropped its rest reference) and whose gyro now says it has
+  // stopped turning is a foot in stance or a hand that paused; its velocity error after a step
+  // (coning and sculling at 1000 deg/s, scale factors) is far larger than the white-noise P
+  // predicts (measured: NIS 30-90 at the end of a foot's swing), and the gate then refused every
+  // stance of a walk.
+  const bool gate = !force && (!settings_.zupt_gate_only_without_rotation ||
+                               diagnostics_.detector.reference_valid);
+  const bool ok = update<3>(y, H, R, gate ? settings_.zupt_gate_chi2 : 0.0);
+  diagnostics_.zupt_nis = last_nis_;
+  diagnostics_.zupt_tried = true;
+  diagnostics_.zupt_applied = ok;
   if (ok) ++zupt_count_;
   return ok;
 }
@@ -352,18 +381,30 @@ bool EskfEstimator::zero_rate_update(const ImuSample& s) {
   const Vec3 y = s.omega_b - C_bn * w_ie - x_.b_g;
   const Mat3 R = Mat3::Identity() * (zaru_sigma_ * zaru_sigma_);
   const bool ok = update<3>(y, H, R, settings_.zaru_gate_chi2);
+  diagnostics_.zaru_nis = last_nis_;
+  diagnostics_.zaru_tried = true;
+  diagnostics_.zaru_applied = ok;
   if (ok) ++zaru_count_;
   return ok;
 }
 
 Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
   if (dt > gate.gap_factor * nominal_dt_s()) {
-    // Neither the detector's window nor the trapezoid may straddle a gap in the data.
-    detector_.reset();
+    // The trapezoid may not straddle a gap in the data, and the detector's rest reference cannot
+    // be carried across it (the body may have turned unseen). The detector's window is kept: a
+    // window that straddles a gap holds samples from both sides, and if the body moved in between
+    // they disagree and the test says "moving", the safe side. Forgetting the window instead made
+    // every "gap" cost W samples without any zero-velocity decision, and host timestamps that
+    // arrive in bursts (a static MPU6050 log: 4.5 "gaps" of 50-500 ms a second at a mean 10 ms,
+    // no sample lost) then left ZUPT and ZARU off 80 % of the time at rest.
+    detector_.forget_reference();
     have_prev_ = false;
   }
   detector_.set_gyro_bias(x_.b_g + x_.q_nb.conjugate() * earth_rate_n());
   const ZeroVelocityDecision d = detector_.update(s);
+  diagnostics_.detector = d;
+  diagnostics_.zupt_tried = diagnostics_.zaru_tried = false;
+  diagnostics_.zupt_applied = diagnostics_.zaru_applied = false;
 
   if (settings_.smoothing) {
     if ((prev_zupt_ && !d.stance) || records_.size() >= max_segment_steps_) {
@@ -461,6 +502,8 @@ bool EskfEstimator::on_mag(const MagSample& s) {
   R(0) = settings_.mag_heading_sigma_rad * settings_.mag_heading_sigma_rad;
 
   const double S = (H * P_ * H.transpose())(0) + R(0);
+  diagnostics_.mag_nis = y(0) * y(0) / S;
+  ++diagnostics_.mag_tried;
   if (y(0) * y(0) / S > settings_.mag_gate_chi2) {
     if (mag_rejected_since_s_ < 0.0) mag_rejected_since_s_ = s.t_s;
     if (s.t_s - mag_rejected_since_s_ < settings_.mag_reacquire_after_s) return false;

@@ -82,6 +82,9 @@ struct EskfSettings {
   /// p = 0.001). An accelerometer-based detector cannot see constant velocity (the middle of a
   /// minimum-jerk move, a trapezoidal cruise); the filter's own velocity can.
   double zupt_gate_chi2 = 16.27;
+  /// Apply the gate only while the detector holds a rest reference, i.e. the body has not turned
+  /// since its last stance (see zero_velocity_update).
+  bool zupt_gate_only_without_rotation = false;
   /// After this long of uninterrupted stance decisions the ZUPT is applied even if gated, so a
   /// filter that has become overconfident cannot lock itself out of zero-velocity aiding for
   /// good. It must be longer than any constant-velocity cruise the tables perform: the whole
@@ -152,6 +155,16 @@ struct EskfNominalState {
   Vec3 b_g = Vec3::Zero();  ///< gyroscope bias, body frame, rad/s
 };
 
+/// What the newest IMU step did, for diagnosis (NIS = normalised innovation squared, y^T S^-1 y).
+struct EskfStepDiagnostics {
+  ZeroVelocityDecision detector{};
+  bool zupt_tried = false, zupt_applied = false;
+  bool zaru_tried = false, zaru_applied = false;
+  double zupt_nis = 0.0, zaru_nis = 0.0;
+  double mag_nis = 0.0;          ///< of the newest magnetometer heading innovation
+  std::size_t mag_tried = 0;     ///< magnetometer heading innovations formed so far
+};
+
 class EskfEstimator final : public Estimator {
  public:
   static constexpr int kN = 15;
@@ -177,6 +190,8 @@ class EskfEstimator final : public Estimator {
   std::size_t zaru_count() const { return zaru_count_; }
   std::size_t mag_update_count() const { return mag_updates_; }
   std::size_t smoothed_segment_count() const { return segments_smoothed_; }
+  const EskfStepDiagnostics& diagnostics() const { return diagnostics_; }
+  const ZeroVelocityGlrt& detector() const { return detector_; }
 
  protected:
   void on_initialise(const RestWindow& rest) override;
@@ -216,6 +231,8 @@ class EskfEstimator final : public Estimator {
   double gyro_sigma_per_sample_ = 0.0;  ///< rest-window gyro noise, rad/s
   Mat3 pending_rotation_ = Mat3::Identity();  ///< step rotations not yet applied to dba_n
   std::size_t pending_steps_ = 0;
+  double pending_time_s_ = 0.0;     ///< time spanned by pending_rotation_, s
+  double pending_noise_var_ = 0.0;  ///< gyro-noise variance of pending_rotation_'s angle, rad^2
   bool heading_aided_ = false;
   bool have_prev_ = false;
   ImuSample prev_{};
@@ -233,6 +250,8 @@ class EskfEstimator final : public Estimator {
   std::size_t lead_head_ = 0, lead_size_ = 0;
   StepRecord* current_ = nullptr;  ///< the record of the newest IMU step
   std::vector<Estimate> smoothed_;
+  EskfStepDiagnostics diagnostics_{};
+  double last_nis_ = 0.0;
 };
 
 }  // namespace hikz

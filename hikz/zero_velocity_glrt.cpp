@@ -184,7 +184,52 @@ void ZeroVelocityGlrt::update_reference(const ImuSample& s, const Vec3& window_m
   rotation_since_reference_rad_ = 0.0;
 }
 
+void ZeroVelocityGlrt::adapt_threshold(double statistic, double dt_s) {
+  // Otsu's split (Otsu 1979) of the distribution of log10 T: the threshold that best separates
+  // the still and the moving populations of this recording, whatever its device, rate or gait.
+  // Online and causal: the histogram forgets with adaptive_memory_s; O(bins) per sample, no
+  // allocation.
+  const double decay = std::exp(-std::max(0.0, dt_s) / settings_.adaptive_memory_s);
+  const double x = std::log10(std::max(statistic, 1e-300));
+  const int bin = std::clamp(static_cast<int>((x - kHistLo) / (kHistHi - kHistLo) * kHistBins), 0,
+                             kHistBins - 1);
+  double total = 0.0, sum = 0.0;
+  for (int i = 0; i < kHistBins; ++i) {
+    hist_[i] *= decay;
+    if (i == bin) hist_[i] += 1.0;
+    total += hist_[i];
+    sum += hist_[i] * i;
+  }
+  double w0 = 0.0, s0 = 0.0, best = -1.0;
+  int split = -1;
+  double best_m0 = 0.0, best_m1 = 0.0, best_w0 = 0.0;
+  for (int i = 0; i < kHistBins - 1; ++i) {
+    w0 += hist_[i];
+    s0 += hist_[i] * i;
+    const double w1 = total - w0;
+    if (w0 <= 0.0 || w1 <= 0.0) continue;
+    const double m0 = s0 / w0, m1 = (sum - s0) / w1;
+    const double between = w0 * w1 * (m1 - m0) * (m1 - m0);
+    if (between > best) {
+      best = between;
+      split = i;
+      best_m0 = m0;
+      best_m1 = m1;
+      best_w0 = w0;
+    }
+  }
+  adapted_threshold_ = 0.0;
+  if (split < 0 || !(total > 0.0)) return;
+  const double bin_decades = (kHistHi - kHistLo) / kHistBins;
+  const double f0 = best_w0 / total;
+  if ((best_m1 - best_m0) * bin_decades < settings_.adaptive_min_separation_decades) return;
+  if (f0 < settings_.adaptive_min_class_fraction || 1.0 - f0 < settings_.adaptive_min_class_fraction)
+    return;
+  adapted_threshold_ = std::pow(10.0, kHistLo + (split + 1) * bin_decades);
+}
+
 ZeroVelocityDecision ZeroVelocityGlrt::update(const ImuSample& s) {
+  const double step_dt = have_last_ ? s.t_s - last_.t_s : 0.0;
   propagate_reference(s);
   last_ = s;
   have_last_ = true;
@@ -200,7 +245,8 @@ ZeroVelocityDecision ZeroVelocityGlrt::update(const ImuSample& s) {
   const GlrtStatistics t = glrt_statistics(window, settings_);
   d.statistic = t.statistic;
   d.rate_statistic = t.rate_statistic;
-  d.stance = d.window_full && t.statistic < stance_threshold_;
+  if (settings_.adaptive_threshold && d.window_full) adapt_threshold(t.statistic, step_dt);
+  d.stance = d.window_full && t.statistic < current_stance_threshold();
   d.still = d.window_full && t.rate_statistic < still_threshold_;
   Vec3 mean_f = Vec3::Zero();
   for (const ImuSample& w : window) mean_f += w.specific_force_b;
@@ -215,8 +261,19 @@ ZeroVelocityDecision ZeroVelocityGlrt::update(const ImuSample& s) {
         settings_.window_samples, reference_samples_, settings_.threshold_k_sigma);
     d.stance = d.stance && d.reference_statistic < gamma_ref;
   }
-  if (d.stance) update_reference(s, mean_f);
+  // Only a rest as still as the rest window (T below the rest-window gamma) makes a reference: a
+  // foot's stance, accepted by the adapted gamma, still rolls, and a reference taken from it
+  // refused the rest of that stance at the noise-level gamma_ref.
+  if (d.stance && t.statistic < stance_threshold_) update_reference(s, mean_f);
   return d;
+}
+
+void ZeroVelocityGlrt::forget_reference() {
+  reference_valid_ = false;
+  reference_samples_ = 0;
+  rotation_since_reference_rad_ = 0.0;
+  // The reference is carried from sample to sample with the gyro; across the gap it is not.
+  have_last_ = false;
 }
 
 void ZeroVelocityGlrt::reset() {

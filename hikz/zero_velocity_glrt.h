@@ -34,6 +34,8 @@
 // acquires a new one. Constant velocity (a cruise, or the middle of a minimum-jerk move where the
 // acceleration crosses zero) is invisible to any test on specific force; the ESKF's velocity
 // gate takes care of it.
+#include <algorithm>
+#include <array>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -73,6 +75,25 @@ struct ZeroVelocityGlrtSettings {
   /// The reference is a running mean over at most this many stance samples (1 s at 500 Hz), so
   /// that it follows a bias drifting with temperature.
   std::size_t reference_max_samples = 500;
+  /// Adapt gamma to the recording (see ZeroVelocityGlrt::adapt_threshold): the rest-window value
+  /// (off by default: measured on the simulated table motions it lets 87 of 3680 observably
+  /// moving samples pass as stance, precision 0.983 < 0.99; with eskf, zupt_gate_only_without_rotation
+  /// and this closed the OpenShoe walks to 0.1-0.6 %, but the pendulum went from 4.6 to 23 deg)
+  /// is the floor, never the ceiling. A foot's stance or a hand's pause is not a table's rest: the
+  /// foot still rolls (0.1-0.3 rad/s, 40-100x a MEMS gyro's noise), so a gamma calibrated on a
+  /// still rest refused 85-100 % of the stances of a walk (Skog et al. 2010 and OpenShoe tune
+  /// gamma per gait; Wagstaff, Peretroukhin & Kelly 2017 adapt it to the motion).
+  bool adaptive_threshold = false;
+  /// Memory of the statistic's distribution, s: long against a gait cycle or a table move (1-2 s),
+  /// so a dozen of them shape it, short against a change of activity (minutes).
+  double adaptive_memory_s = 20.0;
+  /// The two populations (still, moving) must differ by this much in log10 T for the split to be
+  /// trusted: white noise moves T by a factor < 2 between windows (chi-square, W >= 3), a step or
+  /// a move by 10^2-10^5. One decade is far from both.
+  double adaptive_min_separation_decades = 1.0;
+  /// Each population must hold at least this fraction of the (forgetting) weight: a recording
+  /// that is all rest or all motion has no second population to split from.
+  double adaptive_min_class_fraction = 0.1;
   /// Floors for sigmas estimated from rest: one quantisation step of the most sensitive range.
   double min_sigma_a_mps2 = quantisation_sigma(mpu9250::kAccelLsb);
   double min_sigma_g_radps = quantisation_sigma(mpu9250::kGyroLsb);
@@ -147,19 +168,25 @@ class ZeroVelocityGlrt {
   GlrtRestCalibration calibrate_from_rest(std::span<const ImuSample> rest);
 
   ZeroVelocityDecision update(const ImuSample& s);
-  /// Forgets the window (e.g. after a time gap); keeps the calibration.
+  /// Forgets the window and the rest reference; keeps the calibration.
   void reset();
+  /// Forgets the rest reference only (e.g. after a time gap, over which the body may have turned
+  /// unseen); keeps the window and the calibration.
+  void forget_reference();
   /// Lets a filter keep the removed gyro bias current (bias drifts with temperature).
   void set_gyro_bias(const Vec3& b_g) { settings_.gyro_bias_radps = b_g; }
 
   const ZeroVelocityGlrtSettings& settings() const { return settings_; }
   double stance_threshold() const { return stance_threshold_; }
+  /// The gamma in use now: stance_threshold() or the adapted value above it.
+  double current_stance_threshold() const { return std::max(stance_threshold_, adapted_threshold_); }
   double still_threshold() const { return still_threshold_; }
   /// Samples between the end of a motion and the first stance decision at the earliest.
   std::size_t end_of_motion_latency_samples() const { return settings_.window_samples - 1; }
 
  private:
   void derive_thresholds();
+  void adapt_threshold(double statistic, double dt_s);
   void propagate_reference(const ImuSample& s);
   void update_reference(const ImuSample& s, const Vec3& window_mean_f);
 
@@ -177,6 +204,11 @@ class ZeroVelocityGlrt {
   std::size_t reference_samples_ = 0;
   double rotation_since_reference_rad_ = 0.0;
   bool prev_stance_ = false;
+  // Distribution of log10 T over the recording (exponential forgetting), fixed size.
+  static constexpr int kHistBins = 200;
+  static constexpr double kHistLo = -1.0, kHistHi = 9.0;  ///< log10 T range
+  std::array<double, kHistBins> hist_{};
+  double adapted_threshold_ = 0.0;
 };
 
 /// Batch detection over a span with Skog's centred window: the decision for sample k is the
