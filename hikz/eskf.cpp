@@ -98,6 +98,8 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
 
   // Heading from the rest window's mean field, when there is one the site model agrees with.
   heading_aided_ = false;
+  rest_field_T_ = 0.0;
+  rest_dip_rad_ = 0.0;
   double yaw = 0.0;
   if (settings_.use_magnetometer) {
     Vec3 m_sum = Vec3::Zero();
@@ -110,7 +112,10 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
       ++m_count;
     }
     if (m_count > 0) {
-      const Vec3 m_level = level_magnetic_field(m_sum / static_cast<double>(m_count), roll, pitch);
+      const Vec3 m_mean = m_sum / static_cast<double>(m_count);
+      const Vec3 m_level = level_magnetic_field(m_mean, roll, pitch);
+      rest_field_T_ = m_level.norm();
+      rest_dip_rad_ = std::atan2(m_level.z(), m_level.head<2>().norm());
       if (m_level.head<2>().norm() > settings_.mag_min_horizontal_fraction * m_level.norm()) {
         yaw = heading_from_level_field(m_level, ctx.declination_rad);
         heading_aided_ = true;
@@ -177,6 +182,25 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   prev_zupt_ = false;
   pending_flags_ = 0;
   mag_rejected_since_s_ = -1.0;
+  last_mag_t_s_ = -1.0;
+  // The compass error's correlation time: the time the gyro's own heading error (white noise
+  // and bias random walk, the process model above: q_g t + q_bg t^3 / 3) takes to reach the
+  // compass's sigma. Before that the gyro holds the heading better than any pose-dependent
+  // compass error can; beyond it the compass bounds the drift. 274 s with the defaults (3 deg,
+  // MPU-9250 noise, 13 deg/h per 10 s bias walk).
+  if (settings_.mag_error_correlation_s > 0.0) {
+    mag_correlation_s_ = settings_.mag_error_correlation_s;
+  } else {
+    const double target = settings_.mag_heading_sigma_rad * settings_.mag_heading_sigma_rad;
+    double lo = 0.0, hi = 1.0;
+    auto var = [&](double t) { return q_gyro_ * t + q_gyro_bias_ * t * t * t / 3.0; };
+    while (var(hi) < target && hi < 1e7) hi *= 2.0;
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (var(mid) < target ? lo : hi) = mid;
+    }
+    mag_correlation_s_ = hi;
+  }
   zupt_count_ = zaru_count_ = mag_updates_ = segments_smoothed_ = 0;
   rest_settled_ = false;
   current_ = nullptr;
@@ -255,7 +279,8 @@ void EskfEstimator::predict(const ImuSample& s, double dt, bool not_rotating, Ma
 template <int M>
 bool EskfEstimator::update(const Eigen::Matrix<double, M, 1>& y,
                            const Eigen::Matrix<double, M, kN>& H,
-                           const Eigen::Matrix<double, M, M>& R, double gate_chi2) {
+                           const Eigen::Matrix<double, M, M>& R, double gate_chi2,
+                           bool update_biases) {
   const Eigen::Matrix<double, kN, M> PHt = P_ * H.transpose();
   const Eigen::Matrix<double, M, M> S = H * PHt + R;
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
@@ -264,7 +289,8 @@ bool EskfEstimator::update(const Eigen::Matrix<double, M, 1>& y,
   last_nis_ = nis;
   if (gate_chi2 > 0.0 && nis > gate_chi2) return false;
   // K = P H^T S^-1, S symmetric: K^T = S^-1 H P.
-  const Eigen::Matrix<double, kN, M> K = llt.solve(PHt.transpose()).transpose();
+  Eigen::Matrix<double, kN, M> K = llt.solve(PHt.transpose()).transpose();
+  if (!update_biases) K.template middleRows<6>(kBa).setZero();
   const Vec15 dx = K * y;
   // Joseph form (Bucy & Joseph 1968; Sola 2017 eq. 274), valid for any gain, expanded as
   //   (I - KH) P (I - KH)^T + K R K^T = P - K (PH^T)^T - (PH^T) K^T + K S K^T,
@@ -481,6 +507,7 @@ bool EskfEstimator::on_mag(const MagSample& s) {
     return false;  // a nearby motor or steel part: the heading would be wrong
   }
   const Mat3 C = x_.q_nb.toRotationMatrix();
+  if (!field_matches_rest(C * s.m_b)) return false;  // not the field the rest window saw
   const Vec3 rpy = euler_from_dcm(C);
   const Vec3 m_level = level_magnetic_field(s.m_b, rpy.x(), rpy.y());
   if (m_level.head<2>().norm() < settings_.mag_min_horizontal_fraction * m_level.norm()) {
@@ -501,18 +528,40 @@ bool EskfEstimator::on_mag(const MagSample& s) {
   Eigen::Matrix<double, 1, 1> R;
   R(0) = settings_.mag_heading_sigma_rad * settings_.mag_heading_sigma_rad;
 
+  // The gate judges one sample: its error is sigma_m whether or not it is correlated with the
+  // next one's.
   const double S = (H * P_ * H.transpose())(0) + R(0);
   diagnostics_.mag_nis = y(0) * y(0) / S;
   ++diagnostics_.mag_tried;
   if (y(0) * y(0) / S > settings_.mag_gate_chi2) {
     if (mag_rejected_since_s_ < 0.0) mag_rejected_since_s_ = s.t_s;
     if (s.t_s - mag_rejected_since_s_ < settings_.mag_reacquire_after_s) return false;
-    // The compass has disagreed, plausibly, for long: trust it again by admitting that the yaw
-    // is uncertain by the innovation (adding to a diagonal keeps P positive definite).
+    // The compass has disagreed for long with a field of the rest window's magnitude and dip
+    // (field_matches_rest above): trust it again by admitting that the yaw is uncertain by the
+    // innovation (adding to a diagonal keeps P positive definite). The update below still
+    // weighs it with the correlated-error R, so the yaw turns towards it over many samples
+    // instead of jumping to one of them.
     P_(kTheta + 2, kTheta + 2) += y(0) * y(0);
   }
+  // The compass error is not white: residual hard and soft iron, the sensor's misalignment and
+  // the building's steel give each pose and place its own heading error, which stays as long as
+  // the body stays (or comes back). Taken as white at 100 Hz, 3 deg became 0.3 deg within a
+  // second; the filter then followed the pose-dependent error and, through the yaw-bias
+  // correlation, moved the gyro bias after it (measured on RepoIMU T-stick trials: 3-7 deg of
+  // pose-dependent heading error, gyro bias dragged by 0.3 deg/s in 40 s, eskf 1.2-38 deg
+  // against 0.8-2.2 deg of bare gyro integration). A first-order Gauss-Markov error of
+  // correlation time tau sampled every dt carries the information of white noise of variance
+  // sigma^2 2 tau / dt (Maybeck 1979, vol. 1 sec. 4.11; Bar-Shalom et al. 2001 sec. 8.3), and
+  // that also makes the compass's weight independent of its sample rate.
+  const double dt_m = last_mag_t_s_ < 0.0 ? nominal_dt_s() : s.t_s - last_mag_t_s_;
+  last_mag_t_s_ = s.t_s;
+  R(0) *= std::max(1.0, 2.0 * mag_correlation_s_ / std::max(dt_m, nominal_dt_s()));
   mag_rejected_since_s_ = -1.0;
-  if (!update<1>(y, H, R, 0.0)) return false;
+  // Nor does a heading reading tell the biases anything that rest does not tell better (ZARU
+  // sees each gyro axis directly; a compass sees one combination of them, through a pose-dependent
+  // error): the update leaves both bias blocks alone (a Schmidt "consider" update: the gain
+  // rows are zeroed and the Joseph form keeps P consistent with that gain).
+  if (!update<1>(y, H, R, 0.0, /*update_biases=*/false)) return false;
   ++mag_updates_;
   pending_flags_ |= kFlagYawCorrection;
   if (settings_.smoothing && current_ != nullptr) {
@@ -521,6 +570,22 @@ bool EskfEstimator::on_mag(const MagSample& s) {
     current_->P_post = P_;
   }
   return true;
+}
+
+bool EskfEstimator::field_matches_rest(const Vec3& m_n) const {
+  // A disturbance d added to the rest field F changes its magnitude by up to |d| and its
+  // direction by up to asin(|d| / F): the magnitude test and this dip test are one bound,
+  // |d| <= tolerance F, on the two things a yaw-only compass can check without knowing yaw. The
+  // rest window's own field is the reference (the site model may be unknown, or off by the
+  // building's steel that is also in the rest window; judged against the WMM only, a field that
+  // kept its magnitude but turned passed).
+  if (!(rest_field_T_ > 0.0)) return true;
+  const double norm = m_n.norm();
+  if (!(norm > 0.0)) return false;
+  const double tol = settings_.mag_field_tolerance;
+  if (std::abs(norm - rest_field_T_) > tol * rest_field_T_) return false;
+  const double dip = std::atan2(m_n.z(), m_n.head<2>().norm());
+  return std::abs(dip - rest_dip_rad_) <= std::asin(std::min(1.0, tol));
 }
 
 Estimate EskfEstimator::make_estimate(double t_s, const EskfNominalState& x,

@@ -112,13 +112,19 @@ struct EskfSettings {
   /// steel and motor fields dominate the AK8963's 0.15 uT/LSB noise (0.4 deg on 24 uT
   /// horizontal field); errors that are correlated in time, so not tighter than this.
   double mag_heading_sigma_rad = 3.0 * mpu9250::kDegToRad;
-  /// Reject when | |m| - F | > tolerance * F (F = NavigationContext::field_strength_T, if > 0).
+  /// Reject when | |m| - F | > tolerance * F (F = NavigationContext::field_strength_T, if > 0, and
+  /// the rest window's own field), or when the dip differs from the rest window's by more than
+  /// asin(tolerance) (the direction change of a disturbance of that size).
   double mag_field_tolerance = 0.15;
   /// Reject when the heading innovation's NIS exceeds this (chi-square, 1 dof, p = 0.001).
   double mag_gate_chi2 = 10.83;
   /// After this long of innovation-gate rejections with a plausible field, accept again with the
   /// yaw variance widened to the innovation (recovers from a heading the gate would lock out).
   double mag_reacquire_after_s = 2.0;
+  /// Correlation time of the compass's heading error, s; <= 0 derives it (on_initialise): the
+  /// time the gyro's modelled heading error takes to grow to mag_heading_sigma_rad. The compass
+  /// then weighs in as that correlated error allows (see on_mag).
+  double mag_error_correlation_s = 0.0;
   /// No heading from a field this close to vertical in the level frame (|m_h| / |m| below it).
   double mag_min_horizontal_fraction = 0.05;
 
@@ -213,11 +219,12 @@ class EskfEstimator final : public Estimator {
   template <int M>
   bool update(const Eigen::Matrix<double, M, 1>& innovation,
               const Eigen::Matrix<double, M, kN>& H, const Eigen::Matrix<double, M, M>& R,
-              double gate_chi2);
+              double gate_chi2, bool update_biases = true);
   void inject(const Vec15& dx);
   bool zero_velocity_update(bool force);
   bool zero_rate_update(const ImuSample& s);
   Vec3 earth_rate_n() const;
+  bool field_matches_rest(const Vec3& m_n) const;
   Estimate make_estimate(double t_s, const EskfNominalState& x, std::uint32_t flags) const;
   void close_segment();
 
@@ -241,6 +248,10 @@ class EskfEstimator final : public Estimator {
   bool prev_zupt_ = false;
   std::uint32_t pending_flags_ = 0;
   double mag_rejected_since_s_ = -1.0;
+  double last_mag_t_s_ = -1.0;
+  double mag_correlation_s_ = 0.0;
+  double rest_field_T_ = 0.0;   ///< |m| of the rest window's mean field (0: none)
+  double rest_dip_rad_ = 0.0;   ///< its dip in the level frame
   double last_imu_t_ = 0.0;
   std::size_t zupt_count_ = 0, zaru_count_ = 0, mag_updates_ = 0, segments_smoothed_ = 0;
   std::size_t max_segment_steps_ = 0;
