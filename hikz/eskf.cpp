@@ -174,7 +174,8 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   pending_rotation_.setIdentity();
   pending_steps_ = 0;
   pending_noise_var_ = 0.0;
-    pending_time_s_ = 0.0;
+  pending_time_s_ = 0.0;
+  rotation_stretches_ = 0;
   max_segment_steps_ =
       std::max<std::size_t>(2, static_cast<std::size_t>(settings_.max_segment_s / nominal_dt_s()));
   have_prev_ = false;
@@ -338,15 +339,27 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   // stretch. It is never below the detector's k, and grows slowly (n = 1: 3.2, 100: 5.4,
   // 10 000: 6.9 for alpha = 0.01), so a real turn (30 sigma per step at 0.1 rad/s) still
   // crosses it on its first step and is applied whole.
+  if (pending_steps_ == 1) ++rotation_stretches_;
   const double n = static_cast<double>(pending_steps_);
   // The gyro bias is known only to sigma_bg (P's bias block): over the held-back time T it
   // turns the estimate by up to sigma_bg T, which is no more a rotation of the body than noise is.
   const double bias_var = P_.block<3, 3>(kBg, kBg).trace() / 3.0;
   const double noise_rad = std::sqrt(pending_noise_var_ + bias_var * pending_time_s_ * pending_time_s_);
+  //
+  // The same bound is spent over the stretches too: stretch j gets alpha_j = alpha 6 / (pi^2 j^2),
+  // so that noise crosses it with probability at most alpha over the whole run, not alpha per
+  // stretch. A body at rest whose detector flickers between "still" and "not still" (gyro noise
+  // near gamma_g) opens hundreds of stretches; at alpha each, one of them sooner or later applied
+  // a noise rotation, and at rest that one rotation is what couples the vertical bias (known to
+  // 0.08 mg from the ZUPTs) to the horizontal one (60 mg), gain 1 / phi: measured on a static
+  // MPU6050 log, a 4e-4 rad noise rotation at 589 s made the correlation 0.29 and the next 10 s
+  // of vertical velocity noise moved the horizontal bias by 50 mg and the tilt by 3 deg. It grows
+  // as sqrt(4 ln j): 1000 stretches add 3 to z, still far below a real turn (30 sigma per step).
+  const double pi2_6 = std::numbers::pi * std::numbers::pi / 6.0;
+  const double j = static_cast<double>(std::max<std::size_t>(rotation_stretches_, 1));
   const double z = std::max(settings_.detector.threshold_k_sigma,
-                            std::sqrt(4.0 * std::log(n) +
-                                      2.0 * std::log(std::numbers::pi * std::numbers::pi /
-                                                     (6.0 * settings_.rotation_gate_false_alarm))));
+                            std::sqrt(4.0 * std::log(n) + 4.0 * std::log(j) + 2.0 * std::log(pi2_6) +
+                                      2.0 * std::log(pi2_6 / settings_.rotation_gate_false_alarm)));
   const double angle_rad = Eigen::AngleAxisd(pending_rotation_).angle();
   if (angle_rad <= z * noise_rad) return Mat3::Identity();
   const Mat3 out = pending_rotation_;

@@ -141,8 +141,9 @@ struct EskfSettings {
   /// stores three 15x15 matrices, 5.4 kB, so 30 s at 500 Hz is 81 MB).
   double max_segment_s = 30.0;
   /// The bias-frame rotation is held back while it is within what gyro white noise could have
-  /// produced; this is the probability that noise alone ever crosses that boundary during one
-  /// "rotating" stretch, however long (a first-passage bound, eskf.cpp bias_frame_rotation).
+  /// produced; this is the probability that noise alone ever crosses that boundary during the
+  /// whole run, however many "rotating" stretches it has and however long (a first-passage and
+  /// union bound, eskf.cpp bias_frame_rotation).
   double rotation_gate_false_alarm = 0.01;
   /// A segment ends this long after the zero-velocity updates of the next rest began; the rest of
   /// that rest keeps its forward estimates (already pinned by the ZUPTs), s.
@@ -238,6 +239,7 @@ class EskfEstimator final : public Estimator {
   double gyro_sigma_per_sample_ = 0.0;  ///< rest-window gyro noise, rad/s
   Mat3 pending_rotation_ = Mat3::Identity();  ///< step rotations not yet applied to dba_n
   std::size_t pending_steps_ = 0;
+  std::size_t rotation_stretches_ = 0;  ///< "rotating" stretches since initialise
   double pending_time_s_ = 0.0;     ///< time spanned by pending_rotation_, s
   double pending_noise_var_ = 0.0;  ///< gyro-noise variance of pending_rotation_'s angle, rad^2
   bool heading_aided_ = false;
