@@ -399,9 +399,9 @@ bool EskfEstimator::zero_velocity_update(bool force) {
   // (coning and sculling at 1000 deg/s, scale factors) is far larger than the white-noise P
   // predicts (measured: NIS 30-90 at the end of a foot's swing), and the gate then refused every
   // stance of a walk.
-  const bool gate = !force && (!settings_.zupt_gate_only_without_rotation ||
+  const bool gated = !force && (!settings_.zupt_gate_only_without_rotation ||
                                diagnostics_.detector.reference_valid);
-  const bool ok = update<3>(y, H, R, gate ? settings_.zupt_gate_chi2 : 0.0);
+  const bool ok = update<3>(y, H, R, gated ? settings_.zupt_gate_chi2 : 0.0);
   diagnostics_.zupt_nis = last_nis_;
   diagnostics_.zupt_tried = true;
   diagnostics_.zupt_applied = ok;
