@@ -193,19 +193,20 @@ void ZeroVelocityGlrt::adapt_threshold(double statistic, double dt_s) {
   const double x = std::log10(std::max(statistic, 1e-300));
   const int bin = std::clamp(static_cast<int>((x - kHistLo) / (kHistHi - kHistLo) * kHistBins), 0,
                              kHistBins - 1);
+  auto bin_at = [this](int i) -> double& { return hist_[static_cast<std::size_t>(i)]; };
   double total = 0.0, sum = 0.0;
   for (int i = 0; i < kHistBins; ++i) {
-    hist_[i] *= decay;
-    if (i == bin) hist_[i] += 1.0;
-    total += hist_[i];
-    sum += hist_[i] * i;
+    bin_at(i) *= decay;
+    if (i == bin) bin_at(i) += 1.0;
+    total += bin_at(i);
+    sum += bin_at(i) * i;
   }
   double w0 = 0.0, s0 = 0.0, best = -1.0;
   int split = -1;
   double best_m0 = 0.0, best_m1 = 0.0, best_w0 = 0.0;
   for (int i = 0; i < kHistBins - 1; ++i) {
-    w0 += hist_[i];
-    s0 += hist_[i] * i;
+    w0 += bin_at(i);
+    s0 += bin_at(i) * i;
     const double w1 = total - w0;
     if (w0 <= 0.0 || w1 <= 0.0) continue;
     const double m0 = s0 / w0, m1 = (sum - s0) / w1;
