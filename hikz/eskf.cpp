@@ -98,6 +98,8 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
 
   // Heading from the rest window's mean field, when there is one the site model agrees with.
   heading_aided_ = false;
+  rest_field_T_ = 0.0;
+  rest_dip_rad_ = 0.0;
   double yaw = 0.0;
   if (settings_.use_magnetometer) {
     Vec3 m_sum = Vec3::Zero();
@@ -110,7 +112,10 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
       ++m_count;
     }
     if (m_count > 0) {
-      const Vec3 m_level = level_magnetic_field(m_sum / static_cast<double>(m_count), roll, pitch);
+      const Vec3 m_mean = m_sum / static_cast<double>(m_count);
+      const Vec3 m_level = level_magnetic_field(m_mean, roll, pitch);
+      rest_field_T_ = m_level.norm();
+      rest_dip_rad_ = std::atan2(m_level.z(), m_level.head<2>().norm());
       if (m_level.head<2>().norm() > settings_.mag_min_horizontal_fraction * m_level.norm()) {
         yaw = heading_from_level_field(m_level, ctx.declination_rad);
         heading_aided_ = true;
@@ -168,6 +173,9 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   gyro_sigma_per_sample_ = sigma_g;
   pending_rotation_.setIdentity();
   pending_steps_ = 0;
+  pending_noise_var_ = 0.0;
+  pending_time_s_ = 0.0;
+  rotation_stretches_ = 0;
   max_segment_steps_ =
       std::max<std::size_t>(2, static_cast<std::size_t>(settings_.max_segment_s / nominal_dt_s()));
   have_prev_ = false;
@@ -175,6 +183,25 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   prev_zupt_ = false;
   pending_flags_ = 0;
   mag_rejected_since_s_ = -1.0;
+  last_mag_t_s_ = -1.0;
+  // The compass error's correlation time: the time the gyro's own heading error (white noise
+  // and bias random walk, the process model above: q_g t + q_bg t^3 / 3) takes to reach the
+  // compass's sigma. Before that the gyro holds the heading better than any pose-dependent
+  // compass error can; beyond it the compass bounds the drift. 274 s with the defaults (3 deg,
+  // MPU-9250 noise, 13 deg/h per 10 s bias walk).
+  if (settings_.mag_error_correlation_s > 0.0) {
+    mag_correlation_s_ = settings_.mag_error_correlation_s;
+  } else {
+    const double target = settings_.mag_heading_sigma_rad * settings_.mag_heading_sigma_rad;
+    double lo = 0.0, hi = 1.0;
+    auto var = [&](double t) { return q_gyro_ * t + q_gyro_bias_ * t * t * t / 3.0; };
+    while (var(hi) < target && hi < 1e7) hi *= 2.0;
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (var(mid) < target ? lo : hi) = mid;
+    }
+    mag_correlation_s_ = hi;
+  }
   zupt_count_ = zaru_count_ = mag_updates_ = segments_smoothed_ = 0;
   rest_settled_ = false;
   current_ = nullptr;
@@ -253,15 +280,18 @@ void EskfEstimator::predict(const ImuSample& s, double dt, bool not_rotating, Ma
 template <int M>
 bool EskfEstimator::update(const Eigen::Matrix<double, M, 1>& y,
                            const Eigen::Matrix<double, M, kN>& H,
-                           const Eigen::Matrix<double, M, M>& R, double gate_chi2) {
+                           const Eigen::Matrix<double, M, M>& R, double gate_chi2,
+                           bool update_biases) {
   const Eigen::Matrix<double, kN, M> PHt = P_ * H.transpose();
   const Eigen::Matrix<double, M, M> S = H * PHt + R;
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
   if (llt.info() != Eigen::Success) return false;
   const double nis = y.dot(llt.solve(y));
+  last_nis_ = nis;
   if (gate_chi2 > 0.0 && nis > gate_chi2) return false;
   // K = P H^T S^-1, S symmetric: K^T = S^-1 H P.
-  const Eigen::Matrix<double, kN, M> K = llt.solve(PHt.transpose()).transpose();
+  Eigen::Matrix<double, kN, M> K = llt.solve(PHt.transpose()).transpose();
+  if (!update_biases) K.template middleRows<6>(kBa).setZero();
   const Vec15 dx = K * y;
   // Joseph form (Bucy & Joseph 1968; Sola 2017 eq. 274), valid for any gain, expanded as
   //   (I - KH) P (I - KH)^T + K R K^T = P - K (PH^T)^T - (PH^T) K^T + K S K^T,
@@ -287,10 +317,19 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   if (not_rotating) {
     pending_rotation_.setIdentity();
     pending_steps_ = 0;
+    pending_noise_var_ = 0.0;
+    pending_time_s_ = 0.0;
     return Mat3::Identity();
   }
   pending_rotation_ = (step_rotation * pending_rotation_).eval();
   ++pending_steps_;
+  // The noise of each step's angle is sigma_g dt_k (per-sample noise times that step's own dt),
+  // so the held-back product has variance sigma_g^2 sum dt_k^2. With host timestamps that come
+  // in bursts (steps of 2 ms and of 500 ms in one log at a nominal 10 ms) sigma_g dt sqrt(n)
+  // with the newest dt understated it by up to 250x after a long step, and the gate then let gyro
+  // noise through as a rotation (measured on a static MPU6050 log: 12-16 deg of tilt wander).
+  pending_noise_var_ += std::pow(gyro_sigma_per_sample_ * dt, 2);
+  pending_time_s_ += dt;
   //
   // A fixed k sigma sqrt(n) is crossed sooner or later by the random walk of a long false
   // "rotating" stretch (the law of the iterated logarithm), and each crossing applied a noise
@@ -300,17 +339,34 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   // stretch. It is never below the detector's k, and grows slowly (n = 1: 3.2, 100: 5.4,
   // 10 000: 6.9 for alpha = 0.01), so a real turn (30 sigma per step at 0.1 rad/s) still
   // crosses it on its first step and is applied whole.
+  if (pending_steps_ == 1) ++rotation_stretches_;
   const double n = static_cast<double>(pending_steps_);
-  const double noise_rad = gyro_sigma_per_sample_ * dt * std::sqrt(n);
+  // The gyro bias is known only to sigma_bg (P's bias block): over the held-back time T it
+  // turns the estimate by up to sigma_bg T, which is no more a rotation of the body than noise is.
+  const double bias_var = P_.block<3, 3>(kBg, kBg).trace() / 3.0;
+  const double noise_rad = std::sqrt(pending_noise_var_ + bias_var * pending_time_s_ * pending_time_s_);
+  //
+  // The same bound is spent over the stretches too: stretch j gets alpha_j = alpha 6 / (pi^2 j^2),
+  // so that noise crosses it with probability at most alpha over the whole run, not alpha per
+  // stretch. A body at rest whose detector flickers between "still" and "not still" (gyro noise
+  // near gamma_g) opens hundreds of stretches; at alpha each, one of them sooner or later applied
+  // a noise rotation, and at rest that one rotation is what couples the vertical bias (known to
+  // 0.08 mg from the ZUPTs) to the horizontal one (60 mg), gain 1 / phi: measured on a static
+  // MPU6050 log, a 4e-4 rad noise rotation at 589 s made the correlation 0.29 and the next 10 s
+  // of vertical velocity noise moved the horizontal bias by 50 mg and the tilt by 3 deg. It grows
+  // as sqrt(4 ln j): 1000 stretches add 3 to z, still far below a real turn (30 sigma per step).
+  const double pi2_6 = std::numbers::pi * std::numbers::pi / 6.0;
+  const double j = static_cast<double>(std::max<std::size_t>(rotation_stretches_, 1));
   const double z = std::max(settings_.detector.threshold_k_sigma,
-                            std::sqrt(4.0 * std::log(n) +
-                                      2.0 * std::log(std::numbers::pi * std::numbers::pi /
-                                                     (6.0 * settings_.rotation_gate_false_alarm))));
+                            std::sqrt(4.0 * std::log(n) + 4.0 * std::log(j) + 2.0 * std::log(pi2_6) +
+                                      2.0 * std::log(pi2_6 / settings_.rotation_gate_false_alarm)));
   const double angle_rad = Eigen::AngleAxisd(pending_rotation_).angle();
   if (angle_rad <= z * noise_rad) return Mat3::Identity();
   const Mat3 out = pending_rotation_;
   pending_rotation_.setIdentity();
   pending_steps_ = 0;
+  pending_noise_var_ = 0.0;
+    pending_time_s_ = 0.0;
   return out;
 }
 
@@ -336,7 +392,19 @@ bool EskfEstimator::zero_velocity_update(bool force) {
   const Vec3 y = -x_.v_n;
   const double s2 = settings_.zupt_velocity_sigma_mps * settings_.zupt_velocity_sigma_mps;
   const Mat3 R = Mat3::Identity() * s2;
-  const bool ok = update<3>(y, H, R, force ? 0.0 : settings_.zupt_gate_chi2);
+  // The gate is there for one case: a body gliding at constant velocity without having turned
+  // since its last stance (a table's cruise), which any test on specific force passes. A body that
+  // has turned since (the detector dropped its rest reference) and whose gyro now says it has
+  // stopped turning is a foot in stance or a hand that paused; its velocity error after a step
+  // (coning and sculling at 1000 deg/s, scale factors) is far larger than the white-noise P
+  // predicts (measured: NIS 30-90 at the end of a foot's swing), and the gate then refused every
+  // stance of a walk.
+  const bool gated = !force && (!settings_.zupt_gate_only_without_rotation ||
+                               diagnostics_.detector.reference_valid);
+  const bool ok = update<3>(y, H, R, gated ? settings_.zupt_gate_chi2 : 0.0);
+  diagnostics_.zupt_nis = last_nis_;
+  diagnostics_.zupt_tried = true;
+  diagnostics_.zupt_applied = ok;
   if (ok) ++zupt_count_;
   return ok;
 }
@@ -352,18 +420,30 @@ bool EskfEstimator::zero_rate_update(const ImuSample& s) {
   const Vec3 y = s.omega_b - C_bn * w_ie - x_.b_g;
   const Mat3 R = Mat3::Identity() * (zaru_sigma_ * zaru_sigma_);
   const bool ok = update<3>(y, H, R, settings_.zaru_gate_chi2);
+  diagnostics_.zaru_nis = last_nis_;
+  diagnostics_.zaru_tried = true;
+  diagnostics_.zaru_applied = ok;
   if (ok) ++zaru_count_;
   return ok;
 }
 
 Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
   if (dt > gate.gap_factor * nominal_dt_s()) {
-    // Neither the detector's window nor the trapezoid may straddle a gap in the data.
-    detector_.reset();
+    // The trapezoid may not straddle a gap in the data, and the detector's rest reference cannot
+    // be carried across it (the body may have turned unseen). The detector's window is kept: a
+    // window that straddles a gap holds samples from both sides, and if the body moved in between
+    // they disagree and the test says "moving", the safe side. Forgetting the window instead made
+    // every "gap" cost W samples without any zero-velocity decision, and host timestamps that
+    // arrive in bursts (a static MPU6050 log: 4.5 "gaps" of 50-500 ms a second at a mean 10 ms,
+    // no sample lost) then left ZUPT and ZARU off 80 % of the time at rest.
+    detector_.forget_reference();
     have_prev_ = false;
   }
   detector_.set_gyro_bias(x_.b_g + x_.q_nb.conjugate() * earth_rate_n());
   const ZeroVelocityDecision d = detector_.update(s);
+  diagnostics_.detector = d;
+  diagnostics_.zupt_tried = diagnostics_.zaru_tried = false;
+  diagnostics_.zupt_applied = diagnostics_.zaru_applied = false;
 
   if (settings_.smoothing) {
     if ((prev_zupt_ && !d.stance) || records_.size() >= max_segment_steps_) {
@@ -440,6 +520,7 @@ bool EskfEstimator::on_mag(const MagSample& s) {
     return false;  // a nearby motor or steel part: the heading would be wrong
   }
   const Mat3 C = x_.q_nb.toRotationMatrix();
+  if (!field_matches_rest(C * s.m_b)) return false;  // not the field the rest window saw
   const Vec3 rpy = euler_from_dcm(C);
   const Vec3 m_level = level_magnetic_field(s.m_b, rpy.x(), rpy.y());
   if (m_level.head<2>().norm() < settings_.mag_min_horizontal_fraction * m_level.norm()) {
@@ -460,16 +541,40 @@ bool EskfEstimator::on_mag(const MagSample& s) {
   Eigen::Matrix<double, 1, 1> R;
   R(0) = settings_.mag_heading_sigma_rad * settings_.mag_heading_sigma_rad;
 
+  // The gate judges one sample: its error is sigma_m whether or not it is correlated with the
+  // next one's.
   const double S = (H * P_ * H.transpose())(0) + R(0);
+  diagnostics_.mag_nis = y(0) * y(0) / S;
+  ++diagnostics_.mag_tried;
   if (y(0) * y(0) / S > settings_.mag_gate_chi2) {
     if (mag_rejected_since_s_ < 0.0) mag_rejected_since_s_ = s.t_s;
     if (s.t_s - mag_rejected_since_s_ < settings_.mag_reacquire_after_s) return false;
-    // The compass has disagreed, plausibly, for long: trust it again by admitting that the yaw
-    // is uncertain by the innovation (adding to a diagonal keeps P positive definite).
+    // The compass has disagreed for long with a field of the rest window's magnitude and dip
+    // (field_matches_rest above): trust it again by admitting that the yaw is uncertain by the
+    // innovation (adding to a diagonal keeps P positive definite). The update below still
+    // weighs it with the correlated-error R, so the yaw turns towards it over many samples
+    // instead of jumping to one of them.
     P_(kTheta + 2, kTheta + 2) += y(0) * y(0);
   }
+  // The compass error is not white: residual hard and soft iron, the sensor's misalignment and
+  // the building's steel give each pose and place its own heading error, which stays as long as
+  // the body stays (or comes back). Taken as white at 100 Hz, 3 deg became 0.3 deg within a
+  // second; the filter then followed the pose-dependent error and, through the yaw-bias
+  // correlation, moved the gyro bias after it (measured on RepoIMU T-stick trials: 3-7 deg of
+  // pose-dependent heading error, gyro bias dragged by 0.3 deg/s in 40 s, eskf 1.2-38 deg
+  // against 0.8-2.2 deg of bare gyro integration). A first-order Gauss-Markov error of
+  // correlation time tau sampled every dt carries the information of white noise of variance
+  // sigma^2 2 tau / dt (Maybeck 1979, vol. 1 sec. 4.11; Bar-Shalom et al. 2001 sec. 8.3), and
+  // that also makes the compass's weight independent of its sample rate.
+  const double dt_m = last_mag_t_s_ < 0.0 ? nominal_dt_s() : s.t_s - last_mag_t_s_;
+  last_mag_t_s_ = s.t_s;
+  R(0) *= std::max(1.0, 2.0 * mag_correlation_s_ / std::max(dt_m, nominal_dt_s()));
   mag_rejected_since_s_ = -1.0;
-  if (!update<1>(y, H, R, 0.0)) return false;
+  // Nor does a heading reading tell the biases anything that rest does not tell better (ZARU
+  // sees each gyro axis directly; a compass sees one combination of them, through a pose-dependent
+  // error): the update leaves both bias blocks alone (a Schmidt "consider" update: the gain
+  // rows are zeroed and the Joseph form keeps P consistent with that gain).
+  if (!update<1>(y, H, R, 0.0, /*update_biases=*/false)) return false;
   ++mag_updates_;
   pending_flags_ |= kFlagYawCorrection;
   if (settings_.smoothing && current_ != nullptr) {
@@ -478,6 +583,22 @@ bool EskfEstimator::on_mag(const MagSample& s) {
     current_->P_post = P_;
   }
   return true;
+}
+
+bool EskfEstimator::field_matches_rest(const Vec3& m_n) const {
+  // A disturbance d added to the rest field F changes its magnitude by up to |d| and its
+  // direction by up to asin(|d| / F): the magnitude test and this dip test are one bound,
+  // |d| <= tolerance F, on the two things a yaw-only compass can check without knowing yaw. The
+  // rest window's own field is the reference (the site model may be unknown, or off by the
+  // building's steel that is also in the rest window; judged against the WMM only, a field that
+  // kept its magnitude but turned passed).
+  if (!(rest_field_T_ > 0.0)) return true;
+  const double norm = m_n.norm();
+  if (!(norm > 0.0)) return false;
+  const double tol = settings_.mag_field_tolerance;
+  if (std::abs(norm - rest_field_T_) > tol * rest_field_T_) return false;
+  const double dip = std::atan2(m_n.z(), m_n.head<2>().norm());
+  return std::abs(dip - rest_dip_rad_) <= std::asin(std::min(1.0, tol));
 }
 
 Estimate EskfEstimator::make_estimate(double t_s, const EskfNominalState& x,

@@ -82,6 +82,9 @@ struct EskfSettings {
   /// p = 0.001). An accelerometer-based detector cannot see constant velocity (the middle of a
   /// minimum-jerk move, a trapezoidal cruise); the filter's own velocity can.
   double zupt_gate_chi2 = 16.27;
+  /// Apply the gate only while the detector holds a rest reference, i.e. the body has not turned
+  /// since its last stance (see zero_velocity_update).
+  bool zupt_gate_only_without_rotation = false;
   /// After this long of uninterrupted stance decisions the ZUPT is applied even if gated, so a
   /// filter that has become overconfident cannot lock itself out of zero-velocity aiding for
   /// good. It must be longer than any constant-velocity cruise the tables perform: the whole
@@ -109,13 +112,19 @@ struct EskfSettings {
   /// steel and motor fields dominate the AK8963's 0.15 uT/LSB noise (0.4 deg on 24 uT
   /// horizontal field); errors that are correlated in time, so not tighter than this.
   double mag_heading_sigma_rad = 3.0 * mpu9250::kDegToRad;
-  /// Reject when | |m| - F | > tolerance * F (F = NavigationContext::field_strength_T, if > 0).
+  /// Reject when | |m| - F | > tolerance * F (F = NavigationContext::field_strength_T, if > 0, and
+  /// the rest window's own field), or when the dip differs from the rest window's by more than
+  /// asin(tolerance) (the direction change of a disturbance of that size).
   double mag_field_tolerance = 0.15;
   /// Reject when the heading innovation's NIS exceeds this (chi-square, 1 dof, p = 0.001).
   double mag_gate_chi2 = 10.83;
   /// After this long of innovation-gate rejections with a plausible field, accept again with the
   /// yaw variance widened to the innovation (recovers from a heading the gate would lock out).
   double mag_reacquire_after_s = 2.0;
+  /// Correlation time of the compass's heading error, s; <= 0 derives it (on_initialise): the
+  /// time the gyro's modelled heading error takes to grow to mag_heading_sigma_rad. The compass
+  /// then weighs in as that correlated error allows (see on_mag).
+  double mag_error_correlation_s = 0.0;
   /// No heading from a field this close to vertical in the level frame (|m_h| / |m| below it).
   double mag_min_horizontal_fraction = 0.05;
 
@@ -132,8 +141,9 @@ struct EskfSettings {
   /// stores three 15x15 matrices, 5.4 kB, so 30 s at 500 Hz is 81 MB).
   double max_segment_s = 30.0;
   /// The bias-frame rotation is held back while it is within what gyro white noise could have
-  /// produced; this is the probability that noise alone ever crosses that boundary during one
-  /// "rotating" stretch, however long (a first-passage bound, eskf.cpp bias_frame_rotation).
+  /// produced; this is the probability that noise alone ever crosses that boundary during the
+  /// whole run, however many "rotating" stretches it has and however long (a first-passage and
+  /// union bound, eskf.cpp bias_frame_rotation).
   double rotation_gate_false_alarm = 0.01;
   /// A segment ends this long after the zero-velocity updates of the next rest began; the rest of
   /// that rest keeps its forward estimates (already pinned by the ZUPTs), s.
@@ -150,6 +160,16 @@ struct EskfNominalState {
   Quat q_nb = Quat::Identity();
   Vec3 b_a = Vec3::Zero();  ///< accelerometer bias, body frame, m/s^2
   Vec3 b_g = Vec3::Zero();  ///< gyroscope bias, body frame, rad/s
+};
+
+/// What the newest IMU step did, for diagnosis (NIS = normalised innovation squared, y^T S^-1 y).
+struct EskfStepDiagnostics {
+  ZeroVelocityDecision detector{};
+  bool zupt_tried = false, zupt_applied = false;
+  bool zaru_tried = false, zaru_applied = false;
+  double zupt_nis = 0.0, zaru_nis = 0.0;
+  double mag_nis = 0.0;          ///< of the newest magnetometer heading innovation
+  std::size_t mag_tried = 0;     ///< magnetometer heading innovations formed so far
 };
 
 class EskfEstimator final : public Estimator {
@@ -177,6 +197,8 @@ class EskfEstimator final : public Estimator {
   std::size_t zaru_count() const { return zaru_count_; }
   std::size_t mag_update_count() const { return mag_updates_; }
   std::size_t smoothed_segment_count() const { return segments_smoothed_; }
+  const EskfStepDiagnostics& diagnostics() const { return diagnostics_; }
+  const ZeroVelocityGlrt& detector() const { return detector_; }
 
  protected:
   void on_initialise(const RestWindow& rest) override;
@@ -198,11 +220,12 @@ class EskfEstimator final : public Estimator {
   template <int M>
   bool update(const Eigen::Matrix<double, M, 1>& innovation,
               const Eigen::Matrix<double, M, kN>& H, const Eigen::Matrix<double, M, M>& R,
-              double gate_chi2);
+              double gate_chi2, bool update_biases = true);
   void inject(const Vec15& dx);
   bool zero_velocity_update(bool force);
   bool zero_rate_update(const ImuSample& s);
   Vec3 earth_rate_n() const;
+  bool field_matches_rest(const Vec3& m_n) const;
   Estimate make_estimate(double t_s, const EskfNominalState& x, std::uint32_t flags) const;
   void close_segment();
 
@@ -216,6 +239,9 @@ class EskfEstimator final : public Estimator {
   double gyro_sigma_per_sample_ = 0.0;  ///< rest-window gyro noise, rad/s
   Mat3 pending_rotation_ = Mat3::Identity();  ///< step rotations not yet applied to dba_n
   std::size_t pending_steps_ = 0;
+  std::size_t rotation_stretches_ = 0;  ///< "rotating" stretches since initialise
+  double pending_time_s_ = 0.0;     ///< time spanned by pending_rotation_, s
+  double pending_noise_var_ = 0.0;  ///< gyro-noise variance of pending_rotation_'s angle, rad^2
   bool heading_aided_ = false;
   bool have_prev_ = false;
   ImuSample prev_{};
@@ -224,6 +250,10 @@ class EskfEstimator final : public Estimator {
   bool prev_zupt_ = false;
   std::uint32_t pending_flags_ = 0;
   double mag_rejected_since_s_ = -1.0;
+  double last_mag_t_s_ = -1.0;
+  double mag_correlation_s_ = 0.0;
+  double rest_field_T_ = 0.0;   ///< |m| of the rest window's mean field (0: none)
+  double rest_dip_rad_ = 0.0;   ///< its dip in the level frame
   double last_imu_t_ = 0.0;
   std::size_t zupt_count_ = 0, zaru_count_ = 0, mag_updates_ = 0, segments_smoothed_ = 0;
   std::size_t max_segment_steps_ = 0;
@@ -233,6 +263,8 @@ class EskfEstimator final : public Estimator {
   std::size_t lead_head_ = 0, lead_size_ = 0;
   StepRecord* current_ = nullptr;  ///< the record of the newest IMU step
   std::vector<Estimate> smoothed_;
+  EskfStepDiagnostics diagnostics_{};
+  double last_nis_ = 0.0;
 };
 
 }  // namespace hikz
