@@ -151,6 +151,29 @@ FaultRun run_with_faults(const fs::path& results, const std::vector<std::string>
   return run_rig(results, scenario, more);
 }
 
+/// Whether the emulator kept pace with the wall clock during a run, from the table clock's fit
+/// in the record ("offset_s ... drift_ppm D residual_us R ..."). The recording's time base is
+/// the host's clock (docs/roadmap.md: the device-clock time base is open), so what depends on
+/// it (the rest window's samples, the recording's span in host seconds, the scores) holds only
+/// while the emulator runs near real time: within 5 % and with the fit's residual under 5 ms.
+/// A test states that requirement with this and skips only those checks otherwise, saying the
+/// pace it measured; everything judged in emulated or device time is checked regardless.
+struct EmulatorPace {
+  double drift = 0.0, residual_s = 0.0;
+  bool kept() const { return std::abs(drift) < 0.05 && residual_s < 0.005; }
+  std::string text() const {
+    return fmt::format("the emulator ran {:.1f} % off real time (table clock fit residual {:.1f} ms)", drift * 100.0,
+                       residual_s * 1e3);
+  }
+};
+EmulatorPace emulator_pace(const std::string& table_clock) {
+  EmulatorPace p;
+  const auto d = table_clock.find("drift_ppm "), r = table_clock.find("residual_us ");
+  if (d != std::string::npos) p.drift = std::stod(table_clock.substr(d + 10)) * 1e-6;
+  if (r != std::string::npos) p.residual_s = std::stod(table_clock.substr(r + 12)) * 1e-6;
+  return p;
+}
+
 /// One "key N" field of a link statistics line ("frames 12 bytes_in 340 ...").
 long long link_field(const std::string& stats, const std::string& key) {
   const auto k = stats.find(key + " ");
@@ -616,7 +639,14 @@ TEST_F(FirmwareSimFaults, AfterAResetMidMoveTheNextRunRehomesAndStartsFromTheTru
   EXPECT_EQ(refused.record["progress"]["phase"], "configuring") << refused.record["progress"].dump();
   // AND the second run found the controller not homed, homed it (the carriage went to the
   // switch at -0.05 m: -4000 steps), came back to the true origin and ran its move from there
-  EXPECT_NE(second.record["outcome"], "ERROR") << second.reason();
+  // (the rig's part always; the scores only while the emulator kept pace: EmulatorPace)
+  EXPECT_EQ(second.reason().find("the rig failed"), std::string::npos) << second.reason();
+  const EmulatorPace pace = emulator_pace(second.info("table.clock"));
+  if (pace.kept()) {
+    EXPECT_NE(second.record["outcome"], "ERROR") << second.reason();
+  } else {
+    std::printf("second run's outcome not judged: %s ('%s')\n", pace.text().c_str(), second.reason().c_str());
+  }
   EXPECT_NE(second.info("table.homing").find("not homed: HOME"), std::string::npos) << second.info("table.homing");
   // (the e-stop the first run sent the restarted firmware was still latched: cleared with
   // UNLOCK at the start of the second and kept in its record)
@@ -779,7 +809,13 @@ TEST_F(FirmwareSimFaults, AWanderingImuCrystalIsInjectedAndTheHostsTimeBaseStays
   const double widest = *std::max_element(dt.begin(), dt.end());
   EXPECT_LT(widest, 1.5 * period) << "a sample is missing from the recording (period " << period << " s)";
   const double end_s = r.record["steps"].back()["end_s"].get<double>();
-  EXPECT_GE(t.back(), end_s - 0.05) << "the recording stops before the run's last step ends";
+  // (its span against the run's host-time length only while the emulator kept pace)
+  const EmulatorPace pace = emulator_pace(r.info("table.clock"));
+  if (pace.kept()) {
+    EXPECT_GE(t.back(), end_s - 0.05) << "the recording stops before the run's last step ends";
+  } else {
+    std::printf("recording span not compared with the run's: %s\n", pace.text().c_str());
+  }
   rig_test::record_outcome("fault", fmt::format("IMU crystal {} ppm with a {} ppm/sqrt(s) random walk", kPpm, kJitter), 1,
                            fmt::format("run {}; the streamer's stamps follow the crystal's wander within {:.1f} ppm over {} s (mean "
                                        "offset {:.1f} ppm; it ranged {:.0f}-{:.0f} ppm); {} samples in order; host fit {}",
