@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "rig/campaign/campaign.h"
+#include "rig/commands/rig_options.h"
 #include "rig/run/stop_request.h"
 #include "rig/campaign/progress.h"
 #include "rig/scenario/scenario_loader.h"
@@ -35,10 +36,7 @@ struct CampaignArgs {
   std::string resume;
   int repetitions = 0;
   int jobs = 0;
-  std::string rig = "sim";
-  std::string table_port, imu_port, rig_config;
-  std::vector<std::string> faults;
-  bool clear_alarm = false;
+  run::RigOptions rig;  ///< --rig and how to reach it (rig/commands/rig_options.h)
   std::string shard;
   std::string output;
   std::string results = "results";
@@ -126,12 +124,7 @@ int run(const CampaignArgs& a) {
       if (a.files.empty()) throw campaign::CampaignError("no scenario files (or --resume DIR)");
       campaign::CampaignSettings c;
       c.scenario_files = a.files;
-      c.rig.kind = a.rig;
-      c.rig.table_port = a.table_port;
-      c.rig.imu_port = a.imu_port;
-      c.rig.rig_config = a.rig_config;
-      c.rig.faults = a.faults;
-      c.rig.clear_alarm = a.clear_alarm;  // unattended: no prompt; the operator decides at launch
+      c.rig = a.rig;  // unattended: no prompt for a latched alarm; --clear-alarm decides at launch
       c.jobs = jobs;
       c.pairs = pairs;
       c.write_series = !a.no_series;
@@ -231,14 +224,7 @@ void add_campaign_command(CLI::App& app) {
   cmd->add_option("--resume", a->resume, "continue the interrupted campaign in DIR");
   cmd->add_option("--repetitions,-n", a->repetitions, "runs per scenario (seeds seed..seed+N-1); default: the scenarios' own");
   cmd->add_option("--jobs,-j", a->jobs, "parallel runs on the sim rig (default: hardware threads); other rigs run one at a time");
-  cmd->add_option("--rig", a->rig, "sim, firmware-sim or serial (one run at a time on the last two)")->capture_default_str();
-  cmd->add_option("--table-port", a->table_port, "serial rig: table controller port, a path or a USB serial number");
-  cmd->add_option("--imu-port", a->imu_port, "serial rig: IMU streamer port, a path or a USB serial number");
-  cmd->add_option("--rig-config", a->rig_config, "rig config YAML: ports and axis mechanics (docs/serial.md)");
-  cmd->add_option("--fault", a->faults, "sim, firmware-sim: inject a fault in every run, as `rig run --fault` (repeatable)");
-  cmd->add_flag("--clear-alarm", a->clear_alarm,
-                "serial: clear an alarm the table controller holds when a run starts (left by an earlier run's fault), so an "
-                "unattended campaign goes on; without it such runs are refused");
+  add_rig_options(*cmd, a->rig, /*unattended=*/true);
   cmd->add_option("--shard", a->shard, "run slice i of N (0 <= i < N); combine the slices with `rig merge`");
   cmd->add_option("--output,-o", a->output, "campaign folder (default: RESULTS/campaign-<time>)");
   cmd->add_option("--results", a->results, "results folder (holds the default campaign folder and database)")->capture_default_str();

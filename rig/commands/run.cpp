@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "rig/commands/rig_options.h"
 #include "rig/results/results_db.h"
 #include "rig/run/rig_factory.h"
 #include "rig/run/stop_request.h"
@@ -17,25 +18,16 @@ namespace rig::commands {
 namespace {
 struct RunArgs {
   std::string file;
-  std::string rig = "sim";
+  run::RigOptions rig;  ///< --rig and how to reach it (rig/commands/rig_options.h)
   std::string results = "results";
   int repetition = 0;
   bool json = false;
   std::string db;       ///< empty: RESULTS/results.sqlite
   bool no_db = false;
-  std::string table_port, imu_port, rig_config;
-  std::vector<std::string> faults;
-  bool clear_alarm = false;
 };
 
 std::unique_ptr<RigBackend> make_rig(const RunArgs& a) {
-  run::RigOptions o;
-  o.kind = a.rig;
-  o.table_port = a.table_port;
-  o.imu_port = a.imu_port;
-  o.rig_config = a.rig_config;
-  o.faults = a.faults;
-  o.clear_alarm = a.clear_alarm;
+  run::RigOptions o = a.rig;
   o.ask_at_terminal = !a.json;  // a JSON run is a script's: it never waits on a prompt
   try {
     return run::make_rig(o);
@@ -63,7 +55,7 @@ int run(const RunArgs& a) {
     return 2;
   }
   auto rig = make_rig(a);
-  if (!loaded.value().faults.empty() && a.rig == "serial")
+  if (!loaded.value().faults.empty() && a.rig.kind == "serial")
     std::cerr << "rig run: warning: " << a.file << ": the scenario's faults: apply on --rig sim and firmware-sim only; the "
               << "serial rig runs without them\n";
   run::RunOptions opt;
@@ -103,18 +95,9 @@ void add_run_command(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   auto* cmd = app.add_subcommand("run", "run one scenario on a rig and score it");
   cmd->add_option("file", args->file, "scenario YAML")->required();
-  cmd->add_option("--rig", args->rig, "sim, firmware-sim or serial (docs/serial.md)")->capture_default_str();
-  cmd->add_option("--table-port", args->table_port, "serial rig: table controller port, a path or a USB serial number");
-  cmd->add_option("--imu-port", args->imu_port, "serial rig: IMU streamer port, a path or a USB serial number");
-  cmd->add_option("--rig-config", args->rig_config, "rig config YAML: ports and axis mechanics (docs/serial.md)");
+  add_rig_options(*cmd, args->rig, /*unattended=*/false);
   cmd->add_option("--results", args->results, "folder of run folders")->capture_default_str();
-  cmd->add_option("--fault", args->faults,
-                  "sim, firmware-sim: inject a fault, KIND,key=value,... e.g. silence,device=table,dir=to-device,at=step+0.5 "
-                  "(docs/emulator.md; on the sim rig: docs/reliability.md); repeatable");
   cmd->add_option("--repetition", args->repetition, "repetition index: seed = scenario seed + K");
-  cmd->add_flag("--clear-alarm", args->clear_alarm,
-                "serial: clear an alarm the table controller still holds from before (the e-stop that ended the last run); "
-                "without it such a run is refused, or asked for at a terminal");
   cmd->add_flag("--json", args->json, "print the run record on standard output");
   cmd->add_option("--db", args->db, "results database (default: RESULTS/results.sqlite)");
   cmd->add_flag("--no-db", args->no_db, "do not write the results database");

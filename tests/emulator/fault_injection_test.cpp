@@ -300,22 +300,30 @@ bool wait_for(P pred, double timeout_s) {
   return pred();
 }
 
+/// Waits (bounded) until the rig process `pid` writing runs into `results` has begun its move:
+/// the running run's staging folder holds a table capture with MOTION_START. Returns that
+/// folder, or kills the process group and returns an empty path when it never does.
+fs::path wait_until_moving(pid_t pid, const fs::path& results) {
+  fs::path staging;
+  const bool moving = wait_for([&] {
+    staging = staging_dir(results);
+    if (staging.empty() || !fs::exists(staging / "raw_table.rcap")) return false;
+    for (const auto& f : rig::serial::captured_frames(rig::serial::read_raw_capture(staging / "raw_table.rcap")))
+      if (const auto e = protocols::decode_event(f.frame); e && e->event == RIG_EVENT_MOTION_START) return true;
+    return false;
+  }, 40.0);
+  if (moving) return staging;
+  kill(-pid, SIGKILL), waitpid(pid, nullptr, 0);
+  return {};
+}
+
 TEST_F(FirmwareSimFaults, FirmwareDeadManStopsTheTableWhenTheHostVanishesMidMove) {
   rig_test::Watchdog wd(kRunLimitS);
   // GIVEN a run whose host process freezes (SIGSTOP) mid-move: no heartbeat, no line
   const pid_t pid = spawn_rig({"run", kScenario, "--rig", "firmware-sim", "--results", dir_.string(), "--no-db"});
   ASSERT_GT(pid, 0);
-  fs::path staging;
-  const bool moving = wait_for([&] {
-    staging = staging_dir(dir_);
-    if (staging.empty() || !fs::exists(staging / "raw_table.rcap")) return false;
-    // the move has begun once the table's capture holds MOTION_START
-    for (const auto& f : rig::serial::captured_frames(rig::serial::read_raw_capture(staging / "raw_table.rcap")))
-      if (const auto e = protocols::decode_event(f.frame); e && e->event == RIG_EVENT_MOTION_START) return true;
-    return false;
-  }, 40.0);
-  if (!moving) kill(-pid, SIGKILL), waitpid(pid, nullptr, 0);
-  ASSERT_TRUE(moving) << "the move never started";
+  const fs::path staging = wait_until_moving(pid, dir_);
+  ASSERT_FALSE(staging.empty()) << "the move never started";
   // 0.3 s into the move: the dead-man (1 s) trips in its cruise, before its own deceleration at 2 s
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(pid, SIGSTOP);  // the host is gone, its ports still open: only the firmware can stop
@@ -323,7 +331,7 @@ TEST_F(FirmwareSimFaults, FirmwareDeadManStopsTheTableWhenTheHostVanishesMidMove
   // on a loaded machine the emulator runs slower than the wall clock)
   const double stopped_at = rig::serial::last_truth_time_s(staging / "emulator_truth.csv");
   const bool waited = wait_for([&] { return rig::serial::last_truth_time_s(staging / "emulator_truth.csv") >= stopped_at + 1.6; }, 40.0);
-  kill(pid, SIGKILL);  // the emulator (same group, not stopped) sees its stdin close and writes its logs
+  kill(pid, SIGKILL);  // the emulator (its own process group, not stopped) sees its stdin close and writes its logs
   waitpid(pid, nullptr, 0);
   const fs::path log_file = staging / "emulator_faults.jsonl";
   ASSERT_TRUE(wait_for([&] { return fs::exists(log_file) && read_log(log_file).size() >= 9; }, 10.0));
@@ -498,16 +506,7 @@ TEST_F(FirmwareSimFaults, CtrlCDuringACampaignStopsTheTableAndNoFurtherRunStarts
   const pid_t pid = spawn_rig({"campaign", kScenario, "-n", "3", "--rig", "firmware-sim", "--output", out.string(), "--no-db"});
   ASSERT_GT(pid, 0);
   // WHEN the operator presses Ctrl-C 0.3 s into the first run's move (the move lasts 2.5 s)
-  fs::path staging;
-  const bool moving = wait_for([&] {
-    staging = staging_dir(out);
-    if (staging.empty() || !fs::exists(staging / "raw_table.rcap")) return false;
-    for (const auto& f : rig::serial::captured_frames(rig::serial::read_raw_capture(staging / "raw_table.rcap")))
-      if (const auto e = protocols::decode_event(f.frame); e && e->event == RIG_EVENT_MOTION_START) return true;
-    return false;
-  }, 40.0);
-  if (!moving) kill(-pid, SIGKILL), waitpid(pid, nullptr, 0);
-  ASSERT_TRUE(moving) << "the move never started";
+  ASSERT_FALSE(wait_until_moving(pid, out).empty()) << "the move never started";
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(pid, SIGINT);  // to the host only (a terminal's Ctrl-C reaches its group; the emulator has its own)
   int status = 0;
