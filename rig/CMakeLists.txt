@@ -18,11 +18,7 @@ target_link_libraries(rig_cli PRIVATE riglib CLI11::CLI11 rig_compile_options)
 
 # Embed the WMM coefficients (2015v2, 2020, 2025: 2015.0-2030.0) so that the binary carries its
 # geomagnetic models; env::magnetic_model_at picks the one valid at a site's date.
-file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/WMM2015v2.COF RIG_WMM2015_TEXT)
-file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/WMM2020.COF RIG_WMM2020_TEXT)
-file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/WMM2025.COF RIG_WMM2025_TEXT)
-configure_file(${CMAKE_CURRENT_SOURCE_DIR}/env/embedded_wmm.cpp.in
-               ${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp @ONLY)
+rig_generate_embedded_wmm(${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp)
 target_sources(riglib PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp)
 
 # Boost.Asio's scheduler (op_queue in scheduler.ipp), inlined at -O2, trips GCC 12's

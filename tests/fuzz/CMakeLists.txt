@@ -12,8 +12,7 @@ set(RIG_FUZZ_PARSER_SOURCES
   sim/motion_profile.cpp
   env/site.cpp)
 list(TRANSFORM RIG_FUZZ_PARSER_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/rig/)
-file(READ ${PROJECT_SOURCE_DIR}/rig/data/WMM2025.COF RIG_WMM_TEXT)
-configure_file(${PROJECT_SOURCE_DIR}/rig/env/embedded_wmm.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp @ONLY)
+rig_generate_embedded_wmm(${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp)
 add_library(rig_fuzz_parsers STATIC ${RIG_FUZZ_PARSER_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp)
 target_include_directories(rig_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(rig_fuzz_parsers PUBLIC RIG_VERSION="${PROJECT_VERSION}")
