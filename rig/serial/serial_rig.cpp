@@ -203,10 +203,13 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   // with ESTOP below. A stop already set before the run means it never starts.
   run::StopRequest& stop = run::StopRequest::process();
   bool interrupted = stop.requested();
-  boost::asio::posix::stream_descriptor stop_wake(io, ::dup(stop.wake_fd()));
-  stop_wake.async_wait(boost::asio::posix::stream_descriptor::wait_read, [&](const boost::system::error_code& ec) {
-    if (!ec) interrupted = true;
-  });
+  std::optional<boost::asio::posix::stream_descriptor> stop_wake;
+  if (const int fd = stop.wake_fd() >= 0 ? ::dup(stop.wake_fd()) : -1; fd >= 0) {
+    stop_wake.emplace(io, fd);
+    stop_wake->async_wait(boost::asio::posix::stream_descriptor::wait_read, [&](const boost::system::error_code& ec) {
+      if (!ec) interrupted = true;
+    });
+  }
   table_link.set_interrupt_flag(&interrupted);
   imu_link.set_interrupt_flag(&interrupted);
   // A fault on either device ends the wait on the other at once (a dead IMU during a move).
