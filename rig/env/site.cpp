@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -61,7 +62,7 @@ Environment make_environment(const Site& site) {
   env.gravity_mps2 = hikz::normal_gravity(site.latitude_deg * kDeg, site.height_m);
   const hikz::WorldMagneticModel* model = magnetic_model_at(site.decimal_year);
   if (model == nullptr) {  // the nearest model in time; the field's flags say it is outside
-    double best = INFINITY;
+    double best = std::numeric_limits<double>::infinity();
     for (const auto& m : magnetic_models()) {
       const double d = std::min(std::abs(site.decimal_year - m.epoch_year()), std::abs(site.decimal_year - m.valid_until_year()));
       if (d < best) best = d, model = &m;
