@@ -31,7 +31,9 @@ std::int64_t TickUnwrapper::unwrap_near(std::uint32_t ticks) const {
 
 void ClockSync::add(double host_send_s, double host_recv_s, std::uint32_t ticks) {
   if (host_recv_s < host_send_s) throw std::invalid_argument("clock pair received before it was sent");
-  pairs_.push_back({0.5 * (host_send_s + host_recv_s), host_recv_s - host_send_s, unwrap_.unwrap(ticks)});
+  const std::int64_t unwrapped = unwrap_.unwrap(ticks);
+  pairs_.push_back({0.5 * (host_send_s + host_recv_s), host_recv_s - host_send_s, unwrapped});
+  history_.push_back({host_send_s, host_recv_s, unwrapped});
   while (pairs_.size() > s_.window) pairs_.pop_front();
 }
 
@@ -73,6 +75,12 @@ double ClockSync::to_host_s_unwrapped(std::int64_t ticks) const {
   const auto f = fit();
   if (!f) throw std::logic_error("clock mapping used before any CLOCK reply");
   return f->offset_s + (1.0 + f->drift) * static_cast<double>(ticks) / s_.device_hz;
+}
+
+double ClockSync::to_device_s(double host_s) const {
+  const auto f = fit();
+  if (!f) throw std::logic_error("clock mapping used before any CLOCK reply");
+  return (host_s - f->offset_s) / (1.0 + f->drift);
 }
 
 double ClockSync::to_host_s(std::uint32_t ticks) const { return to_host_s_unwrapped(unwrap_.unwrap_near(ticks)); }

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <vector>
 
 namespace protocols {
 
@@ -33,6 +34,15 @@ struct ClockSyncSettings {
   double device_hz = 1.0e6;
 };
 
+/// One CLOCK reply as the host saw it, with the device stamp unwrapped.
+struct ClockPair {
+  double host_send_s = 0.0;
+  double host_recv_s = 0.0;
+  std::int64_t ticks = 0;
+  double host_mid_s() const { return 0.5 * (host_send_s + host_recv_s); }
+  double rtt_s() const { return host_recv_s - host_send_s; }
+};
+
 struct ClockFit {
   double offset_s = 0.0;      ///< host time at device tick 0 (of the unwrapped count)
   double drift = 0.0;         ///< host seconds per device second minus one
@@ -54,6 +64,8 @@ class ClockSync {
   double to_host_s(std::uint32_t ticks) const;
   /// Host time of an already unwrapped device count.
   double to_host_s_unwrapped(std::int64_t ticks) const;
+  /// The device's time (s of its unwrapped count) at a host instant, by the current fit.
+  double to_device_s(double host_s) const;
   /// Unwraps a stream of stamps (IMU samples, events) that arrive in order.
   /// The first stamp of the stream is unwrapped near the CLOCK replies, so both agree.
   std::int64_t unwrap_stream(std::uint32_t ticks) {
@@ -61,6 +73,9 @@ class ClockSync {
     return stream_.unwrap(ticks);
   }
   std::size_t size() const { return pairs_.size(); }
+  /// Every pair since the start, in arrival order: what a whole run's time base is fitted on
+  /// (protocols/device_time_base.h). One per CLOCK reply (about one a second).
+  const std::vector<ClockPair>& history() const { return history_; }
   /// The device's time at its newest CLOCK reply, s of its own clock (unwrapped); nullopt
   /// before any. What a deadline on the device's own work is judged against: it advances as
   /// fast as the device does, whatever the host's load.
@@ -77,6 +92,7 @@ class ClockSync {
   ClockSyncSettings s_;
   TickUnwrapper unwrap_, stream_;
   std::deque<Pair> pairs_;
+  std::vector<ClockPair> history_;
 };
 
 }  // namespace protocols

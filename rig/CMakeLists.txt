@@ -11,6 +11,7 @@ target_link_libraries(riglib
   PUBLIC hikz protocols yaml-cpp nlohmann_json::nlohmann_json fmt::fmt Boost::boost
          SQLite::SQLite3 PkgConfig::SERIALPORT Threads::Threads CLI11::CLI11
   PRIVATE rig_compile_options)
+rig_precompile_headers(riglib RIG)
 
 add_executable(rig_cli main.cpp)
 set_target_properties(rig_cli PROPERTIES OUTPUT_NAME rig)

@@ -5,6 +5,7 @@ list(FILTER EMULATOR_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 add_library(emulator STATIC ${EMULATOR_SOURCES})
 add_library(hikz::emulator ALIAS emulator)
 target_link_libraries(emulator PUBLIC riglib PkgConfig::SIMAVR PkgConfig::LIBELF util PRIVATE rig_compile_options)
+rig_precompile_headers(emulator RIG)
 
 add_executable(rig_firmware_sim main.cpp)
 set_target_properties(rig_firmware_sim PROPERTIES OUTPUT_NAME rig-firmware-sim)

@@ -196,7 +196,7 @@ bool FirmwareSim::run_quantum() {
   follow_end_switches();
   write_truth();
   // 3. The chip samples that motion; what it makes visible is delivered at the exact cycle.
-  const auto events = mpu_->advance_to(t1, [this](double t) { return physics_.imu_at(t); });
+  const auto events = mpu_->advance_to(t1, [this](double t, double window) { return physics_.imu_mean(t, window); });
   if (imu_) {
     for (const ChipEvent& e : events) {
       if (chip_state_ == ImuChipState::kNoDataReady) continue;  // no sample, no INT

@@ -133,6 +133,26 @@ hikz::MotionState TablePhysics::imu_at(double t_s) const {
   return history_[history_.size() - 1 - back];
 }
 
+hikz::MotionState TablePhysics::imu_mean(double t_s, double window_s) const {
+  hikz::MotionState m = imu_at(t_s);
+  if (window_s <= 0.0 || history_.empty()) return m;
+  const double newest = history_.back().t_s;
+  const double end = std::min(t_s, newest);
+  const auto skip = static_cast<std::size_t>(std::max(0.0, std::ceil((newest - end) / kTickS - 1e-9)));
+  const auto n = static_cast<std::size_t>(std::max(1.0, std::round(window_s / kTickS)));
+  if (skip >= history_.size()) return m;
+  Vec3 a = Vec3::Zero(), w = Vec3::Zero();
+  std::size_t used = 0;
+  for (std::size_t k = 0; k < n && skip + k < history_.size(); ++k, ++used) {
+    const auto& h = history_[history_.size() - 1 - skip - k];
+    a += h.a_n;
+    w += h.omega_nb_b;
+  }
+  m.a_n = a / static_cast<double>(used);
+  m.omega_nb_b = w / static_cast<double>(used);
+  return m;
+}
+
 double TablePhysics::platform_m() const { return motor_ ? motor_->position_m() : 0.0; }
 
 const tables::StepperReport* TablePhysics::shaker_report() const {

@@ -66,6 +66,10 @@ class TablePhysics {
   const hikz::MotionState& imu() const { return imu_; }
   /// The motion at t_s (the last tick ending at or before it), from the last 0.25 s.
   hikz::MotionState imu_at(double t_s) const;
+  /// The IMU's state at t_s with a_n and omega_nb_b averaged over the ticks in (t_s - window_s,
+  /// t_s]: exactly the change of velocity (and of the plate's angle) over the window divided by
+  /// it, since each tick's velocity is the previous one plus its acceleration times the tick.
+  hikz::MotionState imu_mean(double t_s, double window_s) const;
   /// Pulses counted per axis (signed microsteps).
   std::int64_t steps(int axis) const { return steps_[static_cast<std::size_t>(axis)]; }
   AxisRole role(int axis) const { return roles_[static_cast<std::size_t>(axis)]; }

@@ -82,7 +82,13 @@ std::vector<ChipEvent> VirtualMpu9250::advance_to(double t_s, const MotionAt& mo
   for (;;) {
     const double tk = tick_origin_s_ + static_cast<double>(next_tick_) / rate;
     if (tk > t_s) break;
-    hikz::ImuSample ideal = hikz::ideal_imu(motion(tk), earth_);
+    // Each internal sample is the motion averaged over the internal period, as the sensing
+    // element and its oversampling ADC integrate it. A point sample of the 40 kHz table physics
+    // aliased the carriage's step staircase (an acceleration kick of w^2 x one step at every step,
+    // 8 kHz at 0.1 m/s, commensurate with 1 kHz) into a slowly wandering bias of up to
+    // 0.1 m/s^2: measured on exp1, a cruise at 0.1 m/s read as 0.128 m/s when integrated, and
+    // eskf closed the 0.2 m move to 17-27 mm where the sim rig's smooth motion gives 5 mm.
+    hikz::ImuSample ideal = hikz::ideal_imu(motion(tk, 1.0 / rate), earth_);
     ideal.t_s = tk;
     model_->feed(ideal);
     if (next_tick_ % per_output == 0 && !sleeping) {
@@ -96,7 +102,7 @@ std::vector<ChipEvent> VirtualMpu9250::advance_to(double t_s, const MotionAt& mo
   }
   while (next_mag_s_ && *next_mag_s_ <= t_s) {
     const double tm = *next_mag_s_;
-    const hikz::MotionState m = motion(tm);
+    const hikz::MotionState m = motion(tm, 0.0);
     const hikz::MagSample ideal{tm, m.q_nb.conjugate() * env_.field.B_n_T};
     ChipEvent e;
     e.kind = ChipEvent::Kind::kMagReady;

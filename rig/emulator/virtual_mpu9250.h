@@ -53,7 +53,9 @@ struct ChipEvent {
 
 class VirtualMpu9250 final : public I2cSlave {
  public:
-  using MotionAt = std::function<hikz::MotionState(double t_s)>;
+  /// The IMU's motion at t_s, with its acceleration and angular rate averaged over the window_s
+  /// before it (one internal sample of the chip's ADC; 0: the instant).
+  using MotionAt = std::function<hikz::MotionState(double t_s, double window_s)>;
 
   /// `base` gives everything the registers do not (errors and their seed, temperature);
   /// `now_s` tells the chip the physical time of a bus transaction (mode changes start there).

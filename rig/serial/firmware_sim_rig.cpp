@@ -144,7 +144,7 @@ fs::path FirmwareSimRig::find_emulator() const {
   for (const auto& p : tried)
     if (fs::exists(p)) return p;
   std::string list;
-  for (const auto& p : tried) list += " " + p.string();
+  for (const auto& p : tried) list.append(" ").append(p.string());
   throw RigError("rig-firmware-sim not found (tried:" + list + "); build it (see docs/serial.md) or set RIG_FIRMWARE_SIM");
 }
 
@@ -158,7 +158,7 @@ fs::path FirmwareSimRig::find_elf(const std::string& name) const {
   for (const auto& dir : dirs)
     if (fs::exists(dir / (name + ".elf"))) return dir / (name + ".elf");
   std::string list;
-  for (const auto& p : dirs) list += " " + (p / (name + ".elf")).string();
+  for (const auto& p : dirs) list.append(" ").append((p / (name + ".elf")).string());
   throw RigError(name + ".elf not found (tried:" + list + "); configure with -DBUILD_FIRMWARE=ON or set RIG_FIRMWARE_DIR");
 }
 
@@ -261,6 +261,8 @@ RunRecording FirmwareSimRig::execute(const scenario::Scenario& sc, std::uint64_t
     };
   }
   so.run_folder = run_folder_;
+  // The emulated world runs on the emulated clock, which is the table controller's.
+  so.time_reference = protocols::TimeReference::kTableController;
   so.disk_faults = std::move(disk_faults);
   if (!faults.empty()) so.extra_info["faults"] = faults;
   std::string cmd;

@@ -111,7 +111,7 @@ void ImuSource::stop(bool quiet) {
   }
 }
 
-Recording ImuSource::recording(double t0_s) const {
+Recording ImuSource::recording(const protocols::DeviceTimeBase& time, double t0_s) const {
   devices::Mpu9250Config dc;
   dc.accel_full_scale = s_.accel_fs;
   dc.gyro_full_scale = s_.gyro_fs;
@@ -119,16 +119,15 @@ Recording ImuSource::recording(double t0_s) const {
   dc.mount = s_.mount;
   const devices::Mpu9250Decoder dec(dc);
   Recording r;
-  const auto& clock = link_.clock();
   double last = -1e300;
   for (const auto& s : imu_) {
-    const double t = clock.to_host_s_unwrapped(s.ticks) - t0_s;
+    const double t = time.of_imu_ticks(s.ticks) - t0_s;
     if (t < 0.0 || t <= last) continue;  // before the run, or not increasing
     r.imu.push_back(dec.decode_imu(s.regs, t));
     last = t;
   }
   for (const auto& m : mag_) {
-    const double t = clock.to_host_s_unwrapped(m.ticks) - t0_s;
+    const double t = time.of_imu_ticks(m.ticks) - t0_s;
     if (t < 0.0) continue;
     const auto d = dec.decode_mag(m.regs, t);
     if (d.status == mpu::MagStatus::kOk) r.mag.push_back(d.sample);

@@ -1,12 +1,13 @@
 #pragma once
 // The IMU streamer over a DeviceLink (protocols/README.md section 7): IMUCFG, MAGCFG, STREAM,
 // and the raw IMU_SAMPLE / MAG_SAMPLE frames, decoded at the end of the run with the final
-// clock fit (protocols/mpu9250_registers.h through rig/devices/mpu9250_decoder.h) into a
-// Recording on the host time base.
+// run's time base (protocols/device_time_base.h: the streamer's own stamps, scaled to the rig's
+// reference clock) through protocols/mpu9250_registers.h and rig/devices/mpu9250_decoder.h.
 #include <cstdint>
 #include <optional>
 #include <vector>
 
+#include "protocols/device_time_base.h"
 #include "rig/devices/mpu9250_decoder.h"
 #include "rig/serial/device_link.h"
 #include "rig/sim/recording.h"
@@ -37,8 +38,8 @@ class ImuSource {
   void start();
   /// STREAM 0 (bounded wait for its ACK); never throws when `quiet`.
   void stop(bool quiet = false);
-  /// The samples from host time t0_s on, shifted so that t0_s is 0.
-  Recording recording(double t0_s) const;
+  /// The samples from the time base's t0_s on (its seconds), shifted so that t0_s is 0.
+  Recording recording(const protocols::DeviceTimeBase& time, double t0_s) const;
   const std::optional<protocols::ImuConfigPayload>& device_config() const { return config_; }
   std::uint64_t imu_samples() const { return imu_.size(); }
   std::uint64_t mag_samples() const { return mag_.size(); }

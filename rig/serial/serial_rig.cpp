@@ -62,7 +62,7 @@ std::string step_kind(const T&) {
 struct Executed {
   std::size_t step = 0;
   std::vector<MotionReport> reports;  ///< in axis order of the step (move, then turn)
-  double rest_start_s = 0, rest_end_s = 0;
+  double rest_start_s = 0, rest_end_s = 0;  ///< the table controller's seconds
   std::vector<std::int16_t> playback;  ///< positions relative to the start, steps
   std::int32_t playback_dt_us = 0;
 };
@@ -96,14 +96,15 @@ std::vector<hikz::MotionState> sampled_playback(const std::vector<std::int16_t>&
   }
   return out;
 }
-/// The part of a device-clock truth series inside [start_s, end_s] of the recording, mapped to
-/// host time, resampled evenly at its own mean interval and made relative to its first sample.
+/// The part of a table-clock truth series inside [start_s, end_s] of the recording, mapped to
+/// the run's time base, resampled evenly at its own mean interval and made relative to its
+/// first sample.
 std::vector<hikz::MotionState> window_of(const std::vector<hikz::MotionState>& all, double start_s, double end_s,
-                                         const protocols::ClockSync& clock, double t0) {
+                                         const protocols::DeviceTimeBase& time, double t0) {
   std::vector<hikz::MotionState> in;
   for (const auto& m : all) {
     hikz::MotionState h = m;
-    h.t_s = clock.to_host_s_unwrapped(static_cast<std::int64_t>(std::llround(m.t_s * 1e6))) - t0;
+    h.t_s = time.of_table_s(m.t_s) - t0;
     if (h.t_s >= start_s && h.t_s <= end_s) in.push_back(h);
   }
   if (in.size() < 2) return {};
@@ -124,6 +125,22 @@ std::vector<hikz::MotionState> window_of(const std::vector<hikz::MotionState>& a
   return out;
 }
 }  // namespace
+
+/// The run's time base in rig.info (docs/serial.md, "Time base"): the reference, the IMU -> table
+/// map and each device's fit against the host over the whole run, and what mapping through the
+/// host would have cost.
+void describe_time_base(const protocols::DeviceTimeBase& t, std::map<std::string, std::string>& info) {
+  auto line = [](const protocols::ClockLine& l) {
+    return fmt::format("rate_ppm {:.2f} residual_us {:.1f} bound_us {:.0f} points {} span_s {:.1f}", l.rate_ppm(), l.residual_s * 1e6,
+                       l.bound_s * 1e6, l.points, l.span_s);
+  };
+  info["time_base.reference"] = protocols::time_reference_name(t.reference);
+  info["time_base.samples"] = "imu streamer stamps";
+  info["time_base.imu_to_table"] = line(t.imu_to_table) + fmt::format(" matched_pairs {}", t.matched_pairs);
+  info["time_base.imu_to_host"] = line(t.imu_to_host);
+  info["time_base.table_to_host"] = line(t.table_to_host);
+  info["time_base.composed_rms_us"] = fmt::format("{:.1f}", t.composed_rms_s * 1e6);
+}
 
 void describe_link(const DeviceLink& link, const std::string& p, std::map<std::string, std::string>& info) {
   const auto& h = link.hello();
@@ -285,7 +302,11 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     progress.phase = "configuring";
     imu->configure();
     imu->start();
-    t0 = table_link.now_s();
+    // The run's start, on the table controller's clock (its clock fit now).
+    t0 = table_link.clock().to_device_s(table_link.now_s());
+    // The controller's time when the table last came to rest (the run's start, then each
+    // motion's MOTION_DONE): a rest is timed from there.
+    double at_rest_since = t0;
     progress.phase = "running";
     for (std::size_t i = 0; i < sc.steps.size(); ++i) {
       const auto& st = sc.steps[i];
@@ -303,9 +324,10 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
             };
             if constexpr (std::is_same_v<T, scenario::RestStep>) {
               rec.kind = "rest";
-              ex.rest_start_s = table_link.now_s();
-              table->idle(a.duration_s);
-              ex.rest_end_s = table_link.now_s();
+              const auto span = table->idle(a.duration_s, at_rest_since);
+              at_rest_since = span.end_s;
+              ex.rest_start_s = span.start_s;
+              ex.rest_end_s = span.end_s;
             } else if constexpr (std::is_same_v<T, scenario::MoveStep>) {
               rec.kind = "move";
               rec.commanded["distance_m"] = a.distance_m;
@@ -355,6 +377,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
             }
           },
           st.action);
+      for (const auto& r : ex.reports) at_rest_since = std::max(at_rest_since, static_cast<double>(r.done_ticks) / 1e6);
       out.steps.push_back(rec);
       done.push_back(std::move(ex));
       progress.steps_done = i + 1;
@@ -400,7 +423,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
       const auto& st = sc.steps[*current_step];
       progress.failed_step = where(st, *current_step) + " (" + std::visit([](const auto& a) { return step_kind(a); }, st.action) + ")";
     }
-    progress.elapsed_s = t0 > 0.0 ? table_link.now_s() - t0 : 0.0;
+    progress.elapsed_s = t0 > 0.0 && table_link.clock().fit() ? table_link.clock().to_device_s(table_link.now_s()) - t0 : 0.0;
     if (imu) progress.imu_samples = imu->imu_samples(), progress.mag_samples = imu->mag_samples();
     std::map<std::string, std::string> info;
     describe_link(table_link, "table", info);
@@ -418,10 +441,15 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   table_link.close();
   imu_link.close();
 
-  // ---- the recording on the host time base, t0 = the first step's start
-  out.data = imu->recording(t0);
+  // ---- the recording on the run's time base (protocols/device_time_base.h): the IMU
+  // streamer's stamps, the table's events mapped onto them through near-simultaneous CLOCK
+  // pairs, in seconds of the rig's reference clock; 0 = the run's start
+  const protocols::DeviceTimeBase time = protocols::fit_device_time_base(imu_link.clock().history(), table_link.clock().history(), o_.time_reference);
+  const double t0_table_s = t0;
+  t0 = time.of_table_s(t0_table_s);
+  out.data = imu->recording(time, t0);
   for (auto& ex : done) {
-    table->finalize_times(ex.reports);
+    table->finalize_times(ex.reports, time);
   }
   std::vector<hikz::MotionState> device_truth;
   if (o_.shaker_truth) device_truth = o_.shaker_truth();
@@ -436,19 +464,19 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     auto& rec = out.steps[k];
     const auto& st = sc.steps[ex.step];
     if (ex.reports.empty()) {
-      rec.start_s = ex.rest_start_s - t0;
-      rec.end_s = ex.rest_end_s - t0;
+      rec.start_s = time.of_table_s(ex.rest_start_s) - t0;
+      rec.end_s = time.of_table_s(ex.rest_end_s) - t0;
       continue;
     }
     double start = 1e300, end = -1e300;
-    for (const auto& r : ex.reports) start = std::min(start, r.start_host_s - t0), end = std::max(end, r.done_host_s - t0);
+    for (const auto& r : ex.reports) start = std::min(start, r.start_s - t0), end = std::max(end, r.done_s - t0);
     rec.start_s = start;
     rec.end_s = end;
     rest_until(start);
     auto executed_units = [&](const MotionReport& r, const AxisMechanics& ax) {
       return ax.to_units(static_cast<std::int64_t>(r.done->position_steps) - r.start_position_steps);
     };
-    auto measured = [&](const MotionReport& r) { return r.done_host_s - r.start_host_s; };
+    auto measured = [&](const MotionReport& r) { return r.done_s - r.start_s; };
     std::visit(
         [&](const auto& a) {
           using T = std::decay_t<decltype(a)>;
@@ -483,7 +511,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
             rec.executed["step_count"] = r.done->step_count;
             rec.executed["final_offset_m"] = executed_units(r, ax);
             std::vector<hikz::MotionState> s;
-            if (!device_truth.empty()) s = window_of(device_truth, start, end, table_link.clock(), t0);
+            if (!device_truth.empty()) s = window_of(device_truth, start, end, time, t0);
             if (s.size() >= 2) {
               double lo = 1e300, hi = -1e300;
               for (const auto& m : s) lo = std::min(lo, m.p_n.x()), hi = std::max(hi, m.p_n.x());
@@ -497,7 +525,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
             const auto& r = ex.reports[0];
             rec.executed["step_count"] = r.done->step_count;
             std::vector<hikz::MotionState> s;
-            if (!device_truth.empty()) s = window_of(device_truth, start, end, table_link.clock(), t0);
+            if (!device_truth.empty()) s = window_of(device_truth, start, end, time, t0);
             if (s.size() < 2) s = sampled_playback(ex.playback, ex.playback_dt_us * 1e-6, cfg.shaker->steps_per_unit, q_heading * Vec3::UnitX());
             double lo = 1e300, hi = -1e300;
             for (const auto& m : s) lo = std::min(lo, m.p_n.x()), hi = std::max(hi, m.p_n.x());
@@ -522,6 +550,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     }
   describe_link(table_link, "table", out.rig_info);
   describe_link(imu_link, "imu", out.rig_info);
+  describe_time_base(time, out.rig_info);
   out.rig_info["imu.samples"] = std::to_string(imu->imu_samples());
   out.rig_info["imu.mag_samples"] = std::to_string(imu->mag_samples());
   out.rig_info["imu.index_gaps"] = std::to_string(imu->index_gaps());

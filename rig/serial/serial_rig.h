@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "rig/run/rig_backend.h"
+#include "protocols/device_time_base.h"
 #include "rig/serial/device_link.h"
 #include "rig/serial/imu_source.h"
 #include "rig/scenario/fault_spec.h"
@@ -26,7 +27,7 @@ struct SerialRigOptions {
   /// When set, the shaker's truth of sine and playback steps comes from it instead of the
   /// commanded shape (firmware-sim: the emulator's --truth-out, the IMU's simulated motion).
   /// Called once after the run; its t_s are on the table controller's clock (device
-  /// microseconds / 1e6, unwrapped), which the rig maps to host time with the table's fit.
+  /// microseconds / 1e6, unwrapped), which the rig maps onto the run's time base.
   std::function<std::vector<hikz::MotionState>()> shaker_truth;
   /// Extra facts for rig_info (the emulator's command line, ...).
   std::map<std::string, std::string> extra_info;
@@ -39,6 +40,10 @@ struct SerialRigOptions {
   /// An alarm the table controller still holds when a run starts may be cleared (UNLOCK) only
   /// when this answers yes (rig/serial/table_driver.h). Unset: the run is refused.
   std::function<bool(const std::string& alarm)> clear_latched_alarm;
+  /// The clock the recording's seconds are scaled to (protocols/device_time_base.h): the host's
+  /// on real tables (better than an Uno's resonator), the table controller's on firmware-sim
+  /// (the emulator's physics clock, whatever the host's load).
+  protocols::TimeReference time_reference = protocols::TimeReference::kHost;
 };
 
 inline constexpr const char* kTableCaptureName = "raw_table.rcap";

@@ -271,16 +271,46 @@ void TableDriver::heartbeat_tick() {
   });
 }
 
-void TableDriver::idle(double duration_s) {
-  const double end = link_.now_s() + duration_s;
-  while (link_.now_s() < end) {
-    if (link_.now_s() - last_clock_s_ >= s_.clock_query_interval_s) {
+TableDriver::DeviceSpan TableDriver::idle(double duration_s, std::optional<double> from_device_s) {
+  // A scenario's rest is a rest of the table: duration_s of the controller's clock, the clock
+  // its motions and (on firmware-sim) the physics run on. Timed on the host's clock instead, a
+  // rest on a slow emulator (a loaded machine) held fewer samples than the scenario says, and a
+  // recording's length moved with the host's load. It starts when the table came to rest (the
+  // last MOTION_DONE's stamp: the host noticing it late, on a loaded machine 0.3 s late, must
+  // not lengthen the rest), or at the controller's time now by the clock fit, and ends at the first CLOCK reply stamped at or past start + duration_s:
+  // queried once a second, then, from the host instant the fit predicts for the end, again as
+  // soon as each reply comes back short of it (a reply lost on the line is given 100 ms), so
+  // that a device slower than predicted is waited for and one on time ends the rest within a
+  // round trip. A host bound of ten times the rest (plus 2 s) remains for a device that stops
+  // answering (its link fails first: no ACK).
+  auto& clock = link_.clock();
+  const double host_start = link_.now_s();
+  const double hard_cap = host_start + 10.0 * duration_s + 2.0;
+  DeviceSpan span;
+  span.start_s = from_device_s ? *from_device_s : clock.fit() ? clock.to_device_s(host_start) : 0.0;
+  const double target = span.start_s + duration_s;
+  auto reached = [&] {
+    const auto d = clock.latest_device_s();
+    return clock.fit() && d && *d >= target;
+  };
+  std::size_t awaited = 0;  // the reply count that answers the last query sent here
+  while (!reached() && link_.now_s() < hard_cap) {
+    const auto f = clock.fit();
+    const double eta = f ? f->offset_s + (1.0 + f->drift) * target : host_start + duration_s;
+    const double now = link_.now_s();
+    const bool outstanding = clock.history().size() < awaited && now - last_clock_s_ < 0.1;
+    if (!outstanding && (now - last_clock_s_ >= s_.clock_query_interval_s || now >= eta)) {
+      awaited = clock.history().size() + 1;
       query_clocks();
     }
-    link_.run_until([&] { return alarm_.has_value(); }, std::min(end, last_clock_s_ + s_.clock_query_interval_s));
+    const double next = now >= eta ? now + 0.02 : std::min(eta, last_clock_s_ + s_.clock_query_interval_s);
+    link_.run_until([&] { return alarm_.has_value() || (now >= eta && clock.history().size() >= awaited); },
+                    std::min(hard_cap, next));
     if (alarm_)
       throw LinkError(fmt::format("{}: alarm {} at rest", link_.where(), protocols::code_name(alarm_->code)));
   }
+  span.end_s = clock.latest_device_s().value_or(target);
+  return span;
 }
 
 std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>& cmds, double nominal_s) {
@@ -396,10 +426,10 @@ void TableDriver::query_clocks() {
 
 bool TableDriver::estop() { return link_.realtime_flush(RIG_RT_ESTOP); }
 
-void TableDriver::finalize_times(std::vector<MotionReport>& reports) const {
+void TableDriver::finalize_times(std::vector<MotionReport>& reports, const protocols::DeviceTimeBase& time) const {
   for (auto& r : reports) {
-    r.start_host_s = link_.clock().to_host_s_unwrapped(r.start_ticks);
-    r.done_host_s = link_.clock().to_host_s_unwrapped(r.done_ticks);
+    r.start_s = time.of_table_ticks(r.start_ticks);
+    r.done_s = time.of_table_ticks(r.done_ticks);
   }
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "protocols/device_time_base.h"
 #include "rig/serial/device_link.h"
 
 namespace rig::serial {
@@ -34,7 +35,7 @@ struct MotionReport {
   std::uint8_t cmd_seq = 0;
   std::int32_t start_position_steps = 0;  ///< where the axis was when the command was sent
   std::optional<protocols::EventPayload> start, done;
-  double start_host_s = 0.0, done_host_s = 0.0;  ///< mapped with the clock fit at the end
+  double start_s = 0.0, done_s = 0.0;  ///< the run's time base (finalize_times, at the end)
   std::int64_t start_ticks = 0, done_ticks = 0;  ///< unwrapped device stamps
   bool aborted = false;
   bool from_status = false;  ///< its MOTION_DONE was lost on the line: completed from a STATUS
@@ -86,11 +87,17 @@ class TableDriver {
   /// nominal_s + event_margin_s. Throws LinkError on a timeout, an ALARM or an abort.
   std::vector<MotionReport> wait_done(const std::vector<std::uint8_t>& cmds, double nominal_s);
   /// Waits `duration_s` with CLOCK queries (a rest).
-  void idle(double duration_s);
+  /// Rests for duration_s of the controller's own clock from from_device_s (the controller's
+  /// seconds when the table came to rest: the end of the last motion; unset: now), see the
+  /// definition; returns the controller's seconds at the rest's start and end.
+  struct DeviceSpan {
+    double start_s = 0.0, end_s = 0.0;
+  };
+  DeviceSpan idle(double duration_s, std::optional<double> from_device_s = std::nullopt);
   /// Real-time ESTOP, written at once: every axis stops, drivers off. True when the OS took it.
   bool estop();
   /// Maps every report's device stamps with the final clock fit.
-  void finalize_times(std::vector<MotionReport>& reports) const;
+  void finalize_times(std::vector<MotionReport>& reports, const protocols::DeviceTimeBase& time) const;
 
   std::int32_t position_steps(int device_axis) const { return positions_.at(static_cast<std::size_t>(device_axis)); }
   const std::vector<AxisMechanics>& axes() const { return axes_; }

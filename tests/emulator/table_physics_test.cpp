@@ -1,6 +1,7 @@
 // STEP pulses from a fixture firmware driving the shaking-table physics, and the truth file.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "rig/emulator/firmware_sim.h"
+#include "rig/emulator/table_physics.h"
 
 namespace rig::emulator {
 namespace {
@@ -47,6 +49,41 @@ TEST(EmulatorTablePhysics, StepPulsesDriveTheShakingTableAndTheImuRidesTheStruct
   }
   EXPECT_GT(max_rel, 0.1e-3);
   EXPECT_LT(max_rel, 2e-3);
+}
+
+TEST(EmulatorTablePhysics, TheImuSeesTheCarriagesMeanAccelerationNotItsStepStaircase) {
+  // GIVEN a linear carriage cruising at 0.1 m/s (80000 steps/m: a step every 125 us, 8 kHz, five
+  // physics ticks) after a start from rest: each step kicks the carriage's acceleration by
+  // w^2 x one step (0.2 m/s^2 at 20 Hz), a staircase commensurate with the chip's 1 kHz ADC
+  scenario::Scenario s;
+  s.tables.linear.present = true;
+  s.mount.on = scenario::MountOn::kLinear;
+  TablePhysics p(s, TableGeometry{});
+  const double step_s = 125e-6;
+  double t = 0.0;
+  for (int k = 0; k < 8000; ++k) {  // 1 s of steps
+    t += step_s;
+    p.step(0, +1, t);
+  }
+  // WHEN the chip samples 0.1 s of the cruise (0.6-0.7 s, the start's transient gone: 20 Hz,
+  // critically damped) at 1 kHz, once as an instant and once as the mean over its 1 ms sample
+  double point = 0.0, mean = 0.0, v0 = 0.0, v1 = 0.0;
+  int n = 0;
+  for (double ts = 0.601; ts < 0.7005; ts += 0.001, ++n) {
+    p.advance_to(ts);
+    if (n == 0) v0 = p.imu_at(ts - 0.001).v_n.x();
+    point += p.imu_at(ts).a_n.x();
+    mean += p.imu_mean(ts, 0.001).a_n.x();
+    v1 = p.imu_at(ts).v_n.x();
+  }
+  point /= n;
+  mean /= n;
+  // THEN the averaged samples integrate to the carriage's change of velocity (to 1e-9 m/s: the
+  // mean of the ticks' accelerations is that change over the window exactly), and read the
+  // cruise as unaccelerated; the instants read a bias the carriage does not have
+  EXPECT_NEAR(mean * 0.001 * n, v1 - v0, 1e-9);
+  EXPECT_NEAR(mean, 0.0, 1e-3);
+  EXPECT_GT(std::abs(point - mean), 0.02) << "the point samples were expected to alias the staircase";
 }
 
 TEST(EmulatorTablePhysics, EndOfTravelSwitchesCloseBeyondTheTableLimitsAndKeepTheirLevelThroughAReset) {

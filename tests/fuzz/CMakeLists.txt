@@ -18,6 +18,7 @@ target_include_directories(rig_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(rig_fuzz_parsers PUBLIC RIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rig_fuzz_parsers PUBLIC hikz protocols yaml-cpp nlohmann_json::nlohmann_json fmt::fmt Boost::boost
                       PRIVATE rig_compile_options)
+rig_precompile_headers(rig_fuzz_parsers RIG)
 
 # name -> library
 set(RIG_FUZZERS command_line frame_decoder clock_sync line_window scenario log_format replay_csv calibration)
