@@ -171,6 +171,15 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   }
 
   gyro_sigma_per_sample_ = sigma_g;
+  accel_sigma_per_sample_ = sigma_a;
+  motion_tilt_sigma_ = motion_vel_sigma_ = 0.0;
+  vertical_ring_.assign(settings_.detector.window_samples, Eigen::Vector2d::Zero());
+  vertical_next_ = vertical_count_ = 0;
+  stance_accel_sigma_ =
+      settings_.stance_accel_sigma_mps2 > 0.0
+          ? settings_.stance_accel_sigma_mps2
+          : settings_.zupt_velocity_sigma_mps /
+                (static_cast<double>(settings_.detector.window_samples) * nominal_dt_s());
   pending_rotation_.setIdentity();
   pending_steps_ = 0;
   pending_noise_var_ = 0.0;
@@ -231,6 +240,18 @@ void EskfEstimator::predict(const ImuSample& s, double dt, bool not_rotating, Ma
   const Vec3 a_n = f_n + g_n - 2.0 * w_ie.cross(x_.v_n);  // Coriolis is zero when w_ie is
   const Vec3 v0 = x_.v_n;
   const Vec3 v1 = x_.v_n + a_n * dt;
+  // Bounds on what the sensors' scale-factor errors s_g, s_a have done since the last ZUPT (see
+  // EskfSettings::gyro_scale_factor_sigma). A gyro scale error turns the attitude by s_g omega dt
+  // about omega; only its horizontal part (in n) is a tilt, and a tilt e lets gravity into the
+  // velocity at g e. A yaw error only turns the velocity, by |v| e, which a ZUPT does not test.
+  // An accelerometer scale error adds s_a |a| to the acceleration; at rest the rest window's mean
+  // absorbed it along gravity, so only the departure from rest, a = C f + g_n, counts. Both are
+  // constant over a stride, so the bounds add linearly (a random walk would grow as sqrt(t)).
+  const Vec3 omega_n = C0 * omega_b;
+  motion_tilt_sigma_ += settings_.gyro_scale_factor_sigma * omega_n.head<2>().norm() * dt;
+  motion_vel_sigma_ += (settings_.accel_scale_factor_sigma * (f_n + g_n).norm() +
+                        g_n.norm() * motion_tilt_sigma_) *
+                       dt;
   x_.p_n += 0.5 * (x_.v_n + v1) * dt;
   x_.v_n = v1;
   x_.q_nb = q1;
@@ -392,21 +413,62 @@ bool EskfEstimator::zero_velocity_update(bool force) {
   const Vec3 y = -x_.v_n;
   const double s2 = settings_.zupt_velocity_sigma_mps * settings_.zupt_velocity_sigma_mps;
   const Mat3 R = Mat3::Identity() * s2;
-  // The gate is there for one case: a body gliding at constant velocity without having turned
-  // since its last stance (a table's cruise), which any test on specific force passes. A body that
-  // has turned since (the detector dropped its rest reference) and whose gyro now says it has
-  // stopped turning is a foot in stance or a hand that paused; its velocity error after a step
-  // (coning and sculling at 1000 deg/s, scale factors) is far larger than the white-noise P
-  // predicts (measured: NIS 30-90 at the end of a foot's swing), and the gate then refused every
-  // stance of a walk.
+  // The gate is there for one case: a body gliding at constant velocity (a table's cruise, a
+  // pendulum through the bottom of a small swing), which a test on specific force passes. It judges
+  // the velocity against P and the ZUPT's noise, and against the error that P does not hold: the
+  // scale-factor errors (motion_vel_sigma_, see predict), which after a foot's swing (1000 deg/s,
+  // 5 g) amount to 0.1-0.2 m/s. Without them the gate refused every stance of a walk (measured:
+  // NIS 30-90 at the end of a foot's swing on the OpenShoe walks; the filter, once locked out,
+  // never recovered: closure 6-80 % of the path), while a glide at the bottom of a pendulum's
+  // swing, 0.1-0.3 m/s after a slow swing whose scale-factor bound is a few mm/s, is still refused.
   const bool gated = !force && (!settings_.zupt_gate_only_without_rotation ||
                                diagnostics_.detector.reference_valid);
-  const bool ok = update<3>(y, H, R, gated ? settings_.zupt_gate_chi2 : 0.0);
+  bool ok = true;
+  if (gated) {
+    const Mat3 S = P_.block<3, 3>(kV, kV) + R +
+                   Mat3::Identity() * (motion_vel_sigma_ * motion_vel_sigma_);
+    const Eigen::LLT<Mat3> llt(S);
+    last_nis_ = llt.info() == Eigen::Success ? y.dot(llt.solve(y)) : 0.0;
+    ok = llt.info() == Eigen::Success && last_nis_ <= settings_.zupt_gate_chi2;
+  }
+  if (ok) ok = update<3>(y, H, R, 0.0);
+  // The ZUPT re-anchors the velocity: the scale-factor bounds start again from zero.
+  if (ok) motion_tilt_sigma_ = motion_vel_sigma_ = 0.0;
   diagnostics_.zupt_nis = last_nis_;
   diagnostics_.zupt_tried = true;
   diagnostics_.zupt_applied = ok;
   if (ok) ++zupt_count_;
   return ok;
+}
+
+void EskfEstimator::push_vertical_residual(const ImuSample& s) {
+  const Vec3 f_n = x_.q_nb * Vec3(s.specific_force_b - x_.b_a);
+  vertical_ring_[vertical_next_] = f_n.head<2>();
+  vertical_next_ = (vertical_next_ + 1) % vertical_ring_.size();
+  vertical_count_ = std::min(vertical_count_ + 1, vertical_ring_.size());
+}
+
+bool EskfEstimator::vertical_consistent() {
+  diagnostics_.vertical_nis = 0.0;
+  if (vertical_count_ < vertical_ring_.size()) return false;
+  Eigen::Vector2d m = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& h : vertical_ring_) m += h;
+  const double w = static_cast<double>(vertical_ring_.size());
+  m /= w;
+  // h = [C_nb (f - b_a)]_xy = a_h + [dtheta x g_n]_xy + dba_n,xy + noise (global attitude error,
+  // bias error in n): H_theta = rows x, y of -[g_n]x, H_ba = rows x, y of I.
+  const double g = context().gravity_mps2;
+  Eigen::Matrix<double, 2, kN> H = Eigen::Matrix<double, 2, kN>::Zero();
+  H(0, kTheta + 1) = g;
+  H(1, kTheta + 0) = -g;
+  H(0, kBa + 0) = 1.0;
+  H(1, kBa + 1) = 1.0;
+  const double r = accel_sigma_per_sample_ * accel_sigma_per_sample_ / w +
+                   stance_accel_sigma_ * stance_accel_sigma_;
+  const Eigen::Matrix2d S = H * P_ * H.transpose() + r * Eigen::Matrix2d::Identity();
+  const double nis = m.dot(S.ldlt().solve(m));
+  diagnostics_.vertical_nis = nis;
+  return nis <= settings_.zupt_vertical_gate_chi2;
 }
 
 bool EskfEstimator::zero_rate_update(const ImuSample& s) {
@@ -471,6 +533,7 @@ Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
 
   Mat15 F;
   predict(s, dt, d.still, F);
+  push_vertical_residual(s);
   if (settings_.smoothing) {
     if (rest_settled_) {
       current_ = &lead_[lead_head_];
@@ -491,7 +554,12 @@ Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
   in_stance_ = d.stance;
   const bool force = d.stance && s.t_s - stance_since_s_ >= settings_.zupt_force_after_s;
   std::uint32_t flags = kFlagNone;
-  const bool confirmed = d.stance && s.t_s - stance_since_s_ >= settings_.zupt_min_stance_s;
+  bool confirmed = d.stance && s.t_s - stance_since_s_ >= settings_.zupt_min_stance_s;
+  diagnostics_.vertical_refused = false;
+  if (confirmed && settings_.zupt_vertical_gate && !force && !vertical_consistent()) {
+    confirmed = false;
+    diagnostics_.vertical_refused = true;
+  }
   if (confirmed && zero_velocity_update(force)) flags |= kFlagStance;
   if (d.still && zero_rate_update(s)) flags |= kFlagStill;
   prev_zupt_ = (flags & kFlagStance) != 0;

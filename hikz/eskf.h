@@ -71,7 +71,17 @@ struct EskfSettings {
   double velocity_initial_sigma_mps = 1e-4;
 
   // --- Zero-velocity and zero-angular-rate updates.
-  ZeroVelocityGlrtSettings detector{};
+  /// The detector, with its adaptive threshold on (ZeroVelocityGlrtSettings::adaptive_threshold):
+  /// a foot's stance rolls, and a gamma calibrated on a still rest refused 85-100 % of the
+  /// stances of a walk. The adapted gamma alone also passes a pendulum near its turning points
+  /// and a slowly accelerating table; the filter refuses those with what a detector cannot know,
+  /// its own attitude (zupt_vertical_gate) and velocity (zupt_gate_chi2 with the scale-factor
+  /// bound).
+  ZeroVelocityGlrtSettings detector = [] {
+    ZeroVelocityGlrtSettings d;
+    d.adaptive_threshold = true;
+    return d;
+  }();
   /// Calibrate the detector's sigmas, g, gyro bias and thresholds from the run's rest window
   /// (ZeroVelocityGlrt::calibrate_from_rest); false keeps the detector settings as given.
   bool calibrate_detector_from_rest = true;
@@ -82,6 +92,13 @@ struct EskfSettings {
   /// p = 0.001). An accelerometer-based detector cannot see constant velocity (the middle of a
   /// minimum-jerk move, a trapezoidal cruise); the filter's own velocity can.
   double zupt_gate_chi2 = 16.27;
+  /// Scale-factor (sensitivity) tolerances, fraction: the MPU-9250 datasheet's +-3 % for both
+  /// sensors, taken as one sigma. They are errors proportional to the signal, constant over a
+  /// stride, so the velocity error they cause grows linearly with the motion since the last ZUPT,
+  /// not as a random walk; the filter's white-noise P does not hold it, and the ZUPT gate adds it
+  /// (see zero_velocity_update).
+  double accel_scale_factor_sigma = 0.03;
+  double gyro_scale_factor_sigma = 0.03;
   /// Apply the gate only while the detector holds a rest reference, i.e. the body has not turned
   /// since its last stance (see zero_velocity_update).
   bool zupt_gate_only_without_rotation = false;
@@ -100,6 +117,18 @@ struct EskfSettings {
   /// window (W = 25 samples, 50 ms: the specific force then matched rest over 100 ms) costs a rest
   /// nothing but its first 50 ms of ZUPTs, and refuses glides shorter than that.
   double zupt_min_stance_s = 0.05;
+  /// Vertical-consistency gate on stance (see vertical_consistent in eskf.cpp): a stance
+  /// decision is refused for ZUPT unless the window's mean specific force, rotated to n with the
+  /// filter's attitude, is vertical within the attitude/bias covariance, the accelerometer noise
+  /// and stance_accel_sigma_mps2 (chi-square, 2 dof).
+  bool zupt_vertical_gate = true;
+  /// chi-square, 2 dof, p = 0.001: a true stance is refused once in a thousand windows.
+  double zupt_vertical_gate_chi2 = 13.82;
+  /// Horizontal acceleration a stance may have, m/s^2, one sigma; <= 0 derives it: the
+  /// acceleration that, held over the detector's window, changes the velocity by the ZUPT's own
+  /// noise, zupt_velocity_sigma_mps / (W dt) (0.1 m/s^2 at W = 25 and 250 Hz). A smaller one the
+  /// ZUPT cannot tell from zero velocity anyway; a larger one it would wrongly zero.
+  double stance_accel_sigma_mps2 = 0.0;
   /// ZARU noise per sample, rad/s; <= 0 takes the gyro's per-sample sigma (from the rest
   /// window when the detector is calibrated, else from gyro_noise_density at the sample rate).
   double zaru_rate_sigma_radps = 0.0;
@@ -168,6 +197,8 @@ struct EskfStepDiagnostics {
   bool zupt_tried = false, zupt_applied = false;
   bool zaru_tried = false, zaru_applied = false;
   double zupt_nis = 0.0, zaru_nis = 0.0;
+  double vertical_nis = 0.0;     ///< of the stance's vertical-consistency test (0: not formed)
+  bool vertical_refused = false; ///< a stance the vertical-consistency gate refused
   double mag_nis = 0.0;          ///< of the newest magnetometer heading innovation
   std::size_t mag_tried = 0;     ///< magnetometer heading innovations formed so far
 };
@@ -223,6 +254,8 @@ class EskfEstimator final : public Estimator {
               double gate_chi2, bool update_biases = true);
   void inject(const Vec15& dx);
   bool zero_velocity_update(bool force);
+  void push_vertical_residual(const ImuSample& s);
+  bool vertical_consistent();
   bool zero_rate_update(const ImuSample& s);
   Vec3 earth_rate_n() const;
   bool field_matches_rest(const Vec3& m_n) const;
@@ -263,6 +296,14 @@ class EskfEstimator final : public Estimator {
   std::size_t lead_head_ = 0, lead_size_ = 0;
   StepRecord* current_ = nullptr;  ///< the record of the newest IMU step
   std::vector<Estimate> smoothed_;
+  // Horizontal part of C_nb (f - b_a) of the newest W samples (vertical-consistency gate), a
+  // ring allocated at initialisation, and its running sum.
+  std::vector<Eigen::Vector2d> vertical_ring_;
+  std::size_t vertical_next_ = 0, vertical_count_ = 0;
+  double stance_accel_sigma_ = 0.0;
+  double motion_tilt_sigma_ = 0.0;  ///< scale-factor tilt bound since the last ZUPT, rad
+  double motion_vel_sigma_ = 0.0;   ///< scale-factor velocity bound since the last ZUPT, m/s
+  double accel_sigma_per_sample_ = 0.0;
   EskfStepDiagnostics diagnostics_{};
   double last_nis_ = 0.0;
 };
