@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 
 #include "hikz/rotation.h"
 #include "rig/scoring/scorer.h"
@@ -530,4 +531,94 @@ TEST(Eskf, AGlideAfterAShakeIsNotZeroVelocityUpdatedAndSmoothingKeepsTheAmplitud
   // of sigma sqrt(q_a t) = 4.6 mm/s after 5 s; 3 sigma is 2.2 mm per 0.16 s cycle, 1.1 mm of bias.
   EXPECT_LT(std::abs(e_smo), 1.1e-3) << "forward " << e_fwd << " smoothed " << e_smo;
   EXPECT_LT(std::abs(e_smo), std::abs(e_fwd) + 0.2e-3) << "forward " << e_fwd << " smoothed " << e_smo;
+}
+
+namespace {
+
+// A damped pendulum of length L swinging about the north axis, the IMU on the rod, held at the
+// release angle for kRestS first (the rest window), then released: theta(t) = A e^(-t/tau)
+// cos(w0 t), w0 = sqrt(g / L). The body turns with the rod (C_nb = Rx(theta), omega_b =
+// theta' x), the sensor at p = Rx(theta) (0, 0, L): everything from those kinematics, so the
+// specific force f_b = C_bn (a_n - g_n) is exact. No magnetometer.
+struct PendulumRun {
+  SyntheticRun run;
+  std::vector<double> theta;
+};
+PendulumRun pendulum(double amplitude_rad, double length_m, double duration_s, double tau,
+                     const Vec3& ba, std::uint64_t seed) {
+  const double g = kG, w0 = std::sqrt(g / length_m), dt = 1.0 / mpu9250::kImuRateHz;
+  const ImuErrors e = ImuErrors::mpu9250_noise();
+  const Vec3 bg = Vec3(0.8, -0.5, 1.2) * kDeg;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  auto noise = [&](double s) {
+    Vec3 v = Vec3::Zero();
+    for (int i = 0; i < 3; ++i) v(i) = s * n01(rng);
+    return v;
+  };
+  PendulumRun out;
+  const auto steps = static_cast<std::size_t>((kRestS + duration_s) / dt);
+  for (std::size_t k = 0; k < steps; ++k) {
+    const double t = static_cast<double>(k) * dt, u = std::max(0.0, t - kRestS);
+    const double env = amplitude_rad * std::exp(-u / tau), c = std::cos(w0 * u), s = std::sin(w0 * u);
+    double th = env * c, thd = env * (-c / tau - w0 * s),
+           thdd = env * ((1.0 / (tau * tau) - w0 * w0) * c + 2.0 * w0 / tau * s);
+    if (t < kRestS) thd = thdd = 0.0;
+    const Mat3 C = Eigen::AngleAxisd(th, Vec3::UnitX()).toRotationMatrix();
+    // p = L (0, -sin th, cos th): a = L th'' (0, -cos, -sin) + L th'^2 (0, sin, -cos).
+    const Vec3 a_n = length_m * thdd * Vec3(0.0, -std::cos(th), -std::sin(th)) +
+                     length_m * thd * thd * Vec3(0.0, std::sin(th), -std::cos(th));
+    MotionState m;
+    m.q_nb = Quat(C);
+    m.a_n = a_n;
+    ImuSample imu;
+    imu.t_s = t;
+    const Vec3 na = noise(e.accel_sigma_mps2), ng = noise(e.gyro_sigma_radps);
+    const Vec3 g_n(0.0, 0.0, g), rate(thd, 0.0, 0.0);
+    imu.specific_force_b = C.transpose() * (a_n - g_n) + ba + na;
+    imu.omega_b = rate + bg + ng;
+    out.run.imu.push_back(imu);
+    out.run.truth.push_back(m);
+    out.theta.push_back(th);
+  }
+  return out;
+}
+
+double rms_tilt_deg(const std::vector<Estimate>& track, const SyntheticRun& run) {
+  double ss = 0.0;
+  for (std::size_t k = 0; k < track.size(); ++k) {
+    const double e = tilt_between(track[k].q_nb, run.truth[k].q_nb);
+    ss += e * e;
+  }
+  return std::sqrt(ss / static_cast<double>(track.size())) / kDeg;
+}
+
+}  // namespace
+
+TEST(Eskf, APendulumsTurningPointsAreNotZeroVelocityUpdated) {
+  // GIVEN a 0.4 m pendulum released from 20 deg, decaying with tau = 12 s over 20 s (down to
+  // 3.8 deg): at each turning point v = 0 and omega = 0 for a moment, and the adapted GLRT
+  // calls it stance, but the specific force points along the rod, theta off vertical
+  NavigationContext ctx;
+  ctx.gravity_mps2 = kG;
+  const PendulumRun p = pendulum(20.0 * kDeg, 0.4, 20.0, 12.0, Vec3(0.25, -0.15, 0.35), 7);
+  EskfSettings no_gates;
+  no_gates.zupt_vertical_gate = false;
+  no_gates.accel_scale_factor_sigma = no_gates.gyro_scale_factor_sigma = 0.0;
+  no_gates.zupt_gate_only_without_rotation = true;  // the velocity gate off after a turn
+  EskfEstimator with(EskfSettings{}), without(no_gates);
+  // WHEN eskf runs with its defaults, and without its stance gates
+  const std::vector<Estimate> a = replay(with, p.run, ctx, kRestS);
+  const std::vector<Estimate> b = replay(without, p.run, ctx, kRestS);
+  const double tilt_with = rms_tilt_deg(a, p.run), tilt_without = rms_tilt_deg(b, p.run);
+  std::printf("[measured] pendulum: tilt RMS %.3f deg with the stance gates, %.3f deg without\n",
+              tilt_with, tilt_without);
+  // THEN the tilt stays that of the rest window: the 0.29 m/s^2 horizontal accelerometer bias
+  // is indistinguishable from tilt at rest (1.7 deg), the swing about one axis separates only
+  // part of it; 3 deg bounds that (measured 1.6). Turning points below ~3 deg still pass the
+  // vertical gate (the filter's own tilt uncertainty is that large) and are ZUPTed, which
+  // levels the filter onto the rod by at most their angle
+  EXPECT_LT(tilt_with, 3.0);
+  // while without the gates the turning points level the filter onto the rod (measured 11.9)
+  EXPECT_GT(tilt_without, 3.0 * tilt_with);
 }
