@@ -100,7 +100,8 @@ struct EskfSettings {
   double accel_scale_factor_sigma = 0.03;
   double gyro_scale_factor_sigma = 0.03;
   /// Apply the gate only while the detector holds a rest reference, i.e. the body has not turned
-  /// since its last stance (see zero_velocity_update).
+  /// since its last stance. Before the scale-factor bound this was the only way to let a walk's
+  /// stances through; it also lets a pendulum's glides through, so it stays off.
   bool zupt_gate_only_without_rotation = false;
   /// After this long of uninterrupted stance decisions the ZUPT is applied even if gated, so a
   /// filter that has become overconfident cannot lock itself out of zero-velocity aiding for

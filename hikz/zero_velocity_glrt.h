@@ -76,10 +76,10 @@ struct ZeroVelocityGlrtSettings {
   /// that it follows a bias drifting with temperature.
   std::size_t reference_max_samples = 500;
   /// Adapt gamma to the recording (see ZeroVelocityGlrt::adapt_threshold): the rest-window value
-  /// (off by default: measured on the simulated table motions it lets 87 of 3680 observably
-  /// moving samples pass as stance, precision 0.983 < 0.99; with eskf, zupt_gate_only_without_rotation
-  /// and this closed the OpenShoe walks to 0.1-0.6 %, but the pendulum went from 4.6 to 23 deg)
-  /// is the floor, never the ceiling. A foot's stance or a hand's pause is not a table's rest: the
+  /// is the floor, never the ceiling. Off by default for the detector alone: measured on the
+  /// simulated table motions it lets 87 of 3680 observably moving samples pass as stance
+  /// (precision 0.983 < 0.99), and it calls a pendulum's turning points stance. eskf turns it on
+  /// and refuses those with its attitude and velocity (EskfSettings::detector). A foot's stance or a hand's pause is not a table's rest: the
   /// foot still rolls (0.1-0.3 rad/s, 40-100x a MEMS gyro's noise), so a gamma calibrated on a
   /// still rest refused 85-100 % of the stances of a walk (Skog et al. 2010 and OpenShoe tune
   /// gamma per gait; Wagstaff, Peretroukhin & Kelly 2017 adapt it to the motion).
