@@ -96,6 +96,9 @@ std::vector<hikz::MotionState> sampled_playback(const std::vector<std::int16_t>&
   }
   return out;
 }
+/// What the recording keeps after the last step, s of the controller's clock.
+constexpr double kTailS = 0.05;
+
 /// The part of a table-clock truth series inside [start_s, end_s] of the recording, mapped to
 /// the run's time base, resampled evenly at its own mean interval and made relative to its
 /// first sample.
@@ -384,9 +387,10 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
       current_step.reset();
     }
     progress.phase = "finishing";
-    table_link.query_clock();
-    imu_link.query_clock();
-    table_link.run_until([&] { return false; }, table_link.now_s() + 0.05);
+    // The recording ends kTailS of the controller's time after the last step, whatever the
+    // host's pace: twice that is waited for (on the controller's clock, with CLOCK queries to
+    // both devices), so that the IMU's frames up to the end have arrived, and the rest is cut.
+    table->idle(2.0 * kTailS, at_rest_since);
     imu->stop();
     const std::vector<std::int32_t> off{0};
     table_link.command("ENABLE", off);
@@ -534,6 +538,12 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
           }
         },
         st.action);
+  }
+  // cut the recording kTailS after the last step (the finishing wait above)
+  if (!out.steps.empty()) {
+    const double t_end = out.steps.back().end_s + kTailS;
+    std::erase_if(out.data.imu, [&](const hikz::ImuSample& s) { return s.t_s > t_end; });
+    std::erase_if(out.data.mag, [&](const hikz::MagSample& s) { return s.t_s > t_end; });
   }
   const double t_last = out.data.imu.empty() ? 0.0 : out.data.imu.back().t_s;
   rest_until(t_last + 1e-3);

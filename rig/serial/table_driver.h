@@ -44,7 +44,10 @@ struct MotionReport {
 struct TableDriverSettings {
   double heartbeat_interval_s = 0.200;  ///< section 6
   double event_margin_s = 2.0;          ///< bound on waiting past a motion's nominal duration
-  double clock_query_interval_s = 1.0;  ///< section 9
+  /// Section 9. Four a second: the run's time base pairs the two devices' replies, each known to
+  /// a round trip that queueing behind the IMU's 500 Hz frames widens by ~1 ms; at one a second
+  /// an 8 s run gave 9 pairs and the IMU -> table rate to 60-120 ppm (the emulator's is exact).
+  double clock_query_interval_s = 0.25;
   /// What configure() does with an alarm the controller still holds from before the run (the
   /// e-stop that ended the last one, a dead-man, a limit): clears it (UNLOCK) only when this
   /// says yes, with the alarm's name; otherwise the run is refused before anything moves.

@@ -4,21 +4,33 @@
 // `sim` rig is the reference. Each run takes its real duration (the emulator is paced to the wall
 // clock), about 10 s per scenario.
 //
-// How close the two scores are, and why they differ at all:
-// - the table's ground truth on firmware-sim is what the firmware reports it executed (step
-//   counts between MOTION_START and MOTION_DONE, stamped by its clock), not the sim's analytic
-//   trajectory, and the carriage follows the steps through the emulator's 20 Hz compliance;
-// - the IMU samples are stamped by the streamer's own clock (+50 ppm crystal) and mapped to the
-//   host's time base by the fitted clock map; the emulator runs slower than real time on this
-//   machine (1-3 % unloaded, more under load), and the time base of the recording is the
-//   host's clock, so frequencies measured on firmware-sim read low by the fitted drift
-//   (docs/emulator.md); the shaker test checks the error against that drift.
+// The recording's time base is the devices' (protocols/device_time_base.h, docs/serial.md
+// "Time base"): the IMU streamer's stamps, the table's events mapped onto them through
+// near-simultaneous CLOCK pairs, in seconds of the table controller's clock, which is the
+// emulator's physics clock. So the scores do not depend on how fast the emulator ran (it falls
+// behind real time on a loaded machine or under a sanitizer); nothing here is gated on its pace.
+//
+// Why the two rigs' scores differ at all, and what stays:
+// - the table controller plans trapezoids; the scenarios ask for S-curves, which the sim rig runs
+//   (the record says so: rig.info table.executed_profile);
+// - the truth on firmware-sim is what the firmware reports it executed (step counts between
+//   MOTION_START and MOTION_DONE, stamped by its clock), and the carriage follows the steps
+//   through the emulator's 20 Hz compliance; the virtual MPU-9250 averages that motion over each
+//   1 ms internal sample (a point sample aliased the step staircase into a 0.1 m/s^2 bias);
+// - the sensor noise falls on other samples (the motions start a few ms later on firmware-sim,
+//   after the host's command), so single seeds are not paired: compared over five.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "support/rig_command.h"
 
@@ -27,25 +39,20 @@ using nlohmann::json;
 
 namespace {
 
-json run_record(const std::string& scenario, const std::string& rig, const fs::path& out) {
-  const auto r = rig_test::run_rig("run " + std::string(RIG_SOURCE_DIR) + "/scenarios/thesis/" + scenario +
-                                       " --rig " + rig + " --results " + out.string() + " --no-db --json",
+json run_record(const std::string& scenario, const std::string& rig, const fs::path& out, int repetition = 0) {
+  const auto r = rig_test::run_rig("run " + std::string(RIG_SOURCE_DIR) + "/scenarios/thesis/" + scenario + " --rig " + rig +
+                                       " --repetition " + std::to_string(repetition) + " --results " + out.string() +
+                                       " --no-db --json",
                                    /*with_stderr=*/false);
   EXPECT_NE(r.exit_code, 3) << "the " << rig << " rig failed: " << r.output.substr(0, 2000);
   return json::parse(r.output.substr(r.output.find('{')));
 }
 
-/// The table clock's fitted drift (host seconds per device second minus one) from the record.
-double table_drift(const json& rec) {
-  const std::string clock = rec["rig"]["info"]["table.clock"].get<std::string>();
-  return std::stod(clock.substr(clock.find("drift_ppm ") + 10)) * 1e-6;
+/// A rate in ppm from one of the record's "rate_ppm X ..." facts.
+double rate_ppm(const json& rec, const char* key) {
+  const std::string line = rec["rig"]["info"][key].get<std::string>();
+  return std::stod(line.substr(line.find("rate_ppm ") + 9));
 }
-
-/// The scores are comparable only while the emulator keeps close to real time: the recording's
-/// time base is the host clock (docs/roadmap.md), so a slower emulator stretches every interval
-/// by the drift and the integrated positions by its square. Under a sanitizer or a loaded
-/// machine it runs much slower; the link and recording checks still hold there.
-constexpr double kComparableDrift = 0.05;
 
 double metric(const json& rec, const char* algorithm, const char* name) {
   return rec["algorithms"][algorithm]["metrics"][name]["value"].get<double>();
@@ -75,7 +82,32 @@ void expect_clean_link(const json& rec) {
     EXPECT_NE(s.find("lost 0 "), std::string::npos) << s;
   }
   EXPECT_EQ(info["imu.index_gaps"], "0");
+  EXPECT_EQ(info["time_base.reference"], "table_controller");
 }
+
+/// Both cores busy while it lives: one spinning thread per core (the host's load on a bench PC
+/// running other work; tests/tools/with_load.sh does the same for a whole suite).
+class BusyCores {
+ public:
+  BusyCores() {
+    const unsigned n = std::max(1u, std::thread::hardware_concurrency());
+    for (unsigned i = 0; i < n; ++i)
+      threads_.emplace_back([this] {
+        volatile double x = 1.0;
+        while (!stop_.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
+      });
+  }
+  ~BusyCores() {
+    stop_ = true;
+    for (auto& t : threads_) t.join();
+  }
+  BusyCores(const BusyCores&) = delete;
+  BusyCores& operator=(const BusyCores&) = delete;
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
 
 TEST_F(FirmwareSimRig, LinearTableMoveScoresLikeTheSimRig) {
   const json fw = run_record("exp1_x_plus.yaml", "firmware-sim", dir_ / "fw");
@@ -85,21 +117,82 @@ TEST_F(FirmwareSimRig, LinearTableMoveScoresLikeTheSimRig) {
   // the table executed the commanded 0.2 m: 16000 microsteps at 80 000 per metre
   EXPECT_EQ(fw["steps"][1]["executed"]["step_count"].get<double>(), 16000.0);
   // IMU at 500 Hz of the device's clock over the whole run: no sample missing from the
-  // streamer's own counter (expect_clean_link), and the count matches the run's length in
-  // device time to 20 % (the drift is a linear fit; the emulator's speed varies within a run)
-  const double drift = table_drift(fw);
-  const double duration = fw["steps"].back()["end_s"].get<double>() / (1.0 + drift);
-  EXPECT_GT(fw["recording"]["imu_samples"].get<double>(), 0.8 * 500.0 * duration);
-  if (std::abs(drift) > kComparableDrift)
-    GTEST_SKIP() << "the emulator ran " << drift * 100 << " % slower than real time: scores not compared";
+  // streamer's own counter (expect_clean_link), and the count is the run's length on the
+  // controller's clock at 500 Hz, plus the tail after the last step (50 ms of the host's before
+  // STREAM 0, and its round trip: at most 0.15 s)
+  const double duration = fw["steps"].back()["end_s"].get<double>();
+  EXPECT_GE(fw["recording"]["imu_samples"].get<double>(), 500.0 * duration - 2.0);
+  EXPECT_LE(fw["recording"]["imu_samples"].get<double>(), 500.0 * (duration + 0.15));
+  // each rest lasts what the scenario says on the controller's clock (3 s), to a round trip
+  // and the 20 ms the host may take to see the reply
+  EXPECT_NEAR(fw["steps"][0]["end_s"].get<double>() - fw["steps"][0]["start_s"].get<double>(), 3.0, 0.025);
+  EXPECT_NEAR(fw["steps"][2]["end_s"].get<double>() - fw["steps"][2]["start_s"].get<double>(), 3.0, 0.025);
+  // the IMU streamer's +50 ppm crystal against the table controller's, found through the pairs:
+  // over the 8.5 s run the map's drift stays within 0.5 ms of the truth (a pair is known to about
+  // a millisecond: the IMU's CLOCK reply queues behind its 500 Hz frames)
+  const double rate_error_ppm = rate_ppm(fw, "time_base.imu_to_table") - (1e6 / (1.0 + 50e-6) - 1e6);
+  EXPECT_LT(std::abs(rate_error_ppm) * 1e-6 * duration, 0.5e-3) << rate_error_ppm << " ppm";
   // hikz's final error is the move's length on both rigs (ZVOB zeroes the whole move,
   // docs/thesis-results.md): within 1 cm of each other
   EXPECT_NEAR(metric(fw, "hikz", "final_position_error"), metric(sim, "hikz", "final_position_error"), 1e-2);
-  // eskf tracks the move on both: 5 mm on sim; on firmware-sim within 5 cm (the time base)
+  // eskf tracks the move on both (the five-seed comparison is below), and beats hikz on both
   EXPECT_LT(metric(sim, "eskf", "final_position_error"), 0.02);
-  EXPECT_LT(metric(fw, "eskf", "final_position_error"), 0.05);
-  // and beats hikz on both
+  EXPECT_LT(metric(fw, "eskf", "final_position_error"), 0.02);
   EXPECT_LT(metric(fw, "eskf", "final_position_error"), metric(fw, "hikz", "final_position_error"));
+}
+
+TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
+  // GIVEN exp1 with the same seed on firmware-sim, once on an idle machine and once with every
+  // core busy (the emulator then falls behind real time and the host reads its frames late)
+  const json idle = run_record("exp1_x_plus.yaml", "firmware-sim", dir_ / "idle");
+  json loaded;
+  {
+    BusyCores load;
+    loaded = run_record("exp1_x_plus.yaml", "firmware-sim", dir_ / "loaded");
+  }
+  ASSERT_NE(idle["outcome"], "ERROR") << idle["reason"];
+  ASSERT_NE(loaded["outcome"], "ERROR") << loaded["reason"];
+  // THEN every rest lasts its 3 s of the controller's clock in both (to a round trip and the
+  // host's 20 ms slices), and the recordings hold the same samples but for the host's latency
+  // in starting each motion (a step starts when its command arrives: measured 1-14 samples apart,
+  // 25 is 50 ms)
+  for (const json* r : std::initializer_list<const json*>{&idle, &loaded})
+    for (std::size_t k : {0u, 2u})
+      EXPECT_NEAR((*r)["steps"][k]["end_s"].get<double>() - (*r)["steps"][k]["start_s"].get<double>(), 3.0, 0.025);
+  EXPECT_NEAR(idle["recording"]["imu_samples"].get<double>(), loaded["recording"]["imu_samples"].get<double>(), 25.0);
+  // AND the scores agree to what that latency leaves: the sensor noise falls on other samples of
+  // the motion, which moves eskf by 0.03-3.7 mm (measured, one seed) and hikz by about 1 mm (its
+  // ZVOB decision is per sample; two idle runs differ as much). On the host's time base they
+  // were 8-15 mm apart. Only a motion started at a device time the host names (a scheduled
+  // start in the firmware, docs/roadmap.md) would make two runs bit-identical.
+  EXPECT_NEAR(metric(idle, "eskf", "final_position_error"), metric(loaded, "eskf", "final_position_error"), 5e-3);
+  EXPECT_NEAR(metric(idle, "hikz", "final_position_error"), metric(loaded, "hikz", "final_position_error"), 3e-3);
+  std::cout << "time base idle:   " << idle["rig"]["info"]["time_base.imu_to_table"] << ", host map cost "
+            << idle["rig"]["info"]["time_base.composed_rms_us"] << " us\n"
+            << "time base loaded: " << loaded["rig"]["info"]["time_base.imu_to_table"] << ", host map cost "
+            << loaded["rig"]["info"]["time_base.composed_rms_us"] << " us\n";
+}
+
+TEST_F(FirmwareSimRig, EskfAgreesWithTheSimRigOverFiveSeeds) {
+  // GIVEN the linear move and the move with a turn, five seeds each, on both rigs
+  for (const char* scenario : {"exp1_x_plus.yaml", "exp7_move_turn.yaml"}) {
+    double sim_sum = 0.0, fw_sum = 0.0;
+    for (int rep = 0; rep < 5; ++rep) {
+      const json fw = run_record(scenario, "firmware-sim", dir_ / "fw", rep);
+      const json sim = run_record(scenario, "sim", dir_ / "sim", rep);
+      ASSERT_NE(fw["outcome"], "ERROR") << fw["reason"];
+      const double f = metric(fw, "eskf", "final_position_error"), s = metric(sim, "eskf", "final_position_error");
+      std::cout << scenario << " r" << rep << ": eskf sim " << s * 1e3 << " mm, firmware-sim " << f * 1e3 << " mm\n";
+      // every seed within 2 cm (the worst seen over 10 seeds of each: 8.4 mm)
+      EXPECT_LT(f, 0.02) << scenario << " repetition " << rep;
+      sim_sum += s;
+      fw_sum += f;
+    }
+    // THEN eskf's mean final error on firmware-sim is within 1.5x or 3 mm of the sim rig's,
+    // whichever is larger (measured: exp1 5.0 vs 4.6 mm, exp7 4.5 vs 3.6 mm)
+    const double sim_mean = sim_sum / 5.0, fw_mean = fw_sum / 5.0;
+    EXPECT_LE(fw_mean, std::max(1.5 * sim_mean, sim_mean + 3e-3)) << scenario;
+  }
 }
 
 TEST_F(FirmwareSimRig, ShakingTableDwellScoresLikeTheSimRig) {
@@ -107,16 +200,12 @@ TEST_F(FirmwareSimRig, ShakingTableDwellScoresLikeTheSimRig) {
   const json sim = run_record("shaker_6_25hz.yaml", "sim", dir_ / "sim");
   expect_clean_link(fw);
   ASSERT_NE(fw["outcome"], "ERROR") << fw["reason"];
-  // the structural-monitoring chain finds the dwell's frequency on both rigs; on firmware-sim
-  // the host's time base stretches by the emulator's slowdown, which the record reports as the
-  // table clock's fitted drift: the frequency reads f / (1 + drift), and must agree with that
-  // within 0.05 Hz (the spectrum's resolution over the dwell is about 0.03 Hz)
+  // the structural-monitoring chain finds the dwell's frequency on both rigs within 0.05 Hz (the
+  // spectrum's resolution over the dwell is about 0.03 Hz), at whatever pace the emulator ran:
+  // the recording is on the controller's clock, which the shaker's frequency is made on
   EXPECT_LT(std::abs(metric(sim, "shm", "dominant_frequency_error_1")), 0.05);
-  const double drift = table_drift(fw);
-  if (std::abs(drift) > kComparableDrift)
-    GTEST_SKIP() << "the emulator ran " << drift * 100 << " % slower than real time: frequency and strokes not compared";
-  const double f = 6.25, expected_error = f / (1.0 + drift) - f;
-  EXPECT_NEAR(metric(fw, "shm", "dominant_frequency_error_1"), expected_error, 0.05) << drift;
+  EXPECT_LT(std::abs(metric(fw, "shm", "dominant_frequency_error_1")), 0.05)
+      << "table against host: " << rate_ppm(fw, "time_base.table_to_host") << " ppm";
   // and the estimators' peak-to-peak displacement is within 2 mm of the truth's on both
   for (const char* alg : {"eskf", "ikz_cf"}) {
     EXPECT_LT(std::abs(metric(sim, alg, "peak_to_peak_error_1")), 2e-3) << alg;
