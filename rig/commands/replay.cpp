@@ -83,6 +83,18 @@ int run_replay_command(const ReplayArgs& a) {
                rp["rows"]["mag"]["read"].get<std::size_t>(), rp["rows"]["mag"]["dropped"].get<std::size_t>());
     fmt::print("  rest window [{:.3f}, {:.3f}] s ({})\n", rp["rest_window"]["begin_s"].get<double>(),
                rp["rest_window"]["end_s"].get<double>(), rp["rest_window"]["source"].get<std::string>());
+    // the scores the format's reference allows (none for a log without one)
+    const auto algorithms = r.record.value("algorithms", nlohmann::json::object());
+    for (const auto& [alg, v] : algorithms.items()) {
+      std::string line;
+      for (const char* k : {"orientation_rms_deg", "closure", "closure_distance", "path_length", "static_tilt_max_deg"}) {
+        const auto& m = v["metrics"];
+        if (m.contains(k) && m[k]["value"].is_number())
+          line += fmt::format("  {} {:.4g}{}", k, m[k]["value"].get<double>(),
+                              m[k]["unit"] == "1" ? std::string() : " " + m[k]["unit"].get<std::string>());
+      }
+      if (!line.empty()) fmt::print("  {:<10}{}\n", alg, line);
+    }
     fmt::print("record: {}\n", (r.dir / "record.json").string());
   }
   return r.outcome == "PASS" ? 0 : 3;

@@ -55,7 +55,7 @@ class FormatReader {
     MapReader top(r_, &root, "the log format",
                   {"schema_version", "name", "description", "delimiter", "skip_lines", "header", "time",
                    "gyroscope", "accelerometer", "magnetometer", "sensor_to_body", "drop_rows", "rest_window_s",
-                   "site"});
+                   "site", "reference"});
     if (!top.valid()) return;
     if (top.integer("schema_version", f.schema_version, closed(1, 1000)) &&
         f.schema_version != kLogFormatSchemaVersion) {
@@ -72,6 +72,7 @@ class FormatReader {
     if (const Node* n = top.find("sensor_to_body")) read_rotation(*n, f.C_bs);
     read_drop(top.child("drop_rows", Node::Kind::kMap), f.drop);
     if (const Node* n = top.find("rest_window_s")) read_rest(*n, f);
+    read_reference(top.child("reference", Node::Kind::kMap), f.reference);
     if (const Node* n = top.child("site", Node::Kind::kMap)) {
       env::Site site;
       // a log without a magnetometer needs no magnetic model: any date reads (gravity only)
@@ -254,6 +255,34 @@ class FormatReader {
     m.boolean("repeated_time", d.repeated_time);
     m.boolean("backwards_time", d.backwards_time);
     m.boolean("non_finite", d.non_finite);
+  }
+
+  void read_reference(const Node* n, ReferenceSpec& ref) {
+    if (n == nullptr) return;
+    MapReader m(r_, n, "reference", {"orientation", "closed_loop", "stationary"});
+    if (!m.valid()) return;
+    m.boolean("closed_loop", ref.closed_loop);
+    m.boolean("stationary", ref.stationary);
+    const Node* o = m.child("orientation", Node::Kind::kMap);
+    if (o == nullptr) return;
+    MapReader om(r_, o, "reference.orientation", {"columns", "order", "rotates"});
+    if (!om.valid()) return;
+    if (!om.has("columns")) om.missing("columns");
+    std::string order = "wxyz";
+    om.choice<std::string>("order", order, {{"wxyz", "wxyz"}, {"xyzw", "xyzw"}});
+    om.choice<bool>("rotates", ref.orientation_inverse,
+                    {{"body_to_reference", false}, {"reference_to_body", true}});
+    const Node* c = om.find("columns");
+    if (c == nullptr) return;
+    if (c->kind != Node::Kind::kSequence || c->children.size() != 4) {
+      r_.error(c->mark, "reference.orientation.columns must be a list of 4 columns (the quaternion's components "
+                        "in the order given by order:), each a name or a 1-based number");
+      return;
+    }
+    std::array<std::string, 4> cols;
+    for (std::size_t i = 0; i < 4; ++i) read_column_name(&c->children[i], "reference.orientation.columns", cols[i]);
+    if (order == "xyzw") cols = {cols[3], cols[0], cols[1], cols[2]};
+    ref.orientation_columns = cols;
   }
 
   void read_rest(const Node& n, LogFormat& f) {

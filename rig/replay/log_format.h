@@ -67,6 +67,20 @@ struct DropRows {
   bool non_finite = false;       ///< a row with a nan/inf reading
 };
 
+/// What the log holds besides the IMU readings to score the estimates against (docs/replay.md,
+/// "Scoring a replay"): a reference orientation in four columns of the IMU file, and what is known
+/// of the motion (a closed loop, a log at rest). Each gives the replay record metrics.
+struct ReferenceSpec {
+  /// The reference quaternion's columns in the order w, x, y, z (whatever order the file has);
+  /// empty: no reference orientation.
+  std::optional<std::array<std::string, 4>> orientation_columns;
+  /// false: the quaternion rotates the reference body's vectors into the reference frame (as the
+  /// estimates' q_nb does); true: the inverse (reference frame into body).
+  bool orientation_inverse = false;
+  bool closed_loop = false;   ///< the log ends where it started: score the closure of the track
+  bool stationary = false;    ///< the sensor never moves: score the tilt against the mean specific force
+};
+
 struct LogFormat {
   int schema_version = kLogFormatSchemaVersion;
   std::string name;          ///< the format file's stem unless given
@@ -80,6 +94,7 @@ struct LogFormat {
   DropRows drop;
   std::optional<hikz::TimeInterval> rest;     ///< in the log's time base, s; absent = detect
   std::optional<env::Site> site;              ///< absent: the default site
+  ReferenceSpec reference;
 };
 
 using FormatResult = scenario::Result<LogFormat>;

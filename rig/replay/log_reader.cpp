@@ -35,10 +35,15 @@ struct Columns {
   std::optional<std::size_t> time;
   std::array<std::array<std::size_t, 3>, kMaxVectors> vectors{};
   std::size_t count = 0;
+  std::optional<std::array<std::size_t, 4>> quat;  // a reference orientation, w x y z
   void add(const std::array<std::size_t, 3>& v) { vectors.at(count++) = v; }
 };
-/// One row's readings, as read (before units and axes).
-using RowVectors = std::array<hikz::Vec3, Columns::kMaxVectors>;
+/// One row's readings, as read (before units and axes), and its reference quaternion when the
+/// format has one (quat_ok: all four cells are numbers).
+struct RowVectors : std::array<hikz::Vec3, Columns::kMaxVectors> {
+  std::array<double, 4> quat{};
+  bool quat_ok = false;
+};
 
 io::CsvResult<std::size_t> resolve(const io::CsvReader& t, const std::string& what, const std::string& column) {
   auto c = t.find_column(column);
@@ -126,6 +131,16 @@ std::optional<io::CsvError> walk(io::CsvReader& table, const TimeSpec& time, con
         }
       }
     }
+    if (cols.quat) {
+      // A reference cell that does not read is a dropout of the reference, not a bad IMU row.
+      vecs.quat_ok = true;
+      for (std::size_t a = 0; a < 4; ++a) {
+        const std::size_t c = (*cols.quat)[a];
+        const auto v = c < row.cells.size() ? io::parse_number(row.cells[c]) : std::nullopt;
+        vecs.quat_ok = vecs.quat_ok && v && std::isfinite(*v);
+        vecs.quat[a] = v ? *v : 0.0;
+      }
+    }
     if (!finite) {
       if (drop.non_finite) {
         ++counts.dropped_non_finite;
@@ -192,6 +207,15 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
   const bool mag_here = f.mag.source == MagSource::kSameFile;
   if (mag_here)
     if (auto e = add_vector("magnetometer", f.mag.sensor.columns, cols, t)) return *e;
+  if (f.reference.orientation_columns) {
+    std::array<std::size_t, 4> idx{};
+    for (std::size_t a = 0; a < 4; ++a) {
+      auto c = resolve(t, "reference.orientation", (*f.reference.orientation_columns)[a]);
+      if (!c) return c.error();
+      idx[a] = c.value();
+    }
+    cols.quat = idx;
+  }
 
   const double mag_scale = f.mag.sensor.scale_to_si * (f.mag.unit == MagUnit::kNormalised ? field_T : 1.0);
   if (f.mag.source != MagSource::kNone && f.mag.unit == MagUnit::kNormalised && !(field_T > 0.0))
@@ -217,6 +241,16 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
                       if (!f_b.allFinite() || !omega_b.allFinite()) return false;
                       if (mag_here && !keep_mag(time_s, v[2], out.mag_rows)) return false;
                       out.imu.push_back({time_s, f_b, omega_b});
+                      if (cols.quat) {
+                        const hikz::Quat q(v.quat[0], v.quat[1], v.quat[2], v.quat[3]);
+                        const double n = q.norm();
+                        if (v.quat_ok && n >= 0.5 && n <= 1.5) {
+                          const hikz::Quat u = q.normalized();
+                          out.reference.push_back({time_s, f.reference.orientation_inverse ? u.conjugate() : u});
+                        } else {
+                          ++out.reference_rows_missing;
+                        }
+                      }
                       return true;
                     }))
     return *e;

@@ -30,8 +30,20 @@ struct RowCounts {
   }
 };
 
+/// A reference orientation read with an IMU row: the reference body's attitude in the reference
+/// frame (body-to-reference, whatever the file's convention), at the row's time.
+struct ReferenceSample {
+  double t_s = 0.0;
+  hikz::Quat q_rb = hikz::Quat::Identity();
+};
+
 struct ReplayLog {
   std::vector<hikz::ImuSample> imu;
+  /// The format's reference orientation, one per kept IMU row whose four cells read as a
+  /// quaternion of norm 0.5-1.5 (normalised); rows without one (an empty or non-numeric cell, a
+  /// zero quaternion: a tracking dropout) are counted in reference_rows_missing, not errors.
+  std::vector<ReferenceSample> reference;
+  std::size_t reference_rows_missing = 0;
   std::vector<hikz::MagSample> mag;
   RowCounts imu_rows;
   RowCounts mag_rows;   ///< the magnetometer's rows (of the second file, or of the main one)

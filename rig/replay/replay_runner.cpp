@@ -8,6 +8,7 @@
 
 #include "hikz/rest_detection.h"
 #include "rig/replay/log_reader.h"
+#include "rig/replay/replay_metrics.h"
 #include "rig/run/run_writer.h"
 #include "rig/run/scenario_runner.h"
 #include "rig/sim/recording.h"
@@ -22,6 +23,55 @@ using Clock = std::chrono::steady_clock;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+nlohmann::json metric(double value, const char* unit) {
+  return {{"value", value}, {"unit", unit}, {"min", nullptr}, {"max", nullptr}, {"verdict", "NOT_JUDGED"}};
+}
+
+nlohmann::json wxyz(const hikz::Quat& q) { return nlohmann::json::array({q.w(), q.x(), q.y(), q.z()}); }
+
+/// The scores the format's reference allows (docs/replay.md, "Scoring a replay"), into `alg`.
+void score(const ReferenceSpec& spec, const ReplayLog& data, const std::vector<hikz::Estimate>& track,
+           nlohmann::json& alg) {
+  nlohmann::json& m = alg["metrics"];
+  if (spec.orientation_columns) {
+    // estimates and reference rows come from the same IMU rows: pair them by time
+    std::vector<hikz::Quat> est, ref;
+    std::size_t k = 0;
+    for (const auto& r : data.reference) {
+      while (k < track.size() && track[k].t_s < r.t_s) ++k;
+      if (k < track.size() && track[k].t_s == r.t_s) {
+        est.push_back(track[k].q_nb);
+        ref.push_back(r.q_rb);
+      }
+    }
+    m["orientation_samples"] = metric(static_cast<double>(est.size()), "1");
+    if (const auto fit = fit_two_rotations(est, ref)) {
+      m["orientation_rms_deg"] = metric(fit->rms_deg, "deg");
+      m["orientation_max_deg"] = metric(fit->max_deg, "deg");
+      alg["orientation_fit"] = {{"left_wxyz", wxyz(fit->left)}, {"right_wxyz", wxyz(fit->right)}};
+    } else {
+      m["orientation_rms_deg"] = metric(0.0, "deg");
+      m["orientation_rms_deg"]["value"] = nullptr;
+    }
+  }
+  if (spec.closed_loop) {
+    const Closure c = closure_of(track);
+    m["closure"] = metric(c.fraction(), "1");
+    m["closure_distance"] = metric(c.closure_m, "m");
+    m["path_length"] = metric(c.path_m, "m");
+    m["horizontal_closure"] = metric(c.horizontal_fraction(), "1");
+    m["horizontal_closure_distance"] = metric(c.horizontal_closure_m, "m");
+    m["horizontal_path_length"] = metric(c.horizontal_path_m, "m");
+  }
+  if (spec.stationary) {
+    if (const auto t = static_tilt(track, data.imu)) {
+      m["static_tilt_rms_deg"] = metric(t->rms_deg, "deg");
+      m["static_tilt_max_deg"] = metric(t->max_deg, "deg");
+      m["static_tilt_final_deg"] = metric(t->final_deg, "deg");
+    }
+  }
+}
 
 nlohmann::json counts_json(const RowCounts& c) {
   return {{"read", c.read},
@@ -141,6 +191,9 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
                    {"origin", src.origin},
                    {"rows", {{"imu", counts_json(data.imu_rows)}, {"mag", counts_json(data.mag_rows)}}},
                    {"rest_window", rest_json}};
+  if (src.format.reference.orientation_columns)
+    rec["replay"]["reference"] = {{"orientation_samples", data.reference.size()},
+                                  {"orientation_rows_missing", data.reference_rows_missing}};
   rec["recording"] = {{"imu_samples", data.imu.size()},
                       {"mag_samples", data.mag.size()},
                       {"rest_window_s", {rest.begin_s, rest.end_s}}};
@@ -190,6 +243,7 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
                           {"metrics", nlohmann::json::object()},
                           {"rejected_imu_samples", est->rejected_imu_samples()},
                           {"rejected_mag_samples", est->rejected_mag_samples()}};
+      score(src.format.reference, data, track, algorithms[name]);
     }
   } catch (const std::exception& e) {
     rec["algorithms"] = algorithms;

@@ -31,3 +31,5 @@ magnetometer:
 # X forward, Y left, Z up -> body FRD.
 sensor_to_body: [+x, -y, -z]
 # The whole log is a rest; the detector is left to find it (the earliest quiet run).
+# The sensor never moves: the record scores the tilt against the log's mean specific force.
+reference: {stationary: true}

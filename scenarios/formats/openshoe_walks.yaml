@@ -29,3 +29,6 @@ sensor_to_body: [+x, -y, -z]
 # KTH, Stockholm; the logs' time stamps are May 2010 (1274434249 s = 2010-05-21). Gravity comes
 # from the latitude; no magnetic model is needed without a magnetometer.
 site: {name: KTH Stockholm, latitude_deg: 59.35, longitude_deg: 18.07, height_m: 30, date: 2010-05-21}
+# Every walk ends where it started: the record scores the closure (final distance from the
+# start over the estimated path length).
+reference: {closed_loop: true}
