@@ -102,7 +102,7 @@ TEST_P(OpenShoeWalk, EskfClosesTheLoopWithinOnePercentOfThePath) {
 }
 
 INSTANTIATE_TEST_SUITE_P(RealData, OpenShoeWalk, ::testing::Values(3, 30, 31, 32),
-                         [](const auto& info) { return "walk" + std::to_string(info.param); });
+                         [](const auto& p) { return "walk" + std::to_string(p.param); });
 
 // ---- RepoIMU: Vicon reference orientation -----------------------------------------------------
 //
@@ -128,7 +128,9 @@ TEST_P(RepoImu, EskfOrientationAgainstVicon) {
   std::cout << c.file << ": orientation RMS eskf " << eskf << " deg, strapdown " << gyro << " deg\n";
   ASSERT_FALSE(std::isnan(eskf));
   ASSERT_FALSE(std::isnan(gyro));
-  if (c.max_rms_deg > 0.0) EXPECT_LE(eskf, c.max_rms_deg);
+  if (c.max_rms_deg > 0.0) {
+    EXPECT_LE(eskf, c.max_rms_deg);
+  }
   EXPECT_LE(eskf, c.max_over_strapdown * gyro);
 }
 
@@ -137,7 +139,7 @@ INSTANTIATE_TEST_SUITE_P(RealData, RepoImu,
                                            RepoImuCase{"TStick_Test03_Trial1", 2.5, 1.25},
                                            RepoImuCase{"TStick_Test11_Trial2", 2.5, 1.25},
                                            RepoImuCase{"Pendulum_Test03_Trial1_Segment_1", 0.0, 1.1}),
-                         [](const auto& info) { return std::string(info.param.file); });
+                         [](const auto& p) { return std::string(p.param.file); });
 
 // ---- MPU6050 at rest for 655 s -------------------------------------------------------------
 
