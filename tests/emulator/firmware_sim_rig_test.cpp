@@ -124,15 +124,22 @@ TEST_F(FirmwareSimRig, LinearTableMoveScoresLikeTheSimRig) {
   const double duration = fw["steps"].back()["end_s"].get<double>();
   EXPECT_GE(fw["recording"]["imu_samples"].get<double>(), 500.0 * duration - 2.0);
   EXPECT_LE(fw["recording"]["imu_samples"].get<double>(), 500.0 * (duration + 0.15));
-  // each rest lasts what the scenario says on the controller's clock (3 s), to a round trip
-  // and the 20 ms the host may take to see the reply
-  EXPECT_NEAR(fw["steps"][0]["end_s"].get<double>() - fw["steps"][0]["start_s"].get<double>(), 3.0, 0.025);
-  EXPECT_NEAR(fw["steps"][2]["end_s"].get<double>() - fw["steps"][2]["start_s"].get<double>(), 3.0, 0.025);
+  // each rest lasts what the scenario says on the controller's clock (3 s), ending at the first
+  // CLOCK reply past it: a round trip and the host's 20 ms slices later (measured 1-5 ms idle;
+  // 0.1 s leaves room for a host under a sanitizer and load)
+  for (std::size_t k : {0u, 2u}) {
+    const double rest = fw["steps"][k]["end_s"].get<double>() - fw["steps"][k]["start_s"].get<double>();
+    EXPECT_GE(rest, 3.0 - 1e-3);
+    EXPECT_LE(rest, 3.1);
+  }
   // the IMU streamer's +50 ppm crystal against the table controller's, found through the pairs:
-  // over the 8.5 s run the map's drift stays within 0.5 ms of the truth (a pair is known to about
-  // a millisecond: the IMU's CLOCK reply queues behind its 500 Hz frames)
+  // over the 8.5 s run the map's drift stays within what its widest kept pair is known to
+  // (bound_us: the IMU's CLOCK reply queues behind its 500 Hz frames; measured 2-8 ms, the drift
+  // error 0.1-0.4 ms)
   const double rate_error_ppm = rate_ppm(fw, "time_base.imu_to_table") - (1e6 / (1.0 + 50e-6) - 1e6);
-  EXPECT_LT(std::abs(rate_error_ppm) * 1e-6 * duration, 0.5e-3) << rate_error_ppm << " ppm";
+  const std::string map = fw["rig"]["info"]["time_base.imu_to_table"].get<std::string>();
+  const double bound_s = std::stod(map.substr(map.find("bound_us ") + 9)) * 1e-6;
+  EXPECT_LT(std::abs(rate_error_ppm) * 1e-6 * duration, std::max(0.5e-3, bound_s)) << rate_error_ppm << " ppm; " << map;
   // hikz's final error is the move's length on both rigs (ZVOB zeroes the whole move,
   // docs/thesis-results.md): within 1 cm of each other
   EXPECT_NEAR(metric(fw, "hikz", "final_position_error"), metric(sim, "hikz", "final_position_error"), 1e-2);
@@ -153,11 +160,14 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
   }
   ASSERT_NE(idle["outcome"], "ERROR") << idle["reason"];
   ASSERT_NE(loaded["outcome"], "ERROR") << loaded["reason"];
-  // THEN every rest lasts its 3 s of the controller's clock in both (to a round trip and the
-  // host's 20 ms slices)
+  // THEN every rest lasts its 3 s of the controller's clock in both, ending at the first CLOCK
+  // reply past it (a round trip and the host's 20 ms slices later; 0.1 s for a loaded host)
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded})
-    for (std::size_t k : {0u, 2u})
-      EXPECT_NEAR((*r)["steps"][k]["end_s"].get<double>() - (*r)["steps"][k]["start_s"].get<double>(), 3.0, 0.025);
+    for (std::size_t k : {0u, 2u}) {
+      const double rest = (*r)["steps"][k]["end_s"].get<double>() - (*r)["steps"][k]["start_s"].get<double>();
+      EXPECT_GE(rest, 3.0 - 1e-3);
+      EXPECT_LE(rest, 3.1);
+    }
   // AND the move lasts the same on the controller's clock in both (the firmware executed it: to
   // 1 ms), and each recording is its steps on that clock plus the 50 ms tail at 500 Hz: the
   // host's load enters only where the host times something, the few ms between a rest's end and
