@@ -134,8 +134,8 @@ const nlohmann::json& object_at(const nlohmann::json& j, const char* key) {
 }
 
 /// The firmwares a rig reports in its info (the serial and firmware-sim rigs write what each
-/// device's HELLO said, `table.firmware` and `imu.firmware`: "table_controller 1.1.0"), as one
-/// version string: "table_controller 1.1.0 + imu_streamer 1.0.0"; empty for the sim rig.
+/// device's HELLO said, `table.firmware` and `imu.firmware`: "table_controller 1.2.0"), as one
+/// version string: "table_controller 1.2.0 + imu_streamer 1.0.0"; empty for the sim rig.
 std::string firmware_version(const nlohmann::json& record) {
   const auto rig = record.find("rig");
   if (rig == record.end() || !rig->is_object() || !rig->contains("info")) return {};

@@ -98,6 +98,10 @@ std::vector<hikz::MotionState> sampled_playback(const std::vector<std::int16_t>&
 }
 /// What the recording keeps after the last step, s of the controller's clock.
 constexpr double kTailS = 0.05;
+/// How long before a rest's end the next motion is sent, with its start time, to a controller
+/// that schedules (table_controller 1.2.0): longer than the host takes to send a line, even on a
+/// loaded machine (a controller given a time already past starts at once, and says when).
+constexpr double kScheduleLeadS = 0.3;
 
 /// The part of a table-clock truth series inside [start_s, end_s] of the recording, mapped to
 /// the run's time base, resampled evenly at its own mean interval and made relative to its
@@ -310,6 +314,10 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     // The controller's time when the table last came to rest (the run's start, then each
     // motion's MOTION_DONE): a rest is timed from there.
     double at_rest_since = t0;
+    // The next motion's start on the controller's clock, set by the rest before it: the motion
+    // then starts exactly at the rest's end, not when the host's command arrives (a few ms later,
+    // more on a loaded host), so that two runs of one seed execute the same timeline.
+    std::optional<double> scheduled_start;
     progress.phase = "running";
     for (std::size_t i = 0; i < sc.steps.size(); ++i) {
       const auto& st = sc.steps[i];
@@ -323,27 +331,46 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
             using T = std::decay_t<decltype(a)>;
             auto move_cmd = [&](const AxisMechanics& ax, double distance, double v, double acc) {
               const std::int32_t target = table->position_steps(ax.device_axis) + ax.to_steps(distance);
-              return table->move(ax.device_axis, target, std::max(1, ax.to_steps(v)), std::max(1, ax.to_steps(acc)));
+              return table->move(ax.device_axis, target, std::max(1, ax.to_steps(v)), std::max(1, ax.to_steps(acc)), scheduled_start);
             };
+            // a wait for a scheduled motion also covers the time until its start
+            [[maybe_unused]] const double lead = scheduled_start ? kScheduleLeadS : 0.0;
             if constexpr (std::is_same_v<T, scenario::RestStep>) {
               rec.kind = "rest";
-              const auto span = table->idle(a.duration_s, at_rest_since);
-              at_rest_since = span.end_s;
-              ex.rest_start_s = span.start_s;
-              ex.rest_end_s = span.end_s;
+              const bool next_schedulable =
+                  i + 1 < sc.steps.size() && std::visit(
+                                                 [](const auto& n) {
+                                                   using N = std::decay_t<decltype(n)>;
+                                                   return std::is_same_v<N, scenario::MoveStep> || std::is_same_v<N, scenario::TurnStep> ||
+                                                          std::is_same_v<N, scenario::MoveTurnStep> || std::is_same_v<N, scenario::SineStep>;
+                                                 },
+                                                 sc.steps[i + 1].action);
+              if (table->can_schedule() && next_schedulable && a.duration_s > kScheduleLeadS) {
+                const auto span = table->idle(a.duration_s - kScheduleLeadS, at_rest_since);
+                ex.rest_start_s = span.start_s;
+                ex.rest_end_s = span.start_s + a.duration_s;
+                scheduled_start = ex.rest_end_s;
+              } else {
+                // the table rests at least to the rest's end and until the next command arrives:
+                // the step is the rest the scenario asked for, its end not the host's latency
+                const auto span = table->idle(a.duration_s, at_rest_since);
+                ex.rest_start_s = span.start_s;
+                ex.rest_end_s = span.start_s + a.duration_s;
+              }
+              at_rest_since = ex.rest_end_s;
             } else if constexpr (std::is_same_v<T, scenario::MoveStep>) {
               rec.kind = "move";
               rec.commanded["distance_m"] = a.distance_m;
               const auto& ax = *linear_axis(cfg, a.axis);
               const auto c = move_cmd(ax, a.distance_m, a.speed_mps, a.accel_mps2);
               const MotionProfile p(a.distance_m, a.speed_mps, a.accel_mps2, ProfileShape::kTrapezoidal);
-              ex.reports = table->wait_done({c}, p.duration());
+              ex.reports = table->wait_done({c}, lead + p.duration());
             } else if constexpr (std::is_same_v<T, scenario::TurnStep>) {
               rec.kind = "turn";
               rec.commanded["angle_rad"] = a.angle_rad;
               const auto c = move_cmd(*cfg.rotary, a.angle_rad, a.rate_radps, a.accel_radps2);
               const MotionProfile p(a.angle_rad, a.rate_radps, a.accel_radps2, ProfileShape::kTrapezoidal);
-              ex.reports = table->wait_done({c}, p.duration());
+              ex.reports = table->wait_done({c}, lead + p.duration());
             } else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>) {
               rec.kind = "move_turn";
               rec.commanded["distance_m"] = a.move.distance_m;
@@ -352,7 +379,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
               const auto c2 = move_cmd(*cfg.rotary, a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2);
               const double d = std::max(MotionProfile(a.move.distance_m, a.move.speed_mps, a.move.accel_mps2, ProfileShape::kTrapezoidal).duration(),
                                         MotionProfile(a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2, ProfileShape::kTrapezoidal).duration());
-              ex.reports = table->wait_done({c1, c2}, d);
+              ex.reports = table->wait_done({c1, c2}, lead + d);
             } else if constexpr (std::is_same_v<T, scenario::SineStep>) {
               rec.kind = "sine";
               rec.commanded["frequency_hz"] = a.frequency_hz;
@@ -360,8 +387,8 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
               const auto& ax = cfg.shaker ? *cfg.shaker : *cfg.linear_x;
               const auto c = table->sine(ax.device_axis, static_cast<std::int32_t>(std::lround(a.frequency_hz * 1000.0)),
                                          ax.to_steps(a.stroke_m / 2.0), static_cast<std::int32_t>(std::lround(a.cycles)),
-                                         static_cast<std::int32_t>(std::lround(a.ramp_s * 1000.0)));
-              ex.reports = table->wait_done({c}, a.cycles / a.frequency_hz);
+                                         static_cast<std::int32_t>(std::lround(a.ramp_s * 1000.0)), scheduled_start);
+              ex.reports = table->wait_done({c}, lead + a.cycles / a.frequency_hz);
             } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
               rec.kind = "playback";
               const io::TableCommand cmd = rig::run::playback_command(a);
@@ -381,6 +408,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
           },
           st.action);
       for (const auto& r : ex.reports) at_rest_since = std::max(at_rest_since, static_cast<double>(r.done_ticks) / 1e6);
+      if (!std::holds_alternative<scenario::RestStep>(st.action)) scheduled_start.reset();
       out.steps.push_back(rec);
       done.push_back(std::move(ex));
       progress.steps_done = i + 1;

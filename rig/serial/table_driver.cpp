@@ -185,11 +185,29 @@ std::uint8_t TableDriver::start_motion(const std::string& verb, int device_axis,
   return seq;
 }
 
-std::uint8_t TableDriver::move(int a, std::int32_t target, std::int32_t rate, std::int32_t accel) {
-  return start_motion("MOVE", a, {a, target, rate, accel});
+namespace {
+/// The 32-bit wrapping device stamp of a time in s of the unwrapped clock, as a line argument.
+std::int32_t start_argument(double start_s) {
+  const auto ticks = static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(start_s * 1e6)) & 0xFFFFFFFFull);
+  return static_cast<std::int32_t>(ticks);
 }
-std::uint8_t TableDriver::sine(int a, std::int32_t f_mhz, std::int32_t amp, std::int32_t cycles, std::int32_t ramp_ms) {
-  return start_motion("SINE", a, {a, f_mhz, amp, cycles, ramp_ms});
+}  // namespace
+
+bool TableDriver::can_schedule() const {
+  const auto& h = link_.hello();
+  return h.name == "table_controller" && (h.fw_major > 1 || (h.fw_major == 1 && h.fw_minor >= 2));
+}
+
+std::uint8_t TableDriver::move(int a, std::int32_t target, std::int32_t rate, std::int32_t accel, std::optional<double> start_s) {
+  std::vector<std::int32_t> args{a, target, rate, accel};
+  if (start_s && can_schedule()) args.push_back(start_argument(*start_s));
+  return start_motion("MOVE", a, std::move(args));
+}
+std::uint8_t TableDriver::sine(int a, std::int32_t f_mhz, std::int32_t amp, std::int32_t cycles, std::int32_t ramp_ms,
+                               std::optional<double> start_s) {
+  std::vector<std::int32_t> args{a, f_mhz, amp, cycles, ramp_ms};
+  if (start_s && can_schedule()) args.push_back(start_argument(*start_s));
+  return start_motion("SINE", a, std::move(args));
 }
 std::uint8_t TableDriver::home(int a, std::int32_t rate) { return start_motion("HOME", a, {a, rate}); }
 
@@ -277,11 +295,11 @@ TableDriver::DeviceSpan TableDriver::idle(double duration_s, std::optional<doubl
   // rest on a slow emulator (a loaded machine) held fewer samples than the scenario says, and a
   // recording's length moved with the host's load. It starts when the table came to rest (the
   // last MOTION_DONE's stamp: the host noticing it late, on a loaded machine 0.3 s late, must
-  // not lengthen the rest), or at the controller's time now by the clock fit, and ends at the first CLOCK reply stamped at or past start + duration_s:
-  // queried once a second, then, from the host instant the fit predicts for the end, again as
-  // soon as each reply comes back short of it (a reply lost on the line is given 100 ms), so
-  // that a device slower than predicted is waited for and one on time ends the rest within a
-  // round trip. A host bound of ten times the rest (plus 2 s) remains for a device that stops
+  // not lengthen the rest), or at the controller's time now by the clock fit, and ends at the
+  // first CLOCK reply stamped at or past start + duration_s: queried four times a second, then,
+  // from the host instant the fit predicts for the end, again as soon as each reply comes back
+  // short of it (a reply lost on the line is given 100 ms), so that a device slower than
+  // predicted is waited for and one on time ends the rest within a round trip. A host bound of ten times the rest (plus 2 s) remains for a device that stops
   // answering (its link fails first: no ACK).
   auto& clock = link_.clock();
   const double host_start = link_.now_s();

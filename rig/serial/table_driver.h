@@ -70,8 +70,15 @@ class TableDriver {
   /// The alarm latched when the run began, cleared by configure().
   std::optional<std::uint8_t> alarm_before_run() const { return alarm_before_run_; }
   /// Starts motions; each returns the command's seq. Throws LinkError when refused (code named).
-  std::uint8_t move(int device_axis, std::int32_t target_steps, std::int32_t rate_sps, std::int32_t accel_sps2);
-  std::uint8_t sine(int device_axis, std::int32_t freq_mhz, std::int32_t amplitude_steps, std::int32_t cycles, std::int32_t ramp_ms);
+  /// `start_s`: the controller's time (s of its unwrapped clock) to start at, when the firmware
+  /// can schedule (can_schedule()); unset: at once.
+  std::uint8_t move(int device_axis, std::int32_t target_steps, std::int32_t rate_sps, std::int32_t accel_sps2,
+                    std::optional<double> start_s = std::nullopt);
+  std::uint8_t sine(int device_axis, std::int32_t freq_mhz, std::int32_t amplitude_steps, std::int32_t cycles, std::int32_t ramp_ms,
+                    std::optional<double> start_s = std::nullopt);
+  /// Whether the controller starts a MOVE or SINE at a device time it is given (table_controller
+  /// 1.2.0 and later, protocols/README.md section 6).
+  bool can_schedule() const;
   std::uint8_t home(int device_axis, std::int32_t rate_sps);
   /// Brings every axis with a home switch to its start position (0): HOME first when the
   /// controller's STATUS says it is not homed (power-up, a reset, a CONFIG that changed its

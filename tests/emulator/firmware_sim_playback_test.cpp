@@ -124,7 +124,7 @@ TEST_F(FirmwareSimPlayback, ElCentroPlaybackMovesTheShakerAsOnTheSimRig) {
   const json sim = run_record("sim", "sim");
   ASSERT_EQ(fw.value("outcome", "ERROR") == "ERROR", false) << fw.value("reason", std::string("no record"));
   ASSERT_EQ(sim.value("outcome", "ERROR") == "ERROR", false) << sim.value("reason", std::string("no record"));
-  EXPECT_EQ(fw["rig"]["info"]["table.firmware"], "table_controller 1.1.0");
+  EXPECT_EQ(fw["rig"]["info"]["table.firmware"], "table_controller 1.2.0");
   const std::string link = fw["rig"]["info"]["table.link"].get<std::string>();
   EXPECT_NE(link.find("crc_errors 0 "), std::string::npos) << link;
   EXPECT_NE(link.find("lost 0 "), std::string::npos) << link;

@@ -75,7 +75,7 @@ class FirmwareSimRig : public ::testing::Test {
 void expect_clean_link(const json& rec) {
   const auto& info = rec["rig"]["info"];
   EXPECT_EQ(rec["rig"]["kind"], "firmware-sim");
-  EXPECT_EQ(info["table.firmware"], "table_controller 1.1.0");
+  EXPECT_EQ(info["table.firmware"], "table_controller 1.2.0");
   EXPECT_EQ(info["imu.firmware"], "imu_streamer 1.0.0");
   for (const char* link : {"table.link", "imu.link"}) {
     const std::string s = info[link].get<std::string>();
@@ -124,13 +124,11 @@ TEST_F(FirmwareSimRig, LinearTableMoveScoresLikeTheSimRig) {
   const double duration = fw["steps"].back()["end_s"].get<double>();
   EXPECT_GE(fw["recording"]["imu_samples"].get<double>(), 500.0 * duration - 2.0);
   EXPECT_LE(fw["recording"]["imu_samples"].get<double>(), 500.0 * (duration + 0.15));
-  // each rest lasts what the scenario says on the controller's clock (3 s), ending at the first
-  // CLOCK reply past it: a round trip and the host's 20 ms slices later (measured 1-5 ms idle;
-  // 0.1 s leaves room for a host under a sanitizer and load)
+  // each rest lasts what the scenario says on the controller's clock (3 s): the first ends where
+  // the move is scheduled to start, the last is waited for on that clock
   for (std::size_t k : {0u, 2u}) {
     const double rest = fw["steps"][k]["end_s"].get<double>() - fw["steps"][k]["start_s"].get<double>();
-    EXPECT_GE(rest, 3.0 - 1e-3);
-    EXPECT_LE(rest, 3.1);
+    EXPECT_NEAR(rest, 3.0, 1e-6);
   }
   // the IMU streamer's +50 ppm crystal against the table controller's, found through the pairs:
   // over the 8.5 s run the map's drift stays within what its widest kept pair is known to
@@ -160,27 +158,36 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
   }
   ASSERT_NE(idle["outcome"], "ERROR") << idle["reason"];
   ASSERT_NE(loaded["outcome"], "ERROR") << loaded["reason"];
-  // THEN every rest lasts its 3 s of the controller's clock in both, ending at the first CLOCK
-  // reply past it (a round trip and the host's 20 ms slices later; 0.1 s for a loaded host)
+  // THEN every rest lasts its 3 s of the controller's clock in both
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded})
     for (std::size_t k : {0u, 2u}) {
       const double rest = (*r)["steps"][k]["end_s"].get<double>() - (*r)["steps"][k]["start_s"].get<double>();
-      EXPECT_GE(rest, 3.0 - 1e-3);
-      EXPECT_LE(rest, 3.1);
+      EXPECT_NEAR(rest, 3.0, 1e-6);
     }
+  // AND the move starts where the timeline puts it in both: at the first rest's end, scheduled
+  // on the controller's clock (table_controller 1.2.0), its first pulse 11 ms later (the first
+  // step from rest at 16 000 steps/s^2, plus the planner's first segment, about 3 ms), whatever
+  // the host's latency in sending it
+  for (const json* r : std::initializer_list<const json*>{&idle, &loaded}) {
+    const double gap = (*r)["steps"][1]["start_s"].get<double>() - (*r)["steps"][0]["end_s"].get<double>();
+    EXPECT_GE(gap, 0.0);
+    EXPECT_LT(gap, 0.025);
+  }
+  EXPECT_NEAR(idle["steps"][1]["start_s"].get<double>() - idle["steps"][0]["end_s"].get<double>(),
+              loaded["steps"][1]["start_s"].get<double>() - loaded["steps"][0]["end_s"].get<double>(), 1e-4);
   // AND the move lasts the same on the controller's clock in both (the firmware executed it: to
-  // 1 ms), and each recording is its steps on that clock plus the 50 ms tail at 500 Hz: the
-  // host's load enters only where the host times something, the few ms between a rest's end and
-  // the next command's arrival, and a rest's end past its 3 s (a reply's round trip)
+  // 1 ms), and each recording is its steps on that clock plus the 50 ms tail at 500 Hz: the same
+  // samples in both, to the phase of the sample grid against the run's start
   EXPECT_NEAR(idle["steps"][1]["end_s"].get<double>() - idle["steps"][1]["start_s"].get<double>(),
               loaded["steps"][1]["end_s"].get<double>() - loaded["steps"][1]["start_s"].get<double>(), 1e-3);
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded})
-    EXPECT_NEAR((*r)["recording"]["imu_samples"].get<double>(), 500.0 * ((*r)["steps"].back()["end_s"].get<double>() + 0.05), 3.0);
-  // AND both score as a firmware-sim run does. Not equal: those gaps move the sensor noise under
-  // the motion, a different draw of it, and eskf's error over seeds spans 1.7-8.4 mm (measured
-  // 0.03-6 mm apart between an idle and a loaded run of one seed; on the host's time base they
-  // were 8-15 mm apart and the loaded one off the seed envelope). A start at a device time the
-  // host names (a scheduled start in the firmware, docs/roadmap.md) would make them equal.
+    EXPECT_NEAR((*r)["recording"]["imu_samples"].get<double>(), 500.0 * ((*r)["steps"].back()["end_s"].get<double>() + 0.05), 2.0);
+  EXPECT_NEAR(idle["recording"]["imu_samples"].get<double>(), loaded["recording"]["imu_samples"].get<double>(), 2.0);
+  // AND both score as a firmware-sim run does. Not to the millimetre: the run's start is where
+  // the host finished setting up (after the handshakes, homing and configuration), so the
+  // scenario's timeline sits on other samples of the emulated sensor's noise, another draw of it
+  // (eskf's error over seeds spans 1.7-8.4 mm; on the host's time base the two runs were 8-15 mm
+  // apart and the loaded one off that envelope).
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded}) {
     EXPECT_LT(metric(*r, "eskf", "final_position_error"), 0.02);
     EXPECT_NEAR(metric(*r, "hikz", "final_position_error"), 0.2, 0.01);
@@ -242,7 +249,7 @@ TEST_F(FirmwareSimRig, HistoryGroupsItsRunsByTheFirmwareTheBoardsReported) {
   const auto h = rig_test::run_rig("history -s fault_short_move -a ikz_cf -m final_position_error --db " + db.string());
   EXPECT_EQ(h.exit_code, 0) << h.output;
   // THEN the group is what both boards said in their HELLO, not "(no firmware: ...)"
-  EXPECT_NE(h.output.find("table_controller 1.1.0 + imu_streamer 1.0.0"), std::string::npos) << h.output;
+  EXPECT_NE(h.output.find("table_controller 1.2.0 + imu_streamer 1.0.0"), std::string::npos) << h.output;
   EXPECT_EQ(h.output.find("no firmware"), std::string::npos) << h.output;
 }
 

@@ -22,8 +22,8 @@ TEST(FirmwareTableLink, HelloReportsVersionsAndResetsTheFrameCounter) {
   ASSERT_GE(f.payload.size(), 13u);
   EXPECT_EQ(le16(f.payload, 0), RIG_PROTOCOL_VERSION);
   EXPECT_EQ(f.payload[2], RIG_DEVICE_TABLE);
-  EXPECT_EQ(f.payload[3], 1);  // firmware 1.1.0
-  EXPECT_EQ(f.payload[4], 1);
+  EXPECT_EQ(f.payload[3], 1);  // firmware 1.x
+  EXPECT_EQ(f.payload[4], 2);  // 1.2: the scheduled start
   EXPECT_EQ(le32(f.payload, 8), RIG_DEVICE_CLOCK_HZ);
   EXPECT_EQ(f.payload[12], 128);  // receive buffer
   EXPECT_EQ(std::string(f.payload.begin() + 13, f.payload.end()), "table_controller");

@@ -210,4 +210,64 @@ TEST_P(FirmwareSineTiming, EveryPulseWithin50usOfTheCommandedCrossing) {
 INSTANTIATE_TEST_SUITE_P(ThesisFrequencies, FirmwareSineTiming, ::testing::Values(4.87, 6.25, 6.94, 7.81, 8.92));
 
 }  // namespace
+
+/// The device's clock now, from a CLOCK reply.
+std::uint32_t device_now_us(TableDevice& dev) {
+  const std::size_t from = dev.sim.frames().size();
+  dev.command("CLOCK");
+  const auto c = dev.sim.wait_frame(RIG_FRAME_CLOCK, from, 5000);
+  EXPECT_TRUE(c);
+  return c ? le32(dev.sim.frames()[*c].payload, 0) : 0u;
+}
+
+TEST(FirmwareTableMotion, AScheduledMoveStartsAtTheDeviceTimeItNames) {
+  // GIVEN a MOVE whose last argument is a device time 300 ms ahead (table_controller 1.2.0)
+  TableDevice dev;
+  dev.hello();
+  dev.configure(0, -100000, 100000, 10000, 100000);
+  const std::uint32_t start = device_now_us(dev) + 300000u;
+  dev.sim.clear_edges();
+  const std::size_t from = dev.sim.frames().size();
+  ASSERT_EQ(dev.command("MOVE 0 2000 8000 80000 " + std::to_string(static_cast<std::int32_t>(start))).code, RIG_CODE_OK);
+  // THEN nothing moves before it, and a second motion on the axis meanwhile is BUSY
+  dev.sim.run_for_us(250000);
+  EXPECT_TRUE(dev.steps(0).empty());
+  EXPECT_EQ(dev.command("MOVE 0 10 8000 80000").code, RIG_CODE_BUSY);
+  // AND the first pulse comes at the named time, within the first step's time from rest
+  // (sqrt(2 / a) = 5 ms at 80 000 steps/s^2) and the planner's first segment (measured 7.7 ms in
+  // all); the move then as unscheduled
+  const auto done = dev.wait_event(RIG_EVENT_MOTION_DONE, from, 2e6);
+  ASSERT_TRUE(done);
+  EXPECT_EQ(done->steps, 2000u);
+  const auto started = dev.wait_event(RIG_EVENT_MOTION_START, from, 1);
+  ASSERT_TRUE(started);
+  EXPECT_GE(static_cast<std::int32_t>(started->t_us - start), 0);
+  EXPECT_LT(static_cast<std::int32_t>(started->t_us - start), 10000);
+}
+
+TEST(FirmwareTableMotion, AScheduledMoveIsCancelledByStopAndRefusedTooFarAhead) {
+  TableDevice dev;
+  dev.hello();
+  dev.configure(0, -100000, 100000, 10000, 100000);
+  // more than 10 s ahead: RANGE
+  const std::uint32_t far = device_now_us(dev) + 11000000u;
+  EXPECT_EQ(dev.command("MOVE 0 100 8000 80000 " + std::to_string(static_cast<std::int32_t>(far))).code, RIG_CODE_RANGE);
+  // a time already past starts at once
+  const std::uint32_t past = device_now_us(dev) - 1000u;
+  std::size_t from = dev.sim.frames().size();
+  ASSERT_EQ(dev.command("MOVE 0 100 8000 80000 " + std::to_string(static_cast<std::int32_t>(past))).code, RIG_CODE_OK);
+  ASSERT_TRUE(dev.wait_event(RIG_EVENT_MOTION_DONE, from, 1e6));
+  // STOP before the start: EVENT ABORTED, no step
+  dev.sim.clear_edges();
+  const std::uint32_t soon = device_now_us(dev) + 200000u;
+  from = dev.sim.frames().size();
+  ASSERT_EQ(dev.command("MOVE 0 0 8000 80000 " + std::to_string(static_cast<std::int32_t>(soon))).code, RIG_CODE_OK);
+  EXPECT_EQ(dev.command("STOP 0").code, RIG_CODE_OK);
+  EXPECT_TRUE(dev.wait_event(RIG_EVENT_ABORTED, from, 1e5));
+  dev.sim.run_for_us(300000);
+  EXPECT_TRUE(dev.steps(0).empty());
+  // and the axis takes a new command
+  EXPECT_EQ(dev.command("MOVE 0 0 8000 80000").code, RIG_CODE_OK);
+}
+
 }  // namespace rig_test

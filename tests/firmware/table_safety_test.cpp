@@ -2,6 +2,8 @@
 // soft limits at acceptance, hard limits during motion, homing.
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include "firmware/table_device.h"
 
 namespace rig_test {
@@ -35,7 +37,16 @@ TEST(FirmwareTableSafety, EstopActsWhileTheLineBufferIsFull) {
   const auto alarm = dev.wait_event(RIG_EVENT_ALARM, from, 50000);
   ASSERT_TRUE(alarm);
   EXPECT_EQ(alarm->code, RIG_CODE_ALARM_ESTOP);
-  const auto aborted = dev.wait_event(RIG_EVENT_ABORTED, from, 5000);
+  // the moving axis's ABORTED (the idle axis 1 reports one too, stopped by the same e-stop; the
+  // two come in either order, as the e-stop's interrupt falls in the loop's reporting pass)
+  std::optional<Event> aborted;
+  dev.sim.run_until(
+      [&] {
+        for (const auto& e : dev.events(from))
+          if (e.event == RIG_EVENT_ABORTED && e.axis == 0) aborted = e;
+        return aborted.has_value();
+      },
+      5000);
   ASSERT_TRUE(aborted);
   const std::uint64_t alarm_cycle = dev.sim.frames().back().cycle;
   dev.sim.run_for_us(100000);

@@ -32,6 +32,19 @@ struct AxisCommand {
 };
 
 AxisCommand g_cmd[RIG_AXES];
+
+/// A MOVE or SINE the host scheduled at a device time (their optional last argument): checked
+/// and acknowledged at once, started by the loop when the clock reaches it, so that a motion
+/// starts where the host's timeline puts it, whatever the host's latency (protocols/README.md
+/// section 6). Cancelled (EVENT ABORTED) by STOP, HOLD or any alarm before it starts.
+struct ScheduledStart {
+  bool pending;
+  uint32_t at_us;
+  uint32_t f_mhz, cycles, ramp_ms;  // SINE's arguments
+  int32_t amplitude;
+};
+ScheduledStart g_start[RIG_AXES];
+constexpr int32_t kMaxScheduleAheadUs = 10000000;  // 10 s
 volatile uint8_t g_alarm = 0;
 volatile uint8_t g_alarm_to_report = 0;
 volatile bool g_status_requested = false;
@@ -63,6 +76,12 @@ void latch_alarm(uint8_t code) {
 bool any_busy() {
   for (uint8_t a = 0; a < RIG_AXES; ++a)
     if (motion_axis_busy(a)) return true;
+  return false;
+}
+
+bool any_scheduled() {
+  for (uint8_t a = 0; a < RIG_AXES; ++a)
+    if (g_start[a].pending) return true;
   return false;
 }
 
@@ -131,14 +150,28 @@ void decelerate_all(EndReason reason) {
 bool verb_is(const RigLine& l, const char* v) { return strcmp_P(l.verb, v) == 0; }
 
 /// Checks common to motion commands on axis args[0]; returns RIG_CODE_OK or the refusal.
-uint8_t check_motion_axis(const RigLine& l, uint8_t argc) {
-  if (l.argc != argc) return RIG_CODE_SYNTAX;
+/// `argc` arguments, or one more when `schedulable` (the start time).
+uint8_t check_motion_axis(const RigLine& l, uint8_t argc, bool schedulable = false) {
+  if (l.argc != argc && !(schedulable && l.argc == argc + 1)) return RIG_CODE_SYNTAX;
   if (l.args[0] < 0 || l.args[0] >= RIG_AXES) return RIG_CODE_RANGE;
   const uint8_t a = static_cast<uint8_t>(l.args[0]);
   if (!g_axis_config[a].configured) return RIG_CODE_NOT_CONFIGURED;
   if (g_alarm != 0) return RIG_CODE_LOCKED;
-  if (g_hold || motion_axis_busy(a)) return RIG_CODE_BUSY;
+  if (g_hold || motion_axis_busy(a) || g_start[a].pending) return RIG_CODE_BUSY;
+  if (l.argc == argc + 1 && static_cast<int32_t>(static_cast<uint32_t>(l.args[argc]) - rig_micros()) > kMaxScheduleAheadUs)
+    return RIG_CODE_RANGE;
   return RIG_CODE_OK;
+}
+
+/// With a start time still ahead (the command's argument `index`), the motion waits for it;
+/// one already past starts now (the host was late; its MOTION_START says when it began).
+bool schedule(uint8_t a, const RigLine& l, uint8_t index) {
+  if (l.argc <= index) return false;
+  const uint32_t at = static_cast<uint32_t>(l.args[index]);
+  if (static_cast<int32_t>(at - rig_micros()) <= 0) return false;
+  g_start[a].pending = true;
+  g_start[a].at_us = at;
+  return true;
 }
 
 void start_command(uint8_t a, const RigLine& l, MotionKind kind) {
@@ -169,7 +202,7 @@ uint8_t cmd_config(const RigLine& l, uint16_t& info) {
 }
 
 uint8_t cmd_move(const RigLine& l) {
-  const uint8_t code = check_motion_axis(l, 4);
+  const uint8_t code = check_motion_axis(l, 4, true);
   if (code != RIG_CODE_OK) return code;
   const uint8_t a = static_cast<uint8_t>(l.args[0]);
   const AxisConfig& c = g_axis_config[a];
@@ -182,12 +215,12 @@ uint8_t cmd_move(const RigLine& l) {
   g_cmd[a].target = target;
   g_cmd[a].rate = rate;
   g_cmd[a].accel = accel;
-  motion_start_move(a, target, rate, accel);
+  if (!schedule(a, l, 4)) motion_start_move(a, target, rate, accel);
   return RIG_CODE_OK;
 }
 
 uint8_t cmd_sine(const RigLine& l) {
-  const uint8_t code = check_motion_axis(l, 5);
+  const uint8_t code = check_motion_axis(l, 5, true);
   if (code != RIG_CODE_OK) return code;
   const uint8_t a = static_cast<uint8_t>(l.args[0]);
   const AxisConfig& c = g_axis_config[a];
@@ -204,7 +237,14 @@ uint8_t cmd_sine(const RigLine& l) {
   const float peak_rate = 6.2831853f * 1e-3f * static_cast<float>(f_mhz) * static_cast<float>(amp);
   if (peak_rate > static_cast<float>(c.max_rate_sps)) return RIG_CODE_RATE_LIMIT;
   start_command(a, l, MOTION_SINE);
-  motion_start_sine(a, static_cast<uint32_t>(f_mhz), amp, static_cast<uint32_t>(cycles), static_cast<uint32_t>(ramp_ms));
+  if (schedule(a, l, 5)) {
+    g_start[a].f_mhz = static_cast<uint32_t>(f_mhz);
+    g_start[a].amplitude = amp;
+    g_start[a].cycles = static_cast<uint32_t>(cycles);
+    g_start[a].ramp_ms = static_cast<uint32_t>(ramp_ms);
+  } else {
+    motion_start_sine(a, static_cast<uint32_t>(f_mhz), amp, static_cast<uint32_t>(cycles), static_cast<uint32_t>(ramp_ms));
+  }
   return RIG_CODE_OK;
 }
 
@@ -284,7 +324,11 @@ __attribute__((noinline)) void execute(const RigLine& l) {
   } else if (verb_is(l, PSTR("STOP"))) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (l.args[0] < 0 || l.args[0] >= RIG_AXES) code = RIG_CODE_RANGE;
-    else if (motion_axis_busy(static_cast<uint8_t>(l.args[0]))) {
+    else if (g_start[static_cast<uint8_t>(l.args[0])].pending) {
+      const uint8_t a = static_cast<uint8_t>(l.args[0]);
+      g_start[a].pending = false;
+      send_event(rig_micros(), RIG_EVENT_ABORTED, a, g_cmd[a].seq, 0, motion_position(a), 0);
+    } else if (motion_axis_busy(static_cast<uint8_t>(l.args[0]))) {
       const uint8_t a = static_cast<uint8_t>(l.args[0]);
       g_cmd[a].reason = END_STOP;
       motion_decelerate(a, g_axis_config[a].max_accel_sps2);
@@ -473,10 +517,28 @@ void controller_setup() {
   sei();
 }
 
+/// Starts the scheduled motions whose time has come; cancels them on an alarm or a HOLD.
+void start_scheduled() {
+  for (uint8_t a = 0; a < RIG_AXES; ++a) {
+    ScheduledStart& s = g_start[a];
+    if (!s.pending) continue;
+    if (g_alarm != 0 || g_hold) {
+      s.pending = false;
+      send_event(rig_micros(), RIG_EVENT_ABORTED, a, g_cmd[a].seq, g_alarm, motion_position(a), 0);
+    } else if (static_cast<int32_t>(rig_micros() - s.at_us) >= 0) {
+      s.pending = false;
+      const AxisCommand& c = g_cmd[a];
+      if (c.verb == MOTION_MOVE) motion_start_move(a, c.target, c.rate, c.accel);
+      else motion_start_sine(a, s.f_mhz, s.amplitude, s.cycles, s.ramp_ms);
+    }
+  }
+}
+
 void controller_loop() {
   RigLine line;
   const bool got_line = rig_link_poll(line);
   if (got_line && rig_link_accept(line)) execute(line);
+  if (any_scheduled()) start_scheduled();
   PORTC |= _BV(PC0);  // A0 high while the planner works (a scope shows the CPU load)
   const bool planning = motion_poll();
   PORTC &= static_cast<uint8_t>(~_BV(PC0));
@@ -497,8 +559,9 @@ void controller_loop() {
   }
   // Sleep (idle mode) until the next interrupt when there is nothing to do.
   cli();
+  // (A scheduled start keeps the core awake: it is polled, to the loop's few microseconds.)
   if (!planning && !rig_link_rx_pending() && !g_status_requested && !g_hold_requested && !g_resume_requested &&
-      g_alarm_to_report == 0) {
+      g_alarm_to_report == 0 && !any_scheduled()) {
     sleep_enable();
     sei();
     sleep_cpu();

@@ -4,7 +4,7 @@
 #define RIG_CONTROLLER_H
 
 #define RIG_TABLE_FW_MAJOR 1
-#define RIG_TABLE_FW_MINOR 1
+#define RIG_TABLE_FW_MINOR 2
 #define RIG_TABLE_FW_PATCH 0
 
 void controller_setup();
