@@ -1,13 +1,17 @@
 #include "rig/report/report_writer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
 #include <sstream>
 
 #include "hikz/spectrum.h"
+#include "rig/campaign/campaign.h"
+#include "rig/campaign/statistics.h"
 #include "rig/report/run_series.h"
 #include "rig/report/statistics.h"
 #include "rig/report/svg_plot.h"
@@ -38,7 +42,13 @@ struct Cell {
   std::string source;                ///< "records", a campaign.json entry, a file column
   std::optional<double> value;       ///< the number as recorded (SI)
   std::string stat;                  ///< mean, std, ... for aggregates
+  std::optional<double> low, high;   ///< an interval's ends (SI), for interval cells
+  std::string cls;                   ///< HTML class ("best")
 };
+
+/// Aggregates over more runs than this name their runs by a run set (data-runset, the id of an
+/// element listing them) instead of repeating every id on every cell.
+constexpr std::size_t kInlineRuns = 5;
 
 struct Table {
   std::string id, title, caption;
@@ -96,7 +106,8 @@ std::string slug(const std::string& s) {
 
 class Document {
  public:
-  Document(fs::path out, std::string title) : out_(std::move(out)), title_(std::move(title)) {
+  Document(fs::path out, std::string title, std::string page = "report")
+      : out_(std::move(out)), title_(std::move(title)), page_(std::move(page)) {
     fs::create_directories(out_ / "figures");
     fs::create_directories(out_ / "data");
   }
@@ -124,8 +135,19 @@ class Document {
     md_ << "\n";
   }
 
-  void open_details(const std::string& summary) {
-    html_ << "<details><summary>" << xml_escape(summary) << "</summary>\n";
+  void open_details(const std::string& summary, const std::string& id = "") {
+    html_ << "<details" << (id.empty() ? "" : " id=\"" + xml_escape(id) + "\"") << "><summary>"
+          << xml_escape(summary) << "</summary>\n";
+  }
+
+  /// A paragraph ending in a link to another file of the report.
+  void link(const std::string& text, const std::string& href, const std::string& link_text) {
+    html_ << "<p>" << xml_escape(text) << " <a href=\"" << xml_escape(href) << "\">"
+          << xml_escape(link_text) << "</a>.</p>\n";
+    std::string md_href = href;
+    if (md_href.size() > 5 && md_href.substr(md_href.size() - 5) == ".html")
+      md_href = md_href.substr(0, md_href.size() - 5) + ".md";
+    md_ << md_text(text) << " [" << md_text(link_text) << "](" << md_href << ").\n\n";
   }
   void close_details() { html_ << "</details>\n"; }
 
@@ -142,20 +164,25 @@ class Document {
     for (std::size_t i = 0; i < t.columns.size(); ++i) md_ << (i < 2 ? "---|" : "---:|");
     md_ << "\n";
     std::ostringstream csv;
-    csv << "table,row,column,text,value,stat,field,source,run_ids\n";
+    csv << "table,row,column,text,value,stat,field,source,run_ids,low,high\n";
     for (std::size_t r = 0; r < t.rows.size(); ++r) {
       html_ << "<tr>";
       md_ << '|';
       for (std::size_t c = 0; c < t.rows[r].size(); ++c) {
         const Cell& cell = t.rows[r][c];
         html_ << "<td";
+        if (!cell.cls.empty()) html_ << " class=\"" << xml_escape(cell.cls) << '"';
         if (cell.run_ids.size() == 1) html_ << " data-run=\"" << xml_escape(cell.run_ids[0]) << '"';
-        if (cell.run_ids.size() > 1)
+        if (cell.run_ids.size() > 1 && cell.run_ids.size() <= kInlineRuns)
           html_ << " data-runs=\"" << xml_escape(join(cell.run_ids, " ")) << '"';
+        if (cell.run_ids.size() > kInlineRuns)
+          html_ << " data-runset=\"" << run_set(cell.run_ids) << '"';
         if (!cell.field.empty()) html_ << " data-field=\"" << xml_escape(cell.field) << '"';
         if (!cell.stat.empty()) html_ << " data-stat=\"" << xml_escape(cell.stat) << '"';
         if (!cell.source.empty()) html_ << " data-source=\"" << xml_escape(cell.source) << '"';
         if (cell.value) html_ << " data-value=\"" << format_number(*cell.value, 17) << '"';
+        if (cell.low) html_ << " data-low=\"" << format_number(*cell.low, 17) << '"';
+        if (cell.high) html_ << " data-high=\"" << format_number(*cell.high, 17) << '"';
         if (cell.value || !cell.field.empty()) {
           html_ << " title=\"" << xml_escape(trace_text(cell)) << '"';
         }
@@ -165,7 +192,9 @@ class Document {
             << csv_quote(c < t.columns.size() ? t.columns[c] : "") << ',' << csv_quote(cell.text)
             << ',' << (cell.value ? format_number(*cell.value, 17) : "") << ','
             << csv_quote(cell.stat) << ',' << csv_quote(cell.field) << ','
-            << csv_quote(cell.source) << ',' << csv_quote(join(cell.run_ids, " ")) << '\n';
+            << csv_quote(cell.source) << ',' << csv_quote(join(cell.run_ids, " ")) << ','
+            << (cell.low ? format_number(*cell.low, 17) : "") << ','
+            << (cell.high ? format_number(*cell.high, 17) : "") << '\n';
       }
       html_ << "</tr>\n";
       md_ << '\n';
@@ -205,11 +234,20 @@ class Document {
     for (const auto& e : toc_)
       h << "<li class=\"toc" << e.level << "\"><a href=\"#" << xml_escape(e.id) << "\">"
         << xml_escape(e.title) << "</a></li>\n";
-    h << "</ul></nav>\n<main>\n<h1>" << xml_escape(title_) << "</h1>\n"
-      << html_.str() << "</main>\n</body>\n</html>\n";
+    h << "</ul></nav>\n<main>\n<h1>" << xml_escape(title_) << "</h1>\n" << html_.str();
+    if (!run_sets_.empty()) {
+      // The runs behind every aggregate over more than kInlineRuns runs, once per set.
+      h << "<details id=\"run-sets\"><summary>Run sets: the runs behind each aggregated number "
+           "(a cell's data-runset names one)</summary>\n<ul class=\"run-sets\">\n";
+      for (const auto& [runs, id] : run_sets_)
+        h << "<li id=\"" << id << "\" data-runs=\"" << xml_escape(runs) << "\">" << id << ": "
+          << xml_escape(runs) << "</li>\n";
+      h << "</ul></details>\n";
+    }
+    h << "</main>\n</body>\n</html>\n";
     ReportSummary s;
-    s.html = out_ / "report.html";
-    s.markdown = out_ / "report.md";
+    s.html = out_ / (page_ + ".html");
+    s.markdown = out_ / (page_ + ".md");
     run::write_file_atomically(s.html, h.str());
     run::write_file_atomically(s.markdown, "# " + title_ + "\n\n" + md_.str());
     s.figures = figures_, s.tables = tables_, s.csv_files = csv_files_;
@@ -221,6 +259,15 @@ class Document {
     int level;
     std::string id, title;
   };
+
+  /// The id of the run set holding exactly these runs (made on first use).
+  std::string run_set(const std::vector<std::string>& runs) {
+    const std::string key = join(runs, " ");
+    auto it = run_sets_.find(key);
+    if (it == run_sets_.end())
+      it = run_sets_.emplace(key, "runs-" + std::to_string(run_sets_.size() + 1)).first;
+    return it->second;
+  }
 
   static std::string trace_text(const Cell& c) {
     std::string t = c.field;
@@ -246,11 +293,15 @@ figure{margin:8px 0 16px 0}figcaption{font-size:12px;color:#333;max-width:900px}
 .warning{color:#8a1f11;background:#fbeae5;padding:4px}
 details>summary{cursor:pointer;font-size:13px;margin:4px 0}
 svg.figure{display:block}
+td.best{font-weight:bold;background:#e8f4e8}
+p.summary{max-width:900px;font-size:14px;line-height:1.4}
+ul.run-sets{font-size:10px;word-break:break-all}
 )";
 
   fs::path out_;
-  std::string title_;
+  std::string title_, page_;
   std::ostringstream html_, md_;
+  std::map<std::string, std::string> run_sets_;  // space-joined run ids -> element id
   std::vector<TocEntry> toc_;
   std::size_t figures_ = 0, tables_ = 0, csv_files_ = 0;
 };
@@ -341,7 +392,9 @@ void overview_section(Document& doc, const ResultSet& set, const ReportOptions& 
                                 "rig.kind", id),
                       text_cell(r.campaign_id)});
   }
+  doc.open_details("every run (" + std::to_string(t.rows.size()) + " rows)", "run-list");
   doc.table(t);
+  doc.close_details();
 }
 
 /// A reference number and where it sits.
@@ -442,6 +495,319 @@ void references_section(Document& doc, const ResultSet& set,
   }
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// The headline: one table, scenario x pipeline, and what changed the most.
+
+/// campaign.json's rule for which metrics are paired: errors, where smaller |value| is better.
+bool is_error_metric(const std::string& m) { return campaign::is_error_metric(m); }
+bool lower_is_better(const std::string& m) {
+  return is_error_metric(m) || m.find("closure") != std::string::npos;
+}
+
+/// A metric's limits in the first record of the scenario that judges it.
+std::optional<std::pair<double, double>> metric_limits(const ResultSet& set, const std::string& scenario,
+                                                       const std::string& metric) {
+  for (const auto& r : set.runs) {
+    if (scenario_of(r) != scenario) continue;
+    for (const auto& [alg, a] : object_member(r.record, "algorithms").items()) {
+      const auto& m = object_member(object_member(a, "metrics"), metric);
+      const bool lo = m.contains("min") && m["min"].is_number(), hi = m.contains("max") && m["max"].is_number();
+      if (lo || hi)
+        return std::make_pair(lo ? m["min"].get<double>() : -std::numeric_limits<double>::infinity(),
+                              hi ? m["max"].get<double>() : std::numeric_limits<double>::infinity());
+    }
+  }
+  return std::nullopt;
+}
+
+/// The one metric a scenario is summarized by: the one it is judged by (a limit), else the first
+/// published one that two or more pipelines have, else the first error metric of a fixed list
+/// that it has, else the first published one.
+std::string headline_metric(const std::string& scenario, const ResultSet& set,
+                            const std::map<MetricKey, MetricStats>& stats) {
+  auto pipelines = [&](const std::string& m) {
+    std::size_t n = 0;
+    for (const auto& [key, st] : stats) n += key.scenario == scenario && key.metric == m && st.n > 0;
+    return n;
+  };
+  std::vector<std::string> refs;
+  for (const auto& r : set.runs) {
+    if (scenario_of(r) != scenario) continue;
+    for (const auto& [alg, a] : object_member(r.record, "algorithms").items())
+      for (const auto& [m, v] : object_member(a, "metrics").items())
+        if (v.is_object() && ((v.contains("min") && v["min"].is_number()) || (v.contains("max") && v["max"].is_number())) &&
+            pipelines(m) > 0)
+          return m;
+    for (const auto& e : r.record.value("references", nlohmann::json::array()))
+      if (e.is_object() && e.contains("metric") && e["metric"].is_string()) refs.push_back(e["metric"].get<std::string>());
+  }
+  for (const auto& m : refs)
+    if (pipelines(m) >= 2) return m;
+  for (const char* m : {"final_position_error", "closure", "peak_to_peak_error_1", "max_abs_yaw_error_turns", "position_rmse"})
+    if (pipelines(m) > 0) return m;
+  for (const auto& m : refs)
+    if (pipelines(m) > 0) return m;
+  return "";
+}
+
+struct Paired {
+  bool found = false;
+  std::size_t n = 0;
+  double mean = 0;
+  std::optional<double> low, high;
+  std::string source;
+};
+
+/// The paired improvement of `alg` over `baseline` (mean over runs of |baseline| - |alg|): from
+/// campaign.json's paired entry when a campaign has one, else computed the same way from the
+/// records' values of the runs holding both.
+Paired paired_of(const ResultSet& set, const std::map<MetricKey, MetricSamples>& samples,
+                 const MetricKey& key, const std::string& baseline) {
+  Paired p;
+  for (const auto& c : set.campaigns) {
+    const auto entries = c.json.value("paired", nlohmann::json::array());
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      const auto& e = entries[i];
+      if (!e.is_object() || e.value("scenario", "") != key.scenario || e.value("metric", "") != key.metric ||
+          e.value("algorithm", "") != key.algorithm || e.value("baseline", "") != baseline ||
+          !e.contains("mean_improvement") || !e["mean_improvement"].is_number())
+        continue;
+      p.found = true;
+      p.n = e.value("n", std::size_t{0});
+      p.mean = e["mean_improvement"].get<double>();
+      if (e.contains("ci95_low") && e["ci95_low"].is_number()) p.low = e["ci95_low"].get<double>();
+      if (e.contains("ci95_high") && e["ci95_high"].is_number()) p.high = e["ci95_high"].get<double>();
+      p.source = (c.dir / "campaign.json").string() + ":paired[" + std::to_string(i) + "]";
+      return p;
+    }
+  }
+  const auto a = samples.find(key), b = samples.find({key.scenario, baseline, key.metric});
+  if (a == samples.end() || b == samples.end()) return p;
+  std::map<std::string, double> base;
+  for (const auto& s : b->second.samples) base[s.run_id] = s.value;
+  std::vector<double> va, vb;
+  for (const auto& s : a->second.samples) {
+    const auto it = base.find(s.run_id);
+    if (it != base.end()) va.push_back(s.value), vb.push_back(it->second);
+  }
+  if (va.empty()) return p;
+  const auto ps = campaign::paired_improvement(va, vb);
+  if (!ps.mean_improvement) return p;
+  p.found = true;
+  p.n = ps.n;
+  p.mean = *ps.mean_improvement;
+  p.low = ps.ci95_low, p.high = ps.ci95_high;
+  p.source = "records (paired over runs as campaign.json's paired)";
+  return p;
+}
+
+std::string signed_number(double v, const DisplayUnit& u) {
+  const std::string t = cell_number(v, u);
+  return v > 0 ? "+" + t : t;
+}
+
+void headline_section(Document& doc, const ResultSet& set, const std::map<MetricKey, MetricStats>& stats,
+                      const std::vector<std::string>& warnings) {
+  const auto samples = collect_samples(set);
+  std::set<std::string> scenarios;
+  for (const auto& [key, st] : stats) scenarios.insert(key.scenario);
+  doc.heading(2, "headline", "Headline");
+
+  // Published values per (scenario, algorithm, metric): the first record carrying each.
+  struct Pub {
+    double value;
+    std::string unit, source, run_id;
+    std::size_t index;
+  };
+  std::map<MetricKey, Pub> published;
+  for (const auto& r : set.runs) {
+    const auto refs = r.record.value("references", nlohmann::json::array());
+    for (std::size_t i = 0; i < refs.size(); ++i) {
+      const auto& e = refs[i];
+      if (!e.is_object() || !e.contains("value") || !e["value"].is_number()) continue;
+      published.emplace(MetricKey{scenario_of(r), e.value("algorithm", ""), e.value("metric", "")},
+                        Pub{e["value"].get<double>(), e.value("unit", ""), e.value("source", ""), r.run_id, i});
+    }
+  }
+
+  Table t;
+  t.id = "table-headline";
+  t.title = "Headline: each scenario's metric, per pipeline.";
+  t.caption = "Median over runs and the 2.5-97.5 % range of the runs (display units); best pipeline "
+              "per scenario marked; the published value and ours/published (median over it); the pass "
+              "rate (PASS over judged runs); the paired improvement over ikz and over hikz (mean over "
+              "the same runs of |baseline error| - |pipeline error|, positive: better, with its 95 % "
+              "interval), from campaign.json's paired entries or computed likewise from the records.";
+  t.columns = {"scenario", "metric", "unit", "pipeline", "n", "median", "95 % of runs", "published",
+               "ours / published", "pass rate", "vs ikz", "vs hikz"};
+
+  struct Finding {
+    std::string scenario, metric, alg, baseline;
+    double rel = 0, value = 0;
+    DisplayUnit du;
+  };
+  std::vector<Finding> gains;
+  std::map<std::string, int> best_count;
+  std::vector<std::string> failing;
+  std::optional<Finding> farthest;
+  std::size_t rows_scenarios = 0;
+
+  for (const auto& scenario : scenarios) {
+    const std::string metric = headline_metric(scenario, set, stats);
+    if (metric.empty()) continue;
+    std::set<std::string> algs;
+    for (const auto& [key, st] : stats)
+      if (key.scenario == scenario && key.metric == metric && st.n > 0) algs.insert(key.algorithm);
+    const auto alg_list = ordered(algs);
+    if (alg_list.empty()) continue;
+    ++rows_scenarios;
+    const std::string unit = stats.at({scenario, alg_list.front(), metric}).unit;
+    const DisplayUnit du = display_unit(unit);
+    // The best pipeline: smallest |median| for an error, nearest the middle of the limits for a
+    // judged value, else nearest the published value.
+    const auto limits = metric_limits(set, scenario, metric);
+    std::string best;
+    double best_score = std::numeric_limits<double>::infinity();
+    for (const auto& a : alg_list) {
+      const double m = stats.at({scenario, a, metric}).median;
+      double score = std::numeric_limits<double>::quiet_NaN();
+      if (lower_is_better(metric)) score = std::abs(m);
+      else if (limits && std::isfinite(limits->first) && std::isfinite(limits->second))
+        score = std::abs(m - (limits->first + limits->second) / 2);
+      else {
+        const auto pub = published.find({scenario, a, metric});
+        if (pub != published.end()) score = std::abs(m - pub->second.value);
+      }
+      if (std::isfinite(score) && score < best_score) best_score = score, best = a;
+    }
+    if (!best.empty()) ++best_count[best];
+    bool first = true;
+    for (const auto& a : alg_list) {
+      const MetricKey key{scenario, a, metric};
+      const auto& st = stats.at(key);
+      const std::string field = metric_field(a, metric);
+      std::vector<Cell> row{text_cell(first ? scenario : ""), text_cell(first ? metric : ""),
+                            text_cell(first ? du.label : ""), text_cell(a == best ? a + " ★" : a),
+                            text_cell(std::to_string(st.n), field, st.run_ids)};
+      row[4].stat = "n";
+      first = false;
+      Cell med = value_cell(st.median, du, field, st.run_ids, st.source, "median");
+      if (a == best) med.cls = row[3].cls = "best";
+      row.push_back(med);
+      // The runs' 2.5-97.5 % range, from the records' values.
+      Cell range;
+      const auto sm = samples.find(key);
+      if (sm != samples.end() && !sm->second.samples.empty()) {
+        std::vector<double> v;
+        std::vector<std::string> ids;
+        for (const auto& x : sm->second.samples) v.push_back(x.value), ids.push_back(x.run_id);
+        std::sort(v.begin(), v.end());
+        const double lo = quantile_sorted(v, 0.025), hi = quantile_sorted(v, 0.975);
+        range.text = "[" + cell_number(lo, du) + ", " + cell_number(hi, du) + "]";
+        range.low = lo, range.high = hi;
+        range.field = field, range.run_ids = ids, range.source = "records", range.stat = "p02.5-p97.5";
+      }
+      row.push_back(range);
+      const auto pub = published.find(key);
+      if (pub != published.end() && (pub->second.unit == unit || pub->second.unit.empty())) {
+        const auto& pv = pub->second;
+        row.push_back(value_cell(pv.value, du, "references[" + std::to_string(pv.index) + "].value",
+                                 {pv.run_id}, pv.source, ""));
+        Cell ratio;
+        if (pv.value != 0 && std::isfinite(st.median)) {
+          const double r = st.median / pv.value;
+          ratio.text = format_number(r, 3);
+          ratio.value = r;
+          ratio.field = field + " / references[" + std::to_string(pv.index) + "].value";
+          ratio.run_ids = st.run_ids, ratio.source = st.source + " / " + pv.source, ratio.stat = "median / published";
+          const double dev = std::abs(std::log(std::abs(r)));
+          if (r > 0 && (!farthest || dev > farthest->rel))
+            farthest = Finding{scenario, metric, a, pv.source, dev, r, du};
+        }
+        row.push_back(ratio);
+      } else {
+        row.push_back(text_cell("")), row.push_back(text_cell(""));
+      }
+      Cell pass = value_cell(st.pass_rate, DisplayUnit{"1", 1.0}, field, st.run_ids, st.source, "pass_rate");
+      if (std::isfinite(st.pass_rate)) {
+        pass.text = format_number(100.0 * st.pass_rate, 3) + " %";
+        if (st.pass_rate < 1.0) failing.push_back(scenario + " " + a + " " + pass.text);
+      }
+      row.push_back(pass);
+      for (const std::string baseline : {"ikz", "hikz"}) {
+        if (a == baseline || !is_error_metric(metric) || !algs.count(baseline)) {
+          row.push_back(text_cell(""));
+          continue;
+        }
+        const Paired p = paired_of(set, samples, key, baseline);
+        if (!p.found) {
+          row.push_back(text_cell(""));
+          continue;
+        }
+        Cell c = value_cell(p.mean, du, field, st.run_ids, p.source, "paired improvement over " + baseline);
+        c.text = signed_number(p.mean, du);
+        if (p.low && p.high) c.text += " [" + cell_number(*p.low, du) + ", " + cell_number(*p.high, du) + "]";
+        c.low = p.low, c.high = p.high;
+        row.push_back(c);
+        const double base_median = stats.at({scenario, baseline, metric}).median;
+        if (base_median != 0 && std::isfinite(base_median))
+          gains.push_back({scenario, metric, a, baseline, p.mean / std::abs(base_median), p.mean, du});
+      }
+      t.rows.push_back(std::move(row));
+    }
+  }
+  if (t.rows.empty()) {
+    doc.paragraph("No run holds a metric to summarize.");
+    return;
+  }
+  doc.table(t);
+
+  // What changed the most, in words.
+  std::string text = std::to_string(set.runs.size()) + " runs of " + std::to_string(scenarios.size()) +
+                     " scenarios" + (set.campaigns.empty() ? "" : " in " + std::to_string(set.campaigns.size()) + " campaign(s)") + ". ";
+  if (!best_count.empty()) {
+    std::vector<std::pair<int, std::string>> bc;
+    for (const auto& [a, n] : best_count) bc.push_back({-n, a});
+    std::sort(bc.begin(), bc.end());
+    text += bc.front().second + " is best in " + std::to_string(-bc.front().first) + " of " +
+            std::to_string(rows_scenarios) + " scenarios";
+    if (bc.size() > 1) {
+      std::vector<std::string> rest;
+      for (std::size_t i = 1; i < bc.size(); ++i) rest.push_back(bc[i].second + " " + std::to_string(-bc[i].first));
+      text += " (" + join(rest, ", ") + ")";
+    }
+    text += ". ";
+  }
+  for (const std::string baseline : {"ikz", "hikz"}) {
+    const Finding* top = nullptr;
+    const Finding* worst = nullptr;
+    for (const auto& g : gains) {
+      if (g.baseline != baseline) continue;
+      if (!top || g.rel > top->rel) top = &g;
+      if (!worst || g.rel < worst->rel) worst = &g;
+    }
+    if (top && top->rel > 0)
+      text += "The largest paired improvement over " + baseline + ": " + top->alg + " on " + top->scenario + " (" +
+              top->metric + "), " + cell_number(top->value, top->du) + " " + top->du.label + " smaller, " +
+              format_number(100 * top->rel, 3) + " % of " + baseline + "'s median. ";
+    if (worst && worst->rel < 0)
+      text += "The largest loss against " + baseline + ": " + worst->alg + " on " + worst->scenario + ", " +
+              cell_number(-worst->value, worst->du) + " " + worst->du.label + " larger (" +
+              format_number(-100 * worst->rel, 3) + " %). ";
+  }
+  if (farthest)
+    text += "Farthest from the published value: " + farthest->alg + " on " + farthest->scenario + " (" +
+            farthest->metric + "), " + format_number(farthest->value, 3) + " times " + farthest->baseline + ". ";
+  text += failing.empty() ? std::string("Every judged pipeline passed every run.")
+                          : "Pass rate below 100 %: " + join(failing, ", ") + ".";
+  if (!warnings.empty()) text += " " + std::to_string(warnings.size()) + " warning(s): see the Overview.";
+  doc.paragraph(text);
+  doc.link("Below: replays (if any), the published tables, distributions, runs in detail, then the overview "
+           "with every run. Every metric's statistics:",
+           "statistics.html", "statistics.html");
+}
+
 /// The metrics a scenario is judged or compared by: those its references and limits name,
 /// else the first of a list that fits the scenario's kind.
 std::vector<std::string> headline_metrics(const std::string& scenario, const ResultSet& set,
@@ -457,7 +823,7 @@ std::vector<std::string> headline_metrics(const std::string& scenario, const Res
                               (v.contains("max") && !v["max"].is_null())))
           names.insert(m);
   }
-  for (const char* m : {"peak_to_peak_error_1", "max_abs_yaw_error_turns", "final_position_error"}) {
+  for (const char* m : {"peak_to_peak_error_1", "max_abs_yaw_error_turns", "final_position_error", "closure"}) {
     bool present = false;
     for (const auto& [key, st] : stats) present |= key.scenario == scenario && key.metric == m && st.n > 0;
     if (present) {
@@ -469,14 +835,74 @@ std::vector<std::string> headline_metrics(const std::string& scenario, const Res
   return {names.begin(), names.end()};
 }
 
+/// One row of a statistics table: n, then the named statistics, then the source.
+std::vector<Cell> stats_row(const MetricKey& key, const MetricStats& st,
+                            const std::vector<std::string>& names) {
+  const DisplayUnit si{st.unit, 1.0};
+  const std::string field = metric_field(key.algorithm, key.metric);
+  std::vector<Cell> row{text_cell(key.algorithm), text_cell(key.metric), text_cell(st.unit),
+                        text_cell(std::to_string(st.n), field, st.run_ids)};
+  row.back().stat = "n";
+  const std::map<std::string, double> v{{"mean", st.mean},         {"std", st.std},
+                                        {"median", st.median},     {"p05", st.p05},
+                                        {"p95", st.p95},           {"min", st.min},
+                                        {"max", st.max},           {"ci95_low", st.ci95_low},
+                                        {"ci95_high", st.ci95_high}, {"pass_rate", st.pass_rate}};
+  for (const auto& name : names) row.push_back(value_cell(v.at(name), si, field, st.run_ids, st.source, name));
+  row.push_back(text_cell(st.source));
+  return row;
+}
+
+const std::vector<std::string> kAllStats = {"mean", "std", "median", "p05", "p95", "min", "max",
+                                            "ci95_low", "ci95_high", "pass_rate"};
+const std::vector<std::string> kAllStatColumns = {"mean", "std", "median", "p05", "p95", "min", "max",
+                                                  "ci95 low", "ci95 high", "pass rate"};
+
+/// Every metric of every scenario, on its own page (statistics.html): on the main page a
+/// campaign's thousands of rows would bury everything else.
+void statistics_page(Document& page, const std::map<MetricKey, MetricStats>& stats) {
+  page.heading(2, "statistics", "Every metric's statistics");
+  page.link("Statistics of every metric, per scenario and algorithm, from the run records or from "
+            "campaign.json where a campaign covers them (the source column says which). Back to",
+            "report.html", "the report");
+  std::set<std::string> scenarios;
+  for (const auto& [key, st] : stats) scenarios.insert(key.scenario);
+  for (const auto& scenario : scenarios) {
+    page.heading(3, "stats-" + slug(scenario), scenario);
+    Table t;
+    t.id = "table-stats-" + slug(scenario);
+    t.title = scenario + ": every metric.";
+    t.caption = "Values in record units (SI).";
+    t.columns = {"algorithm", "metric", "unit", "n"};
+    t.columns.insert(t.columns.end(), kAllStatColumns.begin(), kAllStatColumns.end());
+    t.columns.push_back("source");
+    for (const auto& [key, st] : stats)
+      if (key.scenario == scenario) t.rows.push_back(stats_row(key, st, kAllStats));
+    page.table(t);
+  }
+}
+
+/// Positive values spanning more than a decade get a log axis.
+AxisScale scale_for(const std::vector<double>& values) {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+  for (double v : values) {
+    if (!std::isfinite(v)) continue;
+    if (v <= 0) return AxisScale::kLinear;
+    lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  return spans_decades(lo, hi) ? AxisScale::kLog10 : AxisScale::kLinear;
+}
+
 void distributions_section(Document& doc, const ResultSet& set,
                            const std::map<MetricKey, MetricStats>& stats) {
   doc.heading(2, "distributions", "Distributions over runs");
   doc.paragraph(
       "Per scenario: box plots of the metrics the scenario is judged or compared by (box p25-p75, "
-      "line at the median, whiskers p05-p95, one point per run), then every metric's statistics. "
-      "Statistics come from the run records, or from campaign.json where a campaign covers them "
-      "(the source column says which). CI95 is the Student-t interval of the mean.");
+      "line at the median, whiskers p05-p95, one point per run; a log axis when the values span "
+      "more than a decade), then (folded) those metrics' statistics and the overall accuracy "
+      "metrics. Statistics come from the run records, or from campaign.json where a campaign "
+      "covers them (the source column says which). CI95 is the Student-t interval of the mean.");
+  doc.link("Every metric's statistics:", "statistics.html", "statistics.html");
   const auto samples = collect_samples(set);
   std::set<std::string> scenarios;
   for (const auto& [key, st] : stats) scenarios.insert(key.scenario);
@@ -512,39 +938,35 @@ void distributions_section(Document& doc, const ResultSet& set,
         bp.groups.push_back(std::move(g));
       }
       if (bp.groups.empty()) continue;
+      std::vector<double> all;
+      for (const auto& g : bp.groups) {
+        all.insert(all.end(), g.values.begin(), g.values.end());
+        all.push_back(g.p05), all.push_back(g.p95);
+      }
+      bp.y_scale = scale_for(all);
       const DisplayUnit du = display_unit(unit);
       bp.title = scenario + ": " + metric;
-      bp.y_label = metric + " [" + du.label + "]";
+      bp.y_label = metric + " [" + du.label + "]" + (bp.y_scale == AxisScale::kLog10 ? ", log" : "");
       doc.figure({bp.id, bp.title,
                   bp.title + " over runs, per algorithm (record field algorithms.<algorithm>.metrics." +
                       metric + ".value; each point carries its run id).",
                   render_box_plot(bp), csv.str()});
     }
+    // The metrics above and the overall accuracy metrics; every metric is on statistics.html.
+    std::set<std::string> key_metrics;
+    for (const auto& m : headline_metrics(scenario, set, stats)) key_metrics.insert(m);
+    for (const char* m : {"position_rmse", "attitude_rmse"}) key_metrics.insert(m);
+    const std::vector<std::string> names = {"mean", "std", "median", "p05", "p95", "ci95_low", "ci95_high", "pass_rate"};
     Table t;
-    t.id = "table-stats-" + slug(scenario);
-    t.title = scenario + ": every metric.";
-    t.caption = "Values in record units (SI).";
+    t.id = "table-key-" + slug(scenario);
+    t.title = scenario + ": key metrics.";
+    t.caption = "Values in record units (SI); every metric: statistics.html.";
     t.columns = {"algorithm", "metric", "unit", "n", "mean", "std", "median", "p05", "p95",
-                 "min", "max", "ci95 low", "ci95 high", "pass rate", "source"};
-    for (const auto& [key, st] : stats) {
-      if (key.scenario != scenario) continue;
-      const DisplayUnit si{st.unit, 1.0};
-      const std::string field = metric_field(key.algorithm, key.metric);
-      std::vector<Cell> row{text_cell(key.algorithm), text_cell(key.metric), text_cell(st.unit),
-                            text_cell(std::to_string(st.n), field, st.run_ids)};
-      row.back().stat = "n";
-      for (const auto& [name, v] :
-           std::vector<std::pair<std::string, double>>{{"mean", st.mean}, {"std", st.std},
-                                                       {"median", st.median}, {"p05", st.p05},
-                                                       {"p95", st.p95}, {"min", st.min},
-                                                       {"max", st.max}, {"ci95_low", st.ci95_low},
-                                                       {"ci95_high", st.ci95_high},
-                                                       {"pass_rate", st.pass_rate}})
-        row.push_back(value_cell(v, si, field, st.run_ids, st.source, name));
-      row.push_back(text_cell(st.source));
-      t.rows.push_back(std::move(row));
-    }
-    doc.open_details("statistics of every metric (" + std::to_string(t.rows.size()) + " rows)");
+                 "ci95 low", "ci95 high", "pass rate", "source"};
+    for (const auto& [key, st] : stats)
+      if (key.scenario == scenario && key_metrics.count(key.metric)) t.rows.push_back(stats_row(key, st, names));
+    if (t.rows.empty()) continue;
+    doc.open_details("statistics of the key metrics (" + std::to_string(t.rows.size()) + " rows)");
     doc.table(t);
     doc.close_details();
   }
@@ -552,6 +974,9 @@ void distributions_section(Document& doc, const ResultSet& set,
 
 // ---------------------------------------------------------------------------------------------
 // Per-run figures.
+
+/// Points closer than this to the line through their neighbours are not drawn (pixels).
+constexpr double kSimplifyPx = 0.3;
 
 /// Wide CSV of series that share one x vector; long form (one row per point) otherwise.
 std::string series_csv(const LinePlot& p, const std::string& x_name) {
@@ -686,6 +1111,7 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
     p.x_label = "t [s]";
     p.y_label = y_label;
     p.bands = bands;
+    p.simplify_px = kSimplifyPx;
     return p;
   };
   const std::string files_note = " Series: truth from truth.csv, each algorithm from its estimates_<algorithm>.csv (as recorded, before the scorer's heading alignment); shaded: commanded motion steps.";
@@ -735,6 +1161,26 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
       }
       pe.series.push_back({a, t, perr, est.file + ":px,py,pz - truth.csv:px,py,pz", rid, false});
       ae.series.push_back({a, t, aerr, est.file + ":qw,qx,qy,qz vs truth.csv:qw,qx,qy,qz", rid, false});
+    }
+    // Errors of pipelines a decade or more apart (strapdown's metres, eskf's millimetres) are
+    // only both readable on a log axis.
+    for (LinePlot* p : {&pe, &ae}) {
+      std::vector<double> medians;
+      for (const auto& s : p->series) {
+        std::vector<double> v;
+        for (double y : s.y)
+          if (std::isfinite(y) && y > 0) v.push_back(y);
+        if (!v.empty()) {
+          std::sort(v.begin(), v.end());
+          medians.push_back(v[v.size() / 2]);
+        }
+      }
+      if (medians.size() >= 2 && spans_decades(*std::min_element(medians.begin(), medians.end()),
+                                               *std::max_element(medians.begin(), medians.end()))) {
+        p->y_scale = AxisScale::kLog10;
+        p->log_decades = 5;
+        p->y_label += ", log";
+      }
     }
     if (!pe.series.empty()) {
       doc.figure({pe.id, pe.title, pe.title + ": distance between estimated and true position." + files_note,
@@ -837,6 +1283,232 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
   }
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// Replays: a recording run through the pipelines, no ground truth.
+
+bool is_replay(const RunEntry& r) {
+  return r.record.contains("replay") && r.record["replay"].is_object();
+}
+
+/// Heading without its +-180 deg jumps, for drawing.
+std::vector<double> unwrapped_deg(const std::vector<double>& yaw_rad) {
+  std::vector<double> out(yaw_rad.size());
+  double offset = 0;
+  for (std::size_t i = 0; i < yaw_rad.size(); ++i) {
+    if (i > 0 && std::isfinite(yaw_rad[i]) && std::isfinite(yaw_rad[i - 1])) {
+      const double d = yaw_rad[i] - yaw_rad[i - 1];
+      if (d > 3.141592653589793) offset -= 2 * 3.141592653589793;
+      if (d < -3.141592653589793) offset += 2 * 3.141592653589793;
+    }
+    out[i] = (yaw_rad[i] + offset) * kRadToDeg;
+  }
+  return out;
+}
+
+void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
+                    std::vector<std::string>& warnings) {
+  const std::string rid = run.run_id;
+  const std::string fid = "replay-" + slug(rid);
+  const auto& rec = run.record;
+  doc.heading(3, fid, "Replay " + rid);
+  std::vector<std::string> inputs;
+  for (const auto& i : object_member(rec, "replay").value("inputs", nlohmann::json::array()))
+    if (i.is_string()) inputs.push_back(i.get<std::string>());
+  doc.paragraph("Recording " + (inputs.empty() ? scenario_of(run) : join(inputs, ", ")) +
+                " replayed through every pipeline (no ground truth: the walk is judged by its closure, "
+                "the distance from its end back to its start over its path length), folder " + run.dir.string() + ".");
+  RunSeries series;
+  try {
+    series = load_run_series(run, opt.algorithms);
+  } catch (const ResultsError& e) {
+    const std::string w = "replay " + rid + ": figures not drawn: " + e.what();
+    warnings.push_back(w);
+    doc.warning(w);
+    return;
+  }
+  std::vector<std::string> algs;
+  {
+    std::set<std::string> names;
+    for (const auto& [a, f] : series.estimates)
+      if (f.has("t") && f.has("px") && f.has("py") && f.has("pz") && f.column("t").size() >= 2) names.insert(a);
+    algs = ordered(names);
+  }
+  if (algs.empty()) {
+    doc.warning("replay " + rid + ": no estimate with t, px, py, pz; no figures");
+    return;
+  }
+  double t0 = std::numeric_limits<double>::infinity(), t1 = -t0;
+  for (const auto& a : algs) {
+    const auto& t = series.estimates.at(a).column("t");
+    t0 = std::min(t0, t.front()), t1 = std::max(t1, t.back());
+  }
+  auto rel_time = [&](const std::vector<double>& t) {
+    std::vector<double> out(t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) out[i] = t[i] - t0;
+    return out;
+  };
+  const auto& metrics_of = [&](const std::string& a) -> const nlohmann::json& {
+    return object_member(object_member(object_member(rec, "algorithms"), a), "metrics");
+  };
+  auto metric_value = [&](const std::string& a, const std::string& m) -> std::optional<double> {
+    const auto& v = object_member(metrics_of(a), m);
+    if (v.contains("value") && v["value"].is_number()) return v["value"].get<double>();
+    return std::nullopt;
+  };
+
+  // Top-down path, east to the right and north up, one unit per unit.
+  {
+    LinePlot p;
+    p.id = fid + "-path";
+    p.title = rid + ": path seen from above";
+    p.x_label = "east p_y [m]";
+    p.y_label = "north p_x [m]";
+    p.equal_aspect = true;
+    p.simplify_px = kSimplifyPx;
+    p.height = 520;
+    // A pipeline whose path is far larger than the others' (strapdown's kilometres) would shrink
+    // every other path to a dot: it does not set the range and is marked off scale.
+    std::vector<double> extents;
+    std::vector<std::array<double, 4>> boxes;
+    for (const auto& a : algs) {
+      const auto &x = series.estimates.at(a).column("py"), &y = series.estimates.at(a).column("px");
+      std::array<double, 4> b{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                              std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+      for (std::size_t i = 0; i < x.size(); ++i)
+        if (std::isfinite(x[i]) && std::isfinite(y[i]))
+          b[0] = std::min(b[0], x[i]), b[1] = std::max(b[1], x[i]), b[2] = std::min(b[2], y[i]), b[3] = std::max(b[3], y[i]);
+      boxes.push_back(b);
+      extents.push_back(std::max(b[1] - b[0], b[3] - b[2]));
+    }
+    std::vector<double> sorted_ext = extents;
+    std::sort(sorted_ext.begin(), sorted_ext.end());
+    const double med = sorted_ext[(sorted_ext.size() - 1) / 2];
+    double xlo = std::numeric_limits<double>::infinity(), xhi = -xlo;
+    std::vector<bool> off(algs.size(), false);
+    for (std::size_t k = 0; k < algs.size(); ++k) {
+      off[k] = med > 0 && extents[k] > 20 * med;
+      if (!off[k]) xlo = std::min(xlo, boxes[k][0]), xhi = std::max(xhi, boxes[k][1]);
+    }
+    double ylo = std::numeric_limits<double>::infinity(), yhi = -ylo;
+    for (std::size_t k = 0; k < algs.size(); ++k)
+      if (!off[k]) ylo = std::min(ylo, boxes[k][2]), yhi = std::max(yhi, boxes[k][3]);
+    if (xhi > xlo && yhi > ylo) {
+      const double pad = 0.03 * std::max(xhi - xlo, yhi - ylo);
+      p.x_range = std::make_pair(xlo - pad, xhi + pad);
+      p.y_range = std::make_pair(ylo - pad, yhi + pad);
+    }
+    p.clip_span_ratio = 0;
+    std::ostringstream csv;
+    csv << "run_id,series,source,t_s,east_py_m,north_px_m\n";
+    bool start_marked = false;
+    for (std::size_t k = 0; k < algs.size(); ++k) {
+      const auto& a = algs[k];
+      const auto& est = series.estimates.at(a);
+      const auto &x = est.column("py"), &y = est.column("px"), &t = est.column("t");
+      const auto closure = metric_value(a, "horizontal_closure"), dist = metric_value(a, "horizontal_closure_distance");
+      std::string name = a;
+      if (closure) name += ": closure " + format_number(100 * *closure, 3) + " %";
+      if (off[k]) name += " (off scale)";
+      p.series.push_back({name, x, y, est.file + ":py,px", rid, false});
+      for (std::size_t i = 0; i < x.size(); ++i)
+        csv << rid << ',' << a << ',' << est.file << ":py;px," << format_number(t[i] - t0, 10) << ','
+            << format_number(x[i], 9) << ',' << format_number(y[i], 9) << '\n';
+      if (off[k] || x.empty()) continue;
+      if (!start_marked) {
+        p.markers.push_back({x.front(), y.front(), "start", "#000000", true});
+        start_marked = true;
+      }
+      std::string label = a + " end";
+      if (closure && dist) label += ": " + format_number(*dist, 3) + " m, " + format_number(100 * *closure, 3) + " %";
+      p.markers.push_back({x.back(), y.back(), label, series_colour(a, k), false});
+    }
+    // The legend names carry the closure: colour each path by its pipeline's name.
+    for (std::size_t k = 0; k < p.series.size(); ++k) p.colours.push_back(series_colour(algs[k], k));
+    doc.figure({p.id, p.title,
+                p.title + ": each pipeline's horizontal position (estimates_<pipeline>.csv: py east, px north), "
+                          "the start (filled) and each end (ring) marked, with the horizontal closure "
+                          "(record.json: algorithms.<pipeline>.metrics.horizontal_closure and _distance).",
+                render_line_plot(p), csv.str()});
+  }
+
+  auto time_plot = [&](const std::string& id, const std::string& title, const std::string& y_label,
+                       const std::string& column, auto transform, const std::string& what) {
+    LinePlot p;
+    p.id = fid + "-" + id;
+    p.title = rid + ": " + title;
+    p.x_label = "t - t_start [s]";
+    p.y_label = y_label;
+    p.simplify_px = kSimplifyPx;
+    for (const auto& a : algs) {
+      const auto& est = series.estimates.at(a);
+      if (!est.has(column)) continue;
+      p.series.push_back({a, rel_time(est.column("t")), transform(est.column(column)), est.file + ":" + column, rid, false});
+    }
+    if (p.series.empty()) return;
+    doc.figure({p.id, p.title, p.title + " of each pipeline: " + what, render_line_plot(p), series_csv(p, "t_s")});
+  };
+  time_plot("height", "height over time", "height -p_z [m]", "pz",
+            [](const std::vector<double>& v) { return scaled(v, -1.0); },
+            "minus the down position p_z (estimates_<pipeline>.csv:pz); a level walk stays near 0.");
+  time_plot("heading", "heading over time", "heading [deg], unwrapped", "yaw", unwrapped_deg,
+            "yaw (estimates_<pipeline>.csv:yaw) unwrapped, so a turn is a step rather than a jump at +-180 deg.");
+
+  // Stance and still flags, one strip per pipeline and flag.
+  {
+    FlagStrips f;
+    f.id = fid + "-flags";
+    f.title = rid + ": stance and still flags";
+    f.x_label = "t - t_start [s]";
+    f.x_min = 0, f.x_max = t1 - t0;
+    std::ostringstream csv;
+    csv << "run_id,row,source,t_on_s,t_off_s\n";
+    for (const auto& a : algs) {
+      const auto& est = series.estimates.at(a);
+      for (const char* flag : {"stance", "still", "yaw_correction"}) {
+        if (!est.has(flag)) continue;
+        auto iv = flag_intervals(rel_time(est.column("t")), est.column(flag));
+        if (iv.empty()) continue;
+        f.rows.push_back({a + " " + flag, iv, est.file + ":" + flag, rid});
+      }
+    }
+    for (const auto& row : f.rows)
+      for (const auto& [on, off] : row.intervals)
+        csv << rid << ',' << csv_quote(row.name) << ',' << csv_quote(row.source) << ','
+            << format_number(on, 10) << ',' << format_number(off, 10) << '\n';
+    if (!f.rows.empty())
+      doc.figure({f.id, f.title,
+                  f.title + ": stance (foot at rest, zero-velocity update) and still (zero rate) of each "
+                            "pipeline that has them; a pipeline whose flag is never set has no strip.",
+                  render_flag_strips(f), csv.str()});
+  }
+
+  // The replay's metrics, one column per pipeline.
+  Table t;
+  t.id = "table-" + fid;
+  t.title = "Metrics of replay " + rid + ".";
+  t.caption = "Values in display units (mm for m).";
+  std::set<std::string> names;
+  std::map<std::string, std::string> units;
+  for (const auto& a : algs)
+    for (const auto& [m, v] : metrics_of(a).items()) {
+      names.insert(m);
+      if (v.is_object()) units[m] = v.value("unit", std::string());
+    }
+  t.columns = {"metric", "unit"};
+  for (const auto& a : algs) t.columns.push_back(a);
+  for (const auto& m : names) {
+    const DisplayUnit du = display_unit(units[m]);
+    std::vector<Cell> row{text_cell(m), text_cell(du.label)};
+    for (const auto& a : algs) {
+      const auto v = metric_value(a, m);
+      row.push_back(v ? value_cell(*v, du, metric_field(a, m), {rid}, "", "") : text_cell(""));
+    }
+    t.rows.push_back(std::move(row));
+  }
+  if (!t.rows.empty()) doc.table(t);
+}
+
 }  // namespace
 
 ReportSummary write_report(const ResultSet& set, const ReportOptions& opt) {
@@ -846,7 +1518,16 @@ ReportSummary write_report(const ResultSet& set, const ReportOptions& opt) {
   Document doc(opt.out_dir, opt.title);
   std::vector<std::string> warnings = set.warnings;
   const auto stats = statistics_table(set, &warnings);
-  overview_section(doc, set, opt, warnings);
+  // First screen: the headline table; the run list is last, folded.
+  headline_section(doc, set, stats, warnings);
+  std::vector<std::string> run_warnings;
+  std::vector<const RunEntry*> replays;
+  for (const auto& r : set.runs)
+    if (is_replay(r)) replays.push_back(&r);
+  if (!replays.empty()) {
+    doc.heading(2, "replays", "Replays");
+    for (const auto* r : replays) replay_section(doc, *r, opt, run_warnings);
+  }
   references_section(doc, set, stats);
   distributions_section(doc, set, stats);
 
@@ -854,11 +1535,16 @@ ReportSummary write_report(const ResultSet& set, const ReportOptions& opt) {
   std::set<std::string> drawn_scenarios;
   std::vector<const RunEntry*> detail;
   for (const auto& r : set.runs)
-    if (opt.all_runs || drawn_scenarios.insert(scenario_of(r)).second) detail.push_back(&r);
+    if (!is_replay(r) && (opt.all_runs || drawn_scenarios.insert(scenario_of(r)).second)) detail.push_back(&r);
   doc.paragraph(opt.all_runs ? "Every run." : "The first run (by run id) of each scenario; `rig report --all-runs` draws every run.");
-  std::vector<std::string> run_warnings;
   for (const auto* r : detail) run_section(doc, *r, opt, run_warnings);
+  overview_section(doc, set, opt, warnings);
+
+  Document page(opt.out_dir, opt.title + ": every metric", "statistics");
+  statistics_page(page, stats);
+  const ReportSummary ps = page.finish();
   ReportSummary s = doc.finish();
+  s.figures += ps.figures, s.tables += ps.tables, s.csv_files += ps.csv_files;
   s.warnings = warnings;
   s.warnings.insert(s.warnings.end(), run_warnings.begin(), run_warnings.end());
   return s;

@@ -16,12 +16,12 @@ constexpr int kMarginRight = 170;  // legend column
 constexpr int kMarginTop = 28;
 constexpr int kMarginBottom = 44;
 
-/// Coordinates in the SVG are written with two decimals: sub-pixel enough, and deterministic.
+/// Coordinates in the SVG are written with one decimal: sub-pixel enough, and deterministic.
 std::string px(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
+  std::snprintf(buf, sizeof buf, "%.1f", v);
   std::string s = buf;
-  if (s == "-0.00") s = "0.00";
+  if (s == "-0.0") s = "0.0";
   return s;
 }
 
@@ -199,6 +199,48 @@ std::vector<std::size_t> minmax_decimate(const std::vector<double>& y, std::size
   return idx;
 }
 
+std::vector<std::size_t> simplify_polyline(const std::vector<std::pair<double, double>>& pts,
+                                           double tolerance_px) {
+  const std::size_t n = pts.size();
+  std::vector<std::size_t> out;
+  if (n <= 2 || !(tolerance_px > 0)) {
+    for (std::size_t i = 0; i < n; ++i) out.push_back(i);
+    return out;
+  }
+  std::vector<bool> keep(n, false);
+  keep[0] = keep[n - 1] = true;
+  std::vector<std::pair<std::size_t, std::size_t>> stack{{0, n - 1}};
+  while (!stack.empty()) {
+    const auto [a, b] = stack.back();
+    stack.pop_back();
+    if (b <= a + 1) continue;
+    const double ax = pts[a].first, ay = pts[a].second;
+    const double dx = pts[b].first - ax, dy = pts[b].second - ay;
+    const double len = std::hypot(dx, dy);
+    double worst = -1;
+    std::size_t at = a;
+    for (std::size_t i = a + 1; i < b; ++i) {
+      const double px_ = pts[i].first - ax, py_ = pts[i].second - ay;
+      const double d = len > 0 ? std::abs(px_ * dy - py_ * dx) / len : std::hypot(px_, py_);
+      if (d > worst) worst = d, at = i;
+    }
+    if (worst > tolerance_px) {
+      keep[at] = true;
+      stack.push_back({a, at});
+      stack.push_back({at, b});
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (keep[i]) out.push_back(i);
+  return out;
+}
+
+bool spans_decades(double lo, double hi) { return lo > 0 && std::isfinite(hi) && hi > 10.0 * lo; }
+
+std::size_t max_drawn_points(const LinePlot& plot) {
+  return 3 * std::max<std::size_t>(1, plot.max_points_per_series / 3) + 1;
+}
+
 std::string render_line_plot(const LinePlot& plot) {
   const double left = kMarginLeft, right = plot.width - kMarginRight;
   const double top = kMarginTop, bottom = plot.height - kMarginBottom;
@@ -235,11 +277,26 @@ std::string render_line_plot(const LinePlot& plot) {
     }
     y_lo = std::min(y_lo, lo), y_hi = std::max(y_hi, hi);
   }
+  for (const auto& m : plot.markers) {
+    if (!std::isfinite(m.x) || !usable(m.y)) continue;
+    const double v = log_y ? std::log10(m.y) : m.y;
+    y_lo = std::min(y_lo, v), y_hi = std::max(y_hi, v);
+    if (!plot.x_range) x_lo = std::min(x_lo, m.x), x_hi = std::max(x_hi, m.x);
+  }
+  if (log_y && plot.log_decades > 0 && y_hi >= y_lo) y_lo = std::max(y_lo, y_hi - plot.log_decades);
+  if (plot.y_range && !log_y) y_lo = plot.y_range->first, y_hi = plot.y_range->second;
   std::tie(x_lo, x_hi) = padded_range(x_lo, x_hi);
   std::tie(y_lo, y_hi) = padded_range(y_lo, y_hi);
   if (!log_y) {
     const double pad = 0.04 * (y_hi - y_lo);
     y_lo -= pad, y_hi += pad;
+  }
+  if (plot.equal_aspect && !log_y) {
+    // One data unit per pixel scale for both axes: widen the narrower range about its centre.
+    const double per_px = std::max((x_hi - x_lo) / (right - left), (y_hi - y_lo) / (bottom - top));
+    const double xc = (x_lo + x_hi) / 2, yc = (y_lo + y_hi) / 2;
+    x_lo = xc - per_px * (right - left) / 2, x_hi = xc + per_px * (right - left) / 2;
+    y_lo = yc - per_px * (bottom - top) / 2, y_hi = yc + per_px * (bottom - top) / 2;
   }
   const Scale sx{x_lo, x_hi, left, right, false};
   const Scale sy{y_lo, y_hi, bottom, top, log_y};
@@ -256,6 +313,14 @@ std::string render_line_plot(const LinePlot& plot) {
     o << "<rect class=\"band\" x=\"" << px(b0) << "\" y=\"" << px(top) << "\" width=\""
       << px(b1 - b0) << "\" height=\"" << px(bottom - top) << "\" fill=\"#f3efe0\"><title>"
       << xml_escape(b.label) << "</title></rect>\n";
+    // The step's boundaries, and its label when there is room for it.
+    for (double e : {b0, b1})
+      if (e > left && e < right)
+        o << "<line class=\"step-edge\" x1=\"" << px(e) << "\" y1=\"" << px(top) << "\" x2=\"" << px(e)
+          << "\" y2=\"" << px(bottom) << "\" stroke=\"#c9b98a\" stroke-dasharray=\"2 2\"/>\n";
+    if (b1 - b0 > 6.0 * static_cast<double>(b.label.size()) + 4)
+      o << "<text class=\"step-label\" x=\"" << px(b0 + 3) << "\" y=\"" << px(top + 11)
+        << "\" font-size=\"9\" fill=\"#7a6a3a\">" << xml_escape(b.label) << "</text>\n";
   }
   draw_x_axis(o, sx, top, bottom, plot.x_label);
   draw_y_axis(o, sy, left, right, plot.y_label);
@@ -267,7 +332,8 @@ std::string render_line_plot(const LinePlot& plot) {
     const auto& s = plot.series[k];
     std::vector<double> xs, ys;
     for (std::size_t i = 0; i < s.y.size() && i < s.x.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || s.x[i] < x_lo || s.x[i] > x_hi) continue;
+      // A path leaves the area through the clip path; a time series is cut to the x range.
+      if (!std::isfinite(s.x[i]) || (!plot.equal_aspect && (s.x[i] < x_lo || s.x[i] > x_hi))) continue;
       xs.push_back(s.x[i]);
       ys.push_back(s.y[i]);
     }
@@ -275,33 +341,56 @@ std::string render_line_plot(const LinePlot& plot) {
       << xml_escape(s.run_id) << "\" data-source=\"" << xml_escape(s.source) << "\" clip-path=\"url(#"
       << xml_escape(clip_id) << ")\">";
     // A non-finite (or, on a log axis, non-positive) value breaks the line into pieces.
-    std::string points;
+    std::vector<std::pair<double, double>> piece;
     auto flush = [&] {
-      if (points.empty()) return;
-      o << "<polyline fill=\"none\" stroke=\"" << series_colour(s.name, k)
+      if (piece.empty()) return;
+      std::string points;
+      auto kept = simplify_polyline(piece, plot.simplify_px);
+      // Never more than the plot's point budget: coarsen the tolerance until it fits.
+      for (double tol = std::max(plot.simplify_px, 0.25); kept.size() > max_drawn_points(plot); tol *= 1.5)
+        kept = simplify_polyline(piece, tol);
+      for (std::size_t i : kept) {
+        if (!points.empty()) points += ' ';
+        points += px(piece[i].first) + ',' + px(piece[i].second);
+      }
+      o << "<polyline fill=\"none\" stroke=\"" << (k < plot.colours.size() && !plot.colours[k].empty() ? plot.colours[k] : series_colour(s.name, k))
         << "\" stroke-width=\"1.3\"" << (s.dashed ? " stroke-dasharray=\"5 3\"" : "")
         << " points=\"" << points << "\"/>";
-      points.clear();
+      piece.clear();
     };
-    for (std::size_t i : minmax_decimate(ys, buckets)) {
+    // A path (x not monotonic) is not decimated by index: simplify_polyline alone thins it.
+    std::vector<std::size_t> drawn;
+    if (plot.equal_aspect)
+      for (std::size_t i = 0; i < ys.size(); ++i) drawn.push_back(i);
+    else
+      drawn = minmax_decimate(ys, buckets);
+    for (std::size_t i : drawn) {
       if (!usable(ys[i])) {
         flush();
         continue;
       }
       // Keep clipped values near the area so the line leaves it at the right angle.
       const double yp = std::clamp(sy(ys[i]), top - 1e4, bottom + 1e4);
-      if (!points.empty()) points += ' ';
-      points += px(sx(xs[i])) + ',' + px(yp);
+      piece.emplace_back(std::clamp(sx(xs[i]), left - 1e4, right + 1e4), yp);
     }
     flush();
     o << "</g>\n";
+  }
+
+  for (const auto& m : plot.markers) {
+    if (!std::isfinite(m.x) || !usable(m.y)) continue;
+    const double mx = sx(m.x), my = sy(m.y);
+    o << "<g class=\"marker\"><circle cx=\"" << px(mx) << "\" cy=\"" << px(my) << "\" r=\"4\" fill=\""
+      << (m.filled ? m.colour : std::string("#ffffff")) << "\" stroke=\"" << m.colour
+      << "\" stroke-width=\"1.5\"/><text x=\"" << px(mx + 6) << "\" y=\"" << px(my - 5)
+      << "\" font-size=\"10\" fill=\"" << m.colour << "\">" << xml_escape(m.label) << "</text></g>\n";
   }
 
   // Legend, one line per series, in the right margin.
   double ly = top + 8;
   for (std::size_t k = 0; k < plot.series.size(); ++k) {
     const auto& s = plot.series[k];
-    const std::string colour = series_colour(s.name, k);
+    const std::string colour = (k < plot.colours.size() && !plot.colours[k].empty() ? plot.colours[k] : series_colour(s.name, k));
     o << "<line x1=\"" << px(right + 10) << "\" y1=\"" << px(ly) << "\" x2=\"" << px(right + 30)
       << "\" y2=\"" << px(ly) << "\" stroke=\"" << colour << "\" stroke-width=\"2\""
       << (s.dashed ? " stroke-dasharray=\"5 3\"" : "") << "/>"
@@ -346,12 +435,25 @@ std::string render_flag_strips(const FlagStrips& strips) {
       << "\" text-anchor=\"end\">" << xml_escape(row.name) << "</text>\n"
       << "<g class=\"flag-row\" data-name=\"" << xml_escape(row.name) << "\" data-run=\""
       << xml_escape(row.run_id) << "\" data-source=\"" << xml_escape(row.source) << "\">";
-    for (const auto& [a, b] : row.intervals) {
-      const double x0 = std::clamp(sx(a), left, right), x1 = std::clamp(sx(b), left, right);
+    // Intervals less than a pixel apart are drawn as one rectangle: at this width the gap would
+    // not show, and a flag that flickers at the sample rate would otherwise give thousands.
+    auto draw = [&](double x0, double x1) {
       o << "<rect x=\"" << px(x0) << "\" y=\"" << px(y + 2) << "\" width=\""
         << px(std::max(x1 - x0, 0.8)) << "\" height=\"" << px(strips.row_height - 4)
         << "\" fill=\"" << series_colour(alg, r) << "\"/>";
+    };
+    bool open = false;
+    double cur0 = 0, cur1 = 0;
+    for (const auto& [a, b] : row.intervals) {
+      const double x0 = std::clamp(sx(a), left, right), x1 = std::clamp(sx(b), left, right);
+      if (open && x0 - cur1 < 1.0) {
+        cur1 = std::max(cur1, x1);
+        continue;
+      }
+      if (open) draw(cur0, cur1);
+      open = true, cur0 = x0, cur1 = x1;
     }
+    if (open) draw(cur0, cur1);
     o << "</g>\n";
     o << "<line x1=\"" << px(left) << "\" y1=\"" << px(y + strips.row_height) << "\" x2=\""
       << px(right) << "\" y2=\"" << px(y + strips.row_height) << "\" stroke=\"#e4e4e4\"/>\n";
@@ -371,9 +473,23 @@ std::string render_box_plot(const BoxPlot& plot) {
     for (double v : {g.p05, g.p95})
       if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   }
+  const bool log_y = plot.y_scale == AxisScale::kLog10;
+  if (log_y) {
+    // Only positive values have a place on a log axis.
+    lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& g : plot.groups) {
+      for (double v : g.values)
+        if (std::isfinite(v) && v > 0) lo = std::min(lo, v), hi = std::max(hi, v);
+      for (double v : {g.p05, g.p95})
+        if (std::isfinite(v) && v > 0) lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+    lo = std::log10(lo), hi = std::log10(hi);
+  }
   std::tie(lo, hi) = padded_range(lo, hi);
   const double pad = 0.05 * (hi - lo);
-  const Scale sy{lo - pad, hi + pad, bottom, top, false};
+  const Scale sy{lo - pad, hi + pad, bottom, top, log_y};
+  // A non-positive quantile on a log axis sits at the bottom edge.
+  auto y_of = [&](double v) { return log_y && !(v > 0) ? bottom : sy(v); };
   std::ostringstream o;
   o << svg_open(plot.width, plot.height, plot.id, plot.title);
   draw_y_axis(o, sy, left, right, plot.y_label);
@@ -387,16 +503,16 @@ std::string render_box_plot(const BoxPlot& plot) {
     const std::string colour = series_colour(g.name, k);
     o << "<g class=\"box\" data-name=\"" << xml_escape(g.name) << "\" data-source=\""
       << xml_escape(g.source) << "\">"
-      << "<line x1=\"" << px(xc) << "\" y1=\"" << px(sy(g.p05)) << "\" x2=\"" << px(xc)
-      << "\" y2=\"" << px(sy(g.p95)) << "\" stroke=\"" << colour << "\"/>"
-      << "<rect x=\"" << px(xc - half) << "\" y=\"" << px(sy(g.p75)) << "\" width=\""
-      << px(2 * half) << "\" height=\"" << px(std::max(0.5, sy(g.p25) - sy(g.p75)))
+      << "<line x1=\"" << px(xc) << "\" y1=\"" << px(y_of(g.p05)) << "\" x2=\"" << px(xc)
+      << "\" y2=\"" << px(y_of(g.p95)) << "\" stroke=\"" << colour << "\"/>"
+      << "<rect x=\"" << px(xc - half) << "\" y=\"" << px(y_of(g.p75)) << "\" width=\""
+      << px(2 * half) << "\" height=\"" << px(std::max(0.5, y_of(g.p25) - y_of(g.p75)))
       << "\" fill=\"" << colour << "\" fill-opacity=\"0.18\" stroke=\"" << colour << "\"/>"
-      << "<line x1=\"" << px(xc - half) << "\" y1=\"" << px(sy(g.median)) << "\" x2=\""
-      << px(xc + half) << "\" y2=\"" << px(sy(g.median)) << "\" stroke=\"" << colour
+      << "<line x1=\"" << px(xc - half) << "\" y1=\"" << px(y_of(g.median)) << "\" x2=\""
+      << px(xc + half) << "\" y2=\"" << px(y_of(g.median)) << "\" stroke=\"" << colour
       << "\" stroke-width=\"2\"/>";
     for (std::size_t i = 0; i < g.values.size(); ++i) {
-      if (!std::isfinite(g.values[i])) continue;
+      if (!std::isfinite(g.values[i]) || (log_y && !(g.values[i] > 0))) continue;
       // Golden-ratio jitter: deterministic, evenly spread across the box width.
       const double frac = std::fmod(static_cast<double>(i) * 0.6180339887498949, 1.0);
       o << "<circle cx=\"" << px(xc - half * 0.8 + 1.6 * half * frac) << "\" cy=\""

@@ -46,11 +46,29 @@ struct Series {
   bool dashed = false;
 };
 
-/// A shaded interval of the x axis (a scenario step).
+/// A shaded interval of the x axis (a scenario step), its edges drawn as thin lines.
 struct Band {
   double x0 = 0.0, x1 = 0.0;
   std::string label;
 };
+
+/// A labelled point drawn over the series (a path's start and end).
+struct Marker {
+  double x = 0.0, y = 0.0;
+  std::string label;
+  std::string colour = "#000000";
+  bool filled = true;  ///< filled circle, else a ring
+};
+
+/// Drops the points of a polyline (pixel coordinates) that lie within `tolerance_px` of the
+/// line through the points kept around them (Ramer-Douglas-Peucker): the drawn line moves by
+/// less than the tolerance, a peak stays. Returns the kept indices, first and last included.
+std::vector<std::size_t> simplify_polyline(const std::vector<std::pair<double, double>>& points,
+                                           double tolerance_px);
+
+/// Whether positive values from lo to hi (lo > 0) span more than a decade: such an axis is drawn
+/// on a log scale, where a 5 mm and a 2.5 m distribution are both readable.
+bool spans_decades(double lo, double hi);
 
 struct LinePlot {
   std::string id;       ///< element id, unique in the report
@@ -64,9 +82,25 @@ struct LinePlot {
   /// estimate (the bare strapdown) does not flatten every other line. 0 disables clipping.
   double clip_span_ratio = 20.0;
   std::optional<std::pair<double, double>> x_range;  ///< default: the data's
+  std::optional<std::pair<double, double>> y_range;  ///< linear axis only; default: the data's
   std::size_t max_points_per_series = 800;
+  /// After the min/max decimation, drop points within this many pixels of the line through
+  /// their neighbours (simplify_polyline); 0 keeps every decimated point.
+  double simplify_px = 0.0;
+  /// Log axis only: the axis spans at most this many decades below the largest value (values
+  /// further down, an error's exact zero at the start, leave the bottom); 0: no limit.
+  double log_decades = 0.0;
+  /// Same pixel size for a unit of x and of y (a top-down path); the data are centred.
+  bool equal_aspect = false;
+  std::vector<Marker> markers;
+  /// Colour of series k when colours[k] is set (non-empty), else series_colour(name, k).
+  std::vector<std::string> colours;
   int width = 760, height = 300;
 };
+
+/// The largest number of points one series of `plot` is drawn with (every polyline of the
+/// series together): 3 per decimation bucket plus the last.
+std::size_t max_drawn_points(const LinePlot& plot);
 
 /// Renders a standalone `<svg>` element (with xmlns, usable both inline in HTML and as a file).
 std::string render_line_plot(const LinePlot& plot);
@@ -102,6 +136,7 @@ struct BoxGroup {
 };
 struct BoxPlot {
   std::string id, title, y_label;
+  AxisScale y_scale = AxisScale::kLinear;  ///< log: non-positive values are not drawn
   std::vector<BoxGroup> groups;
   int width = 760, height = 280;
 };

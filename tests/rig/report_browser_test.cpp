@@ -7,7 +7,9 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
 #include <regex>
+#include <sstream>
 
 #include "tests/rig/report_fixture.h"
 
@@ -29,6 +31,88 @@ std::uint32_t be32(const std::string& s, std::size_t at) {
   for (std::size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(s[at + i]);
   return v;
 }
+
+
+/// Where the screenshots are kept after the test: $RIG_TEST_ARTIFACTS, else test-artifacts/
+/// in the build folder (beside rig/rig).
+fs::path artifact_dir() {
+  const char* env = std::getenv("RIG_TEST_ARTIFACTS");
+  const fs::path dir = env && *env ? fs::path(env) : fs::path(RIG_BINARY).parent_path().parent_path() / "test-artifacts";
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string chromium(const fs::path& profile, const std::string& args) {
+  return "timeout 120 " + std::string(kChromium) +
+         " --headless=new --disable-gpu --no-sandbox --no-first-run --user-data-dir=" + profile.string() +
+         " --enable-logging=stderr --v=0 " + args;
+}
+
+/// What a page measures of report.html loaded into a 1300 x 1000 frame: the time from the
+/// page's start to the frame's load event and to its first layout, where the headline table's
+/// top is, and the most points any polyline (and any one figure) has.
+struct PageMeasure {
+  double load_ms = -1, layout_ms = -1, headline_top = -1;
+  long max_points = -1, max_figure_points = -1, polylines = -1;
+  std::string raw;
+};
+
+PageMeasure measure_in_chromium(const fs::path& html, const fs::path& work) {
+  // The measuring page sits in `work`, outside the report's folder, and frames the report by its
+  // file URL (--allow-file-access-from-files lets it read the frame's document).
+  fs::create_directories(work);
+  const fs::path page = work / "measure.html";
+  rig_test::write_text(page, R"(<!DOCTYPE html><html><head><meta charset="utf-8"></head><body style="margin:0">
+<iframe id="f" src="file://)" + fs::absolute(html).string() + R"(" style="width:1300px;height:1000px;border:0"></iframe>
+<pre id="out">pending</pre>
+<script>
+document.getElementById('f').addEventListener('load', () => {
+  const load = performance.now();
+  let info = 'load-ms ' + load.toFixed(1);
+  try {
+    const d = document.getElementById('f').contentDocument;
+    const h = d.getElementById('table-headline');
+    info += ' headline-top ' + (h ? h.getBoundingClientRect().top.toFixed(1) : -1);
+    info += ' layout-ms ' + performance.now().toFixed(1);
+    let maxp = 0, maxf = 0, n = 0;
+    for (const svg of d.querySelectorAll('svg')) {
+      let f = 0;
+      for (const p of svg.querySelectorAll('polyline')) {
+        const k = p.points.numberOfItems;
+        maxp = Math.max(maxp, k), f += k, ++n;
+      }
+      maxf = Math.max(maxf, f);
+    }
+    info += ' max-points ' + maxp + ' max-figure-points ' + maxf + ' polylines ' + n;
+  } catch (e) { info += ' error ' + e; }
+  document.getElementById('out').textContent = 'MEASURE ' + info + ' END';
+});
+</script></body></html>
+)");
+  const fs::path dom = work / "measure-dom.html", log = work / "measure.log";
+  const std::string cmd = chromium(work / "profile", "--allow-file-access-from-files --window-size=1300,1000 --dump-dom file://" +
+                                                         page.string()) + " > " + dom.string() + " 2> " + log.string();
+  PageMeasure m;
+  if (std::system(cmd.c_str()) != 0) return m;
+  const std::string d = read_text(dom);
+  const auto a = d.find("MEASURE "), b = d.find(" END", a);
+  if (a == std::string::npos || b == std::string::npos) return m;
+  m.raw = d.substr(a + 8, b - a - 8);
+  std::istringstream in(m.raw);
+  for (std::string key; in >> key;) {
+    if (key == "load-ms") in >> m.load_ms;
+    else if (key == "layout-ms") in >> m.layout_ms;
+    else if (key == "headline-top") in >> m.headline_top;
+    else if (key == "max-points") in >> m.max_points;
+    else if (key == "max-figure-points") in >> m.max_figure_points;
+    else if (key == "polylines") in >> m.polylines;
+  }
+  return m;
+}
+
+/// The most points a drawn series may have (LinePlot::max_points_per_series, 800, plus the last
+/// sample) and a figure (eight series).
+constexpr long kMaxPointsPerLine = 801, kMaxPointsPerFigure = 8 * 801;
 
 TEST(ReportInChromium, LoadsWithItsSectionsAndFiguresAndLogsNoError) {
   if (!fs::exists(kChromium)) {
@@ -70,7 +154,7 @@ TEST(ReportInChromium, LoadsWithItsSectionsAndFiguresAndLogsNoError) {
   // and the DOM the browser built has the contents, every section and every figure
   const std::string d = read_text(dom);
   EXPECT_NE(d.find("<nav id=\"toc\">"), std::string::npos);
-  for (const char* id : {"overview", "references", "distributions", "runs"})
+  for (const char* id : {"headline", "overview", "references", "distributions", "runs"})
     EXPECT_NE(d.find(std::string("<h2 id=\"") + id + "\""), std::string::npos) << id;
   const std::size_t svgs = count(page, "<svg ");
   EXPECT_GE(svgs, 22u);  // 9 + 11 run figures, >= 2 distributions
@@ -86,6 +170,58 @@ TEST(ReportInChromium, LoadsWithItsSectionsAndFiguresAndLogsNoError) {
     EXPECT_EQ(line.find(":CONSOLE"), std::string::npos) << line;
     EXPECT_EQ(line.find("Uncaught"), std::string::npos) << line;
   }
+
+  // and at 1300 x 1000 the first screen shows the headline table: its top is above the fold
+  const PageMeasure m = measure_in_chromium(html, out.path() / "measure");
+  ASSERT_GE(m.load_ms, 0) << "the measuring page reported nothing: " << m.raw;
+  EXPECT_GE(m.headline_top, 0) << m.raw;
+  EXPECT_LT(m.headline_top, 1000) << m.raw;
+  // and no figure is drawn through more points than its bound
+  EXPECT_GT(m.polylines, 0) << m.raw;
+  EXPECT_LE(m.max_points, kMaxPointsPerLine) << m.raw;
+  EXPECT_LE(m.max_figure_points, kMaxPointsPerFigure) << m.raw;
+  // and it opens in under 2 s
+  EXPECT_LT(m.layout_ms, 2000) << m.raw;
+  std::cout << "[ measure  ] " << html.string() << ": " << m.raw << "\n";
+
+  // and the first screen is kept as a test artifact
+  const fs::path first = artifact_dir() / "report-first-screen.png";
+  const std::string shot_cmd = chromium(profile, "--window-size=1300,1000 --screenshot=" + first.string() +
+                                                 " file://" + html.string()) + " 2> " + (out.path() / "shot.log").string();
+  ASSERT_EQ(std::system(shot_cmd.c_str()), 0) << shot_cmd;
+  fs::copy_file(png, artifact_dir() / "report-1280x2000.png", fs::copy_options::overwrite_existing);
+  EXPECT_GT(fs::file_size(first), 20000u);
+}
+
+// The main job's report (README's Quick start: the thesis pack x 30 seeds), when one is named by
+// RIG_MAIN_JOB_REPORT (a report.html; docs/report.md says how to make one): under 5 MB in all,
+// its headline table above the fold and open in Chromium in under 2 s.
+TEST(ReportInChromium, MainJobReportIsSmallAndOpensFast) {
+  const char* env = std::getenv("RIG_MAIN_JOB_REPORT");
+  if (!env || !*env) GTEST_SKIP() << "RIG_MAIN_JOB_REPORT is not set (docs/report.md, \"Size and speed\")";
+  if (!fs::exists(kChromium)) GTEST_SKIP() << kChromium << " is not installed";
+  const fs::path html = env;
+  ASSERT_TRUE(fs::exists(html)) << html;
+  std::uintmax_t bytes = 0;
+  for (const auto& e : fs::recursive_directory_iterator(html.parent_path()))
+    if (e.is_regular_file() && (e.path().extension() == ".html" || e.path().extension() == ".md")) bytes += e.file_size();
+  const auto page_bytes = fs::file_size(html);
+  EXPECT_LT(page_bytes, 5u * 1000 * 1000) << html;
+  rig_test::TempDir work("rig-report-main-job");
+  const PageMeasure m = measure_in_chromium(html, work.path() / "measure");
+  ASSERT_GE(m.load_ms, 0) << m.raw;
+  EXPECT_GE(m.headline_top, 0) << m.raw;
+  EXPECT_LT(m.headline_top, 1000) << m.raw;
+  EXPECT_LE(m.max_points, kMaxPointsPerLine) << m.raw;
+  EXPECT_LE(m.max_figure_points, kMaxPointsPerFigure) << m.raw;
+  EXPECT_LT(m.layout_ms, 2000) << m.raw;
+  std::cout << "[ measure  ] " << html.string() << ": report.html " << page_bytes << " bytes, pages "
+            << bytes << " bytes; " << m.raw << "\n";
+  const fs::path first = artifact_dir() / "main-job-first-screen.png";
+  const std::string shot_cmd = chromium(work.path() / "profile", "--window-size=1300,1000 --screenshot=" +
+                                                                     first.string() + " file://" + html.string()) +
+                               " 2> " + (work.path() / "shot.log").string();
+  EXPECT_EQ(std::system(shot_cmd.c_str()), 0) << shot_cmd;
 }
 
 }  // namespace
