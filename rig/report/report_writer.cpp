@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <cstdio>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -280,11 +281,11 @@ class Document {
   }
 
   static constexpr const char* kCss = R"(body{font-family:sans-serif;margin:0;color:#111;background:#fff}
-nav#toc{position:fixed;top:0;left:0;bottom:0;width:250px;overflow-y:auto;background:#f4f4f4;border-right:1px solid #ccc;padding:8px;font-size:12px;box-sizing:border-box}
+nav#toc{position:fixed;top:0;left:0;bottom:0;width:200px;overflow-y:auto;background:#f4f4f4;border-right:1px solid #ccc;padding:8px;font-size:12px;box-sizing:border-box}
 nav#toc ul{list-style:none;padding-left:0;margin:0}
 nav#toc li.toc3{padding-left:12px}
 nav#toc a{color:#124;text-decoration:none}
-main{margin-left:260px;padding:8px 16px;max-width:1000px}
+main{margin-left:208px;padding:8px 16px;max-width:1060px}
 h1{font-size:22px}h2{font-size:18px;border-bottom:1px solid #ccc;margin-top:28px}h3{font-size:15px;margin-top:20px}
 table{border-collapse:collapse;font-size:12px;margin:4px 0 12px 0}
 th,td{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}
@@ -294,6 +295,8 @@ figure{margin:8px 0 16px 0}figcaption{font-size:12px;color:#333;max-width:900px}
 details>summary{cursor:pointer;font-size:13px;margin:4px 0}
 svg.figure{display:block}
 td.best{font-weight:bold;background:#e8f4e8}
+td.group{font-weight:bold}
+#table-headline{font-size:11px}
 p.summary{max-width:900px;font-size:14px;line-height:1.4}
 ul.run-sets{font-size:10px;word-break:break-all}
 )";
@@ -352,7 +355,7 @@ std::string json_text(const nlohmann::json& j) {
 // ---------------------------------------------------------------------------------------------
 // Sections.
 
-void overview_section(Document& doc, const ResultSet& set, const ReportOptions& opt,
+void overview_section(Document& doc, Document& runs_page, const ResultSet& set, const ReportOptions& opt,
                       const std::vector<std::string>& warnings) {
   doc.heading(2, "overview", "Overview");
   std::set<std::string> scenarios;
@@ -392,9 +395,13 @@ void overview_section(Document& doc, const ResultSet& set, const ReportOptions& 
                                 "rig.kind", id),
                       text_cell(r.campaign_id)});
   }
-  doc.open_details("every run (" + std::to_string(t.rows.size()) + " rows)", "run-list");
-  doc.table(t);
-  doc.close_details();
+  // The list of every run is a page of its own: a campaign's hundreds of rows are not what the
+  // report is read for.
+  doc.link("Every run (" + std::to_string(t.rows.size()) + " rows: id, scenario, repetition, seed, outcome, reason, rig, campaign):",
+           "runs.html", "runs.html");
+  runs_page.heading(2, "runs-list", "Every run");
+  runs_page.link("One row per run record. Back to", "report.html", "the report");
+  runs_page.table(t);
 }
 
 /// A reference number and where it sits.
@@ -544,7 +551,7 @@ std::string headline_metric(const std::string& scenario, const ResultSet& set,
   }
   for (const auto& m : refs)
     if (pipelines(m) >= 2) return m;
-  for (const char* m : {"final_position_error", "closure", "peak_to_peak_error_1", "max_abs_yaw_error_turns", "position_rmse"})
+  for (const char* m : {"peak_to_peak_error_1", "closure", "final_position_error", "max_abs_yaw_error_turns", "position_rmse"})
     if (pipelines(m) > 0) return m;
   for (const auto& m : refs)
     if (pipelines(m) > 0) return m;
@@ -602,8 +609,20 @@ Paired paired_of(const ResultSet& set, const std::map<MetricKey, MetricSamples>&
   return p;
 }
 
+/// A number for a narrow cell: no decimals from 100 up, else 3 significant digits.
+std::string compact_number(double v, const DisplayUnit& u) {
+  const double x = v * u.factor;
+  if (!std::isfinite(x)) return "";
+  if (std::abs(x) >= 100) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.0f", x);
+    return buf;
+  }
+  return format_number(x, 3);
+}
+
 std::string signed_number(double v, const DisplayUnit& u) {
-  const std::string t = cell_number(v, u);
+  const std::string t = compact_number(v, u);
   return v > 0 ? "+" + t : t;
 }
 
@@ -634,13 +653,13 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
   Table t;
   t.id = "table-headline";
   t.title = "Headline: each scenario's metric, per pipeline.";
-  t.caption = "Median over runs and the 2.5-97.5 % range of the runs (display units); best pipeline "
-              "per scenario marked; the published value and ours/published (median over it); the pass "
-              "rate (PASS over judged runs); the paired improvement over ikz and over hikz (mean over "
-              "the same runs of |baseline error| - |pipeline error|, positive: better, with its 95 % "
-              "interval), from campaign.json's paired entries or computed likewise from the records.";
-  t.columns = {"scenario", "metric", "unit", "pipeline", "n", "median", "95 % of runs", "published",
-               "ours / published", "pass rate", "vs ikz", "vs hikz"};
+  t.caption = "Median over runs and the 2.5-97.5 % range of the runs (display units); ★ the best "
+              "pipeline of the scenario; the published value and the ratio ours / published (median over "
+              "it); pass: PASS over judged runs; vs ikz, vs hikz: the paired improvement (mean over the "
+              "same runs of |baseline error| - |pipeline error|, positive: better) and its 95 % interval, "
+              "from campaign.json's paired entries or computed likewise from the records.";
+  t.columns = {"scenario, metric [unit]", "pipeline", "n", "median", "95 % of runs", "published",
+               "ratio", "pass", "vs ikz", "vs hikz"};
 
   struct Finding {
     std::string scenario, metric, alg, baseline;
@@ -682,18 +701,21 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
       if (std::isfinite(score) && score < best_score) best_score = score, best = a;
     }
     if (!best.empty()) ++best_count[best];
-    bool first = true;
+    std::size_t line = 0;
     for (const auto& a : alg_list) {
       const MetricKey key{scenario, a, metric};
       const auto& st = stats.at(key);
       const std::string field = metric_field(a, metric);
-      std::vector<Cell> row{text_cell(first ? scenario : ""), text_cell(first ? metric : ""),
-                            text_cell(first ? du.label : ""), text_cell(a == best ? a + " ★" : a),
+      // The scenario on its first line, the metric and unit on the second.
+      std::vector<Cell> row{text_cell(line == 0 ? scenario : line == 1 ? metric + " [" + du.label + "]" : ""),
+                            text_cell(a == best ? a + " ★" : a),
                             text_cell(std::to_string(st.n), field, st.run_ids)};
-      row[4].stat = "n";
-      first = false;
+      if (line == 0) row[0].cls = "group";
+      if (alg_list.size() == 1) row[0].text = scenario + ": " + metric + " [" + du.label + "]";
+      row[2].stat = "n";
+      ++line;
       Cell med = value_cell(st.median, du, field, st.run_ids, st.source, "median");
-      if (a == best) med.cls = row[3].cls = "best";
+      if (a == best) med.cls = row[1].cls = "best";
       row.push_back(med);
       // The runs' 2.5-97.5 % range, from the records' values.
       Cell range;
@@ -704,7 +726,7 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
         for (const auto& x : sm->second.samples) v.push_back(x.value), ids.push_back(x.run_id);
         std::sort(v.begin(), v.end());
         const double lo = quantile_sorted(v, 0.025), hi = quantile_sorted(v, 0.975);
-        range.text = "[" + cell_number(lo, du) + ", " + cell_number(hi, du) + "]";
+        range.text = "[" + compact_number(lo, du) + ", " + compact_number(hi, du) + "]";
         range.low = lo, range.high = hi;
         range.field = field, range.run_ids = ids, range.source = "records", range.stat = "p02.5-p97.5";
       }
@@ -747,7 +769,7 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
         }
         Cell c = value_cell(p.mean, du, field, st.run_ids, p.source, "paired improvement over " + baseline);
         c.text = signed_number(p.mean, du);
-        if (p.low && p.high) c.text += " [" + cell_number(*p.low, du) + ", " + cell_number(*p.high, du) + "]";
+        if (p.low && p.high) c.text += " [" + compact_number(*p.low, du) + ", " + compact_number(*p.high, du) + "]";
         c.low = p.low, c.high = p.high;
         row.push_back(c);
         const double base_median = stats.at({scenario, baseline, metric}).median;
@@ -955,7 +977,7 @@ void distributions_section(Document& doc, const ResultSet& set,
     // The metrics above and the overall accuracy metrics; every metric is on statistics.html.
     std::set<std::string> key_metrics;
     for (const auto& m : headline_metrics(scenario, set, stats)) key_metrics.insert(m);
-    for (const char* m : {"position_rmse", "attitude_rmse"}) key_metrics.insert(m);
+    key_metrics.insert("position_rmse");
     const std::vector<std::string> names = {"mean", "std", "median", "p05", "p95", "ci95_low", "ci95_high", "pass_rate"};
     Table t;
     t.id = "table-key-" + slug(scenario);
@@ -976,7 +998,7 @@ void distributions_section(Document& doc, const ResultSet& set,
 // Per-run figures.
 
 /// Points closer than this to the line through their neighbours are not drawn (pixels).
-constexpr double kSimplifyPx = 0.3;
+constexpr double kSimplifyPx = 0.5;
 
 /// Wide CSV of series that share one x vector; long form (one row per point) otherwise.
 std::string series_csv(const LinePlot& p, const std::string& x_name) {
@@ -1367,8 +1389,9 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
     p.equal_aspect = true;
     p.simplify_px = kSimplifyPx;
     p.height = 520;
-    // A pipeline whose path is far larger than the others' (strapdown's kilometres) would shrink
-    // every other path to a dot: it does not set the range and is marked off scale.
+    // A pipeline whose path is far larger than that of the best one (smallest closure) - the
+    // strapdown's kilometres - would shrink every other path to a dot: it does not set the range
+    // and is marked off scale.
     std::vector<double> extents;
     std::vector<std::array<double, 4>> boxes;
     for (const auto& a : algs) {
@@ -1381,13 +1404,20 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
       boxes.push_back(b);
       extents.push_back(std::max(b[1] - b[0], b[3] - b[2]));
     }
-    std::vector<double> sorted_ext = extents;
-    std::sort(sorted_ext.begin(), sorted_ext.end());
-    const double med = sorted_ext[(sorted_ext.size() - 1) / 2];
+    double ref = 0, best_closure = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < algs.size(); ++k) {
+      const auto c = metric_value(algs[k], "horizontal_closure");
+      if (c && std::abs(*c) < best_closure) best_closure = std::abs(*c), ref = extents[k];
+    }
+    if (!(ref > 0)) {
+      std::vector<double> sorted_ext = extents;
+      std::sort(sorted_ext.begin(), sorted_ext.end());
+      ref = sorted_ext[(sorted_ext.size() - 1) / 2];
+    }
     double xlo = std::numeric_limits<double>::infinity(), xhi = -xlo;
     std::vector<bool> off(algs.size(), false);
     for (std::size_t k = 0; k < algs.size(); ++k) {
-      off[k] = med > 0 && extents[k] > 20 * med;
+      off[k] = ref > 0 && extents[k] > 4 * ref;
       if (!off[k]) xlo = std::min(xlo, boxes[k][0]), xhi = std::max(xhi, boxes[k][1]);
     }
     double ylo = std::numeric_limits<double>::infinity(), yhi = -ylo;
@@ -1407,9 +1437,11 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
       const auto& est = series.estimates.at(a);
       const auto &x = est.column("py"), &y = est.column("px"), &t = est.column("t");
       const auto closure = metric_value(a, "horizontal_closure"), dist = metric_value(a, "horizontal_closure_distance");
+      // The legend carries each path's closure: fraction of the path length and distance.
       std::string name = a;
-      if (closure) name += ": closure " + format_number(100 * *closure, 3) + " %";
-      if (off[k]) name += " (off scale)";
+      if (closure) name += " " + format_number(100 * *closure, 2) + " %";
+      if (dist) name += ", " + format_number(*dist, 3) + " m";
+      if (off[k]) name += " (off)";
       p.series.push_back({name, x, y, est.file + ":py,px", rid, false});
       for (std::size_t i = 0; i < x.size(); ++i)
         csv << rid << ',' << a << ',' << est.file << ":py;px," << format_number(t[i] - t0, 10) << ','
@@ -1419,16 +1451,17 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
         p.markers.push_back({x.front(), y.front(), "start", "#000000", true});
         start_marked = true;
       }
-      std::string label = a + " end";
-      if (closure && dist) label += ": " + format_number(*dist, 3) + " m, " + format_number(100 * *closure, 3) + " %";
-      p.markers.push_back({x.back(), y.back(), label, series_colour(a, k), false});
+      p.markers.push_back({x.back(), y.back(), "", series_colour(a, k), false});
     }
     // The legend names carry the closure: colour each path by its pipeline's name.
     for (std::size_t k = 0; k < p.series.size(); ++k) p.colours.push_back(series_colour(algs[k], k));
     doc.figure({p.id, p.title,
                 p.title + ": each pipeline's horizontal position (estimates_<pipeline>.csv: py east, px north), "
-                          "the start (filled) and each end (ring) marked, with the horizontal closure "
-                          "(record.json: algorithms.<pipeline>.metrics.horizontal_closure and _distance).",
+                          "the start (filled) and each end (ring) marked; the legend gives each path's "
+                          "horizontal closure, as a fraction of its path length and as a distance "
+                          "(record.json: algorithms.<pipeline>.metrics.horizontal_closure and "
+                          "horizontal_closure_distance). (off): a path more than 4 times the size of the "
+                          "best one's, drawn but not setting the scale.",
                 render_line_plot(p), csv.str()});
   }
 
@@ -1538,13 +1571,15 @@ ReportSummary write_report(const ResultSet& set, const ReportOptions& opt) {
     if (!is_replay(r) && (opt.all_runs || drawn_scenarios.insert(scenario_of(r)).second)) detail.push_back(&r);
   doc.paragraph(opt.all_runs ? "Every run." : "The first run (by run id) of each scenario; `rig report --all-runs` draws every run.");
   for (const auto* r : detail) run_section(doc, *r, opt, run_warnings);
-  overview_section(doc, set, opt, warnings);
+  Document runs_page(opt.out_dir, opt.title + ": every run", "runs");
+  overview_section(doc, runs_page, set, opt, warnings);
+  const ReportSummary rs = runs_page.finish();
 
   Document page(opt.out_dir, opt.title + ": every metric", "statistics");
   statistics_page(page, stats);
   const ReportSummary ps = page.finish();
   ReportSummary s = doc.finish();
-  s.figures += ps.figures, s.tables += ps.tables, s.csv_files += ps.csv_files;
+  s.figures += ps.figures + rs.figures, s.tables += ps.tables + rs.tables, s.csv_files += ps.csv_files + rs.csv_files;
   s.warnings = warnings;
   s.warnings.insert(s.warnings.end(), run_warnings.begin(), run_warnings.end());
   return s;

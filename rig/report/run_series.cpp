@@ -48,7 +48,9 @@ RunSeries load_run_series(const RunEntry& run, const std::vector<std::string>& a
     return run.dir / name;
   };
   RunSeries s;
-  s.truth = read_series(in_run(files.value("truth", std::string("truth.csv"))));
+  // A replay of a recording has no ground truth: its record names no truth file.
+  const bool replay = run.record.contains("replay") && !files.contains("truth");
+  if (!replay) s.truth = read_series(in_run(files.value("truth", std::string("truth.csv"))));
   s.imu = read_series(in_run(files.value("imu", std::string("imu.csv"))));
   for (const auto& [alg, name] : object_member(files, "estimates").items()) {
     if (!algorithms.empty() &&

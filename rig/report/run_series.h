@@ -23,7 +23,8 @@ struct RunSeries {
   std::map<std::string, SeriesFile> estimates;  ///< by algorithm, as record.json's files lists
 };
 
-/// Reads the run's CSV files named in record.json's `files`. A missing or malformed file throws
+/// Reads the run's CSV files named in record.json's `files` (a replay's record names no truth:
+/// its truth is left empty). A missing or malformed file throws
 /// ResultsError naming file, line and column. Only algorithms in `algorithms` are read (all
 /// when empty).
 RunSeries load_run_series(const RunEntry& run, const std::vector<std::string>& algorithms = {});

@@ -15,6 +15,8 @@ constexpr int kMarginLeft = 72;
 constexpr int kMarginRight = 170;  // legend column
 constexpr int kMarginTop = 28;
 constexpr int kMarginBottom = 44;
+/// A flag row of more intervals than this is drawn as one path rather than one rect each.
+constexpr std::size_t kMaxRectsPerRow = 64;
 
 /// Coordinates in the SVG are written with one decimal: sub-pixel enough, and deterministic.
 std::string px(double v) {
@@ -434,26 +436,31 @@ std::string render_flag_strips(const FlagStrips& strips) {
     o << "<text x=\"" << px(left - 6) << "\" y=\"" << px(y + strips.row_height * 0.7)
       << "\" text-anchor=\"end\">" << xml_escape(row.name) << "</text>\n"
       << "<g class=\"flag-row\" data-name=\"" << xml_escape(row.name) << "\" data-run=\""
-      << xml_escape(row.run_id) << "\" data-source=\"" << xml_escape(row.source) << "\">";
-    // Intervals less than a pixel apart are drawn as one rectangle: at this width the gap would
-    // not show, and a flag that flickers at the sample rate would otherwise give thousands.
-    auto draw = [&](double x0, double x1) {
-      o << "<rect x=\"" << px(x0) << "\" y=\"" << px(y + 2) << "\" width=\""
-        << px(std::max(x1 - x0, 0.8)) << "\" height=\"" << px(strips.row_height - 4)
-        << "\" fill=\"" << series_colour(alg, r) << "\"/>";
-    };
-    bool open = false;
-    double cur0 = 0, cur1 = 0;
+      << xml_escape(row.run_id) << "\" data-source=\"" << xml_escape(row.source) << "\" fill=\""
+      << series_colour(alg, r) << "\">";
+    // Intervals less than a pixel apart are drawn as one: at this width the gap would not show,
+    // and a flag that flickers at the sample rate would otherwise give thousands.
+    std::vector<std::pair<double, double>> spans;
     for (const auto& [a, b] : row.intervals) {
       const double x0 = std::clamp(sx(a), left, right), x1 = std::clamp(sx(b), left, right);
-      if (open && x0 - cur1 < 1.0) {
-        cur1 = std::max(cur1, x1);
-        continue;
-      }
-      if (open) draw(cur0, cur1);
-      open = true, cur0 = x0, cur1 = x1;
+      if (!spans.empty() && x0 - spans.back().second < 1.0)
+        spans.back().second = std::max(spans.back().second, x1);
+      else
+        spans.emplace_back(x0, x1);
     }
-    if (open) draw(cur0, cur1);
+    const double h = strips.row_height - 4;
+    if (spans.size() <= kMaxRectsPerRow) {
+      for (const auto& [x0, x1] : spans)
+        o << "<rect x=\"" << px(x0) << "\" y=\"" << px(y + 2) << "\" width=\""
+          << px(std::max(x1 - x0, 0.8)) << "\" height=\"" << px(h) << "\"/>";
+    } else {
+      // Many intervals: one path of rectangles, a single element for the browser to lay out.
+      o << "<path d=\"";
+      for (const auto& [x0, x1] : spans)
+        o << 'M' << px(x0) << ' ' << px(y + 2) << 'h' << px(std::max(x1 - x0, 0.8)) << 'v' << px(h)
+          << 'h' << px(-std::max(x1 - x0, 0.8)) << 'z';
+      o << "\"/>";
+    }
     o << "</g>\n";
     o << "<line x1=\"" << px(left) << "\" y1=\"" << px(y + strips.row_height) << "\" x2=\""
       << px(right) << "\" y2=\"" << px(y + strips.row_height) << "\" stroke=\"#e4e4e4\"/>\n";
