@@ -296,6 +296,7 @@ details>summary{cursor:pointer;font-size:13px;margin:4px 0}
 svg.figure{display:block}
 td.best{font-weight:bold;background:#e8f4e8}
 td.group{font-weight:bold}
+figure.plot,figure.table:not(#table-headline){content-visibility:auto;contain-intrinsic-size:auto 330px}
 #table-headline{font-size:11px}
 p.summary{max-width:900px;font-size:14px;line-height:1.4}
 ul.run-sets{font-size:10px;word-break:break-all}
@@ -1440,7 +1441,7 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
       // The legend carries each path's closure: fraction of the path length and distance.
       std::string name = a;
       if (closure) name += " " + format_number(100 * *closure, 2) + " %";
-      if (dist) name += ", " + format_number(*dist, 3) + " m";
+      if (dist && !off[k]) name += ", " + compact_number(*dist, DisplayUnit{"m", 1.0}) + " m";
       if (off[k]) name += " (off)";
       p.series.push_back({name, x, y, est.file + ":py,px", rid, false});
       for (std::size_t i = 0; i < x.size(); ++i)
