@@ -813,11 +813,11 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
     if (top && top->rel > 0)
       text += "The largest paired improvement over " + baseline + ": " + top->alg + " on " + top->scenario + " (" +
               top->metric + "), " + cell_number(top->value, top->du) + " " + top->du.label + " smaller, " +
-              format_number(100 * top->rel, 3) + " % of " + baseline + "'s median. ";
+              compact_number(100 * top->rel, DisplayUnit{"%", 1.0}) + " % of " + baseline + "'s median. ";
     if (worst && worst->rel < 0)
       text += "The largest loss against " + baseline + ": " + worst->alg + " on " + worst->scenario + ", " +
               cell_number(-worst->value, worst->du) + " " + worst->du.label + " larger (" +
-              format_number(-100 * worst->rel, 3) + " %). ";
+              compact_number(-100 * worst->rel, DisplayUnit{"%", 1.0}) + " % of " + baseline + "'s median). ";
   }
   if (farthest)
     text += "Farthest from the published value: " + farthest->alg + " on " + farthest->scenario + " (" +
