@@ -309,3 +309,44 @@ TEST(CompareCommand, PrintsTextAndMarkdownTablesThatStateTheTest) {
 }
 
 }  // namespace
+
+namespace {
+
+std::size_t occurrences(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (auto p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) ++n;
+  return n;
+}
+
+TEST(ReportOfAReplay, DrawsTheWalksPathHeightHeadingAndFlags) {
+  // GIVEN the OpenShoe walk data_inert_30.txt replayed through every pipeline
+  const fs::path input = fs::path(RIG_SHARED_DATA_DIR) / "openshoe_walks" / "data_inert_30.txt";
+  ASSERT_TRUE(fs::exists(input)) << "missing data set " << input << " (RIG_SHARED_DATA_DIR)";
+  rig_test::TempDir d("rig-report-replay");
+  const auto replay = run_rig("replay --input " + input.string() + " --format " + std::string(RIG_SOURCE_DIR) +
+                              "/scenarios/formats/openshoe_walks.yaml --out " + (d.path() / "walk").string());
+  ASSERT_EQ(replay.exit_code, 0) << replay.output;
+  // WHEN it is reported
+  const auto r = run_rig("report " + (d.path() / "walk").string() + " --out " + (d.path() / "report").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  const std::string html = read_text(d.path() / "report" / "report.html");
+  // THEN the replay has its section with the path seen from above, height, heading and flags
+  EXPECT_NE(html.find("<h2 id=\"replays\""), std::string::npos);
+  for (const char* fig : {"-path", "-height", "-heading", "-flags"})
+    EXPECT_NE(html.find("id=\"fig-replay-walk" + std::string(fig) + "\""), std::string::npos) << fig;
+  // and the path figure has a line per pipeline, the start and every end marked, and the
+  // closure in its legend
+  const auto a = html.find("id=\"fig-replay-walk-path\""), b = html.find("</figure>", a);
+  const std::string path = html.substr(a, b - a);
+  EXPECT_EQ(occurrences(path, "<g class=\"series\""), 5u);
+  EXPECT_EQ(occurrences(path, "<g class=\"marker\""), 1u + 5u - occurrences(path, " (off)</text>"));
+  EXPECT_NE(path.find(">start<"), std::string::npos);
+  EXPECT_NE(path.find("eskf 0.68 %"), std::string::npos) << "eskf's horizontal closure, 0.68 % of its path";
+  EXPECT_NE(path.find("data-source=\"estimates_eskf.csv:py,px\""), std::string::npos);
+  // and the headline table summarizes the walk by its closure
+  EXPECT_NE(html.find("id=\"table-headline\""), std::string::npos);
+  EXPECT_NE(html.find("data-field=\"algorithms.eskf.metrics.closure.value\""), std::string::npos);
+}
+
+}  // namespace

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <regex>
 #include <string>
@@ -174,3 +175,49 @@ TEST(FormatNumber, IsLocaleFreeAndHandlesNonFinite) {
 
 }  // namespace
 }  // namespace rig::report
+
+namespace {
+
+TEST(SimplifyPolyline, DropsPointsOnTheLineAndKeepsAPeak) {
+  // A straight ramp with one spike: the ramp's inner points go, the spike and the ends stay.
+  std::vector<std::pair<double, double>> pts;
+  for (int i = 0; i <= 100; ++i) pts.emplace_back(i, i == 50 ? 80.0 : 0.5 * i);
+  const auto kept = rig::report::simplify_polyline(pts, 0.5);
+  EXPECT_EQ(kept.front(), 0u);
+  EXPECT_EQ(kept.back(), 100u);
+  EXPECT_NE(std::find(kept.begin(), kept.end(), 50u), kept.end());
+  EXPECT_LE(kept.size(), 5u);
+  EXPECT_EQ(rig::report::simplify_polyline(pts, 0.0).size(), pts.size());  // 0: keeps all
+}
+
+TEST(BoxPlot, LogAxisWhenValuesSpanDecades) {
+  using namespace rig::report;
+  EXPECT_TRUE(spans_decades(5.0, 2500.0));
+  EXPECT_FALSE(spans_decades(5.0, 40.0));
+  EXPECT_FALSE(spans_decades(0.0, 40.0));
+  BoxPlot b;
+  b.id = "log";
+  b.y_scale = AxisScale::kLog10;
+  b.groups = {{"eskf", 4, 4.5, 5, 5.5, 6, {4, 5, 6}, {"A", "B", "C"}, "x"},
+              {"strapdown", 1000, 2000, 2500, 3000, 4000, {1000, 2500, 4000}, {"A", "B", "C"}, "x"}};
+  const std::string svg = render_box_plot(b);
+  EXPECT_NE(svg.find(">10<"), std::string::npos);    // decade ticks
+  EXPECT_NE(svg.find(">100<"), std::string::npos);
+}
+
+TEST(FlagStripsPlot, ManyIntervalsBecomeOnePath) {
+  using namespace rig::report;
+  FlagStrips f;
+  f.id = "dense";
+  f.x_min = 0, f.x_max = 1000;
+  FlagRow row{"ikz stance", {}, "estimates_ikz.csv:stance", "R"};
+  for (int i = 0; i < 200; ++i) row.intervals.emplace_back(5.0 * i, 5.0 * i + 2.0);
+  f.rows = {row};
+  const std::string svg = render_flag_strips(f);
+  const auto g = svg.find("data-name=\"ikz stance\"");
+  const std::string group = svg.substr(g, svg.find("</g>", g) - g);
+  EXPECT_EQ(group.find("<rect"), std::string::npos);
+  EXPECT_NE(group.find("<path d=\"M"), std::string::npos);
+}
+
+}  // namespace
