@@ -6,12 +6,13 @@
 #include <utility>
 #include <numbers>
 #include <sstream>
+#include "hikz/units.h"
 
 namespace rig::calibration {
 namespace {
 
 constexpr double kStandardGravity = 9.80665;  // m/s^2 per g
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 
 io::CsvError input_error(std::string source, std::string message, std::size_t line = 0, std::size_t column = 0) {
   return io::CsvError{io::ErrorKind::kInvalidInput, std::move(source), line, column, std::move(message)};
@@ -88,7 +89,7 @@ io::CsvResult<double> accel_unit_scale(const std::string& u) {
   return unit_scale("accel", u, {{"m/s^2", 1.0}, {"mps2", 1.0}, {"g", kStandardGravity}, {"mg", 1e-3 * kStandardGravity}});
 }
 io::CsvResult<double> gyro_unit_scale(const std::string& u) {
-  return unit_scale("gyro", u, {{"rad/s", 1.0}, {"radps", 1.0}, {"deg/s", kDeg}, {"dps", kDeg}});
+  return unit_scale("gyro", u, {{"rad/s", 1.0}, {"radps", 1.0}, {"deg/s", kRadPerDeg}, {"dps", kRadPerDeg}});
 }
 io::CsvResult<double> mag_unit_scale(const std::string& u) {
   return unit_scale("mag", u,

@@ -21,11 +21,12 @@
 #include "rig/env/site.h"
 #include "rig/run/run_writer.h"
 #include "rig/version.h"
+#include "hikz/units.h"
 
 namespace rig::commands {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 constexpr int kExitBadInput = 2;
 
 /// A failure the user must fix in the input: printed as-is, exit code 2.
@@ -132,8 +133,8 @@ YAML::Node site_node(const env::Environment& env, const std::string& from) {
   n["decimal_year"] = env.site.decimal_year;
   n["gravity_mps2"] = env.gravity_mps2;
   n["field_T"] = env.field.total_T;
-  n["declination_deg"] = env.field.declination_rad / kDeg;
-  n["inclination_deg"] = env.field.inclination_rad / kDeg;
+  n["declination_deg"] = env.field.declination_rad / kRadPerDeg;
+  n["inclination_deg"] = env.field.inclination_rad / kRadPerDeg;
   return n;
 }
 
@@ -193,8 +194,8 @@ void imu_bias(const CommonArgs& a) {
   if (a.heading_deg) {
     // Level (up = -z) with the body's x at the heading: C_nb = Rz(heading).
     if (up != hikz::Vec3(0, 0, -1)) throw InputError{"--heading-deg needs a level log (--up -z)"};
-    const hikz::Mat3 C_nb = Eigen::AngleAxisd(*a.heading_deg * kDeg, hikz::Vec3::UnitZ()).toRotationMatrix();
-    earth_b = C_nb.transpose() * hikz::earth_rate_n(env.site.latitude_deg * kDeg);
+    const hikz::Mat3 C_nb = Eigen::AngleAxisd(*a.heading_deg * kRadPerDeg, hikz::Vec3::UnitZ()).toRotationMatrix();
+    earth_b = C_nb.transpose() * hikz::earth_rate_n(env.site.latitude_deg * kRadPerDeg);
   }
   const auto e = hikz::estimate_static_bias(log.imu, up, g, earth_b);
   const auto& st = e.statistics;
@@ -216,8 +217,8 @@ void imu_bias(const CommonArgs& a) {
   fmt::print("{}: {} samples, {:.1f} s at {:.4g} Hz, up {}, g {:.5f} m/s^2\n", log.source, st.samples,
              st.end_s - st.start_s, rate, axis_name(up), g);
   fmt::print("gyro bias   [{:.6g}, {:.6g}, {:.6g}] rad/s = [{:.4f}, {:.4f}, {:.4f}] deg/s{}\n", e.gyro_bias_radps.x(),
-             e.gyro_bias_radps.y(), e.gyro_bias_radps.z(), e.gyro_bias_radps.x() / kDeg, e.gyro_bias_radps.y() / kDeg,
-             e.gyro_bias_radps.z() / kDeg, a.heading_deg ? "" : " (Earth rate included)");
+             e.gyro_bias_radps.y(), e.gyro_bias_radps.z(), e.gyro_bias_radps.x() / kRadPerDeg, e.gyro_bias_radps.y() / kRadPerDeg,
+             e.gyro_bias_radps.z() / kRadPerDeg, a.heading_deg ? "" : " (Earth rate included)");
   fmt::print("accel bias  [{:.6g}, {:.6g}, {:.6g}] m/s^2\n", e.accel_bias_mps2.x(), e.accel_bias_mps2.y(),
              e.accel_bias_mps2.z());
   fmt::print("noise std   gyro [{:.3g}, {:.3g}, {:.3g}] rad/s, accel [{:.3g}, {:.3g}, {:.3g}] m/s^2\n",
@@ -401,7 +402,7 @@ YAML::Node fit_node(const calibration::AllanChannel& ch, bool gyro) {
   };
   put(std::string(gyro ? "angle" : "velocity") + "_random_walk_ieee_" + u + "_rthz", ch.fit.white_ieee);
   put("noise_density_one_sided_" + u + "_rthz", ch.fit.white_density);
-  if (gyro && ch.fit.white_ieee) n["angle_random_walk_deg_rth"] = *ch.fit.white_ieee / kDeg * 60.0;
+  if (gyro && ch.fit.white_ieee) n["angle_random_walk_deg_rth"] = *ch.fit.white_ieee / kRadPerDeg * 60.0;
   if (!gyro && ch.fit.white_ieee) n["velocity_random_walk_mps_rth"] = *ch.fit.white_ieee * 60.0;
   put("bias_instability_" + u, ch.fit.bias_instability);
   put("bias_instability_tau_s", ch.fit.bias_instability_tau_s);

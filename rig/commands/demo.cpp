@@ -9,11 +9,12 @@
 #include "rig/env/site.h"
 #include "rig/scoring/metrics.h"
 #include "rig/sim/simulated_imu.h"
+#include "hikz/units.h"
 
 namespace rig::commands {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 
 struct BuiltinScenario {
   const char* name;
@@ -33,13 +34,13 @@ std::vector<BuiltinScenario> builtin_scenarios() {
   }
   {
     sim::Trajectory t;
-    t.rest(3.0).turn(90.0 * kDeg, 45.0 * kDeg, 90.0 * kDeg, ProfileShape::kSCurve).rest(3.0);
+    t.rest(3.0).turn(90.0 * kRadPerDeg, 45.0 * kRadPerDeg, 90.0 * kRadPerDeg, ProfileShape::kSCurve).rest(3.0);
     out.push_back({"yaw_plus", "rotary plate: +90 deg yaw", std::move(t)});
   }
   {
     sim::Trajectory t;
     t.rest(3.0)
-        .move_turn(hikz::Vec3::UnitX(), 0.2, 0.1, 0.2, 90.0 * kDeg, 45.0 * kDeg, 90.0 * kDeg,
+        .move_turn(hikz::Vec3::UnitX(), 0.2, 0.1, 0.2, 90.0 * kRadPerDeg, 45.0 * kRadPerDeg, 90.0 * kRadPerDeg,
                    ProfileShape::kSCurve)
         .rest(3.0);
     out.push_back({"move_turn", "experiment 7: +0.2 m and +90 deg at once", std::move(t)});
@@ -55,7 +56,7 @@ int run_demo(std::uint64_t seed, bool json) {
   if (!json) {
     fmt::print("Simulated rig at {} ({:.2f}, {:.2f}), g = {:.5f} m/s^2, declination {:.2f} deg, seed {}\n",
                environment.site.name, environment.site.latitude_deg, environment.site.longitude_deg,
-               environment.gravity_mps2, environment.field.declination_rad / kDeg, seed);
+               environment.gravity_mps2, environment.field.declination_rad / kRadPerDeg, seed);
   }
   for (auto& sc : builtin_scenarios()) {
     const Recording rec = sim::record_trajectory(sc.trajectory, environment, errors);
@@ -73,7 +74,7 @@ int run_demo(std::uint64_t seed, bool json) {
       out.push_back({{"scenario", sc.name}, {"pipeline", name}, {"metrics", m}});
       if (!json) {
         fmt::print("  {:<10} {:>14.4f} {:>12.4f} {:>15.2f}\n", name, m["final_position_error"].get<double>(),
-                   m["position_rmse"].get<double>(), m["final_yaw_error"].get<double>() / kDeg);
+                   m["position_rmse"].get<double>(), m["final_yaw_error"].get<double>() / kRadPerDeg);
       }
     }
   }

@@ -8,11 +8,12 @@
 #include <vector>
 
 #include "hikz/earth.h"
+#include "hikz/units.h"
 
 namespace rig::env {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 }  // namespace
 
 std::span<const hikz::WorldMagneticModel> magnetic_models() {
@@ -41,13 +42,13 @@ std::string magnetic_model_list() {
 hikz::SiteEarth Environment::earth() const {
   hikz::SiteEarth e;
   e.gravity_mps2 = gravity_mps2;
-  e.latitude_rad = site.latitude_deg * kDeg;
+  e.latitude_rad = site.latitude_deg * kRadPerDeg;
   return e;
 }
 
 hikz::NavigationContext Environment::navigation_context() const {
   hikz::NavigationContext c;
-  c.latitude_rad = site.latitude_deg * kDeg;
+  c.latitude_rad = site.latitude_deg * kRadPerDeg;
   c.height_m = site.height_m;
   c.gravity_mps2 = gravity_mps2;
   c.declination_rad = field.declination_rad;
@@ -59,7 +60,7 @@ hikz::NavigationContext Environment::navigation_context() const {
 Environment make_environment(const Site& site) {
   Environment env;
   env.site = site;
-  env.gravity_mps2 = hikz::normal_gravity(site.latitude_deg * kDeg, site.height_m);
+  env.gravity_mps2 = hikz::normal_gravity(site.latitude_deg * kRadPerDeg, site.height_m);
   const hikz::WorldMagneticModel* model = magnetic_model_at(site.decimal_year);
   if (model == nullptr) {  // the nearest model in time; the field's flags say it is outside
     double best = std::numeric_limits<double>::infinity();
@@ -69,7 +70,7 @@ Environment make_environment(const Site& site) {
     }
   }
   env.magnetic_model = model->model_name();
-  env.field = model->evaluate({site.latitude_deg * kDeg, site.longitude_deg * kDeg, site.height_m}, site.decimal_year);
+  env.field = model->evaluate({site.latitude_deg * kRadPerDeg, site.longitude_deg * kRadPerDeg, site.height_m}, site.decimal_year);
   return env;
 }
 

@@ -8,6 +8,7 @@
 
 #include "rig/scenario/scenario_loader.h"
 #include "rig/scenario/yaml_reader.h"
+#include "hikz/units.h"
 
 namespace rig::replay {
 
@@ -20,11 +21,11 @@ namespace {
 
 constexpr std::size_t kMaxFormatBytes = 64 * 1024;  // a format file is a page of text
 constexpr int kMaxDepth = 8;                         // the schema needs 3
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using hikz::kRadPerDeg;
 
 const std::vector<std::pair<std::string, double>> kTimeUnits = {
     {"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"ns", 1e-9}};
-const std::vector<std::pair<std::string, double>> kGyroUnits = {{"rad/s", 1.0}, {"deg/s", kDeg}};
+const std::vector<std::pair<std::string, double>> kGyroUnits = {{"rad/s", 1.0}, {"deg/s", kRadPerDeg}};
 const std::vector<std::pair<std::string, double>> kAccelUnits = {{"m/s^2", 1.0}, {"g", kStandardGravity}};
 const std::vector<std::pair<std::string, MagUnit>> kMagUnits = {
     {"T", MagUnit::kTesla}, {"uT", MagUnit::kMicroTesla}, {"gauss", MagUnit::kGauss}, {"normalised", MagUnit::kNormalised}};

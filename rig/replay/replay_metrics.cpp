@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include "hikz/units.h"
 
 namespace rig::replay {
 
@@ -18,7 +19,7 @@ using hikz::Quat;
 using hikz::Vec3;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
-constexpr double kDeg = 180.0 / std::numbers::pi;
+using hikz::kDegPerRad;
 
 Mat3 skew(const Vec3& v) {
   Mat3 s;
@@ -165,8 +166,8 @@ std::optional<TwoRotationFit> fit_two_rotations(std::span<const Quat> est, std::
     worst = std::max(worst, a);
   }
   best.samples = est.size();
-  best.rms_deg = std::sqrt(sum2 / static_cast<double>(est.size())) * kDeg;
-  best.max_deg = worst * kDeg;
+  best.rms_deg = std::sqrt(sum2 / static_cast<double>(est.size())) * kDegPerRad;
+  best.max_deg = worst * kDegPerRad;
   return best;
 }
 
@@ -195,7 +196,7 @@ std::optional<StaticTilt> static_tilt(std::span<const hikz::Estimate> track, std
   for (const auto& e : track) {
     // at rest f_b = -C_bn g_n: the estimate's up in the body frame is C_bn (0, 0, -1) (NED)
     const Vec3 up_est = e.q_nb.conjugate() * Vec3(0.0, 0.0, -1.0);
-    const double a = std::atan2(up_est.cross(up_b).norm(), up_est.dot(up_b)) * kDeg;
+    const double a = std::atan2(up_est.cross(up_b).norm(), up_est.dot(up_b)) * kDegPerRad;
     sum2 += a * a;
     t.max_deg = std::max(t.max_deg, a);
     t.final_deg = a;

@@ -13,6 +13,7 @@
 #include "rig/run/scenario_runner.h"
 #include "rig/sim/recording.h"
 #include "rig/version.h"
+#include "hikz/units.h"
 
 namespace rig::replay {
 
@@ -20,7 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 using Clock = std::chrono::steady_clock;
-constexpr double kDeg = 180.0 / std::numbers::pi;
+using hikz::kDegPerRad;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 

@@ -14,12 +14,13 @@
 #include "rig/scenario/scenario_loader.h"
 #include "rig/scoring/scorer.h"
 #include "rig/version.h"
+#include "hikz/units.h"
 
 namespace rig::run {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-constexpr double kDeg = 180.0 / std::numbers::pi;
+using hikz::kDegPerRad;
 
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 

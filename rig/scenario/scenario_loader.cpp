@@ -22,6 +22,7 @@
 #include "hikz/wmm.h"
 #include "rig/io/csv_table.h"
 #include "rig/sim/motion_profile.h"
+#include "hikz/units.h"
 
 namespace rig::scenario {
 
@@ -75,7 +76,7 @@ void read_site(yaml::Reader& r, const yaml::Node* n, env::Site& site, SiteField 
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 constexpr double kMm = 1e-3;
 constexpr double kG = 9.80665;  ///< standard gravity: the unit "g" of the IMU and of records
 constexpr double kMicroTesla = 1e-6;
@@ -256,10 +257,10 @@ class ScenarioReader {
       t.rotary.present = true;
       if (rot->kind != Node::Kind::kNull) {
         MapReader r(r_, rot, "tables.rotary", {"max_rate_dps", "max_accel_dps2", "min_angle_deg", "max_angle_deg"});
-        r.number("max_rate_dps", t.rotary.max_rate_radps, positive(3600), kDeg);
-        r.number("max_accel_dps2", t.rotary.max_accel_radps2, positive(36000), kDeg);
-        r.number("min_angle_deg", t.rotary.min_angle_rad, closed(-36000, 0), kDeg);
-        r.number("max_angle_deg", t.rotary.max_angle_rad, closed(0, 36000), kDeg);
+        r.number("max_rate_dps", t.rotary.max_rate_radps, positive(3600), kRadPerDeg);
+        r.number("max_accel_dps2", t.rotary.max_accel_radps2, positive(36000), kRadPerDeg);
+        r.number("min_angle_deg", t.rotary.min_angle_rad, closed(-36000, 0), kRadPerDeg);
+        r.number("max_angle_deg", t.rotary.max_angle_rad, closed(0, 36000), kRadPerDeg);
         if (t.rotary.min_angle_rad >= t.rotary.max_angle_rad) {
           r_.error(r.mark(), "tables.rotary: min_angle_deg must be less than max_angle_deg");
         }
@@ -269,9 +270,9 @@ class ScenarioReader {
       t.tilt.present = true;
       if (tilt->kind != Node::Kind::kNull) {
         MapReader r(r_, tilt, "tables.tilt", {"max_tilt_deg", "max_rate_dps", "max_accel_dps2"});
-        r.number("max_tilt_deg", t.tilt.max_tilt_rad, positive(180), kDeg);
-        r.number("max_rate_dps", t.tilt.max_rate_radps, positive(360), kDeg);
-        r.number("max_accel_dps2", t.tilt.max_accel_radps2, positive(3600), kDeg);
+        r.number("max_tilt_deg", t.tilt.max_tilt_rad, positive(180), kRadPerDeg);
+        r.number("max_rate_dps", t.tilt.max_rate_radps, positive(360), kRadPerDeg);
+        r.number("max_accel_dps2", t.tilt.max_accel_radps2, positive(3600), kRadPerDeg);
       }
     }
     if (const Node* sh = m.find("shaker")) {
@@ -320,10 +321,10 @@ class ScenarioReader {
       MapReader m(r_, n, "mount", {"on", "roll_deg", "pitch_deg", "yaw_deg", "table_heading_deg"});
       m.choice("on", s.mount.on, kMountNames);
       where = m.mark_of("on");
-      m.number("roll_deg", s.mount.rpy_rad.x(), closed(-180, 180), kDeg);
-      m.number("pitch_deg", s.mount.rpy_rad.y(), closed(-90, 90), kDeg);
-      m.number("yaw_deg", s.mount.rpy_rad.z(), closed(-180, 180), kDeg);
-      m.number("table_heading_deg", s.mount.table_heading_rad, closed(-360, 360), kDeg);
+      m.number("roll_deg", s.mount.rpy_rad.x(), closed(-180, 180), kRadPerDeg);
+      m.number("pitch_deg", s.mount.rpy_rad.y(), closed(-90, 90), kRadPerDeg);
+      m.number("yaw_deg", s.mount.rpy_rad.z(), closed(-180, 180), kRadPerDeg);
+      m.number("table_heading_deg", s.mount.table_heading_rad, closed(-360, 360), kRadPerDeg);
     }
     const Tables& t = s.tables;
     for (const auto& [name, present] : {std::pair<std::string, bool>{"linear", t.linear.present},
@@ -350,7 +351,7 @@ class ScenarioReader {
     if (n == nullptr) return;
     // Gyro keys in deg/s, accel keys in mg: the datasheet's units.
     const std::string u = gyro ? "dps" : "mg";
-    const double scale = gyro ? kDeg : 1e-3 * kG;
+    const double scale = gyro ? kRadPerDeg : 1e-3 * kG;
     MapReader m(r_, n, what,
                 {"noise_density_" + u + "_rthz", "turn_on_bias_" + u, "bias_instability_" + u, "bias_correlation_s",
                  "bias_random_walk_" + u + "_per_s_rthz", "scale_factor_percent", "misalignment_deg"});
@@ -360,7 +361,7 @@ class ScenarioReader {
     m.number("bias_correlation_s", e.bias_correlation_s, positive(1e6));
     m.number("bias_random_walk_" + u + "_per_s_rthz", e.bias_random_walk, non_negative(gyro ? 10 : 100), scale);
     m.number("scale_factor_percent", e.scale_factor_sigma, non_negative(10), 0.01);
-    m.number("misalignment_deg", e.misalignment_sigma_rad, non_negative(10), kDeg);
+    m.number("misalignment_deg", e.misalignment_sigma_rad, non_negative(10), kRadPerDeg);
   }
 
   void read_vec3(const Node* n, const std::string& what, Vec3& out, Range range, double scale) {
@@ -628,17 +629,17 @@ class ScenarioReader {
     MapReader m(r_, &body, what, {"angle_deg", "rate_dps", "accel_dps2", "profile"});
     if (!m.valid()) return 0.0;
     const RotaryTable& rt = s.tables.rotary;
-    const bool a_ok = m.number("angle_deg", tu.angle_rad, closed(-36000, 36000), kDeg, true);
+    const bool a_ok = m.number("angle_deg", tu.angle_rad, closed(-36000, 36000), kRadPerDeg, true);
     if (a_ok && tu.angle_rad == 0.0) r_.error(m.mark_of("angle_deg"), what + ": angle_deg must not be 0 (use a rest step to wait)");
-    m.number("rate_dps", tu.rate_radps, positive(rt.max_rate_radps / kDeg).from("tables.rotary.max_rate_dps"), kDeg);
-    m.number("accel_dps2", tu.accel_radps2, positive(rt.max_accel_radps2 / kDeg).from("tables.rotary.max_accel_dps2"),
-             kDeg);
+    m.number("rate_dps", tu.rate_radps, positive(rt.max_rate_radps / kRadPerDeg).from("tables.rotary.max_rate_dps"), kRadPerDeg);
+    m.number("accel_dps2", tu.accel_radps2, positive(rt.max_accel_radps2 / kRadPerDeg).from("tables.rotary.max_accel_dps2"),
+             kRadPerDeg);
     if (!m.has("rate_dps") && tu.rate_radps > rt.max_rate_radps) {
-      r_.error(m.mark(), what + ": the default rate_dps " + fmt_num(tu.rate_radps / kDeg) +
+      r_.error(m.mark(), what + ": the default rate_dps " + fmt_num(tu.rate_radps / kRadPerDeg) +
                              " exceeds tables.rotary.max_rate_dps; give rate_dps");
     }
     if (!m.has("accel_dps2") && tu.accel_radps2 > rt.max_accel_radps2) {
-      r_.error(m.mark(), what + ": the default accel_dps2 " + fmt_num(tu.accel_radps2 / kDeg) +
+      r_.error(m.mark(), what + ": the default accel_dps2 " + fmt_num(tu.accel_radps2 / kRadPerDeg) +
                              " exceeds tables.rotary.max_accel_dps2; give accel_dps2");
     }
     m.choice("profile", tu.profile, kProfiles);
@@ -646,9 +647,9 @@ class ScenarioReader {
     const double before = state.yaw_rad;
     state.yaw_rad += tu.angle_rad;
     if (state.yaw_rad < rt.min_angle_rad - 1e-9 || state.yaw_rad > rt.max_angle_rad + 1e-9) {
-      r_.error(m.mark_of("angle_deg"), step + " turns the rotary table from " + fmt_num(before / kDeg) + " deg to " +
-                                           fmt_num(state.yaw_rad / kDeg) + " deg, beyond its travel [" +
-                                           fmt_num(rt.min_angle_rad / kDeg) + ", " + fmt_num(rt.max_angle_rad / kDeg) +
+      r_.error(m.mark_of("angle_deg"), step + " turns the rotary table from " + fmt_num(before / kRadPerDeg) + " deg to " +
+                                           fmt_num(state.yaw_rad / kRadPerDeg) + " deg, beyond its travel [" +
+                                           fmt_num(rt.min_angle_rad / kRadPerDeg) + ", " + fmt_num(rt.max_angle_rad / kRadPerDeg) +
                                            "] deg (tables.rotary.min_angle_deg/max_angle_deg)");
     }
     return sim::MotionProfile(tu.angle_rad, tu.rate_radps, tu.accel_radps2, tu.profile).duration();
@@ -739,17 +740,17 @@ class ScenarioReader {
     MapReader m(r_, &body, what, {"roll_deg", "pitch_deg", "rate_dps", "accel_dps2"});
     if (!m.valid()) return 0.0;
     const TiltStage& ts = s.tables.tilt;
-    const double max_deg = ts.max_tilt_rad / kDeg;
+    const double max_deg = ts.max_tilt_rad / kRadPerDeg;
     ti.roll_rad = state.roll_rad;  // an axis not given keeps its tilt
     ti.pitch_rad = state.pitch_rad;
     const Range tilt_range = closed(-max_deg, max_deg).from("tables.tilt.max_tilt_deg");
-    const bool roll_ok = m.number("roll_deg", ti.roll_rad, tilt_range, kDeg) || !m.has("roll_deg");
-    const bool pitch_ok = m.number("pitch_deg", ti.pitch_rad, tilt_range, kDeg) || !m.has("pitch_deg");
+    const bool roll_ok = m.number("roll_deg", ti.roll_rad, tilt_range, kRadPerDeg) || !m.has("roll_deg");
+    const bool pitch_ok = m.number("pitch_deg", ti.pitch_rad, tilt_range, kRadPerDeg) || !m.has("pitch_deg");
     const bool ok = roll_ok && pitch_ok;
     if (!m.has("roll_deg") && !m.has("pitch_deg")) r_.error(m.mark(), what + " needs roll_deg, pitch_deg or both");
-    m.number("rate_dps", ti.rate_radps, positive(ts.max_rate_radps / kDeg).from("tables.tilt.max_rate_dps"), kDeg);
-    m.number("accel_dps2", ti.accel_radps2, positive(ts.max_accel_radps2 / kDeg).from("tables.tilt.max_accel_dps2"),
-             kDeg);
+    m.number("rate_dps", ti.rate_radps, positive(ts.max_rate_radps / kRadPerDeg).from("tables.tilt.max_rate_dps"), kRadPerDeg);
+    m.number("accel_dps2", ti.accel_radps2, positive(ts.max_accel_radps2 / kRadPerDeg).from("tables.tilt.max_accel_dps2"),
+             kRadPerDeg);
     if (!m.has("rate_dps") && ti.rate_radps > ts.max_rate_radps) {
       r_.error(m.mark(), what + ": the default rate_dps exceeds tables.tilt.max_rate_dps; give rate_dps");
     }
@@ -760,8 +761,8 @@ class ScenarioReader {
     // Angle between the tilted and the level vertical, for roll then pitch.
     const double total = std::acos(std::clamp(std::cos(ti.roll_rad) * std::cos(ti.pitch_rad), -1.0, 1.0));
     if (total > ts.max_tilt_rad + 1e-9) {
-      r_.error(m.mark(), step + " tilts the stage by " + fmt_num(total / kDeg) + " deg in all (roll " +
-                             fmt_num(ti.roll_rad / kDeg) + ", pitch " + fmt_num(ti.pitch_rad / kDeg) +
+      r_.error(m.mark(), step + " tilts the stage by " + fmt_num(total / kRadPerDeg) + " deg in all (roll " +
+                             fmt_num(ti.roll_rad / kRadPerDeg) + ", pitch " + fmt_num(ti.pitch_rad / kRadPerDeg) +
                              "), beyond tables.tilt.max_tilt_deg " + fmt_num(max_deg));
     }
     const double change = std::max(std::abs(ti.roll_rad - state.roll_rad), std::abs(ti.pitch_rad - state.pitch_rad));

@@ -13,11 +13,12 @@
 #include "hikz/heading.h"
 #include "hikz/rotation.h"
 #include "hikz/wmm.h"
+#include "hikz/units.h"
 
 using namespace hikz;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 constexpr double kMicroTesla = 1e-6;
 // AK8963 (MPU-9250) in 16-bit mode: 0.15 uT per LSB. Noise of ~2 LSB rms is typical of the part.
 constexpr double kLsb_T = 0.15e-6;
@@ -29,7 +30,7 @@ const GeomagneticField& site_field() {
     std::ifstream in(std::string(RIG_SHARED_DATA_DIR) + "/WMM2025.COF", std::ios::binary);
     std::ostringstream text;
     text << in.rdbuf();
-    return WorldMagneticModel::parse(text.str()).evaluate({32.62 * kDeg, -115.45 * kDeg, 0.0}, 2026.0);
+    return WorldMagneticModel::parse(text.str()).evaluate({32.62 * kRadPerDeg, -115.45 * kRadPerDeg, 0.0}, 2026.0);
   }();
   return f;
 }
@@ -54,7 +55,7 @@ Sweep make_sweep(const Mat3& W, const Vec3& o, SweepKind kind, int count, unsign
       const Quat q = Quat(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized();  // uniform on SO(3)
       rpy = euler_from_quat(q);
     } else if (kind == SweepKind::kTiltedTurns) {
-      std::uniform_real_distribution<double> tilt(-30.0 * kDeg, 30.0 * kDeg);
+      std::uniform_real_distribution<double> tilt(-30.0 * kRadPerDeg, 30.0 * kRadPerDeg);
       rpy = Vec3(tilt(rng), tilt(rng), yaw(rng));
     } else {
       rpy = Vec3(0.0, 0.0, yaw(rng));
@@ -176,9 +177,9 @@ TEST(MagnetometerCalibration, EllipsoidFitRecoversHardIronAndAFullSymmetricSoftI
   MagnetometerCalibration truth;
   truth.offset_T = kHardIron_T;
   truth.soft_iron = W.inverse();
-  const double rms_truth = rms_heading_error(s, truth, 60.0 * kDeg);
-  EXPECT_LT(rms_truth, 1.0 * kDeg);
-  EXPECT_LT(rms_heading_error(s, fit.calibration, 60.0 * kDeg), 1.05 * rms_truth);
+  const double rms_truth = rms_heading_error(s, truth, 60.0 * kRadPerDeg);
+  EXPECT_LT(rms_truth, 1.0 * kRadPerDeg);
+  EXPECT_LT(rms_heading_error(s, fit.calibration, 60.0 * kRadPerDeg), 1.05 * rms_truth);
 }
 
 TEST(MagnetometerCalibration, EllipsoidFitWithoutReferenceKeepsTheVolume) {
@@ -265,7 +266,7 @@ TEST(MagnetometerCalibration, TiltedTurnsFitButTheCoverageScoreFlagsTheWeakAxis)
   MagnetometerCalibration truth;
   truth.offset_T = kHardIron_T;
   truth.soft_iron = symmetric_W().inverse();
-  EXPECT_LT(rms_heading_error(s, fit.calibration, 30.0 * kDeg), 1.5 * rms_heading_error(s, truth, 30.0 * kDeg));
+  EXPECT_LT(rms_heading_error(s, fit.calibration, 30.0 * kRadPerDeg), 1.5 * rms_heading_error(s, truth, 30.0 * kRadPerDeg));
   // and the quality score reports the partial sphere: about 0.4 coverage, below the 0.5 needed
   const CalibrationQuality q = assess_calibration(s.m_raw, fit.calibration, site_field().total_T);
   EXPECT_GT(q.coverage, 0.3);

@@ -8,9 +8,10 @@
 #include "hikz/rotation.h"
 #include "rig/env/site.h"
 #include "rig/sim/simulated_imu.h"
+#include "hikz/units.h"
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 
 struct PipelineRun {
   rig::Recording rec;
@@ -59,7 +60,7 @@ TEST_P(EveryPipeline, AtRestNothingMoves) {
   // At t = 12 s with N_a = 2.94e-3 m/s^2/sqrt(Hz), N_g = 1.75e-4 rad/s/sqrt(Hz): 0.068 m and
   // 0.19 m, root-sum-square 0.20 m; 5 sigma: 1.0 m. Aided pipelines must do far better, but
   // this is the bound every pipeline shares.
-  const double t = 12.0, Na = 300e-6 * 9.80665, Ng = 0.01 * kDeg, g = 9.795;
+  const double t = 12.0, Na = 300e-6 * 9.80665, Ng = 0.01 * kRadPerDeg, g = 9.795;
   const double sigma =
       std::hypot(Na * std::pow(t, 1.5) / std::sqrt(3.0), g * Ng * std::pow(t, 2.5) / std::sqrt(20.0));
   for (const auto& e : r.track) {
@@ -71,14 +72,14 @@ TEST_P(EveryPipeline, AtRestNothingMoves) {
 TEST_P(EveryPipeline, APureRotationMovesNoPosition) {
   // GIVEN ideal sensors and a +90 deg turn of the rotary plate (the IMU at its centre)
   rig::sim::Trajectory traj;
-  traj.rest(2.0).turn(90 * kDeg, 45 * kDeg, 90 * kDeg).rest(2.0);
+  traj.rest(2.0).turn(90 * kRadPerDeg, 45 * kRadPerDeg, 90 * kRadPerDeg).rest(2.0);
   const PipelineRun r = run(GetParam(), traj, ideal());
   // THEN no position appears. A rotation about the vertical leaves roll and pitch at zero, so
   // the only leak is Earth rate (7.3e-5 rad/s, taken as gyro bias at rest and rotated with the
   // turn: a tilt rate below 1e-4 rad/s, < 1e-4 * t rad) times g, integrated twice over
   // 6 s: < 1e-4 * 9.8 * 6^3 / 6 = 0.035 m.
   for (const auto& e : r.track) ASSERT_LT(e.p_n.norm(), 0.035) << GetParam() << " at t=" << e.t_s;
-  EXPECT_NEAR(hikz::wrap_pi(r.track.back().rpy.z() - r.track.front().rpy.z()), 90 * kDeg, 2.0 * kDeg);
+  EXPECT_NEAR(hikz::wrap_pi(r.track.back().rpy.z() - r.track.front().rpy.z()), 90 * kRadPerDeg, 2.0 * kRadPerDeg);
 }
 
 TEST_P(EveryPipeline, APureTranslationChangesNoYaw) {

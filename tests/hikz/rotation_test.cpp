@@ -4,15 +4,16 @@
 
 #include <numbers>
 #include <random>
+#include "hikz/units.h"
 
 using namespace hikz;
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 
 TEST(Rotation, EulerDcmQuaternionRoundTripsOverAGridIncludingPitchNear90) {
   for (double roll = -175; roll <= 180; roll += 35)
     for (double pitch : {-89.999, -89.9, -60.0, -30.0, 0.0, 30.0, 60.0, 89.9, 89.999})
       for (double yaw = -170; yaw <= 180; yaw += 40) {
-        const Vec3 rpy(roll * kDeg, pitch * kDeg, yaw * kDeg);
+        const Vec3 rpy(roll * kRadPerDeg, pitch * kRadPerDeg, yaw * kRadPerDeg);
         const Mat3 C = dcm_from_euler(rpy);
         const Quat q = quat_from_dcm(C);
         // GIVEN a DCM from Euler angles WHEN converted to a quaternion and back THEN equal

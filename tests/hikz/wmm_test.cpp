@@ -8,11 +8,12 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "hikz/units.h"
 
 using namespace hikz;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 constexpr double kNanoTesla = 1e-9;
 
 std::string read_text(const std::string& path) {
@@ -59,7 +60,7 @@ constexpr double kFieldTol_nT = 0.05 + 1e-6;
 constexpr double kAngleTol_deg = 0.005 + 1e-6;
 
 GeodeticPosition at(double lat_deg, double lon_deg, double height_m) {
-  return {lat_deg * kDeg, lon_deg * kDeg, height_m};
+  return {lat_deg * kRadPerDeg, lon_deg * kRadPerDeg, height_m};
 }
 }  // namespace
 
@@ -84,19 +85,19 @@ TEST(Wmm, ReproducesEveryRowOfNoaasTestValueTable) {
     EXPECT_NEAR(f.B_n_T.z() / kNanoTesla, r.Z, kFieldTol_nT);
     EXPECT_NEAR(f.horizontal_T / kNanoTesla, r.H, kFieldTol_nT);
     EXPECT_NEAR(f.total_T / kNanoTesla, r.F, kFieldTol_nT);
-    EXPECT_NEAR(f.inclination_rad / kDeg, r.I_deg, kAngleTol_deg);
-    EXPECT_NEAR(f.declination_rad / kDeg, r.D_deg, kAngleTol_deg);
+    EXPECT_NEAR(f.inclination_rad / kRadPerDeg, r.I_deg, kAngleTol_deg);
+    EXPECT_NEAR(f.declination_rad / kRadPerDeg, r.D_deg, kAngleTol_deg);
     if (std::isnan(r.GV_deg))
       EXPECT_TRUE(std::isnan(f.grid_variation_rad));
     else
-      EXPECT_NEAR(f.grid_variation_rad / kDeg, r.GV_deg, kAngleTol_deg);
+      EXPECT_NEAR(f.grid_variation_rad / kRadPerDeg, r.GV_deg, kAngleTol_deg);
     EXPECT_NEAR(f.B_n_dot_T_per_yr.x() / kNanoTesla, r.Xdot, kFieldTol_nT);
     EXPECT_NEAR(f.B_n_dot_T_per_yr.y() / kNanoTesla, r.Ydot, kFieldTol_nT);
     EXPECT_NEAR(f.B_n_dot_T_per_yr.z() / kNanoTesla, r.Zdot, kFieldTol_nT);
     EXPECT_NEAR(f.horizontal_dot_T_per_yr / kNanoTesla, r.Hdot, kFieldTol_nT);
     EXPECT_NEAR(f.total_dot_T_per_yr / kNanoTesla, r.Fdot, kFieldTol_nT);
-    EXPECT_NEAR(f.inclination_dot_rad_per_yr / kDeg, r.Idot_deg, kAngleTol_deg);
-    EXPECT_NEAR(f.declination_dot_rad_per_yr / kDeg, r.Ddot_deg, kAngleTol_deg);
+    EXPECT_NEAR(f.inclination_dot_rad_per_yr / kRadPerDeg, r.Idot_deg, kAngleTol_deg);
+    EXPECT_NEAR(f.declination_dot_rad_per_yr / kRadPerDeg, r.Ddot_deg, kAngleTol_deg);
     EXPECT_EQ(f.flags, kWmmFlagNone);
   }
 }
@@ -106,8 +107,8 @@ TEST(Wmm, MatchesTheReadmeNoteForMexicaliIn2026) {
   // decimal. D and I agree to half a unit of it (0.05 deg). F falls by ~0.11 uT/yr here (45.75 uT
   // at 2025.0, 45.64 uT at 2026.0), so the note's "45.7" fits the year only to within 0.1 uT.
   const GeomagneticField f = wmm2025().evaluate(at(32.62, -115.45, 0.0), 2026.0);
-  EXPECT_NEAR(f.declination_rad / kDeg, 10.5, 0.05);
-  EXPECT_NEAR(f.inclination_rad / kDeg, 58.0, 0.05);
+  EXPECT_NEAR(f.declination_rad / kRadPerDeg, 10.5, 0.05);
+  EXPECT_NEAR(f.inclination_rad / kRadPerDeg, 58.0, 0.05);
   EXPECT_NEAR(f.total_T * 1e6, 45.7, 0.1);
 }
 

@@ -22,6 +22,7 @@
 #include "rig/sim/simulated_imu.h"
 #include "rig/sim/trajectory.h"
 #include "support/rig_command.h"
+#include "hikz/units.h"
 
 namespace fs = std::filesystem;
 using hikz::Mat3;
@@ -29,7 +30,7 @@ using hikz::Vec3;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 const char* kSite = "--site 32.62,-115.45,0,2026-07-02";
 
 rig::env::Site test_site() {
@@ -174,7 +175,7 @@ TEST_F(Calibrate, MagOfASimulatedTumbleRecoversHardAndSoftIron) {
   const double tilts[10][2] = {{0, 0},    {45, 0},  {90, 0},   {135, 0},  {180, 0},
                                {0, 45},   {0, -45}, {-45, 0},  {-90, 0},  {-135, 0}};
   for (const auto& t : tilts) {
-    traj.tilt(t[0] * kDeg, t[1] * kDeg, 1.0, 2.0);
+    traj.tilt(t[0] * kRadPerDeg, t[1] * kRadPerDeg, 1.0, 2.0);
     traj.turn(2 * std::numbers::pi, 1.5, 3.0);
   }
   const auto env = rig::env::make_environment(test_site());
@@ -230,7 +231,7 @@ TEST_F(Calibrate, AllanDeviationOfTheRealMpu6050LogMatchesItsDatasheet) {
   // chip run at its power-on DLPF_CFG 0 (gyro 256 Hz, accel 260 Hz bandwidth) and read at
   // 100 Hz folds its noise up to 256 Hz into the 50 Hz output band, which alone raises the
   // output density by up to sqrt((pi / 2 * 256) / 49.7) = 2.85.
-  const double gyro_ds = 0.005 * kDeg, accel_ds = 400e-6 * 9.80665;
+  const double gyro_ds = 0.005 * kRadPerDeg, accel_ds = 400e-6 * 9.80665;
   for (const char* axis : {"x", "y", "z"}) {
     const double ng = allan["gyro"][axis]["noise_density_one_sided_radps_rthz"].as<double>();
     const double na = allan["accel"][axis]["noise_density_one_sided_mps2_rthz"].as<double>();
@@ -240,7 +241,7 @@ TEST_F(Calibrate, AllanDeviationOfTheRealMpu6050LogMatchesItsDatasheet) {
     EXPECT_LT(na, 4.0 * accel_ds) << axis;
     // AND the angle random walk in deg/sqrt(h) is the same figure (N_ieee in deg/s/sqrt(Hz) x 60)
     EXPECT_NEAR(allan["gyro"][axis]["angle_random_walk_deg_rth"].as<double>(),
-                ng / std::sqrt(2.0) / kDeg * 60.0, 1e-9);
+                ng / std::sqrt(2.0) / kRadPerDeg * 60.0, 1e-9);
   }
   // AND the rate is the log's samples per second (65067 samples over 655.1 s)
   EXPECT_NEAR(allan["rate_hz"].as<double>(), 99.32, 0.01);

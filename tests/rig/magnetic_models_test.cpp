@@ -11,10 +11,11 @@
 #include <vector>
 
 #include "rig/env/site.h"
+#include "hikz/units.h"
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 constexpr double kNanoTesla = 1e-9;
 
 struct Row {
@@ -72,13 +73,13 @@ TEST(MagneticModels, EachDateUsesItsModelAndReproducesNoaasTestValues) {
     // turns the horizontal field by.
     const bool v1_row = r.year < 2020.0;
     const double field_tol = v1_row ? 60.0 : 0.05 + 1e-6;
-    const double angle_tol = v1_row ? 60.0 / r.H / kDeg : 0.005 + 1e-6;
+    const double angle_tol = v1_row ? 60.0 / r.H / kRadPerDeg : 0.005 + 1e-6;
     EXPECT_NEAR(f.B_n_T.x() / kNanoTesla, r.X, field_tol);
     EXPECT_NEAR(f.B_n_T.y() / kNanoTesla, r.Y, field_tol);
     EXPECT_NEAR(f.B_n_T.z() / kNanoTesla, r.Z, field_tol);
     EXPECT_NEAR(f.total_T / kNanoTesla, r.F, field_tol);
-    EXPECT_NEAR(f.declination_rad / kDeg, r.D_deg, angle_tol);
-    EXPECT_NEAR(f.inclination_rad / kDeg, r.I_deg, angle_tol);
+    EXPECT_NEAR(f.declination_rad / kRadPerDeg, r.D_deg, angle_tol);
+    EXPECT_NEAR(f.inclination_rad / kRadPerDeg, r.I_deg, angle_tol);
     ++checked;
   }
   EXPECT_EQ(checked, static_cast<int>(rows.size()));

@@ -13,6 +13,7 @@
 #include "rig/devices/mpu9250_decoder.h"
 #include "rig/env/site.h"
 #include "rig/sim/simulated_imu.h"
+#include "hikz/units.h"
 
 namespace {
 namespace mpu = protocols::mpu9250;
@@ -23,7 +24,7 @@ using rig::devices::Mpu9250Decoder;
 using rig::sim::Mpu9250Model;
 
 constexpr double kG = 9.80665;
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 
 rig::sim::InertialSensorErrors white_only(double density) {
   return {density, 0, 0, 100, 0, 0, 0, 0};
@@ -112,8 +113,8 @@ TEST(Mpu9250Model, AStaticChipReproducesTheConfiguredNoiseDensities) {
   for (int i = 0; i < 3; ++i) {
     const auto g = hikz::allan_deviation(axis(out, true, i), 500.0, m_1s);
     const auto a = hikz::allan_deviation(axis(out, false, i), 500.0, m_1s);
-    std::cout << "axis " << i << ": gyro ADEV(1 s) " << g[0].deviation / kDeg << " deg/s (expected "
-              << expected_gyro / kDeg << "), accel ADEV(1 s) " << a[0].deviation / kG * 1e6
+    std::cout << "axis " << i << ": gyro ADEV(1 s) " << g[0].deviation / kRadPerDeg << " deg/s (expected "
+              << expected_gyro / kRadPerDeg << "), accel ADEV(1 s) " << a[0].deviation / kG * 1e6
               << " ug (expected " << expected_accel / kG * 1e6 << ")\n";
     EXPECT_NEAR(g[0].deviation, expected_gyro, 0.10 * expected_gyro) << "gyro axis " << i;
     EXPECT_NEAR(a[0].deviation, expected_accel, 0.10 * expected_accel) << "accel axis " << i;
@@ -124,7 +125,7 @@ TEST(Mpu9250Model, AStaticChipReproducesTheConfiguredNoiseDensities) {
   fs.min_tau_s = 0.05;
   const auto fit = hikz::fit_allan_noise(hikz::allan_deviation(axis(out, true, 0), 500.0), fs);
   ASSERT_TRUE(fit.white_density);
-  std::cout << "gyro x fitted density " << *fit.white_density / kDeg << " deg/s/sqrt(Hz)\n";
+  std::cout << "gyro x fitted density " << *fit.white_density / kRadPerDeg << " deg/s/sqrt(Hz)\n";
   EXPECT_NEAR(*fit.white_density, hikz::mpu9250::kGyroNoiseDensity,
               0.10 * hikz::mpu9250::kGyroNoiseDensity);
 }
@@ -132,7 +133,7 @@ TEST(Mpu9250Model, AStaticChipReproducesTheConfiguredNoiseDensities) {
 TEST(Mpu9250Model, AStaticChipShowsItsTurnOnBiasInTheBodyFrame) {
   // GIVEN a unit with the default turn-on biases (1 deg/s, 3 mg 1-sigma) and white noise
   rig::scenario::ImuSettings s;
-  s.errors.gyro = {hikz::mpu9250::kGyroNoiseDensity, 1.0 * kDeg, 0, 100, 0, 0, 0, 0};
+  s.errors.gyro = {hikz::mpu9250::kGyroNoiseDensity, 1.0 * kRadPerDeg, 0, 100, 0, 0, 0, 0};
   s.errors.accel = {hikz::mpu9250::kAccelNoiseDensity, 3e-3 * kG, 0, 100, 0, 0, 0, 0};
   s.errors.seed = 9;
   Mpu9250Model chip(s);
@@ -162,7 +163,7 @@ TEST(Mpu9250Model, TheBiasFollowsTheDieTemperature) {
   // GIVEN a unit with temperature coefficients (defaults: 0.08 deg/s/degC, 0.5 mg/degC 1-sigma)
   // warming by 0.1 degC/s from 25 degC
   rig::scenario::ImuSettings s;
-  s.errors.gyro = {hikz::mpu9250::kGyroNoiseDensity, 0, 0, 100, 0, 0, 0, 0.08 * kDeg};
+  s.errors.gyro = {hikz::mpu9250::kGyroNoiseDensity, 0, 0, 100, 0, 0, 0, 0.08 * kRadPerDeg};
   s.errors.accel = {hikz::mpu9250::kAccelNoiseDensity, 0, 0, 100, 0, 0, 0, 0.5e-3 * kG};
   s.temperature_C = 25.0;
   s.temperature_drift_C_per_s = 0.1;
@@ -196,7 +197,7 @@ TEST(Mpu9250Model, OutputsAreQuantisedAndClipAtFullScale) {
   // WHEN the body sees +5 g forward and -600 deg/s about its right axis (chip -Y: +600 chip)
   hikz::ImuSample x;
   x.specific_force_b = {5.0 * kG, 0.0, -kG};
-  x.omega_b = {0.0, -600.0 * kDeg, 0.0};
+  x.omega_b = {0.0, -600.0 * kRadPerDeg, 0.0};
   run(chip, 0.1, [&](double) { return x; });
   const mpu::AccelGyroCounts c = mpu::unpack_accel_gyro(chip.accel_gyro_registers());
   // THEN the registers saturate at 32767 counts = 3.99988 g and 500.26 deg/s; 1 g on Z is
@@ -207,7 +208,7 @@ TEST(Mpu9250Model, OutputsAreQuantisedAndClipAtFullScale) {
   const hikz::ImuSample d =
       Mpu9250Decoder(chip.config()).decode_imu(chip.accel_gyro_registers(), 0.0);
   EXPECT_NEAR(d.specific_force_b.x() / kG, 3.99988, 1e-5);
-  EXPECT_NEAR(d.omega_b.y() / kDeg, -32767.0 / 65.5, 1e-9);
+  EXPECT_NEAR(d.omega_b.y() / kRadPerDeg, -32767.0 / 65.5, 1e-9);
   // AND a reading between two counts is rounded to the nearer: 1000.3 and -1000.7 LSB
   Mpu9250Model chip2(error_free());
   hikz::ImuSample q;
@@ -242,8 +243,8 @@ TEST(Mpu9250Model, TheMagnetometerSeesTheWmmFieldAtTheSite) {
   const double tol_T = 5.0 * s.errors.mag_noise_sigma_T / std::sqrt(n);
   const double tol_rad = tol_T / env.field.total_T;
   std::cout << "field " << m_b.norm() * 1e6 << " uT (WMM " << env.field.total_T * 1e6
-            << "), inclination " << std::atan2(m_b.z(), m_b.head<2>().norm()) / kDeg << " deg (WMM "
-            << env.field.inclination_rad / kDeg << ")\n";
+            << "), inclination " << std::atan2(m_b.z(), m_b.head<2>().norm()) / kRadPerDeg << " deg (WMM "
+            << env.field.inclination_rad / kRadPerDeg << ")\n";
   EXPECT_NEAR(m_b.norm(), env.field.total_T, tol_T);
   EXPECT_NEAR(std::atan2(m_b.z(), m_b.head<2>().norm()), env.field.inclination_rad, tol_rad);
   EXPECT_NEAR(std::atan2(m_b.y(), m_b.x()), env.field.declination_rad, tol_rad);
@@ -289,7 +290,7 @@ TEST(Mpu9250Model, AnyMountRoundTripsAllNineAxes) {
   // permutations keeps each axis's quantum)
   EXPECT_LT((out.back().specific_force_b - x.specific_force_b).cwiseAbs().maxCoeff(),
             0.5 * kG / 8192.0 + 1e-12);
-  EXPECT_LT((out.back().omega_b - x.omega_b).cwiseAbs().maxCoeff(), 0.5 * kDeg / 65.5 + 1e-12);
+  EXPECT_LT((out.back().omega_b - x.omega_b).cwiseAbs().maxCoeff(), 0.5 * kRadPerDeg / 65.5 + 1e-12);
   const Vec3 b(21e-6, 5e-6, 40e-6);
   EXPECT_LT(
       (decoder.decode_mag(chip.measure_mag({0.0, b}), 0.0).sample.m_b - b).cwiseAbs().maxCoeff(),
@@ -307,11 +308,11 @@ TEST(Mpu9250Model, TheDlpfAttenuatesASineAboveItsBandwidth) {
     // which the last 2 s (a whole number of cycles) are analysed
     const auto out = run(chip, 3.0, [&](double t) {
       hikz::ImuSample x;
-      x.omega_b.x() = 100.0 * kDeg * std::sin(2.0 * std::numbers::pi * f * t);
+      x.omega_b.x() = 100.0 * kRadPerDeg * std::sin(2.0 * std::numbers::pi * f * t);
       x.specific_force_b = {kG * std::sin(2.0 * std::numbers::pi * f * t), 0.0, -kG};
       return x;
     });
-    const double ag = amplitude_at(axis(out, true, 0, 500), f, 500.0) / (100.0 * kDeg);
+    const double ag = amplitude_at(axis(out, true, 0, 500), f, 500.0) / (100.0 * kRadPerDeg);
     const double aa = amplitude_at(axis(out, false, 0, 500), f, 500.0) / kG;
     // THEN at the bandwidth the amplitude is -3 dB (the datasheet's definition), and at four
     // times the bandwidth it is the first-order roll-off 1 / sqrt(1 + (f / f_3dB)^2), the
@@ -337,7 +338,7 @@ TEST(Mpu9250Model, TheDlpfDelaysASlowSignalByTheTabulatedDelay) {
     s.gyro_range_dps = 2000.0;
     s.accel_range_g = 16.0;
     Mpu9250Model chip(s);
-    const double rg = 1000.0 * kDeg, ra = 10.0 * kG;
+    const double rg = 1000.0 * kRadPerDeg, ra = 10.0 * kG;
     const auto out = run(chip, 0.5, [&](double t) {
       hikz::ImuSample x;
       x.omega_b.x() = rg * t;
@@ -384,13 +385,13 @@ TEST(Mpu9250Model, SettingsTheChipCannotTakeAreRejected) {
 TEST(Mpu9250Model, EverySimulatedRecordingIsQuantised) {
   // GIVEN the simulated rig's recording of a turn, with the default errors
   rig::sim::Trajectory traj;
-  traj.rest(1.0).turn(90 * kDeg, 45 * kDeg, 90 * kDeg).rest(0.5);
+  traj.rest(1.0).turn(90 * kRadPerDeg, 45 * kRadPerDeg, 90 * kRadPerDeg).rest(0.5);
   const auto env = rig::env::make_environment(rig::env::Site{});
   const rig::Recording rec = rig::sim::record_trajectory(traj, env, rig::sim::ImuErrorSettings{});
   // THEN every gyro reading, back in the chip's axes, is a whole number of +-500 deg/s counts,
   // every magnetometer reading comes at 100 Hz, and the IMU at 500 Hz
   const Mat3 C_cb = ChipMount::flat_x_forward_z_up().C_bc.transpose();
-  const double lsb = kDeg / 65.5;
+  const double lsb = kRadPerDeg / 65.5;
   for (const auto& s : rec.imu) {
     const Vec3 counts = C_cb * s.omega_b / lsb;
     ASSERT_LT((counts - counts.array().round().matrix()).cwiseAbs().maxCoeff(), 1e-6);

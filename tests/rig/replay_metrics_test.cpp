@@ -10,14 +10,15 @@
 #include <vector>
 
 #include "rig/replay/log_format.h"
+#include "hikz/units.h"
 
 namespace {
 
 using hikz::Quat;
 using hikz::Vec3;
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 
-Quat about(const Vec3& axis, double angle_deg) { return Quat(Eigen::AngleAxisd(angle_deg * kDeg, axis.normalized())); }
+Quat about(const Vec3& axis, double angle_deg) { return Quat(Eigen::AngleAxisd(angle_deg * kRadPerDeg, axis.normalized())); }
 
 /// A wand waved about every axis: a smooth attitude history of large angles (several full turns).
 std::vector<Quat> waved(std::size_t n, double dt) {
@@ -33,13 +34,13 @@ std::vector<Quat> waved(std::size_t n, double dt) {
   return q;
 }
 
-double angle_deg(const Quat& a, const Quat& b) { return rig::replay::rotation_angle(a.conjugate() * b) / kDeg; }
+double angle_deg(const Quat& a, const Quat& b) { return rig::replay::rotation_angle(a.conjugate() * b) / kRadPerDeg; }
 
 TEST(TwoRotationFit, RecoversKnownFrameRotationsAndScoresOnlyTheError) {
   const auto est = waved(6000, 0.01);
   const Quat L = about(Vec3(1, 2, -0.5), 143.0), R = about(Vec3(-0.4, 1, 0.7), 101.0);
   std::mt19937 gen(7);
-  std::normal_distribution<double> noise(0.0, 1.0 * kDeg / std::sqrt(3.0));  // 1 deg RMS angle
+  std::normal_distribution<double> noise(0.0, 1.0 * kRadPerDeg / std::sqrt(3.0));  // 1 deg RMS angle
   std::vector<Quat> ref(est.size());
   double sum2 = 0.0;
   for (std::size_t k = 0; k < est.size(); ++k) {
@@ -47,7 +48,7 @@ TEST(TwoRotationFit, RecoversKnownFrameRotationsAndScoresOnlyTheError) {
     sum2 += e.squaredNorm();
     ref[k] = L * est[k] * R * Quat(Eigen::AngleAxisd(e.norm(), e.normalized()));
   }
-  const double true_rms = std::sqrt(sum2 / static_cast<double>(est.size())) / kDeg;
+  const double true_rms = std::sqrt(sum2 / static_cast<double>(est.size())) / kRadPerDeg;
   const auto fit = rig::replay::fit_two_rotations(est, ref);
   ASSERT_TRUE(fit.has_value());
   EXPECT_EQ(fit->samples, est.size());

@@ -19,12 +19,13 @@
 #include "rig/run/scenario_runner.h"
 #include "rig/sim/sim_rig.h"
 #include "support/rig_command.h"
+#include "hikz/units.h"
 
 using namespace rig;
 namespace fs = std::filesystem;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 
 fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("rig_replay_test_" + name + "_" + std::to_string(::getpid()));
@@ -123,7 +124,7 @@ TEST(LogFormat, TheShippedFormatsLoad) {
   }
   const auto f = replay::load_log_format_file(kXioFormat);
   ASSERT_TRUE(f.ok());
-  EXPECT_NEAR(f.value().gyro.scale_to_si, kDeg, 1e-15);
+  EXPECT_NEAR(f.value().gyro.scale_to_si, kRadPerDeg, 1e-15);
   EXPECT_NEAR(f.value().accel.scale_to_si, 9.80665, 1e-12);
   EXPECT_NEAR(f.value().mag.sensor.scale_to_si, 1e-6, 1e-18);
   EXPECT_TRUE((f.value().C_bs * hikz::Vec3(1, 2, 3)).isApprox(hikz::Vec3(1, -2, -3)));
@@ -334,7 +335,7 @@ TEST(Replay, ANormalisedMagnetometerIsScaledToTheSitesFieldAndGivesTheHeading) {
   // GIVEN 20 s of a level IMU at rest, heading 40 deg, with a unit-less magnetometer that
   // reports the direction of the site's field in the body frame
   const env::Environment environment = env::make_environment(env::Site{});
-  const double yaw = 40.0 * kDeg;
+  const double yaw = 40.0 * kRadPerDeg;
   const hikz::Vec3 m_b = hikz::quat_from_euler(hikz::Vec3(0, 0, yaw)).conjugate() * environment.field.B_n_T.normalized();
   const fs::path dir = temp_dir("normalised");
   std::ostringstream csv;
@@ -367,7 +368,7 @@ TEST(Replay, ANormalisedMagnetometerIsScaledToTheSitesFieldAndGivesTheHeading) {
     // AND they pass the field-magnitude gates and the compass gives the heading (noise-free
     // input: only the filters' numerics separate the two)
     EXPECT_EQ(rejected, 0.0) << alg;
-    EXPECT_NEAR(wrap(tr["yaw"].back() - yaw), 0.0, 0.1 * kDeg) << alg;
+    EXPECT_NEAR(wrap(tr["yaw"].back() - yaw), 0.0, 0.1 * kRadPerDeg) << alg;
   }
 }
 
@@ -438,14 +439,14 @@ TEST(Replay, TheXioLogsHeadingReturnsToItsStartAfterTheThreeTurns) {
     const double coupling_deg = delta * delta * 1080.0;
     const double bound_deg = drift_deg + scale_deg + coupling_deg;
     const double change = wrap(mean_yaw(tr, 122.0, 134.0) - mean_yaw(tr, 1.0, 9.0));
-    EXPECT_LT(std::abs(change), bound_deg * kDeg)
-        << alg << ": heading changed by " << change / kDeg << " deg; bound " << drift_deg << " + " << scale_deg
-        << " + " << coupling_deg << " deg (tilt error " << delta / kDeg << " deg)";
-    RecordProperty(alg + "_heading_change_deg", std::to_string(change / kDeg));
+    EXPECT_LT(std::abs(change), bound_deg * kRadPerDeg)
+        << alg << ": heading changed by " << change / kRadPerDeg << " deg; bound " << drift_deg << " + " << scale_deg
+        << " + " << coupling_deg << " deg (tilt error " << delta / kRadPerDeg << " deg)";
+    RecordProperty(alg + "_heading_change_deg", std::to_string(change / kRadPerDeg));
     RecordProperty(alg + "_bound_deg", std::to_string(bound_deg));
     std::printf("%-9s heading change %+6.2f deg, bound %.2f deg (drift %.2f + scale %.2f + tilt %.2f deg^2-term, "
                 "tilt error %.2f deg)\n",
-                alg.c_str(), change / kDeg, bound_deg, drift_deg, scale_deg, coupling_deg, delta / kDeg);
+                alg.c_str(), change / kRadPerDeg, bound_deg, drift_deg, scale_deg, coupling_deg, delta / kRadPerDeg);
   }
 }
 

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <numbers>
 #include <string>
+#include "hikz/units.h"
 
 namespace fs = std::filesystem;
 using rig::scenario::Diagnostic;
@@ -22,7 +23,7 @@ using rig::scenario::load_scenario_text;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 
 const char* kHeader = R"(schema_version: 1
 tables:
@@ -159,13 +160,13 @@ steps:
 )");
   ASSERT_TRUE(r.ok()) << all_messages(r);
   const Scenario& s = r.value();
-  EXPECT_NEAR(s.tables.rotary.max_rate_radps, 90 * kDeg, 1e-12);
+  EXPECT_NEAR(s.tables.rotary.max_rate_radps, 90 * kRadPerDeg, 1e-12);
   EXPECT_NEAR(s.tables.shaker.stroke_limit_m, 0.040, 1e-12);
-  EXPECT_NEAR(s.mount.rpy_rad.z(), 90 * kDeg, 1e-12);
-  EXPECT_NEAR(s.mount.table_heading_rad, 45 * kDeg, 1e-12);
+  EXPECT_NEAR(s.mount.rpy_rad.z(), 90 * kRadPerDeg, 1e-12);
+  EXPECT_NEAR(s.mount.table_heading_rad, 45 * kRadPerDeg, 1e-12);
   const auto& tu = std::get<rig::scenario::TurnStep>(s.steps[1].action);
   EXPECT_NEAR(tu.angle_rad, std::numbers::pi, 1e-12);
-  EXPECT_NEAR(tu.rate_radps, 30 * kDeg, 1e-12);
+  EXPECT_NEAR(tu.rate_radps, 30 * kRadPerDeg, 1e-12);
   // Defaults the struct gives stay when the keys are absent.
   EXPECT_EQ(s.algorithms.size(), 5u);
   EXPECT_EQ(s.repetitions, 1);
@@ -186,7 +187,7 @@ references:
 )");
   ASSERT_TRUE(r.ok()) << all_messages(r);
   const Scenario& s = r.value();
-  EXPECT_NEAR(s.imu.errors.gyro.noise_density, 0.02 * kDeg, 1e-15);
+  EXPECT_NEAR(s.imu.errors.gyro.noise_density, 0.02 * kRadPerDeg, 1e-15);
   EXPECT_NEAR(s.imu.errors.gyro.scale_factor_sigma, 0.01, 1e-15);
   EXPECT_NEAR(s.imu.errors.accel.noise_density, 0.3e-3 * 9.80665, 1e-15);
   EXPECT_NEAR(s.imu.errors.accel.turn_on_bias_sigma, 5e-3 * 9.80665, 1e-15);

@@ -6,10 +6,11 @@
 #include <numbers>
 
 #include "rig/sim/sim_rig.h"
+#include "hikz/units.h"
 
 using namespace rig;
 namespace fs = std::filesystem;
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 
 namespace {
 scenario::Scenario x_plus() {
@@ -95,7 +96,7 @@ TEST(ScenarioRunner, ScoresTurnsRestsAndZeroVelocityDetection) {
   sc.algorithms = {"eskf", "hikz"};
   sc.steps.push_back({"rest", scenario::RestStep{3.0}, {}});
   scenario::TurnStep t;
-  t.angle_rad = 90 * kDeg;
+  t.angle_rad = 90 * kRadPerDeg;
   sc.steps.push_back({"Yaw+", t, {}});
   sc.steps.push_back({"rest", scenario::RestStep{3.0}, {}});
   sim::SimRig rig;
@@ -109,7 +110,7 @@ TEST(ScenarioRunner, ScoresTurnsRestsAndZeroVelocityDetection) {
   // A GLRT detector on a still table: it says "rest" only at rest, and most of the rest
   EXPECT_GT(m["zero_velocity_precision"]["value"].get<double>(), 0.95);
   EXPECT_GT(m["zero_velocity_recall"]["value"].get<double>(), 0.8);
-  EXPECT_LT(std::abs(m["yaw_error_turn_1"]["value"].get<double>()), 2 * kDeg);
+  EXPECT_LT(std::abs(m["yaw_error_turn_1"]["value"].get<double>()), 2 * kRadPerDeg);
 }
 
 TEST(SimRig, TheStructureRingsDownThroughTheRestAfterAShakeWithoutAVelocityJump) {

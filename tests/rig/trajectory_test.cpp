@@ -5,10 +5,11 @@
 #include <numbers>
 
 #include "hikz/rotation.h"
+#include "hikz/units.h"
 
 using namespace rig::sim;
 using hikz::Vec3;
-constexpr double kDeg = std::numbers::pi / 180.0;
+using hikz::kRadPerDeg;
 
 namespace {
 // Checks every derivative of the trajectory against a central difference of the next-lower
@@ -33,10 +34,10 @@ TEST(Trajectory, DerivativesAreConsistentForMovesTurnsTiltsAndSines) {
   Trajectory t(hikz::quat_from_euler(Vec3(0.1, -0.2, 0.3)), 0.5);
   t.rest(0.5)
       .move(Vec3(1, 1, 0), 0.2, 0.1, 0.3)
-      .turn(90 * kDeg, 60 * kDeg, 120 * kDeg)
-      .move_turn(Vec3::UnitY(), -0.1, 0.1, 0.3, -45 * kDeg, 60 * kDeg, 120 * kDeg)
-      .tilt(10 * kDeg, 20 * kDeg, 30 * kDeg, 60 * kDeg)
-      .turn(30 * kDeg, 60 * kDeg, 120 * kDeg)
+      .turn(90 * kRadPerDeg, 60 * kRadPerDeg, 120 * kRadPerDeg)
+      .move_turn(Vec3::UnitY(), -0.1, 0.1, 0.3, -45 * kRadPerDeg, 60 * kRadPerDeg, 120 * kRadPerDeg)
+      .tilt(10 * kRadPerDeg, 20 * kRadPerDeg, 30 * kRadPerDeg, 60 * kRadPerDeg)
+      .turn(30 * kRadPerDeg, 60 * kRadPerDeg, 120 * kRadPerDeg)
       .sine(Vec3::UnitX(), 4.87, 0.006, 10, 0.4)
       .rest(0.5);
   expect_consistent(t, 1e-6, 1e-4, 1e-6);
@@ -44,12 +45,12 @@ TEST(Trajectory, DerivativesAreConsistentForMovesTurnsTiltsAndSines) {
 
 TEST(Trajectory, EndsWhereTheStepsSay) {
   Trajectory t;
-  t.rest(1).move(Vec3::UnitX(), 0.2, 0.1, 0.2).turn(90 * kDeg, 45 * kDeg, 90 * kDeg).tilt(0, 20 * kDeg, 10 * kDeg, 20 * kDeg).rest(1);
+  t.rest(1).move(Vec3::UnitX(), 0.2, 0.1, 0.2).turn(90 * kRadPerDeg, 45 * kRadPerDeg, 90 * kRadPerDeg).tilt(0, 20 * kRadPerDeg, 10 * kRadPerDeg, 20 * kRadPerDeg).rest(1);
   const auto end = t.at(t.duration() + 1.0);
   EXPECT_NEAR(end.p_n.x(), 0.2, 1e-12);
   const Vec3 rpy = hikz::euler_from_quat(end.q_nb);
-  EXPECT_NEAR(rpy.y(), 20 * kDeg, 1e-12);
-  EXPECT_NEAR(rpy.z(), 90 * kDeg, 1e-12);
+  EXPECT_NEAR(rpy.y(), 20 * kRadPerDeg, 1e-12);
+  EXPECT_NEAR(rpy.z(), 90 * kRadPerDeg, 1e-12);
   EXPECT_EQ(end.v_n.norm(), 0.0);
   EXPECT_EQ(end.omega_nb_b.norm(), 0.0);
 }
