@@ -22,7 +22,15 @@ foreach(suite hikz protocols rig real_data)
     if(RIG_FUZZED_DATA_PROVIDER_DIR)
       target_include_directories(${suite}_tests SYSTEM PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/fuzz_include)
     endif()
-    target_link_libraries(${suite}_tests PRIVATE riglib GTest::gtest GTest::gtest_main rig_compile_options)
+    # The hikz tests check the navigation library against closed-form motions and noise of their
+    # own (tests/support/synthetic_motion.h): they link hikz only, so that a bug in the rig's
+    # simulation or scoring cannot hide one in an estimator. Tests that run the sim rig on the
+    # estimators live in tests/rig.
+    if(suite STREQUAL "hikz")
+      target_link_libraries(${suite}_tests PRIVATE hikz GTest::gtest GTest::gtest_main rig_compile_options)
+    else()
+      target_link_libraries(${suite}_tests PRIVATE riglib GTest::gtest GTest::gtest_main rig_compile_options)
+    endif()
     target_compile_definitions(${suite}_tests PRIVATE
       RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RIG_SHARED_DATA_DIR="${RIG_SHARED_DATA_DIR}"
       RIG_BINARY="$<TARGET_FILE:rig_cli>")

@@ -2,13 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
 
 #include "hikz/rotation.h"
-#include "rig/scoring/scorer.h"
 #include "support/synthetic_motion.h"
 
 using namespace hikz;
@@ -484,9 +485,18 @@ TEST(Eskf, HotPathStateStaysSymmetricPositiveDefinite) {
 }
 
 namespace {
-// The scorer's peak-to-peak: the median over whole cycles of max - min of x.
+// Peak-to-peak as the scorer defines it (docs/run-record.md): the median over whole cycles of
+// n samples of max - min of x. Written here from that definition, so that the hikz tests share
+// no code with the rig.
 double median_cycle_peak_to_peak(const std::vector<double>& x, std::size_t n) {
-  return rig::scoring::median_cycle_peak_to_peak(x, n);
+  std::vector<double> pp;
+  for (std::size_t i = 0; n > 0 && i + n <= x.size(); i += n) {
+    const auto [lo, hi] = std::minmax_element(x.begin() + static_cast<std::ptrdiff_t>(i), x.begin() + static_cast<std::ptrdiff_t>(i + n));
+    pp.push_back(*hi - *lo);
+  }
+  if (pp.empty()) return 0.0;
+  std::sort(pp.begin(), pp.end());
+  return pp[pp.size() / 2];  // the upper median for an even count, as the scorer
 }
 }  // namespace
 
