@@ -114,6 +114,16 @@ document.getElementById('f').addEventListener('load', () => {
 /// sample) and a figure (eight series).
 constexpr long kMaxPointsPerLine = 801, kMaxPointsPerFigure = 8 * 801;
 
+/// What every measured report must show: the headline table's top above the fold at 1300 x 1000,
+/// no line or figure drawn through more points than its bound, the page laid out in under 2 s.
+void expect_first_screen_and_budget(const PageMeasure& m) {
+  EXPECT_GE(m.headline_top, 0) << m.raw;
+  EXPECT_LT(m.headline_top, 1000) << m.raw;
+  EXPECT_LE(m.max_points, kMaxPointsPerLine) << m.raw;
+  EXPECT_LE(m.max_figure_points, kMaxPointsPerFigure) << m.raw;
+  EXPECT_LT(m.layout_ms, 2000) << m.raw;
+}
+
 TEST(ReportInChromium, LoadsWithItsSectionsAndFiguresAndLogsNoError) {
   if (!fs::exists(kChromium)) {
     GTEST_SKIP() << kChromium << " is not installed (Debian package `chromium`, which "
@@ -172,16 +182,11 @@ TEST(ReportInChromium, LoadsWithItsSectionsAndFiguresAndLogsNoError) {
   }
 
   // and at 1300 x 1000 the first screen shows the headline table: its top is above the fold
+  // and no figure is drawn through more points than its bound, and it opens in under 2 s
   const PageMeasure m = measure_in_chromium(html, out.path() / "measure");
   ASSERT_GE(m.load_ms, 0) << "the measuring page reported nothing: " << m.raw;
-  EXPECT_GE(m.headline_top, 0) << m.raw;
-  EXPECT_LT(m.headline_top, 1000) << m.raw;
-  // and no figure is drawn through more points than its bound
   EXPECT_GT(m.polylines, 0) << m.raw;
-  EXPECT_LE(m.max_points, kMaxPointsPerLine) << m.raw;
-  EXPECT_LE(m.max_figure_points, kMaxPointsPerFigure) << m.raw;
-  // and it opens in under 2 s
-  EXPECT_LT(m.layout_ms, 2000) << m.raw;
+  expect_first_screen_and_budget(m);
   std::cout << "[ measure  ] " << html.string() << ": " << m.raw << "\n";
 
   // and the first screen is kept as a test artifact
@@ -210,11 +215,7 @@ TEST(ReportInChromium, MainJobReportIsSmallAndOpensFast) {
   rig_test::TempDir work("rig-report-main-job");
   const PageMeasure m = measure_in_chromium(html, work.path() / "measure");
   ASSERT_GE(m.load_ms, 0) << m.raw;
-  EXPECT_GE(m.headline_top, 0) << m.raw;
-  EXPECT_LT(m.headline_top, 1000) << m.raw;
-  EXPECT_LE(m.max_points, kMaxPointsPerLine) << m.raw;
-  EXPECT_LE(m.max_figure_points, kMaxPointsPerFigure) << m.raw;
-  EXPECT_LT(m.layout_ms, 2000) << m.raw;
+  expect_first_screen_and_budget(m);
   std::cout << "[ measure  ] " << html.string() << ": report.html " << page_bytes << " bytes, pages "
             << bytes << " bytes; " << m.raw << "\n";
   const fs::path first = artifact_dir() / "main-job-first-screen.png";
