@@ -1055,6 +1055,20 @@ std::vector<double> on_truth_time(const SeriesFile& est, const std::string& col,
   return interpolate(t, y, t_truth);
 }
 
+/// A run's CSV series, or a warning in the report and the warnings list ("WHAT: figures not
+/// drawn: why") when they cannot be read.
+std::optional<RunSeries> series_or_warning(Document& doc, const RunEntry& run, const ReportOptions& opt,
+                                           const std::string& what, std::vector<std::string>& warnings) {
+  try {
+    return load_run_series(run, opt.algorithms);
+  } catch (const ResultsError& e) {
+    const std::string w = what + ": figures not drawn: " + e.what();
+    warnings.push_back(w);
+    doc.warning(w);
+    return std::nullopt;
+  }
+}
+
 void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
                  std::vector<std::string>& warnings) {
   const std::string rid = run.run_id;
@@ -1106,15 +1120,9 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
     if (!t.rows.empty()) doc.table(t);
   }
 
-  RunSeries series;
-  try {
-    series = load_run_series(run, opt.algorithms);
-  } catch (const ResultsError& e) {
-    const std::string w = "run " + rid + ": figures not drawn: " + e.what();
-    warnings.push_back(w);
-    doc.warning(w);
-    return;
-  }
+  const auto loaded = series_or_warning(doc, run, opt, "run " + rid, warnings);
+  if (!loaded) return;
+  const RunSeries& series = *loaded;
   const auto& t = series.truth.column("t");
   if (t.size() < 2) {
     doc.warning("run " + rid + ": the truth has fewer than two samples; no figures");
@@ -1341,15 +1349,9 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
   doc.paragraph("Recording " + (inputs.empty() ? scenario_of(run) : join(inputs, ", ")) +
                 " replayed through every pipeline (no ground truth: the walk is judged by its closure, "
                 "the distance from its end back to its start over its path length), folder " + run.dir.string() + ".");
-  RunSeries series;
-  try {
-    series = load_run_series(run, opt.algorithms);
-  } catch (const ResultsError& e) {
-    const std::string w = "replay " + rid + ": figures not drawn: " + e.what();
-    warnings.push_back(w);
-    doc.warning(w);
-    return;
-  }
+  const auto loaded = series_or_warning(doc, run, opt, "replay " + rid, warnings);
+  if (!loaded) return;
+  const RunSeries& series = *loaded;
   std::vector<std::string> algs;
   {
     std::set<std::string> names;
