@@ -77,14 +77,18 @@ DeviceTimeBase fit_device_time_base(std::span<const ClockPair> imu, std::span<co
   tb.imu_to_host = fit_line(host_points(imu, s.device_hz), s.bins);
   tb.table_to_host = fit_line(host_points(table, s.device_hz), s.bins);
 
-  // Pair each table reply with the IMU reply nearest to it in host time.
+  // Pair each table reply with the IMU reply nearest to it in host time. Both lists are in
+  // arrival order, so one forward walk finds them (an hour at four queries a second is 14 400
+  // replies each).
   std::vector<Point> matched;
+  std::size_t j = 0;
   for (const auto& t : table) {
+    while (j + 1 < imu.size() && imu[j + 1].host_mid_s() <= t.host_mid_s()) ++j;
     const ClockPair* near = nullptr;
     double gap = std::numeric_limits<double>::infinity();
-    for (const auto& i : imu) {
-      const double g = std::abs(t.host_mid_s() - i.host_mid_s());
-      if (g < gap) gap = g, near = &i;
+    for (std::size_t k = j; k < std::min(j + 2, imu.size()); ++k) {
+      const double g = std::abs(t.host_mid_s() - imu[k].host_mid_s());
+      if (g < gap) gap = g, near = &imu[k];
     }
     if (!near || gap > s.max_pair_gap_s) continue;
     // The IMU's time at the table's stamp: its own stamp plus the host-time gap in IMU seconds,
