@@ -346,7 +346,7 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
   // second old). A fit that lags a device slowing down puts this later than it was, so the
   // wait only gets longer.
   std::optional<double> device_started;
-  if (const auto f = link_.clock().fit()) device_started = (started - f->offset_s) / (1.0 + f->drift);
+  if (link_.clock().fit()) device_started = link_.clock().to_device_s(started);
   auto current_deadline = [&] {
     const auto device_now = link_.clock().latest_device_s();
     if (!device_started || !device_now) return started + wait_s;  // no CLOCK reply yet: the host's clock
