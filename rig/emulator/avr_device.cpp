@@ -128,6 +128,7 @@ void AvrDevice::flush_uart() {
   while (uart_room_ && !to_uart_.empty()) {
     const std::uint8_t b = to_uart_.front();
     to_uart_.pop_front();
+    if (uart_in_observer_) uart_in_observer_(b);
     avr_raise_irq(uart_in_, b);
   }
 }

@@ -69,6 +69,9 @@ class AvrDevice {
   /// (simavr's XON/XOFF), so none is dropped however fast they come.
   void uart_send(const std::uint8_t* data, std::size_t n);
   std::size_t uart_pending() const { return to_uart_.size(); }
+  /// Every byte handed to the firmware's receive FIFO, as it is handed over (after whatever the
+  /// link did to it on the way).
+  void on_uart_receive(std::function<void(std::uint8_t byte)> cb) { uart_in_observer_ = std::move(cb); }
   /// Every byte the firmware transmits, with the cycle it was written to UDR0.
   void on_uart_byte(std::function<void(std::uint64_t cycle, std::uint8_t byte)> cb) {
     uart_out_ = std::move(cb);
@@ -111,6 +114,7 @@ class AvrDevice {
   bool uart_room_ = false;
   std::deque<std::uint8_t> to_uart_;
   std::function<void(std::uint64_t, std::uint8_t)> uart_out_;
+  std::function<void(std::uint8_t)> uart_in_observer_;
   struct PinWatch {
     AvrDevice* self;
     PinCallback cb;

@@ -166,6 +166,10 @@ void FirmwareSim::follow_end_switches() {
 
 void FirmwareSim::reset_device(AvrDevice& device) {
   device.reset();  // the switches and INT keep their levels (AvrDevice::set_input)
+  if (&device == imu_.get()) {
+    imu_line_.clear();
+    imu_sequencer_ = protocols::DeviceSequencer{};
+  }
 }
 
 void FirmwareSim::wire_imu() {
@@ -174,6 +178,20 @@ void FirmwareSim::wire_imu() {
   const PortPin ip = uno_pin(RIG_PIN_IMU_INT);
   mpu_->on_int([this, ip](bool level) { imu_->set_input(ip.port, ip.bit, level); });
   imu_->set_input(ip.port, ip.bit, false);  // INT idles low (active high after reset)
+  imu_->on_uart_receive([this](std::uint8_t b) { watch_imu_command(b); });
+}
+
+void FirmwareSim::watch_imu_command(std::uint8_t byte) {
+  if (byte >= 0x80) return;  // real-time bytes never enter a line (protocol section 3)
+  if (byte != '\n') {
+    if (imu_line_.size() <= RIG_MAX_LINE) imu_line_.push_back(static_cast<char>(byte));
+    return;
+  }
+  const protocols::ParsedLine line = protocols::parse_line(imu_line_);
+  imu_line_.clear();
+  if (line.status != protocols::LineStatus::kOk) return;
+  if (imu_sequencer_.on_line(line).disposition != protocols::LineDisposition::kExecute) return;
+  if (line.verb == "STREAM" && line.args.size() == 1 && line.args[0] == 1) mpu_->restart_noise();
 }
 
 double FirmwareSim::time_s() const {

@@ -15,6 +15,7 @@
 #include <optional>
 #include <vector>
 
+#include "protocols/command_line.h"
 #include "rig/emulator/avr_device.h"
 #include "rig/emulator/table_physics.h"
 #include "rig/emulator/virtual_mpu9250.h"
@@ -116,12 +117,17 @@ class FirmwareSim {
   void wire_table();
   void wire_imu();
   void write_truth();
+  /// Follows the command lines the IMU streamer receives, as its firmware parses and sequences
+  /// them, to restart the chip's noise at every stream it starts.
+  void watch_imu_command(std::uint8_t byte);
 
   FirmwareSimOptions o_;
   DeviceClock table_clock_, imu_clock_;
   TablePhysics physics_;
   std::unique_ptr<AvrDevice> table_, imu_;
   std::unique_ptr<VirtualMpu9250> mpu_;
+  std::string imu_line_;
+  protocols::DeviceSequencer imu_sequencer_;
   std::uint64_t quantum_ = 0;
   std::vector<StepEdge> edges_;
   std::array<bool, 2> dir_level_{}, step_level_{};

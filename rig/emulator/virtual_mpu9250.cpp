@@ -79,9 +79,39 @@ std::vector<ChipEvent> VirtualMpu9250::advance_to(double t_s, const MotionAt& mo
   const double rate = model_->internal_rate_hz();
   const std::size_t per_output = model_->ticks_per_output();
   const bool sleeping = (mpu_[mpu_reg::kPwrMgmt1] & kPwrSleep) != 0;
+  // The AK8963's measurements, in time order with the internal samples (both draw from the
+  // model's one random stream, so the order is part of the draw): those before `until`, or at
+  // it too when `inclusive`.
+  auto measure_mag_until = [&](double until, bool inclusive) {
+    while (next_mag_s_ && (inclusive ? *next_mag_s_ <= until : *next_mag_s_ < until)) {
+      const double tm = *next_mag_s_;
+      const hikz::MotionState m = motion(tm, 0.0);
+      const hikz::MagSample ideal{tm, m.q_nb.conjugate() * env_.field.B_n_T};
+      ChipEvent e;
+      e.kind = ChipEvent::Kind::kMagReady;
+      e.t_s = tm;
+      e.mag = model_->measure_mag(ideal);
+      if ((ak_[ak_reg::kCntl1] & 0x10) == 0) e.mag = to_14_bit(e.mag);
+      out.push_back(e);
+      const double period = mag_period_s();
+      if (period > 0.0) *next_mag_s_ += period;
+      else next_mag_s_.reset();
+    }
+  };
   for (;;) {
     const double tk = tick_origin_s_ + static_cast<double>(next_tick_) / rate;
     if (tk > t_s) break;
+    // A measurement that falls on an internal sample (to rounding) comes after it.
+    measure_mag_until(tk - 1e-9, false);
+    if (restart_noise_pending_ && next_tick_ % per_output == 0) {
+      // A new model from the same settings and seed, its tick 0 here: the output grid goes on,
+      // and the magnetometer's next measurement is one period from here.
+      rebuild_model();
+      tick_origin_s_ = tk;
+      if (next_mag_s_ && mag_period_s() > 0.0) next_mag_s_ = tk + mag_period_s();
+      restart_noise_pending_ = false;
+      ++noise_restarts_;
+    }
     // Each internal sample is the motion averaged over the internal period, as the sensing
     // element and its oversampling ADC integrate it. A point sample of the 40 kHz table physics
     // aliased the carriage's step staircase (an acceleration kick of w^2 x one step at every step,
@@ -100,20 +130,7 @@ std::vector<ChipEvent> VirtualMpu9250::advance_to(double t_s, const MotionAt& mo
     }
     ++next_tick_;
   }
-  while (next_mag_s_ && *next_mag_s_ <= t_s) {
-    const double tm = *next_mag_s_;
-    const hikz::MotionState m = motion(tm, 0.0);
-    const hikz::MagSample ideal{tm, m.q_nb.conjugate() * env_.field.B_n_T};
-    ChipEvent e;
-    e.kind = ChipEvent::Kind::kMagReady;
-    e.t_s = tm;
-    e.mag = model_->measure_mag(ideal);
-    if ((ak_[ak_reg::kCntl1] & 0x10) == 0) e.mag = to_14_bit(e.mag);
-    out.push_back(e);
-    const double period = mag_period_s();
-    if (period > 0.0) *next_mag_s_ += period;
-    else next_mag_s_.reset();
-  }
+  measure_mag_until(t_s, true);
   std::stable_sort(out.begin(), out.end(),
                    [](const ChipEvent& a, const ChipEvent& b) { return a.t_s < b.t_s; });
   return out;

@@ -67,6 +67,15 @@ class VirtualMpu9250 final : public I2cSlave {
   /// returns what becomes visible when, in time order, for the caller to deliver() at exactly
   /// those instants.
   std::vector<ChipEvent> advance_to(double t_s, const MotionAt& motion);
+  /// Draws the sensor's errors (noise, bias instability) again from their seed, from the next
+  /// output sample on: the data-ready grid and the configuration stay. The emulator calls it when
+  /// the streamer starts a stream, so that the samples of a run carry the same draw whatever
+  /// the host did, and for how long, before asking for it (the host's setup takes another time
+  /// at every run, and on a loaded machine another again). A simulation choice: a real chip's
+  /// noise knows nothing of streams, and is no more repeatable than that.
+  void restart_noise() { restart_noise_pending_ = true; }
+  /// Number of restart_noise() carried out.
+  std::uint64_t noise_restarts() const { return noise_restarts_; }
   /// Makes an event visible: latches the registers, sets INT_STATUS / DRDY, drives INT.
   void deliver(const ChipEvent& e);
   /// The INT line: called with the electrical level on every change (ACTL applied).
@@ -109,6 +118,8 @@ class VirtualMpu9250 final : public I2cSlave {
   devices::ChipMount mount_;
   std::unique_ptr<sim::Mpu9250Model> model_;
   bool rebuild_pending_ = false;
+  bool restart_noise_pending_ = false;
+  std::uint64_t noise_restarts_ = 0;
   double tick_origin_s_ = 0.0;   ///< time of tick 0 of the current model
   std::uint64_t next_tick_ = 0;  ///< next internal tick to feed
   std::array<std::uint8_t, 128> mpu_{};

@@ -183,15 +183,23 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded})
     EXPECT_NEAR((*r)["recording"]["imu_samples"].get<double>(), 500.0 * ((*r)["steps"].back()["end_s"].get<double>() + 0.05), 2.0);
   EXPECT_NEAR(idle["recording"]["imu_samples"].get<double>(), loaded["recording"]["imu_samples"].get<double>(), 2.0);
-  // AND both score as a firmware-sim run does. Not to the millimetre: the run's start is where
-  // the host finished setting up (after the handshakes, homing and configuration), so the
-  // scenario's timeline sits on other samples of the emulated sensor's noise, another draw of it
-  // (eskf's error over seeds spans 1.7-8.4 mm; on the host's time base the two runs were 8-15 mm
-  // apart and the loaded one off that envelope).
+  // AND both score the same: the emulated chip draws its noise afresh at every stream the
+  // streamer starts (VirtualMpu9250::restart_noise), so the samples carry the same draw wherever
+  // the host's setup put the run's start (before that, the two runs' noise was 36-50 ms apart on
+  // the chip's sampling and eskf's errors 0.03-6 mm apart, where seeds span 1.7-8.4 mm). eskf to
+  // 1 mm (measured 0.01-0.12 mm apart). hikz to 3 mm: its threshold decides to the sample, and
+  // the phase of the IMU's sample grid against the move's start is whatever two free-running
+  // devices make it, idle or not (six idle runs: 197.0-199.0 mm; idle against loaded 0.4-1.4 mm)
+  EXPECT_NEAR(metric(idle, "eskf", "final_position_error"), metric(loaded, "eskf", "final_position_error"), 1e-3);
+  EXPECT_NEAR(metric(idle, "hikz", "final_position_error"), metric(loaded, "hikz", "final_position_error"), 3e-3);
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded}) {
     EXPECT_LT(metric(*r, "eskf", "final_position_error"), 0.02);
     EXPECT_NEAR(metric(*r, "hikz", "final_position_error"), 0.2, 0.01);
   }
+  std::cout << "eskf idle " << metric(idle, "eskf", "final_position_error") * 1e3 << " mm, loaded "
+            << metric(loaded, "eskf", "final_position_error") * 1e3 << " mm; hikz idle "
+            << metric(idle, "hikz", "final_position_error") * 1e3 << " mm, loaded "
+            << metric(loaded, "hikz", "final_position_error") * 1e3 << " mm\n";
   std::cout << "time base idle:   " << idle["rig"]["info"]["time_base.imu_to_table"] << ", host map cost "
             << idle["rig"]["info"]["time_base.composed_rms_us"] << " us\n"
             << "time base loaded: " << loaded["rig"]["info"]["time_base.imu_to_table"] << ", host map cost "

@@ -165,5 +165,88 @@ TEST_F(EmulatorVirtualMpu9250, MagnetometerAxesAreSwappedAndInvertedEndToEnd) {
     EXPECT_NEAR(back.b_T[static_cast<std::size_t>(k)], m_chip_(k), 0.15e-6 * 1.5) << "axis " << k;
 }
 
+/// A chip with the datasheet's errors, read directly (no firmware): registers written over the
+/// bus, the samples taken from advance_to.
+struct DirectChip {
+  explicit DirectChip(const scenario::Scenario& sc)
+      : chip(sc.imu, env::make_environment(sc.site), [this] { return now_s; }) {}
+  void write(std::uint8_t address, std::uint8_t reg, std::uint8_t value) {
+    chip.start(address, false);
+    chip.write(reg);
+    chip.write(value);
+    chip.stop();
+  }
+  /// Runs to t_s in 1 ms steps; returns what became visible.
+  std::vector<ChipEvent> run_to(double t_s) {
+    std::vector<ChipEvent> all;
+    const auto rest = [](double, double) { return hikz::MotionState{}; };
+    while (now_s < t_s - 1e-12) {
+      now_s = std::min(t_s, now_s + 1e-3);
+      for (ChipEvent& e : chip.advance_to(now_s, rest)) all.push_back(e);
+    }
+    return all;
+  }
+  double now_s = 0.0;
+  VirtualMpu9250 chip;
+};
+
+TEST(EmulatorVirtualMpu9250Noise, AStreamsSamplesCarryTheSameDrawWhateverCameBeforeIt) {
+  // GIVEN two chips of the same unit (same seed), configured at 500 Hz with the AK8963 at 100 Hz
+  // at different times, as the streamer does when the host's setup took another time
+  scenario::Scenario sc;
+  sc.imu.errors.seed = 7;
+  DirectChip a(sc), b(sc), c(sc);
+  auto configure = [](DirectChip& d, double at_s) {
+    d.run_to(at_s);
+    d.write(RIG_MPU9250_I2C_ADDRESS, mpu_reg::kSmplrtDiv, 1);  // 1 kHz / 2
+    d.write(RIG_MPU9250_I2C_ADDRESS, mpu_reg::kConfig, 1);
+    d.write(RIG_MPU9250_I2C_ADDRESS, mpu_reg::kIntPinCfg, mpu_reg::kBypassEn);
+    d.write(RIG_AK8963_I2C_ADDRESS, ak_reg::kCntl1, 0x16);  // continuous mode 2, 16 bit
+  };
+  configure(a, 0.0104);
+  configure(b, 0.0373);
+  configure(c, 0.0104);
+  // WHEN a stream starts at another time of each chip's sampling (c never starts one)
+  a.run_to(0.2117);
+  b.run_to(0.4551);
+  c.run_to(0.2117);
+  a.chip.restart_noise();
+  b.chip.restart_noise();
+  const auto ea = a.run_to(0.2117 + 1.0), eb = b.run_to(0.4551 + 1.0), ec = c.run_to(0.2117 + 1.0);
+  // THEN from the restart on both give the same samples, accelerometer, gyro and magnetometer
+  auto registers = [](const std::vector<ChipEvent>& ev, ChipEvent::Kind kind) {
+    std::vector<std::vector<std::uint8_t>> out;
+    for (const ChipEvent& e : ev) {
+      if (e.kind != kind) continue;
+      if (kind == ChipEvent::Kind::kDataReady) out.emplace_back(e.accel_gyro.begin(), e.accel_gyro.end());
+      else out.emplace_back(e.mag.begin(), e.mag.end());
+    }
+    return out;
+  };
+  EXPECT_EQ(a.chip.noise_restarts(), 1u);
+  const auto ia = registers(ea, ChipEvent::Kind::kDataReady), ib = registers(eb, ChipEvent::Kind::kDataReady);
+  const auto ma = registers(ea, ChipEvent::Kind::kMagReady), mb = registers(eb, ChipEvent::Kind::kMagReady);
+  ASSERT_GE(ia.size(), 499u);
+  ASSERT_GE(ma.size(), 99u);
+  const std::size_t n = std::min(ia.size(), ib.size()), nm = std::min(ma.size(), mb.size());
+  for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(ia[k], ib[k]) << "sample " << k;
+  for (std::size_t k = 0; k < nm; ++k) ASSERT_EQ(ma[k], mb[k]) << "magnetometer sample " << k;
+  // AND the draw is the restart's, not one that any two chips share: the chip that did not
+  // restart gives other samples over the same second
+  const auto ic = registers(ec, ChipEvent::Kind::kDataReady);
+  std::size_t same = 0;
+  for (std::size_t k = 0; k < std::min(n, ic.size()); ++k) same += ia[k] == ic[k] ? 1u : 0u;
+  EXPECT_LT(same, n / 10);
+  // AND the output grid went on through the restart: 2 ms between samples throughout
+  double last_s = -1.0;
+  for (const ChipEvent& e : ea) {
+    if (e.kind != ChipEvent::Kind::kDataReady) continue;
+    if (last_s >= 0.0) {
+      EXPECT_NEAR(e.t_s - last_s, 2e-3, 1e-9);
+    }
+    last_s = e.t_s;
+  }
+}
+
 }  // namespace
 }  // namespace rig::emulator
