@@ -38,6 +38,13 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+/// A message with the source tree's path taken off the files it names (for the docs' tables).
+std::string relative_to_source(std::string text) {
+  const std::string root = std::string(RIG_SOURCE_DIR) + "/";
+  for (auto at = text.find(root); at != std::string::npos; at = text.find(root)) text.erase(at, root.size());
+  return text;
+}
+
 
 constexpr double kRunLimitS = 90.0;  // one rig run: ~6 s paced, far more on a loaded machine
 const std::string kScenario = std::string(RIG_SOURCE_DIR) + "/scenarios/faults/short_move.yaml";
@@ -545,7 +552,7 @@ TEST_F(FirmwareSimFaults, CtrlCDuringACampaignStopsTheTableAndNoFurtherRunStarts
                            fmt::format("campaign exit 130, interrupted, 0 runs counted; run ABORTED ({}), ESTOP sent; the "
                                        "table's last step {:.1f} ms after the host's last byte, at {} of {} steps; no further "
                                        "run started",
-                                       rec["progress"]["failed_step"].get<std::string>().substr(0, 40), stop_ms, r.final_steps(),
+                                       relative_to_source(rec["progress"]["failed_step"].get<std::string>()), stop_ms, r.final_steps(),
                                        kMoveSteps),
                            !HasFailure());
 }
