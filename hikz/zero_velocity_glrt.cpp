@@ -187,20 +187,26 @@ void ZeroVelocityGlrt::update_reference(const ImuSample& s, const Vec3& window_m
 void ZeroVelocityGlrt::adapt_threshold(double statistic, double dt_s) {
   // Otsu's split (Otsu 1979) of the distribution of log10 T: the threshold that best separates
   // the still and the moving populations of this recording, whatever its device, rate or gait.
-  // Online and causal: the histogram forgets with adaptive_memory_s; O(bins) per sample, no
-  // allocation.
+  // Online and causal: the histogram forgets with adaptive_memory_s; one pass over the bins per
+  // sample, no allocation. The bins are kept unscaled (hist_scale_), so forgetting costs one
+  // multiplication, and renormalised before the new counts' weight 1 / scale grows large.
   const double decay = std::exp(-std::max(0.0, dt_s) / settings_.adaptive_memory_s);
   const double x = std::log10(std::max(statistic, 1e-300));
   const int bin = std::clamp(static_cast<int>((x - kHistLo) / (kHistHi - kHistLo) * kHistBins), 0,
                              kHistBins - 1);
   auto bin_at = [this](int i) -> double& { return hist_[static_cast<std::size_t>(i)]; };
-  double total = 0.0, sum = 0.0;
-  for (int i = 0; i < kHistBins; ++i) {
-    bin_at(i) *= decay;
-    if (i == bin) bin_at(i) += 1.0;
-    total += bin_at(i);
-    sum += bin_at(i) * i;
+  hist_scale_ *= decay;
+  if (hist_scale_ < 1e-12) {
+    for (double& h : hist_) h *= hist_scale_;
+    hist_total_ *= hist_scale_;
+    hist_sum_ *= hist_scale_;
+    hist_scale_ = 1.0;
   }
+  const double weight = 1.0 / hist_scale_;
+  bin_at(bin) += weight;
+  hist_total_ += weight;
+  hist_sum_ += weight * bin;
+  const double total = hist_total_, sum = hist_sum_;
   double w0 = 0.0, s0 = 0.0, best = -1.0;
   int split = -1;
   double best_m0 = 0.0, best_m1 = 0.0, best_w0 = 0.0;

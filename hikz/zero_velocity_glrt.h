@@ -207,7 +207,11 @@ class ZeroVelocityGlrt {
   // Distribution of log10 T over the recording (exponential forgetting), fixed size.
   static constexpr int kHistBins = 200;
   static constexpr double kHistLo = -1.0, kHistHi = 9.0;  ///< log10 T range
+  /// The histogram's bins divided by hist_scale_ (the forgetting applied since the last
+  /// renormalisation), with their sum and first moment: forgetting scales every bin alike, and
+  /// Otsu's split does not change under a common scale, so it is applied to the new count only.
   std::array<double, kHistBins> hist_{};
+  double hist_scale_ = 1.0, hist_total_ = 0.0, hist_sum_ = 0.0;
   double adapted_threshold_ = 0.0;
 };
 

@@ -2,6 +2,8 @@
 // core, and the sim rig end to end. Run: build/bench/tests/bench/rig_bench
 #include <benchmark/benchmark.h>
 
+#include <malloc.h>
+
 #include <filesystem>
 
 #include "hikz/eskf.h"
@@ -11,6 +13,16 @@
 #include "rig/sim/sim_rig.h"
 
 namespace {
+// The allocator as `rig campaign` sets it (keep_freed_memory_for_the_next_run in
+// rig/commands/campaign.cpp): without it every iteration pays the page faults of a fresh
+// smoothing segment again, which `eskf` with its RTS pass then measures (3.7x slower, a third of
+// it in the kernel) instead of the filter.
+[[maybe_unused]] const bool kAllocatorAsInACampaign = [] {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  return true;
+}();
+
 const rig::scenario::Scenario& thesis(const char* name) {
   static std::map<std::string, rig::scenario::Scenario> cache;
   auto it = cache.find(name);
