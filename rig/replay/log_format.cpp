@@ -1,5 +1,6 @@
 #include "rig/replay/log_format.h"
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -23,21 +24,11 @@ constexpr std::size_t kMaxFormatBytes = 64 * 1024;  // a format file is a page o
 constexpr int kMaxDepth = 8;                         // the schema needs 3
 using hikz::kRadPerDeg;
 
-const std::vector<std::pair<std::string, double>> kTimeUnits = {
-    {"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"ns", 1e-9}};
-const std::vector<std::pair<std::string, double>> kGyroUnits = {{"rad/s", 1.0}, {"deg/s", kRadPerDeg}};
-const std::vector<std::pair<std::string, double>> kAccelUnits = {{"m/s^2", 1.0}, {"g", kStandardGravity}};
-const std::vector<std::pair<std::string, MagUnit>> kMagUnits = {
-    {"T", MagUnit::kTesla}, {"uT", MagUnit::kMicroTesla}, {"gauss", MagUnit::kGauss}, {"normalised", MagUnit::kNormalised}};
-
-double mag_scale(MagUnit u) {
-  switch (u) {
-    case MagUnit::kTesla: return 1.0;
-    case MagUnit::kMicroTesla: return 1e-6;
-    case MagUnit::kGauss: return 1e-4;
-    case MagUnit::kNormalised: return 1.0;  // times the site's field, when the log is read
-  }
-  return 1.0;
+/// The format file's choices for a quantity's unit: the unit table's names.
+std::vector<std::pair<std::string, double>> unit_choices(Quantity q) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const auto& u : units_of(q)) out.emplace_back(std::string(u.name), u.to_si);
+  return out;
 }
 
 FormatResult fail(const std::string& file, ErrorKind kind, std::string message) {
@@ -67,8 +58,8 @@ class FormatReader {
     top.text("description", f.description, false, false);
     read_layout(top, f.layout);
     read_time(top.child("time", Node::Kind::kMap, true), "time", f.time);
-    read_sensor(top.child("gyroscope", Node::Kind::kMap, true), "gyroscope", kGyroUnits, f.gyro);
-    read_sensor(top.child("accelerometer", Node::Kind::kMap, true), "accelerometer", kAccelUnits, f.accel);
+    read_sensor(top.child("gyroscope", Node::Kind::kMap, true), "gyroscope", Quantity::kAngularRate, f.gyro);
+    read_sensor(top.child("accelerometer", Node::Kind::kMap, true), "accelerometer", Quantity::kSpecificForce, f.accel);
     read_mag(top.child("magnetometer", Node::Kind::kMap), f);
     if (const Node* n = top.find("sensor_to_body")) read_rotation(*n, f.C_bs);
     read_drop(top.child("drop_rows", Node::Kind::kMap), f.drop);
@@ -86,24 +77,11 @@ class FormatReader {
  private:
   void read_layout(MapReader& m, TableLayout& layout) {
     if (const Node* n = m.find("delimiter")) {
-      static const std::vector<std::pair<std::string, char>> words = {
-          {"comma", ','}, {"semicolon", ';'}, {"tab", '\t'}, {"space", ' '}, {"whitespace", ' '}};
-      bool ok = false;
-      if (n->kind == Node::Kind::kScalar) {
-        if (n->value.size() == 1 && n->value != "\n" && n->value != "#") {
-          layout.delimiter = n->value == "\t" ? '\t' : n->value[0];
-          ok = true;
-        }
-        for (const auto& [w, c] : words) {
-          if (n->value == w) {
-            layout.delimiter = c;
-            ok = true;
-          }
-        }
-      }
-      if (!ok) {
-        r_.error(n->mark, m.what() + ": delimiter must be one character (\",\", \";\", \"\\t\") or one of comma, "
-                                     "semicolon, tab, space (any run of blanks)" +
+      const auto d = n->kind == Node::Kind::kScalar ? delimiter_named(n->value) : std::nullopt;
+      if (d) {
+        layout.delimiter = *d;
+      } else {
+        r_.error(n->mark, m.what() + ": delimiter must be " + std::string(kDelimiterNames) +
                               (n->kind == Node::Kind::kScalar ? ", found '" + n->value + "'" : std::string()));
       }
     }
@@ -123,7 +101,7 @@ class FormatReader {
     }
     if (m.has("column")) {
       read_column_name(m.find("column"), what + ".column", t.column);
-      m.choice("unit", t.scale_to_s, kTimeUnits, true);
+      m.choice("unit", t.scale_to_s, unit_choices(Quantity::kTime), true);
     } else {
       if (m.has("unit")) r_.error(m.mark_of("unit"), what + ": unit applies to a time column; rate_hz is in Hz");
       m.number("rate_hz", t.rate_hz, positive(1e6));
@@ -149,14 +127,13 @@ class FormatReader {
     for (std::size_t i = 0; i < 3; ++i) read_column_name(&n->children[i], what, cols[i]);
   }
 
-  void read_sensor(const Node* n, const std::string& what, const std::vector<std::pair<std::string, double>>& units,
-                   SensorSpec& s) {
+  void read_sensor(const Node* n, const std::string& what, Quantity quantity, SensorSpec& s) {
     if (n == nullptr) return;
     MapReader m(r_, n, what, {"columns", "unit", "axes"});
     if (!m.valid()) return;
     if (!m.has("columns")) m.missing("columns");
     read_columns(m.find("columns"), what + ".columns", s.columns);
-    m.choice("unit", s.scale_to_si, units, true);
+    m.choice("unit", s.scale_to_si, unit_choices(quantity), true);
     if (const Node* a = m.find("axes")) read_permutation(*a, what + ".axes", s.C_sensor_raw, true);
   }
 
@@ -170,8 +147,13 @@ class FormatReader {
     m.choice<MagSource>("file", mag.source, {{"same", MagSource::kSameFile}, {"second", MagSource::kSecondFile}});
     if (!m.has("columns")) m.missing("columns");
     read_columns(m.find("columns"), "magnetometer.columns", mag.sensor.columns);
-    m.choice("unit", mag.unit, kMagUnits, true);
-    mag.sensor.scale_to_si = mag_scale(mag.unit);
+    // The field's units, and `normalised`: not a unit but readings scaled to the site's field.
+    std::vector<std::pair<std::string, double>> units = unit_choices(Quantity::kMagneticField);
+    units.emplace_back("normalised", 0.0);
+    if (m.choice("unit", mag.sensor.scale_to_si, units, true) && mag.sensor.scale_to_si == 0.0) {
+      mag.normalised = true;
+      mag.sensor.scale_to_si = 1.0;  // times the site's field, when the log is read
+    }
     if (const Node* a = m.find("axes")) read_permutation(*a, "magnetometer.axes", mag.sensor.C_sensor_raw, true);
     m.boolean("only_changed_values", mag.only_changed_values);
     if (mag.source == MagSource::kSecondFile) {
@@ -309,6 +291,46 @@ class FormatReader {
 
 }  // namespace
 
+const std::vector<UnitName>& units_of(Quantity q) {
+  static const std::vector<UnitName> time = {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"ns", 1e-9}};
+  static const std::vector<UnitName> rate = {
+      {"rad/s", 1.0}, {"radps", 1.0}, {"deg/s", kRadPerDeg}, {"dps", kRadPerDeg}};
+  static const std::vector<UnitName> force = {
+      {"m/s^2", 1.0}, {"mps2", 1.0}, {"g", kStandardGravity}, {"mg", 1e-3 * kStandardGravity}};
+  static const std::vector<UnitName> field = {{"T", 1.0},     {"mT", 1e-3},    {"uT", 1e-6}, {"nT", 1e-9},
+                                              {"G", 1e-4},    {"gauss", 1e-4}, {"mG", 1e-7}};
+  switch (q) {
+    case Quantity::kTime: return time;
+    case Quantity::kAngularRate: return rate;
+    case Quantity::kSpecificForce: return force;
+    case Quantity::kMagneticField: return field;
+  }
+  return time;
+}
+
+std::optional<double> unit_to_si(Quantity q, std::string_view name) {
+  for (const auto& u : units_of(q))
+    if (u.name == name) return u.to_si;
+  return std::nullopt;
+}
+
+std::string unit_list(Quantity q) {
+  std::string out;
+  for (const auto& u : units_of(q)) out += (out.empty() ? "" : ", ") + std::string(u.name);
+  return out;
+}
+
+std::optional<char> delimiter_named(std::string_view name) {
+  std::string lower(name);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  static const std::vector<std::pair<std::string_view, char>> words = {
+      {"comma", ','}, {"semicolon", ';'}, {"tab", '\t'}, {"\\t", '\t'}, {"space", ' '}, {"whitespace", ' '}};
+  for (const auto& [w, c] : words)
+    if (lower == w) return c;
+  if (name.size() == 1 && name[0] != '\n' && name[0] != '\r' && name[0] != '#') return name[0];
+  return std::nullopt;
+}
+
 std::optional<hikz::Mat3> parse_axis_permutation(const std::array<std::string, 3>& words, std::string& why) {
   hikz::Mat3 c = hikz::Mat3::Zero();
   bool used[3] = {false, false, false};
@@ -391,9 +413,21 @@ LogFormat rig_run_format() {
   f.accel.columns = {"fx", "fy", "fz"};
   f.mag.source = MagSource::kSecondFile;
   f.mag.sensor.columns = {"mx", "my", "mz"};
-  f.mag.unit = MagUnit::kTesla;
   f.mag.layout = f.layout;
   f.mag.time.column = "t";
+  return f;
+}
+
+LogFormat rig_mag_csv_format() {
+  LogFormat f;
+  f.name = "rig-mag-csv";
+  f.description = "a rig run's mag.csv on its own: tesla, body frame";
+  f.layout.header = HeaderLine::kPresent;
+  f.time.column = "t";
+  f.gyro.columns = {"", "", ""};
+  f.accel.columns = {"", "", ""};
+  f.mag.source = MagSource::kSameFile;
+  f.mag.sensor.columns = {"mx", "my", "mz"};
   return f;
 }
 

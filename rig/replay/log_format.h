@@ -1,13 +1,16 @@
 #pragma once
-// The format file of a recorded IMU log from any device (FORMAT.yaml): how its table is laid
-// out, which columns hold time, gyroscope, accelerometer and magnetometer readings and in which
-// units, how the sensor's axes map to the body frame, which rows to drop, and where the rest
-// window is. Every key, unit and default is documented in docs/replay.md.
+// The description of a recorded IMU log from any device: how its table is laid out, which
+// columns hold time, gyroscope, accelerometer and magnetometer readings and in which units, how
+// the sensor's axes map to the body frame, which rows to drop, and where the rest window is. Its
+// file form is the format file (FORMAT.yaml); the command-line shorthands of `rig calibrate
+// --columns` and `rig analyze shm` build the same description. One table of unit names serves
+// them all. Every key, unit and default is documented in docs/replay.md.
 #include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "hikz/pipelines.h"
 #include "hikz/types.h"
@@ -34,25 +37,51 @@ struct TimeSpec {
   double rate_hz = 0.0;      ///< > 0 when the rows carry no time
 };
 
+/// What a column of a log holds. Each quantity has one table of unit names: the format file's
+/// `unit:` keys and the unit options of the command lines (`rig calibrate --accel-unit`, `rig
+/// analyze shm --unit`) read the same table, so a name means the same everywhere.
+enum class Quantity { kTime, kAngularRate, kSpecificForce, kMagneticField };
+struct UnitName {
+  std::string_view name;
+  double to_si;  ///< SI units (s, rad/s, m/s^2, T) per unit of this name
+};
+/// The unit names of a quantity, in the order they are listed in messages.
+const std::vector<UnitName>& units_of(Quantity q);
+/// SI per unit of `name`; std::nullopt for a name the table does not have (names are exact:
+/// mg is milli-g, mG milligauss).
+std::optional<double> unit_to_si(Quantity q, std::string_view name);
+/// The names, "s, ms, us, ns", for messages and help texts.
+std::string unit_list(Quantity q);
+
+/// A cell delimiter by name: one character (not a line end or '#'), "\t", or one of comma,
+/// semicolon, tab, space (space and whitespace: any run of blanks, stored as ' ').
+std::optional<char> delimiter_named(std::string_view name);
+/// What delimiter_named accepts, for messages.
+inline constexpr std::string_view kDelimiterNames =
+    "one character (\",\", \";\", \"\\t\") or one of comma, semicolon, tab, space (any run of blanks)";
+
 /// A three-axis sensor: its columns, the factor from its unit to SI, and a signed permutation
 /// from its own axes to the common sensor axes (a device whose accelerometer reads -1 g up, or
-/// whose gyro x is flipped, says so here; may be a reflection).
+/// whose gyro x is flipped, says so here; may be a reflection). A format file names all three
+/// columns; a description built on the command line may leave an axis out (an empty name: a
+/// one-axis log for `rig analyze shm`), which then reads 0, or the whole sensor (not in the log).
 struct SensorSpec {
   std::array<std::string, 3> columns;
   double scale_to_si = 1.0;
   hikz::Mat3 C_sensor_raw = hikz::Mat3::Identity();
+  /// Whether the log holds this sensor (a column for at least one axis).
+  bool present() const { return !columns[0].empty() || !columns[1].empty() || !columns[2].empty(); }
 };
 
 /// Where the magnetometer readings are.
 enum class MagSource { kNone, kSameFile, kSecondFile };
-/// The magnetometer's unit. kNormalised readings are multiplied by the site's total field
-/// intensity from the WMM, so that magnitude gates see tesla.
-enum class MagUnit { kTesla, kMicroTesla, kGauss, kNormalised };
 
 struct MagSpec {
   MagSource source = MagSource::kNone;
-  SensorSpec sensor;
-  MagUnit unit = MagUnit::kTesla;
+  SensorSpec sensor;             ///< scale_to_si: from the unit's entry in the unit table
+  /// `unit: normalised` (unit-less, e.g. |m| = 1): the readings are multiplied by the site's total
+  /// field intensity from the WMM, so that magnitude gates see tesla.
+  bool normalised = false;
   TableLayout layout;        ///< kSecondFile: the layout of the second file
   TimeSpec time;             ///< kSecondFile: its time column
   bool only_changed_values = false;  ///< keep a row only when the reading differs from the last
@@ -107,6 +136,8 @@ FormatResult load_log_format_text(std::string_view text, const std::string& file
 /// The built-in format of a `rig run` folder: imu.csv `t,fx,fy,fz,wx,wy,wz` and mag.csv
 /// `t,mx,my,mz`, SI units, already in the body frame.
 LogFormat rig_run_format();
+/// Our own mag.csv (`t,mx,my,mz`, T, body frame) read on its own: a log of the magnetometer alone.
+LogFormat rig_mag_csv_format();
 
 /// A signed axis permutation such as "[+y, -x, +z]" as a matrix: row i of the result picks the
 /// source axis that becomes axis i. std::nullopt (with the reason in `why`) when a word is not

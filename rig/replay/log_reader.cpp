@@ -217,8 +217,8 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
     cols.quat = idx;
   }
 
-  const double mag_scale = f.mag.sensor.scale_to_si * (f.mag.unit == MagUnit::kNormalised ? field_T : 1.0);
-  if (f.mag.source != MagSource::kNone && f.mag.unit == MagUnit::kNormalised && !(field_T > 0.0))
+  const double mag_scale = f.mag.sensor.scale_to_si * (f.mag.normalised ? field_T : 1.0);
+  if (f.mag.source != MagSource::kNone && f.mag.normalised && !(field_T > 0.0))
     return error_at(imu_file.string(), 0, 0, "a normalised magnetometer needs the site's field intensity (WMM)");
   const hikz::Mat3 C_gyro = f.C_bs * f.gyro.C_sensor_raw * f.gyro.scale_to_si;
   const hikz::Mat3 C_accel = f.C_bs * f.accel.C_sensor_raw * f.accel.scale_to_si;

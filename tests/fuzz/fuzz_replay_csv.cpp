@@ -61,7 +61,7 @@ LogFormat semicolon_format() {
   f.accel.columns = {"ax", "ay", "az"};
   f.mag.source = rig::replay::MagSource::kSameFile;
   f.mag.sensor.columns = {"8", "9", "10"};
-  f.mag.unit = rig::replay::MagUnit::kNormalised;
+  f.mag.normalised = true;
   f.mag.only_changed_values = true;
   f.drop.backwards_time = true;
   return f;

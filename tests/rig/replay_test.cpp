@@ -561,3 +561,54 @@ TEST(Replay, TheMpu6050FormatPutsGravityAndTheFieldWhereTheBodyFrameExpectsThem)
   EXPECT_LT(rest->interval.begin_s, 1.0);
   EXPECT_GT(rest->interval.end_s - rest->interval.begin_s, 600.0);
 }
+
+// ------------------------------------------------------------------ one description of a log
+
+TEST(LogFormat, OneUnitTableServesTheFormatFileAndTheCommandLines) {
+  // GIVEN every unit name of the table the command lines read (`rig calibrate --accel-unit`,
+  // `rig analyze shm --unit`), each written into a format file at its quantity's key
+  const std::pair<replay::Quantity, std::string> keys[] = {
+      {replay::Quantity::kTime, "time"},
+      {replay::Quantity::kAngularRate, "gyroscope"},
+      {replay::Quantity::kSpecificForce, "accelerometer"},
+      {replay::Quantity::kMagneticField, "magnetometer"}};
+  for (const auto& [q, key] : keys) {
+    for (const auto& u : replay::units_of(q)) {
+      const std::string unit(u.name);
+      const auto at = [&](const std::string& k, const std::string& dflt) { return k == key ? unit : dflt; };
+      const std::string text = "time: {column: t, unit: " + at("time", "s") + "}\n" +
+                               "gyroscope: {columns: [a, b, c], unit: " + at("gyroscope", "rad/s") + "}\n" +
+                               "accelerometer: {columns: [d, e, f], unit: " + at("accelerometer", "m/s^2") + "}\n" +
+                               "magnetometer: {columns: [g, h, i], unit: " + at("magnetometer", "T") + "}\n";
+      // THEN the format file reads it with the same factor to SI
+      const auto f = replay::load_log_format_text(text, "u.yaml");
+      ASSERT_TRUE(f.ok()) << unit << "\n" << all_errors(f);
+      const double si = key == "time" ? f.value().time.scale_to_s
+                        : key == "gyroscope" ? f.value().gyro.scale_to_si
+                        : key == "accelerometer" ? f.value().accel.scale_to_si
+                                                 : f.value().mag.sensor.scale_to_si;
+      EXPECT_EQ(si, u.to_si) << key << " " << unit;
+      EXPECT_EQ(replay::unit_to_si(q, unit).value_or(0.0), u.to_si);
+    }
+  }
+  // AND the names the command lines have always taken are in it, with their factors
+  EXPECT_EQ(replay::unit_list(replay::Quantity::kMagneticField), "T, mT, uT, nT, G, gauss, mG");
+  EXPECT_EQ(replay::unit_list(replay::Quantity::kSpecificForce), "m/s^2, mps2, g, mg");
+  EXPECT_EQ(replay::unit_list(replay::Quantity::kAngularRate), "rad/s, radps, deg/s, dps");
+  EXPECT_DOUBLE_EQ(replay::unit_to_si(replay::Quantity::kSpecificForce, "mg").value_or(0.0), 9.80665e-3);
+  EXPECT_DOUBLE_EQ(replay::unit_to_si(replay::Quantity::kMagneticField, "mG").value_or(0.0), 1e-7);
+  EXPECT_DOUBLE_EQ(replay::unit_to_si(replay::Quantity::kTime, "us").value_or(0.0), 1e-6);
+  EXPECT_FALSE(replay::unit_to_si(replay::Quantity::kMagneticField, "tesla").has_value());
+  // AND `normalised` is a magnetometer's word of the format file only (not a factor)
+  const auto n = format_from(kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: normalised}\n");
+  EXPECT_TRUE(n.mag.normalised);
+  EXPECT_EQ(n.mag.sensor.scale_to_si, 1.0);
+  const auto bad = replay::load_log_format_text(
+      "time: {column: t, unit: s}\ngyroscope: {columns: [a, b, c], unit: rad/s}\n"
+      "accelerometer: {columns: [d, e, f], unit: normalised}\n",
+      "n.yaml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(all_errors(bad).find("n.yaml:3:"), std::string::npos) << all_errors(bad);
+  EXPECT_NE(all_errors(bad).find("unit 'normalised' is not one of m/s^2, mps2, g, mg"), std::string::npos)
+      << all_errors(bad);
+}
