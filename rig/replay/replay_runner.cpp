@@ -86,49 +86,6 @@ nlohmann::json counts_json(const RowCounts& c) {
 }
 }  // namespace
 
-ReplaySource rig_run_source(const fs::path& given) {
-  std::error_code ec;
-  const fs::path folder = fs::is_directory(given, ec) ? given : given.parent_path();
-  ReplaySource src;
-  src.format = rig_run_format();
-  src.input = fs::is_directory(given, ec) ? folder / "imu.csv" : given;
-  if (!fs::is_regular_file(src.input, ec)) throw std::runtime_error(src.input.string() + ": no such file (a rig run folder holds imu.csv)");
-  const fs::path mag = folder / "mag.csv";
-  if (fs::is_regular_file(mag, ec)) src.mag_input = mag;
-  else src.format.mag.source = MagSource::kNone;
-  const fs::path record_file = folder / "record.json";
-  if (!fs::is_regular_file(record_file, ec)) return src;
-  std::ifstream in(record_file);
-  nlohmann::json rec;
-  try {
-    rec = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::runtime_error(record_file.string() + ": not valid JSON: " + e.what());
-  }
-  if (rec.value("schema", std::string()) != "hikz-rig/run-record")
-    throw std::runtime_error(record_file.string() + ": not a run record (schema is not hikz-rig/run-record)");
-  try {
-    if (rec.contains("recording") && rec["recording"].contains("rest_window_s")) {
-      const auto& w = rec["recording"]["rest_window_s"];
-      src.rest = hikz::TimeInterval{w.at(0).get<double>(), w.at(1).get<double>()};
-    }
-    if (rec.contains("site")) {
-      const auto& s = rec["site"];
-      env::Site site;
-      site.name = s.value("name", site.name);
-      site.latitude_deg = s.at("latitude_deg").get<double>();
-      site.longitude_deg = s.at("longitude_deg").get<double>();
-      site.height_m = s.at("height_m").get<double>();
-      site.decimal_year = s.at("decimal_year").get<double>();
-      src.site = site;
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(record_file.string() + ": malformed site or recording.rest_window_s: " + e.what());
-  }
-  src.origin = "rig run record";
-  return src;
-}
-
 ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
   const auto t_start = Clock::now();
   ReplayResult result;

@@ -13,24 +13,9 @@
 #include "rig/env/site.h"
 #include "rig/io/csv_table.h"
 #include "rig/replay/log_format.h"
+#include "rig/replay/log_reader.h"
 
 namespace rig::replay {
-
-/// What to replay: the log's file(s), its format, and what a run record beside it tells.
-struct ReplaySource {
-  LogFormat format;
-  std::filesystem::path input;                    ///< IMU (and same-file magnetometer) log
-  std::optional<std::filesystem::path> mag_input;  ///< magnetometer log (magnetometer.file: second)
-  /// A rest window and site that override the format's (a `rig run` folder's record.json).
-  std::optional<hikz::TimeInterval> rest;
-  std::optional<env::Site> site;
-  std::string origin = "format";                  ///< "format" or "rig run record"
-};
-
-/// The source of a folder written by `rig run` (or of its imu.csv): imu.csv, mag.csv and, when
-/// present, the rest window and site of its record.json. Throws std::runtime_error naming the
-/// file when one is missing or the record is not a run record.
-ReplaySource rig_run_source(const std::filesystem::path& folder_or_imu_csv);
 
 struct ReplayOptions {
   std::filesystem::path out_dir;        ///< written: record.json, imu.csv, mag.csv, estimates_*.csv

@@ -612,3 +612,75 @@ TEST(LogFormat, OneUnitTableServesTheFormatFileAndTheCommandLines) {
   EXPECT_NE(all_errors(bad).find("unit 'normalised' is not one of m/s^2, mps2, g, mg"), std::string::npos)
       << all_errors(bad);
 }
+
+TEST(LogReader, ReadsOnlyTheSensorsACommandAsksFor) {
+  // GIVEN the two-file MPU6050 log and its format
+  const fs::path dir = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min";
+  const fs::path imu = dir / "unmoved-with-x-pointing-forward-10min_mpu6050.csv";
+  const fs::path mag = dir / "unmoved-with-x-pointing-forward-10min_hmc5883l.csv";
+  const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / "mpu6050_static_10min.yaml");
+  ASSERT_TRUE(f.ok()) << all_errors(f);
+  // WHEN a replay (everything) is given the IMU file alone THEN it asks for the magnetometer file
+  const auto all = replay::read_log(f.value(), imu, std::nullopt, 0.0);
+  ASSERT_FALSE(all.ok());
+  EXPECT_NE(all.error().message.find("magnetometer is in a second file"), std::string::npos) << all.error().message;
+  // WHEN an IMU calibration asks for the gyroscope and accelerometer THEN the IMU file alone is the log
+  replay::LogParts imu_only;
+  imu_only.magnetometer = false;
+  const auto i = replay::read_log(f.value(), imu, std::nullopt, 0.0, imu_only);
+  ASSERT_TRUE(i.ok()) << i.error().to_string();
+  EXPECT_EQ(i.value().imu.size(), 65067u);
+  EXPECT_EQ(i.value().imu_line.size(), 65067u);
+  EXPECT_EQ(i.value().imu_line.front(), 2u);  // after the header
+  EXPECT_EQ(i.value().imu_time_column, 1u);
+  EXPECT_TRUE(i.value().mag.empty());
+  // WHEN a magnetometer calibration asks for the magnetometer alone THEN only its file is read:
+  // the IMU file is not even opened
+  replay::LogParts mag_only;
+  mag_only.gyroscope = mag_only.accelerometer = mag_only.reference = false;
+  const auto m = replay::read_log(f.value(), dir / "no-such-imu-file.csv", mag, 0.0, mag_only);
+  ASSERT_TRUE(m.ok()) << m.error().to_string();
+  EXPECT_EQ(m.value().mag.size(), 50401u);
+  EXPECT_TRUE(m.value().imu.empty());
+  EXPECT_EQ(m.value().mag_rows.read, 50401u);
+}
+
+TEST(LogReader, EveryMissingColumnIsNamedAtOnceAndAColumnReadTwiceIsRefused) {
+  const fs::path dir = temp_dir("columns");
+  // GIVEN a log with a foreign header
+  write(dir / "log.csv", "time,a,b,c,d,e,f\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n");
+  const auto r = replay::read_log(format_from(kSiFormat), dir / "log.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(r.ok());
+  // THEN the first missing column is the error, at the header line, and every other follows on
+  // a line of its own
+  const std::string file = (dir / "log.csv").string();
+  EXPECT_EQ(r.error().line, 1u);
+  const std::string all = r.error().to_string();
+  EXPECT_EQ(all.rfind(file + ": line 1: time: no column named 't' (header: 'time', 'a',", 0), 0u) << all;
+  EXPECT_NE(all.find("\n" + file + ": line 1: gyroscope: no column named 'wx' (header:"), std::string::npos) << all;
+  EXPECT_NE(all.find("\n" + file + ": line 1: accelerometer: no column named 'fz' (header:"), std::string::npos) << all;
+  EXPECT_EQ(std::count(all.begin(), all.end(), '\n'), 6);
+  // AND a column that two readings name is refused, naming both
+  write(dir / "ok.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n");
+  const auto twice = replay::read_log(
+      format_from("time: {column: t, unit: s}\ngyroscope: {columns: [wx, wy, wz], unit: rad/s}\n"
+                  "accelerometer: {columns: [fx, fy, 1], unit: m/s^2}\n"),
+      dir / "ok.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.error().message.find("time and accelerometer z are the same column ('t')"), std::string::npos)
+      << twice.error().message;
+}
+
+TEST(LogReader, TimeThatDoesNotIncreaseQuotesBothRowsAsWritten) {
+  const fs::path dir = temp_dir("backwards");
+  write(dir / "log.csv", "t_ms,fx,fy,fz,wx,wy,wz\n10,0,0,-9.8,0,0,0\n20,0,0,-9.8,0,0,0\n15,0,0,-9.8,0,0,0\n");
+  const auto r = replay::read_log(
+      format_from("time: {column: t_ms, unit: ms}\ngyroscope: {columns: [wx, wy, wz], unit: rad/s}\n"
+                  "accelerometer: {columns: [fx, fy, fz], unit: m/s^2}\n"),
+      dir / "log.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().to_string().find("line 4, column 1: time 15 does not increase (previous 20 on line 3): it is "
+                                       "before the previous row's; set drop_rows.backwards_time: true"),
+            std::string::npos)
+      << r.error().to_string();
+}
