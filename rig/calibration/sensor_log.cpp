@@ -1,18 +1,16 @@
 #include "rig/calibration/sensor_log.h"
 
 #include <array>
-#include <cmath>
-#include <initializer_list>
-#include <utility>
-#include <numbers>
+#include <map>
 #include <sstream>
-#include "hikz/units.h"
+#include <stdexcept>
+#include <utility>
 
 namespace rig::calibration {
 namespace {
 
-constexpr double kStandardGravity = 9.80665;  // m/s^2 per g
-using hikz::kRadPerDeg;
+namespace fs = std::filesystem;
+using replay::Quantity;
 
 io::CsvError input_error(std::string source, std::string message, std::size_t line = 0, std::size_t column = 0) {
   return io::CsvError{io::ErrorKind::kInvalidInput, std::move(source), line, column, std::move(message)};
@@ -33,18 +31,13 @@ std::string canonical_key(const std::string& key) {
 
 const std::array<const char*, 10> kKeys = {"t", "fx", "fy", "fz", "wx", "wy", "wz", "mx", "my", "mz"};
 
-io::CsvResult<double> unit_scale(const std::string& what, const std::string& unit,
-                                 std::initializer_list<std::pair<const char*, double>> table) {
-  std::string names;
-  for (const auto& [name, scale] : table) {
-    if (unit == name) return scale;
-    names += (names.empty() ? "" : ", ") + std::string(name);
-  }
-  return input_error("--" + what + "-unit", "unknown unit '" + unit + "' (known: " + names + ")");
-}
+/// One mapped column: a header name or 1-based index, and the sign it is read with.
+struct ColumnRef {
+  std::string column;
+  double sign = 1.0;
+};
 
-}  // namespace
-
+/// "t=time_s,fx=-2,..." as key -> column. Errors name the item.
 io::CsvResult<std::map<std::string, ColumnRef>> parse_column_mapping(const std::string& text) {
   std::map<std::string, ColumnRef> out;
   std::stringstream ss(text);
@@ -82,101 +75,127 @@ io::CsvResult<std::map<std::string, ColumnRef>> parse_column_mapping(const std::
   return out;
 }
 
-io::CsvResult<double> time_unit_scale(const std::string& u) {
-  return unit_scale("time", u, {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"ns", 1e-9}});
-}
-io::CsvResult<double> accel_unit_scale(const std::string& u) {
-  return unit_scale("accel", u, {{"m/s^2", 1.0}, {"mps2", 1.0}, {"g", kStandardGravity}, {"mg", 1e-3 * kStandardGravity}});
-}
-io::CsvResult<double> gyro_unit_scale(const std::string& u) {
-  return unit_scale("gyro", u, {{"rad/s", 1.0}, {"radps", 1.0}, {"deg/s", kRadPerDeg}, {"dps", kRadPerDeg}});
-}
-io::CsvResult<double> mag_unit_scale(const std::string& u) {
-  return unit_scale("mag", u,
-                    {{"T", 1.0}, {"mT", 1e-3}, {"uT", 1e-6}, {"nT", 1e-9}, {"G", 1e-4}, {"gauss", 1e-4}, {"mG", 1e-7}});
+/// A unit option through the one unit table.
+io::CsvResult<double> unit_option(const char* what, Quantity q, const std::string& unit) {
+  if (const auto s = replay::unit_to_si(q, unit)) return *s;
+  return input_error(std::string("--") + what + "-unit",
+                     "unknown unit '" + unit + "' (known: " + replay::unit_list(q) + ")");
 }
 
-io::CsvResult<SensorLog> read_sensor_log(const std::filesystem::path& path, LogContent content,
-                                         const LogFormat& format) {
-  SensorLog log;
-  std::filesystem::path file = path;
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    file = path / (content == LogContent::kImu ? "imu.csv" : "mag.csv");
-    if (!std::filesystem::exists(file, ec))
-      return input_error(path.string(), "is a folder without " + file.filename().string() +
-                                            " (a run folder holds imu.csv and mag.csv)");
-    if (std::filesystem::exists(path / "record.json", ec)) log.run_record = path / "record.json";
+/// The triad `prefix` (f, w, m) of the mapping into a sensor: its columns and each axis' sign.
+void set_triad(const std::map<std::string, ColumnRef>& columns, char prefix, double scale, replay::SensorSpec& s) {
+  s.scale_to_si = scale;
+  s.C_sensor_raw = hikz::Mat3::Identity();
+  for (int a = 0; a < 3; ++a) {
+    const auto it = columns.find(std::string(1, prefix) + "xyz"[a]);
+    if (it == columns.end()) {
+      s.columns = {"", "", ""};
+      return;
+    }
+    s.columns[static_cast<std::size_t>(a)] = it->second.column;
+    s.C_sensor_raw(a, a) = it->second.sign;
   }
-  auto table_or = io::read_csv(file, {format.delimiter, io::HeaderMode::kAuto});
-  if (!table_or) return table_or.error();
-  const io::CsvTable& table = table_or.value();
-  log.source = table.source();
+}
 
-  // Which column each key is read from: the mapping, or our own header names.
-  std::map<std::string, ColumnRef> columns = format.columns;
-  const char* triad = content == LogContent::kImu ? "fw" : "m";
-  if (columns.empty()) {
-    columns["t"] = {"t", 1.0};
+}  // namespace
+
+io::CsvResult<replay::LogFormat> columns_format(const ColumnShorthand& sh, LogContent content) {
+  std::map<std::string, ColumnRef> columns;
+  if (!sh.columns.empty()) {
+    auto parsed = parse_column_mapping(sh.columns);
+    if (!parsed) return parsed.error();
+    columns = std::move(parsed).value();
+  } else {
+    // Our own headers: imu.csv t,fx,fy,fz,wx,wy,wz or mag.csv t,mx,my,mz.
+    const std::string triads = content == LogContent::kImu ? "fw" : "m";
     for (const char* k : kKeys)
-      if (std::string(k).size() == 2 && std::string(triad).find(k[0]) != std::string::npos) columns[k] = {k, 1.0};
+      if (std::string(k) == "t" || triads.find(k[0]) != std::string::npos) columns[k] = {k, 1.0};
   }
-  for (const char* k : kKeys) {
-    const std::string key = k;
-    if (key != "t" && std::string(triad).find(key[0]) == std::string::npos) continue;
-    if (!columns.count(key))
-      return input_error(log.source, "--columns maps no '" + key + "' column, which the " +
-                                         (content == LogContent::kImu ? "accelerometer/gyroscope" : "magnetometer") +
-                                         " calibration needs");
-  }
-  std::map<std::string, std::vector<double>> values;
-  for (const auto& [key, ref] : columns) {
-    if (key != "t" && std::string(triad).find(key[0]) == std::string::npos) continue;
-    const auto col = table.find_column(ref.column);
-    if (!col) {
-      io::CsvError e = col.error();
-      if (format.columns.empty())
-        e.message += content == LogContent::kImu ? " (our imu.csv header is t,fx,fy,fz,wx,wy,wz; map other files with --columns)"
-                                                 : " (our mag.csv header is t,mx,my,mz; map other files with --columns)";
-      return e;
-    }
-    auto v = table.numeric_column(col.value());
-    if (!v) return v.error();
-    const double unit = key == "t"       ? format.time_scale_s
-                        : key[0] == 'f'  ? format.accel_scale_mps2
-                        : key[0] == 'w'  ? format.gyro_scale_radps
-                                         : format.mag_scale_T;
-    for (std::size_t i = 0; i < v.value().size(); ++i) {
-      double& x = v.value()[i];
-      x *= ref.sign * unit;
-      // A finite cell can overflow in its unit's conversion (1e308 g): an error, not an infinity.
-      if (!std::isfinite(x))
-        return input_error(log.source, io::quote_cell(table.cell(i, col.value())) + " in " + table.column_name(col.value()) +
-                                           " is too large to convert to SI units",
-                           table.line(i), col.value() + 1);
-    }
-    values[key] = std::move(v).value();
-    if (key == "t") {
-      const auto& t = values[key];
-      for (std::size_t i = 1; i < t.size(); ++i)
-        if (!(t[i] > t[i - 1]))
-          return input_error(log.source,
-                             "time " + std::string(table.cell(i, col.value())) + " does not increase (previous " +
-                                 std::string(table.cell(i - 1, col.value())) + " on line " +
-                                 std::to_string(table.line(i - 1)) + ")",
-                             table.line(i), col.value() + 1);
-    }
-  }
-  const std::vector<double>& t = values["t"];
-  if (t.size() < 2) return input_error(log.source, "has " + std::to_string(t.size()) + " data row(s); a calibration needs a log");
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (content == LogContent::kImu) {
-      log.imu.push_back({t[i], {values["fx"][i], values["fy"][i], values["fz"][i]},
-                         {values["wx"][i], values["wy"][i], values["wz"][i]}});
-    } else {
-      log.mag.push_back({t[i], {values["mx"][i], values["my"][i], values["mz"][i]}});
+  const auto time = unit_option("time", Quantity::kTime, sh.time_unit);
+  if (!time) return time.error();
+  const auto accel = unit_option("accel", Quantity::kSpecificForce, sh.accel_unit);
+  if (!accel) return accel.error();
+  const auto gyro = unit_option("gyro", Quantity::kAngularRate, sh.gyro_unit);
+  if (!gyro) return gyro.error();
+  const auto mag = unit_option("mag", Quantity::kMagneticField, sh.mag_unit);
+  if (!mag) return mag.error();
+  const auto delimiter = replay::delimiter_named(sh.delimiter);
+  if (!delimiter)
+    return input_error("--delimiter", "must be " + std::string(replay::kDelimiterNames) + ", got '" + sh.delimiter + "'");
+
+  replay::LogFormat f;
+  f.name = sh.columns.empty() ? (content == LogContent::kImu ? "rig-imu-csv" : "rig-mag-csv") : "--columns";
+  f.description = sh.columns.empty() ? "our own " + std::string(content == LogContent::kImu ? "imu.csv" : "mag.csv")
+                                     : "--columns " + sh.columns;
+  f.layout.delimiter = *delimiter;
+  if (columns.at("t").sign < 0.0) return input_error("--columns", "the time column 't' cannot be negated");
+  f.time.column = columns.at("t").column;
+  f.time.scale_to_s = time.value();
+  set_triad(columns, 'f', accel.value(), f.accel);
+  set_triad(columns, 'w', gyro.value(), f.gyro);
+  set_triad(columns, 'm', mag.value(), f.mag.sensor);
+  if (f.mag.sensor.present()) f.mag.source = replay::MagSource::kSameFile;
+  return f;
+}
+
+io::CsvResult<replay::ReplaySource> sensor_source(const std::vector<fs::path>& files, LogContent content,
+                                                  const replay::LogFormat& description) {
+  if (files.empty()) return input_error("", "no log given");
+  std::error_code ec;
+  if (fs::is_directory(files[0], ec)) {
+    const fs::path& folder = files[0];
+    if (!description.file.empty())
+      return input_error(description.file, "describes a foreign log, but " + folder.string() +
+                                               " is a rig run folder (read it without --format)");
+    if (files.size() > 1) return input_error(files[1].string(), "a rig run folder is the whole log: give it alone");
+    const fs::path file = folder / (content == LogContent::kImu ? "imu.csv" : "mag.csv");
+    if (!fs::exists(file, ec))
+      return input_error(folder.string(), "is a folder without " + file.filename().string() +
+                                              " (a run folder holds imu.csv and mag.csv)");
+    try {
+      return replay::rig_run_source(folder);
+    } catch (const std::runtime_error& e) {
+      return input_error("", e.what());
     }
   }
+  if (files.size() > 2) return input_error(files[2].string(), "a log is one file, or two (the log, then its magnetometer file)");
+  replay::ReplaySource src;
+  src.format = description;
+  src.input = files[0];
+  if (files.size() > 1) src.mag_input = files[1];
+  return src;
+}
+
+io::CsvResult<SensorLog> read_sensor_log(const replay::ReplaySource& src, LogContent content, double field_T) {
+  const replay::LogFormat& f = src.format;
+  const std::string by = f.file.empty() ? "--columns" : f.file;
+  if (content == LogContent::kImu) {
+    if (!f.accel.present())
+      return input_error(by, "maps no 'fx' column, which the accelerometer/gyroscope calibration needs");
+    if (!f.gyro.present())
+      return input_error(by, "maps no 'wx' column, which the accelerometer/gyroscope calibration needs");
+  } else if (f.mag.source == replay::MagSource::kNone) {
+    return input_error(by, f.file.empty() ? "maps no 'mx' column, which the magnetometer calibration needs"
+                                          : "describes no magnetometer, which the magnetometer calibration needs");
+  }
+  replay::LogParts parts;
+  parts.gyroscope = parts.accelerometer = content == LogContent::kImu;
+  parts.magnetometer = content == LogContent::kMag;
+  parts.reference = false;
+  auto read = replay::read_log(f, src.input, src.mag_input, field_T, parts);
+  if (!read) return read.error();
+  SensorLog log;
+  const bool mag_apart = content == LogContent::kMag && f.mag.source == replay::MagSource::kSecondFile;
+  log.source = mag_apart ? src.mag_input->string() : src.input.string();
+  std::size_t n = 0;
+  if (content == LogContent::kImu) {
+    log.imu = std::move(read.value().imu);
+    n = log.imu.size();
+  } else {
+    log.mag = std::move(read.value().mag);
+    n = log.mag.size();
+  }
+  if (n < 2) return input_error(log.source, "has " + std::to_string(n) + " data row(s); a calibration needs a log");
   return log;
 }
 

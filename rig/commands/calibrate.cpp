@@ -4,10 +4,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 
@@ -19,6 +17,7 @@
 #include "rig/calibration/calibration_file.h"
 #include "rig/calibration/sensor_log.h"
 #include "rig/env/site.h"
+#include "rig/replay/log_format.h"
 #include "rig/run/run_writer.h"
 #include "rig/version.h"
 #include "hikz/units.h"
@@ -36,9 +35,8 @@ struct InputError {
 
 struct CommonArgs {
   std::vector<std::string> logs;
-  std::string columns;
-  std::string time_unit = "s", accel_unit = "m/s^2", gyro_unit = "rad/s", mag_unit = "T";
-  std::string delimiter = ",";
+  std::string format;                     ///< --format FORMAT.yaml: the log's description
+  calibration::ColumnShorthand shorthand;  ///< --columns and the unit options: the same, on the command line
   std::string output = "calibration.yaml";
   std::string site;  ///< LAT,LON[,HEIGHT_M[,YYYY-MM-DD]]
   std::optional<double> gravity_mps2;
@@ -55,22 +53,24 @@ T take(io::CsvResult<T> r) {
   return std::move(r).value();
 }
 
-calibration::LogFormat log_format(const CommonArgs& a) {
-  calibration::LogFormat f;
-  if (!a.columns.empty()) f.columns = take(calibration::parse_column_mapping(a.columns));
-  f.time_scale_s = take(calibration::time_unit_scale(a.time_unit));
-  f.accel_scale_mps2 = take(calibration::accel_unit_scale(a.accel_unit));
-  f.gyro_scale_radps = take(calibration::gyro_unit_scale(a.gyro_unit));
-  f.mag_scale_T = take(calibration::mag_unit_scale(a.mag_unit));
-  if (a.delimiter == "tab") f.delimiter = '\t';
-  else if (a.delimiter == "space") f.delimiter = ' ';
-  else if (a.delimiter.size() == 1) f.delimiter = a.delimiter[0];
-  else throw InputError{"--delimiter must be one character, 'tab' or 'space', got '" + a.delimiter + "'"};
-  return f;
+/// The log's description: the format file, or the one the --columns shorthand builds (without
+/// --columns: our own headers, in the units given).
+replay::LogFormat describe(const CommonArgs& a, calibration::LogContent content) {
+  if (a.format.empty()) return take(calibration::columns_format(a.shorthand, content));
+  const auto f = replay::load_log_format_file(a.format);
+  if (!f) {
+    std::string all;
+    for (const auto& d : f.errors()) {
+      if (!all.empty()) all += '\n';
+      all += d.to_string();
+    }
+    throw InputError{all};
+  }
+  return f.value();
 }
 
-/// The site: --site, else a run folder's record.json, else the default site.
-env::Site site_of(const CommonArgs& a, const calibration::SensorLog& log, std::string* from) {
+/// The site: --site, else a run folder's record.json, else the format's site:, else the default site.
+env::Site site_of(const CommonArgs& a, const replay::ReplaySource& src, std::string* from) {
   env::Site site;
   *from = "default site";
   if (!a.site.empty()) {
@@ -106,22 +106,54 @@ env::Site site_of(const CommonArgs& a, const calibration::SensorLog& log, std::s
     *from = "--site";
     return site;
   }
-  if (log.run_record) {
-    std::ifstream in(*log.run_record);
-    try {
-      const auto j = nlohmann::json::parse(in);
-      const auto& s = j.at("site");
-      site.name = s.value("name", site.name);
-      site.latitude_deg = s.at("latitude_deg").get<double>();
-      site.longitude_deg = s.at("longitude_deg").get<double>();
-      site.height_m = s.at("height_m").get<double>();
-      site.decimal_year = s.at("decimal_year").get<double>();
-      *from = log.run_record->string();
-    } catch (const std::exception& e) {
-      throw InputError{log.run_record->string() + ": cannot read the site: " + e.what()};
-    }
+  if (src.site) {
+    *from = (src.input.parent_path() / "record.json").string();
+    return *src.site;
+  }
+  if (src.format.site) {
+    *from = src.format.file + " (site:)";
+    return *src.format.site;
   }
   return site;
+}
+
+/// A log read for a calibration, and the site it was recorded at.
+struct Input {
+  calibration::SensorLog log;
+  env::Environment env;
+  std::string site_from;
+};
+
+/// Reads `files` (a log, or a log and its magnetometer file) as the command line describes them.
+Input read_input(const CommonArgs& a, const std::vector<std::string>& files, calibration::LogContent content) {
+  const replay::LogFormat description = describe(a, content);
+  const std::vector<std::filesystem::path> paths(files.begin(), files.end());
+  const replay::ReplaySource src = take(calibration::sensor_source(paths, content, description));
+  Input in;
+  in.env = env::make_environment(site_of(a, src, &in.site_from));
+  auto log = calibration::read_sensor_log(src, content, in.env.field.total_T);
+  if (!log) {
+    std::string message = log.error().to_string();
+    std::error_code ec;
+    const bool own_headers = a.format.empty() && a.shorthand.columns.empty() && !std::filesystem::is_directory(paths[0], ec);
+    if (own_headers && message.find("no column named") != std::string::npos)
+      message += content == calibration::LogContent::kImu
+                     ? " (our imu.csv header is t,fx,fy,fz,wx,wy,wz; describe other files with --format FORMAT.yaml "
+                       "or map them with --columns)"
+                     : " (our mag.csv header is t,mx,my,mz; describe other files with --format FORMAT.yaml or map "
+                       "them with --columns)";
+    throw InputError{message};
+  }
+  in.log = std::move(log).value();
+  return in;
+}
+
+/// The files of a subcommand that takes one log: the log, and with --format its magnetometer file.
+const std::vector<std::string>& one_log(const CommonArgs& a, const char* what) {
+  if (a.logs.size() == 1 || (a.logs.size() == 2 && !a.format.empty())) return a.logs;
+  throw InputError{std::string(what) + (a.logs.size() == 2 ? " (a second file only as the magnetometer file of a --format "
+                                                              "whose magnetometer is in a second file)"
+                                                            : "")};
 }
 
 YAML::Node site_node(const env::Environment& env, const std::string& from) {
@@ -154,10 +186,6 @@ void write_section(const CommonArgs& a, const std::string& section, const YAML::
   fmt::print("wrote section {} of {}\n", section, a.output);
 }
 
-calibration::SensorLog read_log(const CommonArgs& a, const std::string& path, calibration::LogContent c) {
-  return take(calibration::read_sensor_log(path, c, log_format(a)));
-}
-
 hikz::Vec3 parse_up(const std::string& up, const calibration::SensorLog& log) {
   if (up == "auto") {
     const auto st = hikz::static_statistics(log.imu);
@@ -184,10 +212,10 @@ std::string axis_name(const hikz::Vec3& u) {
 // ------------------------------------------------------------------------------- imu-bias
 
 void imu_bias(const CommonArgs& a) {
-  if (a.logs.size() != 1) throw InputError{"imu-bias takes one static log"};
-  const auto log = read_log(a, a.logs[0], calibration::LogContent::kImu);
-  std::string site_from;
-  const env::Environment env = env::make_environment(site_of(a, log, &site_from));
+  const Input in = read_input(a, one_log(a, "imu-bias takes one static log"), calibration::LogContent::kImu);
+  const auto& log = in.log;
+  const env::Environment& env = in.env;
+  const std::string& site_from = in.site_from;
   const double g = a.gravity_mps2.value_or(env.gravity_mps2);
   const hikz::Vec3 up = parse_up(a.up, log);
   hikz::Vec3 earth_b = hikz::Vec3::Zero();
@@ -233,9 +261,10 @@ void six_position(const CommonArgs& a) {
   if (a.logs.empty()) throw InputError{"six-position takes one log with six rests or six static logs"};
   std::vector<hikz::StaticStatistics> rests;
   std::vector<std::string> rest_files;
-  std::optional<calibration::SensorLog> first;
+  std::optional<Input> first;
   for (const std::string& path : a.logs) {
-    auto log = read_log(a, path, calibration::LogContent::kImu);
+    Input in = read_input(a, {path}, calibration::LogContent::kImu);
+    const calibration::SensorLog& log = in.log;
     std::vector<hikz::StaticStatistics> found;
     try {
       found = hikz::find_rests(log.imu);
@@ -248,10 +277,10 @@ void six_position(const CommonArgs& a) {
       rests.push_back(r);
       rest_files.push_back(log.source);
     }
-    if (!first) first = std::move(log);
+    if (!first) first = std::move(in);
   }
-  std::string site_from;
-  const env::Environment env = env::make_environment(site_of(a, *first, &site_from));
+  const env::Environment& env = first->env;
+  const std::string& site_from = first->site_from;
   const double g = a.gravity_mps2.value_or(env.gravity_mps2);
   hikz::SixPositionResult r;
   try {
@@ -317,10 +346,10 @@ const char* status_name(hikz::EllipsoidFitStatus s) {
 }
 
 void mag(const CommonArgs& a) {
-  if (a.logs.size() != 1) throw InputError{"mag takes one tumble log"};
-  const auto log = read_log(a, a.logs[0], calibration::LogContent::kMag);
-  std::string site_from;
-  const env::Environment env = env::make_environment(site_of(a, log, &site_from));
+  const Input in = read_input(a, one_log(a, "mag takes one tumble log"), calibration::LogContent::kMag);
+  const auto& log = in.log;
+  const env::Environment& env = in.env;
+  const std::string& site_from = in.site_from;
   const double F = env.field.total_T;
   std::vector<hikz::Vec3> m;
   for (const auto& s : log.mag) m.push_back(s.m_b);
@@ -337,9 +366,9 @@ void mag(const CommonArgs& a) {
     const hikz::Vec3 half = (hi - lo) / 2.0;
     for (int i = 0; i < 3; ++i)
       if (half(i) < 0.5 * F)
-        throw InputError{fmt::format("{}: the readings span +-{:.2f} uT on axis {} against a field of {:.2f} uT: not a "
-                                     "tumble (turn the sensor through every direction)",
-                                     log.source, half(i) * 1e6, "xyz"[i], F * 1e6)};
+        throw InputError{fmt::format("{}: the {} readings span +-{:.2f} uT on axis {} against a field of {:.2f} uT: "
+                                     "not a tumble (turn the sensor through every direction); no calibration written",
+                                     log.source, m.size(), half(i) * 1e6, "xyz"[i], F * 1e6)};
   }
   hikz::MinMaxCalibrationSettings mm_settings;
   mm_settings.reference_field_T = F;
@@ -412,8 +441,8 @@ YAML::Node fit_node(const calibration::AllanChannel& ch, bool gyro) {
 }
 
 void allan(const CommonArgs& a) {
-  if (a.logs.size() != 1) throw InputError{"allan takes one static log"};
-  const auto log = read_log(a, a.logs[0], calibration::LogContent::kImu);
+  const Input in = read_input(a, one_log(a, "allan takes one static log"), calibration::LogContent::kImu);
+  const auto& log = in.log;
   // The samples are taken as uniformly spaced: a sensor samples on its own clock, and host
   // arrival times (bursty over USB or serial) only say how many samples there are per second.
   const double span = log.imu.back().t_s - log.imu.front().t_s;
@@ -450,22 +479,32 @@ void allan(const CommonArgs& a) {
 }
 
 void add_common(CLI::App* cmd, const std::shared_ptr<CommonArgs>& a, bool many) {
-  auto* logs = cmd->add_option("log", a->logs, many ? "logs: one with six rests, or one static log per position"
-                                                    : "run folder, imu.csv/mag.csv, or a CSV mapped with --columns");
+  auto* logs = cmd->add_option("log", a->logs,
+                               many ? "logs: one with six rests, or one static log per position"
+                                    : "run folder, imu.csv/mag.csv, a log described by --format (and its magnetometer "
+                                      "file when the format has it in a second file), or a CSV mapped with --columns");
   logs->required();
-  if (!many) logs->expected(1);
-  cmd->add_option("--columns", a->columns,
-                  "foreign CSV: KEY=COLUMN,... with keys t, fx fy fz (ax..), wx wy wz (gx..), mx my mz; COLUMN a "
-                  "header name or 1-based index, '-' in front flips the sign");
-  cmd->add_option("--time-unit", a->time_unit, "s, ms, us, ns")->capture_default_str();
-  cmd->add_option("--accel-unit", a->accel_unit, "m/s^2, g, mg")->capture_default_str();
-  cmd->add_option("--gyro-unit", a->gyro_unit, "rad/s, deg/s")->capture_default_str();
-  cmd->add_option("--mag-unit", a->mag_unit, "T, mT, uT, nT, G (gauss), mG")->capture_default_str();
-  cmd->add_option("--delimiter", a->delimiter, "cell separator: one character, tab or space")->capture_default_str();
+  if (!many) logs->expected(1, 2);
+  auto* format = cmd->add_option("--format", a->format,
+                                 "format file describing a foreign log, as for rig replay (docs/replay.md)");
+  auto& sh = a->shorthand;
+  const auto unit_help = [](replay::Quantity q) { return replay::unit_list(q); };
+  CLI::Option* shorthand[] = {
+      cmd->add_option("--columns", sh.columns,
+                      "foreign CSV: KEY=COLUMN,... with keys t, fx fy fz (ax..), wx wy wz (gx..), mx my mz; COLUMN a "
+                      "header name or 1-based index, '-' in front flips the sign"),
+      cmd->add_option("--time-unit", sh.time_unit, unit_help(replay::Quantity::kTime))->capture_default_str(),
+      cmd->add_option("--accel-unit", sh.accel_unit, unit_help(replay::Quantity::kSpecificForce))->capture_default_str(),
+      cmd->add_option("--gyro-unit", sh.gyro_unit, unit_help(replay::Quantity::kAngularRate))->capture_default_str(),
+      cmd->add_option("--mag-unit", sh.mag_unit, unit_help(replay::Quantity::kMagneticField))->capture_default_str(),
+      cmd->add_option("--delimiter", sh.delimiter, "cell separator: one character, tab or space")->capture_default_str()};
+  // A format file is the whole description: the shorthand would be a second one.
+  for (CLI::Option* o : shorthand) format->excludes(o);
   cmd->add_option("-o,--output", a->output, "calibration YAML (its section is replaced, the others kept)")
       ->capture_default_str();
   cmd->add_option("--site", a->site,
-                  "LAT_DEG,LON_DEG[,HEIGHT_M[,YYYY-MM-DD]] (default: the run folder's record.json, else Mexicali)");
+                  "LAT_DEG,LON_DEG[,HEIGHT_M[,YYYY-MM-DD]] (default: the run folder's record.json, else the format's "
+                  "site:, else Mexicali)");
 }
 
 void run_checked(void (*fn)(const CommonArgs&), const CommonArgs& a) {

@@ -1,7 +1,7 @@
 // The readers of `rig calibrate` and of a scenario's `calibration:` file on any file content,
 // picked by the first byte: the calibration file (rig/calibration/calibration_file.h) and the
-// sensor log reader (rig/calibration/sensor_log.h) with our own headers or a column mapping with
-// units and sign flips. Properties: no exception escapes; a loaded correction holds finite values
+// sensor log reader (rig/calibration/sensor_log.h, through the log reader of rig/replay/) with
+// our own headers or the description a column mapping with units and sign flips builds. Properties: no exception escapes; a loaded correction holds finite values
 // and a gain matrix far from singular; a sensor log has at least two samples with strictly
 // increasing times and finite SI values; an error names the file and a line that exists in it.
 #include <algorithm>
@@ -19,7 +19,8 @@
 namespace {
 
 std::filesystem::path g_file;
-rig::calibration::LogFormat g_mapped;
+// [content]: kImu, kMag
+rig::replay::LogFormat g_mapped[2], g_own[2];
 
 std::size_t text_lines(std::string_view s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')) + 1; }
 
@@ -33,14 +34,20 @@ void check_error(const rig::io::CsvError& e, std::string_view text) {
 
 RIG_FUZZ_INIT(calibration) {
   g_file = rig_fuzz::temp_path("calibration");
-  const auto columns = rig::calibration::parse_column_mapping("t=1,fx=-2,fy=3,fz=4,wx=5,wy=-6,wz=7,mx=2,my=3,mz=-4");
-  RIG_FUZZ_CHECK(columns.ok());
-  g_mapped.columns = columns.value();
-  g_mapped.time_scale_s = rig::calibration::time_unit_scale("ms").value();
-  g_mapped.accel_scale_mps2 = rig::calibration::accel_unit_scale("g").value();
-  g_mapped.gyro_scale_radps = rig::calibration::gyro_unit_scale("deg/s").value();
-  g_mapped.mag_scale_T = rig::calibration::mag_unit_scale("uT").value();
-  g_mapped.delimiter = ';';
+  rig::calibration::ColumnShorthand mapped;
+  mapped.columns = "t=1,fx=-2,fy=3,fz=4,wx=5,wy=-6,wz=7,mx=2,my=3,mz=-4";
+  mapped.time_unit = "ms";
+  mapped.accel_unit = "g";
+  mapped.gyro_unit = "deg/s";
+  mapped.mag_unit = "uT";
+  mapped.delimiter = ";";
+  for (const auto content : {rig::calibration::LogContent::kImu, rig::calibration::LogContent::kMag}) {
+    const auto m = rig::calibration::columns_format(mapped, content);
+    const auto o = rig::calibration::columns_format({}, content);
+    RIG_FUZZ_CHECK(m.ok() && o.ok());
+    g_mapped[static_cast<int>(content)] = m.value();
+    g_own[static_cast<int>(content)] = o.value();
+  }
   return 0;
 }
 
@@ -63,7 +70,10 @@ RIG_FUZZ_TARGET(calibration) {
     return 0;
   }
   const auto content = mode % 2 == 1 ? rig::calibration::LogContent::kImu : rig::calibration::LogContent::kMag;
-  const auto log = rig::calibration::read_sensor_log(g_file, content, mode >= 3 ? g_mapped : rig::calibration::LogFormat{});
+  const auto& described = (mode >= 3 ? g_mapped : g_own)[static_cast<int>(content)];
+  const auto src = rig::calibration::sensor_source({g_file}, content, described);
+  RIG_FUZZ_CHECK(src.ok());
+  const auto log = rig::calibration::read_sensor_log(src.value(), content, 50e-6);
   if (!log) {
     check_error(log.error(), text);
     return 0;

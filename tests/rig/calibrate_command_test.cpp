@@ -423,3 +423,155 @@ TEST_F(Calibrate, AMagLogThatDoesNotTumbleIsRejected) {
   EXPECT_NE(r.output.find("not a tumble"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "calibration.yaml"));
 }
+
+// ------------------------------------------------------------------ one description of a log
+
+namespace {
+const fs::path kMpuDir = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min";
+const fs::path kMpuImu = kMpuDir / "unmoved-with-x-pointing-forward-10min_mpu6050.csv";
+const fs::path kMpuMag = kMpuDir / "unmoved-with-x-pointing-forward-10min_hmc5883l.csv";
+const fs::path kMpuFormat = fs::path(RIG_SOURCE_DIR) / "scenarios/formats/mpu6050_static_10min.yaml";
+/// What the format file says, as a column mapping: its accelerometer axes [-x, -y, -z] and gyro
+/// axes [-x, +y, +z], then sensor_to_body [+x, -y, -z].
+const char* kMpuColumns =
+    " --columns t=time_s,fx=-acc_x_g,fy=acc_y_g,fz=acc_z_g,wx=-gyr_x_dps,wy=-gyr_y_dps,wz=-gyr_z_dps"
+    " --accel-unit g --gyro-unit deg/s";
+}  // namespace
+
+TEST_F(Calibrate, MagOfTheTwoFileMpu6050LogThroughItsFormatSaysTheStaticLogIsNoTumble) {
+  ASSERT_TRUE(fs::exists(kMpuMag)) << "missing data set " << kMpuMag << " (RIG_SHARED_DATA_DIR)";
+  // GIVEN the MPU6050 log and its HMC5883L file, described by the format file `rig replay` reads
+  // them with (magnetometer: file: second, gauss)
+  // WHEN `rig calibrate mag --format` reads them
+  const auto r = calibrate("mag --format " + kMpuFormat.string() + " " + kMpuImu.string() + " " + kMpuMag.string());
+  // THEN every row of the magnetometer file is read (50401, as the replay reads it) and the log
+  // is refused as the --columns reading of the same file is: a sensor that did not turn cannot
+  // be calibrated, and nothing is written
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(kMpuMag.string() + ": the 50401 readings span"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not a tumble"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no calibration written"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "calibration.yaml"));
+  const auto columns = calibrate("mag " + kMpuMag.string() +
+                                 " --columns t=time_s,mx=mag_x_gauss,my=mag_y_gauss,mz=mag_z_gauss --mag-unit gauss");
+  EXPECT_EQ(columns.exit_code, 2);
+  EXPECT_EQ(r.output, columns.output);  // the same readings, spans and field
+  // AND the magnetometer file alone is not the log the format describes: it comes second
+  const auto alone = calibrate("mag --format " + kMpuFormat.string() + " " + kMpuMag.string());
+  EXPECT_EQ(alone.exit_code, 2);
+  EXPECT_NE(alone.output.find("magnetometer is in a second file"), std::string::npos) << alone.output;
+}
+
+TEST_F(Calibrate, ImuBiasAndAllanOfTheMpu6050LogThroughItsFormatAreInTheBodyFrame) {
+  ASSERT_TRUE(fs::exists(kMpuImu)) << "missing data set " << kMpuImu << " (RIG_SHARED_DATA_DIR)";
+  // GIVEN the same two files and format WHEN `imu-bias --format` reads them
+  const auto r = calibrate("imu-bias --format " + kMpuFormat.string() + " " + kMpuImu.string() + " " + kMpuMag.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const YAML::Node bias = result()["imu_bias"];
+  ASSERT_TRUE(bias) << r.output;
+  EXPECT_EQ(bias["source"]["samples"].as<int>(), 65067);
+  EXPECT_EQ(bias["source"]["file"].as<std::string>(), kMpuImu.string());
+  // THEN the gyro bias is the README's (4.54, 0.05, 1.12) deg/s of the raw axes, in the body
+  // frame: the format flips the gyro's x (its own sign convention) and y, z (sensor_to_body)
+  const Vec3 gyro = vec(bias["gyro_bias_radps"]) / kRadPerDeg;
+  EXPECT_NEAR(gyro.x(), -4.54, 0.05);
+  EXPECT_NEAR(gyro.y(), -0.05, 0.05);
+  EXPECT_NEAR(gyro.z(), -1.12, 0.05);
+  // AND the specific force is up, along -z of the body (the device reports gravity), so the
+  // default level FRD rest leaves only the README's extra 0.037 g on z
+  EXPECT_EQ(bias["up_axis"].as<std::string>(), "-z");
+  EXPECT_NEAR(vec(bias["accel_bias_mps2"]).z(), -0.037 * 9.80665, 0.05);
+  // AND the same numbers come from the column mapping that says what the format says
+  const fs::path other = dir_ / "columns.yaml";
+  const auto c = rig_test::run_rig("calibrate imu-bias " + kMpuImu.string() + kMpuColumns + " -o " + other.string());
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const YAML::Node by_columns = YAML::LoadFile(other.string())["imu_bias"];
+  for (const char* key : {"gyro_bias_radps", "accel_bias_mps2", "gyro_noise_std_radps", "accel_noise_std_mps2"})
+    EXPECT_TRUE(vec(bias[key]).isApprox(vec(by_columns[key]), 1e-12)) << key;
+
+  // WHEN `allan --format` reads the IMU file alone (the magnetometer file is not needed)
+  const auto a = calibrate("allan --format " + kMpuFormat.string() + " " + kMpuImu.string());
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const YAML::Node allan = result()["allan"];
+  ASSERT_TRUE(allan) << a.output;
+  // THEN the rate and the densities are those of the column mapping of the existing test
+  EXPECT_NEAR(allan["rate_hz"].as<double>(), 99.32, 0.01);
+  const auto m = rig_test::run_rig("calibrate allan " + kMpuImu.string() + kMpuColumns + " -o " + other.string());
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  const YAML::Node allan_columns = YAML::LoadFile(other.string())["allan"];
+  for (const char* axis : {"x", "y", "z"}) {
+    EXPECT_NEAR(allan["gyro"][axis]["noise_density_one_sided_radps_rthz"].as<double>(),
+                allan_columns["gyro"][axis]["noise_density_one_sided_radps_rthz"].as<double>(), 1e-12)
+        << axis;
+    EXPECT_NEAR(allan["accel"][axis]["noise_density_one_sided_mps2_rthz"].as<double>(),
+                allan_columns["accel"][axis]["noise_density_one_sided_mps2_rthz"].as<double>(), 1e-12)
+        << axis;
+  }
+}
+
+TEST_F(Calibrate, TheColumnShorthandAndAFormatFileShareOneUnitTable) {
+  // GIVEN a level rest logged with time in ms, acceleration in mg and rate in dps: unit names
+  // of the --columns options, which a format file now reads from the same table
+  std::string csv = "ms;a1;a2;a3;r1;r2;r3\n";
+  for (int k = 0; k < 400; ++k)
+    csv += std::to_string(5 * k) + ";" + (k % 2 ? "3" : "1") + ";-2;-1000;0.5;" + (k % 2 ? "-0.25" : "-0.35") + ";1\n";
+  const fs::path log = write("log.csv", csv);
+  const fs::path format = write("dev.yaml",
+                                "delimiter: semicolon\n"
+                                "time: {column: ms, unit: ms}\n"
+                                "accelerometer: {columns: [a1, a2, a3], unit: mg}\n"
+                                "gyroscope: {columns: [r1, r2, r3], unit: dps}\n");
+  // WHEN imu-bias reads it through each
+  const auto f = calibrate("imu-bias --format " + format.string() + " " + log.string());
+  ASSERT_EQ(f.exit_code, 0) << f.output;
+  const YAML::Node by_format = result()["imu_bias"];
+  const fs::path other = dir_ / "columns.yaml";
+  const auto c = rig_test::run_rig("calibrate imu-bias " + log.string() +
+                                   " --delimiter semicolon --columns t=ms,fx=a1,fy=a2,fz=a3,wx=r1,wy=r2,wz=r3"
+                                   " --time-unit ms --accel-unit mg --gyro-unit dps -o " + other.string());
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const YAML::Node by_columns = YAML::LoadFile(other.string())["imu_bias"];
+  // THEN both read 1 mg as 9.80665e-3 m/s^2, 1 dps as pi/180 rad/s and 5 ms steps as 200 Hz
+  EXPECT_NEAR(by_format["rate_hz"].as<double>(), 200.0, 1e-9);
+  EXPECT_NEAR(vec(by_format["accel_bias_mps2"]).x(), 2e-3 * 9.80665, 1e-12);
+  EXPECT_NEAR(vec(by_format["gyro_bias_radps"]).x(), 0.5 * kRadPerDeg, 1e-12);
+  for (const char* key : {"gyro_bias_radps", "accel_bias_mps2", "gyro_noise_std_radps", "accel_noise_std_mps2"})
+    EXPECT_TRUE(vec(by_format[key]).isApprox(vec(by_columns[key]), 1e-12)) << key;
+  EXPECT_EQ(by_format["rate_hz"].as<double>(), by_columns["rate_hz"].as<double>());
+}
+
+TEST_F(Calibrate, AFormatFileOrItsLogWithAProblemIsReportedAtFileLineAndColumn) {
+  const fs::path log = write("log.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.02,0,0,x,0,0,0\n");
+  // GIVEN a format whose accelerometer unit is misspelt (line 3)
+  const fs::path bad = write("bad.yaml",
+                             "time: {column: t, unit: s}\n"
+                             "gyroscope: {columns: [wx, wy, wz], unit: rad/s}\n"
+                             "accelerometer: {columns: [fx, fy, fz], unit: mps}\n");
+  auto r = calibrate("imu-bias --format " + bad.string() + " " + log.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find(bad.string() + ":3:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("unit 'mps' is not one of m/s^2, mps2, g, mg; did you mean 'mps2'?"), std::string::npos)
+      << r.output;
+  // AND a good format on a log with a bad cell: the log's file, line and column
+  const fs::path good = write("good.yaml",
+                              "time: {column: t, unit: s}\n"
+                              "gyroscope: {columns: [wx, wy, wz], unit: rad/s}\n"
+                              "accelerometer: {columns: [fx, fy, fz], unit: m/s^2}\n");
+  r = calibrate("imu-bias --format " + good.string() + " " + log.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find(log.string() + ": line 4, column 4: 'x' in 'fz' is not a number"), std::string::npos)
+      << r.output;
+  // AND a format with the column shorthand would be two descriptions of one log
+  r = calibrate("imu-bias --format " + good.string() + " " + log.string() + " --columns t=t,fx=fx,fy=fy,fz=fz");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--format excludes --columns"), std::string::npos) << r.output;
+  // AND a second file is only ever the magnetometer file of a format that has one there
+  r = calibrate("imu-bias " + log.string() + " " + log.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("imu-bias takes one static log"), std::string::npos) << r.output;
+  r = calibrate("imu-bias --format " + good.string() + " " + log.string() + " " + log.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("a second input was given but the format has no magnetometer in a second file"),
+            std::string::npos)
+      << r.output;
+}
