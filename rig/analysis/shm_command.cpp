@@ -11,11 +11,11 @@
 
 #include "hikz/shm_analysis.h"
 #include "rig/io/csv_table.h"
+#include "rig/replay/log_format.h"
+#include "rig/replay/log_reader.h"
 
 namespace rig {
 namespace {
-
-constexpr double kStandardGravity = 9.80665;  // m/s^2 per g (CGPM 1901), the MPU-9250's g
 
 // A failure the user must fix in the input: printed as-is, exit code kExitBadInput.
 struct InputError {
@@ -26,14 +26,6 @@ std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
-}
-
-char parse_delimiter(const std::string& d) {
-  const std::string l = lower(d);
-  if (l == "tab" || l == "\\t") return '\t';
-  if (l == "space" || l == "whitespace" || l == " ") return ' ';
-  if (d.size() == 1) return d[0];
-  throw InputError{"--delimiter must be one character, 'tab' or 'space', got '" + d + "'"};
 }
 
 hikz::ShmSettings settings_from(const ShmCommandOptions& o) {
@@ -65,93 +57,124 @@ struct Record {
   double t0_s = 0.0;
 };
 
-// Time must increase strictly and be uniform enough for a spectrum: a step outside
-// [0.5, 1.5] x the mean step is a dropped or duplicated sample, which the analysis (uniform
-// sampling) cannot represent.
-double sample_rate_from_time(const io::CsvTable& table, std::size_t col,
-                             const std::vector<double>& t) {
-  const auto line_of = [&](std::size_t i) { return table.line(i); };
-  for (std::size_t i = 1; i < t.size(); ++i)
-    if (!(t[i] > t[i - 1]))
-      throw InputError{io::CsvError{
-          io::ErrorKind::kInvalidInput, table.source(), line_of(i), col + 1,
-          "time " + std::string(table.cell(i, col)) + " does not increase (previous " +
-              std::string(table.cell(i - 1, col)) + " on line " + std::to_string(line_of(i - 1)) + ")"}
-                           .to_string()};
-  const double dt = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    const double step = t[i] - t[i - 1];
+std::string error_text(const io::CsvError& e) { return e.to_string(); }
+
+/// The body axis along the shaking direction.
+std::size_t axis_index(const std::string& axis) {
+  const std::string a = lower(axis);
+  if (a == "x" || a == "y" || a == "z") return static_cast<std::size_t>(a[0] - 'x');
+  throw InputError{"--axis must be x, y or z, got '" + axis + "'"};
+}
+
+/// The description the column options stand for: one file, time in s (a column, or
+/// --sample-rate), and one acceleration column on the body axis `axis` (the others not in the log).
+replay::LogFormat options_format(const ShmCommandOptions& o, std::size_t axis) {
+  replay::LogFormat f;
+  f.name = "analyze-shm-options";
+  f.description = "rig analyze shm --time-column/--accel-column";
+  const auto delimiter = replay::delimiter_named(o.delimiter);
+  if (!delimiter)
+    throw InputError{"--delimiter must be " + std::string(replay::kDelimiterNames) + ", got '" + o.delimiter + "'"};
+  f.layout.delimiter = *delimiter;
+  const auto unit = replay::unit_to_si(replay::Quantity::kSpecificForce, o.unit);
+  if (!unit)
+    throw InputError{"--unit: unknown unit '" + o.unit + "' (known: " +
+                     replay::unit_list(replay::Quantity::kSpecificForce) + ")"};
+  f.accel.scale_to_si = *unit;
+  f.gyro.columns = {"", "", ""};
+  // The defaults depend on the file: time is column 1 when there are two or more columns, the
+  // acceleration the first column that is not time.
+  io::CsvOptions peek_options;
+  peek_options.delimiter = f.layout.delimiter;
+  auto peek = io::CsvReader::open(o.input, peek_options);
+  if (!peek) throw InputError{error_text(peek.error())};
+  const io::CsvReader& table = peek.value();
+  const std::size_t width = std::max(table.header().size(), table.first_row_width());
+  std::optional<std::size_t> time_col;
+  if (o.time_column.empty()) {
+    if (width >= 2) time_col = 0;
+  } else if (lower(o.time_column) != "none") {
+    const auto c = table.find_column(o.time_column);
+    if (!c) throw InputError{error_text(c.error())};
+    time_col = c.value();
+  }
+  if (time_col) {
+    f.time.column = std::to_string(*time_col + 1);
+  } else {
+    if (!o.sample_rate_hz)
+      throw InputError{table.source() + ": no time column; give --sample-rate HZ (or --time-column NAME|INDEX)"};
+    if (!(*o.sample_rate_hz > 0.0) || !std::isfinite(*o.sample_rate_hz))
+      throw InputError{"--sample-rate must be positive"};
+    f.time.rate_hz = *o.sample_rate_hz;
+  }
+  std::string accel = o.accel_column;
+  if (accel.empty()) {
+    const std::size_t c = (time_col && *time_col == 0) ? 1 : 0;
+    if (c >= width) throw InputError{table.source() + ": no acceleration column (the file has 1 column)"};
+    accel = std::to_string(c + 1);
+  }
+  f.accel.columns = {"", "", ""};
+  f.accel.columns[axis] = accel;
+  return f;
+}
+
+replay::LogFormat describe(const ShmCommandOptions& o, std::size_t axis) {
+  if (o.format_file.empty()) return options_format(o, axis);
+  const auto f = replay::load_log_format_file(o.format_file);
+  if (!f) {
+    std::string all;
+    for (const auto& d : f.errors()) {
+      if (!all.empty()) all += '\n';
+      all += d.to_string();
+    }
+    throw InputError{all};
+  }
+  return f.value();
+}
+
+// Time must be uniform enough for a spectrum: a step outside [0.5, 1.5] x the mean step is a
+// dropped or duplicated sample, which the analysis (uniform sampling) cannot represent. (The
+// reader has already refused time that does not increase, at its line and column.)
+double sample_rate_from_time(const replay::ReplayLog& log, const std::string& source) {
+  const auto& s = log.imu;
+  const double dt = (s.back().t_s - s.front().t_s) / static_cast<double>(s.size() - 1);
+  for (std::size_t i = 1; i < s.size(); ++i) {
+    const double step = s[i].t_s - s[i - 1].t_s;
     if (step < 0.5 * dt || step > 1.5 * dt)
-      throw InputError{
-          io::CsvError{io::ErrorKind::kInvalidInput, table.source(), line_of(i), col + 1,
-                       "time step " + std::to_string(step) + " s differs from the mean step " +
-                           std::to_string(dt) + " s by more than 50 % (gap or duplicate sample)"}
-              .to_string()};
+      throw InputError{error_text(io::CsvError{
+          io::ErrorKind::kInvalidInput, source, log.imu_line[i], log.imu_time_column,
+          "time step " + std::to_string(step) + " s differs from the mean step " + std::to_string(dt) +
+              " s by more than 50 % (gap or duplicate sample)"})};
   }
   return 1.0 / dt;
 }
 
 Record load(const ShmCommandOptions& o) {
-  const auto table_or =
-      io::read_csv(o.input, {parse_delimiter(o.delimiter), io::HeaderMode::kAuto});
-  if (!table_or) throw InputError{table_or.error().to_string()};
-  const io::CsvTable& table = table_or.value();
-  if (table.row_count() < hikz::kShmMinimumSamples)
-    throw InputError{table.source() + ": only " + std::to_string(table.row_count()) +
-                     " data row(s); at least " + std::to_string(hikz::kShmMinimumSamples) +
-                     " are needed"};
-  const auto resolve = [&](const std::string& spec) {
-    const auto c = table.find_column(spec);
-    if (!c) throw InputError{c.error().to_string()};
-    return c.value();
-  };
-  std::size_t width = table.header().size();
-  for (std::size_t r = 0; r < table.row_count(); ++r) width = std::max(width, table.width(r));
-
-  std::optional<std::size_t> time_col;
-  if (o.time_column.empty()) {
-    if (width >= 2) time_col = 0;
-  } else if (lower(o.time_column) != "none") {
-    time_col = resolve(o.time_column);
-  }
-  std::size_t accel_col = 0;
-  if (!o.accel_column.empty()) {
-    accel_col = resolve(o.accel_column);
-  } else {
-    accel_col = (time_col && *time_col == 0) ? 1 : 0;
-    if (accel_col >= width)
-      throw InputError{table.source() + ": no acceleration column (the file has 1 column)"};
-  }
-  if (time_col && *time_col == accel_col)
-    throw InputError{"time and acceleration are the same column (" + table.column_name(accel_col) +
-                     ")"};
-
-  const auto numeric = [&](std::size_t col) {
-    auto v = table.numeric_column(col);
-    if (!v) throw InputError{v.error().to_string()};
-    return std::move(v).value();
-  };
+  const std::size_t axis = axis_index(o.axis);
+  const replay::LogFormat f = describe(o, axis);
+  replay::LogParts parts;  // the analysis needs the acceleration only
+  parts.gyroscope = parts.magnetometer = parts.reference = false;
+  const auto read = replay::read_log(f, o.input, std::nullopt, 0.0, parts);
+  if (!read) throw InputError{error_text(read.error())};
+  const replay::ReplayLog& log = read.value();
+  if (log.imu.size() < hikz::kShmMinimumSamples)
+    throw InputError{o.input + ": only " + std::to_string(log.imu.size()) + " data row(s); at least " +
+                     std::to_string(hikz::kShmMinimumSamples) + " are needed"};
   Record rec;
-  rec.accel_mps2 = numeric(accel_col);
-  if (o.unit == "g")
-    for (double& a : rec.accel_mps2) a *= kStandardGravity;
-
-  if (time_col) {
-    const std::vector<double> t = numeric(*time_col);
-    rec.t0_s = t.front();
-    rec.sample_rate_hz = sample_rate_from_time(table, *time_col, t);
-    if (o.sample_rate_hz &&
-        std::abs(*o.sample_rate_hz - rec.sample_rate_hz) > 0.01 * rec.sample_rate_hz)
-      throw InputError{table.source() + ": --sample-rate " + std::to_string(*o.sample_rate_hz) +
-                       " Hz disagrees with the time column (" + std::to_string(rec.sample_rate_hz) +
-                       " Hz)"};
+  rec.accel_mps2.reserve(log.imu.size());
+  for (const auto& s : log.imu) rec.accel_mps2.push_back(s.specific_force_b(static_cast<Eigen::Index>(axis)));
+  if (f.time.rate_hz > 0.0) {
+    rec.sample_rate_hz = f.time.rate_hz;
+    rec.t0_s = 0.0;
+    if (o.sample_rate_hz && std::abs(*o.sample_rate_hz - rec.sample_rate_hz) > 0.01 * rec.sample_rate_hz)
+      throw InputError{o.input + ": --sample-rate " + std::to_string(*o.sample_rate_hz) +
+                       " Hz disagrees with the format's rate_hz (" + std::to_string(rec.sample_rate_hz) + " Hz)"};
   } else {
-    if (!o.sample_rate_hz)
-      throw InputError{table.source() +
-                       ": no time column; give --sample-rate HZ (or --time-column NAME|INDEX)"};
-    if (!(*o.sample_rate_hz > 0.0) || !std::isfinite(*o.sample_rate_hz))
-      throw InputError{"--sample-rate must be positive"};
-    rec.sample_rate_hz = *o.sample_rate_hz;
+    rec.t0_s = log.imu.front().t_s;
+    rec.sample_rate_hz = sample_rate_from_time(log, o.input);
+    if (o.sample_rate_hz && std::abs(*o.sample_rate_hz - rec.sample_rate_hz) > 0.01 * rec.sample_rate_hz)
+      throw InputError{o.input + ": --sample-rate " + std::to_string(*o.sample_rate_hz) +
+                       " Hz disagrees with the time column (" + std::to_string(rec.sample_rate_hz) + " Hz)"};
   }
   return rec;
 }
@@ -243,23 +266,32 @@ void add_analyze_commands(CLI::App& app) {
                                           "structural monitoring (thesis 3.4): dominant frequency "
                                           "and peak-to-peak stroke from acceleration");
   shm->add_option("--input,-i", options->input,
-                  "CSV of time and acceleration along the shaking axis")
+                  "the log: a CSV of time and acceleration along the shaking axis, or a log described by --format")
       ->required();
-  shm->add_option(
-      "--time-column", options->time_column,
-      "time column (s): header name, 1-based index, or 'none' (default: column 1 when there are "
-      "two or more columns)");
-  shm->add_option(
-      "--accel-column", options->accel_column,
-      "acceleration column: header name or 1-based index (default: the first non-time column)");
-  shm->add_option("--unit", options->unit, "acceleration unit")
-      ->check(CLI::IsMember({"g", "m/s^2"}))
+  auto* format = shm->add_option(
+      "--format", options->format_file,
+      "format file describing the log, as for rig replay and rig calibrate (docs/replay.md); the "
+      "acceleration is then the body axis --axis");
+  shm->add_option("--axis", options->axis, "body axis along the shaking direction: x, y or z")
       ->capture_default_str();
+  CLI::Option* columns[] = {
+      shm->add_option(
+          "--time-column", options->time_column,
+          "time column (s): header name, 1-based index, or 'none' (default: column 1 when there are "
+          "two or more columns)"),
+      shm->add_option(
+          "--accel-column", options->accel_column,
+          "acceleration column: header name or 1-based index (default: the first non-time column)"),
+      shm->add_option("--unit", options->unit,
+                      "acceleration unit: " + replay::unit_list(replay::Quantity::kSpecificForce))
+          ->capture_default_str(),
+      shm->add_option("--delimiter", options->delimiter,
+                      "cell separator: one character, 'tab' or 'space'")
+          ->capture_default_str()};
+  // A format file is the whole description of the log: the column options would be a second one.
+  for (CLI::Option* c : columns) format->excludes(c);
   shm->add_option("--sample-rate", options->sample_rate_hz,
-                  "sample rate, Hz (required without a time column)");
-  shm->add_option("--delimiter", options->delimiter,
-                  "cell separator: one character, 'tab' or 'space'")
-      ->capture_default_str();
+                  "sample rate, Hz (required without a time column; checked against one)");
   shm->add_flag_callback(
       "--json", [options] { options->format = ShmCommandOptions::Format::kJson; },
       "print the result as JSON");
