@@ -3,6 +3,9 @@
 #   rig replay --input ../shared/data/mpu6050_static_10min/unmoved-with-x-pointing-forward-10min_mpu6050.csv \
 #              --input ../shared/data/mpu6050_static_10min/unmoved-with-x-pointing-forward-10min_hmc5883l.csv \
 #              --format scenarios/formats/mpu6050_static_10min.yaml --out results/replay-mpu6050
+# The same file describes the log for rig calibrate (for `rig calibrate mag`, the HMC5883L log second):
+#   rig calibrate allan --format scenarios/formats/mpu6050_static_10min.yaml \
+#              ../shared/data/mpu6050_static_10min/unmoved-with-x-pointing-forward-10min_mpu6050.csv
 schema_version: 1
 name: mpu6050_static_10min
 description: InvenSense MPU6050 (accel g, gyro deg/s, ~100 Hz, bursty host timestamps) and Honeywell HMC5883L (gauss, ~77 Hz)
