@@ -561,3 +561,126 @@ TEST(Replay, TheMpu6050FormatPutsGravityAndTheFieldWhereTheBodyFrameExpectsThem)
   EXPECT_LT(rest->interval.begin_s, 1.0);
   EXPECT_GT(rest->interval.end_s - rest->interval.begin_s, 600.0);
 }
+
+// ------------------------------------------------------------------ one description of a log
+
+TEST(LogFormat, OneUnitTableServesTheFormatFileAndTheCommandLines) {
+  // GIVEN every unit name of the table the command lines read (`rig calibrate --accel-unit`,
+  // `rig analyze shm --unit`), each written into a format file at its quantity's key
+  const std::pair<replay::Quantity, std::string> keys[] = {
+      {replay::Quantity::kTime, "time"},
+      {replay::Quantity::kAngularRate, "gyroscope"},
+      {replay::Quantity::kSpecificForce, "accelerometer"},
+      {replay::Quantity::kMagneticField, "magnetometer"}};
+  for (const auto& [q, key] : keys) {
+    for (const auto& u : replay::units_of(q)) {
+      const std::string unit(u.name);
+      const auto at = [&](const std::string& k, const std::string& dflt) { return k == key ? unit : dflt; };
+      const std::string text = "time: {column: t, unit: " + at("time", "s") + "}\n" +
+                               "gyroscope: {columns: [a, b, c], unit: " + at("gyroscope", "rad/s") + "}\n" +
+                               "accelerometer: {columns: [d, e, f], unit: " + at("accelerometer", "m/s^2") + "}\n" +
+                               "magnetometer: {columns: [g, h, i], unit: " + at("magnetometer", "T") + "}\n";
+      // THEN the format file reads it with the same factor to SI
+      const auto f = replay::load_log_format_text(text, "u.yaml");
+      ASSERT_TRUE(f.ok()) << unit << "\n" << all_errors(f);
+      const double si = key == "time" ? f.value().time.scale_to_s
+                        : key == "gyroscope" ? f.value().gyro.scale_to_si
+                        : key == "accelerometer" ? f.value().accel.scale_to_si
+                                                 : f.value().mag.sensor.scale_to_si;
+      EXPECT_EQ(si, u.to_si) << key << " " << unit;
+      EXPECT_EQ(replay::unit_to_si(q, unit).value_or(0.0), u.to_si);
+    }
+  }
+  // AND the names the command lines have always taken are in it, with their factors
+  EXPECT_EQ(replay::unit_list(replay::Quantity::kMagneticField), "T, mT, uT, nT, G, gauss, mG");
+  EXPECT_EQ(replay::unit_list(replay::Quantity::kSpecificForce), "m/s^2, mps2, g, mg");
+  EXPECT_EQ(replay::unit_list(replay::Quantity::kAngularRate), "rad/s, radps, deg/s, dps");
+  EXPECT_DOUBLE_EQ(replay::unit_to_si(replay::Quantity::kSpecificForce, "mg").value_or(0.0), 9.80665e-3);
+  EXPECT_DOUBLE_EQ(replay::unit_to_si(replay::Quantity::kMagneticField, "mG").value_or(0.0), 1e-7);
+  EXPECT_DOUBLE_EQ(replay::unit_to_si(replay::Quantity::kTime, "us").value_or(0.0), 1e-6);
+  EXPECT_FALSE(replay::unit_to_si(replay::Quantity::kMagneticField, "tesla").has_value());
+  // AND `normalised` is a magnetometer's word of the format file only (not a factor)
+  const auto n = format_from(kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: normalised}\n");
+  EXPECT_TRUE(n.mag.normalised);
+  EXPECT_EQ(n.mag.sensor.scale_to_si, 1.0);
+  const auto bad = replay::load_log_format_text(
+      "time: {column: t, unit: s}\ngyroscope: {columns: [a, b, c], unit: rad/s}\n"
+      "accelerometer: {columns: [d, e, f], unit: normalised}\n",
+      "n.yaml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(all_errors(bad).find("n.yaml:3:"), std::string::npos) << all_errors(bad);
+  EXPECT_NE(all_errors(bad).find("unit 'normalised' is not one of m/s^2, mps2, g, mg"), std::string::npos)
+      << all_errors(bad);
+}
+
+TEST(LogReader, ReadsOnlyTheSensorsACommandAsksFor) {
+  // GIVEN the two-file MPU6050 log and its format
+  const fs::path dir = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min";
+  const fs::path imu = dir / "unmoved-with-x-pointing-forward-10min_mpu6050.csv";
+  const fs::path mag = dir / "unmoved-with-x-pointing-forward-10min_hmc5883l.csv";
+  const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / "mpu6050_static_10min.yaml");
+  ASSERT_TRUE(f.ok()) << all_errors(f);
+  // WHEN a replay (everything) is given the IMU file alone THEN it asks for the magnetometer file
+  const auto all = replay::read_log(f.value(), imu, std::nullopt, 0.0);
+  ASSERT_FALSE(all.ok());
+  EXPECT_NE(all.error().message.find("magnetometer is in a second file"), std::string::npos) << all.error().message;
+  // WHEN an IMU calibration asks for the gyroscope and accelerometer THEN the IMU file alone is the log
+  replay::LogParts imu_only;
+  imu_only.magnetometer = false;
+  const auto i = replay::read_log(f.value(), imu, std::nullopt, 0.0, imu_only);
+  ASSERT_TRUE(i.ok()) << i.error().to_string();
+  EXPECT_EQ(i.value().imu.size(), 65067u);
+  EXPECT_EQ(i.value().imu_line.size(), 65067u);
+  EXPECT_EQ(i.value().imu_line.front(), 2u);  // after the header
+  EXPECT_EQ(i.value().imu_time_column, 1u);
+  EXPECT_TRUE(i.value().mag.empty());
+  // WHEN a magnetometer calibration asks for the magnetometer alone THEN only its file is read:
+  // the IMU file is not even opened
+  replay::LogParts mag_only;
+  mag_only.gyroscope = mag_only.accelerometer = mag_only.reference = false;
+  const auto m = replay::read_log(f.value(), dir / "no-such-imu-file.csv", mag, 0.0, mag_only);
+  ASSERT_TRUE(m.ok()) << m.error().to_string();
+  EXPECT_EQ(m.value().mag.size(), 50401u);
+  EXPECT_TRUE(m.value().imu.empty());
+  EXPECT_EQ(m.value().mag_rows.read, 50401u);
+}
+
+TEST(LogReader, EveryMissingColumnIsNamedAtOnceAndAColumnReadTwiceIsRefused) {
+  const fs::path dir = temp_dir("columns");
+  // GIVEN a log with a foreign header
+  write(dir / "log.csv", "time,a,b,c,d,e,f\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n");
+  const auto r = replay::read_log(format_from(kSiFormat), dir / "log.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(r.ok());
+  // THEN the first missing column is the error, at the header line, and every other follows on
+  // a line of its own
+  const std::string file = (dir / "log.csv").string();
+  EXPECT_EQ(r.error().line, 1u);
+  const std::string all = r.error().to_string();
+  EXPECT_EQ(all.rfind(file + ": line 1: time: no column named 't' (header: 'time', 'a',", 0), 0u) << all;
+  EXPECT_NE(all.find("\n" + file + ": line 1: gyroscope: no column named 'wx' (header:"), std::string::npos) << all;
+  EXPECT_NE(all.find("\n" + file + ": line 1: accelerometer: no column named 'fz' (header:"), std::string::npos) << all;
+  EXPECT_EQ(std::count(all.begin(), all.end(), '\n'), 6);
+  // AND a column that two readings name is refused, naming both
+  write(dir / "ok.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n");
+  const auto twice = replay::read_log(
+      format_from("time: {column: t, unit: s}\ngyroscope: {columns: [wx, wy, wz], unit: rad/s}\n"
+                  "accelerometer: {columns: [fx, fy, 1], unit: m/s^2}\n"),
+      dir / "ok.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.error().message.find("time and accelerometer z are the same column ('t')"), std::string::npos)
+      << twice.error().message;
+}
+
+TEST(LogReader, TimeThatDoesNotIncreaseQuotesBothRowsAsWritten) {
+  const fs::path dir = temp_dir("backwards");
+  write(dir / "log.csv", "t_ms,fx,fy,fz,wx,wy,wz\n10,0,0,-9.8,0,0,0\n20,0,0,-9.8,0,0,0\n15,0,0,-9.8,0,0,0\n");
+  const auto r = replay::read_log(
+      format_from("time: {column: t_ms, unit: ms}\ngyroscope: {columns: [wx, wy, wz], unit: rad/s}\n"
+                  "accelerometer: {columns: [fx, fy, fz], unit: m/s^2}\n"),
+      dir / "log.csv", std::nullopt, 0.0);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().to_string().find("line 4, column 1: time 15 does not increase (previous 20 on line 3): it is "
+                                       "before the previous row's; set drop_rows.backwards_time: true"),
+            std::string::npos)
+      << r.error().to_string();
+}
