@@ -44,6 +44,16 @@ foreach(suite hikz protocols rig real_data)
   endif()
 endforeach()
 
+# The layers of rig/ (tests/tools/check_layers.py, docs/architecture.md): an include that climbs
+# a layer, or folders that include each other, fail the build's tests.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME rig_layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/tools/check_layers.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(rig_layers PROPERTIES LABELS lint TIMEOUT 60)
+else()
+  message(WARNING "python3 not found: the layer check of rig/ (tests/tools/check_layers.py) does not run")
+endif()
+
 # The firmware emulator's tests: fixture firmwares built with avr-gcc, the emulator library,
 # and the rig-firmware-sim process on pseudo-terminals.
 find_program(AVR_GCC avr-gcc)

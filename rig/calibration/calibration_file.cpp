@@ -4,7 +4,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "rig/run/run_writer.h"
+#include "rig/io/files.h"
 
 namespace rig::calibration {
 namespace {
@@ -111,7 +111,7 @@ io::CsvResult<bool> write_calibration_section(const std::filesystem::path& file,
   out << YAML::Comment("hikz-rig calibration (docs/calibration.md); units in the key names") << d;
   if (!out.good()) return file_error(file, "cannot format the calibration: " + out.GetLastError());
   try {
-    run::write_file_atomically(file, std::string(out.c_str()) + "\n");
+    io::write_file_atomically(file, std::string(out.c_str()) + "\n");
   } catch (const std::exception& e) {
     return file_error(file, e.what(), 0, 0, io::ErrorKind::kSystemFailure);
   }

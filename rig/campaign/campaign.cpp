@@ -246,7 +246,7 @@ json read_json_file(const fs::path& path) {
 }
 
 void write_manifest(const fs::path& dir, const json& m) {
-  run::write_file_atomically(dir / kManifestName, m.dump(1) + "\n");
+  io::write_file_atomically(dir / kManifestName, m.dump(1) + "\n");
 }
 
 /// Only what the statistics need from a record (keeps a 450-run campaign small in memory).
@@ -273,7 +273,7 @@ void write_settings(const fs::path& dir, const StoredSettings& st) {
   for (const auto& p : st.pairs) pairs.push_back(p.algorithm + ":" + p.baseline);
   const json rig = {{"table_port", st.rig.table_port}, {"imu_port", st.rig.imu_port}, {"rig_config", st.rig.rig_config},
                     {"faults", st.rig.faults}, {"clear_alarm", st.rig.clear_alarm}};
-  run::write_file_atomically(dir / kSettingsName, json{{"pairs", pairs}, {"write_series", st.write_series}, {"series_repetitions", st.series_repetitions},
+  io::write_file_atomically(dir / kSettingsName, json{{"pairs", pairs}, {"write_series", st.write_series}, {"series_repetitions", st.series_repetitions},
                                                         {"rig", rig}}.dump(1) + "\n");
 }
 

@@ -13,9 +13,9 @@
 #include "hikz/imu_calibration.h"
 #include "hikz/magnetometer_calibration.h"
 #include "hikz/wmm.h"
-#include "rig/calibration/allan_report.h"
+#include "rig/analysis/allan_report.h"
 #include "rig/calibration/calibration_file.h"
-#include "rig/calibration/sensor_log.h"
+#include "rig/analysis/sensor_log.h"
 #include "rig/env/site.h"
 #include "rig/replay/log_format.h"
 #include "rig/run/run_writer.h"
@@ -36,7 +36,7 @@ struct InputError {
 struct CommonArgs {
   std::vector<std::string> logs;
   std::string format;                     ///< --format FORMAT.yaml: the log's description
-  calibration::ColumnShorthand shorthand;  ///< --columns and the unit options: the same, on the command line
+  analysis::ColumnShorthand shorthand;  ///< --columns and the unit options: the same, on the command line
   std::string output = "calibration.yaml";
   std::string site;  ///< LAT,LON[,HEIGHT_M[,YYYY-MM-DD]]
   std::optional<double> gravity_mps2;
@@ -55,8 +55,8 @@ T take(io::CsvResult<T> r) {
 
 /// The log's description: the format file, or the one the --columns shorthand builds (without
 /// --columns: our own headers, in the units given).
-replay::LogFormat describe(const CommonArgs& a, calibration::LogContent content) {
-  if (a.format.empty()) return take(calibration::columns_format(a.shorthand, content));
+replay::LogFormat describe(const CommonArgs& a, analysis::LogContent content) {
+  if (a.format.empty()) return take(analysis::columns_format(a.shorthand, content));
   const auto f = replay::load_log_format_file(a.format);
   if (!f) {
     std::string all;
@@ -119,25 +119,25 @@ env::Site site_of(const CommonArgs& a, const replay::ReplaySource& src, std::str
 
 /// A log read for a calibration, and the site it was recorded at.
 struct Input {
-  calibration::SensorLog log;
+  analysis::SensorLog log;
   env::Environment env;
   std::string site_from;
 };
 
 /// Reads `files` (a log, or a log and its magnetometer file) as the command line describes them.
-Input read_input(const CommonArgs& a, const std::vector<std::string>& files, calibration::LogContent content) {
+Input read_input(const CommonArgs& a, const std::vector<std::string>& files, analysis::LogContent content) {
   const replay::LogFormat description = describe(a, content);
   const std::vector<std::filesystem::path> paths(files.begin(), files.end());
-  const replay::ReplaySource src = take(calibration::sensor_source(paths, content, description));
+  const replay::ReplaySource src = take(analysis::sensor_source(paths, content, description));
   Input in;
   in.env = env::make_environment(site_of(a, src, &in.site_from));
-  auto log = calibration::read_sensor_log(src, content, in.env.field.total_T);
+  auto log = analysis::read_sensor_log(src, content, in.env.field.total_T);
   if (!log) {
     std::string message = log.error().to_string();
     std::error_code ec;
     const bool own_headers = a.format.empty() && a.shorthand.columns.empty() && !std::filesystem::is_directory(paths[0], ec);
     if (own_headers && message.find("no column named") != std::string::npos)
-      message += content == calibration::LogContent::kImu
+      message += content == analysis::LogContent::kImu
                      ? " (our imu.csv header is t,fx,fy,fz,wx,wy,wz; describe other files with --format FORMAT.yaml "
                        "or map them with --columns)"
                      : " (our mag.csv header is t,mx,my,mz; describe other files with --format FORMAT.yaml or map "
@@ -186,7 +186,7 @@ void write_section(const CommonArgs& a, const std::string& section, const YAML::
   fmt::print("wrote section {} of {}\n", section, a.output);
 }
 
-hikz::Vec3 parse_up(const std::string& up, const calibration::SensorLog& log) {
+hikz::Vec3 parse_up(const std::string& up, const analysis::SensorLog& log) {
   if (up == "auto") {
     const auto st = hikz::static_statistics(log.imu);
     Eigen::Index i = 0;
@@ -212,7 +212,7 @@ std::string axis_name(const hikz::Vec3& u) {
 // ------------------------------------------------------------------------------- imu-bias
 
 void imu_bias(const CommonArgs& a) {
-  const Input in = read_input(a, one_log(a, "imu-bias takes one static log"), calibration::LogContent::kImu);
+  const Input in = read_input(a, one_log(a, "imu-bias takes one static log"), analysis::LogContent::kImu);
   const auto& log = in.log;
   const env::Environment& env = in.env;
   const std::string& site_from = in.site_from;
@@ -263,8 +263,8 @@ void six_position(const CommonArgs& a) {
   std::vector<std::string> rest_files;
   std::optional<Input> first;
   for (const std::string& path : a.logs) {
-    Input in = read_input(a, {path}, calibration::LogContent::kImu);
-    const calibration::SensorLog& log = in.log;
+    Input in = read_input(a, {path}, analysis::LogContent::kImu);
+    const analysis::SensorLog& log = in.log;
     std::vector<hikz::StaticStatistics> found;
     try {
       found = hikz::find_rests(log.imu);
@@ -346,7 +346,7 @@ const char* status_name(hikz::EllipsoidFitStatus s) {
 }
 
 void mag(const CommonArgs& a) {
-  const Input in = read_input(a, one_log(a, "mag takes one tumble log"), calibration::LogContent::kMag);
+  const Input in = read_input(a, one_log(a, "mag takes one tumble log"), analysis::LogContent::kMag);
   const auto& log = in.log;
   const env::Environment& env = in.env;
   const std::string& site_from = in.site_from;
@@ -420,7 +420,7 @@ void mag(const CommonArgs& a) {
 
 // ------------------------------------------------------------------------------- allan
 
-YAML::Node fit_node(const calibration::AllanChannel& ch, bool gyro) {
+YAML::Node fit_node(const analysis::AllanChannel& ch, bool gyro) {
   // Keys: the IEEE 952 coefficients (two-sided form, read off the curve) and the one-sided
   // densities of the project's convention (hikz/imu_noise.h, what the sim's settings take).
   const std::string u = gyro ? "radps" : "mps2";
@@ -441,7 +441,7 @@ YAML::Node fit_node(const calibration::AllanChannel& ch, bool gyro) {
 }
 
 void allan(const CommonArgs& a) {
-  const Input in = read_input(a, one_log(a, "allan takes one static log"), calibration::LogContent::kImu);
+  const Input in = read_input(a, one_log(a, "allan takes one static log"), analysis::LogContent::kImu);
   const auto& log = in.log;
   // The samples are taken as uniformly spaced: a sensor samples on its own clock, and host
   // arrival times (bursty over USB or serial) only say how many samples there are per second.
@@ -450,11 +450,11 @@ void allan(const CommonArgs& a) {
   if (!(rate > 0.0) || !std::isfinite(rate)) throw InputError{"--rate-hz must be positive"};
   if (log.imu.size() < 100) throw InputError{log.source + ": " + std::to_string(log.imu.size()) +
                                              " samples; an Allan deviation needs a long static log"};
-  const auto an = calibration::analyse_allan(log.imu, rate);
+  const auto an = analysis::analyse_allan(log.imu, rate);
   const std::filesystem::path out_dir = std::filesystem::path(a.output).parent_path();
   const auto csv = out_dir / "allan.csv", svg = out_dir / "allan.svg";
-  run::write_file_atomically(csv, calibration::allan_csv(an));
-  run::write_file_atomically(svg, calibration::allan_svg(an, "Allan deviation of " + log.source));
+  io::write_file_atomically(csv, analysis::allan_csv(an));
+  io::write_file_atomically(svg, analysis::allan_svg(an, "Allan deviation of " + log.source));
   YAML::Node n;
   n["source"] = source_node(log.source, log.imu.size(), log.imu.front().t_s, log.imu.back().t_s);
   n["rate_hz"] = rate;

@@ -106,11 +106,11 @@ int history(const HistoryArgs& a) {
                          csv_field(q.algorithm), csv_field(q.metric), p.value ? fmt::format("{:.17g}", *p.value) : "",
                          csv_field(p.unit), p.verdict, csv_field(p.rig), csv_field(p.software_version),
                          csv_field(p.firmware_version), csv_field(p.campaign_id), p.seed);
-    run::write_file_atomically(a.csv, out);
+    io::write_file_atomically(a.csv, out);
     fmt::print("csv: {}\n", a.csv);
   }
   if (!a.svg.empty()) {
-    run::write_file_atomically(a.svg, results::svg_chart(values, groups, title, unit));
+    io::write_file_atomically(a.svg, results::svg_chart(values, groups, title, unit));
     fmt::print("svg: {}\n", a.svg);
   }
   return 0;

@@ -11,7 +11,7 @@
 #include "rig/replay/replay_metrics.h"
 #include "rig/run/run_writer.h"
 #include "rig/run/scenario_runner.h"
-#include "rig/sim/recording.h"
+#include "rig/run/recording.h"
 #include "rig/version.h"
 #include "hikz/units.h"
 
@@ -165,7 +165,7 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
     rec["reason"] = reason;
     rec["finished_utc"] = run::utc_now_iso8601();
     rec["timing"]["total_s"] = seconds_since(t_start);
-    if (opt.write_files) run::write_file_atomically(result.dir / "record.json", rec.dump(2) + "\n");
+    if (opt.write_files) io::write_file_atomically(result.dir / "record.json", rec.dump(2) + "\n");
     return result;
   };
   if (!have_rest || rest_samples == 0) {

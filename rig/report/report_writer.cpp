@@ -203,7 +203,7 @@ class Document {
     html_ << "</tbody></table></figure>\n";
     md_ << "\nEvery cell with its run ids and record field: [" << csv_name << "](" << csv_name
         << ").\n\n";
-    run::write_file_atomically(out_ / csv_name, csv.str());
+    io::write_file_atomically(out_ / csv_name, csv.str());
     ++tables_, ++csv_files_;
   }
 
@@ -216,8 +216,8 @@ class Document {
           << "\">CSV</a></figcaption></figure>\n";
     md_ << "![" << md_text(f.title) << "](" << svg_name << ")\n\n" << md_text(f.caption) << " Data: [" << csv_name
         << "](" << csv_name << ").\n\n";
-    run::write_file_atomically(out_ / svg_name, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + f.svg);
-    run::write_file_atomically(out_ / csv_name, f.csv);
+    io::write_file_atomically(out_ / svg_name, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + f.svg);
+    io::write_file_atomically(out_ / csv_name, f.csv);
     ++figures_, ++csv_files_;
   }
 
@@ -249,8 +249,8 @@ class Document {
     ReportSummary s;
     s.html = out_ / (page_ + ".html");
     s.markdown = out_ / (page_ + ".md");
-    run::write_file_atomically(s.html, h.str());
-    run::write_file_atomically(s.markdown, "# " + title_ + "\n\n" + md_.str());
+    io::write_file_atomically(s.html, h.str());
+    io::write_file_atomically(s.markdown, "# " + title_ + "\n\n" + md_.str());
     s.figures = figures_, s.tables = tables_, s.csv_files = csv_files_;
     return s;
   }

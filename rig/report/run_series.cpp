@@ -42,7 +42,7 @@ RunSeries load_run_series(const RunEntry& run, const std::vector<std::string>& a
   // record.json names its series files; a name that leaves the run folder ("../x", "/etc/x") is
   // refused, so that a crafted results folder cannot pull other files into a report.
   const auto in_run = [&](const std::string& name) {
-    if (!run::is_safe_path_component(name))
+    if (!io::is_safe_path_component(name))
       throw ResultsError((run.dir / "record.json").string() + ": file '" + name +
                          "' is not a file name inside the run folder");
     return run.dir / name;

@@ -10,9 +10,14 @@
 #include <vector>
 
 #include "rig/scenario/scenario.h"
-#include "rig/sim/recording.h"
+#include "rig/run/recording.h"
 
 namespace rig {
+
+/// While an IMU streams, no sample for this long fails the run: the chip or its streamer stopped
+/// (at 500 Hz, 250 samples missing). The serial host's default, and what the sim rig's stall
+/// fault reproduces.
+inline constexpr double kImuStallTimeoutS = 0.5;
 
 /// What one step of the scenario did, in the recording's time base.
 struct StepRecord {

@@ -16,10 +16,6 @@
 
 namespace rig::run {
 
-namespace {
-constexpr std::size_t kChunkBytes = 64 * 1024;
-}  // namespace
-
 std::uintmax_t estimated_run_bytes(double imu_samples, double mag_samples, std::size_t algorithms) {
   // Bytes per row measured on scenarios/thesis/exp1_x_plus.yaml: imu.csv 132, truth.csv 51,
   // estimates_*.csv 222, mag.csv 63; a raw capture record per frame about 45 (serial rigs).
@@ -29,60 +25,7 @@ std::uintmax_t estimated_run_bytes(double imu_samples, double mag_samples, std::
   return static_cast<std::uintmax_t>(bytes);
 }
 
-AtomicFile::AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
-  std::string tmp_name = path_.filename().string();
-  tmp_name.insert(0, 1, '.');
-  tmp_name.append(fmt::format(".tmp{}", ::getpid()));
-  tmp_ = path_.parent_path() / tmp_name;
-  f_ = std::fopen(tmp_.c_str(), "wb");
-  if (!f_) throw WriteError("cannot write " + tmp_.string() + ": " + std::strerror(errno));
-  buf.reserve(kChunkBytes + 4096);
-}
-
-AtomicFile::~AtomicFile() {
-  if (f_) {
-    std::fclose(f_);
-    std::error_code ec;
-    std::filesystem::remove(tmp_, ec);
-  }
-}
-
-void AtomicFile::spill() {
-  if (buf.size() >= kChunkBytes) write_out();
-}
-
-void AtomicFile::write_out() {
-  if (!buf.empty() && std::fwrite(buf.data(), 1, buf.size(), f_) != buf.size())
-    throw WriteError("write failed: " + tmp_.string() + ": " + std::strerror(errno) + " (disk full?)");
-  buf.clear();
-}
-
-void AtomicFile::commit() {
-  write_out();
-  const bool ok = std::fflush(f_) == 0;
-  const int err = errno;
-  std::fclose(f_);
-  f_ = nullptr;
-  if (!ok) {
-    std::error_code ec;
-    std::filesystem::remove(tmp_, ec);
-    throw WriteError("write failed: " + tmp_.string() + ": " + std::strerror(err) + " (disk full?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp_, path_, ec);
-  if (ec) {
-    std::filesystem::remove(tmp_, ec);
-    throw WriteError("cannot rename " + tmp_.string() + " to " + path_.filename().string() + ": " + ec.message());
-  }
-}
-
-void write_file_atomically(const std::filesystem::path& path, std::string_view text) {
-  AtomicFile f(path);
-  f.buf.assign(text);
-  f.commit();
-}
-
-void format_estimates_csv(TextSink& out, std::span<const hikz::Estimate> track) {
+void format_estimates_csv(io::TextSink& out, std::span<const hikz::Estimate> track) {
   out.buf += "t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw";
   for (const char* n : hikz::kFlagNames) (out.buf += ',') += n;
   out.buf += '\n';
@@ -96,7 +39,7 @@ void format_estimates_csv(TextSink& out, std::span<const hikz::Estimate> track) 
   }
 }
 
-void format_imu_csv(TextSink& out, std::span<const hikz::ImuSample> imu) {
+void format_imu_csv(io::TextSink& out, std::span<const hikz::ImuSample> imu) {
   out.buf += "t,fx,fy,fz,wx,wy,wz\n";
   for (const auto& s : imu) {
     fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{},{},{},{},{},{},{}\n"), s.t_s, s.specific_force_b.x(),
@@ -105,7 +48,7 @@ void format_imu_csv(TextSink& out, std::span<const hikz::ImuSample> imu) {
   }
 }
 
-void format_mag_csv(TextSink& out, std::span<const hikz::MagSample> mag) {
+void format_mag_csv(io::TextSink& out, std::span<const hikz::MagSample> mag) {
   out.buf += "t,mx,my,mz\n";
   for (const auto& s : mag) {
     fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{},{},{},{}\n"), s.t_s, s.m_b.x(), s.m_b.y(), s.m_b.z());
@@ -113,7 +56,7 @@ void format_mag_csv(TextSink& out, std::span<const hikz::MagSample> mag) {
   }
 }
 
-void format_truth_csv(TextSink& out, std::span<const hikz::MotionState> truth) {
+void format_truth_csv(io::TextSink& out, std::span<const hikz::MotionState> truth) {
   out.buf += "t,px,py,pz,vx,vy,vz,ax,ay,az,qw,qx,qy,qz,roll,pitch,yaw\n";
   for (const auto& m : truth) {
     const hikz::Vec3 rpy = hikz::euler_from_quat(m.q_nb);
@@ -125,25 +68,25 @@ void format_truth_csv(TextSink& out, std::span<const hikz::MotionState> truth) {
 }
 
 std::string estimates_csv(std::span<const hikz::Estimate> track) {
-  TextSink s;
+  io::TextSink s;
   format_estimates_csv(s, track);
   return std::move(s.buf);
 }
 
 std::string imu_csv(const Recording& r) {
-  TextSink s;
+  io::TextSink s;
   format_imu_csv(s, r.imu);
   return std::move(s.buf);
 }
 
 std::string mag_csv(const Recording& r) {
-  TextSink s;
+  io::TextSink s;
   format_mag_csv(s, r.mag);
   return std::move(s.buf);
 }
 
 std::string truth_csv(const Recording& r) {
-  TextSink s;
+  io::TextSink s;
   format_truth_csv(s, r.truth);
   return std::move(s.buf);
 }
@@ -157,19 +100,10 @@ std::string utc_now_iso8601() {
   return buf;
 }
 
-bool is_safe_path_component(const std::string& name) {
-  if (name.empty() || name == "." || name == ".." || name.size() > 128) return false;
-  for (char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
-                    c == '-' || c == '.';
-    if (!ok) return false;
-  }
-  return true;
-}
 
 std::string make_run_id(const std::filesystem::path& dir, const std::string& scenario, int repetition,
                         std::uint64_t seed) {
-  if (!is_safe_path_component(scenario)) {
+  if (!io::is_safe_path_component(scenario)) {
     throw std::invalid_argument("scenario name '" + scenario +
                                 "' cannot name a results folder (letters, digits, '_', '-', '.' only)");
   }

@@ -14,61 +14,25 @@
 
 #include "hikz/types.h"
 #include "rig/env/site.h"
-#include "rig/sim/recording.h"
+#include "rig/io/files.h"
+#include "rig/run/recording.h"
 
 namespace rig::run {
-
-/// A file of the run could not be written (disk full, quota, file too large, permissions): the
-/// message names the file and the system's reason.
-class WriteError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Bytes a run of `imu_samples` and `mag_samples` with `algorithms` estimate tracks puts in its
 /// folder (series, raw captures, record), from the measured size of each file's row; about 1.5x
 /// over, so that a run that starts has the room to finish.
 std::uintmax_t estimated_run_bytes(double imu_samples, double mag_samples, std::size_t algorithms);
 
-/// Text written in pieces: formatters append to `buf` and call spill() after each row; a sink
-/// that goes to a file writes the buffer out once it holds a chunk, so writing a series needs
-/// a chunk of memory, not the whole file's text.
-class TextSink {
- public:
-  virtual ~TextSink() = default;
-  std::string buf;
-  virtual void spill() {}
-};
-
-/// A file written atomically: the text goes to a temporary name in the same folder in 64 KiB
-/// chunks; commit() flushes it and renames it into place. Not committed (an exception, a
-/// full disk): the temporary file is removed and `path` is untouched.
-class AtomicFile final : public TextSink {
- public:
-  explicit AtomicFile(std::filesystem::path path);
-  ~AtomicFile() override;
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-  void spill() override;
-  void commit();
-
- private:
-  void write_out();
-  std::filesystem::path path_, tmp_;
-  std::FILE* f_ = nullptr;
-};
-
-/// Writes `text` to `path` atomically (temporary file in the same folder, flush, rename).
-void write_file_atomically(const std::filesystem::path& path, std::string_view text);
 
 /// The estimate CSV: t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw then one 0/1 column per flag
 /// (SI units, radians, body-to-navigation quaternion).
-void format_estimates_csv(TextSink& out, std::span<const hikz::Estimate> track);
+void format_estimates_csv(io::TextSink& out, std::span<const hikz::Estimate> track);
 /// The samples as the estimators saw them, every number in the shortest form that reads back to
 /// the same double, so that replaying a run (rig replay) feeds the estimators identical samples.
-void format_imu_csv(TextSink& out, std::span<const hikz::ImuSample> imu);
-void format_mag_csv(TextSink& out, std::span<const hikz::MagSample> mag);
-void format_truth_csv(TextSink& out, std::span<const hikz::MotionState> truth);
+void format_imu_csv(io::TextSink& out, std::span<const hikz::ImuSample> imu);
+void format_mag_csv(io::TextSink& out, std::span<const hikz::MagSample> mag);
+void format_truth_csv(io::TextSink& out, std::span<const hikz::MotionState> truth);
 
 /// The same as whole strings (small files, tests).
 std::string estimates_csv(std::span<const hikz::Estimate> track);
@@ -78,8 +42,8 @@ std::string truth_csv(const Recording& r);
 
 /// Formats a series straight into `path`, atomically, a chunk at a time.
 template <class Rows>
-void write_series_atomically(const std::filesystem::path& path, void (*format)(TextSink&, Rows), Rows rows) {
-  AtomicFile f(path);
+void write_series_atomically(const std::filesystem::path& path, void (*format)(io::TextSink&, Rows), Rows rows) {
+  io::AtomicFile f(path);
   format(f, rows);
   f.commit();
 }
@@ -100,7 +64,5 @@ std::string utc_now_iso8601();
 /// gave there (gravity, the field, and which magnetic model), for every writer of a record.
 nlohmann::json site_record(const env::Environment& environment);
 
-/// Checks that a name used in a path cannot leave its folder (no separators, no "..").
-bool is_safe_path_component(const std::string& name);
 
 }  // namespace rig::run

@@ -79,10 +79,10 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     rec["timing"]["total_s"] = seconds_since(t_start);
     if (opt.write_files) {
       try {
-        write_file_atomically(staging / "record.json", rec.dump(2) + "\n");
-      } catch (const WriteError& e) {
+        io::write_file_atomically(staging / "record.json", rec.dump(2) + "\n");
+      } catch (const io::WriteError& e) {
         // Whatever the rig wrote as it went (raw captures) stays in the staging folder.
-        throw WriteError(std::string("the run record could not be written: ") + e.what() + "; the run (" + outcome +
+        throw io::WriteError(std::string("the run record could not be written: ") + e.what() + "; the run (" + outcome +
                          ": " + reason + ") is not in " + opt.results_dir.string() + "; what was written is in " +
                          staging.string());
       }
@@ -170,7 +170,7 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
           try {
             write_series_atomically(staging / file, format_estimates_csv, std::span<const hikz::Estimate>(track));
             files["estimates"][name] = file;
-          } catch (const WriteError& e) {
+          } catch (const io::WriteError& e) {
             if (write_error.empty()) write_error = e.what();  // scored all the same, below
           }
         }
@@ -204,7 +204,7 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     const auto series = [&](const char* key, auto format, auto samples) {
       try {
         write_series_atomically(staging / files[key].get<std::string>(), format, samples);
-      } catch (const WriteError& e) {
+      } catch (const io::WriteError& e) {
         files.erase(key);
         if (write_error.empty()) write_error = e.what();
       }

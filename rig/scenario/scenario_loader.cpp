@@ -2,8 +2,7 @@
 
 #include "rig/calibration/calibration_file.h"
 
-#include "rig/run/run_writer.h"
-#include "rig/scoring/scorer.h"
+#include "rig/io/files.h"
 #include "rig/scenario/yaml_reader.h"
 
 #include <algorithm>
@@ -163,7 +162,7 @@ class ScenarioReader {
       r_.error(top.mark_of("schema_version"), "schema_version " + std::to_string(s.schema_version) +
                                                   " is not supported (allowed: 1)");
     }
-    if (top.text("name", s.name) && !run::is_safe_path_component(s.name)) {
+    if (top.text("name", s.name) && !io::is_safe_path_component(s.name)) {
       // The name becomes part of the run's folder (results/<time>-<name>-r<k>-s<seed>): a name
       // that could leave the results folder ("../x", "/tmp/x") is refused before anything runs.
       r_.error(top.mark_of("name"), "name '" + s.name +
@@ -469,7 +468,7 @@ class ScenarioReader {
   // ------------------------------------------------------------ algorithms and judging
   void read_algorithms(const Node* n, Scenario& s) {
     if (n == nullptr) return;
-    const auto& known = scoring::algorithm_names();
+    const auto& known = algorithm_names();
     std::vector<std::string> out;
     for (const Node& c : n->children) {
       if (c.kind != Node::Kind::kScalar) {
@@ -493,7 +492,7 @@ class ScenarioReader {
 
   bool check_algorithm(const Node* n, const std::string& what, const std::string& name, const Scenario& s,
                        bool allow_star) {
-    const auto& known = scoring::algorithm_names();
+    const auto& known = algorithm_names();
     if (allow_star && name == "*") return true;
     if (std::find(known.begin(), known.end(), name) == known.end()) {
       r_.error(n->mark, what + ": unknown algorithm '" + name + "'" + did_you_mean(name, known) + " (allowed: " +
@@ -1001,6 +1000,15 @@ double nominal_duration_s(const Scenario& scenario) {
         st.action);
   }
   return total;
+}
+
+const std::vector<std::string>& algorithm_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = hikz::pipeline_names();
+    n.push_back("shm");
+    return n;
+  }();
+  return names;
 }
 
 }  // namespace rig::scenario

@@ -63,4 +63,8 @@ LoadResult load_scenario_text(std::string_view text, const std::string& file_nam
 /// playback of the whole record counts the record's length when the file tells it, else 0).
 double nominal_duration_s(const Scenario& scenario);
 
+/// The algorithms a scenario may list: every navigation pipeline (hikz::pipeline_names()) and
+/// "shm", the structural monitoring chain of thesis section 3.4 on the raw accelerometer.
+const std::vector<std::string>& algorithm_names();
+
 }  // namespace rig::scenario

@@ -46,15 +46,6 @@ double median_cycle_peak_to_peak(std::span<const double> x, std::size_t n) {
   return p2p[p2p.size() / 2];
 }
 
-const std::vector<std::string>& algorithm_names() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> n = hikz::pipeline_names();
-    n.push_back("shm");
-    return n;
-  }();
-  return names;
-}
-
 const char* to_string(Verdict v) {
   switch (v) {
     case Verdict::kPass: return "PASS";

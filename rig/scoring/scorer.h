@@ -27,10 +27,6 @@ struct AlgorithmScore {
   const JudgedMetric* find(const std::string& name) const;
 };
 
-/// The algorithms a scenario may list: every navigation pipeline (hikz::pipeline_names()) and
-/// "shm", the structural monitoring chain of thesis section 3.4 on the raw accelerometer.
-const std::vector<std::string>& algorithm_names();
-
 /// Every metric of one navigation pipeline's track (documented in docs/run-record.md):
 /// trajectory metrics, the yaw error at the end of each turn, the drift during each rest,
 /// zero-velocity detection precision/recall against commanded rest, and for sine steps the

@@ -10,7 +10,7 @@
 #include "protocols/device_time_base.h"
 #include "rig/devices/mpu9250_decoder.h"
 #include "rig/serial/device_link.h"
-#include "rig/sim/recording.h"
+#include "rig/run/recording.h"
 
 namespace rig::serial {
 
@@ -23,9 +23,8 @@ struct ImuStreamSettings {
   std::uint8_t mag_bits = 16;
   devices::ChipMount mount = devices::ChipMount::flat_x_forward_z_up();
   double heartbeat_interval_s = 0.200;  ///< real-time HEARTBEAT while streaming
-  /// While streaming, no IMU_SAMPLE for this long fails the link: the chip or the streamer
-  /// stopped (at 500 Hz, 250 samples missing).
-  double stall_timeout_s = 0.5;
+  /// While streaming, no IMU_SAMPLE for this long fails the link.
+  double stall_timeout_s = kImuStallTimeoutS;
 };
 
 class ImuSource {

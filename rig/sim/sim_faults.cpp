@@ -9,7 +9,6 @@
 
 #include "protocols/frame.h"
 #include "protocols/messages.h"
-#include "rig/serial/imu_source.h"
 #include "rig/sim/crystal_clock.h"
 
 namespace rig::sim {
@@ -24,7 +23,6 @@ using scenario::FaultSpec;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// The host's bound on a silent IMU stream: the serial rig's own setting.
-double imu_stall_timeout_s() { return serial::ImuStreamSettings{}.stall_timeout_s; }
 
 template <typename Payload>
 std::size_t wire_bytes(const Payload& p) {
@@ -139,7 +137,7 @@ SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const Traj
       abort_why = std::move(why);
     }
   };
-  const double stall_s = imu_stall_timeout_s();
+  const double stall_s = kImuStallTimeoutS;
   for (const FaultSpec& f : faults) {
     const double t0 = start_of(f, run);
     switch (f.kind) {

@@ -6,7 +6,7 @@
 #include "rig/env/site.h"
 #include "rig/scenario/scenario.h"
 #include "rig/sim/imu_error_model.h"
-#include "rig/sim/recording.h"
+#include "rig/run/recording.h"
 #include "rig/sim/trajectory.h"
 
 namespace rig::sim {

@@ -5,10 +5,8 @@
 set(RIG_FUZZ_PARSER_SOURCES
   scenario/scenario_loader.cpp scenario/yaml_reader.cpp scenario/fault_spec.cpp
   replay/log_format.cpp replay/log_reader.cpp
-  io/csv_table.cpp
-  calibration/calibration_file.cpp calibration/sensor_log.cpp
-  run/run_writer.cpp
-  scoring/scorer.cpp scoring/metrics.cpp
+  io/csv_table.cpp io/files.cpp
+  calibration/calibration_file.cpp analysis/sensor_log.cpp
   sim/motion_profile.cpp
   env/site.cpp)
 list(TRANSFORM RIG_FUZZ_PARSER_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/rig/)

@@ -22,7 +22,7 @@
 #include "rig/replay/log_format.h"
 #include "rig/replay/log_reader.h"
 
-namespace rig::calibration {
+namespace rig::analysis {
 
 /// What a calibration needs from the log.
 enum class LogContent { kImu, kMag };
@@ -60,4 +60,4 @@ struct SensorLog {
 /// samples is an error.
 io::CsvResult<SensorLog> read_sensor_log(const replay::ReplaySource& source, LogContent content, double field_T);
 
-}  // namespace rig::calibration
+}  // namespace rig::analysis

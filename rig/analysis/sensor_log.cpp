@@ -1,4 +1,4 @@
-#include "rig/calibration/sensor_log.h"
+#include "rig/analysis/sensor_log.h"
 
 #include <array>
 #include <map>
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
-namespace rig::calibration {
+namespace rig::analysis {
 namespace {
 
 namespace fs = std::filesystem;
@@ -199,4 +199,4 @@ io::CsvResult<SensorLog> read_sensor_log(const replay::ReplaySource& src, LogCon
   return log;
 }
 
-}  // namespace rig::calibration
+}  // namespace rig::analysis

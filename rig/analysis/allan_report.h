@@ -9,7 +9,7 @@
 #include "hikz/allan_variance.h"
 #include "hikz/types.h"
 
-namespace rig::calibration {
+namespace rig::analysis {
 
 /// One channel: its curve and the coefficients read from it.
 struct AllanChannel {
@@ -37,4 +37,4 @@ std::string allan_csv(const AllanAnalysis& a);
 /// the fitted white noise (slope -1/2), rate random walk (+1/2) and bias-instability floor.
 std::string allan_svg(const AllanAnalysis& a, const std::string& title);
 
-}  // namespace rig::calibration
+}  // namespace rig::analysis

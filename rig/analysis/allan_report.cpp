@@ -1,4 +1,4 @@
-#include "rig/calibration/allan_report.h"
+#include "rig/analysis/allan_report.h"
 
 #include <fmt/core.h>
 
@@ -9,7 +9,7 @@
 
 #include "rig/report/svg_plot.h"
 
-namespace rig::calibration {
+namespace rig::analysis {
 namespace {
 /// IEEE 952 annex C: the bias-instability floor is B sqrt(2 ln 2 / pi) (hikz/allan_variance.h).
 const double kFloor = std::sqrt(2.0 * std::log(2.0) / 3.14159265358979323846);
@@ -138,4 +138,4 @@ std::string allan_svg(const AllanAnalysis& a, const std::string& title) {
   return svg;
 }
 
-}  // namespace rig::calibration
+}  // namespace rig::analysis

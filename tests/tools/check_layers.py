@@ -1,0 +1,146 @@
+#!/usr/bin/env python3
+"""The layers of rig/: a folder includes only folders of its own layer or below, and the folders
+form no cycle. docs/architecture.md draws the same diagram.
+
+    tests/tools/check_layers.py [REPO]        exit 0: clean; 1: an include climbs a layer or
+                                              closes a cycle (each printed as file:line)
+
+Every `#include "rig/<folder>/..."` of rig/ (the Arduino firmware excepted: it includes nothing of
+the host) is an edge from the including file's folder to <folder>. A layer's number is its height:
+an edge may go to the same height or lower. Within one height the folders' edges must still form
+no cycle. KNOWN lists the edges that climb today and are still to be cut, as (file, included
+header); an entry that no longer occurs is an error too, so the list can only shrink.
+"""
+import os
+import re
+import sys
+
+# Bottom to top. A folder not listed is an error (a new folder needs its place here).
+LAYERS = [
+    ["io", "env", "devices"],             # files, sites, device decoders: no rig include
+    ["kinematics"],                       # motion profiles and trajectories
+    ["calibration", "scenario"],          # the model: what a run is asked to do
+    ["run"],                              # the rig interface, a run's data, the stop request
+    ["scoring"],                          # a run's data against its truth
+    ["runner"],                           # a scenario on a rig, into its run folder
+    ["tables", "sim", "serial"],          # the rigs and the physics they need
+    ["emulator"],                         # the firmware emulator (its own target)
+    ["campaign", "results", "replay"],
+    ["report"],
+    ["analysis"],                         # analyses of logs: calibration inputs, Allan, SHM
+    ["commands"],                         # the `rig` command (and rig/main.cpp, the top)
+]
+TOP = "(top)"  # files directly in rig/
+
+KNOWN = {
+    # the one place that knows every rig: belongs with the command (issue 16, step "rig_cli")
+    ("rig/run/rig_factory.cpp", "rig/serial/firmware_sim_rig.h"),
+    ("rig/run/rig_factory.cpp", "rig/serial/serial_rig.h"),
+    ("rig/run/rig_factory.cpp", "rig/sim/sim_faults.h"),
+    ("rig/run/rig_factory.cpp", "rig/sim/sim_rig.h"),
+    # the runner scores: it belongs above scoring, the rig interface below it
+    ("rig/run/scenario_runner.cpp", "rig/scoring/scorer.h"),
+    # the model's types that live with the simulation: to rig/kinematics/ and the model
+    ("rig/scenario/scenario.h", "rig/sim/imu_error_model.h"),
+    ("rig/scenario/scenario.h", "rig/sim/motion_profile.h"),
+    ("rig/scenario/scenario_loader.cpp", "rig/sim/motion_profile.h"),
+}
+
+INCLUDE = re.compile(r'^\s*#\s*include\s+"rig/([^/"]+)/([^"]+)"')
+
+
+def height_of():
+    h = {}
+    for i, layer in enumerate(LAYERS):
+        for f in layer:
+            h[f] = i
+    h[TOP] = len(LAYERS)
+    return h
+
+
+def edges(repo):
+    out = []  # (from_folder, to_folder, file, line, header)
+    rig = os.path.join(repo, "rig")
+    for root, dirs, files in os.walk(rig):
+        rel = os.path.relpath(root, rig)
+        if rel.split(os.sep)[0] == "firmware":
+            continue
+        for name in sorted(files):
+            if not name.endswith((".h", ".cpp")):
+                continue
+            path = os.path.join(root, name)
+            folder = TOP if rel == "." else rel.split(os.sep)[0]
+            with open(path, encoding="utf-8", errors="replace") as f:
+                for n, line in enumerate(f, 1):
+                    m = INCLUDE.match(line)
+                    if m and m.group(1) != folder:
+                        out.append((folder, m.group(1), os.path.relpath(path, repo), n,
+                                    f"rig/{m.group(1)}/{m.group(2)}"))
+    return out
+
+
+def cycles(graph):
+    """Strongly connected components with more than one folder (Tarjan)."""
+    index, low, stack, on, result, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                result.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return result
+
+
+def main():
+    repo = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "..")
+    height = height_of()
+    problems, seen_known, graph = [], set(), {}
+    for src, dst, path, line, header in edges(repo):
+        for folder in (src, dst):
+            if folder not in height:
+                problems.append(f"{path}:{line}: folder rig/{folder}/ has no layer in tests/tools/check_layers.py")
+        if src not in height or dst not in height:
+            continue
+        graph.setdefault(src, set()).add(dst)
+        if height[dst] > height[src]:
+            if (path, header) in KNOWN:
+                seen_known.add((path, header))
+            else:
+                problems.append(f"{path}:{line}: rig/{src}/ (layer {height[src]}) includes \"{header}\" "
+                                f"(rig/{dst}/, layer {height[dst]}): an include may not climb a layer")
+    for entry in sorted(set(KNOWN) - seen_known):
+        problems.append(f"{entry[0]}: no longer includes \"{entry[1]}\": take it off KNOWN in tests/tools/check_layers.py")
+    # Cycles among folders that do not climb (a known climb is already a cycle's cause).
+    down = {s: {d for d in ds if height.get(d, 0) <= height.get(s, 0)} for s, ds in graph.items()}
+    for comp in cycles(down):
+        problems.append("the folders " + ", ".join(f"rig/{c}/" for c in comp) + " include each other in a cycle")
+    for p in problems:
+        print(p)
+    known_left = len(KNOWN)
+    print(f"check_layers: {len(problems)} problem(s); {known_left} known climbing include(s) still to cut",
+          file=sys.stderr)
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
