@@ -157,7 +157,13 @@ class Document {
     html_ << "<figure class=\"table\" id=\"" << xml_escape(t.id) << "\"><figcaption><b>"
           << xml_escape(t.title) << "</b> " << xml_escape(t.caption) << " <a href=\""
           << xml_escape(csv_name) << "\">CSV</a></figcaption>\n<table>\n<thead><tr>";
-    for (const auto& c : t.columns) html_ << "<th>" << xml_escape(c) << "</th>";
+    const std::vector<std::string> column_stats = column_stat(t);
+    for (std::size_t c = 0; c < t.columns.size(); ++c) {
+      html_ << "<th";
+      if (c < column_stats.size() && !column_stats[c].empty())
+        html_ << " data-stat=\"" << xml_escape(column_stats[c]) << '"';
+      html_ << '>' << xml_escape(t.columns[c]) << "</th>";
+    }
     html_ << "</tr></thead>\n<tbody>\n";
     md_ << "**" << md_text(t.title) << "** " << md_text(t.caption) << "\n\n|";
     for (const auto& c : t.columns) md_ << ' ' << md_escape(c) << " |";
@@ -167,25 +173,57 @@ class Document {
     std::ostringstream csv;
     csv << "table,row,column,text,value,stat,field,source,run_ids,low,high\n";
     for (std::size_t r = 0; r < t.rows.size(); ++r) {
-      html_ << "<tr>";
+      const RowTrace row = row_trace(t.rows[r]);
+      html_ << "<tr";
+      if (row.runs) write_runs(*row.runs);
+      if (row.field) html_ << " data-field=\"" << xml_escape(*row.field) << '"';
+      if (row.source) html_ << " data-source=\"" << xml_escape(*row.source) << '"';
+      if (row.titled()) {
+        Cell shared;
+        shared.field = row.field.value_or(""), shared.source = row.source.value_or("");
+        shared.run_ids = row.runs.value_or(std::vector<std::string>{});
+        html_ << " title=\"" << xml_escape(trace_text(shared)) << '"';
+      }
+      html_ << '>';
       md_ << '|';
       for (std::size_t c = 0; c < t.rows[r].size(); ++c) {
         const Cell& cell = t.rows[r][c];
         html_ << "<td";
         if (!cell.cls.empty()) html_ << " class=\"" << xml_escape(cell.cls) << '"';
-        if (cell.run_ids.size() == 1) html_ << " data-run=\"" << xml_escape(cell.run_ids[0]) << '"';
-        if (cell.run_ids.size() > 1 && cell.run_ids.size() <= kInlineRuns)
-          html_ << " data-runs=\"" << xml_escape(join(cell.run_ids, " ")) << '"';
-        if (cell.run_ids.size() > kInlineRuns)
-          html_ << " data-runset=\"" << run_set(cell.run_ids) << '"';
-        if (!cell.field.empty()) html_ << " data-field=\"" << xml_escape(cell.field) << '"';
-        if (!cell.stat.empty()) html_ << " data-stat=\"" << xml_escape(cell.stat) << '"';
-        if (!cell.source.empty()) html_ << " data-source=\"" << xml_escape(cell.source) << '"';
+        // A traced cell writes the provenance its row does not give it (an empty attribute where
+        // it has none and the row has one); an untraced cell (a label) writes what it has.
+        const bool traced = is_traced(cell);
+        const bool own_runs = !traced || !row.runs || cell.run_ids != *row.runs;
+        const bool own_source = !traced || !row.source || cell.source != *row.source;
+        bool own_field = !traced || !row.field || cell.field != *row.field;
+        // Every traced cell keeps one attribute of its own (data-value, data-stat or data-field),
+        // so that a reader can tell it from a label.
+        const bool column_has_stat = c < column_stats.size() && !column_stats[c].empty();
+        const bool own_stat = !cell.stat.empty() && (!column_has_stat || cell.stat != column_stats[c] || !cell.value);
+        if (traced && !cell.value && !own_stat && !cell.field.empty()) own_field = true;
+        if (own_runs && (!cell.run_ids.empty() || (traced && row.runs))) write_runs(cell.run_ids);
+        if (own_field && (!cell.field.empty() || (traced && row.field)))
+          html_ << " data-field=\"" << xml_escape(cell.field) << '"';
+        if (own_stat) html_ << " data-stat=\"" << xml_escape(cell.stat) << '"';
+        if (own_source && (!cell.source.empty() || (traced && row.source)))
+          html_ << " data-source=\"" << xml_escape(cell.source) << '"';
         if (cell.value) html_ << " data-value=\"" << format_number(*cell.value, 17) << '"';
         if (cell.low) html_ << " data-low=\"" << format_number(*cell.low, 17) << '"';
         if (cell.high) html_ << " data-high=\"" << format_number(*cell.high, 17) << '"';
-        if (cell.value || !cell.field.empty()) {
-          html_ << " title=\"" << xml_escape(trace_text(cell)) << '"';
+        // The tooltip: the cell's trace, or, in a row that has one, what the cell does not take
+        // from its row (the statistic a column's header names is left to the header).
+        if (traced) {
+          Cell own;
+          if (!row.titled()) {
+            own = cell;
+          } else {
+            if (cell.field != row.field.value_or("")) own.field = cell.field;
+            if (cell.source != row.source.value_or("")) own.source = cell.source;
+            if (cell.run_ids != row.runs.value_or(std::vector<std::string>{})) own.run_ids = cell.run_ids;
+            if (!own.field.empty() || !own.source.empty() || !own.run_ids.empty()) own.stat = cell.stat;
+          }
+          const std::string tip = trace_text(own);
+          if (!tip.empty()) html_ << " title=\"" << xml_escape(tip) << '"';
         }
         html_ << '>' << xml_escape(cell.text) << "</td>";
         md_ << ' ' << md_escape(cell.text) << " |";
@@ -261,6 +299,67 @@ class Document {
     std::string id, title;
   };
 
+  /// What a table row's traced cells share: the most common run list, field and source, each
+  /// when two or more cells have it; written once on the <tr>.
+  struct RowTrace {
+    std::optional<std::vector<std::string>> runs;
+    std::optional<std::string> field, source;
+    bool titled() const { return runs || field || source; }
+  };
+
+  /// A cell that holds a number or a text from a record (it has a value or a field), as opposed
+  /// to a label.
+  static bool is_traced(const Cell& c) { return c.value.has_value() || !c.field.empty(); }
+
+  static RowTrace row_trace(const std::vector<Cell>& cells) {
+    auto most_common = [&](auto key) -> std::optional<decltype(key(cells.front()))> {
+      using K = decltype(key(cells.front()));
+      std::vector<std::pair<K, std::size_t>> counts;  // in order of first appearance
+      for (const auto& c : cells) {
+        if (!is_traced(c)) continue;
+        K k = key(c);
+        if (k.empty()) continue;
+        auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& e) { return e.first == k; });
+        if (it == counts.end()) counts.emplace_back(std::move(k), 1);
+        else ++it->second;
+      }
+      std::optional<K> best;
+      std::size_t n = 1;
+      for (const auto& [k, m] : counts)
+        if (m > n) best = k, n = m;
+      return best;
+    };
+    RowTrace r;
+    r.runs = most_common([](const Cell& c) { return c.run_ids; });
+    r.field = most_common([](const Cell& c) { return c.field; });
+    r.source = most_common([](const Cell& c) { return c.source; });
+    return r;
+  }
+
+  /// Per column, the statistic every traced cell of the column is (mean, p05, ...), when two or
+  /// more are and none is another; written once on the column's <th>.
+  static std::vector<std::string> column_stat(const Table& t) {
+    std::vector<std::string> stat(t.columns.size());
+    std::vector<std::size_t> n(t.columns.size(), 0);
+    std::vector<bool> mixed(t.columns.size(), false);
+    for (const auto& row : t.rows)
+      for (std::size_t c = 0; c < row.size() && c < t.columns.size(); ++c) {
+        if (!is_traced(row[c])) continue;
+        if (row[c].stat.empty() || (n[c] > 0 && row[c].stat != stat[c])) mixed[c] = true;
+        stat[c] = row[c].stat, ++n[c];
+      }
+    for (std::size_t c = 0; c < stat.size(); ++c)
+      if (mixed[c] || n[c] < 2) stat[c].clear();
+    return stat;
+  }
+
+  /// data-run (one run), data-runs (up to kInlineRuns, or none: ""), else data-runset.
+  void write_runs(const std::vector<std::string>& runs) {
+    if (runs.size() == 1) html_ << " data-run=\"" << xml_escape(runs[0]) << '"';
+    else if (runs.size() <= kInlineRuns) html_ << " data-runs=\"" << xml_escape(join(runs, " ")) << '"';
+    else html_ << " data-runset=\"" << run_set(runs) << '"';
+  }
+
   /// The id of the run set holding exactly these runs (made on first use).
   std::string run_set(const std::vector<std::string>& runs) {
     const std::string key = join(runs, " ");
@@ -272,11 +371,11 @@ class Document {
 
   static std::string trace_text(const Cell& c) {
     std::string t = c.field;
-    if (!c.stat.empty()) t = c.stat + " of " + t;
-    if (!c.source.empty()) t += " (" + c.source + ")";
+    if (!c.stat.empty()) t = t.empty() ? c.stat : c.stat + " of " + t;
+    if (!c.source.empty()) t += (t.empty() ? "(" : " (") + c.source + ")";
     if (!c.run_ids.empty())
-      t += c.run_ids.size() == 1 ? "; run " + c.run_ids[0]
-                                 : "; " + std::to_string(c.run_ids.size()) + " runs";
+      t += (t.empty() ? "" : "; ") + (c.run_ids.size() == 1 ? "run " + c.run_ids[0]
+                                                             : std::to_string(c.run_ids.size()) + " runs");
     return t;
   }
 
@@ -713,7 +812,7 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
                             text_cell(std::to_string(st.n), field, st.run_ids)};
       if (line == 0) row[0].cls = "group";
       if (alg_list.size() == 1) row[0].text = scenario + ": " + metric + " [" + du.label + "]";
-      row[2].stat = "n";
+      row[2].stat = "n", row[2].source = st.source;
       ++line;
       Cell med = value_cell(st.median, du, field, st.run_ids, st.source, "median");
       if (a == best) med.cls = row[1].cls = "best";
@@ -865,7 +964,7 @@ std::vector<Cell> stats_row(const MetricKey& key, const MetricStats& st,
   const std::string field = metric_field(key.algorithm, key.metric);
   std::vector<Cell> row{text_cell(key.algorithm), text_cell(key.metric), text_cell(st.unit),
                         text_cell(std::to_string(st.n), field, st.run_ids)};
-  row.back().stat = "n";
+  row.back().stat = "n", row.back().source = st.source;  // n is the source's, as the others
   const std::map<std::string, double> v{{"mean", st.mean},         {"std", st.std},
                                         {"median", st.median},     {"p05", st.p05},
                                         {"p95", st.p95},           {"min", st.min},

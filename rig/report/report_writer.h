@@ -2,7 +2,8 @@
 // `rig report`: a self-contained report.html (inline CSS and SVG, no script, no external
 // resource), report.md, every figure as a standalone SVG and the CSV behind every figure and
 // table. Every number traces to a run record: table cells carry data-run(s)/data-field
-// attributes (record.json field, or campaign.json entry) and every CSV carries run ids.
+// attributes (record.json field, or campaign.json entry), or take them from their row where the
+// row's cells share them, and every CSV carries run ids.
 #include <filesystem>
 #include <string>
 #include <vector>

@@ -23,16 +23,109 @@ std::size_t count(const std::string& text, const std::string& needle) {
   return n;
 }
 
-std::string attribute(const std::string& tag, const std::string& name) {
-  const std::regex re(" " + name + "=\"([^\"]*)\"");
-  std::smatch m;
-  return std::regex_search(tag, m, re) ? m[1].str() : std::string();
-}
-
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
   std::istringstream in(s);
   for (std::string w; in >> w;) out.push_back(w);
+  return out;
+}
+
+/// The rows of a CSV file whose cells may be quoted ("a, b", "say ""x""") or hold no newline.
+std::vector<std::vector<std::string>> quoted_csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> row;
+  std::string cell;
+  bool quoted = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') cell += '"', ++i;
+      else if (c == '"') quoted = false;
+      else cell += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      row.push_back(std::move(cell)), cell.clear();
+    } else if (c == '\n') {
+      row.push_back(std::move(cell)), cell.clear();
+      rows.push_back(std::move(row)), row.clear();
+    } else {
+      cell += c;
+    }
+  }
+  return rows;
+}
+
+/// The attributes ` name="value"` of one tag.
+std::map<std::string, std::string> attributes(const std::string& tag) {
+  std::map<std::string, std::string> out;
+  const std::regex re(" ([a-z-]+)=\"([^\"]*)\"");
+  for (std::sregex_iterator it(tag.begin(), tag.end(), re), e; it != e; ++it) out[(*it)[1]] = (*it)[2];
+  return out;
+}
+
+/// A table cell holding a number or a record's text, with the provenance it has (docs/report.md,
+/// "Tracing a number"): its own data-field, data-source and run attribute, else its row's
+/// (<tr>); its own data-stat, else its column header's (<th>); data-runset resolved to the runs
+/// the page's run-sets list gives it (put in data-runs).
+struct TracedCell {
+  std::map<std::string, std::string> attr;
+  std::string text;
+  std::string table, column;  ///< the table's id and the column's header
+  std::size_t row = 0;        ///< 1-based, as in the table's CSV
+  bool inherited = false;     ///< took an attribute from its row or column
+  std::string get(const std::string& k) const {
+    const auto it = attr.find(k);
+    return it == attr.end() ? std::string() : it->second;
+  }
+};
+
+std::vector<TracedCell> traced_cells(const std::string& html) {
+  std::map<std::string, std::string> run_sets;
+  const std::regex li("<li id=\"(runs-[0-9]+)\" data-runs=\"([^\"]*)\"");
+  for (std::sregex_iterator it(html.begin(), html.end(), li), e; it != e; ++it) run_sets[(*it)[1]] = (*it)[2];
+  std::vector<TracedCell> out;
+  for (auto t = html.find("<table>"); t != std::string::npos; t = html.find("<table>", t + 1)) {
+    const auto t_end = html.find("</table>", t);
+    const auto head_end = html.find("</thead>", t);
+    const auto figure = html.rfind("<figure class=\"table\" id=\"", t);
+    const std::string table = attributes(html.substr(figure, html.find('>', figure) - figure))["id"];
+    std::vector<std::map<std::string, std::string>> columns;
+    std::vector<std::string> names;
+    for (auto h = html.find("<th", t); h < head_end; h = html.find("<th", h + 1))
+      if (html.compare(h, 4, "<th>") == 0 || html.compare(h, 4, "<th ") == 0) {
+        const auto h_end = html.find('>', h);
+        columns.push_back(attributes(html.substr(h, h_end - h)));
+        names.push_back(html.substr(h_end + 1, html.find("</th>", h_end) - h_end - 1));
+      }
+    std::size_t row_number = 0;
+    for (auto r = html.find("<tr", head_end); r < t_end; r = html.find("<tr", r + 1)) {
+      ++row_number;
+      const auto row = attributes(html.substr(r, html.find('>', r) - r));
+      const auto r_end = html.find("</tr>", r);
+      std::size_t column = 0;
+      for (auto d = html.find("<td", r); d < r_end; d = html.find("<td", d + 1), ++column) {
+        const auto tag_end = html.find('>', d);
+        TracedCell c;
+        c.attr = attributes(html.substr(d, tag_end - d));
+        c.text = html.substr(tag_end + 1, html.find("</td>", tag_end) - tag_end - 1);
+        c.table = table, c.row = row_number, c.column = column < names.size() ? names[column] : "";
+        if (!c.attr.count("data-value") && !c.attr.count("data-stat") && !c.attr.count("data-field")) continue;
+        for (const char* k : {"data-field", "data-source"})
+          if (!c.attr.count(k) && row.count(k)) c.attr[k] = row.at(k), c.inherited = true;
+        if (!c.attr.count("data-run") && !c.attr.count("data-runs") && !c.attr.count("data-runset"))
+          for (const char* k : {"data-run", "data-runs", "data-runset"})
+            if (row.count(k)) c.attr[k] = row.at(k), c.inherited = true;
+        if (!c.attr.count("data-stat") && column < columns.size() && columns[column].count("data-stat"))
+          c.attr["data-stat"] = columns[column].at("data-stat"), c.inherited = true;
+        if (c.attr.count("data-runset")) {
+          EXPECT_TRUE(run_sets.count(c.attr["data-runset"])) << c.attr["data-runset"];
+          c.attr["data-runs"] = run_sets[c.attr["data-runset"]];
+        }
+        out.push_back(std::move(c));
+      }
+    }
+  }
   return out;
 }
 
@@ -116,36 +209,88 @@ TEST_F(ReportCommand, EveryTableNumberTracesToItsRunRecord) {
     const auto j = nlohmann::json::parse(read_text(run / "record.json"));
     records[j["run_id"].get<std::string>()] = j;
   }
-  const std::regex td("<td[^>]*data-value=\"[^\"]*\"[^>]*>");
+  // On the report and on the statistics page, every cell that holds a number, with the
+  // provenance its row and column give it.
   std::size_t single = 0, means = 0;
-  for (std::sregex_iterator it(html_.begin(), html_.end(), td), e; it != e; ++it) {
-    const std::string tag = (*it)[0];
-    const std::string field = attribute(tag, "data-field");
-    const double value = std::stod(attribute(tag, "data-value"));
-    ASSERT_FALSE(field.empty()) << tag;
-    const std::string run = attribute(tag, "data-run");
-    const std::string stat = attribute(tag, "data-stat");
-    if (!run.empty() && (stat.empty() || stat == "mean" || stat == "median" || stat == "min" || stat == "max")) {
-      // One run: the value is the record's field itself.
-      ASSERT_TRUE(records.count(run)) << run;
-      const auto v = json_at(records[run], field);
-      ASSERT_TRUE(v.is_number()) << run << " " << field;
-      EXPECT_DOUBLE_EQ(v.get<double>(), value) << tag;
-      ++single;
-    }
-    const auto runs = split(attribute(tag, "data-runs"));
-    if (runs.size() > 1 && stat == "mean") {
-      double sum = 0;
-      for (const auto& id : runs) {
-        ASSERT_TRUE(records.count(id)) << id;
-        sum += json_at(records[id], field).get<double>();
+  for (const char* page : {"report.html", "statistics.html"}) {
+    for (const TracedCell& cell : traced_cells(read_text(dir() / page))) {
+      if (!cell.attr.count("data-value")) continue;
+      const std::string field = cell.get("data-field");
+      const double value = std::stod(cell.get("data-value"));
+      ASSERT_FALSE(field.empty()) << page << ": " << cell.text;
+      const std::string run = cell.get("data-run");
+      const std::string stat = cell.get("data-stat");
+      if (!run.empty() && (stat.empty() || stat == "mean" || stat == "median" || stat == "min" || stat == "max")) {
+        // One run: the value is the record's field itself.
+        ASSERT_TRUE(records.count(run)) << run;
+        const auto v = json_at(records[run], field);
+        ASSERT_TRUE(v.is_number()) << run << " " << field;
+        EXPECT_DOUBLE_EQ(v.get<double>(), value) << page << ": " << field << " " << cell.text;
+        ++single;
       }
-      EXPECT_NEAR(sum / static_cast<double>(runs.size()), value, 1e-12 * std::max(1.0, std::abs(value))) << tag;
-      ++means;
+      const auto runs = split(cell.get("data-runs"));
+      if (runs.size() > 1 && stat == "mean") {
+        double sum = 0;
+        for (const auto& id : runs) {
+          ASSERT_TRUE(records.count(id)) << id;
+          sum += json_at(records[id], field).get<double>();
+        }
+        EXPECT_NEAR(sum / static_cast<double>(runs.size()), value, 1e-12 * std::max(1.0, std::abs(value)))
+            << page << ": " << field << " " << cell.text;
+        ++means;
+      }
     }
   }
   EXPECT_GT(single, 100u);  // per-run metric tables and the thesis's numbers
   EXPECT_GT(means, 10u);    // exp1 over its two repetitions
+}
+
+TEST_F(ReportCommand, ARowsSharedProvenanceIsWrittenOnceOnTheRow) {
+  // A statistics row (one metric of one algorithm) names its field, runs and source once on the
+  // <tr>; its statistic cells carry only their value (the statistic is the column's).
+  const std::string page = read_text(dir() / "statistics.html");
+  const auto row = page.find("<tr data-runs=\"");
+  ASSERT_NE(row, std::string::npos);
+  const std::string tr = page.substr(row, page.find("</tr>", row) - row);
+  EXPECT_EQ(count(tr, "data-field="), 1u) << tr;
+  EXPECT_EQ(count(tr, "data-runs="), 1u) << tr;
+  EXPECT_EQ(count(tr, "data-source="), 1u) << tr;
+  EXPECT_EQ(count(tr, "data-value="), 9u) << tr;  // mean ... ci95 high (no pass rate: no limit)
+  // and on every page, each cell holding a number or a record's text resolves to what its
+  // table's CSV lists for it (the CSV names every cell's provenance in full)
+  std::vector<TracedCell> cells;
+  for (const char* p : {"report.html", "statistics.html", "runs.html"}) {
+    const auto c = traced_cells(read_text(dir() / p));
+    cells.insert(cells.end(), c.begin(), c.end());
+  }
+  std::size_t checked = 0, inherited = 0;
+  for (const auto& e : fs::directory_iterator(dir() / "data")) {
+    if (e.path().filename().string().rfind("table-", 0) != 0) continue;
+    const auto rows = quoted_csv_rows(read_text(e.path()));
+    ASSERT_FALSE(rows.empty()) << e.path();
+    ASSERT_EQ(rows[0].size(), 11u) << e.path();  // table,row,column,text,value,stat,field,source,run_ids,low,high
+    for (std::size_t r = 1; r < rows.size(); ++r) {
+      ASSERT_EQ(rows[r].size(), 11u) << e.path() << " row " << r + 1;
+      auto at = [&](std::size_t c) { return rows[r][c]; };
+      if (at(4).empty() && at(6).empty()) continue;  // a label
+      const auto it = std::find_if(cells.begin(), cells.end(), [&](const TracedCell& c) {
+        return c.table == at(0) && std::to_string(c.row) == at(1) && c.column == rig::report::xml_escape(at(2));
+      });
+      const std::string where = e.path().string() + " line " + std::to_string(r + 1);
+      ASSERT_NE(it, cells.end()) << where;
+      // (the page escapes text in attributes: compare what the CSV holds escaped the same way)
+      EXPECT_EQ(it->get("data-value"), at(4)) << where;
+      EXPECT_EQ(it->get("data-stat"), rig::report::xml_escape(at(5))) << where;
+      EXPECT_EQ(it->get("data-field"), rig::report::xml_escape(at(6))) << where;
+      EXPECT_EQ(it->get("data-source"), rig::report::xml_escape(at(7))) << where;
+      EXPECT_EQ(it->get("data-runs").empty() ? it->get("data-run") : it->get("data-runs"), rig::report::xml_escape(at(8)))
+          << where;
+      ++checked;
+      inherited += it->inherited;
+    }
+  }
+  EXPECT_GT(checked, 500u);
+  EXPECT_GT(inherited, 200u);  // most take something from their row or column
 }
 
 TEST_F(ReportCommand, PutsTheThesisNumbersBesideOurs) {
@@ -221,9 +366,14 @@ TEST_F(ReportCommand, UsesACampaignsStatisticsWhenItHasThem) {
   EXPECT_NE(html.find("data-source=\"records\""), std::string::npos);
   EXPECT_NE(html.find("Campaign c-test"), std::string::npos);
   // the campaign's made-up CI (mean +- 1 m) is shown, not a recomputed one
-  EXPECT_NE(html.find("data-stat=\"ci95_low\" data-source=\"" + (campaign.path() / "campaign.json").string() +
-                      ":statistics[0]\" data-value=\"" + rig::report::format_number(mean - 1, 17) + "\""),
-            std::string::npos);
+  std::size_t ci = 0;
+  for (const auto& cell : traced_cells(html))
+    if (cell.get("data-stat") == "ci95_low" && cell.get("data-field") == "algorithms.hikz.metrics.final_position_error.value") {
+      EXPECT_EQ(cell.get("data-source"), (campaign.path() / "campaign.json").string() + ":statistics[0]");
+      EXPECT_EQ(cell.get("data-value"), rig::report::format_number(mean - 1, 17));
+      ++ci;
+    }
+  EXPECT_EQ(ci, 1u);  // in the key metrics of exp1
 }
 
 TEST(ReportCommandErrors, NameTheFileAndWhereItIsWrong) {
