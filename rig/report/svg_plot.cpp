@@ -18,12 +18,14 @@ constexpr int kMarginBottom = 44;
 /// A flag row of more intervals than this is drawn as one path rather than one rect each.
 constexpr std::size_t kMaxRectsPerRow = 64;
 
-/// Coordinates in the SVG are written with one decimal: sub-pixel enough, and deterministic.
+/// Coordinates in the SVG are written to a tenth of a pixel (sub-pixel enough, and
+/// deterministic), without a trailing ".0".
 std::string px(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f", v);
   std::string s = buf;
-  if (s == "-0.0") s = "0.0";
+  if (s.size() > 2 && s.compare(s.size() - 2, 2, ".0") == 0) s.resize(s.size() - 2);
+  if (s == "-0") s = "0";
   return s;
 }
 
@@ -64,19 +66,22 @@ std::string tick_label(double v, double step) {
   return format_number(v, 4);
 }
 
-/// The x axis (ticks, grid lines and label) along the bottom of the plot area.
+/// The x axis (ticks, grid lines and label) along the bottom of the plot area. The grid lines
+/// are one path, the tick marks another and the labels one group.
 void draw_x_axis(std::ostringstream& o, const Scale& sx, double y_top, double y_bottom,
                  const std::string& label) {
   const Ticks t = nice_ticks(sx.d0, sx.d1, 8);
+  std::string grid, marks, labels;
   for (double v : t.values) {
     const double x = sx(v);
-    o << "<line x1=\"" << px(x) << "\" y1=\"" << px(y_top) << "\" x2=\"" << px(x) << "\" y2=\""
-      << px(y_bottom) << "\" stroke=\"#e4e4e4\"/>\n"
-      << "<line x1=\"" << px(x) << "\" y1=\"" << px(y_bottom) << "\" x2=\"" << px(x)
-      << "\" y2=\"" << px(y_bottom + 4) << "\" stroke=\"#000\"/>\n"
-      << "<text x=\"" << px(x) << "\" y=\"" << px(y_bottom + 15)
-      << "\" text-anchor=\"middle\">" << xml_escape(tick_label(v, t.step)) << "</text>\n";
+    grid += 'M' + px(x) + ' ' + px(y_top) + 'V' + px(y_bottom);
+    marks += 'M' + px(x) + ' ' + px(y_bottom) + "v4";
+    labels += "<text x=\"" + px(x) + "\" y=\"" + px(y_bottom + 15) + "\">" + xml_escape(tick_label(v, t.step)) + "</text>";
   }
+  if (!t.values.empty())
+    o << "<path class=\"grid\" d=\"" << grid << "\" fill=\"none\" stroke=\"#e4e4e4\"/>\n"
+      << "<path class=\"ticks\" d=\"" << marks << "\" fill=\"none\" stroke=\"#000\"/>\n"
+      << "<g class=\"tick-labels\" text-anchor=\"middle\">" << labels << "</g>\n";
   o << "<text x=\"" << px((sx.p0 + sx.p1) / 2) << "\" y=\"" << px(y_bottom + 32)
     << "\" text-anchor=\"middle\">" << xml_escape(label) << "</text>\n";
 }
@@ -85,15 +90,18 @@ void draw_y_axis(std::ostringstream& o, const Scale& sy, double x_left, double x
                  const std::string& label) {
   const Ticks t = sy.log ? log_ticks(std::pow(10.0, sy.d0), std::pow(10.0, sy.d1))
                          : nice_ticks(sy.d0, sy.d1, 6);
+  std::string grid, marks, labels;
   for (double v : t.values) {
     const double y = sy(v);
-    o << "<line x1=\"" << px(x_left) << "\" y1=\"" << px(y) << "\" x2=\"" << px(x_right)
-      << "\" y2=\"" << px(y) << "\" stroke=\"#e4e4e4\"/>\n"
-      << "<line x1=\"" << px(x_left - 4) << "\" y1=\"" << px(y) << "\" x2=\"" << px(x_left)
-      << "\" y2=\"" << px(y) << "\" stroke=\"#000\"/>\n"
-      << "<text x=\"" << px(x_left - 6) << "\" y=\"" << px(y + 4) << "\" text-anchor=\"end\">"
-      << xml_escape(sy.log ? format_number(v, 3) : tick_label(v, t.step)) << "</text>\n";
+    grid += 'M' + px(x_left) + ' ' + px(y) + 'H' + px(x_right);
+    marks += 'M' + px(x_left - 4) + ' ' + px(y) + "h4";
+    labels += "<text x=\"" + px(x_left - 6) + "\" y=\"" + px(y + 4) + "\">" +
+              xml_escape(sy.log ? format_number(v, 3) : tick_label(v, t.step)) + "</text>";
   }
+  if (!t.values.empty())
+    o << "<path class=\"grid\" d=\"" << grid << "\" fill=\"none\" stroke=\"#e4e4e4\"/>\n"
+      << "<path class=\"ticks\" d=\"" << marks << "\" fill=\"none\" stroke=\"#000\"/>\n"
+      << "<g class=\"tick-labels\" text-anchor=\"end\">" << labels << "</g>\n";
   const double yc = (sy.p0 + sy.p1) / 2;
   o << "<text x=\"14\" y=\"" << px(yc) << "\" text-anchor=\"middle\" transform=\"rotate(-90 14 "
     << px(yc) << ")\">" << xml_escape(label) << "</text>\n";
@@ -454,12 +462,13 @@ std::string render_flag_strips(const FlagStrips& strips) {
         o << "<rect x=\"" << px(x0) << "\" y=\"" << px(y + 2) << "\" width=\""
           << px(std::max(x1 - x0, 0.8)) << "\" height=\"" << px(h) << "\"/>";
     } else {
-      // Many intervals: one path of rectangles, a single element for the browser to lay out.
+      // Many intervals: one path, a single element for the browser to lay out, each interval a
+      // horizontal segment stroked as wide as the row's bar is high (butt ends: the same
+      // rectangle as above).
       o << "<path d=\"";
       for (const auto& [x0, x1] : spans)
-        o << 'M' << px(x0) << ' ' << px(y + 2) << 'h' << px(std::max(x1 - x0, 0.8)) << 'v' << px(h)
-          << 'h' << px(-std::max(x1 - x0, 0.8)) << 'z';
-      o << "\"/>";
+        o << 'M' << px(x0) << ' ' << px(y + 2 + h / 2) << 'h' << px(std::max(x1 - x0, 0.8));
+      o << "\" fill=\"none\" stroke=\"" << series_colour(alg, r) << "\" stroke-width=\"" << px(h) << "\"/>";
     }
     o << "</g>\n";
     o << "<line x1=\"" << px(left) << "\" y1=\"" << px(y + strips.row_height) << "\" x2=\""
@@ -509,7 +518,7 @@ std::string render_box_plot(const BoxPlot& plot) {
     const double half = std::min(slot * 0.3, 40.0);
     const std::string colour = series_colour(g.name, k);
     o << "<g class=\"box\" data-name=\"" << xml_escape(g.name) << "\" data-source=\""
-      << xml_escape(g.source) << "\">"
+      << xml_escape(g.source) << "\" fill=\"" << colour << "\">"
       << "<line x1=\"" << px(xc) << "\" y1=\"" << px(y_of(g.p05)) << "\" x2=\"" << px(xc)
       << "\" y2=\"" << px(y_of(g.p95)) << "\" stroke=\"" << colour << "\"/>"
       << "<rect x=\"" << px(xc - half) << "\" y=\"" << px(y_of(g.p75)) << "\" width=\""
@@ -523,7 +532,7 @@ std::string render_box_plot(const BoxPlot& plot) {
       // Golden-ratio jitter: deterministic, evenly spread across the box width.
       const double frac = std::fmod(static_cast<double>(i) * 0.6180339887498949, 1.0);
       o << "<circle cx=\"" << px(xc - half * 0.8 + 1.6 * half * frac) << "\" cy=\""
-        << px(sy(g.values[i])) << "\" r=\"2.5\" fill=\"" << colour << "\" data-run=\""
+        << px(sy(g.values[i])) << "\" r=\"2.5\" data-run=\""
         << xml_escape(i < g.run_ids.size() ? g.run_ids[i] : "") << "\" data-value=\""
         << format_number(g.values[i], 17) << "\"/>";
     }

@@ -166,6 +166,30 @@ TEST(BoxPlotRender, DrawsEveryValueWithItsRunId) {
   EXPECT_EQ(svg, render_box_plot(b));
 }
 
+TEST(LinePlot, DrawsEachAxisAsOneGridPathOneTickPathAndALabelPerTick) {
+  const std::string svg = render_line_plot(ramp_plot());
+  // x then y: the grid lines, the tick marks and the labels, one of each per tick
+  std::size_t at = 0;
+  for (int axis = 0; axis < 2; ++axis) {
+    const auto grid = svg.find("<path class=\"grid\" d=\"", at);
+    ASSERT_NE(grid, std::string::npos) << axis;
+    const auto ticks = svg.find("<path class=\"ticks\" d=\"", grid);
+    const auto labels = svg.find("<g class=\"tick-labels\"", ticks);
+    ASSERT_NE(labels, std::string::npos) << axis;
+    const std::string g = svg.substr(grid, svg.find("/>", grid) - grid);
+    const std::string t = svg.substr(ticks, svg.find("/>", ticks) - ticks);
+    const std::string l = svg.substr(labels, svg.find("</g>", labels) - labels);
+    EXPECT_GE(count(g, "M"), 3u) << g;
+    EXPECT_EQ(count(t, "M"), count(g, "M")) << t;
+    EXPECT_EQ(count(l, "<text"), count(g, "M")) << l;
+    EXPECT_NE(g.find("fill=\"none\""), std::string::npos);
+    at = labels + 1;
+  }
+  // 0 to 4 on both axes: the labels include both ends
+  EXPECT_NE(svg.find(">0</text>"), std::string::npos);
+  EXPECT_NE(svg.find(">4</text>"), std::string::npos);
+}
+
 TEST(FormatNumber, IsLocaleFreeAndHandlesNonFinite) {
   EXPECT_EQ(format_number(0.2418, 4), "0.2418");
   EXPECT_EQ(format_number(-0.0, 4), "0");
@@ -218,6 +242,12 @@ TEST(FlagStripsPlot, ManyIntervalsBecomeOnePath) {
   const std::string group = svg.substr(g, svg.find("</g>", g) - g);
   EXPECT_EQ(group.find("<rect"), std::string::npos);
   EXPECT_NE(group.find("<path d=\"M"), std::string::npos);
+  // one horizontal segment per interval, stroked as high as a bar (row height 16 - 4)
+  const std::string d = group.substr(group.find("d=\"") + 3, group.find('"', group.find("d=\"") + 3) - group.find("d=\"") - 3);
+  EXPECT_EQ(count(d, "M"), 200u);
+  EXPECT_EQ(count(d, "h"), 200u);
+  EXPECT_NE(group.find("stroke-width=\"12\""), std::string::npos);
+  EXPECT_NE(group.find("fill=\"none\""), std::string::npos);
 }
 
 }  // namespace
