@@ -44,6 +44,25 @@ foreach(suite hikz protocols rig real_data)
   endif()
 endforeach()
 
+# The README's main job (the thesis pack x 30 seeds, 450 runs) and its report, made in the build
+# folder by the fixture test main_job_report, then measured in headless Chromium by
+# ReportInChromium.MainJobReportIsSmallAndOpensFast (docs/report.md, "Size and speed"); the
+# same test, discovered above without RIG_MAIN_JOB_REPORT, skips. It times page loads: RUN_SERIAL,
+# so that no other test of the suite competes for the cores meanwhile. Label main_job: the asan
+# preset leaves both out (the campaign would take many minutes under the sanitizers).
+if(TARGET rig_tests)
+  set(RIG_MAIN_JOB_DIR ${CMAKE_BINARY_DIR}/main-job)
+  add_test(NAME main_job_report
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rig/main_job_report.sh $<TARGET_FILE:rig_cli> ${PROJECT_SOURCE_DIR} ${RIG_MAIN_JOB_DIR})
+  set_tests_properties(main_job_report PROPERTIES FIXTURES_SETUP main_job LABELS main_job TIMEOUT 900)
+  add_test(NAME main_job_report_in_chromium
+           COMMAND rig_tests --gtest_filter=ReportInChromium.MainJobReportIsSmallAndOpensFast)
+  set_tests_properties(main_job_report_in_chromium PROPERTIES
+    FIXTURES_REQUIRED main_job LABELS main_job TIMEOUT 300 RUN_SERIAL TRUE
+    ENVIRONMENT RIG_MAIN_JOB_REPORT=${RIG_MAIN_JOB_DIR}/campaign/report/report.html
+    SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()
+
 # The firmware emulator's tests: fixture firmwares built with avr-gcc, the emulator library,
 # and the rig-firmware-sim process on pseudo-terminals.
 find_program(AVR_GCC avr-gcc)

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -198,26 +199,89 @@ TEST(ReportInChromium, LoadsWithItsSectionsAndFiguresAndLogsNoError) {
   EXPECT_GT(fs::file_size(first), 20000u);
 }
 
+/// The pages a reader of `report` opens and what they load: report itself, the local .html
+/// pages it links to (and they link to, recursively), and every local file one of them loads
+/// (src=, a stylesheet, an SVG <image>, CSS url(...)); not the files they only link to (the
+/// figures/ SVGs and data/ CSVs). Bytes per file, by path relative to report's folder.
+std::map<std::string, std::uintmax_t> pages_and_loads(const fs::path& report) {
+  const fs::path dir = report.parent_path();
+  std::map<std::string, std::uintmax_t> files;
+  std::vector<std::string> todo{report.filename().string()};
+  auto local = [](const std::string& url) {
+    return !url.empty() && url[0] != '#' && url.find(':') == std::string::npos;  // no scheme, no data:
+  };
+  auto strip_fragment = [](std::string url) { return url.substr(0, url.find('#')); };
+  const std::regex attribute(" ([a-z:]+)=\"([^\"]*)\"");
+  while (!todo.empty()) {
+    const std::string name = todo.back();
+    todo.pop_back();
+    if (files.count(name)) continue;
+    const fs::path path = dir / name;
+    if (!fs::exists(path)) {
+      ADD_FAILURE() << path << " is linked to or loaded but does not exist";
+      continue;
+    }
+    files[name] = fs::file_size(path);
+    if (path.extension() != ".html") continue;
+    const std::string text = read_text(path);
+    // Tag by tag: a link to a page (<a href="x.html">) or a load (src=, <link href>, <image
+    // href>, <object data>).
+    for (auto lt = text.find('<'); lt != std::string::npos; lt = text.find('<', lt + 1)) {
+      const auto gt = text.find('>', lt);
+      if (gt == std::string::npos) break;
+      const std::string tag = text.substr(lt, gt - lt);
+      const std::string tag_name = tag.substr(1, tag.find_first_of(" \n/", 1) - 1);
+      if (tag.find('=') == std::string::npos) continue;
+      for (std::sregex_iterator it(tag.begin(), tag.end(), attribute), e; it != e; ++it) {
+        const std::string key = (*it)[1], url = strip_fragment((*it)[2]);
+        if (!local((*it)[2])) continue;
+        const bool page = tag_name == "a" && key == "href" && fs::path(url).extension() == ".html";
+        const bool load = key == "src" || (tag_name == "link" && key == "href") ||
+                          (tag_name == "image" && (key == "href" || key == "xlink:href")) ||
+                          (tag_name == "object" && key == "data");
+        if (page || load) todo.push_back(url);
+      }
+    }
+    for (auto u = text.find("url("); u != std::string::npos; u = text.find("url(", u + 1)) {
+      std::string url = text.substr(u + 4, text.find(')', u) - u - 4);
+      if (!url.empty() && (url.front() == '"' || url.front() == '\'')) url = url.substr(1, url.size() - 2);
+      if (local(url)) todo.push_back(strip_fragment(url));
+    }
+  }
+  return files;
+}
+
 // The main job's report (README's Quick start: the thesis pack x 30 seeds), when one is named by
-// RIG_MAIN_JOB_REPORT (a report.html; docs/report.md says how to make one): under 5 MB in all,
-// its headline table above the fold and open in Chromium in under 2 s.
+// RIG_MAIN_JOB_REPORT (a report.html; the ctest fixture main_job makes one in the build folder,
+// docs/report.md says how to make one by hand): its pages and what they load under 5 MB in all,
+// its headline table above the fold and every page open in Chromium in under 2 s.
 TEST(ReportInChromium, MainJobReportIsSmallAndOpensFast) {
   const char* env = std::getenv("RIG_MAIN_JOB_REPORT");
   if (!env || !*env) GTEST_SKIP() << "RIG_MAIN_JOB_REPORT is not set (docs/report.md, \"Size and speed\")";
   if (!fs::exists(kChromium)) GTEST_SKIP() << kChromium << " is not installed";
   const fs::path html = env;
   ASSERT_TRUE(fs::exists(html)) << html;
-  std::uintmax_t bytes = 0;
-  for (const auto& e : fs::recursive_directory_iterator(html.parent_path()))
-    if (e.is_regular_file() && (e.path().extension() == ".html" || e.path().extension() == ".md")) bytes += e.file_size();
-  const auto page_bytes = fs::file_size(html);
-  EXPECT_LT(page_bytes, 5u * 1000 * 1000) << html;
+  const auto files = pages_and_loads(html);
+  std::uintmax_t total = 0;
+  std::ostringstream sizes;
+  for (const auto& [name, bytes] : files) total += bytes, sizes << ' ' << name << ' ' << bytes;
+  // the report and the two pages it links to, at least
+  for (const char* page : {"report.html", "statistics.html", "runs.html"}) EXPECT_TRUE(files.count(page)) << page;
+  EXPECT_LT(total, 5u * 1000 * 1000) << sizes.str();
+  std::cout << "[ measure  ] " << html.parent_path().string() << ":" << sizes.str() << "; total " << total << " bytes\n";
   rig_test::TempDir work("rig-report-main-job");
   const PageMeasure m = measure_in_chromium(html, work.path() / "measure");
   ASSERT_GE(m.load_ms, 0) << m.raw;
   expect_first_screen_and_budget(m);
-  std::cout << "[ measure  ] " << html.string() << ": report.html " << page_bytes << " bytes, pages "
-            << bytes << " bytes; " << m.raw << "\n";
+  std::cout << "[ measure  ] " << html.string() << ": " << m.raw << "\n";
+  // and the other pages open as fast
+  for (const auto& [name, bytes] : files) {
+    if (name == html.filename().string() || fs::path(name).extension() != ".html") continue;
+    const PageMeasure p = measure_in_chromium(html.parent_path() / name, work.path() / ("measure-" + fs::path(name).stem().string()));
+    ASSERT_GE(p.load_ms, 0) << name << ": " << p.raw;
+    EXPECT_LT(p.layout_ms, 2000) << name << ": " << p.raw;
+    std::cout << "[ measure  ] " << (html.parent_path() / name).string() << ": " << p.raw << "\n";
+  }
   const fs::path first = artifact_dir() / "main-job-first-screen.png";
   const std::string shot_cmd = chromium(work.path() / "profile", "--window-size=1300,1000 --screenshot=" +
                                                                      first.string() + " file://" + html.string()) +
