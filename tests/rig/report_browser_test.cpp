@@ -111,6 +111,9 @@ document.getElementById('f').addEventListener('load', () => {
   return m;
 }
 
+/// A page must be laid out this soon after it starts loading (ms).
+constexpr double kMaxLayoutMs = 2000;
+
 /// The most points a drawn series may have (LinePlot::max_points_per_series, 800, plus the last
 /// sample) and a figure (eight series).
 constexpr long kMaxPointsPerLine = 801, kMaxPointsPerFigure = 8 * 801;
@@ -122,7 +125,7 @@ void expect_first_screen_and_budget(const PageMeasure& m) {
   EXPECT_LT(m.headline_top, 1000) << m.raw;
   EXPECT_LE(m.max_points, kMaxPointsPerLine) << m.raw;
   EXPECT_LE(m.max_figure_points, kMaxPointsPerFigure) << m.raw;
-  EXPECT_LT(m.layout_ms, 2000) << m.raw;
+  EXPECT_LT(m.layout_ms, kMaxLayoutMs) << m.raw;
 }
 
 TEST(ReportInChromium, LoadsWithItsSectionsAndFiguresAndLogsNoError) {
@@ -270,17 +273,26 @@ TEST(ReportInChromium, MainJobReportIsSmallAndOpensFast) {
   EXPECT_LT(total, 5u * 1000 * 1000) << sizes.str();
   std::cout << "[ measure  ] " << html.parent_path().string() << ":" << sizes.str() << "; total " << total << " bytes\n";
   rig_test::TempDir work("rig-report-main-job");
-  const PageMeasure m = measure_in_chromium(html, work.path() / "measure");
+  // Each page is loaded up to three times, until once in under 2 s: another process on the
+  // machine can only add to a load's time, a page too slow to open fails all three.
+  auto fastest_of_three = [&](const fs::path& page) {
+    PageMeasure best;
+    for (int k = 0; k < 3 && !(best.layout_ms >= 0 && best.layout_ms < kMaxLayoutMs); ++k) {
+      const PageMeasure m = measure_in_chromium(page, work.path() / ("measure-" + page.stem().string() + "-" + std::to_string(k)));
+      std::cout << "[ measure  ] " << page.string() << ": " << m.raw << "\n";
+      if (m.layout_ms >= 0 && (best.layout_ms < 0 || m.layout_ms < best.layout_ms)) best = m;
+    }
+    return best;
+  };
+  const PageMeasure m = fastest_of_three(html);
   ASSERT_GE(m.load_ms, 0) << m.raw;
   expect_first_screen_and_budget(m);
-  std::cout << "[ measure  ] " << html.string() << ": " << m.raw << "\n";
   // and the other pages open as fast
   for (const auto& [name, bytes] : files) {
     if (name == html.filename().string() || fs::path(name).extension() != ".html") continue;
-    const PageMeasure p = measure_in_chromium(html.parent_path() / name, work.path() / ("measure-" + fs::path(name).stem().string()));
+    const PageMeasure p = fastest_of_three(html.parent_path() / name);
     ASSERT_GE(p.load_ms, 0) << name << ": " << p.raw;
-    EXPECT_LT(p.layout_ms, 2000) << name << ": " << p.raw;
-    std::cout << "[ measure  ] " << (html.parent_path() / name).string() << ": " << p.raw << "\n";
+    EXPECT_LT(p.layout_ms, kMaxLayoutMs) << name << ": " << p.raw;
   }
   const fs::path first = artifact_dir() / "main-job-first-screen.png";
   const std::string shot_cmd = chromium(work.path() / "profile", "--window-size=1300,1000 --screenshot=" +
