@@ -121,14 +121,7 @@ replay::LogFormat options_format(const ShmCommandOptions& o, std::size_t axis) {
 replay::LogFormat describe(const ShmCommandOptions& o, std::size_t axis) {
   if (o.format_file.empty()) return options_format(o, axis);
   const auto f = replay::load_log_format_file(o.format_file);
-  if (!f) {
-    std::string all;
-    for (const auto& d : f.errors()) {
-      if (!all.empty()) all += '\n';
-      all += d.to_string();
-    }
-    throw InputError{all};
-  }
+  if (!f) throw InputError{scenario::to_string(f.errors())};
   return f.value();
 }
 

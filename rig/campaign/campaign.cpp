@@ -147,19 +147,14 @@ CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_n
       for (const auto& metric : metrics) {
         std::vector<double> values;
         std::string unit;
-        std::size_t passed = 0;
-        bool judged = false;
+        VerdictCount verdicts;
         for (const json* r : recs) {
           if (const auto v = metric_value(*r, alg, metric)) values.push_back(*v);
           if (unit.empty()) unit = metric_string(*r, alg, metric, "unit");
-          const std::string verdict = metric_string(*r, alg, metric, "verdict");
-          judged |= verdict == "PASS" || verdict == "FAIL" || verdict == "MISSING";
-          passed += verdict == "PASS";
+          verdicts.add(metric_string(*r, alg, metric, "verdict"));
         }
         const SampleSummary s = summarize(values);
-        // Pass rate over every run of the scenario: a run that failed before producing the
-        // metric (ERROR) did not pass.
-        const json pass_rate = judged ? json(static_cast<double>(passed) / static_cast<double>(recs.size())) : json(nullptr);
+        const json rate = opt_json(campaign::pass_rate(verdicts));
         out.statistics.push_back({{"scenario", sc},          {"algorithm", alg},
                                   {"metric", metric},        {"unit", unit},
                                   {"n", s.n},                {"mean", opt_json(s.mean)},
@@ -168,7 +163,7 @@ CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_n
                                   {"p75", opt_json(s.p75)},  {"p95", opt_json(s.p95)},
                                   {"min", opt_json(s.min)},  {"max", opt_json(s.max)},
                                   {"ci95_low", opt_json(s.ci95_low)}, {"ci95_high", opt_json(s.ci95_high)},
-                                  {"pass_rate", pass_rate}});
+                                  {"pass_rate", rate}});
       }
     }
     std::vector<AlgorithmPair> used = pairs;

@@ -67,6 +67,17 @@ SampleSummary summarize(const std::vector<double>& values) {
   return s;
 }
 
+void VerdictCount::add(const std::string& verdict) {
+  ++runs;
+  if (verdict == "PASS") ++passed;
+  if (verdict == "PASS" || verdict == "FAIL" || verdict == "MISSING") ++judged;
+}
+
+std::optional<double> pass_rate(const VerdictCount& count) {
+  if (count.judged == 0 || count.runs == 0) return std::nullopt;
+  return static_cast<double>(count.passed) / static_cast<double>(count.runs);
+}
+
 PairedSummary paired_improvement(const std::vector<double>& algorithm, const std::vector<double>& baseline) {
   if (algorithm.size() != baseline.size()) throw std::invalid_argument("paired samples of different sizes");
   std::vector<double> d;
@@ -82,6 +93,25 @@ PairedSummary paired_improvement(const std::vector<double>& algorithm, const std
   p.ci95_low = s.ci95_low;
   p.ci95_high = s.ci95_high;
   return p;
+}
+
+WelchTest welch_t_test(double mean_a, double std_a, std::size_t n_a, double mean_b, double std_b,
+                       std::size_t n_b) {
+  WelchTest w;
+  if (n_a < 2 || n_b < 2) return w;
+  const double va = std_a * std_a / static_cast<double>(n_a);
+  const double vb = std_b * std_b / static_cast<double>(n_b);
+  const double se2 = va + vb;
+  if (!(se2 > 0) || !std::isfinite(se2) || !std::isfinite(mean_a) || !std::isfinite(mean_b))
+    return w;
+  w.defined = true;
+  w.t = (mean_b - mean_a) / std::sqrt(se2);
+  // Welch-Satterthwaite degrees of freedom.
+  w.df = se2 * se2 /
+         (va * va / static_cast<double>(n_a - 1) + vb * vb / static_cast<double>(n_b - 1));
+  const boost::math::students_t dist(w.df);
+  w.p_two_sided = 2.0 * boost::math::cdf(boost::math::complement(dist, std::abs(w.t)));
+  return w;
 }
 
 }  // namespace rig::campaign

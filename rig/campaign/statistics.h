@@ -1,9 +1,11 @@
 #pragma once
-// Statistics of repeated runs: the summary of one metric over the repetitions of a scenario and
-// the paired comparison of two algorithms on the same seeds. Pure functions on numbers; the
-// definitions are in docs/campaign.md.
+// Statistics of repeated runs, the one place they are defined (docs/campaign.md, "Statistics"):
+// the summary of one metric over the repetitions of a scenario, its pass rate, the paired
+// comparison of two algorithms on the same seeds, and Welch's test between two sets of runs.
+// Pure functions on numbers. `campaign.json`, the report and `rig compare` all use them.
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace rig::campaign {
@@ -28,6 +30,20 @@ double student_t_975(double dof);
 /// the order given, so the same sample in the same order gives bit-identical results.
 SampleSummary summarize(const std::vector<double>& values);
 
+/// The verdicts of one metric over a scenario's runs, counted for its pass rate.
+struct VerdictCount {
+  std::size_t runs = 0;    ///< every run of the scenario, whether it has the metric or not
+  std::size_t passed = 0;  ///< runs whose verdict is PASS
+  std::size_t judged = 0;  ///< runs whose verdict is PASS, FAIL or MISSING
+  /// One run's verdict on the metric ("" when the run has none: it ended before scoring).
+  void add(const std::string& verdict);
+};
+
+/// The pass rate: passed / runs. Every run of the scenario counts, one that ended before producing
+/// the metric (ERROR) or produced no value (null) too: it did not pass. Undefined (empty) when no
+/// run judged the metric (it has no limit).
+std::optional<double> pass_rate(const VerdictCount& count);
+
 /// Paired improvement of an algorithm over a baseline on metrics where a smaller magnitude is
 /// better: for each seed d_i = |baseline_i| - |algorithm_i|, positive when the algorithm is better.
 struct PairedSummary {
@@ -39,5 +55,13 @@ struct PairedSummary {
 /// `algorithm[i]` and `baseline[i]` come from the same run (same seed); both vectors have the
 /// same length.
 PairedSummary paired_improvement(const std::vector<double>& algorithm, const std::vector<double>& baseline);
+
+/// Welch's unequal-variance t-test of mean_b - mean_a.
+struct WelchTest {
+  bool defined = false;  ///< needs n >= 2 on both sides and a nonzero pooled standard error
+  double t = 0, df = 0, p_two_sided = 1;
+};
+WelchTest welch_t_test(double mean_a, double std_a, std::size_t n_a, double mean_b, double std_b,
+                       std::size_t n_b);
 
 }  // namespace rig::campaign

@@ -58,14 +58,7 @@ T take(io::CsvResult<T> r) {
 replay::LogFormat describe(const CommonArgs& a, analysis::LogContent content) {
   if (a.format.empty()) return take(analysis::columns_format(a.shorthand, content));
   const auto f = replay::load_log_format_file(a.format);
-  if (!f) {
-    std::string all;
-    for (const auto& d : f.errors()) {
-      if (!all.empty()) all += '\n';
-      all += d.to_string();
-    }
-    throw InputError{all};
-  }
+  if (!f) throw InputError{scenario::to_string(f.errors())};
   return f.value();
 }
 

@@ -36,7 +36,7 @@ std::vector<ComparisonRow> compare_statistics(const std::map<MetricKey, MetricSt
     if (r.a && r.b) {
       r.change = r.b->mean - r.a->mean;
       r.relative_change = r.a->mean != 0 ? r.change / std::abs(r.a->mean) : nan;
-      r.welch = welch_t_test(r.a->mean, r.a->std, r.a->n, r.b->mean, r.b->std, r.b->n);
+      r.welch = campaign::welch_t_test(r.a->mean, r.a->std, r.a->n, r.b->mean, r.b->std, r.b->n);
       if (r.welch.defined)
         r.significance = r.welch.p_two_sided < options.alpha ? Significance::kSignificant
                                                              : Significance::kNotSignificant;

@@ -25,7 +25,7 @@ struct ComparisonRow {
   std::optional<MetricStats> a, b;  ///< absent when the set has no such metric
   double change = 0;                ///< mean_b - mean_a
   double relative_change = 0;       ///< change / |mean_a| (NaN when mean_a is 0)
-  WelchTest welch;
+  campaign::WelchTest welch;
   Significance significance = Significance::kUndetermined;
 };
 

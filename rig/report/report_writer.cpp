@@ -825,7 +825,7 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
         std::vector<std::string> ids;
         for (const auto& x : sm->second.samples) v.push_back(x.value), ids.push_back(x.run_id);
         std::sort(v.begin(), v.end());
-        const double lo = quantile_sorted(v, 0.025), hi = quantile_sorted(v, 0.975);
+        const double lo = campaign::quantile_of_sorted(v, 0.025), hi = campaign::quantile_of_sorted(v, 0.975);
         range.text = "[" + compact_number(lo, du) + ", " + compact_number(hi, du) + "]";
         range.low = lo, range.high = hi;
         range.field = field, range.run_ids = ids, range.source = "records", range.stat = "p02.5-p97.5";

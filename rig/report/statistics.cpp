@@ -1,7 +1,6 @@
 #include "rig/report/statistics.h"
 
 #include <algorithm>
-#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -10,10 +9,12 @@ namespace rig::report {
 
 std::map<MetricKey, MetricSamples> collect_samples(const ResultSet& set) {
   std::map<MetricKey, MetricSamples> out;
+  std::map<std::string, std::vector<const RunEntry*>> runs_of;  // by scenario
   for (const auto& run : set.runs) {
     const auto& rec = run.record;
     const std::string scenario =
         rec.contains("scenario") ? rec["scenario"].value("name", std::string()) : std::string();
+    runs_of[scenario].push_back(&run);
     for (const auto& [alg, entry] : object_member(rec, "algorithms").items()) {
       for (const auto& [name, m] : object_member(entry, "metrics").items()) {
         if (!m.is_object()) continue;
@@ -28,57 +29,35 @@ std::map<MetricKey, MetricSamples> collect_samples(const ResultSet& set) {
       }
     }
   }
+  // The pass rate counts every run of the scenario, one without the metric too (campaign::pass_rate).
+  for (auto& [key, samples] : out) {
+    for (const RunEntry* run : runs_of[key.scenario]) {
+      const auto& m = object_member(object_member(object_member(run->record, "algorithms"), key.algorithm), "metrics");
+      const auto it = m.find(key.metric);
+      samples.verdicts.add(it != m.end() && it->is_object() ? it->value("verdict", std::string()) : std::string());
+    }
+  }
   return out;
 }
 
-double quantile_sorted(const std::vector<double>& sorted, double p) {
-  if (sorted.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const double h = p * static_cast<double>(sorted.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
-}
-
 MetricStats summarize(const MetricSamples& samples) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const auto or_nan = [](const std::optional<double>& v) { return v ? *v : kNaN; };
   MetricStats st;
   st.unit = samples.unit;
   st.source = "records";
   std::vector<double> v;
-  std::size_t judged = 0, passed = 0;
   for (const auto& s : samples.samples) {
     v.push_back(s.value);
     st.run_ids.push_back(s.run_id);
-    if (s.verdict == "PASS" || s.verdict == "FAIL" || s.verdict == "MISSING") ++judged;
-    if (s.verdict == "PASS") ++passed;
   }
-  st.n = v.size();
-  st.pass_rate = judged > 0 ? static_cast<double>(passed) / static_cast<double>(judged)
-                            : std::numeric_limits<double>::quiet_NaN();
-  if (v.empty()) {
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    st.mean = st.std = st.median = st.p05 = st.p25 = st.p75 = st.p95 = st.min = st.max = nan;
-    st.ci95_low = st.ci95_high = nan;
-    return st;
-  }
-  const double n = static_cast<double>(v.size());
-  double sum = 0;
-  for (double x : v) sum += x;
-  st.mean = sum / n;
-  double ss = 0;
-  for (double x : v) ss += (x - st.mean) * (x - st.mean);
-  st.std = v.size() > 1 ? std::sqrt(ss / (n - 1)) : 0.0;
-  std::sort(v.begin(), v.end());
-  st.min = v.front(), st.max = v.back();
-  st.median = quantile_sorted(v, 0.5);
-  st.p05 = quantile_sorted(v, 0.05), st.p25 = quantile_sorted(v, 0.25);
-  st.p75 = quantile_sorted(v, 0.75), st.p95 = quantile_sorted(v, 0.95);
-  st.ci95_low = st.ci95_high = st.mean;
-  if (v.size() > 1) {
-    const boost::math::students_t dist(n - 1);
-    const double half = boost::math::quantile(boost::math::complement(dist, 0.025)) * st.std /
-                        std::sqrt(n);
-    st.ci95_low = st.mean - half, st.ci95_high = st.mean + half;
-  }
+  const campaign::SampleSummary sum = campaign::summarize(v);
+  st.n = sum.n;
+  st.mean = or_nan(sum.mean), st.std = or_nan(sum.std), st.median = or_nan(sum.median);
+  st.p05 = or_nan(sum.p05), st.p25 = or_nan(sum.p25), st.p75 = or_nan(sum.p75), st.p95 = or_nan(sum.p95);
+  st.min = or_nan(sum.min), st.max = or_nan(sum.max);
+  st.ci95_low = or_nan(sum.ci95_low), st.ci95_high = or_nan(sum.ci95_high);
+  st.pass_rate = or_nan(campaign::pass_rate(samples.verdicts));
   return st;
 }
 
@@ -135,25 +114,6 @@ std::map<MetricKey, MetricStats> statistics_table(const ResultSet& set,
     }
   }
   return table;
-}
-
-WelchTest welch_t_test(double mean_a, double std_a, std::size_t n_a, double mean_b, double std_b,
-                       std::size_t n_b) {
-  WelchTest w;
-  if (n_a < 2 || n_b < 2) return w;
-  const double va = std_a * std_a / static_cast<double>(n_a);
-  const double vb = std_b * std_b / static_cast<double>(n_b);
-  const double se2 = va + vb;
-  if (!(se2 > 0) || !std::isfinite(se2) || !std::isfinite(mean_a) || !std::isfinite(mean_b))
-    return w;
-  w.defined = true;
-  w.t = (mean_b - mean_a) / std::sqrt(se2);
-  // Welch-Satterthwaite degrees of freedom.
-  w.df = se2 * se2 /
-         (va * va / static_cast<double>(n_a - 1) + vb * vb / static_cast<double>(n_b - 1));
-  const boost::math::students_t dist(w.df);
-  w.p_two_sided = 2.0 * boost::math::cdf(boost::math::complement(dist, std::abs(w.t)));
-  return w;
 }
 
 }  // namespace rig::report

@@ -25,6 +25,9 @@ struct Diagnostic {
   std::string to_string() const;
 };
 
+/// Every diagnostic's to_string(), one per line (no newline after the last).
+std::string to_string(const std::vector<Diagnostic>& diagnostics);
+
 /// Either a value or the list of diagnostics (never empty) that prevented it.
 template <typename T>
 class Result {

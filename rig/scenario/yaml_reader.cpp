@@ -14,6 +14,15 @@
 
 namespace rig::scenario {
 
+std::string to_string(const std::vector<Diagnostic>& diagnostics) {
+  std::string all;
+  for (const Diagnostic& d : diagnostics) {
+    if (!all.empty()) all += '\n';
+    all += d.to_string();
+  }
+  return all;
+}
+
 std::string Diagnostic::to_string() const {
   std::string s = file.empty() ? std::string("<scenario>") : file;
   if (line > 0) {

@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <set>
 
 #include "rig/campaign/campaign.h"
+#include "rig/report/statistics.h"
 
 using namespace rig::campaign;
 
@@ -147,4 +149,84 @@ TEST(CampaignStatistics, PassRateCountsEveryRunAndPairsOnlyErrorMetrics) {
   EXPECT_EQ(p["n"], 3);
   EXPECT_EQ(p["wins"], 2);
   EXPECT_NEAR(p["mean_improvement"].get<double>(), (0.3 - 0.2 + 0.1) / 3.0, 1e-15);
+}
+
+/// Two-sided tail probability of Student's t by Simpson integration of its density, an oracle
+/// independent of Boost's incomplete beta function.
+static double t_two_sided_by_quadrature(double t, double df) {
+  const double c = std::exp(std::lgamma((df + 1) / 2) - std::lgamma(df / 2)) /
+                   std::sqrt(df * std::numbers::pi);
+  auto pdf = [&](double x) { return c * std::pow(1 + x * x / df, -(df + 1) / 2); };
+  const int n = 200000;
+  const double h = std::abs(t) / n;
+  double sum = pdf(0) + pdf(std::abs(t));
+  for (int i = 1; i < n; ++i) sum += (i % 2 ? 4 : 2) * pdf(i * h);
+  return 1.0 - 2.0 * sum * h / 3;
+}
+
+TEST(WelchTTest, EqualSizesAndSpreadsGiveThePooledDegreesOfFreedom) {
+  // n = 6 per side and equal spreads: df = 2 (n - 1) = 10. The table value t(0.975, 10) =
+  // 2.228139 must then give p = 0.05.
+  const double sd = 1.0, n = 6;
+  const double diff = 2.228139 * std::sqrt(2 * sd * sd / n);
+  const WelchTest w = welch_t_test(0.0, sd, 6, diff, sd, 6);
+  ASSERT_TRUE(w.defined);
+  EXPECT_NEAR(w.df, 10.0, 1e-12);
+  EXPECT_NEAR(w.t, 2.228139, 1e-9);
+  EXPECT_NEAR(w.p_two_sided, 0.05, 1e-6);
+}
+
+TEST(WelchTTest, UnequalSpreadsMatchTheSatterthwaiteFormulaAndTheDensityIntegral) {
+  // a: n 5, sd 0.5; b: n 12, sd 2.0.
+  const double va = 0.25 / 5, vb = 4.0 / 12;
+  const double df = (va + vb) * (va + vb) / (va * va / 4 + vb * vb / 11);
+  const WelchTest w = welch_t_test(10.0, 0.5, 5, 11.5, 2.0, 12);
+  ASSERT_TRUE(w.defined);
+  EXPECT_NEAR(w.t, 1.5 / std::sqrt(va + vb), 1e-12);
+  EXPECT_NEAR(w.df, df, 1e-12);
+  EXPECT_NEAR(w.p_two_sided, t_two_sided_by_quadrature(w.t, w.df), 1e-7);
+}
+
+TEST(WelchTTest, IsUndefinedWithOneRunOrNoSpread) {
+  EXPECT_FALSE(welch_t_test(1, 1, 1, 2, 1, 5).defined);
+  EXPECT_FALSE(welch_t_test(1, 0, 5, 2, 0, 5).defined);
+}
+
+
+TEST(CampaignStatistics, TheReportRecomputesEveryFieldOfACampaignEntryFromTheRecords) {
+  // GIVEN the records of one scenario: runs that pass and fail, one ERROR, one metric without a
+  // limit, five numeric values so that every field is defined
+  std::vector<nlohmann::json> recs;
+  const double ikz[] = {0.4, 0.3, 0.2, 0.35, 0.25, 0.0}, hikz[] = {0.1, 0.5, 0.1, 0.15, 0.12, 0.0};
+  const char* verdicts[] = {"PASS", "FAIL", "PASS", "PASS", "FAIL", ""};
+  for (int k = 0; k < 6; ++k)
+    recs.push_back(record("s", k, k == 5 ? "ERROR" : verdicts[k], ikz[k], hikz[k], verdicts[k]));
+  // WHEN campaign.json's entries are computed, and the report summarizes the same records itself
+  const auto campaign_side = compute_statistics({"s"}, recs, {});
+  rig::report::ResultSet set;
+  for (std::size_t k = 0; k < recs.size(); ++k) set.runs.push_back({"run-" + std::to_string(k), {}, recs[k], ""});
+  const auto samples = rig::report::collect_samples(set);
+  // THEN every field of every entry is the same number (or both undefined)
+  ASSERT_FALSE(campaign_side.statistics.empty());
+  for (const auto& e : campaign_side.statistics) {
+    const rig::report::MetricKey key{e["scenario"].get<std::string>(), e["algorithm"].get<std::string>(), e["metric"].get<std::string>()};
+    ASSERT_TRUE(samples.count(key)) << key.algorithm << " " << key.metric;
+    const rig::report::MetricStats r = rig::report::summarize(samples.at(key));
+    EXPECT_EQ(e["n"].get<std::size_t>(), r.n);
+    EXPECT_EQ(e["unit"].get<std::string>(), r.unit);
+    const std::pair<const char*, double> fields[] = {
+        {"mean", r.mean}, {"std", r.std}, {"median", r.median}, {"p05", r.p05}, {"p25", r.p25}, {"p75", r.p75},
+        {"p95", r.p95}, {"min", r.min}, {"max", r.max}, {"ci95_low", r.ci95_low}, {"ci95_high", r.ci95_high},
+        {"pass_rate", r.pass_rate}};
+    for (const auto& [name, value] : fields) {
+      if (e[name].is_null()) {
+        EXPECT_TRUE(std::isnan(value)) << key.algorithm << " " << key.metric << " " << name;
+      } else {
+        EXPECT_DOUBLE_EQ(e[name].get<double>(), value) << key.algorithm << " " << key.metric << " " << name;
+      }
+    }
+  }
+  // AND the pass rate counts the ERROR run as not passed: 3 of 6
+  const auto& h = rig::report::summarize(samples.at({"s", "hikz", "final_position_error"}));
+  EXPECT_DOUBLE_EQ(h.pass_rate, 0.5);
 }

@@ -3,25 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 
 #include "rig/report/compare.h"
 
 namespace rig::report {
 namespace {
-
-TEST(Quantile, MatchesLinearInterpolationBetweenOrderStatistics) {
-  // numpy.quantile([1, 2, 3, 4], [0, .05, .25, .5, .75, .95, 1]) (type 7), by hand:
-  // h = p (n - 1); x[floor h] + frac(h) (x[floor h + 1] - x[floor h]).
-  const std::vector<double> v{1, 2, 3, 4};
-  EXPECT_DOUBLE_EQ(quantile_sorted(v, 0.0), 1.0);
-  EXPECT_DOUBLE_EQ(quantile_sorted(v, 0.05), 1.15);
-  EXPECT_DOUBLE_EQ(quantile_sorted(v, 0.25), 1.75);
-  EXPECT_DOUBLE_EQ(quantile_sorted(v, 0.5), 2.5);
-  EXPECT_DOUBLE_EQ(quantile_sorted(v, 0.95), 3.85);
-  EXPECT_DOUBLE_EQ(quantile_sorted(v, 1.0), 4.0);
-  EXPECT_DOUBLE_EQ(quantile_sorted({7.0}, 0.3), 7.0);
-}
 
 TEST(Summarize, GivesSampleStatisticsAndTheStudentTIntervalOfTheMean) {
   MetricSamples s;
@@ -29,6 +15,7 @@ TEST(Summarize, GivesSampleStatisticsAndTheStudentTIntervalOfTheMean) {
   for (double v : {2.0, 4.0, 4.0, 4.0, 5.0})
     s.samples.push_back({v, "run-" + std::to_string(s.samples.size()), "PASS"});
   s.samples.back().verdict = "FAIL";
+  for (const auto& x : s.samples) s.verdicts.add(x.verdict);
   const MetricStats st = summarize(s);
   EXPECT_EQ(st.n, 5u);
   EXPECT_DOUBLE_EQ(st.mean, 3.8);
@@ -46,54 +33,26 @@ TEST(Summarize, GivesSampleStatisticsAndTheStudentTIntervalOfTheMean) {
   EXPECT_EQ(st.source, "records");
 }
 
-TEST(Summarize, WithNoJudgedRunHasNoPassRate) {
+TEST(Summarize, WithNoJudgedRunHasNoPassRateAndOneRunNoSpread) {
   MetricSamples s;
   s.samples = {{1.0, "a", "NOT_JUDGED"}};
+  s.verdicts.add("NOT_JUDGED");
   const MetricStats st = summarize(s);
   EXPECT_TRUE(std::isnan(st.pass_rate));
-  EXPECT_DOUBLE_EQ(st.ci95_low, 1.0);
-  EXPECT_DOUBLE_EQ(st.std, 0.0);
+  // one run: a mean and a median, no standard deviation and no interval (the campaign's rule)
+  EXPECT_DOUBLE_EQ(st.mean, 1.0);
+  EXPECT_DOUBLE_EQ(st.median, 1.0);
+  EXPECT_TRUE(std::isnan(st.std));
+  EXPECT_TRUE(std::isnan(st.ci95_low));
 }
 
-/// Two-sided tail probability of Student's t by Simpson integration of its density, an oracle
-/// independent of Boost's incomplete beta function.
-double t_two_sided_by_quadrature(double t, double df) {
-  const double c = std::exp(std::lgamma((df + 1) / 2) - std::lgamma(df / 2)) /
-                   std::sqrt(df * std::numbers::pi);
-  auto pdf = [&](double x) { return c * std::pow(1 + x * x / df, -(df + 1) / 2); };
-  const int n = 200000;
-  const double h = std::abs(t) / n;
-  double sum = pdf(0) + pdf(std::abs(t));
-  for (int i = 1; i < n; ++i) sum += (i % 2 ? 4 : 2) * pdf(i * h);
-  return 1.0 - 2.0 * sum * h / 3;
-}
-
-TEST(WelchTTest, EqualSizesAndSpreadsGiveThePooledDegreesOfFreedom) {
-  // n = 6 per side and equal spreads: df = 2 (n - 1) = 10. The table value t(0.975, 10) =
-  // 2.228139 must then give p = 0.05.
-  const double sd = 1.0, n = 6;
-  const double diff = 2.228139 * std::sqrt(2 * sd * sd / n);
-  const WelchTest w = welch_t_test(0.0, sd, 6, diff, sd, 6);
-  ASSERT_TRUE(w.defined);
-  EXPECT_NEAR(w.df, 10.0, 1e-12);
-  EXPECT_NEAR(w.t, 2.228139, 1e-9);
-  EXPECT_NEAR(w.p_two_sided, 0.05, 1e-6);
-}
-
-TEST(WelchTTest, UnequalSpreadsMatchTheSatterthwaiteFormulaAndTheDensityIntegral) {
-  // a: n 5, sd 0.5; b: n 12, sd 2.0.
-  const double va = 0.25 / 5, vb = 4.0 / 12;
-  const double df = (va + vb) * (va + vb) / (va * va / 4 + vb * vb / 11);
-  const WelchTest w = welch_t_test(10.0, 0.5, 5, 11.5, 2.0, 12);
-  ASSERT_TRUE(w.defined);
-  EXPECT_NEAR(w.t, 1.5 / std::sqrt(va + vb), 1e-12);
-  EXPECT_NEAR(w.df, df, 1e-12);
-  EXPECT_NEAR(w.p_two_sided, t_two_sided_by_quadrature(w.t, w.df), 1e-7);
-}
-
-TEST(WelchTTest, IsUndefinedWithOneRunOrNoSpread) {
-  EXPECT_FALSE(welch_t_test(1, 1, 1, 2, 1, 5).defined);
-  EXPECT_FALSE(welch_t_test(1, 0, 5, 2, 0, 5).defined);
+TEST(Summarize, CountsARunWithoutTheMetricAsNotPassed) {
+  // GIVEN four runs of a scenario: two PASS, one FAIL with a value, one that ended before scoring
+  MetricSamples s;
+  s.samples = {{1.0, "a", "PASS"}, {2.0, "b", "PASS"}, {9.0, "c", "FAIL"}};
+  for (const char* v : {"PASS", "PASS", "FAIL", ""}) s.verdicts.add(v);
+  // THEN the pass rate is 2 of 4, as campaign.json says (campaign::pass_rate)
+  EXPECT_DOUBLE_EQ(summarize(s).pass_rate, 0.5);
 }
 
 MetricStats stats(double mean, double sd, std::size_t n) {
