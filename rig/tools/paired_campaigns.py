@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Paired before/after comparison of two campaigns that ran the same scenarios and seeds.
 
-    python3 rig/tools/paired_campaigns.py BEFORE_DIR AFTER_DIR [--md]
+    python3 rig/tools/paired_campaigns.py BEFORE_DIR AFTER_DIR [--md] [--all-metrics] [--changed]
 
 BEFORE_DIR and AFTER_DIR are `rig campaign` folders (campaign.json and one run folder per run).
 Runs are paired by scenario and repetition (hence seed). For each scenario's headline metric (the
@@ -10,6 +10,12 @@ pipeline, it prints for each side the mean, median and Student-t 95 % interval o
 |value|, and the paired difference d = |after| - |before| (positive: after is worse) with its
 Student-t 95 % interval. A row is flagged WORSE when that interval lies above 0 and BETTER when it
 lies below 0.
+
+--all-metrics compares every numeric metric the records hold, not only the headline ones. An
+error, RMSE or drift is judged on |value| as above; a precision or recall is judged on the value,
+higher being better, with d = before - after (positive: after is worse, as everywhere); any other
+metric (a final angle, a measured frequency) is printed with d = after - before and no verdict.
+--changed leaves out the rows whose 30 values are identical on both sides.
 """
 import json
 import math
@@ -57,6 +63,15 @@ def summary(xs):
     return n, m, statistics.median(xs), m - h, m + h
 
 
+def sense(metric):
+    """+1: lower |value| is better; -1: higher value is better; 0: no better or worse."""
+    if any(k in metric for k in ("error", "rmse", "drift")):
+        return 1
+    if metric.endswith("precision") or metric.endswith("recall"):
+        return -1
+    return 0
+
+
 def load(folder):
     c = json.load(open(os.path.join(folder, "campaign.json")))
     out = {}
@@ -73,12 +88,17 @@ def load(folder):
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     md = "--md" in sys.argv
+    all_metrics = "--all-metrics" in sys.argv
+    changed_only = "--changed" in sys.argv
     before_c, before = load(args[0])
     after_c, after = load(args[1])
     scenarios = [s["name"] for s in after_c["scenarios"]]
     rows = []
     for sc in scenarios:
-        metrics = HEADLINE.get(sc, SHAKER if sc.startswith("shaker") else ["final_position_error"])
+        if all_metrics:
+            metrics = sorted({k[3] for k in after if k[0] == sc} & {k[3] for k in before if k[0] == sc})
+        else:
+            metrics = HEADLINE.get(sc, SHAKER if sc.startswith("shaker") else ["final_position_error"])
         for metric in metrics:
             for alg in ALGORITHMS:
                 reps = sorted({k[1] for k in after if k[0] == sc and k[2] == alg and k[3] == metric} &
@@ -87,14 +107,24 @@ def main():
                     continue
                 unit = after[(sc, reps[0], alg, metric)][1]
                 scale, su = (1e3, "m" + unit) if unit in ("m", "rad") else (1.0, unit)
-                b = [abs(before[(sc, r, alg, metric)][0]) * scale for r in reps]
-                a = [abs(after[(sc, r, alg, metric)][0]) * scale for r in reps]
-                d = [y - x for x, y in zip(b, a)]
+                sg = sense(metric) if all_metrics else 1
+                value = abs if sg == 1 else (lambda x: x)
+                b = [value(before[(sc, r, alg, metric)][0]) * scale for r in reps]
+                a = [value(after[(sc, r, alg, metric)][0]) * scale for r in reps]
+                d = [(y - x) if sg >= 0 else (x - y) for x, y in zip(b, a)]
                 sb, sa = summary(b), summary(a)
                 n, dm, _, dlo, dhi = summary(d)
                 same = all(abs(x) < 1e-12 for x in d)
-                flag = "same" if same else ("WORSE" if dlo > 0 else ("better" if dhi < 0 else ""))
-                rows.append((sc, metric, alg, su, n, sb, sa, dm, dlo, dhi, flag))
+                if same and changed_only:
+                    continue
+                if same:
+                    flag = "same"
+                elif sg == 0:
+                    flag = "changed"
+                else:
+                    flag = "WORSE" if dlo > 0 else ("better" if dhi < 0 else "")
+                name = metric + (" (d = before - after)" if sg == -1 else "")
+                rows.append((sc, name, alg, su, n, sb, sa, dm, dlo, dhi, flag))
     if md:
         print("| scenario | metric [unit] | pipeline | n | before mean | before median | before 95 % CI "
               "| after mean | after median | after 95 % CI | paired d = after - before | d 95 % CI | verdict |")
