@@ -72,12 +72,14 @@ class Trajectory {
   /// Body held still.
   Trajectory& rest(double duration_s) { return add({Kind::kRest, duration_s}); }
 
-  /// Straight move by displacement_n (NED), attitude held: the linear table.
+  /// Straight move by displacement_n (NED), attitude held: the linear table. accel_fraction is
+  /// the trapezoidal shape's share of the duration spent accelerating (see profile()).
   Trajectory& move(const Vec3& displacement_n, double duration_s,
-                   ProfileShape shape = ProfileShape::kMinimumJerk) {
+                   ProfileShape shape = ProfileShape::kMinimumJerk, double accel_fraction = 0.25) {
     Phase p{Kind::kMove, duration_s};
     p.displacement_n = displacement_n;
     p.shape = shape;
+    p.accel_fraction = accel_fraction;
     return add(p);
   }
 
@@ -108,6 +110,23 @@ class Trajectory {
     Phase p{Kind::kShake, static_cast<double>(cycles) / frequency_hz};
     p.displacement_n = direction_n.normalized() * peak_to_peak_m;
     p.frequency_hz = frequency_hz;
+    return add(p);
+  }
+
+  /// Free vibration along direction_n of a damped oscillator (natural frequency f, damping ratio
+  /// zeta) released at rest from amplitude_m off its centre: the body starts where the previous
+  /// phase ended, with zero velocity, and oscillates about that point less amplitude_m along
+  /// direction_n, x = A (h(t) - 1), h = e^(-zeta w t) (cos(w_d t) + zeta w / w_d sin(w_d t)),
+  /// w_d = w sqrt(1 - zeta^2) (velocity is continuous, acceleration steps). A structure ringing
+  /// down after a shake. Its end is not at rest: end the trajectory with it, or let it decay.
+  Trajectory& ring_down(const Vec3& direction_n, double amplitude_m, double frequency_hz,
+                        double damping_ratio, double duration_s) {
+    if (frequency_hz <= 0.0 || !(damping_ratio >= 0.0 && damping_ratio < 1.0))
+      throw std::invalid_argument("ring_down: f > 0, 0 <= zeta < 1");
+    Phase p{Kind::kRingDown, duration_s};
+    p.displacement_n = direction_n.normalized() * amplitude_m;
+    p.frequency_hz = frequency_hz;
+    p.damping_ratio = damping_ratio;
     return add(p);
   }
 
@@ -142,7 +161,7 @@ class Trajectory {
       case Kind::kRest:
         break;
       case Kind::kMove: {
-        const ScalarProfile s = profile(ph.shape, tau, ph.duration);
+        const ScalarProfile s = profile(ph.shape, tau, ph.duration, ph.accel_fraction);
         m.p_n = ph.p0 + ph.displacement_n * s.s;
         m.v_n = ph.displacement_n * s.s_dot;
         m.a_n = ph.displacement_n * s.s_ddot;
@@ -159,24 +178,49 @@ class Trajectory {
         m.a_n = ph.displacement_n * (0.5 * w * w * std::cos(w * tau));
         break;
       }
+      case Kind::kRingDown: {
+        const RingDown r = ring_down_at(ph, tau);
+        m.p_n = ph.p0 + ph.displacement_n * (r.h - 1.0);
+        m.v_n = ph.displacement_n * r.h_dot;
+        m.a_n = ph.displacement_n * r.h_ddot;
+        break;
+      }
     }
     return m;
   }
 
  private:
-  enum class Kind { kRest, kMove, kShake };
+  enum class Kind { kRest, kMove, kShake, kRingDown };
   struct Phase {
     Kind kind = Kind::kRest;
     double duration = 0.0;
     Vec3 displacement_n = Vec3::Zero();
     double yaw_rad = 0.0;
     ProfileShape shape = ProfileShape::kMinimumJerk;
+    double accel_fraction = 0.25;
     double frequency_hz = 0.0;
+    double damping_ratio = 0.0;
     // Filled by add(): where and when the phase starts.
     double t0 = 0.0;
     Vec3 p0 = Vec3::Zero();
     Quat q0 = Quat::Identity();
   };
+
+  // h(t) of ring_down() and its derivatives: h = e^(-s t) (cos(w_d t) + s / w_d sin(w_d t)),
+  // s = zeta w, so h(0) = 1, h'(0) = 0 and h'' + 2 s h' + w^2 h = 0.
+  struct RingDown {
+    double h = 1.0, h_dot = 0.0, h_ddot = 0.0;
+  };
+  static RingDown ring_down_at(const Phase& ph, double t) {
+    const double w = 2.0 * kPi * ph.frequency_hz, sg = ph.damping_ratio * w;
+    const double wd = w * std::sqrt(1.0 - ph.damping_ratio * ph.damping_ratio);
+    const double e = std::exp(-sg * t), c = std::cos(wd * t), s = std::sin(wd * t);
+    RingDown r;
+    r.h = e * (c + sg / wd * s);
+    r.h_dot = -e * (w * w / wd) * s;  // d/dt of the above: the cos terms cancel
+    r.h_ddot = -2.0 * sg * r.h_dot - w * w * r.h;
+    return r;
+  }
 
   Trajectory& add(Phase p) {
     if (!(p.duration > 0.0)) throw std::invalid_argument("Trajectory: phase duration must be > 0");
@@ -186,6 +230,8 @@ class Trajectory {
     if (p.kind == Kind::kMove) {
       p_end_ = p.p0 + p.displacement_n;
       q_end_ = (Quat(Eigen::AngleAxisd(p.yaw_rad, Vec3::UnitZ())) * p.q0).normalized();
+    } else if (p.kind == Kind::kRingDown) {
+      p_end_ = p.p0 + p.displacement_n * (ring_down_at(p, p.duration).h - 1.0);
     }
     phases_.push_back(p);
     return *this;
@@ -321,7 +367,10 @@ struct SyntheticRun {
   }
 };
 
-inline SyntheticRun simulate(const Trajectory& trajectory, const SimulationSettings& st) {
+/// Any Motion with MotionState at(double t) and double duration_s(), a Trajectory or a test's own
+/// closed-form motion.
+template <class Motion>
+SyntheticRun simulate(const Motion& trajectory, const SimulationSettings& st) {
   SyntheticRun run;
   std::mt19937_64 rng(st.seed);
   std::normal_distribution<double> unit(0.0, 1.0);
