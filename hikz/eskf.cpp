@@ -211,7 +211,9 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
     }
     mag_correlation_s_ = hi;
   }
-  zupt_count_ = zaru_count_ = mag_updates_ = segments_smoothed_ = 0;
+  zupt_count_ = zaru_count_ = mag_updates_ = segments_smoothed_ = vibration_count_ = 0;
+  rotation_applied_ = false;
+  reset_vibration_window();
   rest_settled_ = false;
   current_ = nullptr;
   lead_.assign(std::max<std::size_t>(1, static_cast<std::size_t>(settings_.smoothing_lead_s / nominal_dt_s())),
@@ -335,6 +337,7 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   // back while their product is within k sigma of what gyro white noise gives over that many
   // steps (k = the detector's threshold_k_sigma), and applied in one piece once it is not: a real
   // turn is applied whole and exact (at 0.1 rad/s one step is 30 sigma), noise is never applied.
+  rotation_applied_ = false;
   if (not_rotating) {
     pending_rotation_.setIdentity();
     pending_steps_ = 0;
@@ -387,7 +390,8 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   pending_rotation_.setIdentity();
   pending_steps_ = 0;
   pending_noise_var_ = 0.0;
-    pending_time_s_ = 0.0;
+  pending_time_s_ = 0.0;
+  rotation_applied_ = true;
   return out;
 }
 
@@ -489,8 +493,132 @@ bool EskfEstimator::zero_rate_update(const ImuSample& s) {
   return ok;
 }
 
+void EskfEstimator::reset_vibration_window() { vib_ = VibrationWindow{}; }
+
+void EskfEstimator::accumulate_vibration_window(const ImuSample& s, double dt) {
+  // a = C_nb (f - b_a) + g_n, the acceleration the filter integrates (Coriolis, zero without
+  // Earth rate and at the few cm/s of a vibration, left out).
+  const Vec3 a = x_.q_nb * Vec3(s.specific_force_b - x_.b_a) +
+                 Vec3(0.0, 0.0, context().gravity_mps2);
+  VibrationWindow& v = vib_;
+  if (v.samples++ == 0) {  // the first sample opens the window: tau = 0, w = 0, s = 0
+    v.a_prev = a;
+    return;
+  }
+  // Trapezoids, as predict() integrates; each interval weighs its end values by its dt.
+  const Vec3 w_prev = v.w;
+  v.w += 0.5 * (v.a_prev + a) * dt;
+  v.s += 0.5 * (w_prev + v.w) * dt;
+  v.a_prev = a;
+  v.T += dt;
+  const double tau = v.T;
+  v.sum_tau += tau * dt;
+  v.sum_tau2 += tau * tau * dt;
+  v.sum_a += a * dt;
+  v.sum_a2 += a.cwiseProduct(a) * dt;
+  v.sum_w += v.w * dt;
+  v.sum_w2 += v.w.cwiseProduct(v.w) * dt;
+  v.sum_w_tau += v.w * (tau * dt);
+  v.sum_s += v.s * dt;
+  v.sum_s2 += v.s.cwiseProduct(v.s) * dt;
+  v.sum_s_tau += v.s * (tau * dt);
+}
+
+bool EskfEstimator::vibration_window_update() {
+  // The window [t0, t] (T = t - t0) held no ZUPT, no turn and no time gap. See docs/vibration.md.
+  const VibrationWindow& v = vib_;
+  diagnostics_.vibration_window_closed = true;
+  diagnostics_.vibration_nis = diagnostics_.vibration_cycles = diagnostics_.vibration_accel_ratio = 0.0;
+  diagnostics_.vibration_trend_nis = 0.0;
+  const double T = v.T;
+  const auto n = static_cast<double>(v.samples - 1);
+  if (!(T > 0.0) || n < 2.0) return false;
+  // 1. Is there motion at all? Under noise alone sum_i var(a_i) / sigma_a^2 is chi-square with
+  //    about 3n degrees of freedom over n: mean 3, std sqrt(6 / n); k of the detector's.
+  const Vec3 a_mean = v.sum_a / T;
+  const Vec3 var_a = (v.sum_a2 / T - a_mean.cwiseProduct(a_mean)).cwiseMax(0.0);
+  const double sa2 = accel_sigma_per_sample_ * accel_sigma_per_sample_;
+  const double ratio = var_a.sum() / sa2;
+  diagnostics_.vibration_accel_ratio = ratio;
+  if (ratio <= 3.0 + settings_.detector.threshold_k_sigma * std::sqrt(6.0 / n)) return false;
+  // 2. Does it go back and forth? Rice's mean frequency of the velocity excursion
+  //    u = w - mean(w): omega^2 = var(du/dt) / var(u), du/dt = a less its noise.
+  const Vec3 w_mean = v.sum_w / T;
+  const Vec3 var_u = (v.sum_w2 / T - w_mean.cwiseProduct(w_mean)).cwiseMax(0.0);
+  const double a_sig2 = var_a.sum() - 3.0 * sa2;
+  const double u2 = var_u.sum();
+  const double cycles =
+      u2 > 0.0 ? std::sqrt(a_sig2 / u2) * T / (2.0 * std::numbers::pi) : 0.0;
+  diagnostics_.vibration_cycles = cycles;
+  if (cycles < settings_.vibration_min_cycles) return false;
+  const double omega = 2.0 * std::numbers::pi * cycles / T;
+  const double g = context().gravity_mps2;
+  const Mat3 Sg = skew(Vec3(0.0, 0.0, g));
+  const Mat3 C = x_.q_nb.toRotationMatrix();
+  // 3. Does it stay in place? In place the excursion u has no trend: its least-squares slope
+  //    beta over the window (a mean acceleration) is what the cycles leave, 12 rms(u_i) /
+  //    (omega T^2) for a sinusoid of any phase and any number of cycles, plus the filter's own
+  //    acceleration error [g]x dtheta - dba_n (at mid-window: + (T/2) [g]x C dbg) from P, plus
+  //    the slope of the accelerometer's noise, 1.2 q_a / T, and of the tilt the gyro noise walks,
+  //    g^2 q_g T / 3. A speed-up or a slow-down under vibration fails it.
+  const double tau_mean = v.sum_tau / T;
+  const double tau_var = v.sum_tau2 / T - tau_mean * tau_mean;
+  const Vec3 beta = (v.sum_w_tau / T - w_mean * tau_mean) / tau_var;
+  Eigen::Matrix<double, 3, kN> J = Eigen::Matrix<double, 3, kN>::Zero();
+  J.block<3, 3>(0, kTheta) = Sg;
+  J.block<3, 3>(0, kBa) = -Mat3::Identity();
+  J.block<3, 3>(0, kBg) = 0.5 * T * Sg * C;
+  Mat3 B = J * P_ * J.transpose();
+  for (int i = 0; i < 3; ++i) {
+    const double leak = 12.0 * std::sqrt(var_u(i)) / (omega * T * T);
+    B(i, i) += leak * leak + 1.2 * q_accel_ / T + (i < 2 ? g * g * q_gyro_ * T / 3.0 : 0.0);
+  }
+  const Eigen::LLT<Mat3> trend(B);
+  if (trend.info() != Eigen::Success) return false;
+  diagnostics_.vibration_trend_nis = beta.dot(trend.solve(beta));
+  if (diagnostics_.vibration_trend_nis > settings_.vibration_gate_chi2) return false;
+  diagnostics_.vibration_tried = true;
+
+  // The displacement about the window's mean, x(tau) = s(tau) - mean(w) tau, per axis: its
+  // variance sets the residual of the mean velocity, (p(t) - p(t0)) / T.
+  const Vec3 x_mean = v.sum_s / T - w_mean * (v.sum_tau / T);
+  const Vec3 x2_mean = v.sum_s2 / T - 2.0 * w_mean.cwiseProduct(v.sum_s_tau / T) +
+                       w_mean.cwiseProduct(w_mean) * (v.sum_tau2 / T);
+  const Vec3 var_x = (x2_mean - x_mean.cwiseProduct(x_mean)).cwiseMax(0.0);
+
+  // The filter's estimate of the window's mean velocity: its velocity now less the excursion
+  // from the window's mean to now. The measurement says it is zero.
+  const Vec3 m = x_.v_n - (v.w - w_mean);
+  const Vec3 y = -m;
+  // mean over tau of dv(tau), from the error state now: dv' = [g]x dtheta - dba_n and
+  // dtheta' = -C dbg (predict), integrated back over the window:
+  //   mean dv = dv - (T/2) [g]x dtheta + (T/2) dba_n - (T^2/6) [g]x C dbg.
+  // The -[v]x dtheta of the right-invariant error is left out, as in the ZUPT: v is what the
+  // update removes.
+  Eigen::Matrix<double, 3, kN> H = Eigen::Matrix<double, 3, kN>::Zero();
+  H.block<3, 3>(0, kV).setIdentity();
+  H.block<3, 3>(0, kTheta) = -0.5 * T * Sg;
+  H.block<3, 3>(0, kBa) = 0.5 * T * Mat3::Identity();
+  H.block<3, 3>(0, kBg) = -(T * T / 6.0) * Sg * C;
+  // Noise, per axis: the residual (p(t) - p(t0)) / T of a vibration of random phase,
+  // var = 2 var(x) / T^2; the accelerometer's white noise inside the window's mean, q_a T / 3;
+  // on the horizontal axes the gyro's, through the tilt it walks during the window, g^2 q_g
+  // T^3 / 20.
+  Mat3 R = Mat3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    R(i, i) = 2.0 * var_x(i) / (T * T) + q_accel_ * T / 3.0 +
+              (i < 2 ? g * g * q_gyro_ * T * T * T / 20.0 : 0.0);
+  }
+  const bool ok = update<3>(y, H, R, settings_.vibration_gate_chi2);
+  diagnostics_.vibration_nis = last_nis_;
+  diagnostics_.vibration_applied = ok;
+  if (ok) ++vibration_count_;
+  return ok;
+}
+
 Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
-  if (dt > gate.gap_factor * nominal_dt_s()) {
+  const bool gap = dt > gate.gap_factor * nominal_dt_s();
+  if (gap) {
     // The trapezoid may not straddle a gap in the data, and the detector's rest reference cannot
     // be carried across it (the body may have turned unseen). The detector's window is kept: a
     // window that straddles a gap holds samples from both sides, and if the body moved in between
@@ -506,6 +634,8 @@ Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
   diagnostics_.detector = d;
   diagnostics_.zupt_tried = diagnostics_.zaru_tried = false;
   diagnostics_.zupt_applied = diagnostics_.zaru_applied = false;
+  diagnostics_.vibration_window_closed = diagnostics_.vibration_tried = false;
+  diagnostics_.vibration_applied = false;
 
   if (settings_.smoothing) {
     if ((prev_zupt_ && !d.stance) || records_.size() >= max_segment_steps_) {
@@ -563,6 +693,20 @@ Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
   if (confirmed && zero_velocity_update(force)) flags |= kFlagStance;
   if (d.still && zero_rate_update(s)) flags |= kFlagStill;
   prev_zupt_ = (flags & kFlagStance) != 0;
+  if (settings_.vibration_update) {
+    // A window runs while there is no ZUPT, no turn beyond gyro noise and no gap; it is judged
+    // once it spans vibration_window_s, and the next one starts after it.
+    if (gap || prev_zupt_ || rotation_applied_) {
+      reset_vibration_window();
+    } else {
+      accumulate_vibration_window(s, dt);
+      if (vib_.T >= settings_.vibration_window_s) {
+        if (vibration_window_update()) flags |= kFlagVibration;
+        reset_vibration_window();
+        accumulate_vibration_window(s, dt);  // this sample opens the next window
+      }
+    }
+  }
   flags |= pending_flags_;
   pending_flags_ = 0;
 

@@ -24,7 +24,10 @@
 //                   Bonnabel 2017, and Huang, Mourikis & Roumeliotis 2010 on EKF consistency)
 //   measurements    ZUPT v_n = 0 when the GLRT says stance; ZARU omega_meas - b_g = C_bn w_ie
 //                   (0 without Earth rate) when the angular-rate energy test says still; compass
-//                   heading (yaw only) from the tilt-compensated magnetometer plus declination
+//                   heading (yaw only) from the tilt-compensated magnetometer plus declination;
+//                   zero MEAN velocity over a window in which the body vibrates in place without
+//                   a stance (a structure ringing down, a machine that hums: see
+//                   vibration_update and docs/vibration.md)
 //
 // Everything on the per-sample path uses fixed-size Eigen matrices: no allocation. The smoother's
 // per-step records live in a vector that grows to the longest segment and is reused; its
@@ -136,6 +139,38 @@ struct EskfSettings {
   /// ZARU gate (chi-square, 3 dof, p = 0.001).
   double zaru_gate_chi2 = 16.27;
 
+  // --- Vibration in place: the zero-mean-velocity update (docs/vibration.md).
+  /// A body that vibrates about a fixed point (a structure ringing down after a shake, a machine
+  /// at rest that hums) has no instant of zero velocity the GLRT could find, and the filter would
+  /// navigate it unaided (measured: 10 s on the 4.87 Hz shaker, 0.14 m of drift). Its velocity
+  /// averages to zero over whole cycles, though: over a window of T s with no ZUPT, no turn
+  /// beyond gyro noise (bias_frame_rotation) and no time gap, the filter's own estimate of the
+  /// window's MEAN velocity, m = v(t) - (w(t) - mean w) with w the window's integral of
+  /// C (f - b_a) + g, is measured as zero, with a noise set by the window's own displacement
+  /// about its mean (the residual of a non-integer number of cycles) and the sensors' noise
+  /// inside the window. false: no such update (the filter as it was without it).
+  bool vibration_update = true;
+  /// T, s: the window is closed and judged after this long, then a new one starts. Several
+  /// periods of the vibrations it is for: with vibration_min_cycles = 3 a 2 s window takes
+  /// 1.5 Hz and up (a two-storey frame's first mode, 3.4 Hz here, has 6.8 cycles in it). The
+  /// residual of a non-integer number of cycles, a displacement over T, falls as 1 / T; the
+  /// unaided drift between two updates grows with T.
+  double vibration_window_s = 2.0;
+  /// The window's motion must go back and forth at least this many times: Rice's mean frequency
+  /// of its velocity excursion u, omega = sqrt(var(a) - sigma_a^2) / rms(u), times T / (2 pi),
+  /// after a test that var(a) exceeds the accelerometer's noise at all. A move is one excursion
+  /// (measured 0.7-1.0 on the thesis's 0.2 m moves, 2.3 for a 0.25 s step into a cruise), a
+  /// cruise none (its acceleration is noise); any vibration with 3 periods in T passes.
+  double vibration_min_cycles = 3.0;
+  /// Both gates of the window, chi-square, 3 dof, p = 0.001. The trend gate: the window's
+  /// velocity excursion may not rise or fall (least-squares slope, i.e. a mean acceleration)
+  /// beyond what the vibration's own cycles, the filter's tilt/bias covariance and the
+  /// accelerometer noise explain, which refuses a speed-up or a slow-down that vibrates. The
+  /// velocity gate: the normalised innovation of the update itself, which refuses a cruise at
+  /// constant speed while the filter's velocity is known well enough: no test on the IMU's
+  /// signals can tell a cruise that vibrates from vibration in place.
+  double vibration_gate_chi2 = 16.27;
+
   // --- Magnetometer heading.
   bool use_magnetometer = true;
   /// Heading noise per magnetometer sample, rad (3 deg): residual hard/soft iron, the table's
@@ -202,6 +237,14 @@ struct EskfStepDiagnostics {
   bool vertical_refused = false; ///< a stance the vertical-consistency gate refused
   double mag_nis = 0.0;          ///< of the newest magnetometer heading innovation
   std::size_t mag_tried = 0;     ///< magnetometer heading innovations formed so far
+  // The zero-mean-velocity update (set on the step that closed a vibration window).
+  bool vibration_window_closed = false;  ///< a window spanned vibration_window_s and was judged
+  bool vibration_tried = false;  ///< it passed the oscillation tests: the update was formed
+  bool vibration_applied = false;
+  double vibration_trend_nis = 0.0;  ///< of the window's acceleration trend (0: not formed)
+  double vibration_nis = 0.0;
+  double vibration_cycles = 0.0;  ///< the closed window's back-and-forth count (Rice)
+  double vibration_accel_ratio = 0.0;  ///< its var(a) over the noise's, summed over the axes
 };
 
 class EskfEstimator final : public Estimator {
@@ -228,6 +271,8 @@ class EskfEstimator final : public Estimator {
   std::size_t zupt_count() const { return zupt_count_; }
   std::size_t zaru_count() const { return zaru_count_; }
   std::size_t mag_update_count() const { return mag_updates_; }
+  /// Zero-mean-velocity updates applied (vibration_update).
+  std::size_t vibration_update_count() const { return vibration_count_; }
   std::size_t smoothed_segment_count() const { return segments_smoothed_; }
   const EskfStepDiagnostics& diagnostics() const { return diagnostics_; }
   const ZeroVelocityGlrt& detector() const { return detector_; }
@@ -258,6 +303,9 @@ class EskfEstimator final : public Estimator {
   void push_vertical_residual(const ImuSample& s);
   bool vertical_consistent();
   bool zero_rate_update(const ImuSample& s);
+  void reset_vibration_window();
+  void accumulate_vibration_window(const ImuSample& s, double dt_s);
+  bool vibration_window_update();
   Vec3 earth_rate_n() const;
   bool field_matches_rest(const Vec3& m_n) const;
   Estimate make_estimate(double t_s, const EskfNominalState& x, std::uint32_t flags) const;
@@ -307,6 +355,20 @@ class EskfEstimator final : public Estimator {
   double accel_sigma_per_sample_ = 0.0;
   EskfStepDiagnostics diagnostics_{};
   double last_nis_ = 0.0;
+  bool rotation_applied_ = false;  ///< the newest step applied a real turn to the bias error
+  // The vibration window: time-weighted running sums over the samples since it opened, with
+  // a = C_nb (f - b_a) + g_n, w its integral (the velocity excursion) and s the integral of w,
+  // tau = time since the window opened. O(1) per sample, nothing stored per sample.
+  struct VibrationWindow {
+    std::size_t samples = 0;
+    double T = 0.0, sum_tau = 0.0, sum_tau2 = 0.0;
+    Vec3 a_prev = Vec3::Zero(), w = Vec3::Zero(), s = Vec3::Zero();
+    Vec3 sum_a = Vec3::Zero(), sum_a2 = Vec3::Zero();
+    Vec3 sum_w = Vec3::Zero(), sum_w2 = Vec3::Zero(), sum_w_tau = Vec3::Zero();
+    Vec3 sum_s = Vec3::Zero(), sum_s2 = Vec3::Zero(), sum_s_tau = Vec3::Zero();
+  };
+  VibrationWindow vib_{};
+  std::size_t vibration_count_ = 0;
 };
 
 }  // namespace hikz

@@ -39,13 +39,14 @@ enum EstimateFlag : std::uint32_t {
   kFlagInvalidInput = 1u << 5,       ///< the input sample was NaN/Inf or went back in time; ignored
   kFlagNoMagnetometer = 1u << 6,     ///< magnetometer aiding wanted but no sample has arrived
   kFlagSmoothed = 1u << 7,           ///< value revised by a backward (RTS) pass
+  kFlagVibration = 1u << 8,          ///< zero-mean-velocity update over a window of vibration in place (eskf)
 };
 
 /// Names of the flags, in bit order, for CSV headers and reports.
 inline constexpr const char* kFlagNames[] = {"stance",       "still",         "yaw_correction",
                                              "mag_rejected", "time_gap",      "invalid_input",
-                                             "no_magnetometer", "smoothed"};
-inline constexpr int kFlagCount = 8;
+                                             "no_magnetometer", "smoothed",   "vibration"};
+inline constexpr int kFlagCount = 9;
 
 /// A navigation solution at one instant.
 struct Estimate {

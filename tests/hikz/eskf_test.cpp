@@ -632,3 +632,208 @@ TEST(Eskf, APendulumsTurningPointsAreNotZeroVelocityUpdated) {
   // while without the gates the turning points level the filter onto the rod (measured 11.9)
   EXPECT_GT(tilt_without, 3.0 * tilt_with);
 }
+
+// --- Vibration in place: the zero-mean-velocity update (EskfSettings::vibration_update).
+
+TEST(SyntheticMotion, ARingDownStartsAtRestAndItsDerivativesAgree) {
+  Trajectory traj;
+  traj.rest(1.0).ring_down(Vec3(1.0, 2.0, 0.0), 5e-3, 3.4, 0.02, 4.0);
+  const MotionState m0 = traj.at(1.0);
+  EXPECT_LT(m0.p_n.norm(), 1e-12);
+  EXPECT_LT(m0.v_n.norm(), 1e-12);
+  const double h = 1e-5;
+  for (double t = 1.1; t < 5.0; t += 0.37) {
+    const MotionState a = traj.at(t - h), b = traj.at(t), c = traj.at(t + h);
+    EXPECT_LT((b.v_n - (c.p_n - a.p_n) / (2 * h)).norm(), 1e-7) << t;
+    EXPECT_LT((b.a_n - (c.v_n - a.v_n) / (2 * h)).norm(), 1e-5) << t;
+  }
+  // It oscillates about the point 5 mm back along its direction, and has decayed to e^(-zeta w t)
+  const Vec3 centre = -Vec3(1.0, 2.0, 0.0).normalized() * 5e-3;
+  EXPECT_NEAR((traj.final_position_n() - centre).norm(),
+              5e-3 * std::exp(-0.02 * 2 * kPi * 3.4 * 4.0), 5e-3 * 0.05);
+}
+
+namespace {
+// Runs eskf over the run sample by sample (as replay() does) and keeps its per-step diagnostics.
+struct DiagnosedRun {
+  std::vector<Estimate> track;
+  std::vector<EskfStepDiagnostics> diag;
+  std::size_t vibration_updates = 0;
+};
+DiagnosedRun run_diagnosed(const SyntheticRun& run, const SimulationSettings& st,
+                           const EskfSettings& es = {}) {
+  EskfEstimator eskf(es);
+  eskf.initialise(st.context(), run.rest_window(kRestS));
+  DiagnosedRun out;
+  std::size_t j = 0;
+  for (const ImuSample& s : run.imu) {
+    while (j < run.mag.size() && run.mag[j].t_s <= s.t_s) eskf.add_mag(run.mag[j++]);
+    out.track.push_back(eskf.add_imu(s));
+    out.diag.push_back(eskf.diagnostics());
+  }
+  eskf.finish(out.track);
+  out.vibration_updates = eskf.vibration_update_count();
+  return out;
+}
+double max_position_error(const std::vector<Estimate>& track, const SyntheticRun& run,
+                          double from_s) {
+  double e = 0.0;
+  for (std::size_t k = 0; k < track.size(); ++k)
+    if (run.imu[k].t_s >= from_s) e = std::max(e, (track[k].p_n - run.truth[k].p_n).norm());
+  return e;
+}
+}  // namespace
+
+TEST(Eskf, ARingDownAfterARestStaysBoundedByTheZeroMeanVelocityUpdate) {
+  // GIVEN 3 s at rest, then a structure released 5 mm off its centre, ringing down along x at
+  // 3.4 Hz (the shaking table's frame, docs/shaking-table.md) with zeta = 0.01 for 12 s: its
+  // acceleration falls from 2.3 to 0.18 m/s^2, never low enough for the GLRT to call rest, so
+  // without the update the filter navigates the 12 s unaided
+  const double A = 5e-3, T = EskfSettings{}.vibration_window_s, t0 = kRestS + 1.0;
+  EskfSettings off;
+  off.vibration_update = false;
+  // Bound with the update: the position is tied to the centre within the amplitude A (the
+  // residuals (p(t) - p(t0)) / T of successive windows telescope), plus the random walk of the
+  // noise the update leaves in each window's mean velocity, R = q_a T / 3 + g^2 q_g T^3 / 20
+  // per axis (eskf.cpp), over the K = 6 windows: T sqrt(K R) per axis, 9 mm; 21 mm in all.
+  const double r_noise = kQa * T / 3.0 + kG * kG * kQg * T * T * T / 20.0;
+  const double bound = A + std::sqrt(3.0) * T * std::sqrt(6.0 * r_noise);
+  for (std::uint64_t seed : {21u, 22u, 23u, 24u}) {
+    const SimulationSettings st = mpu9250_run(seed);
+    Trajectory traj;
+    traj.rest(t0).ring_down(Vec3::UnitX(), A, 3.4, 0.01, 12.0);
+    const SyntheticRun run = simulate(traj, st);
+    // WHEN eskf runs with its defaults, and without the zero-mean-velocity update
+    const DiagnosedRun with = run_diagnosed(run, st);
+    const DiagnosedRun without = run_diagnosed(run, st, off);
+    std::size_t stance = 0;
+    for (std::size_t k = 0; k < with.track.size(); ++k)
+      if (run.imu[k].t_s > t0 + 0.1 && (with.track[k].flags & kFlagStance) != 0) ++stance;
+    const double e_with = max_position_error(with.track, run, t0);
+    const double e_without = max_position_error(without.track, run, t0);
+    std::printf("[measured] ring-down seed %llu: %zu updates, max position error %.2f mm with "
+                "(bound %.1f), %.2f mm without\n",
+                static_cast<unsigned long long>(seed), with.vibration_updates, 1e3 * e_with,
+                1e3 * bound, 1e3 * e_without);
+    // THEN there is no ZUPT in the ring-down, every one of its six windows is applied,
+    EXPECT_EQ(stance, 0u) << seed;
+    EXPECT_EQ(with.vibration_updates, 6u) << seed;
+    // the position stays within the bound (measured 4.5-9.7 mm over these seeds),
+    EXPECT_LT(e_with, bound) << seed;
+    // while without the update the filter drifts 54-231 mm (measured), 10-45x as far
+    EXPECT_GT(e_without, 3.0 * e_with) << seed;
+    EXPECT_GT(e_without, bound) << seed;
+  }
+}
+
+namespace {
+// A base trajectory with a vibration A (1 - cos(w (t - t_on))) / 2 along dir added between t_on
+// and t_off (whole cycles, so it starts and ends at rest): a table that hums as it cruises.
+struct VibratingMotion {
+  Trajectory base;
+  Vec3 dir = Vec3::UnitX();
+  double A = 0.0, f = 0.0, t_on = 0.0, t_off = 0.0;
+  double duration_s() const { return base.duration_s(); }
+  MotionState at(double t) const {
+    MotionState m = base.at(t);
+    if (t > t_on && t < t_off) {
+      const double w = 2.0 * kPi * f, u = t - t_on;
+      m.p_n += dir * (0.5 * A * (1.0 - std::cos(w * u)));
+      m.v_n += dir * (0.5 * A * w * std::sin(w * u));
+      m.a_n += dir * (0.5 * A * w * w * std::cos(w * u));
+    }
+    return m;
+  }
+};
+}  // namespace
+
+TEST(Eskf, ACruiseAtConstantSpeedAfterAMoveGetsNoZeroMeanVelocityUpdate) {
+  // GIVEN a trapezoidal move of 0.3 m in 3.5 s, with no turn: 0.25 s of acceleration at
+  // 0.37 m/s^2, 3 s at a constant 0.092 m/s (the thesis's linear-table speed), 0.25 s of
+  // deceleration. The first window of the zero-mean-velocity update closes in the cruise.
+  const SimulationSettings st = mpu9250_run(45);
+  Trajectory traj;
+  traj.rest(kRestS).move(Vec3(0.3, 0, 0), 3.5, ProfileShape::kTrapezoidal, 0.25 / 3.5).rest(2.0);
+  const SyntheticRun run = simulate(traj, st);
+  EskfSettings no_oscillation_test;
+  no_oscillation_test.vibration_min_cycles = 0.0;
+  const double chi2 = EskfSettings{}.vibration_gate_chi2;
+  for (const EskfSettings& es : {EskfSettings{}, no_oscillation_test}) {
+    const DiagnosedRun r = run_diagnosed(run, st, es);
+    // THEN the window closes while it cruises and does not get the update: the oscillation
+    // test refuses it (a move goes one way once, 2.3 "cycles" measured; a cruise not at all),
+    // and without that test the gates do (the velocity, 0.09 m/s, against the filter's few
+    // mm/s of uncertainty after 2 s from rest)
+    std::size_t closed = 0;
+    for (std::size_t k = 0; k < r.diag.size(); ++k) {
+      const EskfStepDiagnostics& d = r.diag[k];
+      if (!d.vibration_window_closed) continue;
+      ++closed;
+      std::printf("[measured] cruise (min cycles %.0f): window at %.2f s, var(a) / noise %.1f, "
+                  "%.2f cycles, trend NIS %.1f, velocity NIS %.1f\n",
+                  es.vibration_min_cycles, run.imu[k].t_s, d.vibration_accel_ratio,
+                  d.vibration_cycles, d.vibration_trend_nis, d.vibration_nis);
+      EXPECT_FALSE(d.vibration_applied) << "t " << run.imu[k].t_s;
+      if (es.vibration_min_cycles > 0.0) {
+        EXPECT_LT(d.vibration_cycles, es.vibration_min_cycles);
+      } else {
+        EXPECT_TRUE(d.vibration_trend_nis > chi2 || d.vibration_nis > chi2);
+      }
+    }
+    EXPECT_EQ(closed, 1u);
+    EXPECT_EQ(r.vibration_updates, 0u);
+    for (const Estimate& e : r.track) ASSERT_EQ(e.flags & kFlagVibration, 0u);
+    // and there is no ZUPT while it moves, and the move ends within the bound of the other moves
+    for (std::size_t k = 0; k < r.track.size(); ++k) {
+      if (run.truth[k].v_n.norm() > 0.01) {
+        ASSERT_EQ(r.track[k].flags & kFlagStance, 0u) << "t " << run.imu[k].t_s;
+      }
+    }
+    EXPECT_LT((r.track.back().p_n - run.truth.back().p_n).norm(),
+              5.0 * move_error_sigma(2.0, 3.5) + geometry_error(0.3, st, true));
+  }
+}
+
+TEST(Eskf, AMoveThatVibratesIsRefusedByTheTrendAndVelocityGates) {
+  // GIVEN a trapezoidal move of 0.6 m in 8 s (2 s at 0.05 m/s^2, 4 s at 0.1 m/s, 2 s of
+  // slowing down) with a 5 Hz, 4 mm vibration along it from start to end (40 cycles): every
+  // window passes the oscillation test, there is no ZUPT, and the filter's velocity uncertainty
+  // grows to 27 mm/s by the end
+  const SimulationSettings st = mpu9250_run(46);
+  VibratingMotion m;
+  m.base = scenarios::linear_move(Vec3(0.6, 0, 0), 8.0, 2.0, 2.0, ProfileShape::kTrapezoidal);
+  m.A = 4e-3;
+  m.f = 5.0;
+  m.t_on = 2.0;
+  m.t_off = 10.0;
+  const SyntheticRun run = simulate(m, st);
+  const DiagnosedRun r = run_diagnosed(run, st);
+  // THEN no window gets the update: those that speed up or slow down are refused by the trend
+  // gate (the last one too, where the velocity gate alone had let the update through at a NIS
+  // of 6.8 and driven the velocity to -57 mm/s against a true 0), those that cruise by the
+  // velocity gate
+  const double chi2 = EskfSettings{}.vibration_gate_chi2;
+  std::size_t closed = 0, by_trend = 0, by_velocity = 0;
+  for (std::size_t k = 0; k < r.diag.size(); ++k) {
+    const EskfStepDiagnostics& d = r.diag[k];
+    if (!d.vibration_window_closed) continue;
+    ++closed;
+    std::printf("[measured] vibrating move: window at %.2f s, %.1f cycles, trend NIS %.1f, "
+                "velocity NIS %.1f\n",
+                run.imu[k].t_s, d.vibration_cycles, d.vibration_trend_nis, d.vibration_nis);
+    EXPECT_GE(d.vibration_cycles, EskfSettings{}.vibration_min_cycles);
+    EXPECT_FALSE(d.vibration_applied) << "t " << run.imu[k].t_s;
+    if (d.vibration_trend_nis > chi2) {
+      ++by_trend;
+    } else if (d.vibration_nis > chi2) {
+      ++by_velocity;
+    }
+  }
+  EXPECT_EQ(closed, 4u);
+  EXPECT_GE(by_trend, 2u);
+  EXPECT_GE(by_velocity, 1u);
+  EXPECT_EQ(by_trend + by_velocity, closed);
+  EXPECT_EQ(r.vibration_updates, 0u);
+  EXPECT_LT((r.track.back().p_n - run.truth.back().p_n).norm(),
+            5.0 * move_error_sigma(2.0, 8.0) + geometry_error(0.6, st, true));
+}
