@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cstdio>
 #include <fstream>
 
 #include "rig/run/scenario_runner.h"
@@ -56,3 +57,33 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisPack, ::testing::ValuesIn(pack()), [](
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   return n;
 });
+
+// The shaking table at 4.87 Hz, the frequency closest to the frame's 3.4 Hz first mode: the top
+// floor rings through the 5 s rest after the shake, so there is no zero-velocity instant from the
+// shake's start to the end of the recording (docs/thesis-results.md). eskf's zero-mean-velocity
+// update over windows of that vibration (docs/vibration.md) keeps its final position error below
+// hikz's, whose ZVOB calls part of the ring-down rest; without it eskf navigated the 10 s unaided
+// and ended 0.14 m off (30-seed mean; hikz 0.07 m).
+TEST(ThesisPackShaker, EskfEndsCloserThanHikzAtFourPointEightSevenHertz) {
+  const fs::path file = fs::path(RIG_SOURCE_DIR) / "scenarios" / "thesis" / "shaker_4_87hz.yaml";
+  const auto loaded = rig::scenario::load_scenario_file(file);
+  ASSERT_TRUE(loaded.ok());
+  rig::run::RunOptions opt;
+  opt.write_files = false;
+  double eskf = 0.0, hikz = 0.0;
+  constexpr int kSeeds = 4;
+  for (int rep = 0; rep < kSeeds; ++rep) {
+    rig::sim::SimRig rig;
+    const auto r = rig::run::run_scenario(loaded.value(), rig, rep, opt);
+    ASSERT_NE(r.outcome, "ERROR") << r.record.value("reason", "");
+    const double e = r.record["algorithms"]["eskf"]["metrics"]["final_position_error"]["value"];
+    const double h = r.record["algorithms"]["hikz"]["metrics"]["final_position_error"]["value"];
+    std::printf("[measured] shaker_4_87hz repetition %d: final position error eskf %.1f mm, hikz "
+                "%.1f mm\n", rep, 1e3 * e, 1e3 * h);
+    eskf += e / kSeeds;
+    hikz += h / kSeeds;
+  }
+  // Measured over repetitions 0-3: eskf 15.8 mm, hikz 54.1 mm (before the update: eskf 179 mm).
+  EXPECT_LT(eskf, hikz);
+  EXPECT_LT(eskf, 0.05);
+}
