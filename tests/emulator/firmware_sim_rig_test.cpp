@@ -173,8 +173,12 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
     EXPECT_GE(gap, 0.0);
     EXPECT_LT(gap, 0.025);
   }
+  // and the same in both to 0.5 ms: the controller polls a scheduled start from its main loop,
+  // so it starts up to one loop iteration late, longer when that iteration handles a command
+  // line the host sent at that moment (a CLOCK query) and its housekeeping (measured under
+  // ASan with a concurrent build: 0.12 ms apart; under 0.1 ms in the runs without sanitizers)
   EXPECT_NEAR(idle["steps"][1]["start_s"].get<double>() - idle["steps"][0]["end_s"].get<double>(),
-              loaded["steps"][1]["start_s"].get<double>() - loaded["steps"][0]["end_s"].get<double>(), 1e-4);
+              loaded["steps"][1]["start_s"].get<double>() - loaded["steps"][0]["end_s"].get<double>(), 5e-4);
   // AND the move lasts the same on the controller's clock in both (the firmware executed it: to
   // 1 ms), and each recording is its steps on that clock plus the 50 ms tail at 500 Hz: the same
   // samples in both, to the phase of the sample grid against the run's start

@@ -559,7 +559,8 @@ void controller_loop() {
   }
   // Sleep (idle mode) until the next interrupt when there is nothing to do.
   cli();
-  // (A scheduled start keeps the core awake: it is polled, to the loop's few microseconds.)
+  // (A scheduled start keeps the core awake: it is polled, to one loop iteration: a few
+  // microseconds, or the handling of a command line that arrived at that moment.)
   if (!planning && !rig_link_rx_pending() && !g_status_requested && !g_hold_requested && !g_resume_requested &&
       g_alarm_to_report == 0 && !any_scheduled()) {
     sleep_enable();
