@@ -19,26 +19,26 @@ using hikz::kRadPerDeg;
 struct BuiltinScenario {
   const char* name;
   const char* description;
-  sim::Trajectory trajectory;
+  kinematics::Trajectory trajectory;
 };
 
 // Thesis chapter 4 motions: a 0.2 m move on the linear table, a 90 deg turn of the rotary
 // plate, and both at once (experiment 7), each between rests.
 std::vector<BuiltinScenario> builtin_scenarios() {
-  using sim::ProfileShape;
+  using kinematics::ProfileShape;
   std::vector<BuiltinScenario> out;
   {
-    sim::Trajectory t;
+    kinematics::Trajectory t;
     t.rest(3.0).move(hikz::Vec3::UnitX(), 0.2, 0.1, 0.2, ProfileShape::kSCurve).rest(3.0);
     out.push_back({"x_plus", "linear table: +0.2 m along x", std::move(t)});
   }
   {
-    sim::Trajectory t;
+    kinematics::Trajectory t;
     t.rest(3.0).turn(90.0 * kRadPerDeg, 45.0 * kRadPerDeg, 90.0 * kRadPerDeg, ProfileShape::kSCurve).rest(3.0);
     out.push_back({"yaw_plus", "rotary plate: +90 deg yaw", std::move(t)});
   }
   {
-    sim::Trajectory t;
+    kinematics::Trajectory t;
     t.rest(3.0)
         .move_turn(hikz::Vec3::UnitX(), 0.2, 0.1, 0.2, 90.0 * kRadPerDeg, 45.0 * kRadPerDeg, 90.0 * kRadPerDeg,
                    ProfileShape::kSCurve)

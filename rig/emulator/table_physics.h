@@ -12,7 +12,7 @@
 //   response (the belt's and carriage's compliance, modelled), which gives a continuous
 //   velocity and acceleration from a staircase of steps.
 // The table's heading and the IMU's mount rotate the result into n and b as the sim rig does
-// (rig/sim/trajectory.h).
+// (rig/kinematics/trajectory.h).
 #include <array>
 #include <cstdint>
 #include <deque>

@@ -11,9 +11,9 @@
 
 #include "hikz/types.h"
 #include "rig/env/site.h"
+#include "rig/kinematics/motion_profile.h"
 #include "rig/scenario/fault_spec.h"
-#include "rig/sim/imu_error_model.h"
-#include "rig/sim/motion_profile.h"
+#include "rig/scenario/imu_error_settings.h"
 
 namespace rig::scenario {
 
@@ -126,7 +126,7 @@ struct ImuSettings {
   int dlpf_config = 1;               ///< MPU-9250 DLPF_CFG and A_DLPFCFG 0..7 (1: gyro 184 Hz, accel 218.1 Hz)
   double rate_hz = 500.0;            ///< accel/gyro output data rate
   double mag_rate_hz = 100.0;        ///< AK8963 continuous mode 2
-  sim::ImuErrorSettings errors;      ///< noise, biases, iron (seeded per repetition)
+  ImuErrorSettings errors;      ///< noise, biases, iron (seeded per repetition)
   double temperature_C = 25.0;
   double temperature_drift_C_per_s = 0.0;
 };
@@ -143,13 +143,13 @@ struct MoveStep {
   double distance_m = 0.0;
   double speed_mps = 0.1;
   double accel_mps2 = 0.2;
-  sim::ProfileShape profile = sim::ProfileShape::kSCurve;
+  kinematics::ProfileShape profile = kinematics::ProfileShape::kSCurve;
 };
 struct TurnStep {
   double angle_rad = 0.0;
   double rate_radps = 0.785398;
   double accel_radps2 = 1.570796;
-  sim::ProfileShape profile = sim::ProfileShape::kSCurve;
+  kinematics::ProfileShape profile = kinematics::ProfileShape::kSCurve;
 };
 struct MoveTurnStep {
   MoveStep move;

@@ -20,12 +20,14 @@
 #include "hikz/pipelines.h"
 #include "hikz/wmm.h"
 #include "rig/io/csv_table.h"
-#include "rig/sim/motion_profile.h"
+#include "rig/kinematics/motion_profile.h"
 #include "hikz/units.h"
 
 namespace rig::scenario {
 
 namespace fs = std::filesystem;
+using kinematics::MotionProfile;
+using kinematics::ProfileShape;
 
 void read_site(yaml::Reader& r, const yaml::Node* n, env::Site& site, SiteField field) {
   using namespace yaml;  // NOLINT(google-build-using-namespace)
@@ -136,8 +138,8 @@ std::string mount_name(MountOn on) {
   return "?";
 }
 
-const std::vector<std::pair<std::string, sim::ProfileShape>> kProfiles = {
-    {"s_curve", sim::ProfileShape::kSCurve}, {"trapezoidal", sim::ProfileShape::kTrapezoidal}};
+const std::vector<std::pair<std::string, ProfileShape>> kProfiles = {
+    {"s_curve", ProfileShape::kSCurve}, {"trapezoidal", ProfileShape::kTrapezoidal}};
 
 const std::vector<std::string> kStepTypes = {"rest", "move", "turn", "move_turn", "sine", "playback", "tilt"};
 
@@ -346,7 +348,7 @@ class ScenarioReader {
   }
 
   // ------------------------------------------------------------ IMU
-  void read_triad(const Node* n, const std::string& what, sim::InertialSensorErrors& e, bool gyro) {
+  void read_triad(const Node* n, const std::string& what, InertialSensorErrors& e, bool gyro) {
     if (n == nullptr) return;
     // Gyro keys in deg/s, accel keys in mg: the datasheet's units.
     const std::string u = gyro ? "dps" : "mg";
@@ -620,7 +622,7 @@ class ScenarioReader {
                                             " m to " + fmt_num(after) + " m, beyond its travel [" + fmt_num(lim.min_m) +
                                             ", " + fmt_num(lim.max_m) + "] m (" + lim_name + ".min_m/max_m)");
     }
-    return sim::MotionProfile(mv.distance_m, mv.speed_mps, mv.accel_mps2, mv.profile).duration();
+    return MotionProfile(mv.distance_m, mv.speed_mps, mv.accel_mps2, mv.profile).duration();
   }
 
   double read_turn(const Node& body, const std::string& what, const Scenario& s, TurnStep& tu, TableState& state,
@@ -651,7 +653,7 @@ class ScenarioReader {
                                            fmt_num(rt.min_angle_rad / kRadPerDeg) + ", " + fmt_num(rt.max_angle_rad / kRadPerDeg) +
                                            "] deg (tables.rotary.min_angle_deg/max_angle_deg)");
     }
-    return sim::MotionProfile(tu.angle_rad, tu.rate_radps, tu.accel_radps2, tu.profile).duration();
+    return MotionProfile(tu.angle_rad, tu.rate_radps, tu.accel_radps2, tu.profile).duration();
   }
 
   /// Microsteps per second the shaker needs for a platform speed.
@@ -767,7 +769,7 @@ class ScenarioReader {
     const double change = std::max(std::abs(ti.roll_rad - state.roll_rad), std::abs(ti.pitch_rad - state.pitch_rad));
     state.roll_rad = ti.roll_rad;
     state.pitch_rad = ti.pitch_rad;
-    return change > 0.0 ? sim::MotionProfile(change, ti.rate_radps, ti.accel_radps2, sim::ProfileShape::kSCurve).duration()
+    return change > 0.0 ? MotionProfile(change, ti.rate_radps, ti.accel_radps2, ProfileShape::kSCurve).duration()
                         : 0.0;
   }
 
@@ -978,13 +980,13 @@ double nominal_duration_s(const Scenario& scenario) {
           if constexpr (std::is_same_v<A, RestStep>) {
             return a.duration_s;
           } else if constexpr (std::is_same_v<A, MoveStep>) {
-            return sim::MotionProfile(a.distance_m, a.speed_mps, a.accel_mps2, a.profile).duration();
+            return MotionProfile(a.distance_m, a.speed_mps, a.accel_mps2, a.profile).duration();
           } else if constexpr (std::is_same_v<A, TurnStep>) {
-            return sim::MotionProfile(a.angle_rad, a.rate_radps, a.accel_radps2, a.profile).duration();
+            return MotionProfile(a.angle_rad, a.rate_radps, a.accel_radps2, a.profile).duration();
           } else if constexpr (std::is_same_v<A, MoveTurnStep>) {
             return std::max(
-                sim::MotionProfile(a.move.distance_m, a.move.speed_mps, a.move.accel_mps2, a.move.profile).duration(),
-                sim::MotionProfile(a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2, a.turn.profile).duration());
+                MotionProfile(a.move.distance_m, a.move.speed_mps, a.move.accel_mps2, a.move.profile).duration(),
+                MotionProfile(a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2, a.turn.profile).duration());
           } else if constexpr (std::is_same_v<A, SineStep>) {
             return a.frequency_hz > 0.0 ? a.cycles / a.frequency_hz : 0.0;
           } else if constexpr (std::is_same_v<A, PlaybackStep>) {
@@ -993,7 +995,7 @@ double nominal_duration_s(const Scenario& scenario) {
             const double change = std::max(std::abs(a.roll_rad - state.roll_rad), std::abs(a.pitch_rad - state.pitch_rad));
             state.roll_rad = a.roll_rad;
             state.pitch_rad = a.pitch_rad;
-            return change > 0.0 ? sim::MotionProfile(change, a.rate_radps, a.accel_radps2, sim::ProfileShape::kSCurve).duration()
+            return change > 0.0 ? MotionProfile(change, a.rate_radps, a.accel_radps2, ProfileShape::kSCurve).duration()
                                 : 0.0;
           }
         },

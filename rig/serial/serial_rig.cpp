@@ -14,19 +14,19 @@
 #include "hikz/rotation.h"
 #include "protocols/command_line.h"
 #include "rig/io/ground_motion.h"
+#include "rig/kinematics/trajectory.h"
 #include "rig/run/playback_command.h"
 #include "rig/run/stop_request.h"
 #include "rig/serial/port_list.h"
 #include "rig/serial/raw_capture.h"
 #include "rig/serial/table_driver.h"
-#include "rig/sim/trajectory.h"
 
 namespace rig::serial {
 
 namespace {
 using hikz::Vec3;
-using sim::MotionProfile;
-using sim::ProfileShape;
+using kinematics::MotionProfile;
+using kinematics::ProfileShape;
 
 std::string where(const scenario::Step& st, std::size_t i) {
   std::string w = st.where.file.empty() ? "" : fmt::format("{}:{}:{}: ", st.where.file, st.where.line, st.where.column);
@@ -487,7 +487,7 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   if (o_.shaker_truth) device_truth = o_.shaker_truth();
   const double heading = sc.mount.table_heading_rad;
   const hikz::Quat q_heading(Eigen::AngleAxisd(heading, Vec3::UnitZ()));
-  sim::Trajectory traj(hikz::quat_from_euler(sc.mount.rpy_rad), heading);
+  kinematics::Trajectory traj(hikz::quat_from_euler(sc.mount.rpy_rad), heading);
   auto rest_until = [&](double t) {
     if (t - traj.duration() > 1e-6) traj.rest(t - traj.duration(), "rest");
   };
@@ -603,10 +603,10 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
         [&](const auto& a) {
           using T = std::decay_t<decltype(a)>;
           if constexpr (std::is_same_v<T, scenario::MoveStep> || std::is_same_v<T, scenario::TurnStep>)
-            s_curves += static_cast<std::size_t>(a.profile == sim::ProfileShape::kSCurve);
+            s_curves += static_cast<std::size_t>(a.profile == kinematics::ProfileShape::kSCurve);
           else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>)
-            s_curves += static_cast<std::size_t>(a.move.profile == sim::ProfileShape::kSCurve) +
-                        static_cast<std::size_t>(a.turn.profile == sim::ProfileShape::kSCurve);
+            s_curves += static_cast<std::size_t>(a.move.profile == kinematics::ProfileShape::kSCurve) +
+                        static_cast<std::size_t>(a.turn.profile == kinematics::ProfileShape::kSCurve);
         },
         st.action);
   out.rig_info["table.executed_profile"] =

@@ -15,6 +15,7 @@ namespace rig::sim {
 
 namespace {
 
+using hikz::Vec3;
 using scenario::FaultDevice;
 using scenario::FaultDirection;
 using scenario::FaultKind;
@@ -119,7 +120,7 @@ std::string sim_fault_refusal(const FaultSpec& f) {
   return name + ": unknown fault";
 }
 
-SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const Trajectory& trajectory, RunRecording& run) {
+SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const kinematics::Trajectory& trajectory, RunRecording& run) {
   SimFaultCounts counts;
   Recording& data = run.data;
   counts.imu_frames_sent = data.imu.size();

@@ -25,9 +25,9 @@
 #include <string>
 #include <vector>
 
+#include "rig/kinematics/trajectory.h"
 #include "rig/run/rig_backend.h"
 #include "rig/scenario/fault_spec.h"
-#include "rig/sim/trajectory.h"
 
 namespace rig::sim {
 
@@ -43,7 +43,7 @@ std::string sim_fault_refusal(const scenario::FaultSpec& f);
 
 /// Applies the faults to a run the sim rig recorded from `trajectory`. Throws RigAbort (the
 /// progress as the serial host would report it, tables stopped) for the faults that end a run.
-SimFaultCounts apply_sim_faults(const std::vector<scenario::FaultSpec>& faults, const Trajectory& trajectory,
+SimFaultCounts apply_sim_faults(const std::vector<scenario::FaultSpec>& faults, const kinematics::Trajectory& trajectory,
                                 RunRecording& run);
 
 }  // namespace rig::sim

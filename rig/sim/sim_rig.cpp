@@ -32,9 +32,9 @@ void record_shake(StepRecord& rec, const tables::ShakeResult& r) {
 }
 }  // namespace
 
-Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<StepRecord>* steps) {
+kinematics::Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<StepRecord>* steps) {
   const double heading = sc.mount.table_heading_rad;
-  Trajectory t(hikz::quat_from_euler(sc.mount.rpy_rad), heading);
+  kinematics::Trajectory t(hikz::quat_from_euler(sc.mount.rpy_rad), heading);
   // The table axes are rotated by the table's heading in n.
   const hikz::Quat q_heading(Eigen::AngleAxisd(heading, Vec3::UnitZ()));
   // The shaking table's structure keeps vibrating (its first mode rings down over seconds,
@@ -101,7 +101,7 @@ Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<St
             rec.kind = "tilt";
             rec.commanded["roll_rad"] = a.roll_rad;
             rec.commanded["pitch_rad"] = a.pitch_rad;
-            t.tilt(a.roll_rad, a.pitch_rad, a.rate_radps, a.accel_radps2, ProfileShape::kSCurve, step.label);
+            t.tilt(a.roll_rad, a.pitch_rad, a.rate_radps, a.accel_radps2, kinematics::ProfileShape::kSCurve, step.label);
           } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
             rec.kind = "playback";
             if (!sc.tables.shaker.present) throw RigError("playback needs the shaking table (step '" + step.label + "')");
@@ -147,7 +147,7 @@ RunRecording SimRig::execute(const scenario::Scenario& sc, std::uint64_t seed) {
     if (const std::string why = sim_fault_refusal(f); !why.empty()) throw RigError(why);
   RunRecording out;
   out.rig_kind = kind();
-  const Trajectory traj = trajectory_from_scenario(sc, &out.steps);
+  const kinematics::Trajectory traj = trajectory_from_scenario(sc, &out.steps);
   const env::Environment environment = env::make_environment(sc.site);
   ImuErrorSettings errors = sc.imu.errors;
   errors.seed = seed;

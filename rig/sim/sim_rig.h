@@ -1,12 +1,12 @@
 #pragma once
 // The `sim` rig: tables, sensor and environment models in-process, faster than real time.
+#include "rig/kinematics/trajectory.h"
 #include "rig/run/rig_backend.h"
-#include "rig/sim/trajectory.h"
 
 namespace rig::sim {
 
 /// The trajectory a scenario commands (linear, rotary, tilt and sine steps) with the IMU mount.
-Trajectory trajectory_from_scenario(const scenario::Scenario& s, std::vector<StepRecord>* steps);
+kinematics::Trajectory trajectory_from_scenario(const scenario::Scenario& s, std::vector<StepRecord>* steps);
 
 class SimRig final : public RigBackend {
  public:

@@ -7,9 +7,9 @@
 
 namespace rig::sim {
 
-Recording record_trajectory(const Trajectory& traj, const env::Environment& env,
+Recording record_trajectory(const kinematics::Trajectory& traj, const env::Environment& env,
                             const scenario::ImuSettings& imu, const devices::ChipMount& mount) {
-  if (traj.segments().empty() || traj.segments().front().kind != SegmentKind::kRest ||
+  if (traj.segments().empty() || traj.segments().front().kind != kinematics::SegmentKind::kRest ||
       traj.segments().front().duration_s <= 0.0) {
     throw std::invalid_argument(
         "a trajectory must start with a rest: estimators derive their "
@@ -53,7 +53,7 @@ Recording record_trajectory(const Trajectory& traj, const env::Environment& env,
   return rec;
 }
 
-Recording record_trajectory(const Trajectory& traj, const env::Environment& env,
+Recording record_trajectory(const kinematics::Trajectory& traj, const env::Environment& env,
                             const ImuErrorSettings& errors, const SamplingSettings& sampling) {
   scenario::ImuSettings imu;
   imu.errors = errors;

@@ -4,10 +4,10 @@
 // the AK8963 at its own rate), and the same decoder a real chip's bytes go through.
 #include "rig/devices/mpu9250_decoder.h"
 #include "rig/env/site.h"
+#include "rig/kinematics/trajectory.h"
 #include "rig/scenario/scenario.h"
 #include "rig/sim/imu_error_model.h"
 #include "rig/run/recording.h"
-#include "rig/sim/trajectory.h"
 
 namespace rig::sim {
 
@@ -21,13 +21,13 @@ struct SamplingSettings {
 /// std::invalid_argument for a trajectory that does not start at rest and for chip settings
 /// the MPU-9250 cannot take (rig/sim/mpu9250_model.h).
 Recording record_trajectory(
-    const Trajectory& trajectory, const env::Environment& environment,
+    const kinematics::Trajectory& trajectory, const env::Environment& environment,
     const scenario::ImuSettings& imu,
     const devices::ChipMount& mount = devices::ChipMount::flat_x_forward_z_up());
 
 /// The same with the scenario defaults for the chip (+-4 g, +-500 deg/s, DLPF_CFG 1, 25 degC)
 /// and the given errors and rates.
-Recording record_trajectory(const Trajectory& trajectory, const env::Environment& environment,
+Recording record_trajectory(const kinematics::Trajectory& trajectory, const env::Environment& environment,
                             const ImuErrorSettings& errors, const SamplingSettings& sampling = {});
 
 }  // namespace rig::sim

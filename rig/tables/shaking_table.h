@@ -80,7 +80,7 @@ class ShakingTable {
 };
 
 /// The sine-dwell command x(t) = (S/2) w(t) sin(2 pi f t), w a raised-cosine ramp in and out
-/// (the same shape as rig::sim::Trajectory::sine); ramps are part of the cycle count.
+/// (the same shape as rig::kinematics::Trajectory::sine); ramps are part of the cycle count.
 struct SineCommand {
   double frequency_hz = 0.0, amplitude_m = 0.0, duration_s = 0.0, ramp_s = 0.0;
   explicit SineCommand(const scenario::SineStep& step);

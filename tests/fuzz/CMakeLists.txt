@@ -7,7 +7,7 @@ set(RIG_FUZZ_PARSER_SOURCES
   replay/log_format.cpp replay/log_reader.cpp
   io/csv_table.cpp io/files.cpp
   calibration/calibration_file.cpp analysis/sensor_log.cpp
-  sim/motion_profile.cpp
+  kinematics/motion_profile.cpp
   env/site.cpp)
 list(TRANSFORM RIG_FUZZ_PARSER_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/rig/)
 rig_generate_embedded_wmm(${CMAKE_CURRENT_BINARY_DIR}/embedded_wmm.cpp)

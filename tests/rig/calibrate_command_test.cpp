@@ -16,11 +16,11 @@
 #include "rig/calibration/calibration_file.h"
 #include "rig/devices/mpu9250_decoder.h"
 #include "rig/env/site.h"
+#include "rig/kinematics/trajectory.h"
 #include "rig/run/run_writer.h"
 #include "rig/scenario/scenario_loader.h"
 #include "rig/sim/imu_error_model.h"
 #include "rig/sim/simulated_imu.h"
-#include "rig/sim/trajectory.h"
 #include "support/rig_command.h"
 #include "hikz/units.h"
 
@@ -80,7 +80,7 @@ TEST_F(Calibrate, ImuBiasOfASimulatedLevelRestRecoversTheInjectedBiases) {
   // bias 1 deg/s, accel 3 mg, 1-sigma) recorded as a run folder's imu.csv
   rig::sim::ImuErrorSettings errors;
   errors.seed = 5;
-  rig::sim::Trajectory traj;
+  rig::kinematics::Trajectory traj;
   traj.rest(60.0);
   const auto env = rig::env::make_environment(test_site());
   const rig::Recording rec = rig::sim::record_trajectory(traj, env, errors, {200.0, 100.0});
@@ -170,7 +170,7 @@ TEST_F(Calibrate, MagOfASimulatedTumbleRecoversHardAndSoftIron) {
   errors.seed = 9;
   errors.mag_hard_iron_T = Vec3(25e-6, -12e-6, 40e-6);
   errors.mag_soft_iron << 1.05, 0.03, -0.02, 0.03, 0.97, 0.04, -0.02, 0.04, 1.01;
-  rig::sim::Trajectory traj;
+  rig::kinematics::Trajectory traj;
   traj.rest(2.0);
   const double tilts[10][2] = {{0, 0},    {45, 0},  {90, 0},   {135, 0},  {180, 0},
                                {0, 45},   {0, -45}, {-45, 0},  {-90, 0},  {-135, 0}};
@@ -260,7 +260,7 @@ TEST_F(Calibrate, AllanDeviationOfTheRealMpu6050LogMatchesItsDatasheet) {
 
 TEST_F(Calibrate, SectionsMergeIntoOneFile) {
   // GIVEN a calibration file written by `imu-bias`
-  rig::sim::Trajectory traj;
+  rig::kinematics::Trajectory traj;
   traj.rest(20.0);
   const auto env = rig::env::make_environment(test_site());
   write("imu.csv", rig::run::imu_csv(rig::sim::record_trajectory(traj, env, rig::sim::ImuErrorSettings{}, {200.0, 100.0})));
@@ -324,7 +324,7 @@ TEST_F(Calibrate, BadMappingsAndUnitsAreRejected) {
 
 TEST_F(Calibrate, SixPositionWithoutSixOrientationsNamesWhatIsMissing) {
   // GIVEN one level rest only
-  rig::sim::Trajectory traj;
+  rig::kinematics::Trajectory traj;
   traj.rest(20.0);
   const auto env = rig::env::make_environment(test_site());
   write("imu.csv", rig::run::imu_csv(rig::sim::record_trajectory(traj, env, rig::sim::ImuErrorSettings{}, {200.0, 100.0})));

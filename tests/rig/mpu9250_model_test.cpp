@@ -384,7 +384,7 @@ TEST(Mpu9250Model, SettingsTheChipCannotTakeAreRejected) {
 
 TEST(Mpu9250Model, EverySimulatedRecordingIsQuantised) {
   // GIVEN the simulated rig's recording of a turn, with the default errors
-  rig::sim::Trajectory traj;
+  rig::kinematics::Trajectory traj;
   traj.rest(1.0).turn(90 * kRadPerDeg, 45 * kRadPerDeg, 90 * kRadPerDeg).rest(0.5);
   const auto env = rig::env::make_environment(rig::env::Site{});
   const rig::Recording rec = rig::sim::record_trajectory(traj, env, rig::sim::ImuErrorSettings{});

@@ -36,7 +36,7 @@ rig::sim::ImuErrorSettings ideal() {
   return e;
 }
 
-PipelineRun run(const std::string& pipeline, const rig::sim::Trajectory& traj,
+PipelineRun run(const std::string& pipeline, const rig::kinematics::Trajectory& traj,
         const rig::sim::ImuErrorSettings& errors) {
   const auto env = rig::env::make_environment(rig::env::Site{});
   PipelineRun r;
@@ -51,7 +51,7 @@ class EveryPipeline : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryPipeline, AtRestNothingMoves) {
   // GIVEN 12 s at rest (2 s rest window + 10 s) with white sensor noise only
-  rig::sim::Trajectory traj;
+  rig::kinematics::Trajectory traj;
   traj.rest(2.0).rest(10.0);
   const PipelineRun r = run(GetParam(), traj, noise_only(7));
   // THEN the position stays within 5 sigma of what unaided integration of that noise gives.
@@ -71,7 +71,7 @@ TEST_P(EveryPipeline, AtRestNothingMoves) {
 
 TEST_P(EveryPipeline, APureRotationMovesNoPosition) {
   // GIVEN ideal sensors and a +90 deg turn of the rotary plate (the IMU at its centre)
-  rig::sim::Trajectory traj;
+  rig::kinematics::Trajectory traj;
   traj.rest(2.0).turn(90 * kRadPerDeg, 45 * kRadPerDeg, 90 * kRadPerDeg).rest(2.0);
   const PipelineRun r = run(GetParam(), traj, ideal());
   // THEN no position appears. A rotation about the vertical leaves roll and pitch at zero, so
@@ -84,7 +84,7 @@ TEST_P(EveryPipeline, APureRotationMovesNoPosition) {
 
 TEST_P(EveryPipeline, APureTranslationChangesNoYaw) {
   // GIVEN ideal sensors and a 0.2 m move along x
-  rig::sim::Trajectory traj;
+  rig::kinematics::Trajectory traj;
   traj.rest(2.0).move(hikz::Vec3::UnitX(), 0.2, 0.1, 0.2).rest(2.0);
   const PipelineRun r = run(GetParam(), traj, ideal());
   // THEN yaw does not change: no body rate but Earth rate (removed as bias at rest), and for the

@@ -138,7 +138,7 @@ TEST(ScenarioLoader, LinearExampleHoldsSiUnits) {
   EXPECT_EQ(s.steps[1].where.line, 15);
   const auto& mv = std::get<rig::scenario::MoveStep>(s.steps[1].action);
   EXPECT_DOUBLE_EQ(mv.distance_m, 0.2);
-  EXPECT_EQ(mv.profile, rig::sim::ProfileShape::kSCurve);
+  EXPECT_EQ(mv.profile, rig::kinematics::ProfileShape::kSCurve);
   ASSERT_EQ(s.limits.size(), 2u);
   EXPECT_EQ(s.limits[0].algorithm, "hikz");
   EXPECT_FALSE(s.limits[0].min.has_value());

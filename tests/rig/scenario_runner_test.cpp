@@ -127,7 +127,7 @@ TEST(SimRig, TheStructureRingsDownThroughTheRestAfterAShakeWithoutAVelocityJump)
   sc.steps.push_back({"6.25 Hz", sine, {}});
   sc.steps.push_back({"rest", scenario::RestStep{5.0}, {}});
   std::vector<StepRecord> steps;
-  const sim::Trajectory t = sim::trajectory_from_scenario(sc, &steps);
+  const kinematics::Trajectory t = sim::trajectory_from_scenario(sc, &steps);
   // THEN the steps keep their commanded times: the sine ends when its command does, and the rest
   // that follows lasts what it was told
   ASSERT_EQ(steps.size(), 3u);

@@ -209,7 +209,7 @@ scenario::Scenario short_move() {
   m.distance_m = 0.05;
   m.speed_mps = 0.2;
   m.accel_mps2 = 1.0;
-  m.profile = sim::ProfileShape::kTrapezoidal;
+  m.profile = kinematics::ProfileShape::kTrapezoidal;
   s.steps.push_back({"X+", m, {}});
   s.steps.push_back({"rest", scenario::RestStep{0.3}, {}});
   return s;

@@ -1,4 +1,4 @@
-#include "rig/sim/trajectory.h"
+#include "rig/kinematics/trajectory.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include "hikz/rotation.h"
 #include "hikz/units.h"
 
-using namespace rig::sim;
+using namespace rig::kinematics;
 using hikz::Vec3;
 using hikz::kRadPerDeg;
 

@@ -40,10 +40,6 @@ KNOWN = {
     ("rig/run/rig_factory.cpp", "rig/sim/sim_rig.h"),
     # the runner scores: it belongs above scoring, the rig interface below it
     ("rig/run/scenario_runner.cpp", "rig/scoring/scorer.h"),
-    # the model's types that live with the simulation: to rig/kinematics/ and the model
-    ("rig/scenario/scenario.h", "rig/sim/imu_error_model.h"),
-    ("rig/scenario/scenario.h", "rig/sim/motion_profile.h"),
-    ("rig/scenario/scenario_loader.cpp", "rig/sim/motion_profile.h"),
 }
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+"rig/([^/"]+)/([^"]+)"')

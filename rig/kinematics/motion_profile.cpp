@@ -1,10 +1,10 @@
-#include "rig/sim/motion_profile.h"
+#include "rig/kinematics/motion_profile.h"
 
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 
-namespace rig::sim {
+namespace rig::kinematics {
 
 MotionProfile::MotionProfile(double distance, double v_max, double a_max, ProfileShape shape)
     : d_(std::abs(distance)), sign_(distance < 0 ? -1.0 : 1.0), a_max_(a_max), shape_(shape) {
@@ -68,4 +68,4 @@ ProfileSample MotionProfile::at(double t) const {
   return p;
 }
 
-}  // namespace rig::sim
+}  // namespace rig::kinematics

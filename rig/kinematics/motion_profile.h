@@ -2,7 +2,7 @@
 // 1-D motion profiles that a table controller executes between two rests: distance s(t),
 // speed, acceleration. Trapezoidal (limited speed and acceleration) and S-curve (also limited
 // jerk, with sine-shaped acceleration ramps), both starting and ending at rest.
-namespace rig::sim {
+namespace rig::kinematics {
 
 struct ProfileSample {
   double s = 0.0;  ///< distance travelled (m or rad)
@@ -29,4 +29,4 @@ class MotionProfile {
   ProfileShape shape_;
 };
 
-}  // namespace rig::sim
+}  // namespace rig::kinematics

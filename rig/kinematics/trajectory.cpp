@@ -1,11 +1,11 @@
-#include "rig/sim/trajectory.h"
+#include "rig/kinematics/trajectory.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 
-namespace rig::sim {
+namespace rig::kinematics {
 
 namespace {
 constexpr double kPi = std::numbers::pi;
@@ -226,4 +226,4 @@ hikz::MotionState Trajectory::at(double t) const {
   return m;
 }
 
-}  // namespace rig::sim
+}  // namespace rig::kinematics

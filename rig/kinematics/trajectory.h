@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "hikz/motion.h"
-#include "rig/sim/motion_profile.h"
+#include "rig/kinematics/motion_profile.h"
 
-namespace rig::sim {
+namespace rig::kinematics {
 
 using hikz::Mat3;
 using hikz::Quat;
@@ -88,4 +88,4 @@ class Trajectory {
   std::vector<Segment> segments_;
 };
 
-}  // namespace rig::sim
+}  // namespace rig::kinematics
