@@ -17,9 +17,9 @@
 
 #include "rig/campaign/statistics.h"
 #include "rig/results/results_db.h"
-#include "rig/run/rig_factory.h"
+#include "rig/rigs/rig_factory.h"
 #include "rig/run/run_writer.h"
-#include "rig/run/scenario_runner.h"
+#include "rig/runner/scenario_runner.h"
 #include "rig/scenario/scenario_loader.h"
 
 namespace rig::campaign {
@@ -260,7 +260,7 @@ struct StoredSettings {
   std::vector<AlgorithmPair> pairs;
   bool write_series = true;
   int series_repetitions = -1;
-  run::RigOptions rig;  ///< ports, rig config and faults; the kind is the manifest's `rig`
+  rigs::RigOptions rig;  ///< ports, rig config and faults; the kind is the manifest's `rig`
 };
 
 void write_settings(const fs::path& dir, const StoredSettings& st) {
@@ -310,7 +310,7 @@ using Clock = std::chrono::steady_clock;
 
 struct Finished {
   std::size_t plan_index = 0;
-  run::RunResult result;
+  runner::RunResult result;
   std::string error;  ///< the runner threw (a file could not be written)
 };
 
@@ -321,7 +321,7 @@ struct Session {
   std::vector<PlannedRun> plan;
   std::map<std::pair<std::size_t, int>, json> records;  ///< (scenario, repetition) -> statistics slice
   std::vector<AlgorithmPair> pairs;
-  run::RigOptions rig;
+  rigs::RigOptions rig;
   int jobs = 1;
   bool write_series = true;
   int series_repetitions = -1;
@@ -432,11 +432,11 @@ void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progre
       f.plan_index = todo[k];
       const PlannedRun& p = s.plan[f.plan_index];
       try {
-        if (!rig) rig = run::make_rig(s.rig);
-        run::RunOptions opt;
+        if (!rig) rig = rigs::make_rig(s.rig);
+        runner::RunOptions opt;
         opt.results_dir = s.dir;
         opt.write_series = s.write_series && (s.series_repetitions < 0 || p.repetition < s.series_repetitions);
-        f.result = run::run_scenario(s.scenarios[p.scenario_index], *rig, p.repetition, opt);
+        f.result = runner::run_scenario(s.scenarios[p.scenario_index], *rig, p.repetition, opt);
       } catch (const std::exception& e) {
         f.error = e.what();
         abort_workers = true;
@@ -549,7 +549,7 @@ CampaignResult run_campaign(const CampaignSettings& c, const std::atomic<bool>& 
   s.write_series = c.write_series;
   s.series_repetitions = c.series_repetitions;
   s.pairs = c.pairs;
-  run::make_rig(c.rig);  // an unknown rig or a bad fault is an error before anything is written
+  rigs::make_rig(c.rig);  // an unknown rig or a bad fault is an error before anything is written
   s.plan = plan_runs(s.scenarios.size(), c.repetitions, c.shard);
   open_db(s, c.db);
   fs::create_directories(c.dir);

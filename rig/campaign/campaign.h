@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "rig/run/rig_factory.h"
+#include "rig/rigs/rig_factory.h"
 
 namespace rig::campaign {
 
@@ -84,7 +84,7 @@ struct CampaignSettings {
   std::vector<std::string> scenario_files;
   /// The rig and how to reach it (ports, rig config, faults): one instance for the whole
   /// campaign on a rig that has tables (its ports opened by each run), a pool on `sim`.
-  run::RigOptions rig;
+  rigs::RigOptions rig;
   int repetitions = 1;
   std::optional<Shard> shard;
   std::vector<AlgorithmPair> pairs;

@@ -36,7 +36,7 @@ struct CampaignArgs {
   std::string resume;
   int repetitions = 0;
   int jobs = 0;
-  run::RigOptions rig;  ///< --rig and how to reach it (rig/commands/rig_options.h)
+  rigs::RigOptions rig;  ///< --rig and how to reach it (rig/commands/rig_options.h)
   std::string shard;
   std::string output;
   std::string results = "results";

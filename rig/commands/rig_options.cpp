@@ -2,7 +2,7 @@
 
 namespace rig::commands {
 
-void add_rig_options(CLI::App& cmd, run::RigOptions& o, bool unattended) {
+void add_rig_options(CLI::App& cmd, rigs::RigOptions& o, bool unattended) {
   cmd.add_option("--rig", o.kind,
                  unattended ? "sim, firmware-sim or serial (one run at a time on the last two; docs/campaign.md)"
                             : "sim, firmware-sim or serial (docs/serial.md)")

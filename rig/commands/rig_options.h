@@ -4,13 +4,13 @@
 // latched alarm may be cleared.
 #include <CLI/CLI.hpp>
 
-#include "rig/run/rig_factory.h"
+#include "rig/rigs/rig_factory.h"
 
 namespace rig::commands {
 
 /// Adds --rig, --table-port, --imu-port, --rig-config, --fault and --clear-alarm to `cmd`,
 /// filling `options`. `unattended`: the help says what a campaign does with them (one run at a
 /// time on the rigs with tables, no prompt for a latched alarm).
-void add_rig_options(CLI::App& cmd, run::RigOptions& options, bool unattended);
+void add_rig_options(CLI::App& cmd, rigs::RigOptions& options, bool unattended);
 
 }  // namespace rig::commands

@@ -8,9 +8,9 @@
 
 #include "rig/commands/rig_options.h"
 #include "rig/results/results_db.h"
-#include "rig/run/rig_factory.h"
+#include "rig/rigs/rig_factory.h"
 #include "rig/run/stop_request.h"
-#include "rig/run/scenario_runner.h"
+#include "rig/runner/scenario_runner.h"
 #include "rig/scenario/scenario_loader.h"
 
 namespace rig::commands {
@@ -18,7 +18,7 @@ namespace rig::commands {
 namespace {
 struct RunArgs {
   std::string file;
-  run::RigOptions rig;  ///< --rig and how to reach it (rig/commands/rig_options.h)
+  rigs::RigOptions rig;  ///< --rig and how to reach it (rig/commands/rig_options.h)
   std::string results = "results";
   int repetition = 0;
   bool json = false;
@@ -27,10 +27,10 @@ struct RunArgs {
 };
 
 std::unique_ptr<RigBackend> make_rig(const RunArgs& a) {
-  run::RigOptions o = a.rig;
+  rigs::RigOptions o = a.rig;
   o.ask_at_terminal = !a.json;  // a JSON run is a script's: it never waits on a prompt
   try {
-    return run::make_rig(o);
+    return rigs::make_rig(o);
   } catch (const std::invalid_argument& e) {
     throw CLI::ValidationError("--rig", e.what());
   }
@@ -38,7 +38,7 @@ std::unique_ptr<RigBackend> make_rig(const RunArgs& a) {
 
 /// The run's folder is the record; the database is an index of it, so a database that cannot be
 /// written is a warning, not a lost run.
-void store_in_db(const RunArgs& a, const run::RunResult& r) {
+void store_in_db(const RunArgs& a, const runner::RunResult& r) {
   if (a.no_db || r.dir.empty()) return;
   const std::filesystem::path db = a.db.empty() ? std::filesystem::path(a.results) / "results.sqlite" : std::filesystem::path(a.db);
   try {
@@ -58,13 +58,13 @@ int run(const RunArgs& a) {
   if (!loaded.value().faults.empty() && a.rig.kind == "serial")
     std::cerr << "rig run: warning: " << a.file << ": the scenario's faults: apply on --rig sim and firmware-sim only; the "
               << "serial rig runs without them\n";
-  run::RunOptions opt;
+  runner::RunOptions opt;
   opt.results_dir = a.results;
   // One SIGINT/SIGTERM handler for the process: the rig ends the running step with ESTOP and the
   // record says ABORTED; a second signal writes ESTOP to the table and exits at once.
   run::StopRequest& stop = run::StopRequest::process();
   stop.install_signal_handlers();
-  const run::RunResult r = run::run_scenario(loaded.value(), *rig, a.repetition, opt);
+  const runner::RunResult r = runner::run_scenario(loaded.value(), *rig, a.repetition, opt);
   stop.restore_signal_handlers();
   store_in_db(a, r);
   if (a.json) {

@@ -10,7 +10,7 @@
 #include "rig/replay/log_reader.h"
 #include "rig/replay/replay_metrics.h"
 #include "rig/run/run_writer.h"
-#include "rig/run/scenario_runner.h"
+#include "rig/runner/scenario_runner.h"
 #include "rig/run/recording.h"
 #include "rig/version.h"
 #include "hikz/units.h"
@@ -105,7 +105,7 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
   ReplayLog data = std::move(read).value();
 
   rec["schema"] = "hikz-rig/run-record";
-  rec["schema_version"] = run::kRunRecordSchemaVersion;
+  rec["schema_version"] = runner::kRunRecordSchemaVersion;
   rec["started_utc"] = run::utc_now_iso8601();
   rec["software"] = {{"name", "rig"}, {"version", software_version()}};
   rec["scenario"] = {{"name", src.input.stem().string()},

@@ -8,7 +8,7 @@
 
 #include "hikz/eskf.h"
 #include "hikz/pipelines.h"
-#include "rig/run/scenario_runner.h"
+#include "rig/runner/scenario_runner.h"
 #include "rig/scenario/scenario_loader.h"
 #include "rig/sim/sim_rig.h"
 
@@ -88,11 +88,11 @@ BENCHMARK_CAPTURE(BM_sim_rig_record, shaker_8_92hz, "shaker_8_92hz.yaml")->Unit(
 void BM_run_scenario(benchmark::State& state, const char* scenario) {
   const auto& sc = thesis(scenario);
   rig::sim::SimRig rig;
-  rig::run::RunOptions opt;
+  rig::runner::RunOptions opt;
   opt.write_files = false;
   double simulated = 0;
   for (auto _ : state) {
-    auto r = rig::run::run_scenario(sc, rig, 0, opt);
+    auto r = rig::runner::run_scenario(sc, rig, 0, opt);
     simulated += r.record["steps"].back()["end_s"].get<double>();
     benchmark::DoNotOptimize(r.outcome.data());
   }

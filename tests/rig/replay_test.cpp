@@ -16,7 +16,7 @@
 #include "rig/io/csv_table.h"
 #include "rig/replay/log_format.h"
 #include "rig/replay/log_reader.h"
-#include "rig/run/scenario_runner.h"
+#include "rig/runner/scenario_runner.h"
 #include "rig/sim/sim_rig.h"
 #include "support/rig_command.h"
 #include "hikz/units.h"
@@ -466,9 +466,9 @@ TEST(Replay, ReplayingARigRunReproducesItsEstimates) {
   sc.steps.push_back({"yaw+", turn, {}});
   sc.steps.push_back({"rest", scenario::RestStep{2.0}, {}});
   sim::SimRig rig;
-  run::RunOptions ro;
+  runner::RunOptions ro;
   ro.results_dir = temp_dir("rigrun");
-  const auto run = run::run_scenario(sc, rig, 0, ro);
+  const auto run = runner::run_scenario(sc, rig, 0, ro);
   ASSERT_EQ(run.outcome, "PASS") << run.record.dump(2);
 
   // WHEN its folder is replayed without a format file

@@ -1,4 +1,4 @@
-#include "rig/run/scenario_runner.h"
+#include "rig/runner/scenario_runner.h"
 
 #include <gtest/gtest.h>
 
@@ -36,13 +36,13 @@ TEST(ScenarioRunner, WritesARecordAndSeriesThatParse) {
   auto sc = x_plus();
   sc.limits.push_back({"final_position_error", "eskf", std::nullopt, 0.05, {}});
   sim::SimRig rig;
-  run::RunOptions opt;
+  runner::RunOptions opt;
   opt.results_dir = temp_dir("files");
-  const auto r = run::run_scenario(sc, rig, 0, opt);
+  const auto r = runner::run_scenario(sc, rig, 0, opt);
   ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
   std::ifstream f(r.dir / "record.json");
   const auto rec = nlohmann::json::parse(f);
-  EXPECT_EQ(rec["schema_version"], run::kRunRecordSchemaVersion);
+  EXPECT_EQ(rec["schema_version"], runner::kRunRecordSchemaVersion);
   EXPECT_EQ(rec["rig"]["kind"], "sim");
   EXPECT_EQ(rec["steps"].size(), 3u);
   for (const auto& name : sc.algorithms) {
@@ -69,9 +69,9 @@ TEST(ScenarioRunner, AMetricOutsideItsLimitFailsTheRunAndAnUnknownMetricIsNamed)
   sc.limits.push_back({"final_position_error", "strapdown", std::nullopt, 0.001, {}});
   sc.limits.push_back({"no_such_metric", "*", std::nullopt, 1.0, {}});
   sim::SimRig rig;
-  run::RunOptions opt;
+  runner::RunOptions opt;
   opt.write_files = false;
-  const auto r = run::run_scenario(sc, rig, 0, opt);
+  const auto r = runner::run_scenario(sc, rig, 0, opt);
   EXPECT_EQ(r.outcome, "FAIL");
   const auto& m = r.record["algorithms"]["strapdown"]["metrics"];
   EXPECT_EQ(m["final_position_error"]["verdict"], "FAIL");
@@ -83,9 +83,9 @@ TEST(ScenarioRunner, ARigFaultIsAnErrorWithItsReason) {
   auto sc = x_plus();
   sc.steps.front().action = scenario::MoveStep{};  // no opening rest: the rig refuses
   sim::SimRig rig;
-  run::RunOptions opt;
+  runner::RunOptions opt;
   opt.write_files = false;
-  const auto r = run::run_scenario(sc, rig, 0, opt);
+  const auto r = runner::run_scenario(sc, rig, 0, opt);
   EXPECT_EQ(r.outcome, "ERROR");
   EXPECT_NE(r.record["reason"].get<std::string>().find("rest"), std::string::npos);
 }
@@ -100,9 +100,9 @@ TEST(ScenarioRunner, ScoresTurnsRestsAndZeroVelocityDetection) {
   sc.steps.push_back({"Yaw+", t, {}});
   sc.steps.push_back({"rest", scenario::RestStep{3.0}, {}});
   sim::SimRig rig;
-  run::RunOptions opt;
+  runner::RunOptions opt;
   opt.write_files = false;
-  const auto r = run::run_scenario(sc, rig, 0, opt);
+  const auto r = runner::run_scenario(sc, rig, 0, opt);
   const auto& m = r.record["algorithms"]["eskf"]["metrics"];
   for (const char* k : {"yaw_error_turn_1", "rest_drift_1", "rest_drift_2", "max_rest_drift",
                         "zero_velocity_precision", "zero_velocity_recall"})

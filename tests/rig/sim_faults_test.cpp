@@ -11,8 +11,8 @@
 
 #include "protocols/frame.h"
 #include "protocols/messages.h"
-#include "rig/run/rig_factory.h"
-#include "rig/run/scenario_runner.h"
+#include "rig/rigs/rig_factory.h"
+#include "rig/runner/scenario_runner.h"
 #include "rig/scenario/scenario_loader.h"
 #include "rig/sim/sim_faults.h"
 #include "rig/sim/sim_rig.h"
@@ -96,9 +96,9 @@ TEST(SimFaults, TheEstimatorsRunAcrossTheGapsAndTheRunIsScored) {
   rig::sim::SimRig rig({spec("corrupt,device=imu,rate=5e-3"), spec("silence,device=imu,dir=to-host,at=step+1,for=0.3")});
   const auto dir = std::filesystem::temp_directory_path() / "rig_sim_faults_scored";
   std::filesystem::remove_all(dir);
-  rig::run::RunOptions opt;
+  rig::runner::RunOptions opt;
   opt.results_dir = dir;
-  const auto result = rig::run::run_scenario(short_move(), rig, 0, opt);
+  const auto result = rig::runner::run_scenario(short_move(), rig, 0, opt);
   const auto& rec = result.record;
   EXPECT_NE(rec["outcome"], "ERROR") << rec.dump(2);
   EXPECT_TRUE(rec["algorithms"].contains("ikz_cf")) << rec.dump(2);
@@ -210,10 +210,10 @@ TEST(SimFaults, FaultsTheSimRigCannotModelAreRefusedBeforeTheRun) {
   for (const char* text : {"stall,axis=0,at=1,for=0.5", "silence,device=table,dir=to-device,at=1", "clock,device=table,ppm=100",
                            "drop,device=table,rate=1e-3", "corrupt,dir=to-device,rate=1e-3", "disk,delay_ms=300"}) {
     EXPECT_FALSE(rig::sim::sim_fault_refusal(spec(text)).empty()) << text;
-    rig::run::RigOptions o;
+    rig::rigs::RigOptions o;
     o.kind = "sim";
     o.faults = {text};
-    EXPECT_THROW(rig::run::make_rig(o), std::invalid_argument) << text;
+    EXPECT_THROW(rig::rigs::make_rig(o), std::invalid_argument) << text;
     // In a scenario's faults: the rig refuses it before it simulates anything.
     rig::scenario::Scenario sc = short_move();
     sc.faults = {spec(text)};
@@ -227,10 +227,10 @@ TEST(SimFaults, FaultsTheSimRigCannotModelAreRefusedBeforeTheRun) {
       EXPECT_NE(std::string(e.what()).find("firmware-sim"), std::string::npos) << e.what();
     }
   }
-  rig::run::RigOptions serial;
+  rig::rigs::RigOptions serial;
   serial.kind = "serial";
   serial.faults = {"drop,rate=1e-3"};
-  EXPECT_THROW(rig::run::make_rig(serial), std::invalid_argument);
+  EXPECT_THROW(rig::rigs::make_rig(serial), std::invalid_argument);
   rig_test::record_outcome("bad input", "sim rig: faults it cannot model (stall, faults of the table link or clock, a slow disk)", 6,
                            "refused before the run, naming firmware-sim", !HasFailure());
 }

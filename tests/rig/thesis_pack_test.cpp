@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "rig/run/scenario_runner.h"
+#include "rig/runner/scenario_runner.h"
 #include "rig/scenario/scenario_loader.h"
 #include "rig/sim/sim_rig.h"
 
@@ -30,9 +30,9 @@ TEST_P(ThesisPack, RunsOnTheSimRigAndWritesRecordsThatParse) {
   ASSERT_TRUE(loaded.ok()) << (loaded.errors().empty() ? "" : loaded.errors().front().to_string());
   const auto& sc = loaded.value();
   rig::sim::SimRig rig;
-  rig::run::RunOptions opt;
+  rig::runner::RunOptions opt;
   opt.results_dir = fs::temp_directory_path() / ("rig_pack_test_" + std::to_string(::getpid()));
-  const auto r = rig::run::run_scenario(sc, rig, 0, opt);
+  const auto r = rig::runner::run_scenario(sc, rig, 0, opt);
   EXPECT_NE(r.outcome, "ERROR") << r.record.value("reason", "");
   std::ifstream in(r.dir / "record.json");
   const auto rec = nlohmann::json::parse(in);
@@ -68,13 +68,13 @@ TEST(ThesisPackShaker, EskfEndsCloserThanHikzAtFourPointEightSevenHertz) {
   const fs::path file = fs::path(RIG_SOURCE_DIR) / "scenarios" / "thesis" / "shaker_4_87hz.yaml";
   const auto loaded = rig::scenario::load_scenario_file(file);
   ASSERT_TRUE(loaded.ok());
-  rig::run::RunOptions opt;
+  rig::runner::RunOptions opt;
   opt.write_files = false;
   double eskf = 0.0, hikz = 0.0;
   constexpr int kSeeds = 4;
   for (int rep = 0; rep < kSeeds; ++rep) {
     rig::sim::SimRig rig;
-    const auto r = rig::run::run_scenario(loaded.value(), rig, rep, opt);
+    const auto r = rig::runner::run_scenario(loaded.value(), rig, rep, opt);
     ASSERT_NE(r.outcome, "ERROR") << r.record.value("reason", "");
     const double e = r.record["algorithms"]["eskf"]["metrics"]["final_position_error"]["value"];
     const double h = r.record["algorithms"]["hikz"]["metrics"]["final_position_error"]["value"];

@@ -7,9 +7,10 @@ form no cycle. docs/architecture.md draws the same diagram.
 
 Every `#include "rig/<folder>/..."` of rig/ (the Arduino firmware excepted: it includes nothing of
 the host) is an edge from the including file's folder to <folder>. A layer's number is its height:
-an edge may go to the same height or lower. Within one height the folders' edges must still form
-no cycle. KNOWN lists the edges that climb today and are still to be cut, as (file, included
-header); an entry that no longer occurs is an error too, so the list can only shrink.
+an edge may go to the same height or lower. The folders' edges, climbing or not, must form no
+cycle (within one height no climb forbids one, so this is checked on its own). KNOWN lists the
+edges that climb and are still to be cut, as (file, included header); it is empty since issue 16's
+cuts, and an entry that no longer occurs is an error too, so the list can only shrink.
 """
 import os
 import re
@@ -24,6 +25,7 @@ LAYERS = [
     ["scoring"],                          # a run's data against its truth
     ["runner"],                           # a scenario on a rig, into its run folder
     ["tables", "sim", "serial"],          # the rigs and the physics they need
+    ["rigs"],                             # the rig factory: the one place that knows every rig
     ["emulator"],                         # the firmware emulator (its own target)
     ["campaign", "results", "replay"],
     ["report"],
@@ -32,15 +34,7 @@ LAYERS = [
 ]
 TOP = "(top)"  # files directly in rig/
 
-KNOWN = {
-    # the one place that knows every rig: belongs with the command (issue 16, step "rig_cli")
-    ("rig/run/rig_factory.cpp", "rig/serial/firmware_sim_rig.h"),
-    ("rig/run/rig_factory.cpp", "rig/serial/serial_rig.h"),
-    ("rig/run/rig_factory.cpp", "rig/sim/sim_faults.h"),
-    ("rig/run/rig_factory.cpp", "rig/sim/sim_rig.h"),
-    # the runner scores: it belongs above scoring, the rig interface below it
-    ("rig/run/scenario_runner.cpp", "rig/scoring/scorer.h"),
-}
+KNOWN = set()  # (file, included header): none left; a new climb is cut, not listed
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+"rig/([^/"]+)/([^"]+)"')
 
@@ -126,9 +120,8 @@ def main():
                                 f"(rig/{dst}/, layer {height[dst]}): an include may not climb a layer")
     for entry in sorted(set(KNOWN) - seen_known):
         problems.append(f"{entry[0]}: no longer includes \"{entry[1]}\": take it off KNOWN in tests/tools/check_layers.py")
-    # Cycles among folders that do not climb (a known climb is already a cycle's cause).
-    down = {s: {d for d in ds if height.get(d, 0) <= height.get(s, 0)} for s, ds in graph.items()}
-    for comp in cycles(down):
+    # Cycles over every edge, climbing ones included: within one height no climb forbids them.
+    for comp in cycles(graph):
         problems.append("the folders " + ", ".join(f"rig/{c}/" for c in comp) + " include each other in a cycle")
     for p in problems:
         print(p)

@@ -6,7 +6,7 @@
 
 #include "rig/run/rig_backend.h"
 
-namespace rig::run {
+namespace rig::rigs {
 
 struct RigOptions {
   std::string kind = "sim";  ///< sim, firmware-sim, serial
@@ -31,4 +31,4 @@ inline std::unique_ptr<RigBackend> make_rig(const std::string& kind) {
   return make_rig(o);
 }
 
-}  // namespace rig::run
+}  // namespace rig::rigs

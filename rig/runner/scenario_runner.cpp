@@ -1,4 +1,4 @@
-#include "rig/run/scenario_runner.h"
+#include "rig/runner/scenario_runner.h"
 
 #include <chrono>
 #include <cmath>
@@ -16,11 +16,20 @@
 #include "rig/version.h"
 #include "hikz/units.h"
 
-namespace rig::run {
+namespace rig::runner {
 
 namespace {
 using Clock = std::chrono::steady_clock;
 using hikz::kDegPerRad;
+using run::estimated_run_bytes;
+using run::format_estimates_csv;
+using run::format_imu_csv;
+using run::format_mag_csv;
+using run::format_truth_csv;
+using run::make_run_id;
+using run::staging_dir_name;
+using run::utc_now_iso8601;
+using run::write_series_atomically;
 
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -223,4 +232,4 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   return finish(overall, reason);
 }
 
-}  // namespace rig::run
+}  // namespace rig::runner

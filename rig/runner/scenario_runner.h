@@ -9,7 +9,7 @@
 
 #include "rig/run/rig_backend.h"
 
-namespace rig::run {
+namespace rig::runner {
 
 inline constexpr int kRunRecordSchemaVersion = 1;
 
@@ -29,4 +29,4 @@ struct RunResult {
 RunResult run_scenario(const scenario::Scenario& scenario, RigBackend& rig, int repetition,
                        const RunOptions& options = {});
 
-}  // namespace rig::run
+}  // namespace rig::runner

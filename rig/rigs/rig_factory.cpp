@@ -1,4 +1,4 @@
-#include "rig/run/rig_factory.h"
+#include "rig/rigs/rig_factory.h"
 
 #include <unistd.h>
 
@@ -11,7 +11,7 @@
 #include "rig/sim/sim_faults.h"
 #include "rig/sim/sim_rig.h"
 
-namespace rig::run {
+namespace rig::rigs {
 
 std::unique_ptr<RigBackend> make_rig(const RigOptions& a) {
   if (!a.faults.empty() && a.kind == "serial")
@@ -53,4 +53,4 @@ std::unique_ptr<RigBackend> make_rig(const RigOptions& a) {
   throw std::invalid_argument("unknown rig '" + a.kind + "' (known: sim, firmware-sim, serial)");
 }
 
-}  // namespace rig::run
+}  // namespace rig::rigs
