@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -194,6 +195,7 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   prev_zupt_ = false;
   pending_flags_ = 0;
   mag_rejected_since_s_ = -1.0;
+  reference_refused_since_s_ = -1.0;
   last_mag_t_s_ = -1.0;
   // The compass error's correlation time: the time the gyro's own heading error (white noise
   // and bias random walk, the process model above: q_g t + q_bg t^3 / 3) takes to reach the
@@ -469,11 +471,9 @@ bool EskfEstimator::zero_velocity_update(bool force) {
                                diagnostics_.detector.reference_valid);
   bool ok = true;
   if (gated) {
-    const Mat3 S = P_.block<3, 3>(kV, kV) + R +
-                   Mat3::Identity() * (motion_vel_sigma_ * motion_vel_sigma_);
-    const Eigen::LLT<Mat3> llt(S);
-    last_nis_ = llt.info() == Eigen::Success ? y.dot(llt.solve(y)) : 0.0;
-    ok = llt.info() == Eigen::Success && last_nis_ <= settings_.zupt_gate_chi2;
+    const double nis = zupt_velocity_nis();
+    last_nis_ = std::isfinite(nis) ? nis : 0.0;
+    ok = nis <= settings_.zupt_gate_chi2;
   }
   if (ok) ok = update<3>(y, H, R, 0.0);
   // The ZUPT re-anchors the velocity: the scale-factor bounds start again from zero.
@@ -483,6 +483,15 @@ bool EskfEstimator::zero_velocity_update(bool force) {
   diagnostics_.zupt_applied = ok;
   if (ok) ++zupt_count_;
   return ok;
+}
+
+double EskfEstimator::zupt_velocity_nis() const {
+  const double s2 = settings_.zupt_velocity_sigma_mps * settings_.zupt_velocity_sigma_mps;
+  const Mat3 S = P_.block<3, 3>(kV, kV) +
+                 Mat3::Identity() * (s2 + motion_vel_sigma_ * motion_vel_sigma_);
+  const Eigen::LLT<Mat3> llt(S);
+  if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+  return x_.v_n.dot(llt.solve(x_.v_n));
 }
 
 void EskfEstimator::push_vertical_residual(const ImuSample& s) {
@@ -720,6 +729,22 @@ Estimate EskfEstimator::on_imu(const ImuSample& s, double dt) {
     r.P_prior = P_;
   }
 
+  // A rest the detector's reference alone refuses while the velocity says rest: see
+  // EskfSettings::reference_renew_after_s. The detector takes a new reference from the next
+  // still window.
+  diagnostics_.reference_renewed = false;
+  if (settings_.reference_renew_after_s > 0.0 && d.refused_by_reference &&
+      zupt_velocity_nis() <= settings_.zupt_gate_chi2) {
+    if (reference_refused_since_s_ < 0.0) {
+      reference_refused_since_s_ = s.t_s;
+    } else if (s.t_s - reference_refused_since_s_ >= settings_.reference_renew_after_s) {
+      detector_.renew_reference();
+      reference_refused_since_s_ = -1.0;
+      diagnostics_.reference_renewed = true;
+    }
+  } else {
+    reference_refused_since_s_ = -1.0;
+  }
   if (d.stance && !in_stance_) stance_since_s_ = s.t_s;
   in_stance_ = d.stance;
   const bool force = d.stance && s.t_s - stance_since_s_ >= settings_.zupt_force_after_s;

@@ -95,6 +95,16 @@ struct EskfSettings {
   /// p = 0.001). An accelerometer-based detector cannot see constant velocity (the middle of a
   /// minimum-jerk move, a trapezoidal cruise); the filter's own velocity can.
   double zupt_gate_chi2 = 16.27;
+  /// The detector's rest reference (ZeroVelocityGlrt) is renewed when, for this long without a
+  /// break, it alone refused windows as still as the rest window while the filter's velocity
+  /// passed the ZUPT gate above, s; <= 0 never. A reference can be wrong at rest: taken while a
+  /// foot still rolled onto the floor, it refused the whole final standstill of a walk (T at the
+  /// noise floor, T_ref above its gamma; and only an accepted stance renews a reference): 6 s of
+  /// free inertial drift, 0.17 m of height (OpenShoe walk 3). What the reference is for, a smooth
+  /// acceleration that Skog's test passes, builds a velocity the gate refuses within a fraction
+  /// of this: 0.05 m/s^2 (the accelerometer's noise per sample, about the least the reference
+  /// sees) makes 0.1 m/s in 2 s, the gate's bound at rest is a few cm/s.
+  double reference_renew_after_s = 2.0;
   /// Scale-factor (sensitivity) tolerances, fraction: the MPU-9250 datasheet's +-3 % for both
   /// sensors, taken as one sigma. They are errors proportional to the signal, constant over a
   /// stride, so the velocity error they cause grows linearly with the motion since the last ZUPT,
@@ -235,6 +245,7 @@ struct EskfStepDiagnostics {
   double zupt_nis = 0.0, zaru_nis = 0.0;
   double vertical_nis = 0.0;     ///< of the stance's vertical-consistency test (0: not formed)
   bool vertical_refused = false; ///< a stance the vertical-consistency gate refused
+  bool reference_renewed = false; ///< the detector's rest reference was renewed on this step
   double mag_nis = 0.0;          ///< of the newest magnetometer heading innovation
   std::size_t mag_tried = 0;     ///< magnetometer heading innovations formed so far
   // The zero-mean-velocity update (set on the step that closed a vibration window).
@@ -300,6 +311,9 @@ class EskfEstimator final : public Estimator {
               double gate_chi2, bool update_biases = true);
   void inject(const Vec15& dx);
   bool zero_velocity_update(bool force);
+  /// NIS of a zero-velocity measurement against P's velocity block, the ZUPT's noise and the
+  /// scale-factor bound; infinity when the innovation covariance is not positive definite.
+  double zupt_velocity_nis() const;
   void push_vertical_residual(const ImuSample& s);
   bool vertical_consistent();
   bool zero_rate_update(const ImuSample& s);
@@ -332,6 +346,7 @@ class EskfEstimator final : public Estimator {
   bool prev_zupt_ = false;
   std::uint32_t pending_flags_ = 0;
   double mag_rejected_since_s_ = -1.0;
+  double reference_refused_since_s_ = -1.0;  ///< see EskfSettings::reference_renew_after_s
   double last_mag_t_s_ = -1.0;
   double mag_correlation_s_ = 0.0;
   double rest_field_T_ = 0.0;   ///< |m| of the rest window's mean field (0: none)

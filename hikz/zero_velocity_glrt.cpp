@@ -266,7 +266,10 @@ ZeroVelocityDecision ZeroVelocityGlrt::update(const ImuSample& s) {
     d.reference_valid = true;
     const double gamma_ref = reference_model_threshold(
         settings_.window_samples, reference_samples_, settings_.threshold_k_sigma);
-    d.stance = d.stance && d.reference_statistic < gamma_ref;
+    const bool reference_agrees = d.reference_statistic < gamma_ref;
+    d.refused_by_reference =
+        d.stance && d.still && t.statistic < stance_threshold_ && !reference_agrees;
+    d.stance = d.stance && reference_agrees;
   }
   // Only a rest as still as the rest window (T below the rest-window gamma) makes a reference: a
   // foot's stance, accepted by the adapted gamma, still rolls, and a reference taken from it
@@ -281,6 +284,12 @@ void ZeroVelocityGlrt::forget_reference() {
   rotation_since_reference_rad_ = 0.0;
   // The reference is carried from sample to sample with the gyro; across the gap it is not.
   have_last_ = false;
+}
+
+void ZeroVelocityGlrt::renew_reference() {
+  reference_valid_ = false;
+  reference_samples_ = 0;
+  rotation_since_reference_rad_ = 0.0;
 }
 
 void ZeroVelocityGlrt::reset() {

@@ -109,6 +109,9 @@ struct ZeroVelocityDecision {
   bool stance = false;          ///< T < gamma: zero velocity
   bool still = false;           ///< T_g < gamma_g: zero angular rate
   bool window_full = false;     ///< false while fewer than W samples have been seen
+  /// The window is as still as the rest window (T below the rest-window gamma, T_g below gamma_g)
+  /// and only the reference refused it: a rest whose reference is wrong, or a smooth move.
+  bool refused_by_reference = false;
 };
 
 /// First and second moments of a rest window's IMU samples.
@@ -173,6 +176,9 @@ class ZeroVelocityGlrt {
   /// Forgets the rest reference only (e.g. after a time gap, over which the body may have turned
   /// unseen); keeps the window and the calibration.
   void forget_reference();
+  /// Drops the rest reference and takes the next still window's mean in its place, keeping the
+  /// window (a filter that knows the body is at rest renews a reference that refuses it).
+  void renew_reference();
   /// Lets a filter keep the removed gyro bias current (bias drifts with temperature).
   void set_gyro_bias(const Vec3& b_g) { settings_.gyro_bias_radps = b_g; }
 

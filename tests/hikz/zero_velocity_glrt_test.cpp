@@ -237,3 +237,47 @@ TEST(ZeroVelocityGlrt, StillDetectorSeesALinearMoveAsNotRotating) {
   EXPECT_GE(static_cast<double>(still_while_moving) / static_cast<double>(moving), 0.95);
   EXPECT_LE(static_cast<double>(stance_mid_move) / static_cast<double>(moving), 0.01);
 }
+
+TEST(ZeroVelocityGlrt, AWrongReferenceAtRestIsReportedAndRenewedOnRequest) {
+  // GIVEN a detector calibrated on a rest, then a rest whose specific force is 0.03 rad away from
+  // the reference with no rotation seen (a reference taken from a window that was not the body's
+  // final pose: on a foot, the last of the roll onto the floor)
+  const SimulationSettings st = noisy_mpu9250(7);
+  Trajectory still;
+  still.rest(6.0);
+  const SyntheticRun run = simulate(still, st);
+  ZeroVelocityGlrt glrt;
+  glrt.calibrate_from_rest(run.rest_window(1.5).imu);
+  const Eigen::AngleAxisd tilt(0.03, Vec3::UnitX());
+  std::size_t n = 0, refused = 0, stance_before = 0, stance_after = 0, after = 0;
+  const double t_renew = run.imu.front().t_s + 4.0;
+  bool renewed = false;
+  for (ImuSample s : run.imu) {
+    if (s.t_s < run.imu.front().t_s + 2.0) {
+      glrt.update(s);
+      continue;
+    }
+    s.specific_force_b = tilt * s.specific_force_b;
+    if (!renewed && s.t_s >= t_renew) {
+      // WHEN the filter, which knows the body is at rest, asks for a new reference
+      glrt.renew_reference();
+      renewed = true;
+    }
+    const ZeroVelocityDecision d = glrt.update(s);
+    if (!renewed && s.t_s >= run.imu.front().t_s + 2.1) {
+      ++n;
+      refused += d.refused_by_reference ? 1u : 0u;
+      stance_before += d.stance ? 1u : 0u;
+    } else if (renewed) {
+      ++after;
+      stance_after += d.stance ? 1u : 0u;
+    }
+  }
+  std::printf("[measured] wrong reference at rest: refused by the reference %zu of %zu, stance %zu; "
+              "after renewal stance %zu of %zu\n", refused, n, stance_before, stance_after, after);
+  // THEN the reference alone refuses that rest, and says so
+  EXPECT_EQ(stance_before, 0u);
+  EXPECT_GE(static_cast<double>(refused) / static_cast<double>(n), 0.95);
+  // and after the renewal the rest is stance again
+  EXPECT_GE(static_cast<double>(stance_after) / static_cast<double>(after), 0.95);
+}

@@ -85,12 +85,6 @@ bool have(const std::vector<fs::path>& files, std::string& missing) {
 // [81.0, 100.4] m, which is what is asserted (no looser than 20 % of the true one).
 constexpr double kWalkPathMin = 0.8 * (0.84 / 0.0083), kWalkPathMax = 1.2 * (0.77 / 0.0092);
 
-// Walk 3 does not meet the 1 % in 3-D yet: eskf closes it to 1.03 % (0.89 m), all of the excess
-// vertical (0.55 % horizontally; OpenShoe: 0.84 m). Its 3-D bound is today's value plus 5 %,
-// said here and in docs/real-data.md, so that it fails on any regression; the horizontal
-// closure holds the 1 % on every walk.
-double walk_3d_bound(int walk) { return walk == 3 ? 0.0108 : 0.01; }
-
 class OpenShoeWalk : public ::testing::TestWithParam<int> {};
 
 TEST_P(OpenShoeWalk, EskfClosesTheLoopWithinOnePercentOfThePath) {
@@ -102,7 +96,7 @@ TEST_P(OpenShoeWalk, EskfClosesTheLoopWithinOnePercentOfThePath) {
   std::cout << "walk " << GetParam() << ": eskf closure " << 100 * closure << " % ("
             << r.metric("eskf", "closure_distance") << " m; horizontal " << 100 * r.metric("eskf", "horizontal_closure")
             << " %), path " << path << " m\n";
-  EXPECT_LE(closure, walk_3d_bound(GetParam()));
+  EXPECT_LE(closure, 0.01);
   EXPECT_LE(r.metric("eskf", "horizontal_closure"), 0.01);
   EXPECT_GE(path, kWalkPathMin);
   EXPECT_LE(path, kWalkPathMax);
