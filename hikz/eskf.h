@@ -351,7 +351,6 @@ class EskfEstimator final : public Estimator {
   double mag_correlation_s_ = 0.0;
   double rest_field_T_ = 0.0;   ///< |m| of the rest window's mean field (0: none)
   double rest_dip_rad_ = 0.0;   ///< its dip in the level frame
-  double last_imu_t_ = 0.0;
   std::size_t zupt_count_ = 0, zaru_count_ = 0, mag_updates_ = 0, segments_smoothed_ = 0;
   std::size_t max_segment_steps_ = 0;
   std::vector<StepRecord> records_;

@@ -209,7 +209,6 @@ class ZeroVelocityGlrt {
   Vec3 f_ref_ = Vec3::Zero();
   std::size_t reference_samples_ = 0;
   double rotation_since_reference_rad_ = 0.0;
-  bool prev_stance_ = false;
   // Distribution of log10 T over the recording (exponential forgetting), fixed size.
   static constexpr int kHistBins = 200;
   static constexpr double kHistLo = -1.0, kHistHi = 9.0;  ///< log10 T range

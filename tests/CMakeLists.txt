@@ -54,6 +54,16 @@ else()
   message(WARNING "python3 not found: the layer check of rig/ (tests/tools/check_layers.py) does not run")
 endif()
 
+# clang-tidy (.clang-tidy's checks) over what changed since RIG_TIDY_BASE: tens of minutes over
+# the whole tree on two cores, so behind an option (tests/tools/tidy_changed.sh runs it alone).
+option(RIG_TIDY_CHANGED "ctest runs clang-tidy over the C++ sources changed since RIG_TIDY_BASE" OFF)
+set(RIG_TIDY_BASE "HEAD~1" CACHE STRING "the commit tests/tools/tidy_changed.sh compares with")
+if(RIG_TIDY_CHANGED)
+  add_test(NAME rig_tidy_changed COMMAND ${PROJECT_SOURCE_DIR}/tests/tools/tidy_changed.sh
+           ${CMAKE_BINARY_DIR} ${RIG_TIDY_BASE})
+  set_tests_properties(rig_tidy_changed PROPERTIES LABELS "lint;tidy" TIMEOUT 3600)
+endif()
+
 # The README's main job (the thesis pack x 30 seeds, 450 runs) and its report, made in the build
 # folder by the fixture test main_job_report, then measured in headless Chromium by
 # ReportInChromium.MainJobReportIsSmallAndOpensFast (docs/report.md, "Size and speed"); the
