@@ -62,7 +62,10 @@ std::optional<Frame> FrameDecoder::try_take() {
       switch (classify_seq(*expected_seq_, out.seq)) {
         case SeqVerdict::kNext: break;
         case SeqVerdict::kGap: stats_.lost += static_cast<std::uint16_t>(out.seq - *expected_seq_); break;
-        case SeqVerdict::kDuplicate: ++stats_.duplicates; continue;
+        case SeqVerdict::kDuplicate:
+          ++stats_.duplicates;
+          if (repeated_ == RepeatedSeq::kDrop) continue;
+          break;
       }
     }
     expected_seq_ = static_cast<std::uint16_t>(out.seq + 1);

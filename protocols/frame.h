@@ -31,12 +31,22 @@ struct FrameStats {
   std::uint64_t bad_length = 0;       ///< a sync followed by LEN > RIG_FRAME_MAX_PAYLOAD
   std::uint64_t skipped_bytes = 0;    ///< bytes discarded while hunting for a sync
   std::uint64_t lost = 0;             ///< frames missing from SEQ jumps forward
-  std::uint64_t duplicates = 0;       ///< valid frames whose SEQ was already seen (dropped)
+  std::uint64_t duplicates = 0;       ///< valid frames whose SEQ was already seen (dropped, unless kDeliver)
+};
+
+/// What the decoder does with a valid frame whose SEQ it has already seen.
+enum class RepeatedSeq : std::uint8_t {
+  kDrop,     ///< the host's link: a repeat is a retransmission (counted in duplicates)
+  kDeliver,  ///< a tap on the line that records every frame as sent: delivered (and counted),
+             ///< the count going on from its SEQ (a device's counter restarting at HELLO)
 };
 
 class FrameDecoder {
  public:
-  /// Feeds bytes; returns the frames completed by them, in order. Duplicates are dropped.
+  FrameDecoder() = default;
+  explicit FrameDecoder(RepeatedSeq repeated) : repeated_(repeated) {}
+  /// Feeds bytes; returns the frames completed by them, in order. Duplicates are dropped
+  /// (unless constructed with RepeatedSeq::kDeliver).
   std::vector<Frame> push(std::span<const std::uint8_t> bytes);
   /// The device restarted its frame counter (after HELLO): the next SEQ starts a new run.
   void reset_sequence() { expected_seq_.reset(); }
@@ -52,6 +62,7 @@ class FrameDecoder {
   std::vector<std::uint8_t> buf_;
   std::size_t start_ = 0;
   std::optional<std::uint16_t> expected_seq_;
+  RepeatedSeq repeated_ = RepeatedSeq::kDrop;
   FrameStats stats_;
   std::optional<Frame> last_;
 };

@@ -112,21 +112,19 @@ if(TARGET emulator AND AVR_GCC)
   gtest_discover_tests(emulator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS emulator)
 endif()
 
-# Firmware tests: the real ELFs in libsimavr (needs the firmware build and libsimavr-dev).
+# Firmware tests: the real ELFs on the product's emulated Uno (avr_sim) and virtual MPU-9250
+# (emulator); needs the firmware build and libsimavr-dev.
 if(RIG_HAVE_FIRMWARE)
-  pkg_check_modules(SIMAVR IMPORTED_TARGET simavr)
-  if(SIMAVR_FOUND)
+  if(TARGET emulator)
     file(GLOB FIRMWARE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/*.cpp)
     add_executable(firmware_tests ${FIRMWARE_TEST_SOURCES})
     target_include_directories(firmware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
-    # libsimavr's headers are C: keep the project's strict C++ warnings off them
-    target_include_directories(firmware_tests SYSTEM PRIVATE /usr/include)
-    target_link_libraries(firmware_tests PRIVATE protocols PkgConfig::SIMAVR GTest::gtest GTest::gtest_main rig_compile_options)
+    target_link_libraries(firmware_tests PRIVATE avr_sim emulator GTest::gtest GTest::gtest_main rig_compile_options)
     target_compile_definitions(firmware_tests PRIVATE RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       RIG_FIRMWARE_DIR="${CMAKE_BINARY_DIR}/rig/firmware")
     add_dependencies(firmware_tests firmware_table_controller firmware_imu_streamer)
     gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS firmware)
   else()
-    message(WARNING "libsimavr (simavr.pc) not found: firmware_tests not built")
+    message(WARNING "libsimavr or libelf not found (no emulator target): firmware_tests not built")
   endif()
 endif()

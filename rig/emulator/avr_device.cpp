@@ -1,6 +1,8 @@
 #include "rig/emulator/avr_device.h"
 
+#include <cstdlib>
 #include <cstring>
+#include <new>
 
 extern "C" {
 #include <simavr/avr_ioport.h>
@@ -49,14 +51,14 @@ AvrDevice::AvrDevice(const std::filesystem::path& elf, std::string name) : name_
   (void)logger_set;
   if (!std::filesystem::is_regular_file(elf))
     throw EmulatorError(name_ + ": firmware " + elf.string() + " is not a file");
-  auto fw = std::make_unique<elf_firmware_t>();
-  std::memset(fw.get(), 0, sizeof(elf_firmware_t));
-  if (elf_read_firmware(elf.c_str(), fw.get()) != 0 || fw->flashsize == 0)
+  firmware_.reset(static_cast<elf_firmware_t*>(std::calloc(1, sizeof(elf_firmware_t))));
+  if (!firmware_) throw std::bad_alloc();
+  if (elf_read_firmware(elf.c_str(), firmware_.get()) != 0 || firmware_->flashsize == 0)
     throw EmulatorError(name_ + ": " + elf.string() + " is not an AVR ELF image with code");
   avr_ = avr_make_mcu_by_name("atmega328p");
   if (!avr_) throw EmulatorError(name_ + ": simavr has no atmega328p core");
   avr_init(avr_);
-  avr_load_firmware(avr_, fw.get());
+  avr_load_firmware(avr_, firmware_.get());
   avr_->frequency = static_cast<std::uint32_t>(kUnoClockHz);
   avr_->sleep = no_wall_clock_sleep;
   avr_->log = LOG_NONE;
@@ -75,6 +77,18 @@ AvrDevice::~AvrDevice() {
     avr_terminate(avr_);
     std::free(avr_);
   }
+  // firmware_ goes after the core: simavr's trace may point at its symbols
+}
+
+void AvrDevice::FirmwareImage::operator()(elf_firmware_t* fw) const {
+  // avr_load_firmware copied the images into the core; the buffers stay elf_read_firmware's
+  std::free(fw->flash);
+  std::free(fw->eeprom);
+  std::free(fw->fuse);
+  std::free(fw->lockbits);
+  for (std::uint32_t i = 0; i < fw->symbolcount; ++i) std::free(fw->symbol[i]);
+  std::free(fw->symbol);
+  std::free(fw);
 }
 
 std::uint64_t AvrDevice::cycle() const { return avr_->cycle + base_; }
@@ -202,6 +216,23 @@ std::uint64_t AvrDevice::timer_hook(avr_t* avr, std::uint64_t, void* self) {
   d->in_timer_ = false;
   // Returning an absolute cycle re-arms this timer there; 0 retires it.
   return d->events_.empty() ? 0 : std::max<std::uint64_t>(d->events_.begin()->first - d->base_, avr->cycle + 1);
+}
+
+// ---------------------------------------------------------------- memory
+
+std::optional<std::uint32_t> AvrDevice::symbol(std::string_view name) const {
+  for (std::uint32_t i = 0; i < firmware_->symbolcount; ++i)
+    if (name == firmware_->symbol[i]->symbol) return firmware_->symbol[i]->addr & 0xFFFFu;
+  return std::nullopt;
+}
+
+std::span<std::uint8_t> AvrDevice::data_space() {
+  return {avr_->data, static_cast<std::size_t>(avr_->ramend) + 1u};
+}
+
+std::uint16_t AvrDevice::stack_pointer() const {
+  constexpr std::size_t kSpl = 0x5D, kSph = 0x5E;  // SPL, SPH in the data space
+  return static_cast<std::uint16_t>(avr_->data[kSpl] | avr_->data[kSph] << 8);
 }
 
 // ---------------------------------------------------------------- TWI

@@ -9,17 +9,35 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 struct avr_t;
 struct avr_irq_t;
+struct elf_firmware_t;
 
 namespace rig::emulator {
 
 /// The Uno's crystal as the firmware believes it (F_CPU).
 inline constexpr double kUnoClockHz = 16e6;
+
+/// A pin of the ATmega328P: its port ('B', 'C', 'D') and bit.
+struct PortPin {
+  char port;
+  int bit;
+  friend bool operator==(const PortPin&, const PortPin&) = default;
+};
+/// Arduino Uno pin number -> ATmega328P port and bit (D0-7: PORTD, D8-13: PORTB, A0-A5 = 14-19:
+/// PORTC), the numbering of RIG_PIN_* in protocols/rig_protocol.h.
+constexpr PortPin uno_pin(int arduino_pin) {
+  return arduino_pin < 8 ? PortPin{'D', arduino_pin}
+                         : (arduino_pin < 14 ? PortPin{'B', arduino_pin - 8} : PortPin{'C', arduino_pin - 14});
+}
 
 /// A failure to start the emulated device (ELF unreadable, not an AVR image, ...).
 class EmulatorError : public std::runtime_error {
@@ -80,9 +98,11 @@ class AvrDevice {
   // ---- pins
   /// Output edges of pin `bit` of `port` ('B', 'C', 'D'), stamped with the cycle counter.
   void on_pin(char port, int bit, PinCallback cb);
+  void on_pin(PortPin p, PinCallback cb) { on_pin(p.port, p.bit, std::move(cb)); }
   /// Drives an input pin from outside (a switch, an interrupt line).
   /// The level stays on the pin across reset(), as an external circuit's does.
   void set_input(char port, int bit, bool level);
+  void set_input(PortPin p, bool level) { set_input(p.port, p.bit, level); }
   /// PORTx and DDRx now.
   std::uint8_t port_register(char port) const;
   std::uint8_t ddr_register(char port) const;
@@ -96,6 +116,15 @@ class AvrDevice {
   // ---- TWI
   void attach_i2c(I2cSlave* slave);
 
+  // ---- memory
+  /// The value of a symbol of the ELF (a RAM address as the AVR addresses it, without the
+  /// linker's 0x800000 data offset), if the ELF has it.
+  std::optional<std::uint32_t> symbol(std::string_view name) const;
+  /// The data space as the AVR addresses it: registers, I/O, SRAM (0x0000 to RAMEND).
+  std::span<std::uint8_t> data_space();
+  /// The stack pointer (SPH:SPL).
+  std::uint16_t stack_pointer() const;
+
   avr_t* raw() { return avr_; }
 
  private:
@@ -108,7 +137,12 @@ class AvrDevice {
   void flush_uart();
   void arm_timer();
 
+  struct FirmwareImage {
+    void operator()(elf_firmware_t* fw) const;  ///< frees what elf_read_firmware allocated
+  };
+
   std::string name_;
+  std::unique_ptr<elf_firmware_t, FirmwareImage> firmware_;  ///< its symbols; freed after the core
   avr_t* avr_ = nullptr;
   avr_irq_t* uart_in_ = nullptr;
   bool uart_room_ = false;

@@ -9,12 +9,6 @@
 
 namespace rig::emulator {
 namespace {
-/// Arduino Uno digital pin -> ATmega328P port and bit (D0-7: PORTD, D8-13: PORTB).
-struct PortPin {
-  char port;
-  int bit;
-};
-constexpr PortPin uno_pin(int d) { return d < 8 ? PortPin{'D', d} : PortPin{'B', d - 8}; }
 constexpr int kLimitPins[4] = {RIG_PIN_LIMIT_MIN0, RIG_PIN_LIMIT_MAX0, RIG_PIN_LIMIT_MIN1, RIG_PIN_LIMIT_MAX1};
 
 /// The bus between the IMU streamer and the chip, where an injected fault can silence the chip.

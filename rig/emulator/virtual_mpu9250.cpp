@@ -37,13 +37,20 @@ VirtualMpu9250::VirtualMpu9250(const scenario::ImuSettings& base, const env::Env
 void VirtualMpu9250::reset_registers() {
   mpu_.fill(0);
   mpu_[mpu_reg::kPwrMgmt1] = 0x01;  // RM: reset value of register 107
-  mpu_[mpu_reg::kWhoAmI] = mpu_reg::kWhoAmIValue;
+  mpu_[mpu_reg::kWhoAmI] = who_am_i_;
   ak_.fill(0);
-  ak_[ak_reg::kWia] = ak_reg::kWiaValue;
+  ak_[ak_reg::kWia] = ak_wia_;
   ak_[ak_reg::kInfo] = 0x9A;  // AK: device information, a constant the datasheet leaves open
   ak_[ak_reg::kSt2] = mpu::kSt2Bitm;
   next_mag_s_.reset();
   if (int_active_) set_int(false);
+}
+
+void VirtualMpu9250::set_identity(std::uint8_t who_am_i, std::uint8_t ak_wia) {
+  who_am_i_ = who_am_i;
+  ak_wia_ = ak_wia;
+  mpu_[mpu_reg::kWhoAmI] = who_am_i;
+  ak_[ak_reg::kWia] = ak_wia;
 }
 
 double VirtualMpu9250::output_rate_hz() const {
@@ -265,8 +272,14 @@ void VirtualMpu9250::write_ak(std::uint8_t reg, std::uint8_t v) {
 }
 
 std::uint8_t VirtualMpu9250::read_ak(std::uint8_t reg) {
-  if (reg >= ak_reg::kAsax && reg < ak_reg::kAsax + 3)
-    return model_->config().asa[reg - ak_reg::kAsax];  // the fuse ROM (readable in any mode here)
+  if (reg >= ak_reg::kAsax && reg < ak_reg::kAsax + 3) {
+    // AK: the fuse ROM is read in fuse ROM access mode (MODE = 1111); what the registers give
+    // in another mode the datasheet does not say: 0 here, so a driver that skips the mode
+    // reads no adjustment.
+    constexpr std::uint8_t kFuseRomMode = 0x0F;
+    if ((ak_[ak_reg::kCntl1] & 0x0F) != kFuseRomMode) return 0;
+    return model_->config().asa[reg - ak_reg::kAsax];
+  }
   const std::uint8_t v = ak_[reg];
   // AK: DRDY returns to 0 when ST2 or a measurement data register is read; ST2 clears DOR.
   if (reg >= ak_reg::kHxl && reg <= ak_reg::kSt2) ak_[ak_reg::kSt1] &= static_cast<std::uint8_t>(~ak_reg::kSt1Drdy);

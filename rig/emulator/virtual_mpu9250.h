@@ -91,6 +91,11 @@ class VirtualMpu9250 final : public I2cSlave {
   std::uint8_t read() override;
   void stop() override;
 
+  /// The identity the chip answers with: WHO_AM_I (kWhoAmIValue, 0x71, for an MPU-9250) and the
+  /// AK8963's WIA (kWiaValue, 0x48). Another value is another chip on the bus (an MPU-6500
+  /// answers 0x70), a WIA of 0 a magnetometer that does not answer. Kept across resets.
+  void set_identity(std::uint8_t who_am_i, std::uint8_t ak_wia);
+
   /// The model now in use (what its decoder needs: full scales, ASA, mount).
   const sim::Mpu9250Model& model() const { return *model_; }
   std::uint8_t mpu_register(std::uint8_t reg) const { return mpu_[reg]; }
@@ -122,6 +127,7 @@ class VirtualMpu9250 final : public I2cSlave {
   std::uint64_t noise_restarts_ = 0;
   double tick_origin_s_ = 0.0;   ///< time of tick 0 of the current model
   std::uint64_t next_tick_ = 0;  ///< next internal tick to feed
+  std::uint8_t who_am_i_ = mpu_reg::kWhoAmIValue, ak_wia_ = ak_reg::kWiaValue;
   std::array<std::uint8_t, 128> mpu_{};
   std::array<std::uint8_t, 32> ak_{};
   // AK8963 measurement schedule

@@ -1,15 +1,27 @@
-// The IMU streamer firmware in simavr with a virtual MPU-9250 on its TWI and INT0 driven at
-// 500 Hz: configuration, fuse ROM, frames at the data-ready rate with correct CRCs and stamps.
+// The IMU streamer firmware on the emulated Uno with the product's virtual MPU-9250 on its TWI,
+// the test loading exact register contents into it (the chip's data-ready event) at 500 Hz:
+// configuration, fuse ROM, frames at the data-ready rate with correct CRCs and stamps.
 #include <gtest/gtest.h>
 
 #include "firmware/table_device.h"
-#include "support/virtual_mpu9250.h"
+#include "rig/emulator/virtual_mpu9250.h"
 
 namespace rig_test {
 namespace {
 
+using rig::emulator::ak_reg::kCntl1;
+using rig::emulator::ChipEvent;
+using rig::emulator::VirtualMpu9250;
+namespace mpu_reg = rig::emulator::mpu_reg;
+
 struct ImuDevice {
-  ImuDevice() : sim(std::string(RIG_FIRMWARE_DIR) + "/imu_streamer.elf"), mpu(sim.avr()) {}
+  ImuDevice()
+      : sim(std::string(RIG_FIRMWARE_DIR) + "/imu_streamer.elf"),
+        mpu(rig::scenario::ImuSettings{}, rig::env::make_environment(rig::env::Site{}),
+            [this] { return static_cast<double>(sim.cycle()) / rig::emulator::kUnoClockHz; }) {
+    sim.device().attach_i2c(&mpu);
+    mpu.on_int([this](bool level) { sim.set_pin(uno_pin(RIG_PIN_IMU_INT), level); });
+  }
   /// Boots with the sensor answering `who_am_i`.
   void boot() { sim.run_for_us(20000); }
   Ack command(const std::string& body) {
@@ -26,7 +38,23 @@ struct ImuDevice {
       if (sim.frames()[i].type == type) out.push_back(sim.frames()[i]);
     return out;
   }
-  AvrHarness sim;
+  /// The chip latches an accel/temp/gyro sample (0x3B..0x48) and raises its data-ready INT.
+  void data_ready(const protocols::mpu9250::AccelGyroRegisters& regs) {
+    ChipEvent e;
+    e.kind = ChipEvent::Kind::kDataReady;
+    e.t_s = static_cast<double>(sim.cycle()) / rig::emulator::kUnoClockHz;
+    e.accel_gyro = regs;
+    mpu.deliver(e);
+  }
+  /// The AK8963 completes a measurement (HXL..HZH, ST2) and sets DRDY.
+  void mag_ready(const protocols::mpu9250::Ak8963Registers& regs) {
+    ChipEvent e;
+    e.kind = ChipEvent::Kind::kMagReady;
+    e.t_s = static_cast<double>(sim.cycle()) / rig::emulator::kUnoClockHz;
+    e.mag = regs;
+    mpu.deliver(e);
+  }
+  EmulatedUno sim;
   VirtualMpu9250 mpu;
   unsigned seq = 0;
 };
@@ -43,14 +71,14 @@ TEST(FirmwareImuStreamer, ConfiguresTheSensorAndReadsTheFuseRom) {
   ASSERT_EQ(dev.command("HELLO 256").code, RIG_CODE_OK);
   std::size_t from = dev.sim.frames().size();
   ASSERT_EQ(dev.command("IMUCFG 2 3 3 1").code, RIG_CODE_OK);
-  EXPECT_EQ(dev.mpu.mpu[0x19], 1);         // SMPLRT_DIV: 1 kHz / 2 = 500 Hz
-  EXPECT_EQ(dev.mpu.mpu[0x1A], 3);         // CONFIG: DLPF
-  EXPECT_EQ(dev.mpu.mpu[0x1B], 3 << 3);    // GYRO_CONFIG: 2000 dps
-  EXPECT_EQ(dev.mpu.mpu[0x1C], 2 << 3);    // ACCEL_CONFIG: 8 g
-  EXPECT_EQ(dev.mpu.mpu[0x38], 1);         // data-ready interrupt on
-  EXPECT_TRUE(dev.mpu.mpu[0x37] & 0x02);   // bypass to the AK8963
+  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kSmplrtDiv), 1);         // 1 kHz / 2 = 500 Hz
+  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kConfig), 3);             // DLPF
+  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kGyroConfig), 3 << 3);    // 2000 dps
+  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kAccelConfig), 2 << 3);   // 8 g
+  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kIntEnable), 1);          // data-ready interrupt on
+  EXPECT_TRUE(dev.mpu.mpu_register(mpu_reg::kIntPinCfg) & mpu_reg::kBypassEn);  // bypass to the AK8963
   ASSERT_EQ(dev.command("MAGCFG 6 16").code, RIG_CODE_OK);
-  EXPECT_EQ(dev.mpu.ak[0x0A], 0x16);  // CNTL1: 16 bit, 100 Hz continuous
+  EXPECT_EQ(dev.mpu.ak_register(kCntl1), 0x16);  // CNTL1: 16 bit, 100 Hz continuous
   dev.sim.run_for_us(2000);           // the IMU_CONFIG frame follows the ACK
   const auto configs = dev.frames_of(RIG_FRAME_IMU_CONFIG, from);
   ASSERT_EQ(configs.size(), 2u);
@@ -60,9 +88,12 @@ TEST(FirmwareImuStreamer, ConfiguresTheSensorAndReadsTheFuseRom) {
   EXPECT_EQ(c[1], 3);
   EXPECT_EQ(c[4], 6);
   EXPECT_EQ(c[5], 16);
-  EXPECT_EQ(c[6], 0xB0);  // ASA read in fuse ROM mode
-  EXPECT_EQ(c[7], 0xB1);
-  EXPECT_EQ(c[8], 0xB2);
+  // ASA read in fuse ROM mode (the chip's fuse ROM reads 0 in any other)
+  const auto& asa = dev.mpu.model().config().asa;
+  ASSERT_NE(asa, (protocols::mpu9250::Ak8963Asa{0, 0, 0}));
+  EXPECT_EQ(c[6], asa[0]);
+  EXPECT_EQ(c[7], asa[1]);
+  EXPECT_EQ(c[8], asa[2]);
   EXPECT_EQ(c[9], 0x71);
   EXPECT_EQ(c[10], 0x48);
 }
@@ -78,12 +109,11 @@ TEST(FirmwareImuStreamer, StreamsEveryDataReadyAt500HzWithMagAt100Hz) {
   constexpr unsigned kSamples = 100;
   std::vector<double> int_us;
   for (unsigned n = 0; n < kSamples; ++n) {
-    dev.mpu.set_sample(pattern(n));
-    if (n % 5 == 0) dev.mpu.set_mag({static_cast<std::uint8_t>(n), 1, 2, 3, 4, 5});
+    if (n % 5 == 0) dev.mag_ready({static_cast<std::uint8_t>(n), 1, 2, 3, 4, 5, 0x10});  // ST2: BITM, 16 bit
     int_us.push_back(dev.sim.now_us());
-    dev.sim.set_pin('D', 2, true);  // INT: 50 us pulse
-    dev.sim.run_for_us(50);
-    dev.sim.set_pin('D', 2, false);
+    dev.data_ready(pattern(n));  // INT: a 50 us pulse
+    dev.sim.run_for_us(VirtualMpu9250::kIntPulseS * 1e6);
+    dev.mpu.end_int_pulse();
     if (n % 50 == 0) dev.sim.send_byte(RIG_RT_HEARTBEAT);
     dev.sim.run_for_us(1950);
   }
@@ -91,18 +121,19 @@ TEST(FirmwareImuStreamer, StreamsEveryDataReadyAt500HzWithMagAt100Hz) {
   const auto imu = dev.frames_of(RIG_FRAME_IMU_SAMPLE, from);
   ASSERT_EQ(imu.size(), kSamples);
   for (unsigned n = 0; n < kSamples; ++n) {
-    const auto& p = imu[n].payload;
-    ASSERT_EQ(p.size(), 20u);
-    EXPECT_EQ(le16(p, 4), n) << "sample index";
-    const auto want = pattern(n);
-    EXPECT_TRUE(std::equal(want.begin(), want.end(), p.begin() + 6)) << "registers of sample " << n;
+    const auto p = protocols::decode_imu_sample(imu[n]);  // 20 bytes
+    ASSERT_TRUE(p.has_value()) << imu[n].payload.size() << " bytes";
+    EXPECT_EQ(p->sample_index, n) << "sample index";
+    EXPECT_EQ(p->regs, pattern(n)) << "registers of sample " << n;
     if (n > 0) {
       // stamps at the data-ready interrupt: 2000 us apart like the INT edges
-      const double dt = static_cast<double>(le32(p, 0) - le32(imu[n - 1].payload, 0));
+      const double dt = static_cast<double>(p->t_us - protocols::decode_imu_sample(imu[n - 1])->t_us);
       EXPECT_NEAR(dt, int_us[n] - int_us[n - 1], 8.0);
     }
   }
-  const double rate = (kSamples - 1) / ((le32(imu.back().payload, 0) - le32(imu.front().payload, 0)) * 1e-6);
+  const double rate =
+      (kSamples - 1) /
+      ((protocols::decode_imu_sample(imu.back())->t_us - protocols::decode_imu_sample(imu.front())->t_us) * 1e-6);
   EXPECT_NEAR(rate, 500.0, 1.0);
   const auto mag = dev.frames_of(RIG_FRAME_MAG_SAMPLE, from);
   ASSERT_EQ(mag.size(), kSamples / 5);
@@ -119,13 +150,12 @@ TEST(FirmwareImuStreamer, StreamsEveryDataReadyAt500HzWithMagAt100Hz) {
 
 TEST(FirmwareImuStreamer, WrongWhoAmIIsNoSensor) {
   ImuDevice dev;
-  dev.mpu.mpu[0x75] = 0x70;  // an MPU-6500, not a 9250
+  dev.mpu.set_identity(0x70, rig::emulator::ak_reg::kWiaValue);  // an MPU-6500, not a 9250
   dev.boot();
   ASSERT_EQ(dev.command("HELLO 256").code, RIG_CODE_OK);
   EXPECT_EQ(dev.command("IMUCFG 1 1 3 1").code, RIG_CODE_NO_SENSOR);
   EXPECT_EQ(dev.command("STREAM 1").code, RIG_CODE_NO_SENSOR);
-  dev.mpu.mpu[0x75] = 0x71;
-  dev.mpu.ak[0x00] = 0x00;  // AK8963 not answering its WIA
+  dev.mpu.set_identity(mpu_reg::kWhoAmIValue, 0x00);  // AK8963 not answering its WIA
   EXPECT_EQ(dev.command("IMUCFG 1 1 3 1").code, RIG_CODE_OK);
   EXPECT_EQ(dev.command("MAGCFG 6 16").code, RIG_CODE_NO_SENSOR);
 }

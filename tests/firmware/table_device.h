@@ -1,19 +1,14 @@
 #pragma once
-// The table controller ELF in the harness, with the host side of the line protocol.
+// The table controller ELF on the emulated Uno, with the host side of the line protocol.
 #include <gtest/gtest.h>
 
 #include <string>
 
+#include "firmware/emulated_uno.h"
+#include "protocols/messages.h"
 #include "protocols/rig_protocol.h"
-#include "support/avr_harness.h"
 
 namespace rig_test {
-
-/// Arduino pin number -> (port, bit) of the ATmega328P.
-inline char pin_port(int arduino_pin) { return arduino_pin < 8 ? 'D' : (arduino_pin < 14 ? 'B' : 'C'); }
-inline std::uint8_t pin_bit(int arduino_pin) {
-  return static_cast<std::uint8_t>(arduino_pin < 8 ? arduino_pin : (arduino_pin < 14 ? arduino_pin - 8 : arduino_pin - 14));
-}
 
 struct Ack {
   std::uint8_t seq = 0, code = 0xFF, next_expected = 0;
@@ -21,14 +16,12 @@ struct Ack {
   std::size_t index = 0;  ///< index in frames()
 };
 
+/// The ACK of frame `index` of frames() (through the protocol's decoder: fails on another type
+/// or length).
 inline Ack parse_ack(const Frame& f, std::size_t index) {
-  Ack a;
-  a.seq = f.payload.at(0);
-  a.code = f.payload.at(1);
-  a.next_expected = f.payload.at(2);
-  a.info = le16(f.payload, 4);
-  a.index = index;
-  return a;
+  const auto a = protocols::decode_ack(f);
+  if (!a) throw std::runtime_error("frame " + std::to_string(index) + " is not an ACK");
+  return Ack{a->seq, a->code, a->next_expected_seq, a->info, index};
 }
 
 struct Event {
@@ -39,17 +32,17 @@ struct Event {
 };
 
 inline Event parse_event(const Frame& f) {
-  return Event{le32(f.payload, 0), f.payload.at(4), f.payload.at(5), f.payload.at(6), f.payload.at(7),
-               static_cast<std::int32_t>(le32(f.payload, 8)), le32(f.payload, 12)};
+  const auto e = protocols::decode_event(f);
+  if (!e) throw std::runtime_error("an EVENT frame of the wrong length");
+  return Event{e->t_us, e->event, e->axis, e->cmd_seq, e->code, e->position_steps, e->step_count};
 }
 
 class TableDevice {
  public:
   TableDevice() : sim(std::string(RIG_FIRMWARE_DIR) + "/table_controller.elf") {
-    for (int pin : {RIG_PIN_STEP0, RIG_PIN_DIR0, RIG_PIN_STEP1, RIG_PIN_DIR1, RIG_PIN_ENABLE})
-      sim.watch_pin(pin_port(pin), pin_bit(pin));
+    for (int pin : {RIG_PIN_STEP0, RIG_PIN_DIR0, RIG_PIN_STEP1, RIG_PIN_DIR1, RIG_PIN_ENABLE}) sim.watch_pin(uno_pin(pin));
     for (int pin : {RIG_PIN_LIMIT_MIN0, RIG_PIN_LIMIT_MAX0, RIG_PIN_LIMIT_MIN1, RIG_PIN_LIMIT_MAX1})
-      sim.set_pin(pin_port(pin), pin_bit(pin), true);  // switches open
+      sim.set_pin(uno_pin(pin), true);  // switches open
     sim.run_for_us(2000);  // boot
   }
 
@@ -85,7 +78,7 @@ class TableDevice {
 
   std::vector<Event> events(std::size_t from = 0) {
     std::vector<Event> out;
-    auto& f = sim.frames();
+    const auto& f = sim.frames();
     for (std::size_t i = from; i < f.size(); ++i)
       if (f[i].type == RIG_FRAME_EVENT) out.push_back(parse_event(f[i]));
     return out;
@@ -96,9 +89,9 @@ class TableDevice {
     std::optional<Event> found;
     sim.run_until(
         [&] {
-          auto& f = sim.frames();
+          const auto& f = sim.frames();
           for (std::size_t i = from; i < f.size(); ++i)
-            if (f[i].type == RIG_FRAME_EVENT && f[i].payload.at(4) == event) {
+            if (f[i].type == RIG_FRAME_EVENT && parse_event(f[i]).event == event) {
               found = parse_event(f[i]);
               return true;
             }
@@ -110,19 +103,18 @@ class TableDevice {
 
   /// Rising edges of STEP of `axis` with the DIR level at that time: (cycle, +1/-1).
   std::vector<std::pair<std::uint64_t, int>> steps(int axis) const {
-    const int step_pin = axis == 0 ? RIG_PIN_STEP0 : RIG_PIN_STEP1;
-    const int dir_pin = axis == 0 ? RIG_PIN_DIR0 : RIG_PIN_DIR1;
+    const PortPin step_pin = uno_pin(axis == 0 ? RIG_PIN_STEP0 : RIG_PIN_STEP1);
+    const PortPin dir_pin = uno_pin(axis == 0 ? RIG_PIN_DIR0 : RIG_PIN_DIR1);
     std::vector<std::pair<std::uint64_t, int>> out;
     bool dir_high = false;
     for (const PinEdge& e : sim.edges()) {
-      if (e.port == pin_port(dir_pin) && e.pin == pin_bit(dir_pin)) dir_high = e.high;
-      if (e.port == pin_port(step_pin) && e.pin == pin_bit(step_pin) && e.high)
-        out.emplace_back(e.cycle, dir_high ? 1 : -1);
+      if (e.pin == dir_pin) dir_high = e.high;
+      if (e.pin == step_pin && e.high) out.emplace_back(e.cycle, dir_high ? 1 : -1);
     }
     return out;
   }
 
-  AvrHarness sim;
+  EmulatedUno sim;
   unsigned seq = 0;
 };
 

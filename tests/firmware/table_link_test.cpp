@@ -19,14 +19,16 @@ TEST(FirmwareTableLink, HelloReportsVersionsAndResetsTheFrameCounter) {
   const Frame& f = dev.sim.frames()[*h];
   EXPECT_EQ(dev.sim.frames()[ack.index].seq, 0) << "HELLO resets the frame counter: its ACK is frame 0";
   EXPECT_EQ(f.seq, 1);
-  ASSERT_GE(f.payload.size(), 13u);
-  EXPECT_EQ(le16(f.payload, 0), RIG_PROTOCOL_VERSION);
-  EXPECT_EQ(f.payload[2], RIG_DEVICE_TABLE);
-  EXPECT_EQ(f.payload[3], 1);  // firmware 1.x
-  EXPECT_EQ(f.payload[4], 2);  // 1.2: the scheduled start
-  EXPECT_EQ(le32(f.payload, 8), RIG_DEVICE_CLOCK_HZ);
-  EXPECT_EQ(f.payload[12], 128);  // receive buffer
-  EXPECT_EQ(std::string(f.payload.begin() + 13, f.payload.end()), "table_controller");
+  const auto hello = protocols::decode_hello(f);  // its 13 fixed bytes, a name of up to 16
+  ASSERT_TRUE(hello.has_value()) << f.payload.size() << " bytes";
+  EXPECT_EQ(hello->protocol_version, RIG_PROTOCOL_VERSION);
+  EXPECT_EQ(hello->device_kind, RIG_DEVICE_TABLE);
+  EXPECT_EQ(hello->fw_major, 1);  // firmware 1.x
+  EXPECT_EQ(hello->fw_minor, 2);  // 1.2: the scheduled start
+  EXPECT_EQ(hello->clock_hz, RIG_DEVICE_CLOCK_HZ);
+  EXPECT_EQ(hello->rx_buffer_bytes, 128);  // receive buffer
+  EXPECT_EQ(hello->name, "table_controller");
+  EXPECT_EQ(f.payload.size(), 13u + hello->name.size()) << "the name ends the payload";
   EXPECT_EQ(dev.sim.stray_bytes(), 0u);
 }
 
@@ -105,17 +107,20 @@ TEST(FirmwareTableLink, ClockAndStatus) {
   ASSERT_TRUE(c);
   const Frame& clock = dev.sim.frames()[*c];
   // device microseconds against the emulated cycle counter: Timer1 counts from boot
-  const double device_us = le32(clock.payload, 0);
+  const auto clock_payload = protocols::decode_clock(clock);
+  ASSERT_TRUE(clock_payload.has_value());
+  const double device_us = clock_payload->t_us;
   EXPECT_NEAR(device_us, t0, 2000.0 + (dev.sim.now_us() - t0));
   from = dev.sim.frames().size();
   dev.sim.send_byte(RIG_RT_STATUS);
   auto s = dev.sim.wait_frame(RIG_FRAME_STATUS, from, 2000);
   ASSERT_TRUE(s);
   const Frame& st = dev.sim.frames()[*s];
-  ASSERT_EQ(st.payload.size(), 24u);
-  EXPECT_EQ(st.payload[4], RIG_STATE_IDLE);
-  EXPECT_EQ(st.payload[5], 0);
-  EXPECT_EQ(st.payload[6], 0) << "all switches open";
+  const auto status = protocols::decode_status(st);  // 24 bytes
+  ASSERT_TRUE(status.has_value()) << st.payload.size() << " bytes";
+  EXPECT_EQ(status->state, RIG_STATE_IDLE);
+  EXPECT_EQ(status->alarm_code, 0);
+  EXPECT_EQ(status->switches, 0) << "all switches open";
 }
 
 }  // namespace

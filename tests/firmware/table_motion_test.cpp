@@ -11,7 +11,7 @@
 namespace rig_test {
 namespace {
 
-double us(std::uint64_t cycle) { return static_cast<double>(cycle) / 16.0; }
+double us(std::uint64_t cycle) { return static_cast<double>(cycle) / kCyclesPerUs; }
 
 TEST(FirmwareTableMotion, MoveIssuesExactlyTheStepsWithATrapezoidProfile) {
   TableDevice dev;
@@ -217,7 +217,7 @@ std::uint32_t device_now_us(TableDevice& dev) {
   dev.command("CLOCK");
   const auto c = dev.sim.wait_frame(RIG_FRAME_CLOCK, from, 5000);
   EXPECT_TRUE(c);
-  return c ? le32(dev.sim.frames()[*c].payload, 0) : 0u;
+  return c ? protocols::decode_clock(dev.sim.frames()[*c]).value().t_us : 0u;
 }
 
 TEST(FirmwareTableMotion, AScheduledMoveStartsAtTheDeviceTimeItNames) {

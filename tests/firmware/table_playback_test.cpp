@@ -21,7 +21,7 @@ constexpr std::size_t kRing = 64;  // RIG_PLAY_RING_SAMPLES of the firmware (rig
 constexpr std::size_t kStartAt = kRing * 3 / 4;  // the playback starts with this many samples buffered
 static_assert(kStartAt % 16 == 0, "the tests fill the ring in chunks of 16");
 
-double us(std::uint64_t cycle) { return static_cast<double>(cycle) / 16.0; }
+double us(std::uint64_t cycle) { return static_cast<double>(cycle) / kCyclesPerUs; }
 
 std::string pdata(std::size_t index, std::span<const std::int16_t> s) {
   return "PDATA " + std::to_string(index) + " " + protocols::encode_pdata_hex(s);
@@ -381,7 +381,7 @@ TEST(FirmwarePlayback, EstopHoldAndDeadmanActDuringPlayback) {
     EXPECT_EQ(aborted->position, net);
     bool enable_high = false;
     for (const PinEdge& e : dev.sim.edges())
-      if (e.port == pin_port(RIG_PIN_ENABLE) && e.pin == pin_bit(RIG_PIN_ENABLE)) enable_high = e.high;
+      if (e.pin == uno_pin(RIG_PIN_ENABLE)) enable_high = e.high;
     EXPECT_TRUE(enable_high) << "drivers disabled";
     EXPECT_EQ(dev.command(pdata(160, std::span(s).subspan(160, 16))).code, RIG_CODE_LOCKED);
     record_outcome("fault", "e-stop during playback", 1, "no pulse after it, drivers off, ABORTED count = pulses, PDATA LOCKED",
@@ -431,12 +431,12 @@ TEST(FirmwarePlayback, EstopHoldAndDeadmanActDuringPlayback) {
 
 TEST(FirmwarePlayback, StackStaysClearOfTheStaticDataDuringPlaybackAndSine) {
   TableDevice dev;
-  const auto bss_end = dev.sim.symbol("__bss_end");
+  const auto bss_end = dev.sim.device().symbol("__bss_end");
   ASSERT_TRUE(bss_end);
   constexpr std::uint16_t kRamEnd = 0x08FF;
   // paint the free RAM between the static data and the stack below the current frame
-  std::uint8_t* ram = dev.sim.avr()->data;
-  const std::uint16_t sp = dev.sim.stack_pointer();
+  std::uint8_t* ram = dev.sim.device().data_space().data();
+  const std::uint16_t sp = dev.sim.device().stack_pointer();
   ASSERT_GT(sp, *bss_end + 16);
   for (std::uint32_t a = *bss_end; a < sp - 8u; ++a) ram[a] = 0xC3;
   dev.hello();

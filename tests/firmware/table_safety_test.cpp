@@ -15,10 +15,10 @@ std::size_t pulses_after(const std::vector<std::pair<std::uint64_t, int>>& steps
   return n;
 }
 
-bool enable_pin_high(const AvrHarness& sim) {
+bool enable_pin_high(const EmulatedUno& sim) {
   bool high = false;
   for (const PinEdge& e : sim.edges())
-    if (e.port == pin_port(RIG_PIN_ENABLE) && e.pin == pin_bit(RIG_PIN_ENABLE)) high = e.high;
+    if (e.pin == uno_pin(RIG_PIN_ENABLE)) high = e.high;
   return high;
 }
 
@@ -95,7 +95,7 @@ TEST(FirmwareTableSafety, DeadmanDeceleratesAndLatchesWhenTheHostFallsSilent) {
   EXPECT_EQ(aborted->steps, steps.size());
   EXPECT_LT(steps.size(), 30000u);
   // decelerated, not stopped dead: at 100000 steps/s^2 from 8000 steps/s, 80 ms and 320 steps
-  const std::uint64_t alarm_cycle = static_cast<std::uint64_t>(alarm_us * 16.0);
+  const std::uint64_t alarm_cycle = static_cast<std::uint64_t>(alarm_us * kCyclesPerUs);
   const std::size_t after = pulses_after(steps, alarm_cycle - 16000);  // from ~1 ms before the frame
   EXPECT_GT(after, 200u);
   EXPECT_LT(after, 450u);
@@ -133,14 +133,14 @@ TEST(FirmwareTableSafety, HardLimitStopsTheAxisAtOnce) {
   ASSERT_EQ(dev.command("MOVE 0 20000 5000 50000").code, RIG_CODE_OK);
   dev.sim.run_for_us(150000);
   const std::uint64_t closed_at = dev.sim.cycle();
-  dev.sim.set_pin(pin_port(RIG_PIN_LIMIT_MAX0), pin_bit(RIG_PIN_LIMIT_MAX0), false);
+  dev.sim.set_pin(uno_pin(RIG_PIN_LIMIT_MAX0), false);
   const auto alarm = dev.wait_event(RIG_EVENT_ALARM, from, 20000);
   ASSERT_TRUE(alarm);
   EXPECT_EQ(alarm->code, RIG_CODE_ALARM_HARD_LIMIT);
   dev.sim.run_for_us(20000);
-  EXPECT_EQ(pulses_after(dev.steps(0), closed_at + 16 * 20), 0u) << "no pulse 20 us after the switch closed";
+  EXPECT_EQ(pulses_after(dev.steps(0), closed_at + static_cast<std::uint64_t>(20 * kCyclesPerUs)), 0u) << "no pulse 20 us after the switch closed";
   EXPECT_EQ(dev.command("UNLOCK").code, RIG_CODE_LOCKED) << "the switch is still closed";
-  dev.sim.set_pin(pin_port(RIG_PIN_LIMIT_MAX0), pin_bit(RIG_PIN_LIMIT_MAX0), true);
+  dev.sim.set_pin(uno_pin(RIG_PIN_LIMIT_MAX0), true);
   dev.sim.run_for_us(1000);
   EXPECT_EQ(dev.command("UNLOCK").code, RIG_CODE_OK);
 }
@@ -152,19 +152,18 @@ TEST(FirmwareTableSafety, HomingFindsTheSwitchBacksOffAndSetsTheMinimum) {
   EXPECT_EQ(dev.command("MOVE 0 100 1000 1000").code, RIG_CODE_NOT_HOMED);
   const std::size_t from = dev.sim.frames().size();
   ASSERT_EQ(dev.command("HOME 0 4000").code, RIG_CODE_OK);
-  const char port = pin_port(RIG_PIN_LIMIT_MIN0);
-  const std::uint8_t bit = pin_bit(RIG_PIN_LIMIT_MIN0);
+  const PortPin min_switch = uno_pin(RIG_PIN_LIMIT_MIN0);
   // the switch closes 300 steps towards min and opens again 20 steps back
   ASSERT_TRUE(dev.sim.run_until([&] { return dev.steps(0).size() >= 300; }, 1e6));
   for (const auto& s : dev.steps(0)) ASSERT_EQ(s.second, -1);
-  dev.sim.set_pin(port, bit, false);
+  dev.sim.set_pin(min_switch, false);
   ASSERT_TRUE(dev.sim.run_until(
       [&] {
         auto s = dev.steps(0);
         return !s.empty() && s.back().second == 1 && pulses_after(s, 0) >= 320;
       },
       1e6));
-  dev.sim.set_pin(port, bit, true);
+  dev.sim.set_pin(min_switch, true);
   const auto homed = dev.wait_event(RIG_EVENT_HOMED, from, 100000);
   ASSERT_TRUE(homed);
   EXPECT_EQ(homed->position, -500);

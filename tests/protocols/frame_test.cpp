@@ -123,6 +123,27 @@ TEST(FrameDecoder, CountsEveryDroppedAndDuplicatedFrame) {
   EXPECT_GT(repeated, 10u);
 }
 
+TEST(FrameDecoder, ATapDeliversARepeatedSeqAndCountsOnFromIt) {
+  // GIVEN frames 5, 6, 7, then the device's counter restarting at HELLO: 0, 1
+  std::vector<std::uint8_t> s;
+  for (const std::uint16_t seq : std::initializer_list<std::uint16_t>{5, 6, 7, 0, 1}) {
+    const auto f = encode_frame(make_frame(ClockPayload{seq}, seq));
+    s.insert(s.end(), f.begin(), f.end());
+  }
+  // THEN the host's decoder drops the restart as repeats, a tap keeps every frame as sent
+  FrameDecoder host;
+  EXPECT_EQ(host.push(s).size(), 3u);
+  EXPECT_EQ(host.stats().duplicates, 2u);
+  FrameDecoder tap(RepeatedSeq::kDeliver);
+  const auto got = tap.push(s);
+  ASSERT_EQ(got.size(), 5u);
+  EXPECT_EQ(got[3].seq, 0u);
+  EXPECT_EQ(got[4].seq, 1u);
+  EXPECT_EQ(tap.stats().frames, 5u);
+  EXPECT_EQ(tap.stats().duplicates, 1u) << "the restart, counted; 1 follows it";
+  EXPECT_EQ(tap.stats().lost, 0u);
+}
+
 TEST(FrameDecoder, ResyncsOnAFrameHiddenBehindAFalseSyncAndSkipsGarbage) {
   const auto f = encode_frame(make_frame(ClockPayload{5}, 0));
   std::vector<std::uint8_t> s{0x00, 0x13, RIG_FRAME_SYNC, 61 /* LEN too long */, RIG_FRAME_SYNC, 3};  // false syncs
