@@ -118,6 +118,11 @@ enum rig_event { RIG_EVENTS(RIG_ENUM_ENTRY_) RIG_EVENT_END_ };
 #undef RIG_ENUM_ENTRY_
 
 /* ---- pins (Arduino Uno numbering), shared by firmware, emulator and wiring docs ------------ */
+/* Uno pin -> ATmega328P port ('D': D0-D7, 'B': D8-D13, 'C': A0-A5 = 14-19) and bit: the
+ * firmware compiles its port bits from these (a pin moved off the port its code drives fails
+ * the build), the emulator its pin numbering (rig/emulator/avr_device.h, uno_pin). */
+#define RIG_UNO_PORT(pin) ((pin) < 8 ? 'D' : (pin) < 14 ? 'B' : 'C')
+#define RIG_UNO_BIT(pin) ((pin) < 8 ? (pin) : (pin) < 14 ? (pin) - 8 : (pin) - 14)
 /* table_controller: two axes */
 #define RIG_PIN_STEP0 2
 #define RIG_PIN_DIR0 5

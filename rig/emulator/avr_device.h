@@ -17,6 +17,8 @@
 #include <utility>
 #include <vector>
 
+#include "protocols/rig_protocol.h"
+
 struct avr_t;
 struct avr_irq_t;
 struct elf_firmware_t;
@@ -33,10 +35,10 @@ struct PortPin {
   friend bool operator==(const PortPin&, const PortPin&) = default;
 };
 /// Arduino Uno pin number -> ATmega328P port and bit (D0-7: PORTD, D8-13: PORTB, A0-A5 = 14-19:
-/// PORTC), the numbering of RIG_PIN_* in protocols/rig_protocol.h.
+/// PORTC), the numbering of RIG_PIN_* by the table the firmware compiles from
+/// (RIG_UNO_PORT / RIG_UNO_BIT, protocols/rig_protocol.h).
 constexpr PortPin uno_pin(int arduino_pin) {
-  return arduino_pin < 8 ? PortPin{'D', arduino_pin}
-                         : (arduino_pin < 14 ? PortPin{'B', arduino_pin - 8} : PortPin{'C', arduino_pin - 14});
+  return PortPin{RIG_UNO_PORT(arduino_pin), RIG_UNO_BIT(arduino_pin)};
 }
 
 /// A failure to start the emulated device (ELF unreadable, not an AVR image, ...).

@@ -238,7 +238,8 @@ ISR(INT0_vect) {
 void imu_setup() {
   rig_link_begin();
   twi_begin();
-  DDRD &= static_cast<uint8_t>(~_BV(PD2));
+  static_assert(RIG_PIN_IMU_INT == 2, "the data-ready line is INT0, D2 (protocols/rig_protocol.h)");
+  DDRD &= static_cast<uint8_t>(~_BV(RIG_UNO_BIT(RIG_PIN_IMU_INT)));
   EICRA = _BV(ISC01) | _BV(ISC00);  // INT0 on the rising edge
   EIFR = _BV(INTF0);
   EIMSK = _BV(INT0);

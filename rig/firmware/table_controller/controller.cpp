@@ -14,7 +14,17 @@
 
 namespace {
 
-constexpr uint8_t kLimitMask = 0x1E;  // PB1..PB4 = D9..D12
+// ENABLE and the four switches, from the pin table (protocols/rig_protocol.h), on PORTB: the
+// switches on consecutive bits in the order of switches() (min 0, max 0, min 1, max 1), under
+// pin-change interrupt 0.
+static_assert(RIG_UNO_PORT(RIG_PIN_ENABLE) == 'B', "ENABLE is driven through PORTB");
+static_assert(RIG_UNO_PORT(RIG_PIN_LIMIT_MIN0) == 'B' && RIG_UNO_PORT(RIG_PIN_LIMIT_MAX1) == 'B' &&
+                  RIG_PIN_LIMIT_MAX0 == RIG_PIN_LIMIT_MIN0 + 1 && RIG_PIN_LIMIT_MIN1 == RIG_PIN_LIMIT_MIN0 + 2 &&
+                  RIG_PIN_LIMIT_MAX1 == RIG_PIN_LIMIT_MIN0 + 3,
+              "the switches are read as four consecutive bits of PINB");
+constexpr uint8_t kEnableBit = RIG_UNO_BIT(RIG_PIN_ENABLE);
+constexpr uint8_t kLimitShift = RIG_UNO_BIT(RIG_PIN_LIMIT_MIN0);
+constexpr uint8_t kLimitMask = 0x0F << kLimitShift;  // D9..D12 = PB1..PB4
 constexpr int32_t kMaxRateSps = 100000;
 constexpr int32_t kMaxAccelSps2 = 50000000;
 
@@ -58,13 +68,13 @@ bool g_drivers_enabled = false;
 void drivers(bool on) {
   g_drivers_enabled = on;
   if (on)
-    PORTB &= static_cast<uint8_t>(~_BV(PB0));
+    PORTB &= static_cast<uint8_t>(~_BV(kEnableBit));
   else
-    PORTB |= _BV(PB0);
+    PORTB |= _BV(kEnableBit);
 }
 
 /// Closed switches: bit 2a min of axis a, bit 2a+1 its max.
-uint8_t switches() { return static_cast<uint8_t>((~PINB & kLimitMask) >> 1); }
+uint8_t switches() { return static_cast<uint8_t>((~PINB & kLimitMask) >> kLimitShift); }
 
 void latch_alarm(uint8_t code) {
   if (g_alarm == 0) {
@@ -453,7 +463,7 @@ void rig_realtime_byte(uint8_t byte) {
   switch (byte) {
     case RIG_RT_ESTOP:
       for (uint8_t a = 0; a < RIG_AXES; ++a) motion_stop_now_from_isr(a);
-      PORTB |= _BV(PB0);  // drivers off
+      PORTB |= _BV(kEnableBit);  // drivers off
       g_drivers_enabled = false;
       latch_alarm(RIG_CODE_ALARM_ESTOP);
       break;
@@ -499,8 +509,8 @@ ISR(PCINT0_vect) {
 }
 
 void controller_setup() {
-  DDRB = static_cast<uint8_t>((DDRB | _BV(PB0)) & ~kLimitMask);
-  PORTB |= _BV(PB0) | kLimitMask;  // drivers off, pull-ups on the switches
+  DDRB = static_cast<uint8_t>((DDRB | _BV(kEnableBit)) & ~kLimitMask);
+  PORTB |= _BV(kEnableBit) | kLimitMask;  // drivers off, pull-ups on the switches
   DDRC |= _BV(PC0);
   PCMSK0 = kLimitMask;
   PCICR |= _BV(PCIE0);

@@ -137,9 +137,16 @@ PlayPlan g_pp;
 volatile uint16_t g_max_late_ticks = 0;
 
 // ---- pulse interrupts -------------------------------------------------------------------------
+// STEP and DIR of both axes, from the pin table (protocols/rig_protocol.h), all on PORTD.
+static_assert(RIG_UNO_PORT(RIG_PIN_STEP0) == 'D' && RIG_UNO_PORT(RIG_PIN_STEP1) == 'D' &&
+                  RIG_UNO_PORT(RIG_PIN_DIR0) == 'D' && RIG_UNO_PORT(RIG_PIN_DIR1) == 'D',
+              "the pulse interrupts drive STEP and DIR through PORTD");
+constexpr uint8_t kStepBit0 = RIG_UNO_BIT(RIG_PIN_STEP0), kStepBit1 = RIG_UNO_BIT(RIG_PIN_STEP1);
+constexpr uint8_t kDirBit0 = RIG_UNO_BIT(RIG_PIN_DIR0), kDirBit1 = RIG_UNO_BIT(RIG_PIN_DIR1);
+
 template <uint8_t A>
 inline void step_pin(bool high) {
-  constexpr uint8_t bit = A == 0 ? PD2 : PD3;
+  constexpr uint8_t bit = A == 0 ? kStepBit0 : kStepBit1;
   if (high)
     PORTD |= _BV(bit);
   else
@@ -148,7 +155,7 @@ inline void step_pin(bool high) {
 
 template <uint8_t A>
 inline void dir_pin(int8_t dir) {
-  constexpr uint8_t bit = A == 0 ? PD5 : PD6;
+  constexpr uint8_t bit = A == 0 ? kDirBit0 : kDirBit1;
   const bool invert = (g_axis_config[A].flags & 1) != 0;
   if ((dir > 0) != invert)
     PORTD |= _BV(bit);
@@ -571,8 +578,8 @@ ISR(TIMER1_COMPA_vect) { step_interrupt<0>(); }
 ISR(TIMER1_COMPB_vect) { step_interrupt<1>(); }
 
 void motion_begin() {
-  DDRD |= _BV(PD2) | _BV(PD3) | _BV(PD5) | _BV(PD6);
-  PORTD &= static_cast<uint8_t>(~(_BV(PD2) | _BV(PD3) | _BV(PD5) | _BV(PD6)));
+  DDRD |= _BV(kStepBit0) | _BV(kStepBit1) | _BV(kDirBit0) | _BV(kDirBit1);
+  PORTD &= static_cast<uint8_t>(~(_BV(kStepBit0) | _BV(kStepBit1) | _BV(kDirBit0) | _BV(kDirBit1)));
   for (uint8_t a = 0; a < RIG_AXES; ++a) {
     g_rt[a].pin_dir = -1;
     g_plan[a].kind = MOTION_NONE;
