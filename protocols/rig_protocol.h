@@ -30,6 +30,30 @@
 /* PDATA carries at most this many int16 samples (4 hex digits each) after its index. */
 #define RIG_PDATA_MAX_SAMPLES 16
 
+/* Command verbs: one string each, and the verbs each firmware answers (protocols/README.md
+ * sections 6 and 7 list the same; a test checks that they agree). The firmware compares a line's
+ * verb with RIG_VERB_<NAME>, so that a verb outside this table does not compile. */
+#define RIG_VERB_HELLO "HELLO"
+#define RIG_VERB_CLOCK "CLOCK"
+#define RIG_VERB_STATUS "STATUS"
+#define RIG_VERB_CONFIG "CONFIG"
+#define RIG_VERB_ENABLE "ENABLE"
+#define RIG_VERB_DEADMAN "DEADMAN"
+#define RIG_VERB_HOME "HOME"
+#define RIG_VERB_MOVE "MOVE"
+#define RIG_VERB_SINE "SINE"
+#define RIG_VERB_PLAY "PLAY"
+#define RIG_VERB_PDATA "PDATA"
+#define RIG_VERB_STOP "STOP"
+#define RIG_VERB_UNLOCK "UNLOCK"
+#define RIG_VERB_IMUCFG "IMUCFG"
+#define RIG_VERB_MAGCFG "MAGCFG"
+#define RIG_VERB_STREAM "STREAM"
+/* X(NAME) for each verb: RIG_VERB_##NAME is its string. */
+#define RIG_TABLE_VERBS(X) \
+  X(HELLO) X(CLOCK) X(STATUS) X(CONFIG) X(ENABLE) X(DEADMAN) X(HOME) X(MOVE) X(SINE) X(PLAY) X(PDATA) X(STOP) X(UNLOCK)
+#define RIG_IMU_VERBS(X) X(HELLO) X(CLOCK) X(STATUS) X(DEADMAN) X(IMUCFG) X(MAGCFG) X(STREAM) X(UNLOCK)
+
 /* ---- host -> device: real-time bytes (0x80-0xFF never occur in a line) ----------------------
  * Acted on in the receive interrupt, never buffered: they work when the line buffer is full. */
 #define RIG_RT_ESTOP 0x85u     /* stop every axis now, disable drivers, latch ALARM_ESTOP */

@@ -1,10 +1,12 @@
 // The code table of protocols/README.md section 8 must be RIG_CODES of rig_protocol.h, row by
-// row: the firmware, the host and the document share one table.
+// row, and the verb tables of sections 6 and 7 the verbs of RIG_TABLE_VERBS and RIG_IMU_VERBS:
+// the firmware, the host and the document share one table.
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <map>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -28,6 +30,25 @@ std::map<int, Row> codes_in_readme() {
     if (in_section && std::regex_match(line, m, row)) rows[std::stoi(m[1])] = {m[2], m[3]};
   }
   return rows;
+}
+
+/// The verbs named in the first cell of the table rows of README section `section` ("6.").
+std::set<std::string> verbs_in_readme(const std::string& section) {
+  std::ifstream in(std::string(RIG_SOURCE_DIR) + "/protocols/README.md");
+  std::set<std::string> verbs;
+  std::string line;
+  bool in_section = false;
+  const std::regex first_cell(R"(^\|([^|]*)\|)");
+  const std::regex verb("`([A-Z][A-Z0-9]*)`");
+  while (std::getline(in, line)) {
+    if (line.rfind("## ", 0) == 0) in_section = line.rfind("## " + section, 0) == 0;
+    std::smatch m;
+    if (!in_section || !std::regex_search(line, m, first_cell)) continue;
+    const std::string cell = m[1];
+    for (auto it = std::sregex_iterator(cell.begin(), cell.end(), verb); it != std::sregex_iterator(); ++it)
+      verbs.insert((*it)[1]);
+  }
+  return verbs;
 }
 }  // namespace
 
@@ -61,4 +82,17 @@ TEST(CodeTable, ReadmeFrameTypeTableAgreesWithRigFrameTypes) {
   }
   RIG_FRAME_TYPES(RIG_FT_)
 #undef RIG_FT_
+}
+
+TEST(CodeTable, ReadmeVerbTablesListExactlyTheVerbsOfEachFirmware) {
+#define RIG_VERB_ROW_(name) std::string(RIG_VERB_##name),
+  const std::set<std::string> table{RIG_TABLE_VERBS(RIG_VERB_ROW_)};
+  const std::set<std::string> imu{RIG_IMU_VERBS(RIG_VERB_ROW_)};
+#undef RIG_VERB_ROW_
+  EXPECT_EQ(verbs_in_readme("6."), table) << "section 6 (table controller) against RIG_TABLE_VERBS";
+  EXPECT_EQ(verbs_in_readme("7."), imu) << "section 7 (IMU streamer) against RIG_IMU_VERBS";
+#define RIG_VERB_NAME_(name) EXPECT_STREQ(RIG_VERB_##name, #name);
+  RIG_TABLE_VERBS(RIG_VERB_NAME_)
+  RIG_IMU_VERBS(RIG_VERB_NAME_)
+#undef RIG_VERB_NAME_
 }

@@ -220,7 +220,7 @@ static void parse_line(const char* s, uint8_t n, RigLine& line) {
   }
   line.verb[v] = '\0';
   // PDATA's second argument is its samples in hex (protocols/README.md section 6), not an int
-  const bool pdata = strcmp_P(line.verb, PSTR("PDATA")) == 0;
+  const bool pdata = strcmp_P(line.verb, PSTR(RIG_VERB_PDATA)) == 0;
   // arguments: each " int"; the last space (before '*') ends the list
   while (i < body - 1u) {
     if (s[i] != ' ') return;
@@ -297,7 +297,7 @@ bool rig_link_accept(const RigLine& line) {
     send_ack(line.seq, line.code, 0);
     return false;
   }
-  if (line.code == RIG_CODE_OK && strcmp_P(line.verb, PSTR("HELLO")) == 0) return true;
+  if (line.code == RIG_CODE_OK && strcmp_P(line.verb, PSTR(RIG_VERB_HELLO)) == 0) return true;
   if (line.seq == g_expected_seq) {
     if (line.code != RIG_CODE_OK) {
       rig_link_ack(line, line.code, 0);  // a malformed line consumes its seq like any other

@@ -128,21 +128,21 @@ bool in_range(int32_t v, int32_t lo, int32_t hi) { return v >= lo && v <= hi; }
 void execute(const RigLine& l) {
   uint8_t code = RIG_CODE_OK;
   void (*after)() = nullptr;
-  if (verb_is(l, "HELLO")) {
+  if (verb_is(l, RIG_VERB_HELLO)) {
     if (!rig_link_hello(l)) return;
     after = send_hello;
-  } else if (verb_is(l, "CLOCK")) {
+  } else if (verb_is(l, RIG_VERB_CLOCK)) {
     code = l.argc == 0 ? RIG_CODE_OK : RIG_CODE_SYNTAX;
     if (code == RIG_CODE_OK) after = rig_send_clock;
-  } else if (verb_is(l, "STATUS")) {
+  } else if (verb_is(l, RIG_VERB_STATUS)) {
     code = l.argc == 0 ? RIG_CODE_OK : RIG_CODE_SYNTAX;
     if (code == RIG_CODE_OK) after = send_status;
-  } else if (verb_is(l, "DEADMAN")) {
+  } else if (verb_is(l, RIG_VERB_DEADMAN)) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (!in_range(l.args[0], 0, 60000)) code = RIG_CODE_RANGE;
     else if (l.args[0] == 0 && g_streaming) code = RIG_CODE_BUSY;
     else g_deadman_ms = static_cast<uint16_t>(l.args[0]);
-  } else if (verb_is(l, "IMUCFG")) {
+  } else if (verb_is(l, RIG_VERB_IMUCFG)) {
     if (l.argc != 4) code = RIG_CODE_SYNTAX;
     else if (!in_range(l.args[0], 0, 3) || !in_range(l.args[1], 0, 3) || !in_range(l.args[2], 0, 7) ||
              !in_range(l.args[3], 0, 255))
@@ -156,7 +156,7 @@ void execute(const RigLine& l) {
       code = configure_mpu() ? RIG_CODE_OK : RIG_CODE_NO_SENSOR;
       after = send_imu_config;
     }
-  } else if (verb_is(l, "MAGCFG")) {
+  } else if (verb_is(l, RIG_VERB_MAGCFG)) {
     if (l.argc != 2) code = RIG_CODE_SYNTAX;
     else if (!in_range(l.args[0], 0, 15) || (l.args[1] != 14 && l.args[1] != 16)) code = RIG_CODE_RANGE;
     else if (g_streaming) code = RIG_CODE_BUSY;
@@ -166,7 +166,7 @@ void execute(const RigLine& l) {
       code = configure_ak() ? RIG_CODE_OK : RIG_CODE_NO_SENSOR;
       after = send_imu_config;
     }
-  } else if (verb_is(l, "STREAM")) {
+  } else if (verb_is(l, RIG_VERB_STREAM)) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (!in_range(l.args[0], 0, 1)) code = RIG_CODE_RANGE;
     else if (l.args[0] == 1 && !g_mpu_ok) code = RIG_CODE_NO_SENSOR;
@@ -180,7 +180,7 @@ void execute(const RigLine& l) {
       uint8_t scratch[14];
       if (g_streaming) twi_read_registers(RIG_MPU9250_I2C_ADDRESS, kAccelXoutH, scratch, 14);  // clear INT
     }
-  } else if (verb_is(l, "UNLOCK")) {
+  } else if (verb_is(l, RIG_VERB_UNLOCK)) {
     if (l.argc != 0) code = RIG_CODE_SYNTAX;
     else g_alarm = 0;
   } else {

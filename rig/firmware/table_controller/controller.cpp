@@ -301,37 +301,37 @@ __attribute__((noinline)) void execute(const RigLine& l) {
   uint16_t info = 0;
   uint8_t code = RIG_CODE_OK;
   void (*after)() = nullptr;
-  if (verb_is(l, PSTR("HELLO"))) {
+  if (verb_is(l, PSTR(RIG_VERB_HELLO))) {
     if (!rig_link_hello(l)) return;
     after = send_hello;
-  } else if (verb_is(l, PSTR("CLOCK"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_CLOCK))) {
     code = l.argc == 0 ? RIG_CODE_OK : RIG_CODE_SYNTAX;
     if (code == RIG_CODE_OK) after = rig_send_clock;
-  } else if (verb_is(l, PSTR("STATUS"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_STATUS))) {
     code = l.argc == 0 ? RIG_CODE_OK : RIG_CODE_SYNTAX;
     if (code == RIG_CODE_OK) after = send_status;
-  } else if (verb_is(l, PSTR("CONFIG"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_CONFIG))) {
     code = cmd_config(l, info);
-  } else if (verb_is(l, PSTR("ENABLE"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_ENABLE))) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (l.args[0] != 0 && l.args[0] != 1) code = RIG_CODE_RANGE;
     else drivers(l.args[0] == 1);
-  } else if (verb_is(l, PSTR("DEADMAN"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_DEADMAN))) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (l.args[0] < 0 || l.args[0] > 60000) code = RIG_CODE_RANGE;
     else if (l.args[0] == 0 && any_busy()) code = RIG_CODE_BUSY;
     else g_deadman_ms = static_cast<uint16_t>(l.args[0]);
-  } else if (verb_is(l, PSTR("HOME"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_HOME))) {
     code = cmd_home(l);
-  } else if (verb_is(l, PSTR("MOVE"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_MOVE))) {
     code = cmd_move(l);
-  } else if (verb_is(l, PSTR("SINE"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_SINE))) {
     code = cmd_sine(l);
-  } else if (verb_is(l, PSTR("PDATA"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_PDATA))) {
     code = cmd_pdata(l, info);
-  } else if (verb_is(l, PSTR("PLAY"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_PLAY))) {
     code = cmd_play(l);
-  } else if (verb_is(l, PSTR("STOP"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_STOP))) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (l.args[0] < 0 || l.args[0] >= RIG_AXES) code = RIG_CODE_RANGE;
     else if (g_start[static_cast<uint8_t>(l.args[0])].pending) {
@@ -343,7 +343,7 @@ __attribute__((noinline)) void execute(const RigLine& l) {
       g_cmd[a].reason = END_STOP;
       motion_decelerate(a, g_axis_config[a].max_accel_sps2);
     }
-  } else if (verb_is(l, PSTR("UNLOCK"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_UNLOCK))) {
     if (l.argc != 0) code = RIG_CODE_SYNTAX;
     else if (g_alarm == RIG_CODE_ALARM_HARD_LIMIT) {
       uint8_t watched = 0;
