@@ -14,7 +14,17 @@
 
 namespace {
 
-constexpr uint8_t kLimitMask = 0x1E;  // PB1..PB4 = D9..D12
+// ENABLE and the four switches, from the pin table (protocols/rig_protocol.h), on PORTB: the
+// switches on consecutive bits in the order of switches() (min 0, max 0, min 1, max 1), under
+// pin-change interrupt 0.
+static_assert(RIG_UNO_PORT(RIG_PIN_ENABLE) == 'B', "ENABLE is driven through PORTB");
+static_assert(RIG_UNO_PORT(RIG_PIN_LIMIT_MIN0) == 'B' && RIG_UNO_PORT(RIG_PIN_LIMIT_MAX1) == 'B' &&
+                  RIG_PIN_LIMIT_MAX0 == RIG_PIN_LIMIT_MIN0 + 1 && RIG_PIN_LIMIT_MIN1 == RIG_PIN_LIMIT_MIN0 + 2 &&
+                  RIG_PIN_LIMIT_MAX1 == RIG_PIN_LIMIT_MIN0 + 3,
+              "the switches are read as four consecutive bits of PINB");
+constexpr uint8_t kEnableBit = RIG_UNO_BIT(RIG_PIN_ENABLE);
+constexpr uint8_t kLimitShift = RIG_UNO_BIT(RIG_PIN_LIMIT_MIN0);
+constexpr uint8_t kLimitMask = 0x0F << kLimitShift;  // D9..D12 = PB1..PB4
 constexpr int32_t kMaxRateSps = 100000;
 constexpr int32_t kMaxAccelSps2 = 50000000;
 
@@ -58,13 +68,13 @@ bool g_drivers_enabled = false;
 void drivers(bool on) {
   g_drivers_enabled = on;
   if (on)
-    PORTB &= static_cast<uint8_t>(~_BV(PB0));
+    PORTB &= static_cast<uint8_t>(~_BV(kEnableBit));
   else
-    PORTB |= _BV(PB0);
+    PORTB |= _BV(kEnableBit);
 }
 
 /// Closed switches: bit 2a min of axis a, bit 2a+1 its max.
-uint8_t switches() { return static_cast<uint8_t>((~PINB & kLimitMask) >> 1); }
+uint8_t switches() { return static_cast<uint8_t>((~PINB & kLimitMask) >> kLimitShift); }
 
 void latch_alarm(uint8_t code) {
   if (g_alarm == 0) {
@@ -291,37 +301,37 @@ __attribute__((noinline)) void execute(const RigLine& l) {
   uint16_t info = 0;
   uint8_t code = RIG_CODE_OK;
   void (*after)() = nullptr;
-  if (verb_is(l, PSTR("HELLO"))) {
+  if (verb_is(l, PSTR(RIG_VERB_HELLO))) {
     if (!rig_link_hello(l)) return;
     after = send_hello;
-  } else if (verb_is(l, PSTR("CLOCK"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_CLOCK))) {
     code = l.argc == 0 ? RIG_CODE_OK : RIG_CODE_SYNTAX;
     if (code == RIG_CODE_OK) after = rig_send_clock;
-  } else if (verb_is(l, PSTR("STATUS"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_STATUS))) {
     code = l.argc == 0 ? RIG_CODE_OK : RIG_CODE_SYNTAX;
     if (code == RIG_CODE_OK) after = send_status;
-  } else if (verb_is(l, PSTR("CONFIG"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_CONFIG))) {
     code = cmd_config(l, info);
-  } else if (verb_is(l, PSTR("ENABLE"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_ENABLE))) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (l.args[0] != 0 && l.args[0] != 1) code = RIG_CODE_RANGE;
     else drivers(l.args[0] == 1);
-  } else if (verb_is(l, PSTR("DEADMAN"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_DEADMAN))) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (l.args[0] < 0 || l.args[0] > 60000) code = RIG_CODE_RANGE;
     else if (l.args[0] == 0 && any_busy()) code = RIG_CODE_BUSY;
     else g_deadman_ms = static_cast<uint16_t>(l.args[0]);
-  } else if (verb_is(l, PSTR("HOME"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_HOME))) {
     code = cmd_home(l);
-  } else if (verb_is(l, PSTR("MOVE"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_MOVE))) {
     code = cmd_move(l);
-  } else if (verb_is(l, PSTR("SINE"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_SINE))) {
     code = cmd_sine(l);
-  } else if (verb_is(l, PSTR("PDATA"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_PDATA))) {
     code = cmd_pdata(l, info);
-  } else if (verb_is(l, PSTR("PLAY"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_PLAY))) {
     code = cmd_play(l);
-  } else if (verb_is(l, PSTR("STOP"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_STOP))) {
     if (l.argc != 1) code = RIG_CODE_SYNTAX;
     else if (l.args[0] < 0 || l.args[0] >= RIG_AXES) code = RIG_CODE_RANGE;
     else if (g_start[static_cast<uint8_t>(l.args[0])].pending) {
@@ -333,7 +343,7 @@ __attribute__((noinline)) void execute(const RigLine& l) {
       g_cmd[a].reason = END_STOP;
       motion_decelerate(a, g_axis_config[a].max_accel_sps2);
     }
-  } else if (verb_is(l, PSTR("UNLOCK"))) {
+  } else if (verb_is(l, PSTR(RIG_VERB_UNLOCK))) {
     if (l.argc != 0) code = RIG_CODE_SYNTAX;
     else if (g_alarm == RIG_CODE_ALARM_HARD_LIMIT) {
       uint8_t watched = 0;
@@ -453,7 +463,7 @@ void rig_realtime_byte(uint8_t byte) {
   switch (byte) {
     case RIG_RT_ESTOP:
       for (uint8_t a = 0; a < RIG_AXES; ++a) motion_stop_now_from_isr(a);
-      PORTB |= _BV(PB0);  // drivers off
+      PORTB |= _BV(kEnableBit);  // drivers off
       g_drivers_enabled = false;
       latch_alarm(RIG_CODE_ALARM_ESTOP);
       break;
@@ -499,8 +509,8 @@ ISR(PCINT0_vect) {
 }
 
 void controller_setup() {
-  DDRB = static_cast<uint8_t>((DDRB | _BV(PB0)) & ~kLimitMask);
-  PORTB |= _BV(PB0) | kLimitMask;  // drivers off, pull-ups on the switches
+  DDRB = static_cast<uint8_t>((DDRB | _BV(kEnableBit)) & ~kLimitMask);
+  PORTB |= _BV(kEnableBit) | kLimitMask;  // drivers off, pull-ups on the switches
   DDRC |= _BV(PC0);
   PCMSK0 = kLimitMask;
   PCICR |= _BV(PCIE0);
