@@ -16,6 +16,8 @@
 #include <thread>
 
 #include "rig/campaign/statistics.h"
+#include "rig/record/campaign_manifest.h"
+#include "rig/record/run_record.h"
 #include "rig/results/results_db.h"
 #include "rig/run/rig_factory.h"
 #include "rig/run/run_writer.h"
@@ -25,7 +27,6 @@
 namespace rig::campaign {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 
 // ------------------------------------------------------------------------------------------------
 // Plan, shards, pairs
@@ -81,66 +82,34 @@ bool rig_runs_in_parallel(const std::string& rig_kind) { return rig_kind == "sim
 
 namespace {
 
-json opt_json(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
-
-/// record.algorithms.<alg>.metrics.<metric>, or null when any part is missing.
-const json* find_metric(const json& rec, const std::string& alg, const std::string& metric) {
-  const json* j = &rec;
-  for (const std::string& key : {std::string("algorithms"), alg, std::string("metrics"), metric}) {
-    if (!j->is_object()) return nullptr;
-    const auto it = j->find(key);
-    if (it == j->end()) return nullptr;
-    j = &*it;
-  }
-  return j->is_object() ? j : nullptr;
-}
-
-/// The value of a metric in a record, if the run produced a finite one.
-std::optional<double> metric_value(const json& rec, const std::string& alg, const std::string& metric) {
-  const json* m = find_metric(rec, alg, metric);
-  if (m == nullptr || !m->contains("value") || !(*m)["value"].is_number()) return std::nullopt;
-  const double x = (*m)["value"].get<double>();
-  return std::isfinite(x) ? std::optional<double>(x) : std::nullopt;
-}
-
-std::string metric_string(const json& rec, const std::string& alg, const std::string& metric, const char* field) {
-  const json* m = find_metric(rec, alg, metric);
-  if (m == nullptr || !m->contains(field) || !(*m)[field].is_string()) return {};
-  return (*m)[field].get<std::string>();
-}
-
-std::string scenario_name(const json& rec) {
-  const auto it = rec.find("scenario");
-  return it != rec.end() && it->is_object() ? it->value("name", "") : std::string();
-}
-
-/// j[key] when it is an object, else an empty object (a reference that outlives the loop using it).
-const json& object_at(const json& j, const char* key) {
-  static const json empty = json::object();
-  const auto it = j.find(key);
-  return it != j.end() && it->is_object() ? *it : empty;
+/// The metric's verdict in a record, "" when the run did not produce the metric.
+std::string verdict_of(const record::RunRecord& rec, const std::string& alg, const std::string& metric) {
+  const record::MetricRecord* m = rec.metric(alg, metric);
+  return m ? scoring::to_string(m->verdict) : std::string();
 }
 
 /// Algorithm -> its metric names, over every record of one scenario (sorted: deterministic).
-std::map<std::string, std::set<std::string>> algorithms_and_metrics(const std::vector<const json*>& recs) {
+std::map<std::string, std::set<std::string>> algorithms_and_metrics(const std::vector<const record::RunRecord*>& recs) {
   std::map<std::string, std::set<std::string>> out;
-  for (const json* r : recs) {
-    for (const auto& [alg, a] : object_at(*r, "algorithms").items()) {
+  for (const record::RunRecord* r : recs) {
+    if (!r->algorithms) continue;
+    for (const auto& [alg, a] : *r->algorithms) {
       auto& names = out[alg];
-      for (const auto& [name, m] : object_at(a, "metrics").items()) names.insert(name);
+      for (const auto& [name, m] : a.metrics) names.insert(name);
     }
   }
   return out;
 }
 }  // namespace
 
-CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_names, const std::vector<json>& records,
+CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_names,
+                                      const std::vector<record::RunRecord>& records,
                                       const std::vector<AlgorithmPair>& pairs) {
   CampaignStatistics out;
   for (const auto& sc : scenario_names) {
-    std::vector<const json*> recs;
+    std::vector<const record::RunRecord*> recs;
     for (const auto& r : records)
-      if (scenario_name(r) == sc) recs.push_back(&r);
+      if (r.scenario.name == sc) recs.push_back(&r);
     if (recs.empty()) continue;
     const auto algs = algorithms_and_metrics(recs);
     for (const auto& [alg, metrics] : algs) {
@@ -148,22 +117,14 @@ CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_n
         std::vector<double> values;
         std::string unit;
         VerdictCount verdicts;
-        for (const json* r : recs) {
-          if (const auto v = metric_value(*r, alg, metric)) values.push_back(*v);
-          if (unit.empty()) unit = metric_string(*r, alg, metric, "unit");
-          verdicts.add(metric_string(*r, alg, metric, "verdict"));
+        for (const record::RunRecord* r : recs) {
+          if (const auto v = r->metric_value(alg, metric)) values.push_back(*v);
+          if (const record::MetricRecord* m = r->metric(alg, metric); unit.empty() && m) unit = m->unit;
+          verdicts.add(verdict_of(*r, alg, metric));
         }
         const SampleSummary s = summarize(values);
-        const json rate = opt_json(campaign::pass_rate(verdicts));
-        out.statistics.push_back({{"scenario", sc},          {"algorithm", alg},
-                                  {"metric", metric},        {"unit", unit},
-                                  {"n", s.n},                {"mean", opt_json(s.mean)},
-                                  {"std", opt_json(s.std)},  {"median", opt_json(s.median)},
-                                  {"p05", opt_json(s.p05)},  {"p25", opt_json(s.p25)},
-                                  {"p75", opt_json(s.p75)},  {"p95", opt_json(s.p95)},
-                                  {"min", opt_json(s.min)},  {"max", opt_json(s.max)},
-                                  {"ci95_low", opt_json(s.ci95_low)}, {"ci95_high", opt_json(s.ci95_high)},
-                                  {"pass_rate", rate}});
+        out.statistics.push_back({sc, alg, metric, unit, s.n, s.mean, s.std, s.median, s.p05, s.p25, s.p75, s.p95,
+                                  s.min, s.max, s.ci95_low, s.ci95_high, campaign::pass_rate(verdicts)});
       }
     }
     std::vector<AlgorithmPair> used = pairs;
@@ -178,24 +139,17 @@ CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_n
       for (const auto& metric : ma) {
         if (!mb.count(metric) || !is_error_metric(metric)) continue;
         std::vector<double> a, b;
-        for (const json* r : recs) {
-          const auto va = metric_value(*r, pair.algorithm, metric);
-          const auto vb = metric_value(*r, pair.baseline, metric);
+        for (const record::RunRecord* r : recs) {
+          const auto va = r->metric_value(pair.algorithm, metric);
+          const auto vb = r->metric_value(pair.baseline, metric);
           if (va && vb) {
             a.push_back(*va);
             b.push_back(*vb);
           }
         }
         const PairedSummary p = paired_improvement(a, b);
-        out.paired.push_back({{"scenario", sc},
-                              {"metric", metric},
-                              {"algorithm", pair.algorithm},
-                              {"baseline", pair.baseline},
-                              {"n", p.n},
-                              {"mean_improvement", opt_json(p.mean_improvement)},
-                              {"ci95_low", opt_json(p.ci95_low)},
-                              {"ci95_high", opt_json(p.ci95_high)},
-                              {"wins", p.wins}});
+        out.paired.push_back({sc, metric, pair.algorithm, pair.baseline, p.n, p.mean_improvement, p.ci95_low,
+                              p.ci95_high, p.wins});
       }
     }
   }
@@ -230,26 +184,27 @@ std::string new_campaign_id() {
   return fmt::format("{}-{:06x}", buf, rd() & 0xFFFFFFu);
 }
 
-json read_json_file(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw CampaignError("cannot read " + path.string());
+/// A run folder's record; a record that does not read is the campaign's error (file and field).
+record::RunRecord read_record(const fs::path& run_dir) {
   try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw CampaignError(path.string() + ": not valid JSON (" + e.what() + ")");
+    return record::read_run_record(run_dir / "record.json");
+  } catch (const record::RecordError& e) {
+    throw CampaignError(e.what());
   }
 }
 
-void write_manifest(const fs::path& dir, const json& m) {
-  io::write_file_atomically(dir / kManifestName, m.dump(1) + "\n");
+void write_manifest(const fs::path& dir, const record::CampaignManifest& m) {
+  record::write_campaign_manifest(dir / kManifestName, m);
 }
 
 /// Only what the statistics need from a record (keeps a 450-run campaign small in memory).
-json statistics_slice(const json& rec) {
-  return {{"scenario", {{"name", scenario_name(rec)}}},
-          {"repetition", rec.value("repetition", 0)},
-          {"outcome", rec.value("outcome", "")},
-          {"algorithms", rec.value("algorithms", json::object())}};
+record::RunRecord statistics_slice(const record::RunRecord& rec) {
+  record::RunRecord slice;
+  slice.scenario.name = rec.scenario.name;
+  slice.repetition = rec.repetition;
+  slice.outcome = rec.outcome;
+  slice.algorithms = rec.algorithms;
+  return slice;
 }
 
 /// What a resumed campaign or a merge must do as the first session did, beyond the manifest's
@@ -264,41 +219,47 @@ struct StoredSettings {
 };
 
 void write_settings(const fs::path& dir, const StoredSettings& st) {
-  json pairs = json::array();
-  for (const auto& p : st.pairs) pairs.push_back(p.algorithm + ":" + p.baseline);
-  const json rig = {{"table_port", st.rig.table_port}, {"imu_port", st.rig.imu_port}, {"rig_config", st.rig.rig_config},
-                    {"faults", st.rig.faults}, {"clear_alarm", st.rig.clear_alarm}};
-  io::write_file_atomically(dir / kSettingsName, json{{"pairs", pairs}, {"write_series", st.write_series}, {"series_repetitions", st.series_repetitions},
-                                                        {"rig", rig}}.dump(1) + "\n");
+  record::CampaignSettingsRecord r;
+  for (const auto& p : st.pairs) r.pairs.push_back(p.algorithm + ":" + p.baseline);
+  r.write_series = st.write_series;
+  r.series_repetitions = st.series_repetitions;
+  r.table_port = st.rig.table_port;
+  r.imu_port = st.rig.imu_port;
+  r.rig_config = st.rig.rig_config;
+  r.faults = st.rig.faults;
+  r.clear_alarm = st.rig.clear_alarm;
+  record::write_campaign_settings(dir / kSettingsName, r);
 }
 
 StoredSettings read_settings(const fs::path& dir) {
   StoredSettings st;
   if (!fs::exists(dir / kSettingsName)) return st;
-  const json j = read_json_file(dir / kSettingsName);
-  for (const auto& p : j.value("pairs", json::array())) st.pairs.push_back(parse_pair(p.get<std::string>()));
-  st.write_series = j.value("write_series", true);
-  st.series_repetitions = j.value("series_repetitions", -1);
-  const json rig = j.value("rig", json::object());
-  st.rig.table_port = rig.value("table_port", "");
-  st.rig.imu_port = rig.value("imu_port", "");
-  st.rig.rig_config = rig.value("rig_config", "");
-  st.rig.faults = rig.value("faults", std::vector<std::string>{});
-  st.rig.clear_alarm = rig.value("clear_alarm", false);
+  record::CampaignSettingsRecord r;
+  try {
+    r = record::read_campaign_settings(dir / kSettingsName);
+  } catch (const record::RecordError& e) {
+    throw CampaignError(e.what());
+  }
+  for (const auto& p : r.pairs) st.pairs.push_back(parse_pair(p));
+  st.write_series = r.write_series;
+  st.series_repetitions = r.series_repetitions;
+  st.rig.table_port = r.table_port;
+  st.rig.imu_port = r.imu_port;
+  st.rig.rig_config = r.rig_config;
+  st.rig.faults = r.faults;
+  st.rig.clear_alarm = r.clear_alarm;
   return st;
 }
 }  // namespace
 
-json read_manifest(const fs::path& dir) {
+record::CampaignManifest read_manifest(const fs::path& dir) {
   const fs::path path = dir / kManifestName;
   if (!fs::exists(path)) throw CampaignError(dir.string() + ": no " + kManifestName + " (not a campaign folder)");
-  json m = read_json_file(path);
-  if (m.value("schema", "") != "hikz-rig/campaign")
-    throw CampaignError(path.string() + ": not a campaign manifest (schema '" + m.value("schema", "") + "')");
-  if (m.value("schema_version", 0) != kCampaignSchemaVersion)
-    throw CampaignError(path.string() + ": campaign schema version " + std::to_string(m.value("schema_version", 0)) +
-                        ", this rig reads version " + std::to_string(kCampaignSchemaVersion));
-  return m;
+  try {
+    return record::read_campaign_manifest(path);
+  } catch (const record::RecordError& e) {
+    throw CampaignError(e.what());
+  }
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -316,10 +277,10 @@ struct Finished {
 
 struct Session {
   fs::path dir;
-  json manifest;                               ///< the manifest being kept up to date
+  record::CampaignManifest manifest;           ///< the manifest being kept up to date
   std::vector<scenario::Scenario> scenarios;
   std::vector<PlannedRun> plan;
-  std::map<std::pair<std::size_t, int>, json> records;  ///< (scenario, repetition) -> statistics slice
+  std::map<std::pair<std::size_t, int>, record::RunRecord> records;  ///< (scenario, repetition) -> statistics slice
   std::vector<AlgorithmPair> pairs;
   run::RigOptions rig;
   int jobs = 1;
@@ -355,40 +316,35 @@ std::optional<std::size_t> scenario_index(const Session& s, const std::string& n
   return std::nullopt;
 }
 
-void store_in_db(Session& s, const json& record, const fs::path& dir) {
+void store_in_db(Session& s, const record::RunRecord& rec, const fs::path& dir) {
   if (!s.db) return;
   try {
-    s.db->insert_run(record, dir);
+    s.db->insert_run(rec, dir);
   } catch (const std::exception& e) {
-    s.result.warnings.push_back(std::string("results database: ") + e.what() + " (run " +
-                                record.value("run_id", "") + " is in its folder)");
+    s.result.warnings.push_back(std::string("results database: ") + e.what() + " (run " + rec.run_id +
+                                " is in its folder)");
     s.db.reset();  // one warning, then the campaign goes on without the database
   }
 }
 
-void add_run(Session& s, const PlannedRun& p, const json& record, const std::string& dir_name) {
-  s.manifest["runs"].push_back({{"run_id", record.value("run_id", "")},
-                                {"scenario", s.scenarios[p.scenario_index].name},
-                                {"repetition", p.repetition},
-                                {"seed", record.value("seed", json(0))},
-                                {"dir", dir_name},
-                                {"outcome", record.value("outcome", "")}});
-  s.records[{p.scenario_index, p.repetition}] = statistics_slice(record);
+void add_run(Session& s, const PlannedRun& p, const record::RunRecord& rec, const std::string& dir_name) {
+  s.manifest.runs.push_back({rec.run_id, s.scenarios[p.scenario_index].name, p.repetition, rec.seed, dir_name, rec.outcome});
+  s.records[{p.scenario_index, p.repetition}] = statistics_slice(rec);
 }
 
 /// Final statistics and state, written to the manifest and the database.
 void finish(Session& s) {
-  std::vector<json> ordered;
+  std::vector<record::RunRecord> ordered;
   std::vector<std::string> names;
   for (const auto& sc : s.scenarios) names.push_back(sc.name);
   for (const auto& [key, rec] : s.records) ordered.push_back(rec);  // map order = plan order
-  const CampaignStatistics st = compute_statistics(names, ordered, s.pairs);
-  s.manifest["statistics"] = st.statistics;
-  s.manifest["paired"] = st.paired;
+  CampaignStatistics st = compute_statistics(names, ordered, s.pairs);
+  s.manifest.statistics = std::move(st.statistics);
+  s.manifest.paired = std::move(st.paired);
   // Complete when every planned run is there, even if a stop came after the last one.
   const bool complete = s.records.size() == s.plan.size();
-  s.manifest["state"] = complete ? "complete" : "interrupted";
-  s.manifest["finished_utc"] = utc_now();
+  s.manifest.state = complete ? "complete" : "interrupted";
+  s.manifest.finished_utc = utc_now();
   write_manifest(s.dir, s.manifest);
   if (s.db) {
     try {
@@ -397,9 +353,9 @@ void finish(Session& s) {
       s.result.warnings.push_back(std::string("results database: ") + e.what());
     }
   }
-  s.result.interrupted = s.manifest["state"] != "complete";
+  s.result.interrupted = s.manifest.state != "complete";
   s.result.error_runs = 0;
-  for (const auto& r : s.manifest["runs"]) s.result.error_runs += r.value("outcome", "") == "ERROR";
+  for (const auto& r : s.manifest.runs) s.result.error_runs += r.outcome == "ERROR";
   s.result.manifest = s.manifest;
 }
 
@@ -513,22 +469,17 @@ void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progre
   for (auto& t : pool) t.join();
 }
 
-json new_manifest(const std::string& id, const CampaignSettings& c, const std::vector<scenario::Scenario>& scs) {
-  json scenarios = json::array();
-  for (std::size_t i = 0; i < scs.size(); ++i) scenarios.push_back({{"name", scs[i].name}, {"file", c.scenario_files[i]}});
-  return {{"schema", "hikz-rig/campaign"},
-          {"schema_version", kCampaignSchemaVersion},
-          {"campaign_id", id},
-          {"state", "running"},
-          {"started_utc", utc_now()},
-          {"finished_utc", nullptr},
-          {"rig", c.rig.kind},
-          {"repetitions", c.repetitions},
-          {"shard", c.shard ? json{{"index", c.shard->index}, {"count", c.shard->count}} : json(nullptr)},
-          {"scenarios", scenarios},
-          {"runs", json::array()},
-          {"statistics", json::array()},
-          {"paired", json::array()}};
+record::CampaignManifest new_manifest(const std::string& id, const CampaignSettings& c,
+                                      const std::vector<scenario::Scenario>& scs) {
+  record::CampaignManifest m;
+  m.campaign_id = id;
+  m.state = "running";
+  m.started_utc = utc_now();
+  m.rig = c.rig.kind;
+  m.repetitions = c.repetitions;
+  if (c.shard) m.shard = record::ShardRecord{c.shard->index, c.shard->count};
+  for (std::size_t i = 0; i < scs.size(); ++i) m.scenarios.push_back({scs[i].name, c.scenario_files[i]});
+  return m;
 }
 
 void open_db(Session& s, const std::optional<fs::path>& db) {
@@ -567,40 +518,40 @@ CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::
   s.dir = dir;
   s.manifest = read_manifest(dir);
   std::vector<std::string> files;
-  for (const auto& sc : s.manifest["scenarios"]) files.push_back(sc.value("file", ""));
+  for (const auto& sc : s.manifest.scenarios) files.push_back(sc.file);
   s.scenarios = load_scenarios(files);
   for (std::size_t i = 0; i < s.scenarios.size(); ++i) {
-    const std::string expected = s.manifest["scenarios"][i].value("name", "");
+    const std::string expected = s.manifest.scenarios[i].name;
     if (s.scenarios[i].name != expected)
       throw CampaignError(files[i] + " now names scenario '" + s.scenarios[i].name + "', the campaign ran '" + expected + "'");
   }
   s.rig = read_settings(dir).rig;
-  s.rig.kind = s.manifest.value("rig", "sim");
+  s.rig.kind = s.manifest.rig;
   s.jobs = jobs;
   const StoredSettings stored = read_settings(dir);
   s.pairs = pairs.empty() ? stored.pairs : pairs;
   s.write_series = stored.write_series;
   s.series_repetitions = stored.series_repetitions;
   std::optional<Shard> shard;
-  if (s.manifest["shard"].is_object()) shard = Shard{s.manifest["shard"].value("index", 0), s.manifest["shard"].value("count", 1)};
-  s.plan = plan_runs(s.scenarios.size(), s.manifest.value("repetitions", 1), shard);
+  if (s.manifest.shard) shard = Shard{s.manifest.shard->index, s.manifest.shard->count};
+  s.plan = plan_runs(s.scenarios.size(), s.manifest.repetitions, shard);
   open_db(s, db);
 
   // Runs the manifest lists.
-  json listed = s.manifest["runs"];
-  s.manifest["runs"] = json::array();
+  const std::vector<record::CampaignRun> listed = std::move(s.manifest.runs);
+  s.manifest.runs.clear();
   std::set<std::string> known_dirs;
   for (const auto& r : listed) {
-    const auto idx = scenario_index(s, r.value("scenario", ""));
-    const fs::path rd = dir / r.value("dir", "");
+    const auto idx = scenario_index(s, r.scenario);
+    const fs::path rd = dir / r.dir;
     if (!idx || !fs::exists(rd / "record.json")) {
-      s.result.warnings.push_back("manifest lists run '" + r.value("run_id", "") + "' but its folder is missing: it runs again");
+      s.result.warnings.push_back("manifest lists run '" + r.run_id + "' but its folder is missing: it runs again");
       continue;
     }
-    const json rec = read_json_file(rd / "record.json");
-    if (s.records.count({*idx, r.value("repetition", 0)})) continue;
-    add_run(s, PlannedRun{*idx, r.value("repetition", 0)}, rec, r.value("dir", ""));
-    known_dirs.insert(r.value("dir", ""));
+    const record::RunRecord rec = read_record(rd);
+    if (s.records.count({*idx, r.repetition})) continue;
+    add_run(s, PlannedRun{*idx, r.repetition}, rec, r.dir);
+    known_dirs.insert(r.dir);
   }
   // Whole run folders the manifest did not list yet (finished as the last session was killed),
   // and unfinished ones.
@@ -615,17 +566,17 @@ CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::
       continue;
     }
     if (known_dirs.count(name) || !fs::exists(e / "record.json")) continue;
-    const json rec = read_json_file(e / "record.json");
-    if (rec.value("outcome", "") == "ABORTED") continue;  // stopped by the operator: runs again
-    const auto idx = scenario_index(s, scenario_name(rec));
-    const PlannedRun p{idx.value_or(0), rec.value("repetition", -1)};
+    const record::RunRecord rec = read_record(e);
+    if (rec.outcome == "ABORTED") continue;  // stopped by the operator: runs again
+    const auto idx = scenario_index(s, rec.scenario.name);
+    const PlannedRun p{idx.value_or(0), rec.repetition};
     const bool planned = idx && std::find(s.plan.begin(), s.plan.end(), p) != s.plan.end();
     if (!planned || s.records.count({p.scenario_index, p.repetition})) continue;
     add_run(s, p, rec, name);
     if (s.db) store_in_db(s, rec, fs::absolute(e));
   }
-  s.manifest["state"] = "running";
-  s.manifest["finished_utc"] = nullptr;
+  s.manifest.state = "running";
+  s.manifest.finished_utc.reset();
   write_manifest(s.dir, s.manifest);
   execute(s, stop, progress);
   finish(s);
@@ -652,32 +603,32 @@ void link_tree(const fs::path& from, const fs::path& to) {
 }
 }  // namespace
 
-json merge_campaigns(const std::vector<fs::path>& shards, const fs::path& output, std::vector<AlgorithmPair> pairs,
+record::CampaignManifest merge_campaigns(const std::vector<fs::path>& shards, const fs::path& output, std::vector<AlgorithmPair> pairs,
                      std::optional<fs::path> db) {
   if (shards.empty()) throw CampaignError("rig merge: no shard folders given");
   if (fs::exists(output / kManifestName)) throw CampaignError(output.string() + " already holds a campaign");
-  std::vector<json> ms;
+  std::vector<record::CampaignManifest> ms;
   for (const auto& d : shards) ms.push_back(read_manifest(d));
-  const json& first = ms.front();
+  const record::CampaignManifest& first = ms.front();
   std::set<int> indices;
   int count = -1;
   for (std::size_t i = 0; i < ms.size(); ++i) {
-    const json& m = ms[i];
+    const record::CampaignManifest& m = ms[i];
     const std::string where = shards[i].string();
-    auto names = [](const json& mm) {
+    auto names = [](const record::CampaignManifest& mm) {
       std::vector<std::string> v;
-      for (const auto& s : mm["scenarios"]) v.push_back(s.value("name", ""));
+      for (const auto& s : mm.scenarios) v.push_back(s.name);
       return v;
     };
     if (names(m) != names(first)) throw CampaignError(where + ": its scenarios differ from " + shards[0].string() + "'s");
-    if (m.value("repetitions", 0) != first.value("repetitions", 0))
-      throw CampaignError(where + ": " + std::to_string(m.value("repetitions", 0)) + " repetitions, " + shards[0].string() +
-                          " has " + std::to_string(first.value("repetitions", 0)));
-    if (m.value("rig", "") != first.value("rig", "")) throw CampaignError(where + ": ran on another rig");
-    if (m.value("state", "") != "complete")
-      throw CampaignError(where + ": the shard is " + m.value("state", "") + "; finish it with `rig campaign --resume " + where + "`");
-    const int c = m["shard"].is_object() ? m["shard"].value("count", 1) : 1;
-    const int idx = m["shard"].is_object() ? m["shard"].value("index", 0) : 0;
+    if (m.repetitions != first.repetitions)
+      throw CampaignError(where + ": " + std::to_string(m.repetitions) + " repetitions, " + shards[0].string() +
+                          " has " + std::to_string(first.repetitions));
+    if (m.rig != first.rig) throw CampaignError(where + ": ran on another rig");
+    if (m.state != "complete")
+      throw CampaignError(where + ": the shard is " + m.state + "; finish it with `rig campaign --resume " + where + "`");
+    const int c = m.shard ? m.shard->count : 1;
+    const int idx = m.shard ? m.shard->index : 0;
     if (count >= 0 && c != count) throw CampaignError(where + ": shard of " + std::to_string(c) + ", others of " + std::to_string(count));
     count = c;
     if (!indices.insert(idx).second) throw CampaignError(where + ": shard " + std::to_string(idx) + " is given twice");
@@ -688,57 +639,57 @@ json merge_campaigns(const std::vector<fs::path>& shards, const fs::path& output
   if (!missing.empty()) throw CampaignError("rig merge: shard(s) " + missing + " of " + std::to_string(count) + " are missing");
 
   std::vector<std::string> names;
-  for (const auto& s : first["scenarios"]) names.push_back(s.value("name", ""));
-  std::map<std::pair<std::size_t, int>, std::pair<json, json>> runs;  // plan key -> (manifest entry, slice)
+  for (const auto& s : first.scenarios) names.push_back(s.name);
+  std::map<std::pair<std::size_t, int>, std::pair<record::CampaignRun, record::RunRecord>> runs;  // plan key -> (manifest entry, slice)
   fs::create_directories(output);
   for (std::size_t i = 0; i < ms.size(); ++i) {
-    for (const auto& r : ms[i]["runs"]) {
-      const auto it = std::find(names.begin(), names.end(), r.value("scenario", ""));
-      const std::pair<std::size_t, int> key{static_cast<std::size_t>(it - names.begin()), r.value("repetition", 0)};
-      if (it == names.end()) throw CampaignError(shards[i].string() + ": run of unknown scenario " + r.value("scenario", ""));
+    for (const auto& r : ms[i].runs) {
+      const auto it = std::find(names.begin(), names.end(), r.scenario);
+      const std::pair<std::size_t, int> key{static_cast<std::size_t>(it - names.begin()), r.repetition};
+      if (it == names.end()) throw CampaignError(shards[i].string() + ": run of unknown scenario " + r.scenario);
       if (runs.count(key))
         throw CampaignError(fmt::format("{}: {} r{} is also in another shard", shards[i].string(), *it, key.second));
-      const fs::path src = shards[i] / r.value("dir", "");
-      const json rec = read_json_file(src / "record.json");
-      const fs::path dst = output / r.value("dir", "");
+      const fs::path src = shards[i] / r.dir;
+      const record::RunRecord rec = read_record(src);
+      const fs::path dst = output / r.dir;
       if (!fs::exists(dst)) link_tree(src, dst);
       runs[key] = {r, statistics_slice(rec)};
     }
   }
   // The shards' --pair list, which a campaign run as shards gives each of them alike.
   if (pairs.empty()) pairs = read_settings(shards.front()).pairs;
-  const auto plan = plan_runs(names.size(), first.value("repetitions", 1), std::nullopt);
+  const auto plan = plan_runs(names.size(), first.repetitions, std::nullopt);
   if (runs.size() != plan.size())
     throw CampaignError(fmt::format("rig merge: the shards hold {} runs, the campaign has {}", runs.size(), plan.size()));
 
-  json m = first;
-  m["campaign_id"] = new_campaign_id();
-  m["shard"] = nullptr;
-  m["state"] = "complete";
-  std::string started = first.value("started_utc", ""), finished;
+  record::CampaignManifest m = first;
+  m.campaign_id = new_campaign_id();
+  m.shard.reset();
+  m.state = "complete";
+  std::string started = first.started_utc, finished;
   for (const auto& x : ms) {
-    started = std::min(started, x.value("started_utc", started));
-    finished = std::max(finished, x["finished_utc"].is_string() ? x["finished_utc"].get<std::string>() : std::string());
+    started = std::min(started, x.started_utc);
+    finished = std::max(finished, x.finished_utc.value_or(std::string()));
   }
-  m["started_utc"] = started;
-  m["finished_utc"] = finished;
-  m["runs"] = json::array();
-  std::vector<json> ordered;
+  m.started_utc = started;
+  m.finished_utc = finished;
+  m.runs.clear();
+  std::vector<record::RunRecord> ordered;
   for (const auto& [key, v] : runs) {
-    m["runs"].push_back(v.first);
+    m.runs.push_back(v.first);
     ordered.push_back(v.second);
   }
-  const CampaignStatistics st = compute_statistics(names, ordered, pairs);
-  m["statistics"] = st.statistics;
-  m["paired"] = st.paired;
+  CampaignStatistics st = compute_statistics(names, ordered, pairs);
+  m.statistics = std::move(st.statistics);
+  m.paired = std::move(st.paired);
   const StoredSettings first_settings = read_settings(shards.front());
   write_settings(output, {pairs, first_settings.write_series, first_settings.series_repetitions, first_settings.rig});
   write_manifest(output, m);
   if (db) {
     results::ResultsDb rdb(*db);
-    for (const auto& r : m["runs"]) {
-      const fs::path rd = output / r.value("dir", "");
-      rdb.insert_run(read_json_file(rd / "record.json"), fs::absolute(rd));
+    for (const auto& r : m.runs) {
+      const fs::path rd = output / r.dir;
+      rdb.insert_run(read_record(rd), fs::absolute(rd));
     }
     rdb.upsert_campaign(m, fs::absolute(output));
   }

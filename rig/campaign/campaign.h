@@ -11,13 +11,13 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "rig/record/campaign_manifest.h"
+#include "rig/record/run_record.h"
 #include "rig/run/rig_factory.h"
 
 namespace rig::campaign {
 
-inline constexpr int kCampaignSchemaVersion = 1;
+using record::kCampaignSchemaVersion;
 inline constexpr const char* kManifestName = "campaign.json";
 
 /// A campaign's mistake the user can fix (bad shard, mismatched shards, missing file).
@@ -62,11 +62,11 @@ bool is_error_metric(const std::string& name);
 /// whichever order they finished in. Without pairs, every algorithm is compared with `ikz` (the
 /// thesis's baseline in Table 4.2) where a scenario runs it.
 struct CampaignStatistics {
-  nlohmann::json statistics = nlohmann::json::array();
-  nlohmann::json paired = nlohmann::json::array();
+  std::vector<record::StatisticEntry> statistics;
+  std::vector<record::PairedEntry> paired;
 };
 CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_names,
-                                      const std::vector<nlohmann::json>& records,
+                                      const std::vector<record::RunRecord>& records,
                                       const std::vector<AlgorithmPair>& pairs);
 
 /// What a progress display is told after every finished run.
@@ -95,7 +95,7 @@ struct CampaignSettings {
 };
 
 struct CampaignResult {
-  nlohmann::json manifest;
+  record::CampaignManifest manifest;
   std::size_t runs_this_session = 0;
   std::size_t error_runs = 0;                ///< runs whose outcome is ERROR (all sessions)
   std::size_t aborted_runs = 0;              ///< runs the operator stopped (not in the manifest's runs)
@@ -125,11 +125,11 @@ CampaignResult resume_campaign(const std::filesystem::path& dir, int jobs, std::
 /// into `output`: the run folders are hard-linked (copied across file systems) and the
 /// statistics recomputed from the records, so the result equals one unsharded campaign's.
 /// Pairs: those given, else those the shards were started with.
-nlohmann::json merge_campaigns(const std::vector<std::filesystem::path>& shards, const std::filesystem::path& output,
+record::CampaignManifest merge_campaigns(const std::vector<std::filesystem::path>& shards, const std::filesystem::path& output,
                                std::vector<AlgorithmPair> pairs, std::optional<std::filesystem::path> db);
 
 /// Reads and checks DIR/campaign.json.
-nlohmann::json read_manifest(const std::filesystem::path& dir);
+record::CampaignManifest read_manifest(const std::filesystem::path& dir);
 
 /// True for rigs whose runs may execute in parallel (the simulated rig only: a physical or
 /// emulated rig has one set of tables).

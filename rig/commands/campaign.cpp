@@ -56,26 +56,25 @@ std::optional<fs::path> db_path(const CampaignArgs& a) {
 
 /// Per scenario, every algorithm on the metrics the scenario judges (final_position_error when
 /// it judges none); the manifest holds the rest.
-void print_summary(const nlohmann::json& m, const fs::path& dir) {
-  fmt::print("campaign {} {}: {} runs in {}\n", m.value("campaign_id", ""), m.value("state", ""), m["runs"].size(),
-             dir.string());
+void print_summary(const record::CampaignManifest& m, const fs::path& dir) {
+  fmt::print("campaign {} {}: {} runs in {}\n", m.campaign_id, m.state, m.runs.size(), dir.string());
   std::map<std::string, std::set<std::string>> judged;
-  for (const auto& s : m["statistics"])
-    if (s["pass_rate"].is_number()) judged[s.value("scenario", "")].insert(s.value("metric", ""));
+  for (const auto& s : m.statistics)
+    if (s.pass_rate) judged[s.scenario].insert(s.metric);
   std::string last_scenario;
-  for (const auto& s : m["statistics"]) {
-    const std::string scenario = s.value("scenario", ""), metric = s.value("metric", "");
+  for (const auto& s : m.statistics) {
+    const std::string& scenario = s.scenario;
+    const std::string& metric = s.metric;
     const auto j = judged.find(scenario);
     if (j != judged.end() ? !j->second.count(metric) : metric != "final_position_error") continue;
     if (scenario != last_scenario) {
       last_scenario = scenario;
       fmt::print("{}\n", scenario);
     }
-    auto num = [&](const char* k) { return s[k].is_number() ? fmt::format("{:.4g}", s[k].get<double>()) : std::string("-"); };
-    fmt::print("  {:<10} {:<24} n {:>3}  mean {:>9}  std {:>9}  median {:>9}  95% CI [{}, {}] {}{}\n", s.value("algorithm", ""),
-               metric, s.value("n", 0), num("mean"), num("std"), num("median"), num("ci95_low"), num("ci95_high"),
-               s.value("unit", ""),
-               s["pass_rate"].is_number() ? fmt::format("  pass {:.0f} %", 100.0 * s["pass_rate"].get<double>()) : "");
+    auto num = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("-"); };
+    fmt::print("  {:<10} {:<24} n {:>3}  mean {:>9}  std {:>9}  median {:>9}  95% CI [{}, {}] {}{}\n", s.algorithm,
+               metric, s.n, num(s.mean), num(s.std), num(s.median), num(s.ci95_low), num(s.ci95_high), s.unit,
+               s.pass_rate ? fmt::format("  pass {:.0f} %", 100.0 * *s.pass_rate) : "");
   }
   fmt::print("statistics: {}\n", (dir / campaign::kManifestName).string());
 }

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "hikz/pipelines.h"
+#include "rig/record/run_record.h"
 #include "rig/replay/log_format.h"
 #include "rig/replay/replay_runner.h"
 
@@ -73,25 +74,21 @@ int run_replay_command(const ReplayArgs& a) {
     return 2;
   }
   if (a.json) {
-    std::cout << r.record.dump(2) << "\n";
+    std::cout << record::to_json(r.record).dump(2) << "\n";
   } else {
-    const auto& rp = r.record["replay"];
+    const record::ReplayRecord& rp = r.record.replay.value();
     fmt::print("replay of {}: {}{}\n", src.input.string(), r.outcome,
-               r.record["reason"].get<std::string>().empty() ? "" : " (" + r.record["reason"].get<std::string>() + ")");
-    fmt::print("  imu rows {} read, {} dropped; mag rows {} read, {} dropped\n",
-               rp["rows"]["imu"]["read"].get<std::size_t>(), rp["rows"]["imu"]["dropped"].get<std::size_t>(),
-               rp["rows"]["mag"]["read"].get<std::size_t>(), rp["rows"]["mag"]["dropped"].get<std::size_t>());
-    fmt::print("  rest window [{:.3f}, {:.3f}] s ({})\n", rp["rest_window"]["begin_s"].get<double>(),
-               rp["rest_window"]["end_s"].get<double>(), rp["rest_window"]["source"].get<std::string>());
+               r.record.reason.empty() ? "" : " (" + r.record.reason + ")");
+    fmt::print("  imu rows {} read, {} dropped; mag rows {} read, {} dropped\n", rp.imu_rows.read, rp.imu_rows.dropped,
+               rp.mag_rows.read, rp.mag_rows.dropped);
+    fmt::print("  rest window [{:.3f}, {:.3f}] s ({})\n", rp.rest_window.begin_s, rp.rest_window.end_s,
+               rp.rest_window.source);
     // the scores the format's reference allows (none for a log without one)
-    const auto algorithms = r.record.value("algorithms", nlohmann::json::object());
-    for (const auto& [alg, v] : algorithms.items()) {
+    for (const auto& [alg, v] : r.record.algorithms.value_or(std::map<std::string, record::AlgorithmRecord>{})) {
       std::string line;
       for (const char* k : {"orientation_rms_deg", "closure", "closure_distance", "path_length", "static_tilt_max_deg"}) {
-        const auto& m = v["metrics"];
-        if (m.contains(k) && m[k]["value"].is_number())
-          line += fmt::format("  {} {:.4g}{}", k, m[k]["value"].get<double>(),
-                              m[k]["unit"] == "1" ? std::string() : " " + m[k]["unit"].get<std::string>());
+        if (const record::MetricRecord* m = v.find(k); m && m->value)
+          line += fmt::format("  {} {:.4g}{}", k, *m->value, m->unit == "1" ? std::string() : " " + m->unit);
       }
       if (!line.empty()) fmt::print("  {:<10}{}\n", alg, line);
     }

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "rig/commands/rig_options.h"
+#include "rig/record/run_record.h"
 #include "rig/results/results_db.h"
 #include "rig/run/rig_factory.h"
 #include "rig/run/stop_request.h"
@@ -68,17 +69,14 @@ int run(const RunArgs& a) {
   stop.restore_signal_handlers();
   store_in_db(a, r);
   if (a.json) {
-    std::cout << r.record.dump(2) << "\n";
+    std::cout << record::to_json(r.record).dump(2) << "\n";
   } else {
-    fmt::print("{}: {}{}\n", loaded.value().name, r.outcome,
-               r.record.value("reason", std::string()).empty() ? "" : " (" + r.record["reason"].get<std::string>() + ")");
-    const auto algorithms = r.record.value("algorithms", nlohmann::json::object());
-    for (const auto& [alg, v] : algorithms.items()) {
-      const auto& m = v["metrics"];
-      std::string line = fmt::format("  {:<10} {:<5}", alg, v["outcome"].get<std::string>());
+    fmt::print("{}: {}{}\n", loaded.value().name, r.outcome, r.record.reason.empty() ? "" : " (" + r.record.reason + ")");
+    for (const auto& [alg, v] : r.record.algorithms.value_or(std::map<std::string, record::AlgorithmRecord>{})) {
+      std::string line = fmt::format("  {:<10} {:<5}", alg, v.outcome);
       for (const char* k : {"final_position_error", "final_yaw_error", "dominant_frequency_error_1", "peak_to_peak_error_1"}) {
-        if (m.contains(k) && m[k]["value"].is_number())
-          line += fmt::format("  {} {:.4g} {}", k, m[k]["value"].get<double>(), m[k]["unit"].get<std::string>());
+        if (const record::MetricRecord* m = v.find(k); m && m->value)
+          line += fmt::format("  {} {:.4g} {}", k, *m->value, m->unit);
       }
       fmt::print("{}\n", line);
     }

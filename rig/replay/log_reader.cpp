@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rig/record/run_record.h"
+
 namespace rig::replay {
 
 namespace fs = std::filesystem;
@@ -361,32 +363,21 @@ ReplaySource rig_run_source(const fs::path& given) {
   else src.format.mag.source = MagSource::kNone;
   const fs::path record_file = folder / "record.json";
   if (!fs::is_regular_file(record_file, ec)) return src;
-  std::ifstream in(record_file);
-  nlohmann::json rec;
+  record::RunRecord rec;
   try {
-    rec = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::runtime_error(record_file.string() + ": not valid JSON: " + e.what());
+    rec = record::read_run_record(record_file);
+  } catch (const record::RecordError& e) {
+    throw std::runtime_error(e.what());
   }
-  if (rec.value("schema", std::string()) != "hikz-rig/run-record")
-    throw std::runtime_error(record_file.string() + ": not a run record (schema is not hikz-rig/run-record)");
-  try {
-    if (rec.contains("recording") && rec["recording"].contains("rest_window_s")) {
-      const auto& w = rec["recording"]["rest_window_s"];
-      src.rest = hikz::TimeInterval{w.at(0).get<double>(), w.at(1).get<double>()};
-    }
-    if (rec.contains("site")) {
-      const auto& s = rec["site"];
-      env::Site site;
-      site.name = s.value("name", site.name);
-      site.latitude_deg = s.at("latitude_deg").get<double>();
-      site.longitude_deg = s.at("longitude_deg").get<double>();
-      site.height_m = s.at("height_m").get<double>();
-      site.decimal_year = s.at("decimal_year").get<double>();
-      src.site = site;
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(record_file.string() + ": malformed site or recording.rest_window_s: " + e.what());
+  if (rec.recording) src.rest = hikz::TimeInterval{rec.recording->rest_begin_s, rec.recording->rest_end_s};
+  if (rec.site) {
+    env::Site site;
+    site.name = rec.site->name;
+    site.latitude_deg = rec.site->latitude_deg;
+    site.longitude_deg = rec.site->longitude_deg;
+    site.height_m = rec.site->height_m;
+    site.decimal_year = rec.site->decimal_year;
+    src.site = site;
   }
   src.origin = "rig run record";
   return src;

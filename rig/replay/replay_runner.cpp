@@ -9,8 +9,8 @@
 #include "hikz/rest_detection.h"
 #include "rig/replay/log_reader.h"
 #include "rig/replay/replay_metrics.h"
+#include "rig/record/run_record.h"
 #include "rig/run/run_writer.h"
-#include "rig/run/scenario_runner.h"
 #include "rig/run/recording.h"
 #include "rig/version.h"
 #include "hikz/units.h"
@@ -25,16 +25,16 @@ using hikz::kDegPerRad;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-nlohmann::json metric(double value, const char* unit) {
-  return {{"value", value}, {"unit", unit}, {"min", nullptr}, {"max", nullptr}, {"verdict", "NOT_JUDGED"}};
+record::MetricRecord metric(double value, const char* unit) {
+  return record::metric_record(value, unit, std::nullopt, std::nullopt, scoring::Verdict::kNotJudged);
 }
 
-nlohmann::json wxyz(const hikz::Quat& q) { return nlohmann::json::array({q.w(), q.x(), q.y(), q.z()}); }
+std::array<double, 4> wxyz(const hikz::Quat& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 
 /// The scores the format's reference allows (docs/replay.md, "Scoring a replay"), into `alg`.
 void score(const ReferenceSpec& spec, const ReplayLog& data, const std::vector<hikz::Estimate>& track,
-           nlohmann::json& alg) {
-  nlohmann::json& m = alg["metrics"];
+           record::AlgorithmRecord& alg) {
+  auto& m = alg.metrics;
   if (spec.orientation_columns) {
     // estimates and reference rows come from the same IMU rows: pair them by time
     std::vector<hikz::Quat> est, ref;
@@ -50,10 +50,10 @@ void score(const ReferenceSpec& spec, const ReplayLog& data, const std::vector<h
     if (const auto fit = fit_two_rotations(est, ref)) {
       m["orientation_rms_deg"] = metric(fit->rms_deg, "deg");
       m["orientation_max_deg"] = metric(fit->max_deg, "deg");
-      alg["orientation_fit"] = {{"left_wxyz", wxyz(fit->left)}, {"right_wxyz", wxyz(fit->right)}};
+      alg.orientation_fit = record::OrientationFit{wxyz(fit->left), wxyz(fit->right)};
     } else {
       m["orientation_rms_deg"] = metric(0.0, "deg");
-      m["orientation_rms_deg"]["value"] = nullptr;
+      m["orientation_rms_deg"].value.reset();
     }
   }
   if (spec.closed_loop) {
@@ -74,22 +74,16 @@ void score(const ReferenceSpec& spec, const ReplayLog& data, const std::vector<h
   }
 }
 
-nlohmann::json counts_json(const RowCounts& c) {
-  return {{"read", c.read},
-          {"dropped", c.dropped()},
-          {"dropped_first", c.dropped_first},
-          {"dropped_repeated_time", c.dropped_repeated_time},
-          {"dropped_backwards_time", c.dropped_backwards_time},
-          {"dropped_non_finite", c.dropped_non_finite},
-          {"dropped_unchanged", c.dropped_unchanged},
-          {"dropped_truncated_last", c.dropped_truncated_last}};
+record::RowCountsRecord counts_record(const RowCounts& c) {
+  return {c.read,          c.dropped(),        c.dropped_first,     c.dropped_repeated_time, c.dropped_backwards_time,
+          c.dropped_non_finite, c.dropped_unchanged, c.dropped_truncated_last};
 }
 }  // namespace
 
 ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
   const auto t_start = Clock::now();
   ReplayResult result;
-  nlohmann::json& rec = result.record;
+  record::RunRecord& rec = result.record;
   if (opt.write_files && fs::exists(opt.out_dir / "record.json"))
     throw std::runtime_error((opt.out_dir / "record.json").string() +
                              " already exists: replay into a new folder so that no result is overwritten");
@@ -104,68 +98,64 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
   }
   ReplayLog data = std::move(read).value();
 
-  rec["schema"] = "hikz-rig/run-record";
-  rec["schema_version"] = run::kRunRecordSchemaVersion;
-  rec["started_utc"] = run::utc_now_iso8601();
-  rec["software"] = {{"name", "rig"}, {"version", software_version()}};
-  rec["scenario"] = {{"name", src.input.stem().string()},
-                     {"file", ""},
-                     {"description", "replay of " + src.input.string()},
-                     {"schema_version", 0}};
-  rec["repetition"] = 0;
-  rec["seed"] = 0;
-  rec["rig"] = {{"kind", "replay"}, {"info", {{"format", src.format.name}, {"device", src.format.description}}}};
-  rec["run_id"] = opt.write_files ? opt.out_dir.filename().string() : std::string();
-  rec["site"] = run::site_record(environment);
-  rec["steps"] = nlohmann::json::array();
-  rec["references"] = nlohmann::json::array();
+  rec.started_utc = run::utc_now_iso8601();
+  rec.software = {"rig", software_version()};
+  rec.scenario = {src.input.stem().string(), "", "replay of " + src.input.string(), 0};
+  rec.repetition = 0;
+  rec.seed = 0;
+  rec.rig.kind = "replay";
+  rec.rig.info = std::map<std::string, std::string>{{"format", src.format.name}, {"device", src.format.description}};
+  rec.run_id = opt.write_files ? opt.out_dir.filename().string() : std::string();
+  rec.site = record::site_record(environment);
+  rec.steps.emplace();
+  rec.references.emplace();
+  rec.timing.emplace();
 
   // The rest window: the run's record, the format, or the detector, in that order.
-  nlohmann::json rest_json;
+  record::ReplayRestWindowRecord rest_window;
   hikz::TimeInterval rest{};
   if (src.rest || src.format.rest) {
     rest = src.rest ? *src.rest : *src.format.rest;
-    rest_json = {{"source", src.rest ? "record" : "format"}};
+    rest_window.source = src.rest ? "record" : "format";
   } else if (const auto found = hikz::detect_rest_window(data.imu)) {
     rest = found->interval;
-    rest_json = {{"source", "detected"},
-                 {"accel_std_threshold_mps2", found->accel_std_threshold_mps2},
-                 {"gyro_std_threshold_radps", found->gyro_std_threshold_radps}};
+    rest_window.source = "detected";
+    rest_window.accel_std_threshold_mps2 = found->accel_std_threshold_mps2;
+    rest_window.gyro_std_threshold_radps = found->gyro_std_threshold_radps;
   } else {
-    rest_json = {{"source", "none"}};  // none found: the record says so, the log is refused below
+    rest_window.source = "none";  // none found: the record says so, the log is refused below
   }
-  const bool have_rest = rest_json["source"] != "none";
+  const bool have_rest = rest_window.source != "none";
   std::size_t rest_samples = 0;
   for (const auto& s : data.imu)
     if (s.t_s >= rest.begin_s && s.t_s <= rest.end_s) ++rest_samples;
-  rest_json["begin_s"] = rest.begin_s;
-  rest_json["end_s"] = rest.end_s;
-  rest_json["imu_samples"] = rest_samples;
+  rest_window.begin_s = rest.begin_s;
+  rest_window.end_s = rest.end_s;
+  rest_window.imu_samples = rest_samples;
 
-  nlohmann::json inputs = nlohmann::json::array({src.input.string()});
-  if (src.mag_input) inputs.push_back(src.mag_input->string());
-  rec["replay"] = {{"inputs", inputs},
-                   {"format", {{"name", src.format.name}, {"file", src.format.file}}},
-                   {"origin", src.origin},
-                   {"rows", {{"imu", counts_json(data.imu_rows)}, {"mag", counts_json(data.mag_rows)}}},
-                   {"rest_window", rest_json}};
+  record::ReplayRecord& replay = rec.replay.emplace();
+  replay.inputs = {src.input.string()};
+  if (src.mag_input) replay.inputs.push_back(src.mag_input->string());
+  replay.format_name = src.format.name;
+  replay.format_file = src.format.file;
+  replay.origin = src.origin;
+  replay.imu_rows = counts_record(data.imu_rows);
+  replay.mag_rows = counts_record(data.mag_rows);
+  replay.rest_window = rest_window;
   if (src.format.reference.orientation_columns)
-    rec["replay"]["reference"] = {{"orientation_samples", data.reference.size()},
-                                  {"orientation_rows_missing", data.reference_rows_missing}};
-  rec["recording"] = {{"imu_samples", data.imu.size()},
-                      {"mag_samples", data.mag.size()},
-                      {"rest_window_s", {rest.begin_s, rest.end_s}}};
+    replay.reference = std::pair<std::uint64_t, std::uint64_t>{data.reference.size(), data.reference_rows_missing};
+  rec.recording = record::RecordingRecord{data.imu.size(), data.mag.size(), rest.begin_s, rest.end_s};
   if (opt.write_files) {
     fs::create_directories(opt.out_dir);
     result.dir = opt.out_dir;
   }
   auto finish = [&](const std::string& outcome, const std::string& reason) {
     result.outcome = outcome;
-    rec["outcome"] = outcome;
-    rec["reason"] = reason;
-    rec["finished_utc"] = run::utc_now_iso8601();
-    rec["timing"]["total_s"] = seconds_since(t_start);
-    if (opt.write_files) io::write_file_atomically(result.dir / "record.json", rec.dump(2) + "\n");
+    rec.outcome = outcome;
+    rec.reason = reason;
+    rec.finished_utc = run::utc_now_iso8601();
+    rec.timing->total_s = seconds_since(t_start);
+    if (opt.write_files) record::write_run_record(result.dir / "record.json", rec);
     return result;
   };
   if (!have_rest || rest_samples == 0) {
@@ -178,15 +168,16 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
     return finish("ERROR", why);
   }
 
-  nlohmann::json files = nlohmann::json::object();
+  record::FilesRecord files;
   if (opt.write_files) {
     run::write_series_atomically(result.dir / "imu.csv", run::format_imu_csv, std::span<const hikz::ImuSample>(data.imu));
     run::write_series_atomically(result.dir / "mag.csv", run::format_mag_csv, std::span<const hikz::MagSample>(data.mag));
-    files = {{"imu", "imu.csv"}, {"mag", "mag.csv"}};
+    files.imu = "imu.csv";
+    files.mag = "mag.csv";
   }
   const auto t_est = Clock::now();
   const std::vector<std::string>& names = opt.algorithms.empty() ? hikz::pipeline_names() : opt.algorithms;
-  nlohmann::json algorithms = nlohmann::json::object();
+  std::map<std::string, record::AlgorithmRecord> algorithms;
   try {
     const hikz::NavigationContext ctx = environment.navigation_context();
     for (const auto& name : names) {
@@ -195,22 +186,22 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
       if (opt.write_files) {
         const std::string file = "estimates_" + name + ".csv";
         run::write_series_atomically(result.dir / file, run::format_estimates_csv, std::span<const hikz::Estimate>(track));
-        files["estimates"][name] = file;
+        files.estimates[name] = file;
       }
-      algorithms[name] = {{"outcome", "NOT_JUDGED"},
-                          {"metrics", nlohmann::json::object()},
-                          {"rejected_imu_samples", est->rejected_imu_samples()},
-                          {"rejected_mag_samples", est->rejected_mag_samples()}};
-      score(src.format.reference, data, track, algorithms[name]);
+      record::AlgorithmRecord& a = algorithms[name];
+      a.outcome = "NOT_JUDGED";
+      a.rejected_imu_samples = est->rejected_imu_samples();
+      a.rejected_mag_samples = est->rejected_mag_samples();
+      score(src.format.reference, data, track, a);
     }
   } catch (const std::exception& e) {
-    rec["algorithms"] = algorithms;
-    rec["files"] = files;
+    rec.algorithms = algorithms;
+    rec.files = files;
     return finish("ERROR", std::string("estimation failed: ") + e.what());
   }
-  rec["algorithms"] = algorithms;
-  rec["files"] = files;
-  rec["timing"]["estimate_and_score_s"] = seconds_since(t_est);
+  rec.algorithms = std::move(algorithms);
+  rec.files = std::move(files);
+  rec.timing->estimate_and_score_s = seconds_since(t_est);
   return finish("PASS", "");
 }
 

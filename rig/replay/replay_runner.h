@@ -7,11 +7,10 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "hikz/pipelines.h"
 #include "rig/env/site.h"
 #include "rig/io/csv_table.h"
+#include "rig/record/run_record.h"
 #include "rig/replay/log_format.h"
 #include "rig/replay/log_reader.h"
 
@@ -24,7 +23,7 @@ struct ReplayOptions {
 };
 
 struct ReplayResult {
-  nlohmann::json record;
+  record::RunRecord record;
   std::filesystem::path dir;            ///< empty when nothing was written
   std::string outcome;                  ///< PASS (every estimator ran), ERROR (one failed)
   std::optional<io::CsvError> input_error;  ///< the log could not be read (nothing was written) or has no rest window (the record says so)

@@ -423,7 +423,7 @@ std::vector<std::string> ordered(std::set<std::string> names) {
 }
 
 std::string scenario_of(const RunEntry& r) {
-  return r.record.contains("scenario") ? r.record["scenario"].value("name", std::string()) : "";
+  return r.record.scenario.name;
 }
 
 std::string cell_number(double v, const DisplayUnit& u) {
@@ -446,12 +446,6 @@ Cell text_cell(std::string text, std::string field = "", std::vector<std::string
   return c;
 }
 
-std::string json_text(const nlohmann::json& j) {
-  if (j.is_string()) return j.get<std::string>();
-  if (j.is_null()) return "";
-  return j.dump();
-}
-
 // ---------------------------------------------------------------------------------------------
 // Sections.
 
@@ -471,10 +465,8 @@ void overview_section(Document& doc, Document& runs_page, const ResultSet& set, 
   for (const auto& w : warnings) doc.warning(w);
   for (const auto& c : set.campaigns) {
     doc.paragraph("Campaign " + c.campaign_id + " (" + (c.dir / "campaign.json").string() +
-                  "): state " + c.json.value("state", std::string("?")) + ", started " +
-                  c.json.value("started_utc", std::string("?")) + ", finished " +
-                  c.json.value("finished_utc", std::string("?")) + ", " +
-                  std::to_string(c.json.value("runs", nlohmann::json::array()).size()) +
+                  "): state " + c.manifest.state + ", started " + c.manifest.started_utc + ", finished " +
+                  c.manifest.finished_utc.value_or("?") + ", " + std::to_string(c.manifest.runs.size()) +
                   " runs listed.");
   }
   Table t;
@@ -487,12 +479,11 @@ void overview_section(Document& doc, Document& runs_page, const ResultSet& set, 
     const std::vector<std::string> id{r.run_id};
     t.rows.push_back({text_cell(r.run_id, "run_id", id),
                       text_cell(scenario_of(r), "scenario.name", id),
-                      text_cell(json_text(rec.value("repetition", nlohmann::json())), "repetition", id),
-                      text_cell(json_text(rec.value("seed", nlohmann::json())), "seed", id),
-                      text_cell(rec.value("outcome", std::string()), "outcome", id),
-                      text_cell(rec.value("reason", std::string()), "reason", id),
-                      text_cell(rec.contains("rig") ? rec["rig"].value("kind", std::string()) : "",
-                                "rig.kind", id),
+                      text_cell(std::to_string(rec.repetition), "repetition", id),
+                      text_cell(std::to_string(rec.seed), "seed", id),
+                      text_cell(rec.outcome, "outcome", id),
+                      text_cell(rec.reason, "reason", id),
+                      text_cell(rec.rig.kind, "rig.kind", id),
                       text_cell(r.campaign_id)});
   }
   // The list of every run is a page of its own: a campaign's hundreds of rows are not what the
@@ -517,18 +508,10 @@ void references_section(Document& doc, const ResultSet& set,
   std::map<std::string, std::vector<Reference>> by_source;
   std::set<std::tuple<std::string, std::string, std::string, std::string>> seen;
   for (const auto& r : set.runs) {
-    const auto refs = r.record.value("references", nlohmann::json::array());
+    const auto& refs = references_of(r.record);
     for (std::size_t i = 0; i < refs.size(); ++i) {
-      const auto& e = refs[i];
-      if (!e.is_object() || !e.contains("value") || !e["value"].is_number()) continue;
-      Reference ref{scenario_of(r),
-                    e.value("source", std::string()),
-                    e.value("algorithm", std::string()),
-                    e.value("metric", std::string()),
-                    e.value("unit", std::string()),
-                    r.run_id,
-                    e["value"].get<double>(),
-                    i};
+      const record::ReferenceRecord& e = refs[i];
+      Reference ref{scenario_of(r), e.source, e.algorithm, e.metric, e.unit, r.run_id, e.value, i};
       if (!seen.insert({ref.scenario, ref.source, ref.algorithm, ref.metric}).second) continue;
       by_source[ref.source].push_back(ref);
     }
@@ -617,12 +600,11 @@ std::optional<std::pair<double, double>> metric_limits(const ResultSet& set, con
                                                        const std::string& metric) {
   for (const auto& r : set.runs) {
     if (scenario_of(r) != scenario) continue;
-    for (const auto& [alg, a] : object_member(r.record, "algorithms").items()) {
-      const auto& m = object_member(object_member(a, "metrics"), metric);
-      const bool lo = m.contains("min") && m["min"].is_number(), hi = m.contains("max") && m["max"].is_number();
-      if (lo || hi)
-        return std::make_pair(lo ? m["min"].get<double>() : -std::numeric_limits<double>::infinity(),
-                              hi ? m["max"].get<double>() : std::numeric_limits<double>::infinity());
+    for (const auto& [alg, a] : algorithms_of(r.record)) {
+      const record::MetricRecord* m = a.find(metric);
+      if (m != nullptr && (m->min || m->max))
+        return std::make_pair(m->min.value_or(-std::numeric_limits<double>::infinity()),
+                              m->max.value_or(std::numeric_limits<double>::infinity()));
     }
   }
   return std::nullopt;
@@ -641,13 +623,10 @@ std::string headline_metric(const std::string& scenario, const ResultSet& set,
   std::vector<std::string> refs;
   for (const auto& r : set.runs) {
     if (scenario_of(r) != scenario) continue;
-    for (const auto& [alg, a] : object_member(r.record, "algorithms").items())
-      for (const auto& [m, v] : object_member(a, "metrics").items())
-        if (v.is_object() && ((v.contains("min") && v["min"].is_number()) || (v.contains("max") && v["max"].is_number())) &&
-            pipelines(m) > 0)
-          return m;
-    for (const auto& e : r.record.value("references", nlohmann::json::array()))
-      if (e.is_object() && e.contains("metric") && e["metric"].is_string()) refs.push_back(e["metric"].get<std::string>());
+    for (const auto& [alg, a] : algorithms_of(r.record))
+      for (const auto& [m, v] : a.metrics)
+        if ((v.min || v.max) && pipelines(m) > 0) return m;
+    for (const auto& e : references_of(r.record)) refs.push_back(e.metric);
   }
   for (const auto& m : refs)
     if (pipelines(m) >= 2) return m;
@@ -673,18 +652,17 @@ Paired paired_of(const ResultSet& set, const std::map<MetricKey, MetricSamples>&
                  const MetricKey& key, const std::string& baseline) {
   Paired p;
   for (const auto& c : set.campaigns) {
-    const auto entries = c.json.value("paired", nlohmann::json::array());
+    const auto& entries = c.manifest.paired;
     for (std::size_t i = 0; i < entries.size(); ++i) {
-      const auto& e = entries[i];
-      if (!e.is_object() || e.value("scenario", "") != key.scenario || e.value("metric", "") != key.metric ||
-          e.value("algorithm", "") != key.algorithm || e.value("baseline", "") != baseline ||
-          !e.contains("mean_improvement") || !e["mean_improvement"].is_number())
+      const record::PairedEntry& e = entries[i];
+      if (e.scenario != key.scenario || e.metric != key.metric || e.algorithm != key.algorithm ||
+          e.baseline != baseline || !e.mean_improvement)
         continue;
       p.found = true;
-      p.n = e.value("n", std::size_t{0});
-      p.mean = e["mean_improvement"].get<double>();
-      if (e.contains("ci95_low") && e["ci95_low"].is_number()) p.low = e["ci95_low"].get<double>();
-      if (e.contains("ci95_high") && e["ci95_high"].is_number()) p.high = e["ci95_high"].get<double>();
+      p.n = e.n;
+      p.mean = *e.mean_improvement;
+      p.low = e.ci95_low;
+      p.high = e.ci95_high;
       p.source = (c.dir / "campaign.json").string() + ":paired[" + std::to_string(i) + "]";
       return p;
     }
@@ -741,12 +719,10 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
   };
   std::map<MetricKey, Pub> published;
   for (const auto& r : set.runs) {
-    const auto refs = r.record.value("references", nlohmann::json::array());
+    const auto& refs = references_of(r.record);
     for (std::size_t i = 0; i < refs.size(); ++i) {
-      const auto& e = refs[i];
-      if (!e.is_object() || !e.contains("value") || !e["value"].is_number()) continue;
-      published.emplace(MetricKey{scenario_of(r), e.value("algorithm", ""), e.value("metric", "")},
-                        Pub{e["value"].get<double>(), e.value("unit", ""), e.value("source", ""), r.run_id, i});
+      const record::ReferenceRecord& e = refs[i];
+      published.emplace(MetricKey{scenario_of(r), e.algorithm, e.metric}, Pub{e.value, e.unit, e.source, r.run_id, i});
     }
   }
 
@@ -937,13 +913,10 @@ std::vector<std::string> headline_metrics(const std::string& scenario, const Res
   std::set<std::string> names;
   for (const auto& r : set.runs) {
     if (scenario_of(r) != scenario) continue;
-    for (const auto& e : r.record.value("references", nlohmann::json::array()))
-      if (e.is_object()) names.insert(e.value("metric", std::string()));
-    for (const auto& [alg, a] : object_member(r.record, "algorithms").items())
-      for (const auto& [m, v] : object_member(a, "metrics").items())
-        if (v.is_object() && ((v.contains("min") && !v["min"].is_null()) ||
-                              (v.contains("max") && !v["max"].is_null())))
-          names.insert(m);
+    for (const auto& e : references_of(r.record)) names.insert(e.metric);
+    for (const auto& [alg, a] : algorithms_of(r.record))
+      for (const auto& [m, v] : a.metrics)
+        if (v.min || v.max) names.insert(m);
   }
   for (const char* m : {"peak_to_peak_error_1", "max_abs_yaw_error_turns", "final_position_error", "closure"}) {
     bool present = false;
@@ -1128,13 +1101,11 @@ std::string series_csv(const LinePlot& p, const std::string& x_name) {
   return o.str();
 }
 
-std::vector<Band> step_bands(const nlohmann::json& rec) {
+std::vector<Band> step_bands(const record::RunRecord& rec) {
   std::vector<Band> bands;
-  for (const auto& s : rec.value("steps", nlohmann::json::array())) {
-    if (!s.is_object() || s.value("kind", std::string()) == "rest") continue;
-    const std::string label = s.value("label", std::string());
-    bands.push_back({s.value("start_s", 0.0), s.value("end_s", 0.0),
-                     s.value("kind", std::string()) + (label.empty() ? "" : " " + label)});
+  for (const auto& s : steps_of(rec)) {
+    if (s.kind == "rest") continue;
+    bands.push_back({s.start_s, s.end_s, s.kind + (s.label.empty() ? "" : " " + s.label)});
   }
   return bands;
 }
@@ -1174,11 +1145,9 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
   const std::string fid = "run-" + slug(rid);
   doc.heading(3, fid, "Run " + rid);
   const auto& rec = run.record;
-  doc.paragraph("Scenario " + scenario_of(run) + ", repetition " +
-                json_text(rec.value("repetition", nlohmann::json())) + ", seed " +
-                json_text(rec.value("seed", nlohmann::json())) + ", outcome " +
-                rec.value("outcome", std::string()) +
-                (rec.value("reason", std::string()).empty() ? "" : " (" + rec["reason"].get<std::string>() + ")") +
+  doc.paragraph("Scenario " + scenario_of(run) + ", repetition " + std::to_string(rec.repetition) + ", seed " +
+                std::to_string(rec.seed) + ", outcome " + rec.outcome +
+                (rec.reason.empty() ? "" : " (" + rec.reason + ")") +
                 ", folder " + run.dir.string() + ".");
 
   // Every metric of this run, one column per algorithm.
@@ -1189,11 +1158,11 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
     t.caption = "Values in display units (mm for m, mrad for rad).";
     std::set<std::string> algs, metric_names;
     std::map<std::string, std::string> units;
-    for (const auto& [alg, a] : object_member(rec, "algorithms").items()) {
+    for (const auto& [alg, a] : algorithms_of(rec)) {
       algs.insert(alg);
-      for (const auto& [m, v] : object_member(a, "metrics").items()) {
+      for (const auto& [m, v] : a.metrics) {
         metric_names.insert(m);
-        if (v.is_object()) units[m] = v.value("unit", std::string());
+        units[m] = v.unit;
       }
     }
     const auto alg_list = ordered(algs);
@@ -1203,15 +1172,14 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
       const DisplayUnit du = display_unit(units[m]);
       std::vector<Cell> row{text_cell(m), text_cell(du.label)};
       for (const auto& a : alg_list) {
-        const auto& metrics = object_member(object_member(object_member(rec, "algorithms"), a), "metrics");
-        const auto it = metrics.find(m);
-        if (it == metrics.end() || !it->is_object() || !(*it)["value"].is_number()) {
-          row.push_back(text_cell(it == metrics.end() ? "" : "null", it == metrics.end() ? "" : metric_field(a, m), {rid}));
+        const record::MetricRecord* metric = rec.metric(a, m);
+        if (metric == nullptr || !metric->value) {
+          row.push_back(text_cell(metric == nullptr ? "" : "null", metric == nullptr ? "" : metric_field(a, m), {rid}));
           continue;
         }
-        Cell c = value_cell((*it)["value"].get<double>(), du, metric_field(a, m), {rid}, "", "");
-        const std::string verdict = it->value("verdict", std::string());
-        if (verdict == "PASS" || verdict == "FAIL") c.text += " " + verdict;
+        Cell c = value_cell(*metric->value, du, metric_field(a, m), {rid}, "", "");
+        if (metric->verdict == scoring::Verdict::kPass || metric->verdict == scoring::Verdict::kFail)
+          c.text += std::string(" ") + scoring::to_string(metric->verdict);
         row.push_back(c);
       }
       t.rows.push_back(std::move(row));
@@ -1329,9 +1297,8 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
     std::ostringstream csv;
     csv << "run_id,row,source,t_on_s,t_off_s\n";
     FlagRow rest{"commanded rest", {}, "record.json:steps[kind=rest]", rid};
-    for (const auto& s : rec.value("steps", nlohmann::json::array()))
-      if (s.is_object() && s.value("kind", std::string()) == "rest")
-        rest.intervals.emplace_back(s.value("start_s", 0.0), s.value("end_s", 0.0));
+    for (const auto& s : steps_of(rec))
+      if (s.kind == "rest") rest.intervals.emplace_back(s.start_s, s.end_s);
     fs_.rows.push_back(rest);
     for (const auto& a : algs) {
       const auto& est = series.estimates.at(a);
@@ -1353,13 +1320,13 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
 
   // Shaking-table steps: displacement along the shaking axis and its power spectrum
   // (thesis figs. 4.17-4.20).
-  const auto steps = rec.value("steps", nlohmann::json::array());
   int sine_k = 0;
-  for (const auto& s : steps) {
-    if (!s.is_object() || s.value("kind", std::string()) != "sine") continue;
+  for (const auto& s : steps_of(rec)) {
+    if (s.kind != "sine") continue;
     ++sine_k;
-    const double t0 = s.value("start_s", 0.0), t1 = s.value("end_s", 0.0);
-    const double f_cmd = s.contains("commanded") ? s["commanded"].value("frequency_hz", 0.0) : 0.0;
+    const double t0 = s.start_s, t1 = s.end_s;
+    const auto f_it = s.commanded.find("frequency_hz");
+    const double f_cmd = f_it != s.commanded.end() ? f_it->second : 0.0;
     std::vector<std::size_t> idx;
     for (std::size_t i = 0; i < t.size(); ++i)
       if (t[i] >= t0 && t[i] <= t1) idx.push_back(i);
@@ -1418,7 +1385,7 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
 // Replays: a recording run through the pipelines, no ground truth.
 
 bool is_replay(const RunEntry& r) {
-  return r.record.contains("replay") && r.record["replay"].is_object();
+  return r.record.replay.has_value();
 }
 
 /// Heading without its +-180 deg jumps, for drawing.
@@ -1443,8 +1410,7 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
   const auto& rec = run.record;
   doc.heading(3, fid, "Replay " + rid);
   std::vector<std::string> inputs;
-  for (const auto& i : object_member(rec, "replay").value("inputs", nlohmann::json::array()))
-    if (i.is_string()) inputs.push_back(i.get<std::string>());
+  if (rec.replay) inputs = rec.replay->inputs;
   doc.paragraph("Recording " + (inputs.empty() ? scenario_of(run) : join(inputs, ", ")) +
                 " replayed through every pipeline (no ground truth: the walk is judged by its closure, "
                 "the distance from its end back to its start over its path length), folder " + run.dir.string() + ".");
@@ -1472,13 +1438,15 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
     for (std::size_t i = 0; i < t.size(); ++i) out[i] = t[i] - t0;
     return out;
   };
-  const auto& metrics_of = [&](const std::string& a) -> const nlohmann::json& {
-    return object_member(object_member(object_member(rec, "algorithms"), a), "metrics");
+  const auto& metrics_of = [&](const std::string& a) -> const std::map<std::string, record::MetricRecord>& {
+    static const std::map<std::string, record::MetricRecord> none;
+    const auto& algorithms = algorithms_of(rec);
+    const auto it = algorithms.find(a);
+    return it == algorithms.end() ? none : it->second.metrics;
   };
   auto metric_value = [&](const std::string& a, const std::string& m) -> std::optional<double> {
-    const auto& v = object_member(metrics_of(a), m);
-    if (v.contains("value") && v["value"].is_number()) return v["value"].get<double>();
-    return std::nullopt;
+    const record::MetricRecord* v = rec.metric(a, m);
+    return v ? v->value : std::nullopt;
   };
 
   // Top-down path, east to the right and north up, one unit per unit.
@@ -1626,9 +1594,9 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
   std::set<std::string> names;
   std::map<std::string, std::string> units;
   for (const auto& a : algs)
-    for (const auto& [m, v] : metrics_of(a).items()) {
+    for (const auto& [m, v] : metrics_of(a)) {
       names.insert(m);
-      if (v.is_object()) units[m] = v.value("unit", std::string());
+      units[m] = v.unit;
     }
   t.columns = {"metric", "unit"};
   for (const auto& a : algs) t.columns.push_back(a);

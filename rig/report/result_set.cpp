@@ -11,28 +11,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ResultsError(file.string() + ": cannot be read");
-  std::ostringstream text;
-  text << in.rdbuf();
-  try {
-    return nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::parse_error& e) {
-    // The parser's message carries "line L, column C".
-    throw ResultsError(file.string() + ": " + e.what());
-  }
-}
-
-void check_schema(const nlohmann::json& j, const fs::path& file, const std::string& schema) {
-  if (!j.is_object() || j.value("schema", std::string()) != schema)
-    throw ResultsError(file.string() + ": not a " + schema + " file (field \"schema\")");
-  if (!j.contains("schema_version") || !j["schema_version"].is_number_integer() ||
-      j["schema_version"].get<int>() != 1)
-    throw ResultsError(file.string() + ": " + schema +
-                       " schema_version must be 1 (this rig reads version 1)");
-}
-
 struct Loader {
   ResultSet set;
   std::set<fs::path> seen_runs, seen_campaigns;
@@ -43,7 +21,7 @@ struct Loader {
     RunEntry e;
     e.dir = dir;
     e.record = read_run_record(dir / "record.json");
-    e.run_id = e.record.value("run_id", std::string());
+    e.run_id = e.record.run_id;
     if (e.run_id.empty()) e.run_id = dir.filename().string();
     e.campaign_id = campaign_id;
     set.runs.push_back(std::move(e));
@@ -54,12 +32,12 @@ struct Loader {
     if (!seen_campaigns.insert(canonical).second) return;
     Campaign c;
     c.dir = dir;
-    c.json = read_campaign(dir / "campaign.json");
-    c.campaign_id = c.json.value("campaign_id", dir.filename().string());
-    const auto runs = c.json.value("runs", nlohmann::json::array());
+    c.manifest = read_campaign(dir / "campaign.json");
+    c.campaign_id = c.manifest.campaign_id.empty() ? dir.filename().string() : c.manifest.campaign_id;
+    const auto& runs = c.manifest.runs;
     for (std::size_t i = 0; i < runs.size(); ++i) {
       const auto& r = runs[i];
-      const std::string rel = r.is_object() ? r.value("dir", r.value("run_id", std::string())) : "";
+      const std::string rel = r.dir.empty() ? r.run_id : r.dir;
       if (rel.empty()) {
         set.warnings.push_back((dir / "campaign.json").string() + ": runs[" + std::to_string(i) +
                                "] names no folder");
@@ -69,7 +47,7 @@ struct Loader {
       if (!fs::exists(run_dir / "record.json")) {
         set.warnings.push_back((dir / "campaign.json").string() + ": runs[" + std::to_string(i) +
                                "] (" + rel + ") has no record.json (outcome " +
-                               r.value("outcome", std::string("?")) + ")");
+                               (r.outcome.empty() ? std::string("?") : r.outcome) + ")");
         continue;
       }
       add_run(run_dir, c.campaign_id);
@@ -100,18 +78,20 @@ struct Loader {
 
 }  // namespace
 
-nlohmann::json read_run_record(const fs::path& record_json) {
-  nlohmann::json j = read_json(record_json);
-  check_schema(j, record_json, "hikz-rig/run-record");
-  return j;
+record::RunRecord read_run_record(const fs::path& record_json) {
+  try {
+    return record::read_run_record(record_json);
+  } catch (const record::RecordError& e) {
+    throw ResultsError(e.what());
+  }
 }
 
-nlohmann::json read_campaign(const fs::path& campaign_json) {
-  nlohmann::json j = read_json(campaign_json);
-  check_schema(j, campaign_json, "hikz-rig/campaign");
-  if (j.contains("statistics") && !j["statistics"].is_array())
-    throw ResultsError(campaign_json.string() + ": \"statistics\" must be an array");
-  return j;
+record::CampaignManifest read_campaign(const fs::path& campaign_json) {
+  try {
+    return record::read_campaign_manifest(campaign_json);
+  } catch (const record::RecordError& e) {
+    throw ResultsError(e.what());
+  }
 }
 
 ResultSet load_results(const std::vector<fs::path>& paths) {
@@ -129,11 +109,19 @@ ResultSet load_results(const std::vector<fs::path>& paths) {
   return std::move(loader.set);
 }
 
-const nlohmann::json& object_member(const nlohmann::json& j, const std::string& key) {
-  static const nlohmann::json empty = nlohmann::json::object();
-  if (!j.is_object()) return empty;
-  const auto it = j.find(key);
-  return it != j.end() && it->is_object() ? *it : empty;
+const std::map<std::string, record::AlgorithmRecord>& algorithms_of(const record::RunRecord& record) {
+  static const std::map<std::string, record::AlgorithmRecord> none;
+  return record.algorithms ? *record.algorithms : none;
+}
+
+const std::vector<record::ReferenceRecord>& references_of(const record::RunRecord& record) {
+  static const std::vector<record::ReferenceRecord> none;
+  return record.references ? *record.references : none;
+}
+
+const std::vector<StepRecord>& steps_of(const record::RunRecord& record) {
+  static const std::vector<StepRecord> none;
+  return record.steps ? *record.steps : none;
 }
 
 std::string metric_field(const std::string& algorithm, const std::string& metric) {

@@ -38,7 +38,7 @@ SeriesFile read_series(const fs::path& path) {
 }  // namespace
 
 RunSeries load_run_series(const RunEntry& run, const std::vector<std::string>& algorithms) {
-  const auto files = run.record.value("files", nlohmann::json::object());
+  const record::FilesRecord files = run.record.files.value_or(record::FilesRecord{});
   // record.json names its series files; a name that leaves the run folder ("../x", "/etc/x") is
   // refused, so that a crafted results folder cannot pull other files into a report.
   const auto in_run = [&](const std::string& name) {
@@ -49,15 +49,14 @@ RunSeries load_run_series(const RunEntry& run, const std::vector<std::string>& a
   };
   RunSeries s;
   // A replay of a recording has no ground truth: its record names no truth file.
-  const bool replay = run.record.contains("replay") && !files.contains("truth");
-  if (!replay) s.truth = read_series(in_run(files.value("truth", std::string("truth.csv"))));
-  s.imu = read_series(in_run(files.value("imu", std::string("imu.csv"))));
-  for (const auto& [alg, name] : object_member(files, "estimates").items()) {
+  const bool replay = run.record.replay.has_value() && !files.truth;
+  if (!replay) s.truth = read_series(in_run(files.truth.value_or("truth.csv")));
+  s.imu = read_series(in_run(files.imu.value_or("imu.csv")));
+  for (const auto& [alg, name] : files.estimates) {
     if (!algorithms.empty() &&
         std::find(algorithms.begin(), algorithms.end(), alg) == algorithms.end())
       continue;
-    if (!name.is_string()) continue;
-    s.estimates[alg] = read_series(in_run(name.get<std::string>()));
+    s.estimates[alg] = read_series(in_run(name));
   }
   return s;
 }

@@ -12,17 +12,14 @@ std::map<MetricKey, MetricSamples> collect_samples(const ResultSet& set) {
   std::map<std::string, std::vector<const RunEntry*>> runs_of;  // by scenario
   for (const auto& run : set.runs) {
     const auto& rec = run.record;
-    const std::string scenario =
-        rec.contains("scenario") ? rec["scenario"].value("name", std::string()) : std::string();
+    const std::string& scenario = rec.scenario.name;
     runs_of[scenario].push_back(&run);
-    for (const auto& [alg, entry] : object_member(rec, "algorithms").items()) {
-      for (const auto& [name, m] : object_member(entry, "metrics").items()) {
-        if (!m.is_object()) continue;
+    for (const auto& [alg, entry] : algorithms_of(rec)) {
+      for (const auto& [name, m] : entry.metrics) {
         auto& s = out[{scenario, alg, name}];
-        if (s.unit.empty()) s.unit = m.value("unit", std::string());
-        const auto v = m.find("value");
-        if (v != m.end() && v->is_number()) {
-          s.samples.push_back({v->get<double>(), run.run_id, m.value("verdict", std::string())});
+        if (s.unit.empty()) s.unit = m.unit;
+        if (m.value) {
+          s.samples.push_back({*m.value, run.run_id, scoring::to_string(m.verdict)});
         } else {
           s.null_run_ids.push_back(run.run_id);
         }
@@ -32,9 +29,8 @@ std::map<MetricKey, MetricSamples> collect_samples(const ResultSet& set) {
   // The pass rate counts every run of the scenario, one without the metric too (campaign::pass_rate).
   for (auto& [key, samples] : out) {
     for (const RunEntry* run : runs_of[key.scenario]) {
-      const auto& m = object_member(object_member(object_member(run->record, "algorithms"), key.algorithm), "metrics");
-      const auto it = m.find(key.metric);
-      samples.verdicts.add(it != m.end() && it->is_object() ? it->value("verdict", std::string()) : std::string());
+      const record::MetricRecord* m = run->record.metric(key.algorithm, key.metric);
+      samples.verdicts.add(m ? scoring::to_string(m->verdict) : std::string());
     }
   }
   return out;
@@ -63,11 +59,7 @@ MetricStats summarize(const MetricSamples& samples) {
 
 namespace {
 
-double number_or_nan(const nlohmann::json& j, const char* key) {
-  const auto it = j.find(key);
-  return it != j.end() && it->is_number() ? it->get<double>()
-                                          : std::numeric_limits<double>::quiet_NaN();
-}
+double number_or_nan(const std::optional<double>& v) { return v ? *v : std::numeric_limits<double>::quiet_NaN(); }
 
 }  // namespace
 
@@ -80,12 +72,10 @@ std::map<MetricKey, MetricStats> statistics_table(const ResultSet& set,
   std::map<std::string, std::string> campaign_of_run;
   for (const auto& r : set.runs) campaign_of_run[r.run_id] = r.campaign_id;
   for (const auto& c : set.campaigns) {
-    const auto stats = c.json.value("statistics", nlohmann::json::array());
+    const auto& stats = c.manifest.statistics;
     for (std::size_t i = 0; i < stats.size(); ++i) {
-      const auto& e = stats[i];
-      if (!e.is_object()) continue;
-      const MetricKey key{e.value("scenario", std::string()), e.value("algorithm", std::string()),
-                          e.value("metric", std::string())};
+      const record::StatisticEntry& e = stats[i];
+      const MetricKey key{e.scenario, e.algorithm, e.metric};
       const auto it = table.find(key);
       std::vector<std::string> run_ids;
       bool only_this_campaign = true;
@@ -95,15 +85,15 @@ std::map<MetricKey, MetricStats> statistics_table(const ResultSet& set,
       }
       if (!only_this_campaign) continue;  // mixed with other runs: the records' numbers stand
       MetricStats st;
-      st.unit = e.value("unit", std::string());
-      st.n = e.value("n", std::size_t{0});
-      st.mean = number_or_nan(e, "mean"), st.std = number_or_nan(e, "std");
-      st.median = number_or_nan(e, "median");
-      st.p05 = number_or_nan(e, "p05"), st.p25 = number_or_nan(e, "p25");
-      st.p75 = number_or_nan(e, "p75"), st.p95 = number_or_nan(e, "p95");
-      st.min = number_or_nan(e, "min"), st.max = number_or_nan(e, "max");
-      st.ci95_low = number_or_nan(e, "ci95_low"), st.ci95_high = number_or_nan(e, "ci95_high");
-      st.pass_rate = number_or_nan(e, "pass_rate");
+      st.unit = e.unit;
+      st.n = e.n;
+      st.mean = number_or_nan(e.mean), st.std = number_or_nan(e.std);
+      st.median = number_or_nan(e.median);
+      st.p05 = number_or_nan(e.p05), st.p25 = number_or_nan(e.p25);
+      st.p75 = number_or_nan(e.p75), st.p95 = number_or_nan(e.p95);
+      st.min = number_or_nan(e.min), st.max = number_or_nan(e.max);
+      st.ci95_low = number_or_nan(e.ci95_low), st.ci95_high = number_or_nan(e.ci95_high);
+      st.pass_rate = number_or_nan(e.pass_rate);
       st.run_ids = run_ids;
       st.source = (c.dir / "campaign.json").string() + ":statistics[" + std::to_string(i) + "]";
       if (warnings != nullptr && st.n != run_ids.size())

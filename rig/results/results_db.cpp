@@ -74,9 +74,9 @@ class Statement {
   void bind(int i, const std::string& s) { check(sqlite3_bind_text(st_, i, s.c_str(), -1, SQLITE_TRANSIENT)); }
   void bind(int i, std::int64_t v) { check(sqlite3_bind_int64(st_, i, v)); }
   void bind_null(int i) { check(sqlite3_bind_null(st_, i)); }
-  void bind_json_number(int i, const nlohmann::json& j) {
-    if (j.is_number() && std::isfinite(j.get<double>()))
-      check(sqlite3_bind_double(st_, i, j.get<double>()));
+  void bind_number_or_null(int i, const std::optional<double>& v) {
+    if (v && std::isfinite(*v))
+      check(sqlite3_bind_double(st_, i, *v));
     else
       bind_null(i);
   }
@@ -112,38 +112,18 @@ class Statement {
   sqlite3_stmt* st_ = nullptr;
 };
 
-std::string string_at(const nlohmann::json& j, const char* key) {
-  const auto it = j.find(key);
-  return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
-}
-
 /// Seeds are unsigned 64-bit; SQLite integers are signed. Seeds above 2^63 - 1 keep their bits.
-std::int64_t seed_as_int64(const nlohmann::json& j) {
-  if (j.is_number_unsigned()) {
-    const auto u = j.get<std::uint64_t>();
-    return static_cast<std::int64_t>(u);
-  }
-  return j.is_number_integer() ? j.get<std::int64_t>() : 0;
-}
-
-/// j[key] when it is an object, else an empty object (a reference that outlives the loop using it).
-const nlohmann::json& object_at(const nlohmann::json& j, const char* key) {
-  static const nlohmann::json empty = nlohmann::json::object();
-  const auto it = j.find(key);
-  return it != j.end() && it->is_object() ? *it : empty;
-}
+std::int64_t seed_as_int64(std::uint64_t seed) { return static_cast<std::int64_t>(seed); }
 
 /// The firmwares a rig reports in its info (the serial and firmware-sim rigs write what each
 /// device's HELLO said, `table.firmware` and `imu.firmware`: "table_controller 1.2.0"), as one
 /// version string: "table_controller 1.2.0 + imu_streamer 1.0.0"; empty for the sim rig.
-std::string firmware_version(const nlohmann::json& record) {
-  const auto rig = record.find("rig");
-  if (rig == record.end() || !rig->is_object() || !rig->contains("info")) return {};
-  const auto& info = (*rig)["info"];
+std::string firmware_version(const record::RunRecord& rec) {
+  if (!rec.rig.info) return {};
   std::string out;
   for (const char* key : {"table.firmware", "imu.firmware"}) {
-    const std::string v = string_at(info, key);
-    if (!v.empty()) out += (out.empty() ? "" : " + ") + v;
+    const auto it = rec.rig.info->find(key);
+    if (it != rec.rig.info->end() && !it->second.empty()) out += (out.empty() ? "" : " + ") + it->second;
   }
   return out;
 }
@@ -192,8 +172,8 @@ void ResultsDb::exec(const char* sql) const {
   }
 }
 
-void ResultsDb::insert_run(const nlohmann::json& rec, const std::filesystem::path& dir) {
-  const std::string run_id = string_at(rec, "run_id");
+void ResultsDb::insert_run(const record::RunRecord& rec, const std::filesystem::path& dir) {
+  const std::string& run_id = rec.run_id;
   if (run_id.empty()) throw ResultsDbError("a run record without a run id cannot be stored");
   exec("BEGIN IMMEDIATE");
   try {
@@ -206,36 +186,37 @@ void ResultsDb::insert_run(const nlohmann::json& rec, const std::filesystem::pat
                   "INSERT OR REPLACE INTO runs(run_id, scenario, scenario_file, repetition, seed, rig, "
                   "software_version, firmware_version, outcome, reason, started_utc, finished_utc, dir) "
                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
-    const auto& sc = rec.value("scenario", nlohmann::json::object());
     run.bind(1, run_id);
-    run.bind(2, string_at(sc, "name"));
-    run.bind(3, string_at(sc, "file"));
-    run.bind(4, static_cast<std::int64_t>(rec.value("repetition", 0)));
-    run.bind(5, seed_as_int64(rec.value("seed", nlohmann::json(0))));
-    run.bind(6, string_at(rec.value("rig", nlohmann::json::object()), "kind"));
-    run.bind(7, string_at(rec.value("software", nlohmann::json::object()), "version"));
+    run.bind(2, rec.scenario.name);
+    run.bind(3, rec.scenario.file);
+    run.bind(4, static_cast<std::int64_t>(rec.repetition));
+    run.bind(5, seed_as_int64(rec.seed));
+    run.bind(6, rec.rig.kind);
+    run.bind(7, rec.software.version);
     run.bind_text_or_null(8, firmware_version(rec));
-    run.bind(9, string_at(rec, "outcome"));
-    run.bind(10, string_at(rec, "reason"));
-    run.bind(11, string_at(rec, "started_utc"));
-    run.bind(12, string_at(rec, "finished_utc"));
+    run.bind(9, rec.outcome);
+    run.bind(10, rec.reason);
+    run.bind(11, rec.started_utc);
+    run.bind(12, rec.finished_utc);
     run.bind(13, dir.string());
     run.step();
     Statement metric(db_,
                      "INSERT INTO metrics(run_id, algorithm, metric, value, unit, min, max, verdict) "
                      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
-    for (const auto& [alg, a] : object_at(rec, "algorithms").items()) {
-      for (const auto& [name, m] : object_at(a, "metrics").items()) {
-        metric.reset();
-        metric.bind(1, run_id);
-        metric.bind(2, alg);
-        metric.bind(3, name);
-        metric.bind_json_number(4, m.value("value", nlohmann::json()));
-        metric.bind(5, string_at(m, "unit"));
-        metric.bind_json_number(6, m.value("min", nlohmann::json()));
-        metric.bind_json_number(7, m.value("max", nlohmann::json()));
-        metric.bind(8, string_at(m, "verdict"));
-        metric.step();
+    if (rec.algorithms) {
+      for (const auto& [alg, a] : *rec.algorithms) {
+        for (const auto& [name, m] : a.metrics) {
+          metric.reset();
+          metric.bind(1, run_id);
+          metric.bind(2, alg);
+          metric.bind(3, name);
+          metric.bind_number_or_null(4, m.value);
+          metric.bind(5, m.unit);
+          metric.bind_number_or_null(6, m.min);
+          metric.bind_number_or_null(7, m.max);
+          metric.bind(8, std::string(scoring::to_string(m.verdict)));
+          metric.step();
+        }
       }
     }
     exec("COMMIT");
@@ -245,8 +226,8 @@ void ResultsDb::insert_run(const nlohmann::json& rec, const std::filesystem::pat
   }
 }
 
-void ResultsDb::upsert_campaign(const nlohmann::json& m, const std::filesystem::path& dir) {
-  const std::string id = string_at(m, "campaign_id");
+void ResultsDb::upsert_campaign(const record::CampaignManifest& m, const std::filesystem::path& dir) {
+  const std::string& id = m.campaign_id;
   if (id.empty()) throw ResultsDbError("a campaign without an id cannot be stored");
   exec("BEGIN IMMEDIATE");
   try {
@@ -255,25 +236,24 @@ void ResultsDb::upsert_campaign(const nlohmann::json& m, const std::filesystem::
                 "shard_count, started_utc, finished_utc) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
     c.bind(1, id);
     c.bind(2, dir.string());
-    c.bind(3, string_at(m, "state"));
-    c.bind(4, string_at(m, "rig"));
-    c.bind(5, static_cast<std::int64_t>(m.value("repetitions", 0)));
-    const auto shard = m.value("shard", nlohmann::json());
-    if (shard.is_object()) {
-      c.bind(6, static_cast<std::int64_t>(shard.value("index", 0)));
-      c.bind(7, static_cast<std::int64_t>(shard.value("count", 1)));
+    c.bind(3, m.state);
+    c.bind(4, m.rig);
+    c.bind(5, static_cast<std::int64_t>(m.repetitions));
+    if (m.shard) {
+      c.bind(6, static_cast<std::int64_t>(m.shard->index));
+      c.bind(7, static_cast<std::int64_t>(m.shard->count));
     } else {
       c.bind_null(6);
       c.bind_null(7);
     }
-    c.bind(8, string_at(m, "started_utc"));
-    c.bind(9, string_at(m, "finished_utc"));
+    c.bind(8, m.started_utc);
+    c.bind(9, m.finished_utc.value_or(std::string()));
     c.step();
     Statement link(db_, "INSERT OR IGNORE INTO campaign_runs(campaign_id, run_id) VALUES (?1, ?2)");
-    for (const auto& r : m.value("runs", nlohmann::json::array())) {
+    for (const auto& r : m.runs) {
       link.reset();
       link.bind(1, id);
-      link.bind(2, string_at(r, "run_id"));
+      link.bind(2, r.run_id);
       link.step();
     }
     exec("COMMIT");

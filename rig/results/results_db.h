@@ -10,7 +10,8 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include "rig/record/campaign_manifest.h"
+#include "rig/record/run_record.h"
 
 struct sqlite3;
 
@@ -57,10 +58,10 @@ class ResultsDb {
 
   /// Inserts (or replaces, keyed by run id) a run record and all its metrics in one transaction.
   /// `dir` is where the run's folder is. Records without a run id are rejected.
-  void insert_run(const nlohmann::json& record, const std::filesystem::path& dir);
+  void insert_run(const record::RunRecord& record, const std::filesystem::path& dir);
 
   /// Inserts or updates a campaign (from its campaign.json) and links the runs it lists.
-  void upsert_campaign(const nlohmann::json& manifest, const std::filesystem::path& dir);
+  void upsert_campaign(const record::CampaignManifest& manifest, const std::filesystem::path& dir);
 
   /// The metric over the last `query.last` runs of the scenario, oldest first.
   std::vector<HistoryPoint> history(const HistoryQuery& query) const;

@@ -127,20 +127,4 @@ bool is_staging_dir_name(const std::string& name) {
          name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-nlohmann::json site_record(const env::Environment& environment) {
-  constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
-  const env::Site& site = environment.site;
-  return {{"name", site.name},
-          {"latitude_deg", site.latitude_deg},
-          {"longitude_deg", site.longitude_deg},
-          {"height_m", site.height_m},
-          {"decimal_year", site.decimal_year},
-          {"gravity_mps2", environment.gravity_mps2},
-          {"magnetic_model", environment.magnetic_model},
-          {"magnetic_model_valid", (environment.field.flags & hikz::kWmmFlagDateOutsideValidity) == 0},
-          {"declination_deg", environment.field.declination_rad * kDegPerRad},
-          {"inclination_deg", environment.field.inclination_rad * kDegPerRad},
-          {"field_uT", environment.field.total_T * 1e6}};
-}
-
 }  // namespace rig::run

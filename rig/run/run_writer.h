@@ -10,10 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "hikz/types.h"
-#include "rig/env/site.h"
 #include "rig/io/files.h"
 #include "rig/run/recording.h"
 
@@ -60,9 +57,6 @@ bool is_staging_dir_name(const std::string& name);
 /// The current time, ISO 8601 UTC ("2026-12-14T00:57:30Z"), for the records' timestamps.
 std::string utc_now_iso8601();
 
-/// The record's `site` object (docs/run-record.md): the site and what the environment models
-/// gave there (gravity, the field, and which magnetic model), for every writer of a record.
-nlohmann::json site_record(const env::Environment& environment);
 
 
 }  // namespace rig::run

@@ -22,25 +22,19 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using hikz::kDegPerRad;
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-nlohmann::json score_json(const scoring::AlgorithmScore& score, std::string& outcome) {
-  nlohmann::json metrics = nlohmann::json::object();
+record::AlgorithmRecord score_record(const scoring::AlgorithmScore& score) {
+  record::AlgorithmRecord a;
   bool any_fail = false;
   for (const auto& m : score.metrics) {
-    nlohmann::json j = {{"value", number_or_null(m.metric.value)}, {"unit", m.metric.unit},
-                        {"verdict", scoring::to_string(m.verdict)}};
-    j["min"] = m.min ? nlohmann::json(*m.min) : nlohmann::json(nullptr);
-    j["max"] = m.max ? nlohmann::json(*m.max) : nlohmann::json(nullptr);
+    a.metrics[m.metric.name] = record::metric_record(m.metric.value, m.metric.unit, m.min, m.max, m.verdict);
     any_fail |= m.verdict == scoring::Verdict::kFail;
-    metrics[m.metric.name] = j;
   }
-  outcome = any_fail ? "FAIL" : "PASS";
-  return metrics;
+  a.outcome = any_fail ? "FAIL" : "PASS";
+  return a;
 }
 }  // namespace
 
@@ -48,16 +42,14 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   const auto t_start = Clock::now();
   const std::uint64_t seed = sc.seed + static_cast<std::uint64_t>(repetition);
   RunResult result;
-  nlohmann::json& rec = result.record;
-  rec["schema"] = "hikz-rig/run-record";
-  rec["schema_version"] = kRunRecordSchemaVersion;
-  rec["started_utc"] = utc_now_iso8601();
-  rec["software"] = {{"name", "rig"}, {"version", software_version()}};
-  rec["scenario"] = {{"name", sc.name}, {"file", sc.file}, {"description", sc.description},
-                     {"schema_version", sc.schema_version}};
-  rec["repetition"] = repetition;
-  rec["seed"] = seed;
-  rec["rig"] = {{"kind", rig.kind()}};
+  record::RunRecord& rec = result.record;
+  rec.started_utc = utc_now_iso8601();
+  rec.software = {"rig", software_version()};
+  rec.scenario = {sc.name, sc.file, sc.description, sc.schema_version};
+  rec.repetition = repetition;
+  rec.seed = seed;
+  rec.rig.kind = rig.kind();
+  rec.timing.emplace();
   std::string run_id;
   // Files go to a staging folder that is renamed to the run id once record.json is in it, so a
   // folder named by a run id is always a whole run (an interrupted one leaves only `.*.partial`).
@@ -69,17 +61,17 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
       staging = opt.results_dir / staging_dir_name(run_id);
     } while (!std::filesystem::create_directory(staging));  // another writer took the id: next
   }
-  rec["run_id"] = run_id;
+  rec.run_id = run_id;
 
   auto finish = [&](const std::string& outcome, const std::string& reason) {
     result.outcome = outcome;
-    rec["outcome"] = outcome;
-    rec["reason"] = reason;
-    rec["finished_utc"] = utc_now_iso8601();
-    rec["timing"]["total_s"] = seconds_since(t_start);
+    rec.outcome = outcome;
+    rec.reason = reason;
+    rec.finished_utc = utc_now_iso8601();
+    rec.timing->total_s = seconds_since(t_start);
     if (opt.write_files) {
       try {
-        io::write_file_atomically(staging / "record.json", rec.dump(2) + "\n");
+        record::write_run_record(staging / "record.json", rec);
       } catch (const io::WriteError& e) {
         // Whatever the rig wrote as it went (raw captures) stays in the staging folder.
         throw io::WriteError(std::string("the run record could not be written: ") + e.what() + "; the run (" + outcome +
@@ -112,36 +104,28 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     const auto t0 = Clock::now();
     rig.set_run_folder(staging);
     run = rig.execute(sc, seed);
-    rec["timing"]["execute_s"] = seconds_since(t0);
+    rec.timing->execute_s = seconds_since(t0);
   } catch (const RigAbort& e) {
     const RunProgress& p = e.progress;
-    rec["progress"] = {{"phase", p.phase},         {"steps_total", p.steps_total}, {"steps_done", p.steps_done},
-                       {"failed_step", p.failed_step}, {"elapsed_s", p.elapsed_s},   {"imu_samples", p.imu_samples},
-                       {"mag_samples", p.mag_samples}, {"safe_stop_sent", p.safe_stop_sent},
-                       {"stopped_by_operator", p.stopped_by_operator}};
-    rec["rig"]["info"] = e.rig_info;
+    rec.progress = p;
+    rec.rig.info = e.rig_info;
     if (p.stopped_by_operator) return finish("ABORTED", e.what());
     return finish("ERROR", std::string("the rig failed: ") + e.what());
   } catch (const std::exception& e) {
     return finish("ERROR", std::string("the rig failed: ") + e.what());
   }
-  rec["rig"]["info"] = run.rig_info;
+  rec.rig.info = run.rig_info;
   const env::Environment environment = env::make_environment(sc.site);
-  rec["site"] = run::site_record(environment);
-  nlohmann::json steps = nlohmann::json::array();
-  for (const auto& s : run.steps)
-    steps.push_back({{"kind", s.kind}, {"label", s.label}, {"start_s", s.start_s}, {"end_s", s.end_s},
-                     {"commanded", s.commanded}, {"executed", s.executed}});
-  rec["steps"] = steps;
-  rec["recording"] = {{"imu_samples", run.data.imu.size()},
-                      {"mag_samples", run.data.mag.size()},
-                      {"rest_window_s", {run.data.rest.begin_s, run.data.rest.end_s}}};
+  rec.site = record::site_record(environment);
+  rec.steps = run.steps;
+  rec.recording = record::RecordingRecord{run.data.imu.size(), run.data.mag.size(), run.data.rest.begin_s,
+                                          run.data.rest.end_s};
 
   const auto t_est = Clock::now();
   std::string overall = "PASS";
   std::string reason;
-  nlohmann::json algorithms = nlohmann::json::object();
-  nlohmann::json files = {{"imu", "imu.csv"}, {"mag", "mag.csv"}, {"truth", "truth.csv"}};
+  std::map<std::string, record::AlgorithmRecord> algorithms;
+  record::FilesRecord files{"imu.csv", "mag.csv", "truth.csv", {}};
   std::string write_error;  ///< the first file that could not be written
   // The estimators see the recording corrected by the scenario's calibration file, if any; the
   // files written below keep the raw readings.
@@ -153,7 +137,7 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     corrected = run.data;
     for (auto& sample : corrected->imu) sample = correction.value().apply(sample);
     for (auto& reading : corrected->mag) reading = correction.value().apply(reading);
-    rec["calibration"] = sc.calibration_file;
+    rec.calibration = sc.calibration_file;
   }
   const Recording& input = corrected ? *corrected : run.data;
   try {
@@ -169,7 +153,7 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
           const std::string file = "estimates_" + name + ".csv";
           try {
             write_series_atomically(staging / file, format_estimates_csv, std::span<const hikz::Estimate>(track));
-            files["estimates"][name] = file;
+            files.estimates[name] = file;
           } catch (const io::WriteError& e) {
             if (write_error.empty()) write_error = e.what();  // scored all the same, below
           }
@@ -177,42 +161,39 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
         metrics = scoring::score_track(run, std::move(track));  // aligned in place: no second track
       }
       const auto score = scoring::judge(name, metrics, sc.limits);
-      std::string outcome;
-      nlohmann::json mj = score_json(score, outcome);
+      record::AlgorithmRecord a = score_record(score);
       // A limit on a metric this algorithm does not produce is a scenario mistake: say so.
       for (const auto& l : sc.limits) {
         if ((l.algorithm == name || l.algorithm == "*") && !score.find(l.metric)) {
-          outcome = "FAIL";
-          mj[l.metric] = {{"value", nullptr}, {"unit", ""}, {"verdict", "MISSING"}};
+          a.outcome = "FAIL";
+          a.metrics[l.metric] = record::MetricRecord{std::nullopt, "", std::nullopt, std::nullopt, scoring::Verdict::kMissing};
           reason += "limit on '" + l.metric + "' for " + name + ": no such metric; ";
         }
       }
-      if (outcome == "FAIL") overall = "FAIL";
-      algorithms[name] = {{"outcome", outcome}, {"metrics", mj}};
+      if (a.outcome == "FAIL") overall = "FAIL";
+      algorithms[name] = std::move(a);
     }
   } catch (const std::exception& e) {
-    rec["algorithms"] = algorithms;
+    rec.algorithms = algorithms;
     return finish("ERROR", std::string("estimation failed: ") + e.what());
   }
-  rec["algorithms"] = algorithms;
-  rec["timing"]["estimate_and_score_s"] = seconds_since(t_est);
-  nlohmann::json refs = nlohmann::json::array();
-  for (const auto& r : sc.references)
-    refs.push_back({{"source", r.source}, {"algorithm", r.algorithm}, {"metric", r.metric}, {"value", r.value}, {"unit", r.unit}});
-  rec["references"] = refs;
+  rec.algorithms = std::move(algorithms);
+  rec.timing->estimate_and_score_s = seconds_since(t_est);
+  rec.references.emplace();
+  for (const auto& r : sc.references) rec.references->push_back({r.source, r.algorithm, r.metric, r.value, r.unit});
   if (opt.write_files && opt.write_series) {
-    const auto series = [&](const char* key, auto format, auto samples) {
+    const auto series = [&](std::optional<std::string>& file, auto format, auto samples) {
       try {
-        write_series_atomically(staging / files[key].get<std::string>(), format, samples);
+        write_series_atomically(staging / *file, format, samples);
       } catch (const io::WriteError& e) {
-        files.erase(key);
+        file.reset();
         if (write_error.empty()) write_error = e.what();
       }
     };
-    series("imu", format_imu_csv, std::span<const hikz::ImuSample>(run.data.imu));
-    series("mag", format_mag_csv, std::span<const hikz::MagSample>(run.data.mag));
-    series("truth", format_truth_csv, std::span<const hikz::MotionState>(run.data.truth));
-    rec["files"] = files;  // what was written
+    series(files.imu, format_imu_csv, std::span<const hikz::ImuSample>(run.data.imu));
+    series(files.mag, format_mag_csv, std::span<const hikz::MagSample>(run.data.mag));
+    series(files.truth, format_truth_csv, std::span<const hikz::MotionState>(run.data.truth));
+    rec.files = files;  // what was written
   }
   // A file that could not be written (disk full) costs the run its files, not its scores: the
   // estimators saw the whole recording.

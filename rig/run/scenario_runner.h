@@ -5,13 +5,12 @@
 #include <filesystem>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
+#include "rig/record/run_record.h"
 #include "rig/run/rig_backend.h"
 
 namespace rig::run {
 
-inline constexpr int kRunRecordSchemaVersion = 1;
+using record::kRunRecordSchemaVersion;
 
 struct RunOptions {
   std::filesystem::path results_dir = "results";
@@ -20,7 +19,7 @@ struct RunOptions {
 };
 
 struct RunResult {
-  nlohmann::json record;
+  record::RunRecord record;
   std::filesystem::path dir;  ///< empty when nothing was written
   std::string outcome;        ///< PASS, FAIL, ERROR or ABORTED
 };

@@ -51,6 +51,7 @@ const char* to_string(Verdict v) {
     case Verdict::kPass: return "PASS";
     case Verdict::kFail: return "FAIL";
     case Verdict::kNotJudged: return "NOT_JUDGED";
+    case Verdict::kMissing: return "MISSING";
   }
   return "?";
 }

@@ -12,7 +12,8 @@
 
 namespace rig::scoring {
 
-enum class Verdict { kPass, kFail, kNotJudged };
+/// kMissing: a limit named a metric that the algorithm does not produce (the run fails).
+enum class Verdict { kPass, kFail, kNotJudged, kMissing };
 const char* to_string(Verdict v);
 
 struct JudgedMetric {

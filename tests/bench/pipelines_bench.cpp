@@ -93,7 +93,7 @@ void BM_run_scenario(benchmark::State& state, const char* scenario) {
   double simulated = 0;
   for (auto _ : state) {
     auto r = rig::run::run_scenario(sc, rig, 0, opt);
-    simulated += r.record["steps"].back()["end_s"].get<double>();
+    simulated += r.record.steps.value().back().end_s;
     benchmark::DoNotOptimize(r.outcome.data());
   }
   state.counters["simulated_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);

@@ -113,42 +113,51 @@ TEST(CampaignPlan, ShardAndPairTextsAreCheckedWithTheReason) {
 }
 
 namespace {
-nlohmann::json record(const std::string& scenario, int rep, const std::string& outcome, double ikz, double hikz,
-                      const char* hikz_verdict) {
-  nlohmann::json r = {{"scenario", {{"name", scenario}}}, {"repetition", rep}, {"outcome", outcome}};
+rig::record::RunRecord record(const std::string& scenario, int rep, const std::string& outcome, double ikz, double hikz,
+                              const char* hikz_verdict) {
+  using rig::scoring::Verdict;
+  rig::record::RunRecord r;
+  r.scenario.name = scenario;
+  r.repetition = rep;
+  r.outcome = outcome;
   if (outcome == "ERROR") return r;
-  r["algorithms"]["ikz"]["metrics"]["final_position_error"] = {{"value", ikz}, {"unit", "m"}, {"verdict", "NOT_JUDGED"}};
-  r["algorithms"]["hikz"]["metrics"]["final_position_error"] = {{"value", hikz}, {"unit", "m"}, {"verdict", hikz_verdict}};
-  r["algorithms"]["hikz"]["metrics"]["final_roll_deg"] = {{"value", 1.0}, {"unit", "deg"}, {"verdict", "NOT_JUDGED"}};
+  auto& algorithms = r.algorithms.emplace();
+  const auto metric = [](double v, const char* unit, Verdict verdict) {
+    return rig::record::metric_record(v, unit, std::nullopt, std::nullopt, verdict);
+  };
+  algorithms["ikz"].metrics["final_position_error"] = metric(ikz, "m", Verdict::kNotJudged);
+  algorithms["hikz"].metrics["final_position_error"] =
+      metric(hikz, "m", rig::record::verdict_from_string(hikz_verdict).value());
+  algorithms["hikz"].metrics["final_roll_deg"] = metric(1.0, "deg", Verdict::kNotJudged);
   return r;
 }
 }  // namespace
 
 TEST(CampaignStatistics, PassRateCountsEveryRunAndPairsOnlyErrorMetrics) {
   // GIVEN four runs of one scenario: two pass, one fails, one ended in ERROR
-  const std::vector<nlohmann::json> recs = {record("s", 0, "PASS", 0.4, 0.1, "PASS"), record("s", 1, "FAIL", 0.3, 0.5, "FAIL"),
-                                            record("s", 2, "PASS", 0.2, 0.1, "PASS"), record("s", 3, "ERROR", 0, 0, "")};
+  const std::vector<rig::record::RunRecord> recs = {record("s", 0, "PASS", 0.4, 0.1, "PASS"), record("s", 1, "FAIL", 0.3, 0.5, "FAIL"),
+                                                    record("s", 2, "PASS", 0.2, 0.1, "PASS"), record("s", 3, "ERROR", 0, 0, "")};
   const auto st = compute_statistics({"s"}, recs, {});
-  const nlohmann::json* hikz = nullptr;
-  const nlohmann::json* ikz = nullptr;
+  const rig::record::StatisticEntry* hikz = nullptr;
+  const rig::record::StatisticEntry* ikz = nullptr;
   for (const auto& s : st.statistics) {
-    if (s["metric"] != "final_position_error") continue;
-    (s["algorithm"] == "hikz" ? hikz : ikz) = &s;
+    if (s.metric != "final_position_error") continue;
+    (s.algorithm == "hikz" ? hikz : ikz) = &s;
   }
   ASSERT_TRUE(hikz && ikz);
-  EXPECT_EQ((*hikz)["n"], 3);
-  EXPECT_DOUBLE_EQ((*hikz)["pass_rate"].get<double>(), 0.5);  // 2 of 4 runs
-  EXPECT_TRUE((*ikz)["pass_rate"].is_null());                 // no limit on ikz
-  EXPECT_EQ((*hikz)["unit"], "m");
+  EXPECT_EQ(hikz->n, 3u);
+  EXPECT_DOUBLE_EQ(hikz->pass_rate.value(), 0.5);  // 2 of 4 runs
+  EXPECT_FALSE(ikz->pass_rate.has_value());        // no limit on ikz
+  EXPECT_EQ(hikz->unit, "m");
   // THEN the default pair is hikz against ikz, on the error metric only
   ASSERT_EQ(st.paired.size(), 1u);
   const auto& p = st.paired[0];
-  EXPECT_EQ(p["algorithm"], "hikz");
-  EXPECT_EQ(p["baseline"], "ikz");
-  EXPECT_EQ(p["metric"], "final_position_error");
-  EXPECT_EQ(p["n"], 3);
-  EXPECT_EQ(p["wins"], 2);
-  EXPECT_NEAR(p["mean_improvement"].get<double>(), (0.3 - 0.2 + 0.1) / 3.0, 1e-15);
+  EXPECT_EQ(p.algorithm, "hikz");
+  EXPECT_EQ(p.baseline, "ikz");
+  EXPECT_EQ(p.metric, "final_position_error");
+  EXPECT_EQ(p.n, 3u);
+  EXPECT_EQ(p.wins, 2u);
+  EXPECT_NEAR(p.mean_improvement.value(), (0.3 - 0.2 + 0.1) / 3.0, 1e-15);
 }
 
 /// Two-sided tail probability of Student's t by Simpson integration of its density, an oracle
@@ -196,7 +205,7 @@ TEST(WelchTTest, IsUndefinedWithOneRunOrNoSpread) {
 TEST(CampaignStatistics, TheReportRecomputesEveryFieldOfACampaignEntryFromTheRecords) {
   // GIVEN the records of one scenario: runs that pass and fail, one ERROR, one metric without a
   // limit, five numeric values so that every field is defined
-  std::vector<nlohmann::json> recs;
+  std::vector<rig::record::RunRecord> recs;
   const double ikz[] = {0.4, 0.3, 0.2, 0.35, 0.25, 0.0}, hikz[] = {0.1, 0.5, 0.1, 0.15, 0.12, 0.0};
   const char* verdicts[] = {"PASS", "FAIL", "PASS", "PASS", "FAIL", ""};
   for (int k = 0; k < 6; ++k)
@@ -209,20 +218,21 @@ TEST(CampaignStatistics, TheReportRecomputesEveryFieldOfACampaignEntryFromTheRec
   // THEN every field of every entry is the same number (or both undefined)
   ASSERT_FALSE(campaign_side.statistics.empty());
   for (const auto& e : campaign_side.statistics) {
-    const rig::report::MetricKey key{e["scenario"].get<std::string>(), e["algorithm"].get<std::string>(), e["metric"].get<std::string>()};
+    const rig::report::MetricKey key{e.scenario, e.algorithm, e.metric};
     ASSERT_TRUE(samples.count(key)) << key.algorithm << " " << key.metric;
     const rig::report::MetricStats r = rig::report::summarize(samples.at(key));
-    EXPECT_EQ(e["n"].get<std::size_t>(), r.n);
-    EXPECT_EQ(e["unit"].get<std::string>(), r.unit);
-    const std::pair<const char*, double> fields[] = {
-        {"mean", r.mean}, {"std", r.std}, {"median", r.median}, {"p05", r.p05}, {"p25", r.p25}, {"p75", r.p75},
-        {"p95", r.p95}, {"min", r.min}, {"max", r.max}, {"ci95_low", r.ci95_low}, {"ci95_high", r.ci95_high},
-        {"pass_rate", r.pass_rate}};
-    for (const auto& [name, value] : fields) {
-      if (e[name].is_null()) {
+    EXPECT_EQ(e.n, r.n);
+    EXPECT_EQ(e.unit, r.unit);
+    const std::tuple<const char*, std::optional<double>, double> fields[] = {
+        {"mean", e.mean, r.mean}, {"std", e.std, r.std}, {"median", e.median, r.median}, {"p05", e.p05, r.p05},
+        {"p25", e.p25, r.p25}, {"p75", e.p75, r.p75}, {"p95", e.p95, r.p95}, {"min", e.min, r.min},
+        {"max", e.max, r.max}, {"ci95_low", e.ci95_low, r.ci95_low}, {"ci95_high", e.ci95_high, r.ci95_high},
+        {"pass_rate", e.pass_rate, r.pass_rate}};
+    for (const auto& [name, campaign_value, value] : fields) {
+      if (!campaign_value) {
         EXPECT_TRUE(std::isnan(value)) << key.algorithm << " " << key.metric << " " << name;
       } else {
-        EXPECT_DOUBLE_EQ(e[name].get<double>(), value) << key.algorithm << " " << key.metric << " " << name;
+        EXPECT_DOUBLE_EQ(*campaign_value, value) << key.algorithm << " " << key.metric << " " << name;
       }
     }
   }

@@ -353,7 +353,7 @@ TEST(Replay, ANormalisedMagnetometerIsScaledToTheSitesFieldAndGivesTheHeading) {
   opt.algorithms = {"hikz", "eskf"};
   const auto r = replay::run_replay(src, opt);
   ASSERT_FALSE(r.input_error) << r.input_error->to_string();
-  ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
+  ASSERT_EQ(r.outcome, "PASS") << rig::record::to_text(r.record);
   // THEN the samples the estimators saw are in tesla, at the site's total intensity (WMM)
   const Track mag = read_track(opt.out_dir / "mag.csv");
   ASSERT_EQ(mag["t"].size(), 2000u);
@@ -385,12 +385,13 @@ TEST(Replay, TheXioLogsHeadingReturnsToItsStartAfterTheThreeTurns) {
   opt.out_dir = temp_dir("xio") / "out";
   const auto r = replay::run_replay(src, opt);
   ASSERT_FALSE(r.input_error) << r.input_error->to_string();
-  ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
-  EXPECT_EQ(r.record["rig"]["kind"], "replay");
-  EXPECT_EQ(r.record["replay"]["rows"]["imu"]["read"], 13514);
-  EXPECT_EQ(r.record["replay"]["rows"]["imu"]["dropped"], 0);
+  ASSERT_EQ(r.outcome, "PASS") << rig::record::to_text(r.record);
+  const auto record = rig::record::to_json(r.record);
+  EXPECT_EQ(record["rig"]["kind"], "replay");
+  EXPECT_EQ(record["replay"]["rows"]["imu"]["read"], 13514);
+  EXPECT_EQ(record["replay"]["rows"]["imu"]["dropped"], 0);
   // The detector finds the opening rest (the log is still until the first tilt at ~14 s).
-  const auto& rest = r.record["replay"]["rest_window"];
+  const auto& rest = record["replay"]["rest_window"];
   EXPECT_EQ(rest["source"], "detected");
   EXPECT_LT(rest["begin_s"].get<double>(), 1.0);
   EXPECT_GT(rest["end_s"].get<double>(), 8.0);
@@ -469,16 +470,16 @@ TEST(Replay, ReplayingARigRunReproducesItsEstimates) {
   run::RunOptions ro;
   ro.results_dir = temp_dir("rigrun");
   const auto run = run::run_scenario(sc, rig, 0, ro);
-  ASSERT_EQ(run.outcome, "PASS") << run.record.dump(2);
+  ASSERT_EQ(run.outcome, "PASS") << rig::record::to_text(run.record);
 
   // WHEN its folder is replayed without a format file
   replay::ReplayOptions opt;
   opt.out_dir = ro.results_dir / "replayed";
   const auto r = replay::run_replay(replay::rig_run_source(run.dir), opt);
-  ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
-  EXPECT_EQ(r.record["replay"]["rest_window"]["source"], "record");
-  EXPECT_EQ(r.record["recording"]["imu_samples"], run.record["recording"]["imu_samples"]);
-  EXPECT_EQ(r.record["recording"]["mag_samples"], run.record["recording"]["mag_samples"]);
+  ASSERT_EQ(r.outcome, "PASS") << rig::record::to_text(r.record);
+  EXPECT_EQ(r.record.replay->rest_window.source, "record");
+  EXPECT_EQ(r.record.recording->imu_samples, run.record.recording->imu_samples);
+  EXPECT_EQ(r.record.recording->mag_samples, run.record.recording->mag_samples);
 
   // THEN every estimate CSV matches the run's: imu.csv and mag.csv hold the samples to the bit
   // (shortest round-trip printing), the site and rest window come from the record, so the

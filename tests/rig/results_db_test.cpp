@@ -18,22 +18,24 @@ fs::path temp_db(const std::string& name) {
   return d / "results.sqlite";
 }
 
-nlohmann::json record(const std::string& id, const std::string& started, double value, const std::string& firmware = "") {
-  nlohmann::json r = {{"run_id", id},
-                      {"scenario", {{"name", "exp1_x_plus"}, {"file", "scenarios/thesis/exp1_x_plus.yaml"}}},
-                      {"repetition", 0},
-                      {"seed", 18446744073709551615ull},
-                      {"rig", {{"kind", "sim"}, {"info", nlohmann::json::object()}}},
-                      {"software", {{"name", "rig"}, {"version", "0.1.0"}}},
-                      {"outcome", "PASS"},
-                      {"reason", ""},
-                      {"started_utc", started},
-                      {"finished_utc", started}};
-  if (!firmware.empty()) r["rig"]["info"]["table.firmware"] = firmware;  // as the serial rigs write it
-  r["algorithms"]["hikz"]["metrics"]["final_position_error"] = {
-      {"value", value}, {"unit", "m"}, {"min", nullptr}, {"max", 0.3}, {"verdict", value <= 0.3 ? "PASS" : "FAIL"}};
-  r["algorithms"]["hikz"]["metrics"]["zero_velocity_precision"] = {
-      {"value", nullptr}, {"unit", "1"}, {"min", nullptr}, {"max", nullptr}, {"verdict", "NOT_JUDGED"}};
+rig::record::RunRecord record(const std::string& id, const std::string& started, double value,
+                              const std::string& firmware = "") {
+  using rig::scoring::Verdict;
+  rig::record::RunRecord r;
+  r.run_id = id;
+  r.scenario = {"exp1_x_plus", "scenarios/thesis/exp1_x_plus.yaml", "", 1};
+  r.repetition = 0;
+  r.seed = 18446744073709551615ull;
+  r.rig.kind = "sim";
+  r.rig.info.emplace();
+  r.software = {"rig", "0.1.0"};
+  r.outcome = "PASS";
+  r.started_utc = r.finished_utc = started;
+  if (!firmware.empty()) (*r.rig.info)["table.firmware"] = firmware;  // as the serial rigs write it
+  auto& metrics = r.algorithms.emplace()["hikz"].metrics;
+  metrics["final_position_error"] =
+      rig::record::metric_record(value, "m", std::nullopt, 0.3, value <= 0.3 ? Verdict::kPass : Verdict::kFail);
+  metrics["zero_velocity_precision"] = {std::nullopt, "1", std::nullopt, std::nullopt, Verdict::kNotJudged};
   return r;
 }
 }  // namespace
@@ -75,7 +77,7 @@ TEST(ResultsDb, StoringARunAgainReplacesItInsteadOfDuplicatingIt) {
   const auto h = db.history({"exp1_x_plus", "hikz", "final_position_error", 0, ""});
   ASSERT_EQ(h.size(), 1u);
   EXPECT_DOUBLE_EQ(*h[0].value, 0.2);
-  EXPECT_THROW(db.insert_run(nlohmann::json{{"run_id", ""}}, "/c"), ResultsDbError);
+  EXPECT_THROW(db.insert_run(rig::record::RunRecord{}, "/c"), ResultsDbError);
   fs::remove_all(path.parent_path());
 }
 

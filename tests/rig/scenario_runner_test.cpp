@@ -39,7 +39,7 @@ TEST(ScenarioRunner, WritesARecordAndSeriesThatParse) {
   run::RunOptions opt;
   opt.results_dir = temp_dir("files");
   const auto r = run::run_scenario(sc, rig, 0, opt);
-  ASSERT_EQ(r.outcome, "PASS") << r.record.dump(2);
+  ASSERT_EQ(r.outcome, "PASS") << rig::record::to_text(r.record);
   std::ifstream f(r.dir / "record.json");
   const auto rec = nlohmann::json::parse(f);
   EXPECT_EQ(rec["schema_version"], run::kRunRecordSchemaVersion);
@@ -73,10 +73,10 @@ TEST(ScenarioRunner, AMetricOutsideItsLimitFailsTheRunAndAnUnknownMetricIsNamed)
   opt.write_files = false;
   const auto r = run::run_scenario(sc, rig, 0, opt);
   EXPECT_EQ(r.outcome, "FAIL");
-  const auto& m = r.record["algorithms"]["strapdown"]["metrics"];
-  EXPECT_EQ(m["final_position_error"]["verdict"], "FAIL");
-  EXPECT_EQ(m["no_such_metric"]["verdict"], "MISSING");
-  EXPECT_NE(r.record["reason"].get<std::string>().find("no_such_metric"), std::string::npos);
+  const auto& m = r.record.algorithms.value().at("strapdown").metrics;
+  EXPECT_EQ(m.at("final_position_error").verdict, scoring::Verdict::kFail);
+  EXPECT_EQ(m.at("no_such_metric").verdict, scoring::Verdict::kMissing);
+  EXPECT_NE(r.record.reason.find("no_such_metric"), std::string::npos);
 }
 
 TEST(ScenarioRunner, ARigFaultIsAnErrorWithItsReason) {
@@ -87,7 +87,7 @@ TEST(ScenarioRunner, ARigFaultIsAnErrorWithItsReason) {
   opt.write_files = false;
   const auto r = run::run_scenario(sc, rig, 0, opt);
   EXPECT_EQ(r.outcome, "ERROR");
-  EXPECT_NE(r.record["reason"].get<std::string>().find("rest"), std::string::npos);
+  EXPECT_NE(r.record.reason.find("rest"), std::string::npos);
 }
 
 TEST(ScenarioRunner, ScoresTurnsRestsAndZeroVelocityDetection) {
@@ -103,7 +103,8 @@ TEST(ScenarioRunner, ScoresTurnsRestsAndZeroVelocityDetection) {
   run::RunOptions opt;
   opt.write_files = false;
   const auto r = run::run_scenario(sc, rig, 0, opt);
-  const auto& m = r.record["algorithms"]["eskf"]["metrics"];
+  const auto rec = rig::record::to_json(r.record);
+  const auto& m = rec["algorithms"]["eskf"]["metrics"];
   for (const char* k : {"yaw_error_turn_1", "rest_drift_1", "rest_drift_2", "max_rest_drift",
                         "zero_velocity_precision", "zero_velocity_recall"})
     EXPECT_TRUE(m.contains(k)) << k;

@@ -99,7 +99,7 @@ TEST(SimFaults, TheEstimatorsRunAcrossTheGapsAndTheRunIsScored) {
   rig::run::RunOptions opt;
   opt.results_dir = dir;
   const auto result = rig::run::run_scenario(short_move(), rig, 0, opt);
-  const auto& rec = result.record;
+  const auto rec = rig::record::to_json(result.record);
   EXPECT_NE(rec["outcome"], "ERROR") << rec.dump(2);
   EXPECT_TRUE(rec["algorithms"].contains("ikz_cf")) << rec.dump(2);
   EXPECT_NE(rec["rig"]["info"]["faults"].get<std::string>().find("silence"), std::string::npos);

@@ -33,7 +33,7 @@ TEST_P(ThesisPack, RunsOnTheSimRigAndWritesRecordsThatParse) {
   rig::run::RunOptions opt;
   opt.results_dir = fs::temp_directory_path() / ("rig_pack_test_" + std::to_string(::getpid()));
   const auto r = rig::run::run_scenario(sc, rig, 0, opt);
-  EXPECT_NE(r.outcome, "ERROR") << r.record.value("reason", "");
+  EXPECT_NE(r.outcome, "ERROR") << r.record.reason;
   std::ifstream in(r.dir / "record.json");
   const auto rec = nlohmann::json::parse(in);
   for (const auto& alg : sc.algorithms) {
@@ -75,9 +75,9 @@ TEST(ThesisPackShaker, EskfEndsCloserThanHikzAtFourPointEightSevenHertz) {
   for (int rep = 0; rep < kSeeds; ++rep) {
     rig::sim::SimRig rig;
     const auto r = rig::run::run_scenario(loaded.value(), rig, rep, opt);
-    ASSERT_NE(r.outcome, "ERROR") << r.record.value("reason", "");
-    const double e = r.record["algorithms"]["eskf"]["metrics"]["final_position_error"]["value"];
-    const double h = r.record["algorithms"]["hikz"]["metrics"]["final_position_error"]["value"];
+    ASSERT_NE(r.outcome, "ERROR") << r.record.reason;
+    const double e = r.record.metric_value("eskf", "final_position_error").value();
+    const double h = r.record.metric_value("hikz", "final_position_error").value();
     std::printf("[measured] shaker_4_87hz repetition %d: final position error eskf %.1f mm, hikz "
                 "%.1f mm\n", rep, 1e3 * e, 1e3 * h);
     eskf += e / kSeeds;

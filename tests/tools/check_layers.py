@@ -22,6 +22,7 @@ LAYERS = [
     ["calibration", "scenario"],          # the model: what a run is asked to do
     ["run"],                              # the rig interface, a run's data, the stop request
     ["scoring"],                          # a run's data against its truth
+    ["record"],                           # the run record and the campaign manifest, typed
     ["runner"],                           # a scenario on a rig, into its run folder
     ["tables", "sim", "serial"],          # the rigs and the physics they need
     ["emulator"],                         # the firmware emulator (its own target)
@@ -40,6 +41,7 @@ KNOWN = {
     ("rig/run/rig_factory.cpp", "rig/sim/sim_rig.h"),
     # the runner scores: it belongs above scoring, the rig interface below it
     ("rig/run/scenario_runner.cpp", "rig/scoring/scorer.h"),
+    ("rig/run/scenario_runner.h", "rig/record/run_record.h"),
     # the model's types that live with the simulation: to rig/kinematics/ and the model
     ("rig/scenario/scenario.h", "rig/sim/imu_error_model.h"),
     ("rig/scenario/scenario.h", "rig/sim/motion_profile.h"),
