@@ -5,9 +5,9 @@
 
 namespace rig::record {
 
-using nlohmann::json;
 using detail::Field;
 using detail::number_or_null;
+using nlohmann::json;
 
 json to_json(const StatisticEntry& e) {
   return {{"scenario", e.scenario},
@@ -64,7 +64,8 @@ json to_json(const CampaignManifest& m) {
           {"finished_utc", m.finished_utc ? json(*m.finished_utc) : json(nullptr)},
           {"rig", m.rig},
           {"repetitions", m.repetitions},
-          {"shard", m.shard ? json{{"index", m.shard->index}, {"count", m.shard->count}} : json(nullptr)},
+          {"shard",
+           m.shard ? json{{"index", m.shard->index}, {"count", m.shard->count}} : json(nullptr)},
           {"scenarios", scenarios},
           {"runs", runs},
           {"statistics", statistics},
@@ -98,8 +99,9 @@ CampaignManifest manifest_from_json(const json& j, const std::string& where) {
   const Field runs = top.at("runs");
   for (std::size_t i = 0; i < runs.array().size(); ++i) {
     const Field r = runs.index(i);
-    m.runs.push_back({r.at("run_id").string(), r.at("scenario").string(), r.at("repetition").int32(),
-                      r.at("seed").unsigned_integer(), r.at("dir").string(), r.at("outcome").string()});
+    m.runs.push_back({r.at("run_id").string(), r.at("scenario").string(),
+                      r.at("repetition").int32(), r.at("seed").unsigned_integer(),
+                      r.at("dir").string(), r.at("outcome").string()});
   }
   const Field statistics = top.at("statistics");
   for (std::size_t i = 0; i < statistics.array().size(); ++i) {
@@ -146,14 +148,20 @@ CampaignManifest read_campaign_manifest(const std::filesystem::path& campaign_js
   return manifest_from_json(detail::read_json_file(campaign_json), campaign_json.string());
 }
 
-void write_campaign_manifest(const std::filesystem::path& campaign_json, const CampaignManifest& manifest) {
+void write_campaign_manifest(const std::filesystem::path& campaign_json,
+                             const CampaignManifest& manifest) {
   io::write_file_atomically(campaign_json, to_json(manifest).dump(1) + "\n");
 }
 
 json to_json(const CampaignSettingsRecord& st) {
-  const json rig = {{"table_port", st.table_port}, {"imu_port", st.imu_port}, {"rig_config", st.rig_config},
-                    {"faults", st.faults}, {"clear_alarm", st.clear_alarm}};
-  return json{{"pairs", st.pairs}, {"write_series", st.write_series}, {"series_repetitions", st.series_repetitions},
+  const json rig = {{"table_port", st.table_port},
+                    {"imu_port", st.imu_port},
+                    {"rig_config", st.rig_config},
+                    {"faults", st.faults},
+                    {"clear_alarm", st.clear_alarm}};
+  return json{{"pairs", st.pairs},
+              {"write_series", st.write_series},
+              {"series_repetitions", st.series_repetitions},
               {"rig", rig}};
 }
 
@@ -161,7 +169,8 @@ CampaignSettingsRecord settings_from_json(const json& j, const std::string& wher
   const Field top{j, where, ""};
   CampaignSettingsRecord st;
   if (const auto pairs = top.find("pairs"))
-    for (std::size_t i = 0; i < pairs->array().size(); ++i) st.pairs.push_back(pairs->index(i).string());
+    for (std::size_t i = 0; i < pairs->array().size(); ++i)
+      st.pairs.push_back(pairs->index(i).string());
   if (const auto x = top.find("write_series")) st.write_series = x->boolean();
   if (const auto x = top.find("series_repetitions")) st.series_repetitions = x->int32();
   if (const auto rig = top.find("rig")) {
@@ -169,7 +178,8 @@ CampaignSettingsRecord settings_from_json(const json& j, const std::string& wher
     if (const auto x = rig->find("imu_port")) st.imu_port = x->string();
     if (const auto x = rig->find("rig_config")) st.rig_config = x->string();
     if (const auto faults = rig->find("faults"))
-      for (std::size_t i = 0; i < faults->array().size(); ++i) st.faults.push_back(faults->index(i).string());
+      for (std::size_t i = 0; i < faults->array().size(); ++i)
+        st.faults.push_back(faults->index(i).string());
     if (const auto x = rig->find("clear_alarm")) st.clear_alarm = x->boolean();
   }
   return st;
@@ -179,7 +189,8 @@ CampaignSettingsRecord read_campaign_settings(const std::filesystem::path& setti
   return settings_from_json(detail::read_json_file(settings_json), settings_json.string());
 }
 
-void write_campaign_settings(const std::filesystem::path& settings_json, const CampaignSettingsRecord& settings) {
+void write_campaign_settings(const std::filesystem::path& settings_json,
+                             const CampaignSettingsRecord& settings) {
   io::write_file_atomically(settings_json, to_json(settings).dump(1) + "\n");
 }
 

@@ -5,11 +5,10 @@
 // Schema version 1; to_json writes what the campaign wrote before this type existed.
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "rig/record/run_record.h"
 
@@ -36,7 +35,8 @@ struct CampaignRun {
 struct StatisticEntry {
   std::string scenario, algorithm, metric, unit;
   std::size_t n = 0;
-  std::optional<double> mean, std, median, p05, p25, p75, p95, min, max, ci95_low, ci95_high, pass_rate;
+  std::optional<double> mean, std, median, p05, p25, p75, p95, min, max, ci95_low, ci95_high,
+      pass_rate;
 };
 
 /// One entry of `paired`: algorithm against baseline on one error metric, over the same runs.
@@ -83,14 +83,17 @@ nlohmann::json to_json(const CampaignManifest& manifest);
 nlohmann::json to_json(const StatisticEntry& entry);
 nlohmann::json to_json(const PairedEntry& entry);
 /// Checks schema, schema_version and every field; `where` names the source in errors.
-CampaignManifest manifest_from_json(const nlohmann::json& j, const std::string& where = "campaign.json");
+CampaignManifest manifest_from_json(const nlohmann::json& j,
+                                    const std::string& where = "campaign.json");
 /// Reads and checks a campaign.json; RecordError names the file and the field.
 CampaignManifest read_campaign_manifest(const std::filesystem::path& campaign_json);
 nlohmann::json to_json(const CampaignSettingsRecord& settings);
 CampaignSettingsRecord settings_from_json(const nlohmann::json& j, const std::string& where);
 CampaignSettingsRecord read_campaign_settings(const std::filesystem::path& settings_json);
-void write_campaign_settings(const std::filesystem::path& settings_json, const CampaignSettingsRecord& settings);
+void write_campaign_settings(const std::filesystem::path& settings_json,
+                             const CampaignSettingsRecord& settings);
 /// Writes campaign.json atomically (indented by 1, as campaigns always wrote it).
-void write_campaign_manifest(const std::filesystem::path& campaign_json, const CampaignManifest& manifest);
+void write_campaign_manifest(const std::filesystem::path& campaign_json,
+                             const CampaignManifest& manifest);
 
 }  // namespace rig::record

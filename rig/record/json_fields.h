@@ -4,10 +4,9 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "rig/record/run_record.h"
 
@@ -20,7 +19,8 @@ struct Field {
   std::string path;          ///< "" for the document itself
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw RecordError(where + ": field \"" + (path.empty() ? std::string("(top)") : path) + "\": " + what);
+    throw RecordError(where + ": field \"" + (path.empty() ? std::string("(top)") : path) +
+                      "\": " + what);
   }
   std::string sub(const std::string& key) const { return path.empty() ? key : path + "." + key; }
 
@@ -50,8 +50,12 @@ struct Field {
     if (it == o.end()) return std::nullopt;
     return Field{*it, where, sub(key)};
   }
-  Field index(std::size_t i) const { return {array()[i], where, path + "[" + std::to_string(i) + "]"}; }
-  Field member(const std::string& key, const nlohmann::json& v) const { return {v, where, sub(key)}; }
+  Field index(std::size_t i) const {
+    return {array()[i], where, path + "[" + std::to_string(i) + "]"};
+  }
+  Field member(const std::string& key, const nlohmann::json& v) const {
+    return {v, where, sub(key)};
+  }
 
   std::string string() const {
     if (!j.is_string()) fail("expected a string");
@@ -71,7 +75,8 @@ struct Field {
   }
   std::int64_t integer() const {
     if (!j.is_number_integer()) fail("expected an integer");
-    if (j.is_number_unsigned() && j.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX)) fail("integer too large");
+    if (j.is_number_unsigned() && j.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX))
+      fail("integer too large");
     return j.get<std::int64_t>();
   }
   int int32() const {

@@ -9,9 +9,9 @@
 
 namespace rig::record {
 
-using nlohmann::json;
 using detail::Field;
 using detail::number_or_null;
+using nlohmann::json;
 
 namespace detail {
 
@@ -29,15 +29,17 @@ json read_json_file(const std::filesystem::path& file) {
 }
 
 void check_schema(const Field& top, const char* schema, int version) {
-  if (!top.j.is_object()) top.fail(std::string("not a ") + schema + " document (expected an object)");
+  if (!top.j.is_object())
+    top.fail(std::string("not a ") + schema + " document (expected an object)");
   const auto s = top.find("schema");
   if (!s || !s->j.is_string() || s->j.get<std::string>() != schema)
     throw RecordError(top.where + ": field \"schema\": not a " + schema + " file (schema " +
                       (s ? s->j.dump() : std::string("missing")) + ")");
   const auto v = top.find("schema_version");
   if (!v || !v->j.is_number_integer() || v->j.get<std::int64_t>() != version)
-    throw RecordError(top.where + ": field \"schema_version\": " + schema + " schema_version must be " +
-                      std::to_string(version) + " (this rig reads version " + std::to_string(version) + "; found " +
+    throw RecordError(top.where + ": field \"schema_version\": " + schema +
+                      " schema_version must be " + std::to_string(version) +
+                      " (this rig reads version " + std::to_string(version) + "; found " +
                       (v ? v->j.dump() : std::string("none")) + ")");
 }
 
@@ -46,14 +48,14 @@ void check_schema(const Field& top, const char* schema, int version) {
 // ------------------------------------------------------------------------------------------------
 
 std::optional<scoring::Verdict> verdict_from_string(const std::string& text) {
-  for (const auto v : {scoring::Verdict::kPass, scoring::Verdict::kFail, scoring::Verdict::kNotJudged,
-                       scoring::Verdict::kMissing})
+  for (const auto v : {scoring::Verdict::kPass, scoring::Verdict::kFail,
+                       scoring::Verdict::kNotJudged, scoring::Verdict::kMissing})
     if (text == scoring::to_string(v)) return v;
   return std::nullopt;
 }
 
-MetricRecord metric_record(double value, std::string unit, std::optional<double> min, std::optional<double> max,
-                           scoring::Verdict verdict) {
+MetricRecord metric_record(double value, std::string unit, std::optional<double> min,
+                           std::optional<double> max, scoring::Verdict verdict) {
   MetricRecord m;
   if (std::isfinite(value)) m.value = value;
   m.unit = std::move(unit);
@@ -74,7 +76,8 @@ const MetricRecord* RunRecord::metric(const std::string& algorithm, const std::s
   return it == algorithms->end() ? nullptr : it->second.find(name);
 }
 
-std::optional<double> RunRecord::metric_value(const std::string& algorithm, const std::string& name) const {
+std::optional<double> RunRecord::metric_value(const std::string& algorithm,
+                                              const std::string& name) const {
   const MetricRecord* m = metric(algorithm, name);
   if (m == nullptr || !m->value || !std::isfinite(*m->value)) return std::nullopt;
   return m->value;
@@ -104,7 +107,9 @@ SiteRecord site_record(const env::Environment& environment) {
 namespace {
 
 json metric_json(const MetricRecord& m) {
-  json j = {{"value", number_or_null(m.value)}, {"unit", m.unit}, {"verdict", scoring::to_string(m.verdict)}};
+  json j = {{"value", number_or_null(m.value)},
+            {"unit", m.unit},
+            {"verdict", scoring::to_string(m.verdict)}};
   if (m.verdict != scoring::Verdict::kMissing) {
     j["min"] = number_or_null(m.min);
     j["max"] = number_or_null(m.max);
@@ -119,7 +124,8 @@ json algorithm_json(const AlgorithmRecord& a) {
   if (a.rejected_imu_samples) j["rejected_imu_samples"] = *a.rejected_imu_samples;
   if (a.rejected_mag_samples) j["rejected_mag_samples"] = *a.rejected_mag_samples;
   if (a.orientation_fit)
-    j["orientation_fit"] = {{"left_wxyz", a.orientation_fit->left_wxyz}, {"right_wxyz", a.orientation_fit->right_wxyz}};
+    j["orientation_fit"] = {{"left_wxyz", a.orientation_fit->left_wxyz},
+                            {"right_wxyz", a.orientation_fit->right_wxyz}};
   return j;
 }
 
@@ -139,15 +145,18 @@ json replay_json(const ReplayRecord& r) {
                {"begin_s", r.rest_window.begin_s},
                {"end_s", r.rest_window.end_s},
                {"imu_samples", r.rest_window.imu_samples}};
-  if (r.rest_window.accel_std_threshold_mps2) rest["accel_std_threshold_mps2"] = *r.rest_window.accel_std_threshold_mps2;
-  if (r.rest_window.gyro_std_threshold_radps) rest["gyro_std_threshold_radps"] = *r.rest_window.gyro_std_threshold_radps;
+  if (r.rest_window.accel_std_threshold_mps2)
+    rest["accel_std_threshold_mps2"] = *r.rest_window.accel_std_threshold_mps2;
+  if (r.rest_window.gyro_std_threshold_radps)
+    rest["gyro_std_threshold_radps"] = *r.rest_window.gyro_std_threshold_radps;
   json j = {{"inputs", r.inputs},
             {"format", {{"name", r.format_name}, {"file", r.format_file}}},
             {"origin", r.origin},
             {"rows", {{"imu", counts_json(r.imu_rows)}, {"mag", counts_json(r.mag_rows)}}},
             {"rest_window", rest}};
   if (r.reference)
-    j["reference"] = {{"orientation_samples", r.reference->first}, {"orientation_rows_missing", r.reference->second}};
+    j["reference"] = {{"orientation_samples", r.reference->first},
+                      {"orientation_rows_missing", r.reference->second}};
   return j;
 }
 
@@ -166,9 +175,14 @@ json site_json(const SiteRecord& s) {
 }
 
 json progress_json(const RunProgress& p) {
-  return {{"phase", p.phase},           {"steps_total", p.steps_total}, {"steps_done", p.steps_done},
-          {"failed_step", p.failed_step}, {"elapsed_s", p.elapsed_s},   {"imu_samples", p.imu_samples},
-          {"mag_samples", p.mag_samples}, {"safe_stop_sent", p.safe_stop_sent},
+  return {{"phase", p.phase},
+          {"steps_total", p.steps_total},
+          {"steps_done", p.steps_done},
+          {"failed_step", p.failed_step},
+          {"elapsed_s", p.elapsed_s},
+          {"imu_samples", p.imu_samples},
+          {"mag_samples", p.mag_samples},
+          {"safe_stop_sent", p.safe_stop_sent},
           {"stopped_by_operator", p.stopped_by_operator}};
 }
 }  // namespace
@@ -196,8 +210,12 @@ json to_json(const RunRecord& r) {
   if (r.steps) {
     json steps = json::array();
     for (const auto& s : *r.steps)
-      steps.push_back({{"kind", s.kind}, {"label", s.label}, {"start_s", s.start_s}, {"end_s", s.end_s},
-                       {"commanded", s.commanded}, {"executed", s.executed}});
+      steps.push_back({{"kind", s.kind},
+                       {"label", s.label},
+                       {"start_s", s.start_s},
+                       {"end_s", s.end_s},
+                       {"commanded", s.commanded},
+                       {"executed", s.executed}});
     j["steps"] = steps;
   }
   if (r.recording)
@@ -212,7 +230,11 @@ json to_json(const RunRecord& r) {
   if (r.references) {
     json refs = json::array();
     for (const auto& x : *r.references)
-      refs.push_back({{"source", x.source}, {"algorithm", x.algorithm}, {"metric", x.metric}, {"value", x.value}, {"unit", x.unit}});
+      refs.push_back({{"source", x.source},
+                      {"algorithm", x.algorithm},
+                      {"metric", x.metric},
+                      {"value", x.value},
+                      {"unit", x.unit}});
     j["references"] = refs;
   }
   if (r.files) {
@@ -279,7 +301,8 @@ AlgorithmRecord read_algorithm(const Field& f) {
   AlgorithmRecord a;
   a.outcome = f.at("outcome").string();
   const Field metrics = f.at("metrics");
-  for (const auto& [name, m] : metrics.object().items()) a.metrics[name] = read_metric(metrics.member(name, m));
+  for (const auto& [name, m] : metrics.object().items())
+    a.metrics[name] = read_metric(metrics.member(name, m));
   if (const auto x = f.find("rejected_imu_samples")) a.rejected_imu_samples = x->unsigned_integer();
   if (const auto x = f.find("rejected_mag_samples")) a.rejected_mag_samples = x->unsigned_integer();
   if (const auto x = f.find("orientation_fit"))
@@ -303,7 +326,8 @@ RowCountsRecord read_counts(const Field& f) {
 ReplayRecord read_replay(const Field& f) {
   ReplayRecord r;
   const Field inputs = f.at("inputs");
-  for (std::size_t i = 0; i < inputs.array().size(); ++i) r.inputs.push_back(inputs.index(i).string());
+  for (std::size_t i = 0; i < inputs.array().size(); ++i)
+    r.inputs.push_back(inputs.index(i).string());
   const Field format = f.at("format");
   r.format_name = format.at("name").string();
   r.format_file = format.at("file").string();
@@ -313,13 +337,16 @@ ReplayRecord read_replay(const Field& f) {
   r.mag_rows = read_counts(rows.at("mag"));
   const Field rest = f.at("rest_window");
   r.rest_window.source = rest.at("source").string();
-  if (const auto x = rest.find("accel_std_threshold_mps2")) r.rest_window.accel_std_threshold_mps2 = x->number();
-  if (const auto x = rest.find("gyro_std_threshold_radps")) r.rest_window.gyro_std_threshold_radps = x->number();
+  if (const auto x = rest.find("accel_std_threshold_mps2"))
+    r.rest_window.accel_std_threshold_mps2 = x->number();
+  if (const auto x = rest.find("gyro_std_threshold_radps"))
+    r.rest_window.gyro_std_threshold_radps = x->number();
   r.rest_window.begin_s = rest.at("begin_s").number();
   r.rest_window.end_s = rest.at("end_s").number();
   r.rest_window.imu_samples = rest.at("imu_samples").unsigned_integer();
   if (const auto x = f.find("reference"))
-    r.reference = std::pair{x->at("orientation_samples").unsigned_integer(), x->at("orientation_rows_missing").unsigned_integer()};
+    r.reference = std::pair{x->at("orientation_samples").unsigned_integer(),
+                            x->at("orientation_rows_missing").unsigned_integer()};
   return r;
 }
 
@@ -406,7 +433,8 @@ RunRecord from_json(const json& j, const std::string& where) {
   }
   if (const auto x = top.find("algorithms")) {
     std::map<std::string, AlgorithmRecord> algorithms;
-    for (const auto& [name, a] : x->object().items()) algorithms[name] = read_algorithm(x->member(name, a));
+    for (const auto& [name, a] : x->object().items())
+      algorithms[name] = read_algorithm(x->member(name, a));
     r.algorithms = std::move(algorithms);
   }
   if (const auto x = top.find("references")) {
@@ -424,7 +452,8 @@ RunRecord from_json(const json& j, const std::string& where) {
     f.mag = opt_string(*x, "mag");
     f.truth = opt_string(*x, "truth");
     if (const auto e = x->find("estimates"))
-      for (const auto& [alg, file] : e->object().items()) f.estimates[alg] = e->member(alg, file).string();
+      for (const auto& [alg, file] : e->object().items())
+        f.estimates[alg] = e->member(alg, file).string();
     r.files = std::move(f);
   }
   if (const auto x = top.find("calibration")) r.calibration = x->string();

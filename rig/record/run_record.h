@@ -12,12 +12,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "rig/env/site.h"
 #include "rig/run/rig_backend.h"
@@ -107,8 +106,9 @@ struct TimingRecord {
 
 /// A replay's input rows (rig::replay::RowCounts, with their sum `dropped`).
 struct RowCountsRecord {
-  std::uint64_t read = 0, dropped = 0, dropped_first = 0, dropped_repeated_time = 0, dropped_backwards_time = 0,
-                dropped_non_finite = 0, dropped_unchanged = 0, dropped_truncated_last = 0;
+  std::uint64_t read = 0, dropped = 0, dropped_first = 0, dropped_repeated_time = 0,
+                dropped_backwards_time = 0, dropped_non_finite = 0, dropped_unchanged = 0,
+                dropped_truncated_last = 0;
 };
 
 struct ReplayRestWindowRecord {
@@ -161,8 +161,8 @@ struct RunRecord {
 std::optional<scoring::Verdict> verdict_from_string(const std::string& text);
 
 /// A metric's record: a value that is not finite is stored as undefined (null).
-MetricRecord metric_record(double value, std::string unit, std::optional<double> min, std::optional<double> max,
-                           scoring::Verdict verdict);
+MetricRecord metric_record(double value, std::string unit, std::optional<double> min,
+                           std::optional<double> max, scoring::Verdict verdict);
 
 /// The record's `site`: the site and what the environment models gave there (gravity, the field,
 /// and which magnetic model), for every writer of a record.

@@ -125,7 +125,9 @@ TEST(RunRecord, AMissingOrMistypedFieldIsRefusedWithTheFileAndTheField) {
 
   write_text(bad, replaced(text, "\"verdict\": \"MISSING\"", "\"verdict\": \"MAYBE\""));
   e = error_of(bad);
-  EXPECT_NE(e.find("field \"algorithms.strapdown.metrics.no_such_metric.verdict\""), std::string::npos) << e;
+  EXPECT_NE(e.find("field \"algorithms.strapdown.metrics.no_such_metric.verdict\""),
+            std::string::npos)
+      << e;
 
   write_text(bad, replaced(text, "\"unit\": \"m\"", "\"units\": \"m\""));
   e = error_of(bad);
@@ -142,7 +144,8 @@ TEST(RunRecord, AnotherSchemaOrSchemaVersionIsRefused) {
   const fs::path dir = run_folder(d.path());
   const std::string text = read_text(dir / "record.json");
   const fs::path bad = d.path() / "v2.json";
-  write_text(bad, replaced(text, "\"schema_version\": 1,\n  \"seed\"", "\"schema_version\": 2,\n  \"seed\""));
+  write_text(bad, replaced(text, "\"schema_version\": 1,\n  \"seed\"",
+                           "\"schema_version\": 2,\n  \"seed\""));
   std::string e = error_of(bad);
   EXPECT_NE(e.find(bad.string()), std::string::npos) << e;
   EXPECT_NE(e.find("schema_version must be 1"), std::string::npos) << e;
@@ -157,8 +160,10 @@ TEST(CampaignManifest, ACampaignsManifestReadsBackAndWritesOutTheSameBytesAndIsC
   rig_test::TempDir d("rig-record-manifest");
   const fs::path scenario = d.path() / "move.yaml";
   write_text(scenario,
-             "schema_version: 1\nname: record_move\nalgorithms: [hikz, ikz]\ntables: {linear: {}}\nsteps:\n"
-             "  - rest: {duration_s: 3}\n  - move: {axis: x, distance_m: 0.2}\n  - rest: {duration_s: 3}\n");
+             "schema_version: 1\nname: record_move\nalgorithms: [hikz, ikz]\ntables: {linear: "
+             "{}}\nsteps:\n"
+             "  - rest: {duration_s: 3}\n  - move: {axis: x, distance_m: 0.2}\n  - rest: "
+             "{duration_s: 3}\n");
   rig::campaign::CampaignSettings settings;
   settings.dir = d.path() / "campaign";
   settings.scenario_files = {scenario.string()};
@@ -176,7 +181,8 @@ TEST(CampaignManifest, ACampaignsManifestReadsBackAndWritesOutTheSameBytesAndIsC
   EXPECT_FALSE(m.statistics.empty());
   EXPECT_FALSE(m.paired.empty());  // hikz against ikz, the default pair
   // every run it lists reads as a record
-  for (const auto& r : m.runs) EXPECT_EQ(rig::record::read_run_record(settings.dir / r.dir / "record.json").run_id, r.run_id);
+  for (const auto& r : m.runs)
+    EXPECT_EQ(rig::record::read_run_record(settings.dir / r.dir / "record.json").run_id, r.run_id);
 
   const fs::path bad = d.path() / "bad.json";
   write_text(bad, replaced(text, "\"dir\"", "\"folder\""));
