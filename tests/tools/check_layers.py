@@ -23,6 +23,7 @@ LAYERS = [
     ["calibration", "scenario"],          # the model: what a run is asked to do
     ["run"],                              # the rig interface, a run's data, the stop request
     ["scoring"],                          # a run's data against its truth
+    ["record"],                           # the run record and the campaign manifest, typed
     ["runner"],                           # a scenario on a rig, into its run folder
     ["tables", "sim", "serial"],          # the rigs and the physics they need
     ["rigs"],                             # the rig factory: the one place that knows every rig
