@@ -21,7 +21,8 @@ struct ComplementarySettings {
   CfReference reference = CfReference::kInitialOnly;
 };
 
-/// sigma_f = alpha sigma + (1 - alpha) sigma_g on roll and pitch (eq. 2.75); yaw is left to the gyro.
+/// sigma_f = alpha sigma + (1 - alpha) sigma_g on roll and pitch (eq. 2.75); yaw is left to the
+/// gyro.
 inline Vec3 complementary_blend(const Vec3& rpy_gyro, const Vec3& rpy_accel, double alpha) {
   Vec3 out = rpy_gyro;
   out.head<2>() = alpha * rpy_gyro.head<2>() + (1.0 - alpha) * rpy_accel.head<2>();

@@ -8,16 +8,16 @@ namespace hikz {
 
 /// WGS-84 defining and derived constants (NIMA TR8350.2, tables 3.1, 3.3 and 3.4).
 struct Wgs84 {
-  static constexpr double a_m = 6378137.0;                ///< semi-major axis, m
-  static constexpr double f = 1.0 / 298.257223563;        ///< flattening
-  static constexpr double b_m = 6356752.3142;             ///< semi-minor axis, m
-  static constexpr double e2 = 6.69437999014e-3;          ///< first eccentricity squared
-  static constexpr double gm_m3_s2 = 3.986004418e14;      ///< geocentric gravitational constant
-  static constexpr double omega_rad_s = 7.292115e-5;      ///< Earth rotation rate, rad/s
-  static constexpr double gamma_e_m_s2 = 9.7803253359;    ///< normal gravity at the equator
-  static constexpr double gamma_p_m_s2 = 9.8321849378;    ///< normal gravity at the poles
-  static constexpr double k = 0.00193185265241;           ///< Somigliana constant b*gp/(a*ge) - 1
-  static constexpr double m = 0.00344978650684;           ///< omega^2 a^2 b / GM
+  static constexpr double a_m = 6378137.0;              ///< semi-major axis, m
+  static constexpr double f = 1.0 / 298.257223563;      ///< flattening
+  static constexpr double b_m = 6356752.3142;           ///< semi-minor axis, m
+  static constexpr double e2 = 6.69437999014e-3;        ///< first eccentricity squared
+  static constexpr double gm_m3_s2 = 3.986004418e14;    ///< geocentric gravitational constant
+  static constexpr double omega_rad_s = 7.292115e-5;    ///< Earth rotation rate, rad/s
+  static constexpr double gamma_e_m_s2 = 9.7803253359;  ///< normal gravity at the equator
+  static constexpr double gamma_p_m_s2 = 9.8321849378;  ///< normal gravity at the poles
+  static constexpr double k = 0.00193185265241;         ///< Somigliana constant b*gp/(a*ge) - 1
+  static constexpr double m = 0.00344978650684;         ///< omega^2 a^2 b / GM
 };
 
 /// Earth rotation rate (WGS-84), rad/s: 15.041 deg/h.

@@ -1,16 +1,14 @@
 #include "hikz/eskf.h"
 
-#include <array>
-
-#include "hikz/heading.h"
-
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <string>
 
+#include "hikz/heading.h"
 #include "hikz/rotation.h"
 
 namespace hikz {
@@ -140,15 +138,15 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   // and along the vertical dba_z(n) = -nbar_z. Tilt and horizontal bias are then correlated
   // exactly as the physics says: invisible at rest, separated by the first rotation.
   Eigen::Matrix<double, kN, 9> J = Eigen::Matrix<double, kN, 9>::Zero();
-  J(kBa + 0, 0) = 1.0;                   // beta_x (the bias error is held in n)
-  J(kBa + 1, 1) = 1.0;                   // beta_y
-  J(kBa + 2, 4) = -1.0;                  // -nbar_z along the vertical
-  J(kTheta + 0, 1) = 1.0 / g;            // beta_y
-  J(kTheta + 1, 0) = -1.0 / g;           // beta_x
-  J(kTheta + 0, 3) = 1.0 / g;            // nbar_y
-  J(kTheta + 1, 2) = -1.0 / g;           // nbar_x
-  J(kTheta + 2, 5) = 1.0;                // psi
-  J.block<3, 3>(kBg, 6).setIdentity();   // bg
+  J(kBa + 0, 0) = 1.0;                  // beta_x (the bias error is held in n)
+  J(kBa + 1, 1) = 1.0;                  // beta_y
+  J(kBa + 2, 4) = -1.0;                 // -nbar_z along the vertical
+  J(kTheta + 0, 1) = 1.0 / g;           // beta_y
+  J(kTheta + 1, 0) = -1.0 / g;          // beta_x
+  J(kTheta + 0, 3) = 1.0 / g;           // nbar_y
+  J(kTheta + 1, 2) = -1.0 / g;          // nbar_x
+  J(kTheta + 2, 5) = 1.0;               // psi
+  J.block<3, 3>(kBg, 6).setIdentity();  // bg
   Eigen::Matrix<double, 9, 1> sd;
   const double s_nbar = sigma_a / std::sqrt(n);
   const double s_psi =
@@ -220,7 +218,8 @@ void EskfEstimator::on_initialise(const RestWindow& rest) {
   reset_vibration_window();
   rest_settled_ = false;
   current_ = nullptr;
-  lead_.assign(std::max<std::size_t>(1, static_cast<std::size_t>(settings_.smoothing_lead_s / nominal_dt_s())),
+  lead_.assign(std::max<std::size_t>(
+                   1, static_cast<std::size_t>(settings_.smoothing_lead_s / nominal_dt_s())),
                StepRecord{});
   lead_head_ = lead_size_ = 0;
   records_.clear();
@@ -237,9 +236,9 @@ void EskfEstimator::predict(const ImuSample& s, double dt, bool not_rotating, Ma
   const Mat3 C0 = x_.q_nb.toRotationMatrix();
   // q_{k+1} = Exp(-w_ie dt) (x) q_k (x) Exp(omega dt): body rate on the right, the navigation
   // frame's own rotation on the left (zero-order quaternion integrator, Sola 2017 sec. 4.6).
-  const Quat q1 = (quat_from_rotation_vector(-w_ie * dt) * x_.q_nb *
-                   quat_from_rotation_vector(omega_b * dt))
-                      .normalized();
+  const Quat q1 =
+      (quat_from_rotation_vector(-w_ie * dt) * x_.q_nb * quat_from_rotation_vector(omega_b * dt))
+          .normalized();
   const Mat3 C1 = q1.toRotationMatrix();
   const Vec3 f_n = 0.5 * (C0 * (a.specific_force_b - x_.b_a) + C1 * (s.specific_force_b - x_.b_a));
   const Vec3 g_n(0.0, 0.0, context().gravity_mps2);
@@ -255,9 +254,9 @@ void EskfEstimator::predict(const ImuSample& s, double dt, bool not_rotating, Ma
   // constant over a stride, so the bounds add linearly (a random walk would grow as sqrt(t)).
   const Vec3 omega_n = C0 * omega_b;
   motion_tilt_sigma_ += settings_.gyro_scale_factor_sigma * omega_n.head<2>().norm() * dt;
-  motion_vel_sigma_ += (settings_.accel_scale_factor_sigma * (f_n + g_n).norm() +
-                        g_n.norm() * motion_tilt_sigma_) *
-                       dt;
+  motion_vel_sigma_ +=
+      (settings_.accel_scale_factor_sigma * (f_n + g_n).norm() + g_n.norm() * motion_tilt_sigma_) *
+      dt;
   x_.p_n += 0.5 * (x_.v_n + v1) * dt;
   x_.v_n = v1;
   x_.q_nb = q1;
@@ -297,8 +296,9 @@ void EskfEstimator::predict(const ImuSample& s, double dt, bool not_rotating, Ma
   F.block<3, 3>(kBa, kBa) = dC;
   // P <- F P F^T through those blocks: 17 products of a 3x3 block with a 3x15 strip instead of
   // two dense 15x15 products (a third of the multiplications; profiled with callgrind: predict
-  // was 45 % of the forward filter's instructions, mostly those products). First M = F P by block rows, then M F^T by block
-  // columns; the result is made exactly symmetric from its upper triangle.
+  // was 45 % of the forward filter's instructions, mostly those products). First M = F P by block
+  // rows, then M F^T by block columns; the result is made exactly symmetric from its upper
+  // triangle.
   const Mat15 M = [&] {
     Mat15 m;
     auto row = [&](int b) { return P_.middleRows<3>(b); };
@@ -311,8 +311,8 @@ void EskfEstimator::predict(const ImuSample& s, double dt, bool not_rotating, Ma
   }();
   auto col = [&](int b) { return M.middleCols<3>(b); };
   P_.middleCols<3>(kP) = col(kP) + dt * col(kV) + col(kTheta) * A.transpose();
-  P_.middleCols<3>(kV) = col(kV) * B.transpose() + col(kTheta) * G.transpose() + col(kBa) * D.transpose() +
-                         col(kBg) * E.transpose();
+  P_.middleCols<3>(kV) = col(kV) * B.transpose() + col(kTheta) * G.transpose() +
+                         col(kBa) * D.transpose() + col(kBg) * E.transpose();
   P_.middleCols<3>(kTheta) = col(kTheta) * T.transpose() + col(kBg) * K.transpose();
   P_.middleCols<3>(kBa) = col(kBa) * dC.transpose();
   P_.middleCols<3>(kBg) = col(kBg);
@@ -341,11 +341,13 @@ bool EskfEstimator::update(const Eigen::Matrix<double, M, 1>& y,
   for (int b = 0; b < 5; ++b) {
     used[static_cast<std::size_t>(b)] = !H.template middleCols<3>(3 * b).isZero(0.0);
     if (used[static_cast<std::size_t>(b)])
-      PHt.noalias() += P_.template middleCols<3>(3 * b) * H.template middleCols<3>(3 * b).transpose();
+      PHt.noalias() +=
+          P_.template middleCols<3>(3 * b) * H.template middleCols<3>(3 * b).transpose();
   }
   Eigen::Matrix<double, M, M> S = R;
   for (int b = 0; b < 5; ++b)
-    if (used[static_cast<std::size_t>(b)]) S.noalias() += H.template middleCols<3>(3 * b) * PHt.template middleRows<3>(3 * b);
+    if (used[static_cast<std::size_t>(b)])
+      S.noalias() += H.template middleCols<3>(3 * b) * PHt.template middleRows<3>(3 * b);
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
   if (llt.info() != Eigen::Success) return false;
   const double nis = y.dot(llt.solve(y));
@@ -410,7 +412,8 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   // The gyro bias is known only to sigma_bg (P's bias block): over the held-back time T it
   // turns the estimate by up to sigma_bg T, which is no more a rotation of the body than noise is.
   const double bias_var = P_.block<3, 3>(kBg, kBg).trace() / 3.0;
-  const double noise_rad = std::sqrt(pending_noise_var_ + bias_var * pending_time_s_ * pending_time_s_);
+  const double noise_rad =
+      std::sqrt(pending_noise_var_ + bias_var * pending_time_s_ * pending_time_s_);
   //
   // The same bound is spent over the stretches too: stretch j gets alpha_j = alpha 6 / (pi^2 j^2),
   // so that noise crosses it with probability at most alpha over the whole run, not alpha per
@@ -423,9 +426,10 @@ Mat3 EskfEstimator::bias_frame_rotation(const Mat3& step_rotation, bool not_rota
   // as sqrt(4 ln j): 1000 stretches add 3 to z, still far below a real turn (30 sigma per step).
   const double pi2_6 = std::numbers::pi * std::numbers::pi / 6.0;
   const double j = static_cast<double>(std::max<std::size_t>(rotation_stretches_, 1));
-  const double z = std::max(settings_.detector.threshold_k_sigma,
-                            std::sqrt(4.0 * std::log(n) + 4.0 * std::log(j) + 2.0 * std::log(pi2_6) +
-                                      2.0 * std::log(pi2_6 / settings_.rotation_gate_false_alarm)));
+  const double z =
+      std::max(settings_.detector.threshold_k_sigma,
+               std::sqrt(4.0 * std::log(n) + 4.0 * std::log(j) + 2.0 * std::log(pi2_6) +
+                         2.0 * std::log(pi2_6 / settings_.rotation_gate_false_alarm)));
   const double angle_rad = Eigen::AngleAxisd(pending_rotation_).angle();
   if (angle_rad <= z * noise_rad) return Mat3::Identity();
   const Mat3 out = pending_rotation_;
@@ -468,7 +472,7 @@ bool EskfEstimator::zero_velocity_update(bool force) {
   // never recovered: closure 6-80 % of the path), while a glide at the bottom of a pendulum's
   // swing, 0.1-0.3 m/s after a slow swing whose scale-factor bound is a few mm/s, is still refused.
   const bool gated = !force && (!settings_.zupt_gate_only_without_rotation ||
-                               diagnostics_.detector.reference_valid);
+                                diagnostics_.detector.reference_valid);
   bool ok = true;
   if (gated) {
     const double nis = zupt_velocity_nis();
@@ -487,8 +491,8 @@ bool EskfEstimator::zero_velocity_update(bool force) {
 
 double EskfEstimator::zupt_velocity_nis() const {
   const double s2 = settings_.zupt_velocity_sigma_mps * settings_.zupt_velocity_sigma_mps;
-  const Mat3 S = P_.block<3, 3>(kV, kV) +
-                 Mat3::Identity() * (s2 + motion_vel_sigma_ * motion_vel_sigma_);
+  const Mat3 S =
+      P_.block<3, 3>(kV, kV) + Mat3::Identity() * (s2 + motion_vel_sigma_ * motion_vel_sigma_);
   const Eigen::LLT<Mat3> llt(S);
   if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
   return x_.v_n.dot(llt.solve(x_.v_n));
@@ -547,8 +551,8 @@ void EskfEstimator::reset_vibration_window() { vib_ = VibrationWindow{}; }
 void EskfEstimator::accumulate_vibration_window(const ImuSample& s, double dt) {
   // a = C_nb (f - b_a) + g_n, the acceleration the filter integrates (Coriolis, zero without
   // Earth rate and at the few cm/s of a vibration, left out).
-  const Vec3 a = x_.q_nb * Vec3(s.specific_force_b - x_.b_a) +
-                 Vec3(0.0, 0.0, context().gravity_mps2);
+  const Vec3 a =
+      x_.q_nb * Vec3(s.specific_force_b - x_.b_a) + Vec3(0.0, 0.0, context().gravity_mps2);
   VibrationWindow& v = vib_;
   if (v.samples++ == 0) {  // the first sample opens the window: tau = 0, w = 0, s = 0
     v.a_prev = a;
@@ -577,7 +581,8 @@ bool EskfEstimator::vibration_window_update() {
   // The window [t0, t] (T = t - t0) held no ZUPT, no turn and no time gap. See docs/vibration.md.
   const VibrationWindow& v = vib_;
   diagnostics_.vibration_window_closed = true;
-  diagnostics_.vibration_nis = diagnostics_.vibration_cycles = diagnostics_.vibration_accel_ratio = 0.0;
+  diagnostics_.vibration_nis = diagnostics_.vibration_cycles = diagnostics_.vibration_accel_ratio =
+      0.0;
   diagnostics_.vibration_trend_nis = 0.0;
   const double T = v.T;
   const auto n = static_cast<double>(v.samples - 1);
@@ -596,8 +601,7 @@ bool EskfEstimator::vibration_window_update() {
   const Vec3 var_u = (v.sum_w2 / T - w_mean.cwiseProduct(w_mean)).cwiseMax(0.0);
   const double a_sig2 = var_a.sum() - 3.0 * sa2;
   const double u2 = var_u.sum();
-  const double cycles =
-      u2 > 0.0 ? std::sqrt(a_sig2 / u2) * T / (2.0 * std::numbers::pi) : 0.0;
+  const double cycles = u2 > 0.0 ? std::sqrt(a_sig2 / u2) * T / (2.0 * std::numbers::pi) : 0.0;
   diagnostics_.vibration_cycles = cycles;
   if (cycles < settings_.vibration_min_cycles) return false;
   const double omega = 2.0 * std::numbers::pi * cycles / T;
@@ -905,8 +909,10 @@ void EskfEstimator::close_segment() {
     const Vec15 d = boxminus(r1.x_post, r1.x_prior);
     Vec15 u;
     const Eigen::LLT<Mat15> llt(r1.P_prior);
-    if (llt.info() == Eigen::Success) u = llt.solve(d);
-    else u = Eigen::LDLT<Mat15>(r1.P_prior).solve(d);  // semi-definite to rounding
+    if (llt.info() == Eigen::Success)
+      u = llt.solve(d);
+    else
+      u = Eigen::LDLT<Mat15>(r1.P_prior).solve(d);  // semi-definite to rounding
     const Vec15 dx = r0.P_post * (r1.F.transpose() * u);
     r0.x_post = boxplus(r0.x_post, dx);
   }

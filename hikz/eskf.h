@@ -243,18 +243,18 @@ struct EskfStepDiagnostics {
   bool zupt_tried = false, zupt_applied = false;
   bool zaru_tried = false, zaru_applied = false;
   double zupt_nis = 0.0, zaru_nis = 0.0;
-  double vertical_nis = 0.0;     ///< of the stance's vertical-consistency test (0: not formed)
-  bool vertical_refused = false; ///< a stance the vertical-consistency gate refused
-  bool reference_renewed = false; ///< the detector's rest reference was renewed on this step
-  double mag_nis = 0.0;          ///< of the newest magnetometer heading innovation
-  std::size_t mag_tried = 0;     ///< magnetometer heading innovations formed so far
+  double vertical_nis = 0.0;       ///< of the stance's vertical-consistency test (0: not formed)
+  bool vertical_refused = false;   ///< a stance the vertical-consistency gate refused
+  bool reference_renewed = false;  ///< the detector's rest reference was renewed on this step
+  double mag_nis = 0.0;            ///< of the newest magnetometer heading innovation
+  std::size_t mag_tried = 0;       ///< magnetometer heading innovations formed so far
   // The zero-mean-velocity update (set on the step that closed a vibration window).
   bool vibration_window_closed = false;  ///< a window spanned vibration_window_s and was judged
-  bool vibration_tried = false;  ///< it passed the oscillation tests: the update was formed
+  bool vibration_tried = false;          ///< it passed the oscillation tests: the update was formed
   bool vibration_applied = false;
   double vibration_trend_nis = 0.0;  ///< of the window's acceleration trend (0: not formed)
   double vibration_nis = 0.0;
-  double vibration_cycles = 0.0;  ///< the closed window's back-and-forth count (Rice)
+  double vibration_cycles = 0.0;       ///< the closed window's back-and-forth count (Rice)
   double vibration_accel_ratio = 0.0;  ///< its var(a) over the noise's, summed over the axes
 };
 
@@ -306,9 +306,8 @@ class EskfEstimator final : public Estimator {
   void predict(const ImuSample& s, double dt_s, bool not_rotating, Mat15& F);
   Mat3 bias_frame_rotation(const Mat3& step_rotation, bool not_rotating, double dt_s);
   template <int M>
-  bool update(const Eigen::Matrix<double, M, 1>& innovation,
-              const Eigen::Matrix<double, M, kN>& H, const Eigen::Matrix<double, M, M>& R,
-              double gate_chi2, bool update_biases = true);
+  bool update(const Eigen::Matrix<double, M, 1>& innovation, const Eigen::Matrix<double, M, kN>& H,
+              const Eigen::Matrix<double, M, M>& R, double gate_chi2, bool update_biases = true);
   void inject(const Vec15& dx);
   bool zero_velocity_update(bool force);
   /// NIS of a zero-velocity measurement against P's velocity block, the ZUPT's noise and the
@@ -332,12 +331,12 @@ class EskfEstimator final : public Estimator {
   Mat15 P_ = Mat15::Identity();
   double q_accel_ = 0.0, q_gyro_ = 0.0, q_accel_bias_ = 0.0, q_gyro_bias_ = 0.0;  // PSDs
   double zaru_sigma_ = 0.0;
-  double gyro_sigma_per_sample_ = 0.0;  ///< rest-window gyro noise, rad/s
+  double gyro_sigma_per_sample_ = 0.0;        ///< rest-window gyro noise, rad/s
   Mat3 pending_rotation_ = Mat3::Identity();  ///< step rotations not yet applied to dba_n
   std::size_t pending_steps_ = 0;
   std::size_t rotation_stretches_ = 0;  ///< "rotating" stretches since initialise
-  double pending_time_s_ = 0.0;     ///< time spanned by pending_rotation_, s
-  double pending_noise_var_ = 0.0;  ///< gyro-noise variance of pending_rotation_'s angle, rad^2
+  double pending_time_s_ = 0.0;         ///< time spanned by pending_rotation_, s
+  double pending_noise_var_ = 0.0;      ///< gyro-noise variance of pending_rotation_'s angle, rad^2
   bool heading_aided_ = false;
   bool have_prev_ = false;
   ImuSample prev_{};
@@ -349,8 +348,8 @@ class EskfEstimator final : public Estimator {
   double reference_refused_since_s_ = -1.0;  ///< see EskfSettings::reference_renew_after_s
   double last_mag_t_s_ = -1.0;
   double mag_correlation_s_ = 0.0;
-  double rest_field_T_ = 0.0;   ///< |m| of the rest window's mean field (0: none)
-  double rest_dip_rad_ = 0.0;   ///< its dip in the level frame
+  double rest_field_T_ = 0.0;  ///< |m| of the rest window's mean field (0: none)
+  double rest_dip_rad_ = 0.0;  ///< its dip in the level frame
   std::size_t zupt_count_ = 0, zaru_count_ = 0, mag_updates_ = 0, segments_smoothed_ = 0;
   std::size_t max_segment_steps_ = 0;
   std::vector<StepRecord> records_;

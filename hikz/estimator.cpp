@@ -18,7 +18,8 @@ void Estimator::initialise(const NavigationContext& ctx, const RestWindow& rest)
     }
   }
   const double span = rest.imu.back().t_s - rest.imu.front().t_s;
-  if (!(span > 0.0)) throw EstimatorError(std::string(name()) + ": rest window time does not increase");
+  if (!(span > 0.0))
+    throw EstimatorError(std::string(name()) + ": rest window time does not increase");
   ctx_ = ctx;
   nominal_dt_s_ = span / static_cast<double>(rest.imu.size() - 1);
   on_initialise(rest);

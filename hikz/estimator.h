@@ -20,11 +20,11 @@ namespace hikz {
 struct NavigationContext {
   double latitude_rad = 0.0;
   double height_m = 0.0;
-  double gravity_mps2 = 9.80665;      ///< local gravity magnitude at the site, m/s^2
+  double gravity_mps2 = 9.80665;          ///< local gravity magnitude at the site, m/s^2
   double earth_rate_radps = 7.292115e-5;  ///< WGS-84 Earth rotation rate, rad/s
-  double declination_rad = 0.0;       ///< magnetic declination (east positive), from WMM
-  double inclination_rad = 0.0;       ///< magnetic inclination (down positive), from WMM
-  double field_strength_T = 0.0;      ///< total geomagnetic intensity, T (0 = unknown)
+  double declination_rad = 0.0;           ///< magnetic declination (east positive), from WMM
+  double inclination_rad = 0.0;           ///< magnetic inclination (down positive), from WMM
+  double field_strength_T = 0.0;          ///< total geomagnetic intensity, T (0 = unknown)
 };
 
 /// Samples taken while the body was known to be at rest (the start of every thesis experiment).
@@ -43,8 +43,8 @@ class EstimatorError : public std::invalid_argument {
 
 /// Settings for the input gate every pipeline shares.
 struct InputGateSettings {
-  double gap_factor = 5.0;         ///< a step longer than gap_factor * nominal dt is a gap
-  double mag_timeout_s = 0.5;      ///< no magnetometer sample for this long: kFlagNoMagnetometer
+  double gap_factor = 5.0;     ///< a step longer than gap_factor * nominal dt is a gap
+  double mag_timeout_s = 0.5;  ///< no magnetometer sample for this long: kFlagNoMagnetometer
 };
 
 class Estimator {

@@ -9,7 +9,7 @@ double FirstOrderLowPass::step(double x, double dt_s) {
     return y_;
   }
   const double gamma = dt_s / (rc_s_ + dt_s);  // eq. 2.91
-  y_ += gamma * (x - y_);                       // eq. 2.90
+  y_ += gamma * (x - y_);                      // eq. 2.90
   return y_;
 }
 

@@ -10,7 +10,10 @@ class FirstOrderLowPass {
  public:
   explicit FirstOrderLowPass(double rc_s = 0.1) : rc_s_(rc_s) {}
   double step(double x, double dt_s);
-  void reset(double y) { y_ = y; primed_ = true; }
+  void reset(double y) {
+    y_ = y;
+    primed_ = true;
+  }
   double value() const { return y_; }
 
  private:
@@ -24,7 +27,10 @@ class FirstOrderHighPass {
  public:
   explicit FirstOrderHighPass(double rc_s = 1.0) : rc_s_(rc_s) {}
   double step(double x, double dt_s);
-  void reset() { y_ = 0.0; primed_ = false; }
+  void reset() {
+    y_ = 0.0;
+    primed_ = false;
+  }
   double value() const { return y_; }
 
  private:
@@ -38,7 +44,10 @@ class GravityFilter {
  public:
   explicit GravityFilter(double lambda = 0.99) : lambda_(lambda) {}
   const Vec3& step(const Vec3& specific_force_b);
-  void reset(const Vec3& g_b) { g_b_ = g_b; primed_ = true; }
+  void reset(const Vec3& g_b) {
+    g_b_ = g_b;
+    primed_ = true;
+  }
   const Vec3& value() const { return g_b_; }
   /// |g_f| = sqrt(gx^2 + gy^2 + gz^2) (the printed 2.73 squares the sum: erratum).
   double magnitude() const { return g_b_.norm(); }

@@ -16,7 +16,8 @@ Vec3 level_magnetic_field(const Vec3& m_b, double roll_rad, double pitch_rad) {
   return {cp * m_b.x() + sp * yz, cr * m_b.y() - sr * m_b.z(), -sp * m_b.x() + cp * yz};
 }
 
-double heading_from_magnetometer(const Vec3& m_b, double roll_rad, double pitch_rad, double declination_rad) {
+double heading_from_magnetometer(const Vec3& m_b, double roll_rad, double pitch_rad,
+                                 double declination_rad) {
   return heading_from_level_field(level_magnetic_field(m_b, roll_rad, pitch_rad), declination_rad);
 }
 

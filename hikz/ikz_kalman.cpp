@@ -55,8 +55,8 @@ const IkzKalmanFilter::Vec15& IkzKalmanFilter::step(const Vec15& z, double dt) {
   for (int axis = 0; axis < 3; ++axis) {
     Eigen::Vector3d xa(x_(kA + axis), x_(kV + axis), x_(kP + axis));
     const Eigen::Vector3d za(z(kA + axis), z(kV + axis), z(kP + axis));
-    xa = F3 * xa;                 // eq. 2.84
-    xa += K3 * (za - xa);         // eq. 2.87
+    xa = F3 * xa;          // eq. 2.84
+    xa += K3 * (za - xa);  // eq. 2.87
     x_(kA + axis) = xa(0);
     x_(kV + axis) = xa(1);
     x_(kP + axis) = xa(2);

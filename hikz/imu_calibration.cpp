@@ -8,7 +8,8 @@
 namespace hikz {
 
 StaticStatistics static_statistics(std::span<const ImuSample> samples) {
-  if (samples.size() < 2) throw std::invalid_argument("static_statistics: needs at least 2 samples");
+  if (samples.size() < 2)
+    throw std::invalid_argument("static_statistics: needs at least 2 samples");
   StaticStatistics s;
   s.samples = samples.size();
   s.start_s = samples.front().t_s;
@@ -32,10 +33,12 @@ StaticStatistics static_statistics(std::span<const ImuSample> samples) {
   return s;
 }
 
-StaticBiasEstimate estimate_static_bias(std::span<const ImuSample> samples, const Vec3& up_b, double gravity_mps2,
-                                        const Vec3& earth_rate_b) {
-  if (std::abs(up_b.norm() - 1.0) > 1e-9) throw std::invalid_argument("estimate_static_bias: up_b must be a unit vector");
-  if (!(gravity_mps2 > 0.0)) throw std::invalid_argument("estimate_static_bias: gravity must be positive");
+StaticBiasEstimate estimate_static_bias(std::span<const ImuSample> samples, const Vec3& up_b,
+                                        double gravity_mps2, const Vec3& earth_rate_b) {
+  if (std::abs(up_b.norm() - 1.0) > 1e-9)
+    throw std::invalid_argument("estimate_static_bias: up_b must be a unit vector");
+  if (!(gravity_mps2 > 0.0))
+    throw std::invalid_argument("estimate_static_bias: gravity must be positive");
   StaticBiasEstimate e;
   e.statistics = static_statistics(samples);
   e.gyro_bias_radps = e.statistics.mean_omega_b - earth_rate_b;
@@ -67,20 +70,24 @@ double percentile(std::vector<double> v, double q) {
 constexpr double kMaxRestRateOffsetRadps = 0.01;
 }  // namespace
 
-std::vector<StaticStatistics> find_rests(std::span<const ImuSample> x, const RestDetectionSettings& s) {
+std::vector<StaticStatistics> find_rests(std::span<const ImuSample> x,
+                                         const RestDetectionSettings& s) {
   for (std::size_t i = 1; i < x.size(); ++i)
     if (!(x[i].t_s > x[i - 1].t_s))
-      throw std::invalid_argument("find_rests: timestamps must increase (sample " + std::to_string(i) + ")");
+      throw std::invalid_argument("find_rests: timestamps must increase (sample " +
+                                  std::to_string(i) + ")");
   if (x.size() < 4) throw std::invalid_argument("find_rests: the log is too short");
   const double rate_hz = static_cast<double>(x.size() - 1) / (x.back().t_s - x.front().t_s);
-  const auto per_block = std::max<std::size_t>(2, static_cast<std::size_t>(std::lround(s.block_s * rate_hz)));
-  if (x.size() < 2 * per_block) throw std::invalid_argument("find_rests: the log is shorter than two blocks");
+  const auto per_block =
+      std::max<std::size_t>(2, static_cast<std::size_t>(std::lround(s.block_s * rate_hz)));
+  if (x.size() < 2 * per_block)
+    throw std::invalid_argument("find_rests: the log is shorter than two blocks");
 
   std::vector<Block> blocks;
   for (std::size_t b = 0; b + per_block <= x.size(); b += per_block) {
     const StaticStatistics st = static_statistics(x.subspan(b, per_block));
-    blocks.push_back({b, b + per_block, st.mean_specific_force_b, st.mean_omega_b, st.std_specific_force_b.norm(),
-                      st.std_omega_b.norm(), false});
+    blocks.push_back({b, b + per_block, st.mean_specific_force_b, st.mean_omega_b,
+                      st.std_specific_force_b.norm(), st.std_omega_b.norm(), false});
   }
   std::vector<double> sf, sw;
   for (const Block& b : blocks) {
@@ -102,7 +109,8 @@ std::vector<StaticStatistics> find_rests(std::span<const ImuSample> x, const Res
   if (wx.empty()) return {};
   const Vec3 rest_rate(percentile(wx, 0.5), percentile(wy, 0.5), percentile(wz, 0.5));
   for (Block& b : blocks)
-    if (b.still && (b.mean_w - rest_rate).cwiseAbs().maxCoeff() > kMaxRestRateOffsetRadps) b.still = false;
+    if (b.still && (b.mean_w - rest_rate).cwiseAbs().maxCoeff() > kMaxRestRateOffsetRadps)
+      b.still = false;
 
   std::vector<StaticStatistics> rests;
   const auto close_run = [&](std::size_t begin, std::size_t end) {
@@ -151,9 +159,11 @@ AxisDirection classify_rest(const StaticStatistics& rest, const SixPositionSetti
   return {static_cast<int>(i), f(i) > 0.0 ? +1 : -1};
 }
 
-SixPositionResult six_position_calibration(std::span<const StaticStatistics> rests, double gravity_mps2,
+SixPositionResult six_position_calibration(std::span<const StaticStatistics> rests,
+                                           double gravity_mps2,
                                            const SixPositionSettings& settings) {
-  if (!(gravity_mps2 > 0.0)) throw std::invalid_argument("six_position_calibration: gravity must be positive");
+  if (!(gravity_mps2 > 0.0))
+    throw std::invalid_argument("six_position_calibration: gravity must be positive");
   SixPositionResult r;
   constexpr std::size_t kNone = static_cast<std::size_t>(-1);
   std::array<std::size_t, 6> chosen;  // +x, -x, +y, -y, +z, -z
@@ -168,7 +178,8 @@ SixPositionResult six_position_calibration(std::span<const StaticStatistics> res
   std::string missing;
   for (std::size_t slot = 0; slot < 6; ++slot)
     if (chosen[slot] == kNone)
-      missing += (missing.empty() ? "" : ", ") + AxisDirection{static_cast<int>(slot / 2), slot % 2 ? -1 : +1}.name();
+      missing += (missing.empty() ? "" : ", ") +
+                 AxisDirection{static_cast<int>(slot / 2), slot % 2 ? -1 : +1}.name();
   if (!missing.empty())
     throw std::invalid_argument("six-position test: no rest with " + missing + " up (found " +
                                 std::to_string(rests.size()) + " rest(s))");

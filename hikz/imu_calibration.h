@@ -32,8 +32,8 @@ StaticStatistics static_statistics(std::span<const ImuSample> samples);
 /// Biases of a static log in a known orientation.
 struct StaticBiasEstimate {
   StaticStatistics statistics;
-  Vec3 gyro_bias_radps = Vec3::Zero();    ///< mean rate minus the Earth rate given
-  Vec3 accel_bias_mps2 = Vec3::Zero();    ///< mean specific force minus g * up_b
+  Vec3 gyro_bias_radps = Vec3::Zero();  ///< mean rate minus the Earth rate given
+  Vec3 accel_bias_mps2 = Vec3::Zero();  ///< mean specific force minus g * up_b
   /// Standard error of the biases as if the noise were white (sigma / sqrt(n)); correlated
   /// noise (bias instability) makes the real error larger: the Allan deviation at the log's
   /// length is the honest figure.
@@ -46,7 +46,8 @@ struct StaticBiasEstimate {
 /// accel bias of g e: a static log cannot separate the two (the six-position test can).
 /// Throws std::invalid_argument for fewer than 2 samples, a non-unit up_b or gravity <= 0.
 StaticBiasEstimate estimate_static_bias(std::span<const ImuSample> samples, const Vec3& up_b,
-                                        double gravity_mps2, const Vec3& earth_rate_b = Vec3::Zero());
+                                        double gravity_mps2,
+                                        const Vec3& earth_rate_b = Vec3::Zero());
 
 // ---------------------------------------------------------------------------------------------
 // Rests in a log that moves between static positions.
@@ -75,8 +76,8 @@ std::vector<StaticStatistics> find_rests(std::span<const ImuSample> samples,
 
 /// One of the six orientations: which body axis points up (+) or down (-).
 struct AxisDirection {
-  int axis = 0;   ///< 0 x, 1 y, 2 z
-  int sign = +1;  ///< +1: the axis points up (reads +g), -1: down
+  int axis = 0;              ///< 0 x, 1 y, 2 z
+  int sign = +1;             ///< +1: the axis points up (reads +g), -1: down
   std::string name() const;  ///< "+x", "-z"
 };
 
@@ -106,7 +107,8 @@ AxisDirection classify_rest(const StaticStatistics& rest, const SixPositionSetti
 /// The six-position solution from rests (any order, extra rests ignored; with several on one
 /// direction the longest is used). Throws std::invalid_argument naming the directions that
 /// have no rest, or for gravity <= 0.
-SixPositionResult six_position_calibration(std::span<const StaticStatistics> rests, double gravity_mps2,
+SixPositionResult six_position_calibration(std::span<const StaticStatistics> rests,
+                                           double gravity_mps2,
                                            const SixPositionSettings& settings = {});
 
 }  // namespace hikz

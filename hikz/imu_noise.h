@@ -37,7 +37,7 @@ inline constexpr double kAccelZeroGTolerance = 60e-3 * kStandardGravity;  // m/s
 inline constexpr double kGyroZroTolerance = 5.0 * kDegToRad;  // rad/s
 /// One LSB at the most sensitive full scales (+-2 g: 16384 LSB/g; +-250 deg/s: 131 LSB/(deg/s)).
 inline constexpr double kAccelLsb = kStandardGravity / 16384.0;  // m/s^2
-inline constexpr double kGyroLsb = kDegToRad / 131.0;           // rad/s
+inline constexpr double kGyroLsb = kDegToRad / 131.0;            // rad/s
 /// Sample rates of the thesis set-up (ch. 4): accel/gyro every 2 ms, magnetometer every 10 ms.
 inline constexpr double kImuRateHz = 500.0;
 inline constexpr double kMagRateHz = 100.0;

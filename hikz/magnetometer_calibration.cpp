@@ -10,15 +10,18 @@
 
 namespace hikz {
 
-MagnetometerCalibration calibrate_min_max(std::span<const Vec3> m_raw_T, const MinMaxCalibrationSettings& settings) {
-  if (m_raw_T.size() < 2) throw std::invalid_argument("calibrate_min_max: needs at least 2 readings");
+MagnetometerCalibration calibrate_min_max(std::span<const Vec3> m_raw_T,
+                                          const MinMaxCalibrationSettings& settings) {
+  if (m_raw_T.size() < 2)
+    throw std::invalid_argument("calibrate_min_max: needs at least 2 readings");
   Vec3 lo = m_raw_T.front(), hi = m_raw_T.front();
   for (const Vec3& m : m_raw_T) {
     lo = lo.cwiseMin(m);
     hi = hi.cwiseMax(m);
   }
   const Vec3 p = (hi - lo) / 2.0;  // eqs. 2.19-2.21
-  if ((p.array() <= 0.0).any()) throw std::invalid_argument("calibrate_min_max: an axis has zero range");
+  if ((p.array() <= 0.0).any())
+    throw std::invalid_argument("calibrate_min_max: an axis has zero range");
   MagnetometerCalibration cal;
   cal.offset_T = (hi + lo) / 2.0;  // eqs. 2.16-2.18
   const double s_a = p.mean();     // eq. 2.22
@@ -33,7 +36,8 @@ MagnetometerCalibration calibrate_min_max(std::span<const Vec3> m_raw_T, const M
   return cal;
 }
 
-EllipsoidFitResult fit_ellipsoid(std::span<const Vec3> m_raw_T, const EllipsoidFitSettings& settings) {
+EllipsoidFitResult fit_ellipsoid(std::span<const Vec3> m_raw_T,
+                                 const EllipsoidFitSettings& settings) {
   EllipsoidFitResult result;
   const auto n = static_cast<Eigen::Index>(m_raw_T.size());
   if (n < 9) return result;  // kTooFewSamples
@@ -49,7 +53,8 @@ EllipsoidFitResult fit_ellipsoid(std::span<const Vec3> m_raw_T, const EllipsoidF
   const double scale = std::sqrt(scatter.trace());  // rms distance from the mean
   // Near-planar readings (one principal spread ~ noise) leave a family of quadrics through
   // the same ellipse, and the smallest singular vector then picks a pancake set by the noise.
-  const Vec3 spread2 = Eigen::SelfAdjointEigenSolver<Mat3>(scatter, Eigen::EigenvaluesOnly).eigenvalues();
+  const Vec3 spread2 =
+      Eigen::SelfAdjointEigenSolver<Mat3>(scatter, Eigen::EigenvaluesOnly).eigenvalues();
   result.spread_ratio = spread2(2) > 0.0 ? std::sqrt(std::max(0.0, spread2(0)) / spread2(2)) : 0.0;
   if (!(scale > 0.0) || result.spread_ratio < settings.min_spread_ratio) {
     result.status = EllipsoidFitStatus::kDegenerate;
@@ -80,7 +85,8 @@ EllipsoidFitResult fit_ellipsoid(std::span<const Vec3> m_raw_T, const EllipsoidF
   const double k = -b.dot(u0) - c;  // b^T A^-1 b - c
   const Mat3 M = A / k;             // (u - u0)^T M (u - u0) = 1; sign of v cancels here
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(M);
-  if (eig.info() != Eigen::Success || !(eig.eigenvalues().array() > 0.0).all() || !std::isfinite(k)) {
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues().array() > 0.0).all() ||
+      !std::isfinite(k)) {
     result.status = EllipsoidFitStatus::kNotAnEllipsoid;
     return result;
   }
@@ -90,20 +96,23 @@ EllipsoidFitResult fit_ellipsoid(std::span<const Vec3> m_raw_T, const EllipsoidF
     result.status = EllipsoidFitStatus::kImplausible;
     return result;
   }
-  const double radius_T = settings.reference_field_T > 0.0
-                              ? settings.reference_field_T
-                              : std::cbrt(result.semi_axes_T.prod());
+  const double radius_T = settings.reference_field_T > 0.0 ? settings.reference_field_T
+                                                           : std::cbrt(result.semi_axes_T.prod());
   // K = R sqrt(M_raw), M_raw = M / scale^2: maps the ellipsoid onto the sphere of radius R.
-  const Mat3 sqrt_M = eig.eigenvectors() * lambda.cwiseSqrt().asDiagonal() * eig.eigenvectors().transpose();
+  const Mat3 sqrt_M =
+      eig.eigenvectors() * lambda.cwiseSqrt().asDiagonal() * eig.eigenvectors().transpose();
   result.calibration.offset_T = mean + scale * u0;
   result.calibration.soft_iron = (radius_T / scale) * sqrt_M;
   result.status = EllipsoidFitStatus::kOk;
   return result;
 }
 
-CalibrationQuality assess_calibration(std::span<const Vec3> m_raw_T, const MagnetometerCalibration& calibration,
-                                      double reference_field_T, const CalibrationQualitySettings& settings) {
-  if (!(reference_field_T > 0.0)) throw std::invalid_argument("assess_calibration: reference field must be > 0");
+CalibrationQuality assess_calibration(std::span<const Vec3> m_raw_T,
+                                      const MagnetometerCalibration& calibration,
+                                      double reference_field_T,
+                                      const CalibrationQualitySettings& settings) {
+  if (!(reference_field_T > 0.0))
+    throw std::invalid_argument("assess_calibration: reference field must be > 0");
   if (settings.z_bands < 1 || settings.longitude_sectors < 1)
     throw std::invalid_argument("assess_calibration: bin counts must be >= 1");
   CalibrationQuality q;
@@ -127,8 +136,10 @@ CalibrationQuality assess_calibration(std::span<const Vec3> m_raw_T, const Magne
     // Equal-area bins: uniform in z (Archimedes' hat-box theorem) and in longitude.
     const double z01 = (d.z() + 1.0) / 2.0;
     const double lon01 = (std::atan2(d.y(), d.x()) + std::numbers::pi) / (2.0 * std::numbers::pi);
-    const auto band = std::min(bands - 1, static_cast<std::size_t>(z01 * static_cast<double>(bands)));
-    const auto sector = std::min(sectors - 1, static_cast<std::size_t>(lon01 * static_cast<double>(sectors)));
+    const auto band =
+        std::min(bands - 1, static_cast<std::size_t>(z01 * static_cast<double>(bands)));
+    const auto sector =
+        std::min(sectors - 1, static_cast<std::size_t>(lon01 * static_cast<double>(sectors)));
     ++counts[band * sectors + sector];
   }
   const auto count = static_cast<double>(m_raw_T.size());
@@ -136,7 +147,8 @@ CalibrationQuality assess_calibration(std::span<const Vec3> m_raw_T, const Magne
     if (c >= std::max<std::size_t>(settings.min_samples_per_bin, 1)) ++q.bins_covered;
   q.coverage = static_cast<double>(q.bins_covered) / static_cast<double>(q.bins_total);
   q.magnitude_mean_T = sum / count;
-  q.magnitude_std_T = std::sqrt(std::max(0.0, sum_sq / count - q.magnitude_mean_T * q.magnitude_mean_T));
+  q.magnitude_std_T =
+      std::sqrt(std::max(0.0, sum_sq / count - q.magnitude_mean_T * q.magnitude_mean_T));
   q.magnitude_rms_error_T = std::sqrt(sum_err_sq / count);
   q.magnitude_rms_error_ratio = q.magnitude_rms_error_T / reference_field_T;
   q.acceptable = q.coverage >= settings.min_coverage &&

@@ -14,8 +14,9 @@ namespace hikz {
 
 /// A hard/soft-iron correction. The defaults are the identity: m_c = m_raw.
 struct MagnetometerCalibration {
-  Vec3 offset_T = Vec3::Zero();       ///< hard-iron offset o, T (thesis 2.16-2.18)
-  Mat3 soft_iron = Mat3::Identity();  ///< soft-iron correction K, dimensionless (diagonal for min/max)
+  Vec3 offset_T = Vec3::Zero();  ///< hard-iron offset o, T (thesis 2.16-2.18)
+  Mat3 soft_iron =
+      Mat3::Identity();  ///< soft-iron correction K, dimensionless (diagonal for min/max)
   /// Calibrated field m_c = K (m_raw - o), T (thesis 2.26-2.28 when K is diagonal).
   Vec3 apply(const Vec3& m_raw_T) const { return soft_iron * (m_raw_T - offset_T); }
 };
@@ -87,7 +88,8 @@ struct EllipsoidFitResult {
 /// K = R sqrt(A / (b^T A^-1 b - c)), so that |K (m - o)| = R on the ellipsoid. A symmetric K
 /// is the unique correction that leaves no rotation: a general W is recovered up to the
 /// rotation that the field magnitude cannot see.
-EllipsoidFitResult fit_ellipsoid(std::span<const Vec3> m_raw_T, const EllipsoidFitSettings& settings = {});
+EllipsoidFitResult fit_ellipsoid(std::span<const Vec3> m_raw_T,
+                                 const EllipsoidFitSettings& settings = {});
 
 // ---------------------------------------------------------------------------------------------
 // (c) Quality score.
@@ -110,20 +112,22 @@ struct CalibrationQualitySettings {
 struct CalibrationQuality {
   std::size_t bins_total = 0;
   std::size_t bins_covered = 0;
-  double coverage = 0.0;                  ///< bins_covered / bins_total, [0, 1]
-  double magnitude_mean_T = 0.0;          ///< mean |m_c|, T
-  double magnitude_std_T = 0.0;           ///< standard deviation of |m_c|, T
-  double magnitude_rms_error_T = 0.0;     ///< rms(|m_c| - F), T
-  double magnitude_max_abs_error_T = 0.0; ///< max ||m_c| - F|, T
-  double magnitude_rms_error_ratio = 0.0; ///< rms(|m_c| - F) / F
-  bool acceptable = false;                ///< coverage and magnitude error both within settings
+  double coverage = 0.0;                   ///< bins_covered / bins_total, [0, 1]
+  double magnitude_mean_T = 0.0;           ///< mean |m_c|, T
+  double magnitude_std_T = 0.0;            ///< standard deviation of |m_c|, T
+  double magnitude_rms_error_T = 0.0;      ///< rms(|m_c| - F), T
+  double magnitude_max_abs_error_T = 0.0;  ///< max ||m_c| - F|, T
+  double magnitude_rms_error_ratio = 0.0;  ///< rms(|m_c| - F) / F
+  bool acceptable = false;                 ///< coverage and magnitude error both within settings
 };
 
 /// Applies `calibration` to the raw readings and scores it against the reference field
 /// strength (the WMM total field F at the site): how much of the sphere of body directions the
 /// calibrated readings cover, and how far their magnitudes stray from F. Throws
 /// std::invalid_argument if the reference field or the bin counts are not positive.
-CalibrationQuality assess_calibration(std::span<const Vec3> m_raw_T, const MagnetometerCalibration& calibration,
-                                      double reference_field_T, const CalibrationQualitySettings& settings = {});
+CalibrationQuality assess_calibration(std::span<const Vec3> m_raw_T,
+                                      const MagnetometerCalibration& calibration,
+                                      double reference_field_T,
+                                      const CalibrationQualitySettings& settings = {});
 
 }  // namespace hikz

@@ -13,7 +13,8 @@ const std::vector<std::string>& pipeline_names() {
 }
 
 std::unique_ptr<Estimator> make_estimator(std::string_view name) {
-  if (name == "strapdown") return std::make_unique<ThesisPipeline>(ThesisPipelineSettings::strapdown());
+  if (name == "strapdown")
+    return std::make_unique<ThesisPipeline>(ThesisPipelineSettings::strapdown());
   if (name == "ikz") return std::make_unique<ThesisPipeline>(ThesisPipelineSettings::ikz());
   if (name == "ikz_cf") return std::make_unique<ThesisPipeline>(ThesisPipelineSettings::ikz_cf());
   if (name == "hikz") return std::make_unique<ThesisPipeline>(ThesisPipelineSettings::hikz());
@@ -27,9 +28,11 @@ std::vector<Estimate> run_offline(Estimator& est, const NavigationContext& ctx,
                                   std::span<const ImuSample> imu, std::span<const MagSample> mag,
                                   TimeInterval rest) {
   auto in_rest = [&](double t) { return t >= rest.begin_s && t <= rest.end_s; };
-  const auto ib = std::find_if(imu.begin(), imu.end(), [&](const ImuSample& s) { return in_rest(s.t_s); });
+  const auto ib =
+      std::find_if(imu.begin(), imu.end(), [&](const ImuSample& s) { return in_rest(s.t_s); });
   const auto ie = std::find_if(ib, imu.end(), [&](const ImuSample& s) { return !in_rest(s.t_s); });
-  const auto mb = std::find_if(mag.begin(), mag.end(), [&](const MagSample& s) { return in_rest(s.t_s); });
+  const auto mb =
+      std::find_if(mag.begin(), mag.end(), [&](const MagSample& s) { return in_rest(s.t_s); });
   const auto me = std::find_if(mb, mag.end(), [&](const MagSample& s) { return !in_rest(s.t_s); });
   RestWindow window{std::span<const ImuSample>(ib, ie), std::span<const MagSample>(mb, me)};
   est.initialise(ctx, window);

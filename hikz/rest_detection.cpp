@@ -10,7 +10,8 @@ namespace hikz {
 namespace {
 
 /// Standard deviation of x[j..i] (inclusive) from prefix sums of (x - offset) and its square.
-double window_std(const std::vector<double>& s1, const std::vector<double>& s2, std::size_t j, std::size_t i) {
+double window_std(const std::vector<double>& s1, const std::vector<double>& s2, std::size_t j,
+                  std::size_t i) {
   const double n = static_cast<double>(i - j + 1);
   const double sum = s1[i + 1] - s1[j];
   const double sum2 = s2[i + 1] - s2[j];
@@ -32,7 +33,8 @@ struct Prefix {
 
 }  // namespace
 
-std::optional<DetectedRest> detect_rest_window(std::span<const ImuSample> imu, const RestDetectorSettings& st) {
+std::optional<DetectedRest> detect_rest_window(std::span<const ImuSample> imu,
+                                               const RestDetectorSettings& st) {
   const std::size_t n = imu.size();
   if (n < st.min_window_samples || st.min_window_samples < 2) return std::nullopt;
   std::vector<double> fa(n), wg(n);
@@ -64,8 +66,10 @@ std::optional<DetectedRest> detect_rest_window(std::span<const ImuSample> imu, c
     floor_a = std::min(floor_a, w.sa);
     floor_g = std::min(floor_g, w.sg);
   }
-  const double thr_a = std::min(std::max(st.quiet_factor * floor_a, st.accel_std_floor_mps2), st.accel_std_max_mps2);
-  const double thr_g = std::min(std::max(st.quiet_factor * floor_g, st.gyro_std_floor_radps), st.gyro_std_max_radps);
+  const double thr_a =
+      std::min(std::max(st.quiet_factor * floor_a, st.accel_std_floor_mps2), st.accel_std_max_mps2);
+  const double thr_g =
+      std::min(std::max(st.quiet_factor * floor_g, st.gyro_std_floor_radps), st.gyro_std_max_radps);
 
   // Samples covered by at least one quiet window (difference array over the covered ranges).
   std::vector<int> cover(n + 1, 0);
@@ -88,7 +92,9 @@ std::optional<DetectedRest> detect_rest_window(std::span<const ImuSample> imu, c
   if (depth > 0) runs.emplace_back(start, n - 1);
   if (runs.empty()) return std::nullopt;
 
-  auto length = [&](const std::pair<std::size_t, std::size_t>& r) { return imu[r.second].t_s - imu[r.first].t_s; };
+  auto length = [&](const std::pair<std::size_t, std::size_t>& r) {
+    return imu[r.second].t_s - imu[r.first].t_s;
+  };
   const auto* chosen = &runs.front();
   bool found = false;
   for (const auto& r : runs) {

@@ -13,7 +13,7 @@ namespace hikz {
 /// Settings of the rest-window detector. Device-independent: "quiet" is judged against the
 /// quietest window of the recording itself, so no noise density has to be known.
 struct RestDetectorSettings {
-  double window_s = 1.0;             ///< sliding window length
+  double window_s = 1.0;                ///< sliding window length
   std::size_t min_window_samples = 10;  ///< windows with fewer samples (gaps) are not judged
   /// A window is quiet when the standard deviations of |f_b| and |omega_b| in it are at most
   /// quiet_factor times the smallest ones over the recording (the noise floor)...
@@ -30,10 +30,10 @@ struct RestDetectorSettings {
 
 /// What the detector found: the interval, and the thresholds it judged with.
 struct DetectedRest {
-  TimeInterval interval;             ///< [first, last] sample time of the quiet run, s
+  TimeInterval interval;  ///< [first, last] sample time of the quiet run, s
   double accel_std_threshold_mps2 = 0.0;
   double gyro_std_threshold_radps = 0.0;
-  std::size_t samples = 0;           ///< IMU samples inside the interval
+  std::size_t samples = 0;  ///< IMU samples inside the interval
 };
 
 /// The rest window of a recording (samples in time order): the union of the sliding windows in

@@ -110,7 +110,8 @@ void ThesisPipeline::on_initialise(const RestWindow& rest) {
   const double g = gravity_magnitude();
   std::vector<Vec3> a_n;
   a_n.reserve(rest.imu.size());
-  for (const auto& s : rest.imu) a_n.push_back(gravity_free_acceleration_n(s.specific_force_b, C_nb, g));
+  for (const auto& s : rest.imu)
+    a_n.push_back(gravity_free_acceleration_n(s.specific_force_b, C_nb, g));
   zvob_ = zvob_threshold(a_n);
 
   IkzKalmanFilter::Vec15 z = IkzKalmanFilter::Vec15::Zero();
@@ -171,9 +172,14 @@ Estimate ThesisPipeline::on_imu(const ImuSample& s, double dt) {
   Vec3 v = v_n_ + a_n * dt;
   bool stance = false;
   switch (s_.zero_velocity) {
-    case ZeroVelocityRule::kNone: break;
-    case ZeroVelocityRule::kZupt: stance = zupt_.step(a_n.norm(), dt); break;
-    case ZeroVelocityRule::kZvob: stance = zvob_at_rest(zvob_, a_n); break;
+    case ZeroVelocityRule::kNone:
+      break;
+    case ZeroVelocityRule::kZupt:
+      stance = zupt_.step(a_n.norm(), dt);
+      break;
+    case ZeroVelocityRule::kZvob:
+      stance = zvob_at_rest(zvob_, a_n);
+      break;
   }
   if (stance) {
     v.setZero();

@@ -10,8 +10,8 @@
 #include "hikz/complementary_filter.h"
 #include "hikz/estimator.h"
 #include "hikz/first_order_filter.h"
-#include "hikz/ikz_kalman.h"
 #include "hikz/iir_filter.h"
+#include "hikz/ikz_kalman.h"
 #include "hikz/yaw_correction.h"
 #include "hikz/zero_velocity.h"
 

@@ -51,14 +51,16 @@ bool parse_number(std::string_view text, T& value) {
 double parse_real(int line, std::string_view text, const char* what) {
   double value = 0.0;
   if (!parse_number(text, value) || !std::isfinite(value))
-    throw WmmParseError(line, std::string(what) + " is not a finite number: '" + std::string(text) + "'");
+    throw WmmParseError(line,
+                        std::string(what) + " is not a finite number: '" + std::string(text) + "'");
   return value;
 }
 
 int parse_integer(int line, std::string_view text, const char* what) {
   int value = 0;
   if (!parse_number(text, value))
-    throw WmmParseError(line, std::string(what) + " is not an integer: '" + std::string(text) + "'");
+    throw WmmParseError(line,
+                        std::string(what) + " is not an integer: '" + std::string(text) + "'");
   return value;
 }
 
@@ -76,8 +78,9 @@ struct SphericalSums {
 }  // namespace
 
 WmmParseError::WmmParseError(int line, const std::string& message)
-    : std::runtime_error(line > 0 ? "WMM coefficients, line " + std::to_string(line) + ": " + message
-                                  : "WMM coefficients: " + message),
+    : std::runtime_error(line > 0
+                             ? "WMM coefficients, line " + std::to_string(line) + ": " + message
+                             : "WMM coefficients: " + message),
       line_(line) {}
 
 std::size_t WorldMagneticModel::index(int n, int m) noexcept {
@@ -106,8 +109,9 @@ WorldMagneticModel WorldMagneticModel::parse(std::string_view text) {
     if (!have_header) {
       // Header: epoch, model name, release date (NOAA's COF layout).
       if (fields.size() < 2 || fields.size() > 3)
-        throw WmmParseError(line_number, "header must be 'epoch model-name [release-date]', found " +
-                                             std::to_string(fields.size()) + " fields");
+        throw WmmParseError(line_number,
+                            "header must be 'epoch model-name [release-date]', found " +
+                                std::to_string(fields.size()) + " fields");
       model.epoch_year_ = parse_real(line_number, fields[0], "epoch");
       model.model_name_ = std::string(fields[1]);
       if (fields.size() == 3) model.release_date_ = std::string(fields[2]);
@@ -134,8 +138,8 @@ WorldMagneticModel WorldMagneticModel::parse(std::string_view text) {
       throw WmmParseError(line_number, "degree n = " + std::to_string(t.n) + " outside [1, " +
                                            std::to_string(kMaxSupportedDegree) + "]");
     if (t.m < 0 || t.m > t.n)
-      throw WmmParseError(line_number, "order m = " + std::to_string(t.m) + " outside [0, n = " +
-                                           std::to_string(t.n) + "]");
+      throw WmmParseError(line_number, "order m = " + std::to_string(t.m) +
+                                           " outside [0, n = " + std::to_string(t.n) + "]");
     // sin(0 * lambda) = 0: an h for m = 0 has no meaning, so a non-zero one means a shifted column.
     if (t.m == 0 && (t.h != 0.0 || t.h_dot != 0.0))
       throw WmmParseError(line_number, "h and h_dot must be 0 for m = 0");
@@ -158,8 +162,8 @@ WorldMagneticModel WorldMagneticModel::parse(std::string_view text) {
   for (const Term& t : terms) {
     const std::size_t k = index(t.n, t.m);
     if (seen_at[k] != 0)
-      throw WmmParseError(t.line, "duplicate term n = " + std::to_string(t.n) + ", m = " +
-                                      std::to_string(t.m) + " (first on line " +
+      throw WmmParseError(t.line, "duplicate term n = " + std::to_string(t.n) +
+                                      ", m = " + std::to_string(t.m) + " (first on line " +
                                       std::to_string(seen_at[k]) + ")");
     seen_at[k] = t.line;
     model.g_T_[k] = t.g * kNanoTesla_T;
@@ -170,13 +174,14 @@ WorldMagneticModel WorldMagneticModel::parse(std::string_view text) {
   for (int n = 1; n <= max_degree; ++n)
     for (int m = 0; m <= n; ++m)
       if (seen_at[index(n, m)] == 0)
-        throw WmmParseError(end_line, "missing term n = " + std::to_string(n) + ", m = " +
-                                          std::to_string(m) + " (model has degree " +
+        throw WmmParseError(end_line, "missing term n = " + std::to_string(n) +
+                                          ", m = " + std::to_string(m) + " (model has degree " +
                                           std::to_string(max_degree) + ")");
   return model;
 }
 
-GeomagneticField WorldMagneticModel::evaluate(const GeodeticPosition& pos, double decimal_year) const {
+GeomagneticField WorldMagneticModel::evaluate(const GeodeticPosition& pos,
+                                              double decimal_year) const {
   // Geodetic -> geocentric spherical (WMM report 1.2): radius and geocentric latitude phi'.
   const double sin_lat = std::sin(pos.latitude_rad), cos_lat = std::cos(pos.latitude_rad);
   const double rc = kWgs84A_m / std::sqrt(1.0 - kWgs84E2 * sin_lat * sin_lat);
@@ -214,7 +219,8 @@ GeomagneticField WorldMagneticModel::evaluate(const GeodeticPosition& pos, doubl
     }
   }
 
-  std::vector<double> cos_ml(static_cast<std::size_t>(N) + 1), sin_ml(static_cast<std::size_t>(N) + 1);
+  std::vector<double> cos_ml(static_cast<std::size_t>(N) + 1),
+      sin_ml(static_cast<std::size_t>(N) + 1);
   for (int m = 0; m <= N; ++m) {
     cos_ml[static_cast<std::size_t>(m)] = std::cos(m * pos.longitude_rad);
     sin_ml[static_cast<std::size_t>(m)] = std::sin(m * pos.longitude_rad);
@@ -240,7 +246,8 @@ GeomagneticField WorldMagneticModel::evaluate(const GeodeticPosition& pos, doubl
         const double gh_cos = gc[k] * cos_ml[um] + hc[k] * sin_ml[um];
         s.x -= radius_power * gh_cos * dP;
         s.z -= (n + 1) * radius_power * gh_cos * P;
-        if (m > 0) s.y += radius_power * m * (gc[k] * sin_ml[um] - hc[k] * cos_ml[um]) * cos_pow[um - 1] * t;
+        if (m > 0)
+          s.y += radius_power * m * (gc[k] * sin_ml[um] - hc[k] * cos_ml[um]) * cos_pow[um - 1] * t;
       }
     }
     return s;
@@ -254,7 +261,8 @@ GeomagneticField WorldMagneticModel::evaluate(const GeodeticPosition& pos, doubl
   // Rotate from the geocentric to the geodetic (ellipsoidal) NED frame by phi' - phi.
   const double psi = lat_c - pos.latitude_rad;
   auto to_geodetic = [&](const SphericalSums& s) {
-    return Vec3(s.x * std::cos(psi) - s.z * std::sin(psi), s.y, s.x * std::sin(psi) + s.z * std::cos(psi));
+    return Vec3(s.x * std::cos(psi) - s.z * std::sin(psi), s.y,
+                s.x * std::sin(psi) + s.z * std::cos(psi));
   };
   const Vec3 B = to_geodetic(sum_series(g_t, h_t));
   const Vec3 B_dot = to_geodetic(sum_series(g_dot_T_per_yr_, h_dot_T_per_yr_));
@@ -283,17 +291,20 @@ GeomagneticField WorldMagneticModel::evaluate(const GeodeticPosition& pos, doubl
     f.inclination_dot_rad_per_yr = (H * B_dot.z() - B.z() * f.horizontal_dot_T_per_yr) / (F * F);
   }
   if (!date_is_valid(decimal_year)) f.flags |= kWmmFlagDateOutsideValidity;
-  if (pos.height_m < kMinHeight_m || pos.height_m > kMaxHeight_m) f.flags |= kWmmFlagHeightOutsideValidity;
+  if (pos.height_m < kMinHeight_m || pos.height_m > kMaxHeight_m)
+    f.flags |= kWmmFlagHeightOutsideValidity;
   return f;
 }
 
 double decimal_year_from_date(int year, int month, int day) {
   const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
   static constexpr int kDaysInMonth[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
-  if (month < 1 || month > 12) throw std::invalid_argument("month outside 1..12: " + std::to_string(month));
+  if (month < 1 || month > 12)
+    throw std::invalid_argument("month outside 1..12: " + std::to_string(month));
   const int month_days = kDaysInMonth[month - 1] + (month == 2 && leap ? 1 : 0);
   if (day < 1 || day > month_days)
-    throw std::invalid_argument("day outside 1.." + std::to_string(month_days) + ": " + std::to_string(day));
+    throw std::invalid_argument("day outside 1.." + std::to_string(month_days) + ": " +
+                                std::to_string(day));
   int day_of_year = day;
   for (int i = 0; i < month - 1; ++i) day_of_year += kDaysInMonth[i] + (i == 1 && leap ? 1 : 0);
   return year + (day_of_year - 1) / (leap ? 366.0 : 365.0);

@@ -4,10 +4,10 @@
 // reference field strength that magnetometer calibration is scaled to.
 //
 // Algorithm: "The US/UK World Magnetic Model for 2025-2030: Technical Report" (NOAA NCEI/BGS),
-// section 1.2 (model equations): geodetic -> geocentric spherical coordinates, Schmidt semi-normalised
-// associated Legendre functions, field in the spherical frame, rotated back to the ellipsoidal
-// (geodetic) frame. Inside, everything is SI: tesla, radians, metres; time is the decimal year
-// because the model itself is linear in decimal years.
+// section 1.2 (model equations): geodetic -> geocentric spherical coordinates, Schmidt
+// semi-normalised associated Legendre functions, field in the spherical frame, rotated back to the
+// ellipsoidal (geodetic) frame. Inside, everything is SI: tesla, radians, metres; time is the
+// decimal year because the model itself is linear in decimal years.
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -44,11 +44,11 @@ enum WmmFlag : unsigned {
 /// Geomagnetic field elements at one place and time, in the local NED frame (X north, Y east,
 /// Z down) of the geodetic position.
 struct GeomagneticField {
-  Vec3 B_n_T = Vec3::Zero();         ///< X, Y, Z: flux density in NED, T
-  double horizontal_T = 0.0;         ///< H = |(X, Y)|, T
-  double total_T = 0.0;              ///< F = |(X, Y, Z)|, T
-  double declination_rad = 0.0;      ///< D = atan2(Y, X), east positive, rad in (-pi, pi]
-  double inclination_rad = 0.0;      ///< I = atan2(Z, H), down positive, rad
+  Vec3 B_n_T = Vec3::Zero();     ///< X, Y, Z: flux density in NED, T
+  double horizontal_T = 0.0;     ///< H = |(X, Y)|, T
+  double total_T = 0.0;          ///< F = |(X, Y, Z)|, T
+  double declination_rad = 0.0;  ///< D = atan2(Y, X), east positive, rad in (-pi, pi]
+  double inclination_rad = 0.0;  ///< I = atan2(Z, H), down positive, rad
   /// Grid variation (polar regions only, |latitude| >= 55 deg, as in NOAA's software):
   /// D - longitude in the north, D + longitude in the south, rad in (-pi, pi]; NaN elsewhere.
   double grid_variation_rad = 0.0;

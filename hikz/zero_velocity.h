@@ -39,9 +39,9 @@ class BandPassRestDetector {
 
 /// ZVOB threshold (eq. 3.1-3.3) from the gravity-free n-frame acceleration of a rest sample.
 struct ZvobThreshold {
-  double mu_epsilon = 0.0;    ///< mean of epsilon = |a_n| over the rest sample (3.1), m/s^2
-  Vec3 s_a = Vec3::Zero();    ///< per-axis sample standard deviation of a_n (3.2), m/s^2
-  Vec3 zeta = Vec3::Zero();   ///< zeta = mu_epsilon + s_a (3.3), m/s^2
+  double mu_epsilon = 0.0;   ///< mean of epsilon = |a_n| over the rest sample (3.1), m/s^2
+  Vec3 s_a = Vec3::Zero();   ///< per-axis sample standard deviation of a_n (3.2), m/s^2
+  Vec3 zeta = Vec3::Zero();  ///< zeta = mu_epsilon + s_a (3.3), m/s^2
 };
 
 /// Thesis eq. 3.1-3.3. Eq. 3.2 as printed subtracts the magnitude mean from each axis; we use the

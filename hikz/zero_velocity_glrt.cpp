@@ -89,8 +89,7 @@ GlrtStatistics glrt_statistics(std::span<const ImuSample> window,
   return out;
 }
 
-ZeroVelocityGlrt::ZeroVelocityGlrt(const ZeroVelocityGlrtSettings& settings)
-    : settings_(settings) {
+ZeroVelocityGlrt::ZeroVelocityGlrt(const ZeroVelocityGlrtSettings& settings) : settings_(settings) {
   require_window(settings_.window_samples);
   if (!(settings_.sigma_a_mps2 > 0.0) || !(settings_.sigma_g_radps > 0.0)) {
     throw EstimatorError("zero-velocity GLRT: sigma_a and sigma_g must be positive");
@@ -135,8 +134,8 @@ GlrtRestCalibration ZeroVelocityGlrt::calibrate_from_rest(std::span<const ImuSam
     const double dn = static_cast<double>(n);
     cal.rest_windows = n;
     cal.rest_statistic_mean = s1 / dn;
-    cal.rest_statistic_std = std::sqrt(std::max(0.0, s2 / dn - cal.rest_statistic_mean *
-                                                                 cal.rest_statistic_mean));
+    cal.rest_statistic_std =
+        std::sqrt(std::max(0.0, s2 / dn - cal.rest_statistic_mean * cal.rest_statistic_mean));
     const double g_mean = g1 / dn;
     const double g_std = std::sqrt(std::max(0.0, g2 / dn - g_mean * g_mean));
     stance = std::max(stance, cal.rest_statistic_mean + k * cal.rest_statistic_std);
@@ -230,7 +229,8 @@ void ZeroVelocityGlrt::adapt_threshold(double statistic, double dt_s) {
   const double bin_decades = (kHistHi - kHistLo) / kHistBins;
   const double f0 = best_w0 / total;
   if ((best_m1 - best_m0) * bin_decades < settings_.adaptive_min_separation_decades) return;
-  if (f0 < settings_.adaptive_min_class_fraction || 1.0 - f0 < settings_.adaptive_min_class_fraction)
+  if (f0 < settings_.adaptive_min_class_fraction ||
+      1.0 - f0 < settings_.adaptive_min_class_fraction)
     return;
   adapted_threshold_ = std::pow(10.0, kHistLo + (split + 1) * bin_decades);
 }
@@ -264,8 +264,8 @@ ZeroVelocityDecision ZeroVelocityGlrt::update(const ImuSample& s) {
     d.reference_statistic =
         acc / (settings_.sigma_a_mps2 * settings_.sigma_a_mps2 * static_cast<double>(count_));
     d.reference_valid = true;
-    const double gamma_ref = reference_model_threshold(
-        settings_.window_samples, reference_samples_, settings_.threshold_k_sigma);
+    const double gamma_ref = reference_model_threshold(settings_.window_samples, reference_samples_,
+                                                       settings_.threshold_k_sigma);
     const bool reference_agrees = d.reference_statistic < gamma_ref;
     d.refused_by_reference =
         d.stance && d.still && t.statistic < stance_threshold_ && !reference_agrees;

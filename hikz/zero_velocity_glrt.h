@@ -79,10 +79,11 @@ struct ZeroVelocityGlrtSettings {
   /// is the floor, never the ceiling. Off by default for the detector alone: measured on the
   /// simulated table motions it lets 87 of 3680 observably moving samples pass as stance
   /// (precision 0.983 < 0.99), and it calls a pendulum's turning points stance. eskf turns it on
-  /// and refuses those with its attitude and velocity (EskfSettings::detector). A foot's stance or a hand's pause is not a table's rest: the
-  /// foot still rolls (0.1-0.3 rad/s, 40-100x a MEMS gyro's noise), so a gamma calibrated on a
-  /// still rest refused 85-100 % of the stances of a walk (Skog et al. 2010 and OpenShoe tune
-  /// gamma per gait; Wagstaff, Peretroukhin & Kelly 2017 adapt it to the motion).
+  /// and refuses those with its attitude and velocity (EskfSettings::detector). A foot's stance or
+  /// a hand's pause is not a table's rest: the foot still rolls (0.1-0.3 rad/s, 40-100x a MEMS
+  /// gyro's noise), so a gamma calibrated on a still rest refused 85-100 % of the stances of a walk
+  /// (Skog et al. 2010 and OpenShoe tune gamma per gait; Wagstaff, Peretroukhin & Kelly 2017 adapt
+  /// it to the motion).
   bool adaptive_threshold = false;
   /// Memory of the statistic's distribution, s: long against a gait cycle or a table move (1-2 s),
   /// so a dozen of them shape it, short against a change of activity (minutes).
@@ -102,13 +103,13 @@ struct ZeroVelocityGlrtSettings {
 /// The decision about one sample.
 struct ZeroVelocityDecision {
   double t_s = 0.0;
-  double statistic = 0.0;       ///< T (SHOE/GLRT)
-  double rate_statistic = 0.0;  ///< T_g (angular-rate energy)
+  double statistic = 0.0;            ///< T (SHOE/GLRT)
+  double rate_statistic = 0.0;       ///< T_g (angular-rate energy)
   double reference_statistic = 0.0;  ///< T_ref (0 while there is no reference)
   bool reference_valid = false;      ///< a rest reference took part in the decision
-  bool stance = false;          ///< T < gamma: zero velocity
-  bool still = false;           ///< T_g < gamma_g: zero angular rate
-  bool window_full = false;     ///< false while fewer than W samples have been seen
+  bool stance = false;               ///< T < gamma: zero velocity
+  bool still = false;                ///< T_g < gamma_g: zero angular rate
+  bool window_full = false;          ///< false while fewer than W samples have been seen
   /// The window is as still as the rest window (T below the rest-window gamma, T_g below gamma_g)
   /// and only the reference refused it: a rest whose reference is wrong, or a smooth move.
   bool refused_by_reference = false;
@@ -132,7 +133,7 @@ struct GlrtRestCalibration {
   RestImuStatistics rest;
   double rest_statistic_mean = 0.0;  ///< mean of T over the full windows of the rest span
   double rest_statistic_std = 0.0;
-  std::size_t rest_windows = 0;      ///< 0 when the rest span was shorter than W
+  std::size_t rest_windows = 0;  ///< 0 when the rest span was shorter than W
   double stance_threshold = 0.0;
   double still_threshold = 0.0;
 };
@@ -158,10 +159,11 @@ GlrtStatistics glrt_statistics(std::span<const ImuSample> window,
 /// Causal, streaming detector.
 ///
 /// update() decides about the newest sample from the last W samples (window end, not Skog's
-/// centre); the rest reference is updated on every stance decision. Motion onset therefore shows at once (one strong sample lifts the window's sum), and
-/// the end of a motion shows W - 1 samples late (the window must have emptied of motion): the
-/// decision for the window's centre comes out (W - 1) / 2 samples late, and errs towards
-/// "moving", which is the safe side for ZUPT. Allocation-free after construction.
+/// centre); the rest reference is updated on every stance decision. Motion onset therefore shows at
+/// once (one strong sample lifts the window's sum), and the end of a motion shows W - 1 samples
+/// late (the window must have emptied of motion): the decision for the window's centre comes out (W
+/// - 1) / 2 samples late, and errs towards "moving", which is the safe side for ZUPT.
+/// Allocation-free after construction.
 class ZeroVelocityGlrt {
  public:
   explicit ZeroVelocityGlrt(const ZeroVelocityGlrtSettings& settings = {});
@@ -185,7 +187,9 @@ class ZeroVelocityGlrt {
   const ZeroVelocityGlrtSettings& settings() const { return settings_; }
   double stance_threshold() const { return stance_threshold_; }
   /// The gamma in use now: stance_threshold() or the adapted value above it.
-  double current_stance_threshold() const { return std::max(stance_threshold_, adapted_threshold_); }
+  double current_stance_threshold() const {
+    return std::max(stance_threshold_, adapted_threshold_);
+  }
   double still_threshold() const { return still_threshold_; }
   /// Samples between the end of a motion and the first stance decision at the earliest.
   std::size_t end_of_motion_latency_samples() const { return settings_.window_samples - 1; }

@@ -30,7 +30,8 @@ std::int64_t TickUnwrapper::unwrap_near(std::uint32_t ticks) const {
 }
 
 void ClockSync::add(double host_send_s, double host_recv_s, std::uint32_t ticks) {
-  if (host_recv_s < host_send_s) throw std::invalid_argument("clock pair received before it was sent");
+  if (host_recv_s < host_send_s)
+    throw std::invalid_argument("clock pair received before it was sent");
   const std::int64_t unwrapped = unwrap_.unwrap(ticks);
   pairs_.push_back({0.5 * (host_send_s + host_recv_s), host_recv_s - host_send_s, unwrapped});
   history_.push_back({host_send_s, host_recv_s, unwrapped});
@@ -48,7 +49,8 @@ std::optional<ClockFit> ClockSync::fit() const {
   // Centre both axes so that the normal equations stay well conditioned with 2^32-sized counts.
   const std::int64_t t0 = p.front().ticks;
   double mx = 0, my = 0;
-  for (const auto& q : p) mx += static_cast<double>(q.ticks - t0) / s_.device_hz, my += q.host_mid_s;
+  for (const auto& q : p)
+    mx += static_cast<double>(q.ticks - t0) / s_.device_hz, my += q.host_mid_s;
   mx /= static_cast<double>(p.size());
   my /= static_cast<double>(p.size());
   double sxx = 0, sxy = 0;
@@ -58,7 +60,8 @@ std::optional<ClockFit> ClockSync::fit() const {
     sxy += x * (q.host_mid_s - my);
   }
   // Pairs spanning less than 10 ms of device time cannot tell a drift from their jitter.
-  const double slope = (p.size() >= 2 && sxx > 1e-4 * static_cast<double>(p.size())) ? sxy / sxx : 1.0;
+  const double slope =
+      (p.size() >= 2 && sxx > 1e-4 * static_cast<double>(p.size())) ? sxy / sxx : 1.0;
   f.drift = slope - 1.0;
   // host = my + slope * (x_dev - t0/hz - mx)  =>  offset at unwrapped tick 0:
   f.offset_s = my - slope * (mx + static_cast<double>(t0) / s_.device_hz);
@@ -83,6 +86,8 @@ double ClockSync::to_device_s(double host_s) const {
   return (host_s - f->offset_s) / (1.0 + f->drift);
 }
 
-double ClockSync::to_host_s(std::uint32_t ticks) const { return to_host_s_unwrapped(unwrap_.unwrap_near(ticks)); }
+double ClockSync::to_host_s(std::uint32_t ticks) const {
+  return to_host_s_unwrapped(unwrap_.unwrap_near(ticks));
+}
 
 }  // namespace protocols

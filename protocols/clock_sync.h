@@ -29,8 +29,8 @@ class TickUnwrapper {
 };
 
 struct ClockSyncSettings {
-  std::size_t window = 32;           ///< recent pairs kept
-  std::size_t best = 12;             ///< of which the lowest-RTT ones are fitted
+  std::size_t window = 32;  ///< recent pairs kept
+  std::size_t best = 12;    ///< of which the lowest-RTT ones are fitted
   double device_hz = 1.0e6;
 };
 
@@ -44,11 +44,11 @@ struct ClockPair {
 };
 
 struct ClockFit {
-  double offset_s = 0.0;      ///< host time at device tick 0 (of the unwrapped count)
-  double drift = 0.0;         ///< host seconds per device second minus one
-  double residual_s = 0.0;    ///< rms residual of the fitted pairs
-  double min_rtt_s = 0.0;     ///< smallest round trip among them
-  std::size_t pairs = 0;      ///< pairs fitted
+  double offset_s = 0.0;    ///< host time at device tick 0 (of the unwrapped count)
+  double drift = 0.0;       ///< host seconds per device second minus one
+  double residual_s = 0.0;  ///< rms residual of the fitted pairs
+  double min_rtt_s = 0.0;   ///< smallest round trip among them
+  std::size_t pairs = 0;    ///< pairs fitted
 };
 
 class ClockSync {

@@ -46,7 +46,8 @@ std::string line_crc_hex(std::string_view body) {
 std::string encode_pdata_hex(std::span<const std::int16_t> samples) {
   static constexpr char kHex[] = "0123456789ABCDEF";
   // An empty block would write "PDATA <index>  *CRC", which the device rejects as SYNTAX.
-  if (samples.empty() || samples.size() > kPdataMaxSamples) throw std::invalid_argument("PDATA carries 1 to 16 samples");
+  if (samples.empty() || samples.size() > kPdataMaxSamples)
+    throw std::invalid_argument("PDATA carries 1 to 16 samples");
   std::string out;
   for (std::int16_t v : samples) {
     const auto u = static_cast<std::uint16_t>(v);
@@ -66,26 +67,36 @@ std::optional<std::vector<std::int16_t>> decode_pdata_hex(std::string_view hex) 
       if (!v) return std::nullopt;
       d[k] = *v;
     }
-    const auto lo = static_cast<std::uint16_t>(d[0] << 4 | d[1]), hi = static_cast<std::uint16_t>(d[2] << 4 | d[3]);
+    const auto lo = static_cast<std::uint16_t>(d[0] << 4 | d[1]),
+               hi = static_cast<std::uint16_t>(d[2] << 4 | d[3]);
     out.push_back(static_cast<std::int16_t>(static_cast<std::uint16_t>(hi << 8 | lo)));
   }
   return out;
 }
 
-std::string encode_pdata_line(std::uint8_t seq, std::int32_t index, std::span<const std::int16_t> samples) {
-  const std::string body = std::to_string(seq) + " PDATA " + std::to_string(index) + " " + encode_pdata_hex(samples) + " ";
+std::string encode_pdata_line(std::uint8_t seq, std::int32_t index,
+                              std::span<const std::int16_t> samples) {
+  const std::string body = std::to_string(seq) + " PDATA " + std::to_string(index) + " " +
+                           encode_pdata_hex(samples) + " ";
   return body + "*" + line_crc_hex(body) + "\n";
 }
 
-std::string encode_line(std::uint8_t seq, std::string_view verb, std::span<const std::int32_t> args) {
-  if (verb.empty() || !is_upper(verb.front())) throw std::invalid_argument("verb must start with an upper-case letter");
+std::string encode_line(std::uint8_t seq, std::string_view verb,
+                        std::span<const std::int32_t> args) {
+  if (verb.empty() || !is_upper(verb.front()))
+    throw std::invalid_argument("verb must start with an upper-case letter");
   for (char c : verb)
-    if (!is_upper(c) && !is_digit(c)) throw std::invalid_argument("verb '" + std::string(verb) + "' has a character outside A-Z 0-9");
-  if (args.size() > RIG_MAX_ARGS) throw std::invalid_argument("more than RIG_MAX_ARGS arguments for " + std::string(verb));
+    if (!is_upper(c) && !is_digit(c))
+      throw std::invalid_argument("verb '" + std::string(verb) +
+                                  "' has a character outside A-Z 0-9");
+  if (args.size() > RIG_MAX_ARGS)
+    throw std::invalid_argument("more than RIG_MAX_ARGS arguments for " + std::string(verb));
   std::string body = std::to_string(seq) + " " + std::string(verb) + " ";
   for (std::int32_t a : args) body += std::to_string(a) + " ";
   std::string line = body + "*" + line_crc_hex(body) + "\n";
-  if (line.size() > RIG_MAX_LINE) throw std::invalid_argument("line for " + std::string(verb) + " is " + std::to_string(line.size()) + " bytes, more than RIG_MAX_LINE");
+  if (line.size() > RIG_MAX_LINE)
+    throw std::invalid_argument("line for " + std::string(verb) + " is " +
+                                std::to_string(line.size()) + " bytes, more than RIG_MAX_LINE");
   return line;
 }
 
@@ -98,7 +109,9 @@ ParsedLine parse_line(std::string_view line) {
   if (!line.empty() && line.back() == '\n') line.remove_suffix(1);
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
   const std::size_t star = line.rfind('*');
-  if (star == std::string_view::npos || line.size() != star + 5 || star == 0 || line[star - 1] != ' ') return out;
+  if (star == std::string_view::npos || line.size() != star + 5 || star == 0 ||
+      line[star - 1] != ' ')
+    return out;
   std::uint16_t got = 0;
   for (std::size_t i = star + 1; i < line.size(); ++i) {
     const auto v = hex_value(line[i]);
@@ -112,7 +125,8 @@ ParsedLine parse_line(std::string_view line) {
     if (!toks || toks->empty()) return std::nullopt;
     const auto t = toks->front();
     if (t.empty() || t.size() > 3) return std::nullopt;
-    for (char c : t) if (!is_digit(c)) return std::nullopt;
+    for (char c : t)
+      if (!is_digit(c)) return std::nullopt;
     int v = 0;
     std::from_chars(t.data(), t.data() + t.size(), v);
     if (v > 255) return std::nullopt;
@@ -126,7 +140,8 @@ ParsedLine parse_line(std::string_view line) {
   if (!out.seq || toks->size() < 2 || toks->size() > 2 + RIG_MAX_ARGS) return out;
   const auto verb = (*toks)[1];
   if (!is_upper(verb.front())) return out;
-  for (char c : verb) if (!is_upper(c) && !is_digit(c)) return out;
+  for (char c : verb)
+    if (!is_upper(c) && !is_digit(c)) return out;
   out.verb = std::string(verb);
   std::size_t n_int = toks->size();
   if (out.verb == "PDATA") {
@@ -142,7 +157,8 @@ ParsedLine parse_line(std::string_view line) {
     if (digits == 0 || digits > 10) return out;
     std::int64_t v = 0;
     const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (r.ec != std::errc() || r.ptr != t.data() + t.size() || v < INT32_MIN || v > INT32_MAX) return out;
+    if (r.ec != std::errc() || r.ptr != t.data() + t.size() || v < INT32_MIN || v > INT32_MAX)
+      return out;
     out.args.push_back(static_cast<std::int32_t>(v));
   }
   out.status = LineStatus::kOk;
@@ -152,10 +168,17 @@ ParsedLine parse_line(std::string_view line) {
 SequencerDecision DeviceSequencer::on_line(const ParsedLine& line) {
   SequencerDecision d;
   switch (line.status) {
-    case LineStatus::kCrc: d.code = RIG_CODE_CRC; break;
-    case LineStatus::kOverflow: d.code = RIG_CODE_OVERFLOW; break;
-    case LineStatus::kSyntax: d.code = RIG_CODE_SYNTAX; break;
-    case LineStatus::kOk: break;
+    case LineStatus::kCrc:
+      d.code = RIG_CODE_CRC;
+      break;
+    case LineStatus::kOverflow:
+      d.code = RIG_CODE_OVERFLOW;
+      break;
+    case LineStatus::kSyntax:
+      d.code = RIG_CODE_SYNTAX;
+      break;
+    case LineStatus::kOk:
+      break;
   }
   if (line.status != LineStatus::kOk) {
     d.next_expected_seq = expected_;
@@ -177,16 +200,18 @@ SequencerDecision DeviceSequencer::on_line(const ParsedLine& line) {
 }
 
 std::string code_name(std::uint8_t code) {
-#define RIG_NAME_CASE_(value, name, text) case value: return #name;
-  switch (code) { RIG_CODES(RIG_NAME_CASE_) default: break; }
+#define RIG_NAME_CASE_(value, name, text) \
+  case value:                             \
+    return #name;
+  switch (code) { RIG_CODES(RIG_NAME_CASE_) default : break; }
   return "code " + std::to_string(code);
 }
 std::string frame_type_name(std::uint8_t type) {
-  switch (type) { RIG_FRAME_TYPES(RIG_NAME_CASE_) default: break; }
+  switch (type) { RIG_FRAME_TYPES(RIG_NAME_CASE_) default : break; }
   return "type 0x" + std::to_string(type);
 }
 std::string event_name(std::uint8_t event) {
-  switch (event) { RIG_EVENTS(RIG_NAME_CASE_) default: break; }
+  switch (event) { RIG_EVENTS(RIG_NAME_CASE_) default : break; }
 #undef RIG_NAME_CASE_
   return "event " + std::to_string(event);
 }

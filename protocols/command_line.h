@@ -16,7 +16,8 @@ namespace protocols {
 /// `"<seq> <VERB> <args...> *<CRC>\n"` with the CRC of every byte before the '*'. Throws
 /// std::invalid_argument when the verb is malformed, there are more than RIG_MAX_ARGS
 /// arguments or the line would exceed RIG_MAX_LINE bytes.
-std::string encode_line(std::uint8_t seq, std::string_view verb, std::span<const std::int32_t> args = {});
+std::string encode_line(std::uint8_t seq, std::string_view verb,
+                        std::span<const std::int32_t> args = {});
 
 /// PDATA's sample block (section 6): up to 16 int16 samples, each as 4 upper-case hex digits,
 /// low byte first. It is the one argument of the grammar that is not a decimal int. Throws
@@ -25,7 +26,8 @@ std::string encode_pdata_hex(std::span<const std::int16_t> samples);
 /// The samples of a PDATA block, or nullopt when it is not 4k hex digits (k <= 16).
 std::optional<std::vector<std::int16_t>> decode_pdata_hex(std::string_view hex);
 /// `"<seq> PDATA <index> <hex> *<CRC>\n"`.
-std::string encode_pdata_line(std::uint8_t seq, std::int32_t index, std::span<const std::int16_t> samples);
+std::string encode_pdata_line(std::uint8_t seq, std::int32_t index,
+                              std::span<const std::int16_t> samples);
 inline constexpr std::size_t kPdataMaxSamples = RIG_PDATA_MAX_SAMPLES;
 
 /// The CRC text of a line body ("7 MOVE 0 16000 " -> "29B1"-like four upper-case hex digits).
@@ -57,8 +59,8 @@ enum class LineDisposition : std::uint8_t { kExecute, kRepeatAck, kReject };
 
 struct SequencerDecision {
   LineDisposition disposition = LineDisposition::kReject;
-  std::uint8_t code = RIG_CODE_OK;          ///< the ACK code when rejected
-  std::uint8_t next_expected_seq = 0;       ///< what the ACK carries
+  std::uint8_t code = RIG_CODE_OK;     ///< the ACK code when rejected
+  std::uint8_t next_expected_seq = 0;  ///< what the ACK carries
 };
 
 /// The device's sequence state: the expected seq and the last executed one with its ACK.

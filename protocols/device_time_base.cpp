@@ -56,7 +56,8 @@ ClockLine fit_line(std::vector<Point> pts, std::size_t bins) {
 std::vector<Point> host_points(std::span<const ClockPair> pairs, double hz) {
   std::vector<Point> pts;
   pts.reserve(pairs.size());
-  for (const auto& p : pairs) pts.push_back({static_cast<double>(p.ticks) / hz, p.host_mid_s(), 0.5 * p.rtt_s()});
+  for (const auto& p : pairs)
+    pts.push_back({static_cast<double>(p.ticks) / hz, p.host_mid_s(), 0.5 * p.rtt_s()});
   return pts;
 }
 
@@ -66,11 +67,13 @@ const char* time_reference_name(TimeReference r) {
   return r == TimeReference::kHost ? "host" : "table_controller";
 }
 
-DeviceTimeBase fit_device_time_base(std::span<const ClockPair> imu, std::span<const ClockPair> table,
-                                    TimeReference reference, const DeviceTimeBaseSettings& s) {
+DeviceTimeBase fit_device_time_base(std::span<const ClockPair> imu,
+                                    std::span<const ClockPair> table, TimeReference reference,
+                                    const DeviceTimeBaseSettings& s) {
   if (imu.empty() || table.empty())
-    throw std::invalid_argument(imu.empty() ? "no CLOCK reply from the IMU streamer: no time base"
-                                            : "no CLOCK reply from the table controller: no time base");
+    throw std::invalid_argument(imu.empty()
+                                    ? "no CLOCK reply from the IMU streamer: no time base"
+                                    : "no CLOCK reply from the table controller: no time base");
   DeviceTimeBase tb;
   tb.reference = reference;
   tb.device_hz = s.device_hz;
@@ -96,8 +99,10 @@ DeviceTimeBase fit_device_time_base(std::span<const ClockPair> imu, std::span<co
     // machine), so the gap's conversion is uncertain by up to half of it: that enters the point's
     // uncertainty, and the fit prefers the pairs queried closest together.
     const double host_gap = t.host_mid_s() - near->host_mid_s();
-    const double x = static_cast<double>(near->ticks) / s.device_hz + host_gap / tb.imu_to_host.rate;
-    matched.push_back({x, static_cast<double>(t.ticks) / s.device_hz, 0.5 * (t.rtt_s() + near->rtt_s()) + 0.5 * std::abs(host_gap)});
+    const double x =
+        static_cast<double>(near->ticks) / s.device_hz + host_gap / tb.imu_to_host.rate;
+    matched.push_back({x, static_cast<double>(t.ticks) / s.device_hz,
+                       0.5 * (t.rtt_s() + near->rtt_s()) + 0.5 * std::abs(host_gap)});
   }
   tb.matched_pairs = matched.size();
   if (!matched.empty()) {

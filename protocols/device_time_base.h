@@ -61,9 +61,9 @@ struct DeviceTimeBaseSettings {
 struct DeviceTimeBase {
   TimeReference reference = TimeReference::kHost;
   double device_hz = 1.0e6;
-  ClockLine imu_to_host;    ///< host s of IMU s (its own replies)
-  ClockLine table_to_host;  ///< host s of table s (its own replies)
-  ClockLine imu_to_table;   ///< table s of IMU s, from near-simultaneous pairs
+  ClockLine imu_to_host;          ///< host s of IMU s (its own replies)
+  ClockLine table_to_host;        ///< host s of table s (its own replies)
+  ClockLine imu_to_table;         ///< table s of IMU s, from near-simultaneous pairs
   std::size_t matched_pairs = 0;  ///< pairs found; 0: imu_to_table is the composition instead
   /// rms over the IMU replies of the direct map minus the composition through the host
   /// (table_to_host^-1 o imu_to_host): what the host's clock would have cost the recording.
@@ -78,7 +78,8 @@ struct DeviceTimeBase {
 };
 
 /// Throws std::invalid_argument when either device has no reply.
-DeviceTimeBase fit_device_time_base(std::span<const ClockPair> imu, std::span<const ClockPair> table,
-                                    TimeReference reference, const DeviceTimeBaseSettings& s = {});
+DeviceTimeBase fit_device_time_base(std::span<const ClockPair> imu,
+                                    std::span<const ClockPair> table, TimeReference reference,
+                                    const DeviceTimeBaseSettings& s = {});
 
 }  // namespace protocols

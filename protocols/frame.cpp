@@ -6,8 +6,10 @@
 
 namespace protocols {
 
-std::vector<std::uint8_t> encode_frame(std::uint8_t type, std::uint16_t seq, std::span<const std::uint8_t> payload) {
-  if (payload.size() > RIG_FRAME_MAX_PAYLOAD) throw std::invalid_argument("frame payload longer than RIG_FRAME_MAX_PAYLOAD");
+std::vector<std::uint8_t> encode_frame(std::uint8_t type, std::uint16_t seq,
+                                       std::span<const std::uint8_t> payload) {
+  if (payload.size() > RIG_FRAME_MAX_PAYLOAD)
+    throw std::invalid_argument("frame payload longer than RIG_FRAME_MAX_PAYLOAD");
   std::vector<std::uint8_t> out;
   out.reserve(payload.size() + RIG_FRAME_OVERHEAD);
   out.push_back(RIG_FRAME_SYNC);
@@ -60,8 +62,11 @@ std::optional<Frame> FrameDecoder::try_take() {
     start_ += total;
     if (expected_seq_) {
       switch (classify_seq(*expected_seq_, out.seq)) {
-        case SeqVerdict::kNext: break;
-        case SeqVerdict::kGap: stats_.lost += static_cast<std::uint16_t>(out.seq - *expected_seq_); break;
+        case SeqVerdict::kNext:
+          break;
+        case SeqVerdict::kGap:
+          stats_.lost += static_cast<std::uint16_t>(out.seq - *expected_seq_);
+          break;
         case SeqVerdict::kDuplicate:
           ++stats_.duplicates;
           if (repeated_ == RepeatedSeq::kDrop) continue;

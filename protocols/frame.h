@@ -20,18 +20,22 @@ struct Frame {
 
 /// 0xA5 | LEN | TYPE | SEQ_L SEQ_H | PAYLOAD | CRC_L CRC_H. Throws std::invalid_argument when
 /// the payload is longer than RIG_FRAME_MAX_PAYLOAD.
-std::vector<std::uint8_t> encode_frame(std::uint8_t type, std::uint16_t seq, std::span<const std::uint8_t> payload);
-inline std::vector<std::uint8_t> encode_frame(const Frame& f) { return encode_frame(f.type, f.seq, f.payload); }
+std::vector<std::uint8_t> encode_frame(std::uint8_t type, std::uint16_t seq,
+                                       std::span<const std::uint8_t> payload);
+inline std::vector<std::uint8_t> encode_frame(const Frame& f) {
+  return encode_frame(f.type, f.seq, f.payload);
+}
 
 /// What the decoder has seen; every byte and every frame is accounted for.
 struct FrameStats {
-  std::uint64_t bytes = 0;            ///< bytes pushed
-  std::uint64_t frames = 0;           ///< frames delivered (valid CRC, new SEQ)
-  std::uint64_t crc_errors = 0;       ///< a complete candidate whose CRC failed
-  std::uint64_t bad_length = 0;       ///< a sync followed by LEN > RIG_FRAME_MAX_PAYLOAD
-  std::uint64_t skipped_bytes = 0;    ///< bytes discarded while hunting for a sync
-  std::uint64_t lost = 0;             ///< frames missing from SEQ jumps forward
-  std::uint64_t duplicates = 0;       ///< valid frames whose SEQ was already seen (dropped, unless kDeliver)
+  std::uint64_t bytes = 0;          ///< bytes pushed
+  std::uint64_t frames = 0;         ///< frames delivered (valid CRC, new SEQ)
+  std::uint64_t crc_errors = 0;     ///< a complete candidate whose CRC failed
+  std::uint64_t bad_length = 0;     ///< a sync followed by LEN > RIG_FRAME_MAX_PAYLOAD
+  std::uint64_t skipped_bytes = 0;  ///< bytes discarded while hunting for a sync
+  std::uint64_t lost = 0;           ///< frames missing from SEQ jumps forward
+  std::uint64_t duplicates =
+      0;  ///< valid frames whose SEQ was already seen (dropped, unless kDeliver)
 };
 
 /// What the decoder does with a valid frame whose SEQ it has already seen.

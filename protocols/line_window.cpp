@@ -86,7 +86,10 @@ std::vector<LineCompletion> LineWindow::on_ack(const AckPayload& ack, double now
       const auto ahead = static_cast<std::uint8_t>(ack.next_expected_seq - flight_.front().seq);
       if (ahead == 0 || ahead > flight_.size()) break;
       const Entry& e = flight_.front();
-      LineCompletion c{e.seq, e.verb, e.text, AckPayload{e.seq, RIG_CODE_OK, static_cast<std::uint8_t>(e.seq + 1), 0, 0}, true, e.transmissions};
+      LineCompletion c{
+          e.seq,  e.verb,
+          e.text, AckPayload{e.seq, RIG_CODE_OK, static_cast<std::uint8_t>(e.seq + 1), 0, 0},
+          true,   e.transmissions};
       done.push_back(std::move(c));
       flight_.pop_front();
     }
@@ -107,7 +110,8 @@ std::vector<LineCompletion> LineWindow::on_ack(const AckPayload& ack, double now
   for (std::size_t i = 0; i <= idx; ++i) {
     Entry& e = flight_.front();
     LineCompletion c{e.seq, e.verb, e.text, ack, i != idx, e.transmissions};
-    if (c.implied) c.ack = AckPayload{e.seq, RIG_CODE_OK, static_cast<std::uint8_t>(e.seq + 1), 0, 0};
+    if (c.implied)
+      c.ack = AckPayload{e.seq, RIG_CODE_OK, static_cast<std::uint8_t>(e.seq + 1), 0, 0};
     done.push_back(std::move(c));
     flight_.pop_front();
   }

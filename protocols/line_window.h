@@ -15,10 +15,10 @@
 namespace protocols {
 
 struct LineWindowSettings {
-  double ack_timeout_s = 0.100;          ///< section 5: 100 ms plus the line's transmission time
-  double baud = RIG_BAUD;                ///< 10 bits per byte (8N1)
+  double ack_timeout_s = 0.100;  ///< section 5: 100 ms plus the line's transmission time
+  double baud = RIG_BAUD;        ///< 10 bits per byte (8N1)
   int max_retries = 5;
-  std::size_t rx_buffer_bytes = 64;      ///< from HELLO
+  std::size_t rx_buffer_bytes = 64;  ///< from HELLO
 };
 
 /// A line handed to the window, with its fate.
@@ -26,8 +26,8 @@ struct LineCompletion {
   std::uint8_t seq = 0;
   std::string verb;
   std::string text;
-  AckPayload ack;            ///< the device's answer
-  bool implied = false;      ///< its own ACK was lost; a later ACK acknowledged it (in order)
+  AckPayload ack;        ///< the device's answer
+  bool implied = false;  ///< its own ACK was lost; a later ACK acknowledged it (in order)
   int transmissions = 1;
 };
 
@@ -76,7 +76,9 @@ class LineWindow {
     int transmissions = 0;
     bool resend = false;  ///< asked for by a NAK
   };
-  double timeout_of(const Entry& e) const { return s_.ack_timeout_s + static_cast<double>(e.text.size()) * 10.0 / s_.baud; }
+  double timeout_of(const Entry& e) const {
+    return s_.ack_timeout_s + static_cast<double>(e.text.size()) * 10.0 / s_.baud;
+  }
 
   LineWindowSettings s_;
   std::uint8_t next_seq_ = 0;

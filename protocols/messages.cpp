@@ -6,8 +6,12 @@ namespace {
 struct Writer {
   std::vector<std::uint8_t> out;
   void u8(std::uint8_t v) { out.push_back(v); }
-  void u16(std::uint16_t v) { u8(static_cast<std::uint8_t>(v)), u8(static_cast<std::uint8_t>(v >> 8)); }
-  void u32(std::uint32_t v) { u16(static_cast<std::uint16_t>(v)), u16(static_cast<std::uint16_t>(v >> 16)); }
+  void u16(std::uint16_t v) {
+    u8(static_cast<std::uint8_t>(v)), u8(static_cast<std::uint8_t>(v >> 8));
+  }
+  void u32(std::uint32_t v) {
+    u16(static_cast<std::uint16_t>(v)), u16(static_cast<std::uint16_t>(v >> 16));
+  }
   void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
 };
 struct Reader {
@@ -25,7 +29,9 @@ struct Reader {
   std::int32_t i32() { return static_cast<std::int32_t>(u32()); }
 };
 constexpr std::size_t kHelloFixed = 13;
-bool fits(const Frame& f, std::uint8_t type, std::size_t len) { return f.type == type && f.payload.size() == len; }
+bool fits(const Frame& f, std::uint8_t type, std::size_t len) {
+  return f.type == type && f.payload.size() == len;
+}
 }  // namespace
 
 std::vector<std::uint8_t> encode_payload(const HelloPayload& p) {
@@ -36,7 +42,8 @@ std::vector<std::uint8_t> encode_payload(const HelloPayload& p) {
   w.u16(p.config_crc);
   w.u32(p.clock_hz);
   w.u8(p.rx_buffer_bytes);
-  for (std::size_t i = 0; i < p.name.size() && i < 16; ++i) w.u8(static_cast<std::uint8_t>(p.name[i]));
+  for (std::size_t i = 0; i < p.name.size() && i < 16; ++i)
+    w.u8(static_cast<std::uint8_t>(p.name[i]));
   return w.out;
 }
 std::vector<std::uint8_t> encode_payload(const AckPayload& p) {
@@ -80,14 +87,17 @@ std::vector<std::uint8_t> encode_payload(const MagSamplePayload& p) {
 }
 std::vector<std::uint8_t> encode_payload(const ImuConfigPayload& p) {
   Writer w;
-  w.u8(p.accel_fs), w.u8(p.gyro_fs), w.u8(p.dlpf_cfg), w.u8(p.smplrt_div), w.u8(p.ak_mode), w.u8(p.ak_bits);
+  w.u8(p.accel_fs), w.u8(p.gyro_fs), w.u8(p.dlpf_cfg), w.u8(p.smplrt_div), w.u8(p.ak_mode),
+      w.u8(p.ak_bits);
   for (auto b : p.asa) w.u8(b);
   w.u8(p.who_am_i), w.u8(p.ak_wia);
   return w.out;
 }
 
 std::optional<HelloPayload> decode_hello(const Frame& f) {
-  if (f.type != RIG_FRAME_HELLO || f.payload.size() < kHelloFixed || f.payload.size() > kHelloFixed + 16) return std::nullopt;
+  if (f.type != RIG_FRAME_HELLO || f.payload.size() < kHelloFixed ||
+      f.payload.size() > kHelloFixed + 16)
+    return std::nullopt;
   Reader r{f.payload};
   HelloPayload p;
   p.protocol_version = r.u16();
@@ -153,7 +163,8 @@ std::optional<ImuConfigPayload> decode_imu_config(const Frame& f) {
   if (!fits(f, RIG_FRAME_IMU_CONFIG, 11)) return std::nullopt;
   Reader r{f.payload};
   ImuConfigPayload p;
-  p.accel_fs = r.u8(), p.gyro_fs = r.u8(), p.dlpf_cfg = r.u8(), p.smplrt_div = r.u8(), p.ak_mode = r.u8(), p.ak_bits = r.u8();
+  p.accel_fs = r.u8(), p.gyro_fs = r.u8(), p.dlpf_cfg = r.u8(), p.smplrt_div = r.u8(),
+  p.ak_mode = r.u8(), p.ak_bits = r.u8();
   for (auto& b : p.asa) b = r.u8();
   p.who_am_i = r.u8(), p.ak_wia = r.u8();
   return p;

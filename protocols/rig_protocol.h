@@ -50,9 +50,14 @@
 #define RIG_VERB_MAGCFG "MAGCFG"
 #define RIG_VERB_STREAM "STREAM"
 /* X(NAME) for each verb: RIG_VERB_##NAME is its string. */
+/* Laid out by hand: clang-format 14 lays these lists out differently on each pass. */
+/* clang-format off */
 #define RIG_TABLE_VERBS(X) \
-  X(HELLO) X(CLOCK) X(STATUS) X(CONFIG) X(ENABLE) X(DEADMAN) X(HOME) X(MOVE) X(SINE) X(PLAY) X(PDATA) X(STOP) X(UNLOCK)
-#define RIG_IMU_VERBS(X) X(HELLO) X(CLOCK) X(STATUS) X(DEADMAN) X(IMUCFG) X(MAGCFG) X(STREAM) X(UNLOCK)
+  X(HELLO) X(CLOCK) X(STATUS) X(CONFIG) X(ENABLE) X(DEADMAN) X(HOME) X(MOVE) X(SINE) X(PLAY) \
+  X(PDATA) X(STOP) X(UNLOCK)
+#define RIG_IMU_VERBS(X) \
+  X(HELLO) X(CLOCK) X(STATUS) X(DEADMAN) X(IMUCFG) X(MAGCFG) X(STREAM) X(UNLOCK)
+/* clang-format on */
 
 /* ---- host -> device: real-time bytes (0x80-0xFF never occur in a line) ----------------------
  * Acted on in the receive interrupt, never buffered: they work when the line buffer is full. */
@@ -71,15 +76,15 @@
 #define RIG_FRAME_OVERHEAD 7u /* sync, len, type, seq(2), crc(2) */
 
 /* Frame types (device -> host). Payload layouts in protocols/README.md. */
-#define RIG_FRAME_TYPES(X)                                                                      \
-  X(0x01, HELLO, "identity: protocol and firmware versions, config CRC, clock rate, name")     \
-  X(0x02, ACK, "reply to one command line: its seq, a code, the next expected seq, info")      \
-  X(0x03, STATUS, "state, alarm, switches and every axis's position and rate")                 \
-  X(0x04, EVENT, "motion start/done, homed, hold, alarm: device time and step count")          \
-  X(0x05, CLOCK, "the device clock when the frame was queued, for clock mapping")              \
-  X(0x10, IMU_SAMPLE, "MPU-9250 ACCEL_XOUT_H..GYRO_ZOUT_L (14 bytes) at the data-ready time")  \
-  X(0x11, MAG_SAMPLE, "AK8963 HXL..ST2 (7 bytes) with the device time of the read")            \
-  X(0x12, IMU_CONFIG, "ranges, filter, rate divider, AK8963 mode and ASA, WHO_AM_I values")    \
+#define RIG_FRAME_TYPES(X)                                                                    \
+  X(0x01, HELLO, "identity: protocol and firmware versions, config CRC, clock rate, name")    \
+  X(0x02, ACK, "reply to one command line: its seq, a code, the next expected seq, info")     \
+  X(0x03, STATUS, "state, alarm, switches and every axis's position and rate")                \
+  X(0x04, EVENT, "motion start/done, homed, hold, alarm: device time and step count")         \
+  X(0x05, CLOCK, "the device clock when the frame was queued, for clock mapping")             \
+  X(0x10, IMU_SAMPLE, "MPU-9250 ACCEL_XOUT_H..GYRO_ZOUT_L (14 bytes) at the data-ready time") \
+  X(0x11, MAG_SAMPLE, "AK8963 HXL..ST2 (7 bytes) with the device time of the read")           \
+  X(0x12, IMU_CONFIG, "ranges, filter, rate divider, AK8963 mode and ASA, WHO_AM_I values")   \
   X(0x7F, LOG, "free text for people (never parsed)")
 
 /* Device kinds in HELLO. */
@@ -87,45 +92,45 @@
 #define RIG_DEVICE_IMU 2u
 
 /* Controller states in STATUS. */
-#define RIG_STATES(X)                                                      \
-  X(0, IDLE, "no motion; commands accepted")                              \
-  X(1, MOVING, "at least one axis executing MOVE, SINE, PLAY or HOME")    \
-  X(2, HOLD, "decelerated to rest by HOLD; RESUME continues")             \
-  X(3, ALARM, "latched fault; motion refused until UNLOCK")               \
+#define RIG_STATES(X)                                                  \
+  X(0, IDLE, "no motion; commands accepted")                           \
+  X(1, MOVING, "at least one axis executing MOVE, SINE, PLAY or HOME") \
+  X(2, HOLD, "decelerated to rest by HOLD; RESUME continues")          \
+  X(3, ALARM, "latched fault; motion refused until UNLOCK")            \
   X(4, STREAMING, "IMU streamer: frames flowing")
 
 /* EVENT kinds. */
-#define RIG_EVENTS(X)                                                                 \
-  X(1, MOTION_START, "first step pulse of a MOVE/SINE/PLAY/HOME")                    \
-  X(2, MOTION_DONE, "last step pulse issued; position and step count as executed")  \
-  X(3, HOMED, "home switch found; position set to the axis minimum")                 \
-  X(4, HELD, "HOLD reached rest")                                                     \
-  X(5, RESUMED, "RESUME restarted the motion")                                        \
-  X(6, ALARM, "an alarm latched (code in the event)")                                 \
+#define RIG_EVENTS(X)                                                              \
+  X(1, MOTION_START, "first step pulse of a MOVE/SINE/PLAY/HOME")                  \
+  X(2, MOTION_DONE, "last step pulse issued; position and step count as executed") \
+  X(3, HOMED, "home switch found; position set to the axis minimum")               \
+  X(4, HELD, "HOLD reached rest")                                                  \
+  X(5, RESUMED, "RESUME restarted the motion")                                     \
+  X(6, ALARM, "an alarm latched (code in the event)")                              \
   X(7, ABORTED, "motion stopped before its end by STOP or an alarm")
 
 /* One table of error and alarm codes: replies (ACK code) 1-31, latched alarms 32-63. */
-#define RIG_CODES(X)                                                                    \
-  X(0, OK, "accepted")                                                                  \
-  X(1, CRC, "line CRC does not match")                                                  \
-  X(2, SEQUENCE, "seq is neither the expected one nor a repeat of the last")            \
-  X(3, SYNTAX, "unknown verb, missing or malformed argument")                           \
-  X(4, RANGE, "argument outside its allowed range")                                     \
-  X(5, SOFT_LIMIT, "target outside the configured travel")                              \
-  X(6, BUSY, "axis already in motion")                                                  \
-  X(7, LOCKED, "refused: an alarm is latched (UNLOCK first)")                           \
-  X(8, NOT_HOMED, "axis with a home switch must be homed first")                        \
-  X(9, RATE_LIMIT, "rate or acceleration beyond the configured maximum")                \
-  X(10, OVERFLOW, "line longer than RIG_MAX_LINE or receive buffer overrun")            \
-  X(11, VERSION, "HELLO asked for a protocol this firmware does not speak")             \
-  X(12, BUFFER_FULL, "playback data beyond the free space")                             \
-  X(13, NO_SENSOR, "IMU: WHO_AM_I mismatch or no answer on I2C")                        \
-  X(14, NOT_CONFIGURED, "axis used before CONFIG")                                      \
-  X(32, ALARM_ESTOP, "real-time e-stop received")                                       \
-  X(33, ALARM_HARD_LIMIT, "a limit switch closed during motion")                        \
+#define RIG_CODES(X)                                                                     \
+  X(0, OK, "accepted")                                                                   \
+  X(1, CRC, "line CRC does not match")                                                   \
+  X(2, SEQUENCE, "seq is neither the expected one nor a repeat of the last")             \
+  X(3, SYNTAX, "unknown verb, missing or malformed argument")                            \
+  X(4, RANGE, "argument outside its allowed range")                                      \
+  X(5, SOFT_LIMIT, "target outside the configured travel")                               \
+  X(6, BUSY, "axis already in motion")                                                   \
+  X(7, LOCKED, "refused: an alarm is latched (UNLOCK first)")                            \
+  X(8, NOT_HOMED, "axis with a home switch must be homed first")                         \
+  X(9, RATE_LIMIT, "rate or acceleration beyond the configured maximum")                 \
+  X(10, OVERFLOW, "line longer than RIG_MAX_LINE or receive buffer overrun")             \
+  X(11, VERSION, "HELLO asked for a protocol this firmware does not speak")              \
+  X(12, BUFFER_FULL, "playback data beyond the free space")                              \
+  X(13, NO_SENSOR, "IMU: WHO_AM_I mismatch or no answer on I2C")                         \
+  X(14, NOT_CONFIGURED, "axis used before CONFIG")                                       \
+  X(32, ALARM_ESTOP, "real-time e-stop received")                                        \
+  X(33, ALARM_HARD_LIMIT, "a limit switch closed during motion")                         \
   X(34, ALARM_DEADMAN, "no byte from the host within the dead-man timeout while moving") \
-  X(35, ALARM_UNDERRUN, "playback buffer ran dry")                                      \
-  X(36, ALARM_SENSOR_LOST, "IMU stopped answering on I2C")                              \
+  X(35, ALARM_UNDERRUN, "playback buffer ran dry")                                       \
+  X(36, ALARM_SENSOR_LOST, "IMU stopped answering on I2C")                               \
   X(37, ALARM_STEP_OVERRUN, "step generator could not keep the commanded rate")
 
 #define RIG_ENUM_ENTRY_(value, name, text) RIG_CODE_##name = value,
@@ -146,7 +151,7 @@ enum rig_event { RIG_EVENTS(RIG_ENUM_ENTRY_) RIG_EVENT_END_ };
  * firmware compiles its port bits from these (a pin moved off the port its code drives fails
  * the build), the emulator its pin numbering (rig/emulator/avr_device.h, uno_pin). */
 #define RIG_UNO_PORT(pin) ((pin) < 8 ? 'D' : (pin) < 14 ? 'B' : 'C')
-#define RIG_UNO_BIT(pin) ((pin) < 8 ? (pin) : (pin) < 14 ? (pin) - 8 : (pin) - 14)
+#define RIG_UNO_BIT(pin) ((pin) < 8 ? (pin) : (pin) < 14 ? (pin)-8 : (pin)-14)
 /* table_controller: two axes */
 #define RIG_PIN_STEP0 2
 #define RIG_PIN_DIR0 5

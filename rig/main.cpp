@@ -5,14 +5,14 @@
 #include <string>
 
 #include "rig/analysis/shm_command.h"
-#include "rig/commands/compare.h"
 #include "rig/commands/calibrate.h"
-#include "rig/commands/demo.h"
-#include "rig/commands/report.h"
 #include "rig/commands/campaign.h"
+#include "rig/commands/compare.h"
+#include "rig/commands/demo.h"
 #include "rig/commands/history.h"
-#include "rig/commands/replay.h"
 #include "rig/commands/ports.h"
+#include "rig/commands/replay.h"
+#include "rig/commands/report.h"
 #include "rig/commands/run.h"
 #include "rig/commands/validate.h"
 #include "rig/version.h"

@@ -54,6 +54,16 @@ else()
   message(WARNING "python3 not found: the layer check of rig/ (tests/tools/check_layers.py) does not run")
 endif()
 
+# Every tracked C++ file formatted as .clang-format says (about 10 s).
+find_program(RIG_CLANG_FORMAT clang-format)
+if(Python3_Interpreter_FOUND AND RIG_CLANG_FORMAT)
+  add_test(NAME rig_format COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/tools/check_format.py
+           ${PROJECT_SOURCE_DIR} --clang-format ${RIG_CLANG_FORMAT})
+  set_tests_properties(rig_format PROPERTIES LABELS lint TIMEOUT 300)
+else()
+  message(WARNING "clang-format or python3 not found: the format check (tests/tools/check_format.py) does not run")
+endif()
+
 # clang-tidy (.clang-tidy's checks) over what changed since RIG_TIDY_BASE: tens of minutes over
 # the whole tree on two cores, so behind an option (tests/tools/tidy_changed.sh runs it alone).
 option(RIG_TIDY_CHANGED "ctest runs clang-tidy over the C++ sources changed since RIG_TIDY_BASE" OFF)

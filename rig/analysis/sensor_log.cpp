@@ -12,8 +12,10 @@ namespace {
 namespace fs = std::filesystem;
 using replay::Quantity;
 
-io::CsvError input_error(std::string source, std::string message, std::size_t line = 0, std::size_t column = 0) {
-  return io::CsvError{io::ErrorKind::kInvalidInput, std::move(source), line, column, std::move(message)};
+io::CsvError input_error(std::string source, std::string message, std::size_t line = 0,
+                         std::size_t column = 0) {
+  return io::CsvError{io::ErrorKind::kInvalidInput, std::move(source), line, column,
+                      std::move(message)};
 }
 
 std::string trim(const std::string& s) {
@@ -24,12 +26,15 @@ std::string trim(const std::string& s) {
 
 /// Aliases of the column keys: ax -> fx, gx -> wx.
 std::string canonical_key(const std::string& key) {
-  if (key.size() == 2 && key[0] == 'a' && key[1] >= 'x' && key[1] <= 'z') return std::string("f") + key[1];
-  if (key.size() == 2 && key[0] == 'g' && key[1] >= 'x' && key[1] <= 'z') return std::string("w") + key[1];
+  if (key.size() == 2 && key[0] == 'a' && key[1] >= 'x' && key[1] <= 'z')
+    return std::string("f") + key[1];
+  if (key.size() == 2 && key[0] == 'g' && key[1] >= 'x' && key[1] <= 'z')
+    return std::string("w") + key[1];
   return key;
 }
 
-const std::array<const char*, 10> kKeys = {"t", "fx", "fy", "fz", "wx", "wy", "wz", "mx", "my", "mz"};
+const std::array<const char*, 10> kKeys = {"t",  "fx", "fy", "fz", "wx",
+                                           "wy", "wz", "mx", "my", "mz"};
 
 /// One mapped column: a header name or 1-based index, and the sign it is read with.
 struct ColumnRef {
@@ -51,8 +56,9 @@ io::CsvResult<std::map<std::string, ColumnRef>> parse_column_mapping(const std::
     bool known = false;
     for (const char* k : kKeys) known |= key == k;
     if (!known)
-      return input_error("--columns", "unknown key '" + trim(item.substr(0, eq)) +
-                                          "' (keys: t, fx fy fz or ax ay az, wx wy wz or gx gy gz, mx my mz)");
+      return input_error("--columns",
+                         "unknown key '" + trim(item.substr(0, eq)) +
+                             "' (keys: t, fx fy fz or ax ay az, wx wy wz or gx gy gz, mx my mz)");
     if (out.count(key)) return input_error("--columns", "key '" + key + "' given twice");
     ColumnRef ref;
     if (!column.empty() && column.front() == '-') {
@@ -67,10 +73,11 @@ io::CsvResult<std::map<std::string, ColumnRef>> parse_column_mapping(const std::
   if (!out.count("t")) return input_error("--columns", "no time column: give t=NAME or t=INDEX");
   for (const char* triad : {"f", "w", "m"}) {
     int n = 0;
-    for (const char* axis : {"x", "y", "z"}) n += static_cast<int>(out.count(std::string(triad) + axis));
+    for (const char* axis : {"x", "y", "z"})
+      n += static_cast<int>(out.count(std::string(triad) + axis));
     if (n != 0 && n != 3)
-      return input_error("--columns", std::string("give all three of ") + triad + "x, " + triad + "y, " + triad +
-                                          "z or none");
+      return input_error("--columns", std::string("give all three of ") + triad + "x, " + triad +
+                                          "y, " + triad + "z or none");
   }
   return out;
 }
@@ -83,7 +90,8 @@ io::CsvResult<double> unit_option(const char* what, Quantity q, const std::strin
 }
 
 /// The triad `prefix` (f, w, m) of the mapping into a sensor: its columns and each axis' sign.
-void set_triad(const std::map<std::string, ColumnRef>& columns, char prefix, double scale, replay::SensorSpec& s) {
+void set_triad(const std::map<std::string, ColumnRef>& columns, char prefix, double scale,
+               replay::SensorSpec& s) {
   s.scale_to_si = scale;
   s.C_sensor_raw = hikz::Mat3::Identity();
   for (int a = 0; a < 3; ++a) {
@@ -121,14 +129,19 @@ io::CsvResult<replay::LogFormat> columns_format(const ColumnShorthand& sh, LogCo
   if (!mag) return mag.error();
   const auto delimiter = replay::delimiter_named(sh.delimiter);
   if (!delimiter)
-    return input_error("--delimiter", "must be " + std::string(replay::kDelimiterNames) + ", got '" + sh.delimiter + "'");
+    return input_error("--delimiter", "must be " + std::string(replay::kDelimiterNames) +
+                                          ", got '" + sh.delimiter + "'");
 
   replay::LogFormat f;
-  f.name = sh.columns.empty() ? (content == LogContent::kImu ? "rig-imu-csv" : "rig-mag-csv") : "--columns";
-  f.description = sh.columns.empty() ? "our own " + std::string(content == LogContent::kImu ? "imu.csv" : "mag.csv")
-                                     : "--columns " + sh.columns;
+  f.name = sh.columns.empty() ? (content == LogContent::kImu ? "rig-imu-csv" : "rig-mag-csv")
+                              : "--columns";
+  f.description =
+      sh.columns.empty()
+          ? "our own " + std::string(content == LogContent::kImu ? "imu.csv" : "mag.csv")
+          : "--columns " + sh.columns;
   f.layout.delimiter = *delimiter;
-  if (columns.at("t").sign < 0.0) return input_error("--columns", "the time column 't' cannot be negated");
+  if (columns.at("t").sign < 0.0)
+    return input_error("--columns", "the time column 't' cannot be negated");
   f.time.column = columns.at("t").column;
   f.time.scale_to_s = time.value();
   set_triad(columns, 'f', accel.value(), f.accel);
@@ -138,7 +151,8 @@ io::CsvResult<replay::LogFormat> columns_format(const ColumnShorthand& sh, LogCo
   return f;
 }
 
-io::CsvResult<replay::ReplaySource> sensor_source(const std::vector<fs::path>& files, LogContent content,
+io::CsvResult<replay::ReplaySource> sensor_source(const std::vector<fs::path>& files,
+                                                  LogContent content,
                                                   const replay::LogFormat& description) {
   if (files.empty()) return input_error("", "no log given");
   std::error_code ec;
@@ -147,7 +161,8 @@ io::CsvResult<replay::ReplaySource> sensor_source(const std::vector<fs::path>& f
     if (!description.file.empty())
       return input_error(description.file, "describes a foreign log, but " + folder.string() +
                                                " is a rig run folder (read it without --format)");
-    if (files.size() > 1) return input_error(files[1].string(), "a rig run folder is the whole log: give it alone");
+    if (files.size() > 1)
+      return input_error(files[1].string(), "a rig run folder is the whole log: give it alone");
     const fs::path file = folder / (content == LogContent::kImu ? "imu.csv" : "mag.csv");
     if (!fs::exists(file, ec))
       return input_error(folder.string(), "is a folder without " + file.filename().string() +
@@ -158,7 +173,9 @@ io::CsvResult<replay::ReplaySource> sensor_source(const std::vector<fs::path>& f
       return input_error("", e.what());
     }
   }
-  if (files.size() > 2) return input_error(files[2].string(), "a log is one file, or two (the log, then its magnetometer file)");
+  if (files.size() > 2)
+    return input_error(files[2].string(),
+                       "a log is one file, or two (the log, then its magnetometer file)");
   replay::ReplaySource src;
   src.format = description;
   src.input = files[0];
@@ -166,17 +183,21 @@ io::CsvResult<replay::ReplaySource> sensor_source(const std::vector<fs::path>& f
   return src;
 }
 
-io::CsvResult<SensorLog> read_sensor_log(const replay::ReplaySource& src, LogContent content, double field_T) {
+io::CsvResult<SensorLog> read_sensor_log(const replay::ReplaySource& src, LogContent content,
+                                         double field_T) {
   const replay::LogFormat& f = src.format;
   const std::string by = f.file.empty() ? "--columns" : f.file;
   if (content == LogContent::kImu) {
     if (!f.accel.present())
-      return input_error(by, "maps no 'fx' column, which the accelerometer/gyroscope calibration needs");
+      return input_error(
+          by, "maps no 'fx' column, which the accelerometer/gyroscope calibration needs");
     if (!f.gyro.present())
-      return input_error(by, "maps no 'wx' column, which the accelerometer/gyroscope calibration needs");
+      return input_error(
+          by, "maps no 'wx' column, which the accelerometer/gyroscope calibration needs");
   } else if (f.mag.source == replay::MagSource::kNone) {
-    return input_error(by, f.file.empty() ? "maps no 'mx' column, which the magnetometer calibration needs"
-                                          : "describes no magnetometer, which the magnetometer calibration needs");
+    return input_error(
+        by, f.file.empty() ? "maps no 'mx' column, which the magnetometer calibration needs"
+                           : "describes no magnetometer, which the magnetometer calibration needs");
   }
   replay::LogParts parts;
   parts.gyroscope = parts.accelerometer = content == LogContent::kImu;
@@ -185,7 +206,8 @@ io::CsvResult<SensorLog> read_sensor_log(const replay::ReplaySource& src, LogCon
   auto read = replay::read_log(f, src.input, src.mag_input, field_T, parts);
   if (!read) return read.error();
   SensorLog log;
-  const bool mag_apart = content == LogContent::kMag && f.mag.source == replay::MagSource::kSecondFile;
+  const bool mag_apart =
+      content == LogContent::kMag && f.mag.source == replay::MagSource::kSecondFile;
   log.source = mag_apart ? src.mag_input->string() : src.input.string();
   std::size_t n = 0;
   if (content == LogContent::kImu) {
@@ -195,7 +217,9 @@ io::CsvResult<SensorLog> read_sensor_log(const replay::ReplaySource& src, LogCon
     log.mag = std::move(read.value().mag);
     n = log.mag.size();
   }
-  if (n < 2) return input_error(log.source, "has " + std::to_string(n) + " data row(s); a calibration needs a log");
+  if (n < 2)
+    return input_error(log.source,
+                       "has " + std::to_string(n) + " data row(s); a calibration needs a log");
   return log;
 }
 

@@ -74,12 +74,13 @@ replay::LogFormat options_format(const ShmCommandOptions& o, std::size_t axis) {
   f.description = "rig analyze shm --time-column/--accel-column";
   const auto delimiter = replay::delimiter_named(o.delimiter);
   if (!delimiter)
-    throw InputError{"--delimiter must be " + std::string(replay::kDelimiterNames) + ", got '" + o.delimiter + "'"};
+    throw InputError{"--delimiter must be " + std::string(replay::kDelimiterNames) + ", got '" +
+                     o.delimiter + "'"};
   f.layout.delimiter = *delimiter;
   const auto unit = replay::unit_to_si(replay::Quantity::kSpecificForce, o.unit);
   if (!unit)
-    throw InputError{"--unit: unknown unit '" + o.unit + "' (known: " +
-                     replay::unit_list(replay::Quantity::kSpecificForce) + ")"};
+    throw InputError{"--unit: unknown unit '" + o.unit +
+                     "' (known: " + replay::unit_list(replay::Quantity::kSpecificForce) + ")"};
   f.accel.scale_to_si = *unit;
   f.gyro.columns = {"", "", ""};
   // The defaults depend on the file: time is column 1 when there are two or more columns, the
@@ -102,7 +103,8 @@ replay::LogFormat options_format(const ShmCommandOptions& o, std::size_t axis) {
     f.time.column = std::to_string(*time_col + 1);
   } else {
     if (!o.sample_rate_hz)
-      throw InputError{table.source() + ": no time column; give --sample-rate HZ (or --time-column NAME|INDEX)"};
+      throw InputError{table.source() +
+                       ": no time column; give --sample-rate HZ (or --time-column NAME|INDEX)"};
     if (!(*o.sample_rate_hz > 0.0) || !std::isfinite(*o.sample_rate_hz))
       throw InputError{"--sample-rate must be positive"};
     f.time.rate_hz = *o.sample_rate_hz;
@@ -110,7 +112,8 @@ replay::LogFormat options_format(const ShmCommandOptions& o, std::size_t axis) {
   std::string accel = o.accel_column;
   if (accel.empty()) {
     const std::size_t c = (time_col && *time_col == 0) ? 1 : 0;
-    if (c >= width) throw InputError{table.source() + ": no acceleration column (the file has 1 column)"};
+    if (c >= width)
+      throw InputError{table.source() + ": no acceleration column (the file has 1 column)"};
     accel = std::to_string(c + 1);
   }
   f.accel.columns = {"", "", ""};
@@ -134,10 +137,10 @@ double sample_rate_from_time(const replay::ReplayLog& log, const std::string& so
   for (std::size_t i = 1; i < s.size(); ++i) {
     const double step = s[i].t_s - s[i - 1].t_s;
     if (step < 0.5 * dt || step > 1.5 * dt)
-      throw InputError{error_text(io::CsvError{
-          io::ErrorKind::kInvalidInput, source, log.imu_line[i], log.imu_time_column,
-          "time step " + std::to_string(step) + " s differs from the mean step " + std::to_string(dt) +
-              " s by more than 50 % (gap or duplicate sample)"})};
+      throw InputError{error_text(
+          io::CsvError{io::ErrorKind::kInvalidInput, source, log.imu_line[i], log.imu_time_column,
+                       "time step " + std::to_string(step) + " s differs from the mean step " +
+                           std::to_string(dt) + " s by more than 50 % (gap or duplicate sample)"})};
   }
   return 1.0 / dt;
 }
@@ -151,23 +154,29 @@ Record load(const ShmCommandOptions& o) {
   if (!read) throw InputError{error_text(read.error())};
   const replay::ReplayLog& log = read.value();
   if (log.imu.size() < hikz::kShmMinimumSamples)
-    throw InputError{o.input + ": only " + std::to_string(log.imu.size()) + " data row(s); at least " +
-                     std::to_string(hikz::kShmMinimumSamples) + " are needed"};
+    throw InputError{o.input + ": only " + std::to_string(log.imu.size()) +
+                     " data row(s); at least " + std::to_string(hikz::kShmMinimumSamples) +
+                     " are needed"};
   Record rec;
   rec.accel_mps2.reserve(log.imu.size());
-  for (const auto& s : log.imu) rec.accel_mps2.push_back(s.specific_force_b(static_cast<Eigen::Index>(axis)));
+  for (const auto& s : log.imu)
+    rec.accel_mps2.push_back(s.specific_force_b(static_cast<Eigen::Index>(axis)));
   if (f.time.rate_hz > 0.0) {
     rec.sample_rate_hz = f.time.rate_hz;
     rec.t0_s = 0.0;
-    if (o.sample_rate_hz && std::abs(*o.sample_rate_hz - rec.sample_rate_hz) > 0.01 * rec.sample_rate_hz)
+    if (o.sample_rate_hz &&
+        std::abs(*o.sample_rate_hz - rec.sample_rate_hz) > 0.01 * rec.sample_rate_hz)
       throw InputError{o.input + ": --sample-rate " + std::to_string(*o.sample_rate_hz) +
-                       " Hz disagrees with the format's rate_hz (" + std::to_string(rec.sample_rate_hz) + " Hz)"};
+                       " Hz disagrees with the format's rate_hz (" +
+                       std::to_string(rec.sample_rate_hz) + " Hz)"};
   } else {
     rec.t0_s = log.imu.front().t_s;
     rec.sample_rate_hz = sample_rate_from_time(log, o.input);
-    if (o.sample_rate_hz && std::abs(*o.sample_rate_hz - rec.sample_rate_hz) > 0.01 * rec.sample_rate_hz)
+    if (o.sample_rate_hz &&
+        std::abs(*o.sample_rate_hz - rec.sample_rate_hz) > 0.01 * rec.sample_rate_hz)
       throw InputError{o.input + ": --sample-rate " + std::to_string(*o.sample_rate_hz) +
-                       " Hz disagrees with the time column (" + std::to_string(rec.sample_rate_hz) + " Hz)"};
+                       " Hz disagrees with the time column (" + std::to_string(rec.sample_rate_hz) +
+                       " Hz)"};
   }
   return rec;
 }
@@ -259,7 +268,8 @@ void add_analyze_commands(CLI::App& app) {
                                           "structural monitoring (thesis 3.4): dominant frequency "
                                           "and peak-to-peak stroke from acceleration");
   shm->add_option("--input,-i", options->input,
-                  "the log: a CSV of time and acceleration along the shaking axis, or a log described by --format")
+                  "the log: a CSV of time and acceleration along the shaking axis, or a log "
+                  "described by --format")
       ->required();
   auto* format = shm->add_option(
       "--format", options->format_file,
@@ -268,10 +278,10 @@ void add_analyze_commands(CLI::App& app) {
   shm->add_option("--axis", options->axis, "body axis along the shaking direction: x, y or z")
       ->capture_default_str();
   CLI::Option* columns[] = {
-      shm->add_option(
-          "--time-column", options->time_column,
-          "time column (s): header name, 1-based index, or 'none' (default: column 1 when there are "
-          "two or more columns)"),
+      shm->add_option("--time-column", options->time_column,
+                      "time column (s): header name, 1-based index, or 'none' (default: column 1 "
+                      "when there are "
+                      "two or more columns)"),
       shm->add_option(
           "--accel-column", options->accel_column,
           "acceleration column: header name or 1-based index (default: the first non-time column)"),

@@ -21,7 +21,8 @@ inline constexpr int kExitAnalysisFailed =
 
 struct ShmCommandOptions {
   std::string input;
-  std::string format_file;   ///< a format file describing the log (then the column options are not used)
+  std::string
+      format_file;  ///< a format file describing the log (then the column options are not used)
   std::string axis = "x";    ///< the body axis along the shaking direction: x, y or z
   std::string time_column;   ///< NAME, 1-based INDEX, "none", or empty (= column 1 if >= 2 columns)
   std::string accel_column;  ///< NAME, 1-based INDEX, or empty (= first column that is not time)

@@ -9,8 +9,9 @@
 namespace rig::calibration {
 namespace {
 
-io::CsvError file_error(const std::filesystem::path& file, std::string message, std::size_t line = 0,
-                        std::size_t column = 0, io::ErrorKind kind = io::ErrorKind::kInvalidInput) {
+io::CsvError file_error(const std::filesystem::path& file, std::string message,
+                        std::size_t line = 0, std::size_t column = 0,
+                        io::ErrorKind kind = io::ErrorKind::kInvalidInput) {
   return io::CsvError{kind, file.string(), line, column, std::move(message)};
 }
 
@@ -35,9 +36,10 @@ io::CsvResult<YAML::Node> read_document(const std::filesystem::path& file, bool 
     return file_error(file, "not valid YAML: " + e.msg, static_cast<std::size_t>(e.mark.line + 1),
                       static_cast<std::size_t>(e.mark.column + 1));
   }
-  if (!doc.IsMap() || !doc["schema"] || !doc["schema"].IsScalar() || doc["schema"].as<std::string>() != kCalibrationSchema)
-    return file_error(file, std::string("is not a calibration file (no 'schema: ") + kCalibrationSchema +
-                                "'); not touching it");
+  if (!doc.IsMap() || !doc["schema"] || !doc["schema"].IsScalar() ||
+      doc["schema"].as<std::string>() != kCalibrationSchema)
+    return file_error(file, std::string("is not a calibration file (no 'schema: ") +
+                                kCalibrationSchema + "'); not touching it");
   const YAML::Node version = doc["schema_version"];
   int v = 0;
   if (!version || !YAML::convert<int>::decode(version, v) || v != kCalibrationSchemaVersion)
@@ -47,28 +49,33 @@ io::CsvResult<YAML::Node> read_document(const std::filesystem::path& file, bool 
   return doc;
 }
 
-io::CsvResult<hikz::Vec3> read_vector(const std::filesystem::path& file, const YAML::Node& n, const std::string& key) {
+io::CsvResult<hikz::Vec3> read_vector(const std::filesystem::path& file, const YAML::Node& n,
+                                      const std::string& key) {
   if (!n.IsMap()) return file_error(file, "a section holding " + key + " is not a map");
   const YAML::Node v = n[key];
   if (!v || !v.IsSequence() || v.size() != 3)
-    return file_error(file, key + " must be a list of 3 numbers", v ? static_cast<std::size_t>(v.Mark().line + 1) : 0,
+    return file_error(file, key + " must be a list of 3 numbers",
+                      v ? static_cast<std::size_t>(v.Mark().line + 1) : 0,
                       v ? static_cast<std::size_t>(v.Mark().column + 1) : 0);
   hikz::Vec3 out;
   for (std::size_t i = 0; i < 3; ++i) {
     double x = 0.0;
     if (!YAML::convert<double>::decode(v[i], x) || !std::isfinite(x))
       return file_error(file, key + "[" + std::to_string(i) + "] is not a finite number",
-                        static_cast<std::size_t>(v[i].Mark().line + 1), static_cast<std::size_t>(v[i].Mark().column + 1));
+                        static_cast<std::size_t>(v[i].Mark().line + 1),
+                        static_cast<std::size_t>(v[i].Mark().column + 1));
     out(static_cast<Eigen::Index>(i)) = x;
   }
   return out;
 }
 
-io::CsvResult<hikz::Mat3> read_matrix(const std::filesystem::path& file, const YAML::Node& n, const std::string& key) {
+io::CsvResult<hikz::Mat3> read_matrix(const std::filesystem::path& file, const YAML::Node& n,
+                                      const std::string& key) {
   if (!n.IsMap()) return file_error(file, "a section holding " + key + " is not a map");
   const YAML::Node v = n[key];
   if (!v || !v.IsSequence() || v.size() != 3)
-    return file_error(file, key + " must be 3 rows of 3 numbers", v ? static_cast<std::size_t>(v.Mark().line + 1) : 0,
+    return file_error(file, key + " must be 3 rows of 3 numbers",
+                      v ? static_cast<std::size_t>(v.Mark().line + 1) : 0,
                       v ? static_cast<std::size_t>(v.Mark().column + 1) : 0);
   hikz::Mat3 m;
   for (std::size_t r = 0; r < 3; ++r) {
@@ -100,8 +107,8 @@ YAML::Node yaml_matrix(const hikz::Mat3& m) {
   return n;
 }
 
-io::CsvResult<bool> write_calibration_section(const std::filesystem::path& file, const std::string& section,
-                                              const YAML::Node& body) {
+io::CsvResult<bool> write_calibration_section(const std::filesystem::path& file,
+                                              const std::string& section, const YAML::Node& body) {
   auto doc = read_document(file, false);
   if (!doc) return doc.error();
   YAML::Node d = doc.value();
@@ -133,7 +140,8 @@ hikz::MagSample ImuCorrection::apply(const hikz::MagSample& raw) const {
 }
 
 namespace {
-io::CsvResult<ImuCorrection> read_imu_correction(const std::filesystem::path& file, const YAML::Node& doc);
+io::CsvResult<ImuCorrection> read_imu_correction(const std::filesystem::path& file,
+                                                 const YAML::Node& doc);
 }  // namespace
 
 io::CsvResult<ImuCorrection> load_imu_correction(const std::filesystem::path& file) {
@@ -143,7 +151,8 @@ io::CsvResult<ImuCorrection> load_imu_correction(const std::filesystem::path& fi
   for (const char* section : {"six_position", "imu_bias", "mag"}) {
     const YAML::Node n = doc[section];
     if (n && !n.IsMap())
-      return file_error(file, std::string(section) + " must be a map of keys", static_cast<std::size_t>(n.Mark().line + 1),
+      return file_error(file, std::string(section) + " must be a map of keys",
+                        static_cast<std::size_t>(n.Mark().line + 1),
                         static_cast<std::size_t>(n.Mark().column + 1));
   }
   // yaml-cpp throws on a value of the wrong shape deeper down (a subscript of a scalar): an
@@ -151,15 +160,18 @@ io::CsvResult<ImuCorrection> load_imu_correction(const std::filesystem::path& fi
   try {
     return read_imu_correction(file, doc);
   } catch (const YAML::Exception& e) {
-    return file_error(file, "not a valid calibration: " + e.msg, static_cast<std::size_t>(e.mark.line + 1),
+    return file_error(file, "not a valid calibration: " + e.msg,
+                      static_cast<std::size_t>(e.mark.line + 1),
                       static_cast<std::size_t>(e.mark.column + 1));
   }
 }
 
 namespace {
-io::CsvResult<ImuCorrection> read_imu_correction(const std::filesystem::path& file, const YAML::Node& doc) {
+io::CsvResult<ImuCorrection> read_imu_correction(const std::filesystem::path& file,
+                                                 const YAML::Node& doc) {
   ImuCorrection c;
-  const auto vec = [&](const YAML::Node& n, const char* key, std::optional<hikz::Vec3>& out) -> std::optional<io::CsvError> {
+  const auto vec = [&](const YAML::Node& n, const char* key,
+                       std::optional<hikz::Vec3>& out) -> std::optional<io::CsvError> {
     auto v = read_vector(file, n, key);
     if (!v) return v.error();
     out = v.value();
@@ -184,13 +196,15 @@ io::CsvResult<ImuCorrection> read_imu_correction(const std::filesystem::path& fi
   }
   if (const YAML::Node mag = doc["mag"]) {
     const YAML::Node which = mag["recommended"];
-    if (!which || !which.IsScalar() || (which.as<std::string>() != "ellipsoid" && which.as<std::string>() != "min_max"))
+    if (!which || !which.IsScalar() ||
+        (which.as<std::string>() != "ellipsoid" && which.as<std::string>() != "min_max"))
       return file_error(file, "mag.recommended must be ellipsoid or min_max",
                         which ? static_cast<std::size_t>(which.Mark().line + 1) : 0,
                         which ? static_cast<std::size_t>(which.Mark().column + 1) : 0);
     const YAML::Node method = mag[which.as<std::string>()];
     if (!method || !method.IsMap())
-      return file_error(file, "mag." + which.as<std::string>() + " (the recommended method) is missing");
+      return file_error(file,
+                        "mag." + which.as<std::string>() + " (the recommended method) is missing");
     std::optional<hikz::Vec3> offset;
     if (auto e = vec(method, "offset_T", offset)) return *e;
     auto k = read_matrix(file, method, "soft_iron");

@@ -34,7 +34,8 @@ namespace fs = std::filesystem;
 Shard parse_shard(const std::string& text) {
   const auto slash = text.find('/');
   auto bad = [&](const std::string& why) {
-    return CampaignError("--shard '" + text + "': " + why + " (expected i/N with 0 <= i < N, e.g. 0/4)");
+    return CampaignError("--shard '" + text + "': " + why +
+                         " (expected i/N with 0 <= i < N, e.g. 0/4)");
   };
   if (slash == std::string::npos) throw bad("no '/'");
   Shard s;
@@ -52,12 +53,14 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-std::vector<PlannedRun> plan_runs(std::size_t scenario_count, int repetitions, std::optional<Shard> shard) {
+std::vector<PlannedRun> plan_runs(std::size_t scenario_count, int repetitions,
+                                  std::optional<Shard> shard) {
   std::vector<PlannedRun> plan;
   std::size_t k = 0;
   for (std::size_t s = 0; s < scenario_count; ++s) {
     for (int r = 0; r < repetitions; ++r, ++k) {
-      if (!shard || static_cast<int>(k % static_cast<std::size_t>(shard->count)) == shard->index) plan.push_back({s, r});
+      if (!shard || static_cast<int>(k % static_cast<std::size_t>(shard->count)) == shard->index)
+        plan.push_back({s, r});
     }
   }
   return plan;
@@ -83,13 +86,15 @@ bool rig_runs_in_parallel(const std::string& rig_kind) { return rig_kind == "sim
 namespace {
 
 /// The metric's verdict in a record, "" when the run did not produce the metric.
-std::string verdict_of(const record::RunRecord& rec, const std::string& alg, const std::string& metric) {
+std::string verdict_of(const record::RunRecord& rec, const std::string& alg,
+                       const std::string& metric) {
   const record::MetricRecord* m = rec.metric(alg, metric);
   return m ? scoring::to_string(m->verdict) : std::string();
 }
 
 /// Algorithm -> its metric names, over every record of one scenario (sorted: deterministic).
-std::map<std::string, std::set<std::string>> algorithms_and_metrics(const std::vector<const record::RunRecord*>& recs) {
+std::map<std::string, std::set<std::string>> algorithms_and_metrics(
+    const std::vector<const record::RunRecord*>& recs) {
   std::map<std::string, std::set<std::string>> out;
   for (const record::RunRecord* r : recs) {
     if (!r->algorithms) continue;
@@ -119,12 +124,14 @@ CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_n
         VerdictCount verdicts;
         for (const record::RunRecord* r : recs) {
           if (const auto v = r->metric_value(alg, metric)) values.push_back(*v);
-          if (const record::MetricRecord* m = r->metric(alg, metric); unit.empty() && m) unit = m->unit;
+          if (const record::MetricRecord* m = r->metric(alg, metric); unit.empty() && m)
+            unit = m->unit;
           verdicts.add(verdict_of(*r, alg, metric));
         }
         const SampleSummary s = summarize(values);
-        out.statistics.push_back({sc, alg, metric, unit, s.n, s.mean, s.std, s.median, s.p05, s.p25, s.p75, s.p95,
-                                  s.min, s.max, s.ci95_low, s.ci95_high, campaign::pass_rate(verdicts)});
+        out.statistics.push_back({sc, alg, metric, unit, s.n, s.mean, s.std, s.median, s.p05, s.p25,
+                                  s.p75, s.p95, s.min, s.max, s.ci95_low, s.ci95_high,
+                                  campaign::pass_rate(verdicts)});
       }
     }
     std::vector<AlgorithmPair> used = pairs;
@@ -148,8 +155,8 @@ CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_n
           }
         }
         const PairedSummary p = paired_improvement(a, b);
-        out.paired.push_back({sc, metric, pair.algorithm, pair.baseline, p.n, p.mean_improvement, p.ci95_low,
-                              p.ci95_high, p.wins});
+        out.paired.push_back({sc, metric, pair.algorithm, pair.baseline, p.n, p.mean_improvement,
+                              p.ci95_low, p.ci95_high, p.wins});
       }
     }
   }
@@ -254,7 +261,8 @@ StoredSettings read_settings(const fs::path& dir) {
 
 record::CampaignManifest read_manifest(const fs::path& dir) {
   const fs::path path = dir / kManifestName;
-  if (!fs::exists(path)) throw CampaignError(dir.string() + ": no " + kManifestName + " (not a campaign folder)");
+  if (!fs::exists(path))
+    throw CampaignError(dir.string() + ": no " + kManifestName + " (not a campaign folder)");
   try {
     return record::read_campaign_manifest(path);
   } catch (const record::RecordError& e) {
@@ -277,10 +285,11 @@ struct Finished {
 
 struct Session {
   fs::path dir;
-  record::CampaignManifest manifest;           ///< the manifest being kept up to date
+  record::CampaignManifest manifest;  ///< the manifest being kept up to date
   std::vector<scenario::Scenario> scenarios;
   std::vector<PlannedRun> plan;
-  std::map<std::pair<std::size_t, int>, record::RunRecord> records;  ///< (scenario, repetition) -> statistics slice
+  std::map<std::pair<std::size_t, int>, record::RunRecord>
+      records;  ///< (scenario, repetition) -> statistics slice
   std::vector<AlgorithmPair> pairs;
   rigs::RigOptions rig;
   int jobs = 1;
@@ -321,14 +330,16 @@ void store_in_db(Session& s, const record::RunRecord& rec, const fs::path& dir) 
   try {
     s.db->insert_run(rec, dir);
   } catch (const std::exception& e) {
-    s.result.warnings.push_back(std::string("results database: ") + e.what() + " (run " + rec.run_id +
-                                " is in its folder)");
+    s.result.warnings.push_back(std::string("results database: ") + e.what() + " (run " +
+                                rec.run_id + " is in its folder)");
     s.db.reset();  // one warning, then the campaign goes on without the database
   }
 }
 
-void add_run(Session& s, const PlannedRun& p, const record::RunRecord& rec, const std::string& dir_name) {
-  s.manifest.runs.push_back({rec.run_id, s.scenarios[p.scenario_index].name, p.repetition, rec.seed, dir_name, rec.outcome});
+void add_run(Session& s, const PlannedRun& p, const record::RunRecord& rec,
+             const std::string& dir_name) {
+  s.manifest.runs.push_back({rec.run_id, s.scenarios[p.scenario_index].name, p.repetition, rec.seed,
+                             dir_name, rec.outcome});
   s.records[{p.scenario_index, p.repetition}] = statistics_slice(rec);
 }
 
@@ -369,7 +380,10 @@ void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progre
   for (std::size_t i = 0; i < s.plan.size(); ++i)
     if (!s.records.count({s.plan[i].scenario_index, s.plan[i].repetition})) todo.push_back(i);
   const std::size_t total = s.plan.size();
-  const int jobs = std::max(1, rig_runs_in_parallel(s.rig.kind) ? std::min<int>(s.jobs, static_cast<int>(std::max<std::size_t>(todo.size(), 1))) : 1);
+  const int jobs = std::max(
+      1, rig_runs_in_parallel(s.rig.kind)
+             ? std::min<int>(s.jobs, static_cast<int>(std::max<std::size_t>(todo.size(), 1)))
+             : 1);
 
   std::mutex mu;
   std::condition_variable cv;
@@ -391,7 +405,8 @@ void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progre
         if (!rig) rig = rigs::make_rig(s.rig);
         runner::RunOptions opt;
         opt.results_dir = s.dir;
-        opt.write_series = s.write_series && (s.series_repetitions < 0 || p.repetition < s.series_repetitions);
+        opt.write_series =
+            s.write_series && (s.series_repetitions < 0 || p.repetition < s.series_repetitions);
         f.result = runner::run_scenario(s.scenarios[p.scenario_index], *rig, p.repetition, opt);
       } catch (const std::exception& e) {
         f.error = e.what();
@@ -413,7 +428,8 @@ void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progre
   bool told_stopping = false;
   for (;;) {
     std::unique_lock lock(mu);
-    cv.wait_for(lock, std::chrono::milliseconds(200), [&] { return !finished.empty() || running_workers == 0; });
+    cv.wait_for(lock, std::chrono::milliseconds(200),
+                [&] { return !finished.empty() || running_workers == 0; });
     std::deque<Finished> batch;
     batch.swap(finished);
     const bool all_done = running_workers == 0 && batch.empty();
@@ -422,7 +438,8 @@ void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progre
       const PlannedRun& p = s.plan[f.plan_index];
       if (!f.error.empty()) {
         if (s.result.fatal.empty())
-          s.result.fatal = fmt::format("{} r{}: {}", s.scenarios[p.scenario_index].name, p.repetition, f.error);
+          s.result.fatal =
+              fmt::format("{} r{}: {}", s.scenarios[p.scenario_index].name, p.repetition, f.error);
         continue;
       }
       if (f.result.outcome == "ABORTED") {
@@ -434,7 +451,8 @@ void execute(Session& s, const std::atomic<bool>& stop, const ProgressFn& progre
           u.done = s.records.size();
           u.total = total;
           u.stopping = true;
-          u.last = describe(s.scenarios[p.scenario_index], p.repetition, "ABORTED (stopped by the operator)");
+          u.last = describe(s.scenarios[p.scenario_index], p.repetition,
+                            "ABORTED (stopped by the operator)");
           progress(u);
         }
         continue;
@@ -478,7 +496,8 @@ record::CampaignManifest new_manifest(const std::string& id, const CampaignSetti
   m.rig = c.rig.kind;
   m.repetitions = c.repetitions;
   if (c.shard) m.shard = record::ShardRecord{c.shard->index, c.shard->count};
-  for (std::size_t i = 0; i < scs.size(); ++i) m.scenarios.push_back({scs[i].name, c.scenario_files[i]});
+  for (std::size_t i = 0; i < scs.size(); ++i)
+    m.scenarios.push_back({scs[i].name, c.scenario_files[i]});
   return m;
 }
 
@@ -487,10 +506,12 @@ void open_db(Session& s, const std::optional<fs::path>& db) {
 }
 }  // namespace
 
-CampaignResult run_campaign(const CampaignSettings& c, const std::atomic<bool>& stop, const ProgressFn& progress) {
+CampaignResult run_campaign(const CampaignSettings& c, const std::atomic<bool>& stop,
+                            const ProgressFn& progress) {
   if (c.repetitions < 1) throw CampaignError("--repetitions must be at least 1");
   if (fs::exists(c.dir / kManifestName))
-    throw CampaignError(c.dir.string() + " already holds a campaign: continue it with `rig campaign --resume " +
+    throw CampaignError(c.dir.string() +
+                        " already holds a campaign: continue it with `rig campaign --resume " +
                         c.dir.string() + "` or choose another --output");
   Session s;
   s.scenarios = load_scenarios(c.scenario_files);
@@ -512,8 +533,9 @@ CampaignResult run_campaign(const CampaignSettings& c, const std::atomic<bool>& 
   return s.result;
 }
 
-CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::path> db, std::vector<AlgorithmPair> pairs,
-                               const std::atomic<bool>& stop, const ProgressFn& progress) {
+CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::path> db,
+                               std::vector<AlgorithmPair> pairs, const std::atomic<bool>& stop,
+                               const ProgressFn& progress) {
   Session s;
   s.dir = dir;
   s.manifest = read_manifest(dir);
@@ -523,7 +545,8 @@ CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::
   for (std::size_t i = 0; i < s.scenarios.size(); ++i) {
     const std::string expected = s.manifest.scenarios[i].name;
     if (s.scenarios[i].name != expected)
-      throw CampaignError(files[i] + " now names scenario '" + s.scenarios[i].name + "', the campaign ran '" + expected + "'");
+      throw CampaignError(files[i] + " now names scenario '" + s.scenarios[i].name +
+                          "', the campaign ran '" + expected + "'");
   }
   s.rig = read_settings(dir).rig;
   s.rig.kind = s.manifest.rig;
@@ -545,7 +568,8 @@ CampaignResult resume_campaign(const fs::path& dir, int jobs, std::optional<fs::
     const auto idx = scenario_index(s, r.scenario);
     const fs::path rd = dir / r.dir;
     if (!idx || !fs::exists(rd / "record.json")) {
-      s.result.warnings.push_back("manifest lists run '" + r.run_id + "' but its folder is missing: it runs again");
+      s.result.warnings.push_back("manifest lists run '" + r.run_id +
+                                  "' but its folder is missing: it runs again");
       continue;
     }
     const record::RunRecord rec = read_record(rd);
@@ -603,10 +627,12 @@ void link_tree(const fs::path& from, const fs::path& to) {
 }
 }  // namespace
 
-record::CampaignManifest merge_campaigns(const std::vector<fs::path>& shards, const fs::path& output, std::vector<AlgorithmPair> pairs,
-                     std::optional<fs::path> db) {
+record::CampaignManifest merge_campaigns(const std::vector<fs::path>& shards,
+                                         const fs::path& output, std::vector<AlgorithmPair> pairs,
+                                         std::optional<fs::path> db) {
   if (shards.empty()) throw CampaignError("rig merge: no shard folders given");
-  if (fs::exists(output / kManifestName)) throw CampaignError(output.string() + " already holds a campaign");
+  if (fs::exists(output / kManifestName))
+    throw CampaignError(output.string() + " already holds a campaign");
   std::vector<record::CampaignManifest> ms;
   for (const auto& d : shards) ms.push_back(read_manifest(d));
   const record::CampaignManifest& first = ms.front();
@@ -620,35 +646,46 @@ record::CampaignManifest merge_campaigns(const std::vector<fs::path>& shards, co
       for (const auto& s : mm.scenarios) v.push_back(s.name);
       return v;
     };
-    if (names(m) != names(first)) throw CampaignError(where + ": its scenarios differ from " + shards[0].string() + "'s");
+    if (names(m) != names(first))
+      throw CampaignError(where + ": its scenarios differ from " + shards[0].string() + "'s");
     if (m.repetitions != first.repetitions)
-      throw CampaignError(where + ": " + std::to_string(m.repetitions) + " repetitions, " + shards[0].string() +
-                          " has " + std::to_string(first.repetitions));
+      throw CampaignError(where + ": " + std::to_string(m.repetitions) + " repetitions, " +
+                          shards[0].string() + " has " + std::to_string(first.repetitions));
     if (m.rig != first.rig) throw CampaignError(where + ": ran on another rig");
     if (m.state != "complete")
-      throw CampaignError(where + ": the shard is " + m.state + "; finish it with `rig campaign --resume " + where + "`");
+      throw CampaignError(where + ": the shard is " + m.state +
+                          "; finish it with `rig campaign --resume " + where + "`");
     const int c = m.shard ? m.shard->count : 1;
     const int idx = m.shard ? m.shard->index : 0;
-    if (count >= 0 && c != count) throw CampaignError(where + ": shard of " + std::to_string(c) + ", others of " + std::to_string(count));
+    if (count >= 0 && c != count)
+      throw CampaignError(where + ": shard of " + std::to_string(c) + ", others of " +
+                          std::to_string(count));
     count = c;
-    if (!indices.insert(idx).second) throw CampaignError(where + ": shard " + std::to_string(idx) + " is given twice");
+    if (!indices.insert(idx).second)
+      throw CampaignError(where + ": shard " + std::to_string(idx) + " is given twice");
   }
   std::string missing;
   for (int i = 0; i < count; ++i)
     if (!indices.count(i)) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
-  if (!missing.empty()) throw CampaignError("rig merge: shard(s) " + missing + " of " + std::to_string(count) + " are missing");
+  if (!missing.empty())
+    throw CampaignError("rig merge: shard(s) " + missing + " of " + std::to_string(count) +
+                        " are missing");
 
   std::vector<std::string> names;
   for (const auto& s : first.scenarios) names.push_back(s.name);
-  std::map<std::pair<std::size_t, int>, std::pair<record::CampaignRun, record::RunRecord>> runs;  // plan key -> (manifest entry, slice)
+  std::map<std::pair<std::size_t, int>, std::pair<record::CampaignRun, record::RunRecord>>
+      runs;  // plan key -> (manifest entry, slice)
   fs::create_directories(output);
   for (std::size_t i = 0; i < ms.size(); ++i) {
     for (const auto& r : ms[i].runs) {
       const auto it = std::find(names.begin(), names.end(), r.scenario);
-      const std::pair<std::size_t, int> key{static_cast<std::size_t>(it - names.begin()), r.repetition};
-      if (it == names.end()) throw CampaignError(shards[i].string() + ": run of unknown scenario " + r.scenario);
+      const std::pair<std::size_t, int> key{static_cast<std::size_t>(it - names.begin()),
+                                            r.repetition};
+      if (it == names.end())
+        throw CampaignError(shards[i].string() + ": run of unknown scenario " + r.scenario);
       if (runs.count(key))
-        throw CampaignError(fmt::format("{}: {} r{} is also in another shard", shards[i].string(), *it, key.second));
+        throw CampaignError(fmt::format("{}: {} r{} is also in another shard", shards[i].string(),
+                                        *it, key.second));
       const fs::path src = shards[i] / r.dir;
       const record::RunRecord rec = read_record(src);
       const fs::path dst = output / r.dir;
@@ -660,7 +697,8 @@ record::CampaignManifest merge_campaigns(const std::vector<fs::path>& shards, co
   if (pairs.empty()) pairs = read_settings(shards.front()).pairs;
   const auto plan = plan_runs(names.size(), first.repetitions, std::nullopt);
   if (runs.size() != plan.size())
-    throw CampaignError(fmt::format("rig merge: the shards hold {} runs, the campaign has {}", runs.size(), plan.size()));
+    throw CampaignError(fmt::format("rig merge: the shards hold {} runs, the campaign has {}",
+                                    runs.size(), plan.size()));
 
   record::CampaignManifest m = first;
   m.campaign_id = new_campaign_id();
@@ -683,7 +721,8 @@ record::CampaignManifest merge_campaigns(const std::vector<fs::path>& shards, co
   m.statistics = std::move(st.statistics);
   m.paired = std::move(st.paired);
   const StoredSettings first_settings = read_settings(shards.front());
-  write_settings(output, {pairs, first_settings.write_series, first_settings.series_repetitions, first_settings.rig});
+  write_settings(output, {pairs, first_settings.write_series, first_settings.series_repetitions,
+                          first_settings.rig});
   write_manifest(output, m);
   if (db) {
     results::ResultsDb rdb(*db);

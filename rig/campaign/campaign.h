@@ -43,7 +43,8 @@ struct PlannedRun {
 
 /// Every (scenario, repetition), scenario-major. A shard keeps the k-th item of that list when
 /// k mod count == index, so the shards are disjoint, cover the plan, and mix scenarios.
-std::vector<PlannedRun> plan_runs(std::size_t scenario_count, int repetitions, std::optional<Shard> shard);
+std::vector<PlannedRun> plan_runs(std::size_t scenario_count, int repetitions,
+                                  std::optional<Shard> shard);
 
 /// "algorithm:baseline", as given to `--pair`.
 struct AlgorithmPair {
@@ -71,16 +72,16 @@ CampaignStatistics compute_statistics(const std::vector<std::string>& scenario_n
 
 /// What a progress display is told after every finished run.
 struct ProgressUpdate {
-  std::size_t done = 0;      ///< runs of the plan finished (including those of earlier sessions)
-  std::size_t total = 0;     ///< runs in the plan (this shard)
-  double eta_s = -1.0;       ///< estimated time to finish; negative when not known yet
-  std::string last;          ///< "exp1_x_plus r5 PASS"
-  bool stopping = false;     ///< a stop was requested; in-flight runs are finishing
+  std::size_t done = 0;   ///< runs of the plan finished (including those of earlier sessions)
+  std::size_t total = 0;  ///< runs in the plan (this shard)
+  double eta_s = -1.0;    ///< estimated time to finish; negative when not known yet
+  std::string last;       ///< "exp1_x_plus r5 PASS"
+  bool stopping = false;  ///< a stop was requested; in-flight runs are finishing
 };
 using ProgressFn = std::function<void(const ProgressUpdate&)>;
 
 struct CampaignSettings {
-  std::filesystem::path dir;                 ///< the campaign folder
+  std::filesystem::path dir;  ///< the campaign folder
   std::vector<std::string> scenario_files;
   /// The rig and how to reach it (ports, rig config, faults): one instance for the whole
   /// campaign on a rig that has tables (its ports opened by each run), a pool on `sim`.
@@ -88,19 +89,19 @@ struct CampaignSettings {
   int repetitions = 1;
   std::optional<Shard> shard;
   std::vector<AlgorithmPair> pairs;
-  int jobs = 1;                              ///< worker threads (the sim rig only; others run one at a time)
-  bool write_series = true;                  ///< the CSV series of every run, as `rig run` writes them
-  int series_repetitions = -1;               ///< >= 0: series only for repetitions below this
-  std::optional<std::filesystem::path> db;   ///< the results database, if any
+  int jobs = 1;                 ///< worker threads (the sim rig only; others run one at a time)
+  bool write_series = true;     ///< the CSV series of every run, as `rig run` writes them
+  int series_repetitions = -1;  ///< >= 0: series only for repetitions below this
+  std::optional<std::filesystem::path> db;  ///< the results database, if any
 };
 
 struct CampaignResult {
   record::CampaignManifest manifest;
   std::size_t runs_this_session = 0;
-  std::size_t error_runs = 0;                ///< runs whose outcome is ERROR (all sessions)
-  std::size_t aborted_runs = 0;              ///< runs the operator stopped (not in the manifest's runs)
+  std::size_t error_runs = 0;    ///< runs whose outcome is ERROR (all sessions)
+  std::size_t aborted_runs = 0;  ///< runs the operator stopped (not in the manifest's runs)
   bool interrupted = false;
-  std::string fatal;                         ///< why the campaign stopped by itself (a write failed)
+  std::string fatal;  ///< why the campaign stopped by itself (a write failed)
   std::vector<std::string> warnings;
 };
 
@@ -117,7 +118,8 @@ CampaignResult run_campaign(const CampaignSettings& settings, const std::atomic<
 /// (`.*.partial`) ones. `jobs` and `db` come from the command line; everything else from the
 /// manifest. Pairs: those given, else those the campaign was started with (kept beside the
 /// manifest in `.campaign-settings.json`), else the default.
-CampaignResult resume_campaign(const std::filesystem::path& dir, int jobs, std::optional<std::filesystem::path> db,
+CampaignResult resume_campaign(const std::filesystem::path& dir, int jobs,
+                               std::optional<std::filesystem::path> db,
                                std::vector<AlgorithmPair> pairs, const std::atomic<bool>& stop,
                                const ProgressFn& progress = {});
 
@@ -125,8 +127,10 @@ CampaignResult resume_campaign(const std::filesystem::path& dir, int jobs, std::
 /// into `output`: the run folders are hard-linked (copied across file systems) and the
 /// statistics recomputed from the records, so the result equals one unsharded campaign's.
 /// Pairs: those given, else those the shards were started with.
-record::CampaignManifest merge_campaigns(const std::vector<std::filesystem::path>& shards, const std::filesystem::path& output,
-                               std::vector<AlgorithmPair> pairs, std::optional<std::filesystem::path> db);
+record::CampaignManifest merge_campaigns(const std::vector<std::filesystem::path>& shards,
+                                         const std::filesystem::path& output,
+                                         std::vector<AlgorithmPair> pairs,
+                                         std::optional<std::filesystem::path> db);
 
 /// Reads and checks DIR/campaign.json.
 record::CampaignManifest read_manifest(const std::filesystem::path& dir);

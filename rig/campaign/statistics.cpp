@@ -1,10 +1,9 @@
 #include "rig/campaign/statistics.h"
 
 #include <algorithm>
+#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <stdexcept>
-
-#include <boost/math/distributions/students_t.hpp>
 
 namespace rig::campaign {
 
@@ -60,7 +59,8 @@ SampleSummary summarize(const std::vector<double>& values) {
   s.p75 = quantile_of_sorted(sorted, 0.75);
   s.p95 = quantile_of_sorted(sorted, 0.95);
   if (ms.std) {
-    const double half = student_t_975(static_cast<double>(s.n - 1)) * *ms.std / std::sqrt(static_cast<double>(s.n));
+    const double half =
+        student_t_975(static_cast<double>(s.n - 1)) * *ms.std / std::sqrt(static_cast<double>(s.n));
     s.ci95_low = ms.mean - half;
     s.ci95_high = ms.mean + half;
   }
@@ -78,8 +78,10 @@ std::optional<double> pass_rate(const VerdictCount& count) {
   return static_cast<double>(count.passed) / static_cast<double>(count.runs);
 }
 
-PairedSummary paired_improvement(const std::vector<double>& algorithm, const std::vector<double>& baseline) {
-  if (algorithm.size() != baseline.size()) throw std::invalid_argument("paired samples of different sizes");
+PairedSummary paired_improvement(const std::vector<double>& algorithm,
+                                 const std::vector<double>& baseline) {
+  if (algorithm.size() != baseline.size())
+    throw std::invalid_argument("paired samples of different sizes");
   std::vector<double> d;
   d.reserve(algorithm.size());
   PairedSummary p;
@@ -107,8 +109,8 @@ WelchTest welch_t_test(double mean_a, double std_a, std::size_t n_a, double mean
   w.defined = true;
   w.t = (mean_b - mean_a) / std::sqrt(se2);
   // Welch-Satterthwaite degrees of freedom.
-  w.df = se2 * se2 /
-         (va * va / static_cast<double>(n_a - 1) + vb * vb / static_cast<double>(n_b - 1));
+  w.df =
+      se2 * se2 / (va * va / static_cast<double>(n_a - 1) + vb * vb / static_cast<double>(n_b - 1));
   const boost::math::students_t dist(w.df);
   w.p_two_sided = 2.0 * boost::math::cdf(boost::math::complement(dist, std::abs(w.t)));
   return w;

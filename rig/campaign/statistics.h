@@ -54,7 +54,8 @@ struct PairedSummary {
 
 /// `algorithm[i]` and `baseline[i]` come from the same run (same seed); both vectors have the
 /// same length.
-PairedSummary paired_improvement(const std::vector<double>& algorithm, const std::vector<double>& baseline);
+PairedSummary paired_improvement(const std::vector<double>& algorithm,
+                                 const std::vector<double>& baseline);
 
 /// Welch's unequal-variance t-test of mean_b - mean_a.
 struct WelchTest {

@@ -35,8 +35,8 @@ int run(const CompareArgs& args) {
                 << "` (" << set_b.runs.size() << " runs)\n\n"
                 << report::comparison_markdown(rows, opt);
     } else {
-      std::cout << "A: " << args.a << " (" << set_a.runs.size() << " runs)\nB: " << args.b
-                << " (" << set_b.runs.size() << " runs)\n"
+      std::cout << "A: " << args.a << " (" << set_a.runs.size() << " runs)\nB: " << args.b << " ("
+                << set_b.runs.size() << " runs)\n"
                 << report::comparison_text(rows, opt);
     }
   } catch (const report::ResultsError& e) {
@@ -50,7 +50,8 @@ int run(const CompareArgs& args) {
 void add_compare_command(CLI::App& app) {
   auto args = std::make_shared<CompareArgs>();
   auto* cmd = app.add_subcommand("compare", "what changed between two campaigns or sets of runs");
-  cmd->add_option("a", args->a, "baseline: campaign folder, run folder or folder of runs")->required();
+  cmd->add_option("a", args->a, "baseline: campaign folder, run folder or folder of runs")
+      ->required();
   cmd->add_option("b", args->b, "the one compared with it")->required();
   auto* md = cmd->add_flag("--md", args->md, "Markdown table");
   cmd->add_flag("--json", args->json, "JSON (schema hikz-rig/comparison)")->excludes(md);

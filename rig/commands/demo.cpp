@@ -6,10 +6,10 @@
 #include <numbers>
 
 #include "hikz/pipelines.h"
+#include "hikz/units.h"
 #include "rig/env/site.h"
 #include "rig/scoring/metrics.h"
 #include "rig/sim/simulated_imu.h"
-#include "hikz/units.h"
 
 namespace rig::commands {
 
@@ -34,14 +34,16 @@ std::vector<BuiltinScenario> builtin_scenarios() {
   }
   {
     kinematics::Trajectory t;
-    t.rest(3.0).turn(90.0 * kRadPerDeg, 45.0 * kRadPerDeg, 90.0 * kRadPerDeg, ProfileShape::kSCurve).rest(3.0);
+    t.rest(3.0)
+        .turn(90.0 * kRadPerDeg, 45.0 * kRadPerDeg, 90.0 * kRadPerDeg, ProfileShape::kSCurve)
+        .rest(3.0);
     out.push_back({"yaw_plus", "rotary plate: +90 deg yaw", std::move(t)});
   }
   {
     kinematics::Trajectory t;
     t.rest(3.0)
-        .move_turn(hikz::Vec3::UnitX(), 0.2, 0.1, 0.2, 90.0 * kRadPerDeg, 45.0 * kRadPerDeg, 90.0 * kRadPerDeg,
-                   ProfileShape::kSCurve)
+        .move_turn(hikz::Vec3::UnitX(), 0.2, 0.1, 0.2, 90.0 * kRadPerDeg, 45.0 * kRadPerDeg,
+                   90.0 * kRadPerDeg, ProfileShape::kSCurve)
         .rest(3.0);
     out.push_back({"move_turn", "experiment 7: +0.2 m and +90 deg at once", std::move(t)});
   }
@@ -54,9 +56,10 @@ int run_demo(std::uint64_t seed, bool json) {
   errors.seed = seed;
   nlohmann::json out = nlohmann::json::array();
   if (!json) {
-    fmt::print("Simulated rig at {} ({:.2f}, {:.2f}), g = {:.5f} m/s^2, declination {:.2f} deg, seed {}\n",
-               environment.site.name, environment.site.latitude_deg, environment.site.longitude_deg,
-               environment.gravity_mps2, environment.field.declination_rad / kRadPerDeg, seed);
+    fmt::print(
+        "Simulated rig at {} ({:.2f}, {:.2f}), g = {:.5f} m/s^2, declination {:.2f} deg, seed {}\n",
+        environment.site.name, environment.site.latitude_deg, environment.site.longitude_deg,
+        environment.gravity_mps2, environment.field.declination_rad / kRadPerDeg, seed);
   }
   for (auto& sc : builtin_scenarios()) {
     const Recording rec = sim::record_trajectory(sc.trajectory, environment, errors);
@@ -66,15 +69,17 @@ int run_demo(std::uint64_t seed, bool json) {
     }
     for (const auto& name : hikz::pipeline_names()) {
       auto est = hikz::make_estimator(name);
-      const auto track = hikz::run_offline(*est, environment.navigation_context(), rec.imu, rec.mag, rec.rest);
+      const auto track =
+          hikz::run_offline(*est, environment.navigation_context(), rec.imu, rec.mag, rec.rest);
       const auto metrics =
           scoring::trajectory_metrics(scoring::align_initial_heading(track, rec.truth), rec.truth);
       nlohmann::json m;
       for (const auto& x : metrics) m[x.name] = x.value;
       out.push_back({{"scenario", sc.name}, {"pipeline", name}, {"metrics", m}});
       if (!json) {
-        fmt::print("  {:<10} {:>14.4f} {:>12.4f} {:>15.2f}\n", name, m["final_position_error"].get<double>(),
-                   m["position_rmse"].get<double>(), m["final_yaw_error"].get<double>() / kRadPerDeg);
+        fmt::print("  {:<10} {:>14.4f} {:>12.4f} {:>15.2f}\n", name,
+                   m["final_position_error"].get<double>(), m["position_rmse"].get<double>(),
+                   m["final_yaw_error"].get<double>() / kRadPerDeg);
       }
     }
   }
@@ -84,7 +89,8 @@ int run_demo(std::uint64_t seed, bool json) {
 }  // namespace
 
 void add_demo_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("demo", "run every pipeline on the built-in scenarios (simulated rig)");
+  auto* cmd =
+      app.add_subcommand("demo", "run every pipeline on the built-in scenarios (simulated rig)");
   auto seed = std::make_shared<std::uint64_t>(1);
   auto json = std::make_shared<bool>(false);
   cmd->add_option("--seed", *seed, "seed of the sensor error model");

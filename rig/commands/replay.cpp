@@ -24,7 +24,8 @@ struct ReplayArgs {
 
 int run_replay_command(const ReplayArgs& a) {
   if (a.inputs.size() > 2) {
-    std::cerr << "rig replay: error: --input is given once (the log) or twice (the log, then its magnetometer file)\n";
+    std::cerr << "rig replay: error: --input is given once (the log) or twice (the log, then its "
+                 "magnetometer file)\n";
     return 2;
   }
   for (const auto& name : a.algorithms) {
@@ -32,8 +33,8 @@ int run_replay_command(const ReplayArgs& a) {
     if (std::find(known.begin(), known.end(), name) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      std::cerr << "rig replay: error: unknown algorithm '" << name << "' (replay runs the navigation pipelines: "
-                << list << ")\n";
+      std::cerr << "rig replay: error: unknown algorithm '" << name
+                << "' (replay runs the navigation pipelines: " << list << ")\n";
       return 2;
     }
   }
@@ -41,7 +42,8 @@ int run_replay_command(const ReplayArgs& a) {
   try {
     if (a.format.empty()) {
       if (a.inputs.size() != 1) {
-        std::cerr << "rig replay: error: without --format the input is one rig run folder (or its imu.csv)\n";
+        std::cerr << "rig replay: error: without --format the input is one rig run folder (or its "
+                     "imu.csv)\n";
         return 2;
       }
       src = replay::rig_run_source(a.inputs[0]);
@@ -79,16 +81,19 @@ int run_replay_command(const ReplayArgs& a) {
     const record::ReplayRecord& rp = r.record.replay.value();
     fmt::print("replay of {}: {}{}\n", src.input.string(), r.outcome,
                r.record.reason.empty() ? "" : " (" + r.record.reason + ")");
-    fmt::print("  imu rows {} read, {} dropped; mag rows {} read, {} dropped\n", rp.imu_rows.read, rp.imu_rows.dropped,
-               rp.mag_rows.read, rp.mag_rows.dropped);
-    fmt::print("  rest window [{:.3f}, {:.3f}] s ({})\n", rp.rest_window.begin_s, rp.rest_window.end_s,
-               rp.rest_window.source);
+    fmt::print("  imu rows {} read, {} dropped; mag rows {} read, {} dropped\n", rp.imu_rows.read,
+               rp.imu_rows.dropped, rp.mag_rows.read, rp.mag_rows.dropped);
+    fmt::print("  rest window [{:.3f}, {:.3f}] s ({})\n", rp.rest_window.begin_s,
+               rp.rest_window.end_s, rp.rest_window.source);
     // the scores the format's reference allows (none for a log without one)
-    for (const auto& [alg, v] : r.record.algorithms.value_or(std::map<std::string, record::AlgorithmRecord>{})) {
+    for (const auto& [alg, v] :
+         r.record.algorithms.value_or(std::map<std::string, record::AlgorithmRecord>{})) {
       std::string line;
-      for (const char* k : {"orientation_rms_deg", "closure", "closure_distance", "path_length", "static_tilt_max_deg"}) {
+      for (const char* k : {"orientation_rms_deg", "closure", "closure_distance", "path_length",
+                            "static_tilt_max_deg"}) {
         if (const record::MetricRecord* m = v.find(k); m && m->value)
-          line += fmt::format("  {} {:.4g}{}", k, *m->value, m->unit == "1" ? std::string() : " " + m->unit);
+          line += fmt::format("  {} {:.4g}{}", k, *m->value,
+                              m->unit == "1" ? std::string() : " " + m->unit);
       }
       if (!line.empty()) fmt::print("  {:<10}{}\n", alg, line);
     }
@@ -101,10 +106,13 @@ int run_replay_command(const ReplayArgs& a) {
 void add_replay_command(CLI::App& app) {
   auto args = std::make_shared<ReplayArgs>();
   auto* cmd = app.add_subcommand("replay", "run the estimators on a recorded log from any device");
-  cmd->add_option("--input", args->inputs, "the log (a second --input: its magnetometer file); a rig run folder without --format")
+  cmd->add_option(
+         "--input", args->inputs,
+         "the log (a second --input: its magnetometer file); a rig run folder without --format")
       ->required();
   cmd->add_option("--format", args->format, "format file describing the log (docs/replay.md)");
-  cmd->add_option("--algorithms", args->algorithms, "pipelines to run (default: all)")->delimiter(',');
+  cmd->add_option("--algorithms", args->algorithms, "pipelines to run (default: all)")
+      ->delimiter(',');
   cmd->add_option("--out", args->out, "folder for the record and the estimate CSVs")->required();
   cmd->add_flag("--json", args->json, "print the record on standard output");
   cmd->callback([args] {

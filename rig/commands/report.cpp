@@ -43,11 +43,14 @@ int run(const ReportArgs& a) {
 
 void add_report_command(CLI::App& app) {
   auto args = std::make_shared<ReportArgs>();
-  auto* cmd = app.add_subcommand("report", "write an HTML and Markdown report of runs and campaigns");
-  cmd->add_option("results", args->results, "run folders, folders of runs, campaign folders")->required();
+  auto* cmd =
+      app.add_subcommand("report", "write an HTML and Markdown report of runs and campaigns");
+  cmd->add_option("results", args->results, "run folders, folders of runs, campaign folders")
+      ->required();
   cmd->add_option("--out,-o", args->out, "output folder")->capture_default_str();
   cmd->add_option("--title", args->title, "report title")->capture_default_str();
-  cmd->add_option("--algorithms", args->algorithms, "estimates drawn in the run figures (default: all)")
+  cmd->add_option("--algorithms", args->algorithms,
+                  "estimates drawn in the run figures (default: all)")
       ->delimiter(',');
   cmd->add_flag("--all-runs", args->all_runs,
                 "draw the time series of every run (default: the first run of each scenario)");

@@ -23,7 +23,7 @@ struct RunArgs {
   std::string results = "results";
   int repetition = 0;
   bool json = false;
-  std::string db;       ///< empty: RESULTS/results.sqlite
+  std::string db;  ///< empty: RESULTS/results.sqlite
   bool no_db = false;
 };
 
@@ -41,7 +41,9 @@ std::unique_ptr<RigBackend> make_rig(const RunArgs& a) {
 /// written is a warning, not a lost run.
 void store_in_db(const RunArgs& a, const runner::RunResult& r) {
   if (a.no_db || r.dir.empty()) return;
-  const std::filesystem::path db = a.db.empty() ? std::filesystem::path(a.results) / "results.sqlite" : std::filesystem::path(a.db);
+  const std::filesystem::path db = a.db.empty()
+                                       ? std::filesystem::path(a.results) / "results.sqlite"
+                                       : std::filesystem::path(a.db);
   try {
     results::ResultsDb(db).insert_run(r.record, std::filesystem::absolute(r.dir));
   } catch (const std::exception& e) {
@@ -57,7 +59,8 @@ int run(const RunArgs& a) {
   }
   auto rig = make_rig(a);
   if (!loaded.value().faults.empty() && a.rig.kind == "serial")
-    std::cerr << "rig run: warning: " << a.file << ": the scenario's faults: apply on --rig sim and firmware-sim only; the "
+    std::cerr << "rig run: warning: " << a.file
+              << ": the scenario's faults: apply on --rig sim and firmware-sim only; the "
               << "serial rig runs without them\n";
   runner::RunOptions opt;
   opt.results_dir = a.results;
@@ -71,10 +74,13 @@ int run(const RunArgs& a) {
   if (a.json) {
     std::cout << record::to_json(r.record).dump(2) << "\n";
   } else {
-    fmt::print("{}: {}{}\n", loaded.value().name, r.outcome, r.record.reason.empty() ? "" : " (" + r.record.reason + ")");
-    for (const auto& [alg, v] : r.record.algorithms.value_or(std::map<std::string, record::AlgorithmRecord>{})) {
+    fmt::print("{}: {}{}\n", loaded.value().name, r.outcome,
+               r.record.reason.empty() ? "" : " (" + r.record.reason + ")");
+    for (const auto& [alg, v] :
+         r.record.algorithms.value_or(std::map<std::string, record::AlgorithmRecord>{})) {
       std::string line = fmt::format("  {:<10} {:<5}", alg, v.outcome);
-      for (const char* k : {"final_position_error", "final_yaw_error", "dominant_frequency_error_1", "peak_to_peak_error_1"}) {
+      for (const char* k : {"final_position_error", "final_yaw_error", "dominant_frequency_error_1",
+                            "peak_to_peak_error_1"}) {
         if (const record::MetricRecord* m = v.find(k); m && m->value)
           line += fmt::format("  {} {:.4g} {}", k, *m->value, m->unit);
       }

@@ -19,9 +19,12 @@ constexpr int kInvalidScenario = 2;
 
 const char* kind_name(scenario::ErrorKind k) {
   switch (k) {
-    case scenario::ErrorKind::kInvalidInput: return "invalid_input";
-    case scenario::ErrorKind::kSystemFailure: return "system_failure";
-    case scenario::ErrorKind::kNotSupported: return "not_supported";
+    case scenario::ErrorKind::kInvalidInput:
+      return "invalid_input";
+    case scenario::ErrorKind::kSystemFailure:
+      return "system_failure";
+    case scenario::ErrorKind::kNotSupported:
+      return "not_supported";
   }
   return "unknown";
 }

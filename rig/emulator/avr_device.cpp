@@ -113,9 +113,7 @@ void AvrDevice::reset() {
   ++resets_;
 }
 
-bool AvrDevice::stopped() const {
-  return avr_->state == cpu_Done || avr_->state == cpu_Crashed;
-}
+bool AvrDevice::stopped() const { return avr_->state == cpu_Done || avr_->state == cpu_Crashed; }
 
 bool AvrDevice::run_until(std::uint64_t target) {
   if (stopped()) return false;
@@ -215,7 +213,9 @@ std::uint64_t AvrDevice::timer_hook(avr_t* avr, std::uint64_t, void* self) {
   }
   d->in_timer_ = false;
   // Returning an absolute cycle re-arms this timer there; 0 retires it.
-  return d->events_.empty() ? 0 : std::max<std::uint64_t>(d->events_.begin()->first - d->base_, avr->cycle + 1);
+  return d->events_.empty()
+             ? 0
+             : std::max<std::uint64_t>(d->events_.begin()->first - d->base_, avr->cycle + 1);
 }
 
 // ---------------------------------------------------------------- memory

@@ -91,7 +91,9 @@ class AvrDevice {
   std::size_t uart_pending() const { return to_uart_.size(); }
   /// Every byte handed to the firmware's receive FIFO, as it is handed over (after whatever the
   /// link did to it on the way).
-  void on_uart_receive(std::function<void(std::uint8_t byte)> cb) { uart_in_observer_ = std::move(cb); }
+  void on_uart_receive(std::function<void(std::uint8_t byte)> cb) {
+    uart_in_observer_ = std::move(cb);
+  }
   /// Every byte the firmware transmits, with the cycle it was written to UDR0.
   void on_uart_byte(std::function<void(std::uint64_t cycle, std::uint8_t byte)> cb) {
     uart_out_ = std::move(cb);

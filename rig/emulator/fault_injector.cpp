@@ -19,8 +19,9 @@ const char* kDeviceNames[2] = {"table", "imu"};
 const char* kDirectionNames[2] = {"to-host", "to-device"};
 }  // namespace
 
-FaultInjector::FaultInjector(FirmwareSim& sim, PtyBridge& table_port, PtyBridge& imu_port, std::vector<FaultSpec> faults,
-                             const std::filesystem::path& log_file, std::function<void(const std::string&)> announce)
+FaultInjector::FaultInjector(FirmwareSim& sim, PtyBridge& table_port, PtyBridge& imu_port,
+                             std::vector<FaultSpec> faults, const std::filesystem::path& log_file,
+                             std::function<void(const std::string&)> announce)
     : sim_(sim), table_port_(table_port), imu_port_(imu_port), announce_(std::move(announce)) {
   std::uint64_t k = 0;
   for (auto& f : faults) {
@@ -68,7 +69,8 @@ bool FaultInjector::active(const Active& a, double t) const {
 void FaultInjector::log(const Active* a, const std::string& event, const std::string& extra) {
   if (!log_.is_open()) return;
   const double t = sim_.time_s();
-  const double table_us = sim_.table() ? static_cast<double>(sim_.table()->cycle()) / 16.0 : t * 1e6;
+  const double table_us =
+      sim_.table() ? static_cast<double>(sim_.table()->cycle()) / 16.0 : t * 1e6;
   nlohmann::json j = {{"t_s", t}, {"table_us", table_us}, {"wall_s", wall_s()}, {"event", event}};
   if (a) j["fault"] = a->spec.text();
   if (!extra.empty()) j.update(nlohmann::json::parse(extra));
@@ -82,15 +84,18 @@ void FaultInjector::filter(int device, int direction, std::vector<std::uint8_t>&
   if (direction == 1 && !bytes.empty()) {
     last_from_host_s_[device] = t;
     last_from_host_wall_s_[device] = wall_s();
-    last_from_host_table_us_[device] = sim_.table() ? static_cast<double>(sim_.table()->cycle()) / 16.0 : t * 1e6;
+    last_from_host_table_us_[device] =
+        sim_.table() ? static_cast<double>(sim_.table()->cycle()) / 16.0 : t * 1e6;
   }
   Counters& c = counters_[device][direction];
   c.bytes += bytes.size();
   std::vector<Active*> on;
   for (auto& a : faults_) {
     const auto k = a.spec.kind;
-    if ((k == FaultKind::kCorrupt || k == FaultKind::kDrop || k == FaultKind::kDuplicate || k == FaultKind::kSilence) &&
-        a.spec.applies_to(kDevices[device]) && a.spec.applies_to(kDirections[direction]) && active(a, t))
+    if ((k == FaultKind::kCorrupt || k == FaultKind::kDrop || k == FaultKind::kDuplicate ||
+         k == FaultKind::kSilence) &&
+        a.spec.applies_to(kDevices[device]) && a.spec.applies_to(kDirections[direction]) &&
+        active(a, t))
       on.push_back(&a);
   }
   if (on.empty()) return;
@@ -110,10 +115,12 @@ void FaultInjector::filter(int device, int direction, std::vector<std::uint8_t>&
           }
           break;
         case FaultKind::kDrop:
-          if (std::uniform_real_distribution<double>(0, 1)(a->rng) < a->spec.rate) keep = false, ++c.dropped;
+          if (std::uniform_real_distribution<double>(0, 1)(a->rng) < a->spec.rate)
+            keep = false, ++c.dropped;
           break;
         case FaultKind::kDuplicate:
-          if (std::uniform_real_distribution<double>(0, 1)(a->rng) < a->spec.rate) twice = true, ++c.duplicated;
+          if (std::uniform_real_distribution<double>(0, 1)(a->rng) < a->spec.rate)
+            twice = true, ++c.duplicated;
           break;
         default:
           break;
@@ -192,16 +199,20 @@ void FaultInjector::finish() {
   for (int d = 0; d < 2; ++d) {
     for (int dir = 0; dir < 2; ++dir) {
       const Counters& c = counters_[d][dir];
-      log(nullptr, "bytes", fmt::format(R"({{"device":"{}","direction":"{}","bytes":{},"corrupted":{},"dropped":{},)"
-                                        R"("duplicated":{},"silenced":{}}})",
-                                        kDeviceNames[d], kDirectionNames[dir], c.bytes, c.corrupted, c.dropped, c.duplicated,
-                                        c.silenced));
+      log(nullptr, "bytes",
+          fmt::format(R"({{"device":"{}","direction":"{}","bytes":{},"corrupted":{},"dropped":{},)"
+                      R"("duplicated":{},"silenced":{}}})",
+                      kDeviceNames[d], kDirectionNames[dir], c.bytes, c.corrupted, c.dropped,
+                      c.duplicated, c.silenced));
     }
-    log(nullptr, "frames", fmt::format(R"({{"device":"{}","frames":{}}})", kDeviceNames[d], frames_sent(d)));
+    log(nullptr, "frames",
+        fmt::format(R"({{"device":"{}","frames":{}}})", kDeviceNames[d], frames_sent(d)));
     // When the host's last byte reached the bridge (before any fault): a host that vanished
     // stopped there, and the dead-man's delay counts from it.
-    log(nullptr, "host_bytes", fmt::format(R"({{"device":"{}","last_s":{},"last_table_us":{},"last_wall_s":{}}})", kDeviceNames[d],
-                                           last_from_host_s_[d], last_from_host_table_us_[d], last_from_host_wall_s_[d]));
+    log(nullptr, "host_bytes",
+        fmt::format(R"({{"device":"{}","last_s":{},"last_table_us":{},"last_wall_s":{}}})",
+                    kDeviceNames[d], last_from_host_s_[d], last_from_host_table_us_[d],
+                    last_from_host_wall_s_[d]));
   }
   log(nullptr, "steps", fmt::format(R"({{"missed":{}}})", missed_steps_));
 }

@@ -23,8 +23,9 @@ namespace rig::emulator {
 class FaultInjector {
  public:
   /// `announce` is told each event worth a line on stdout (a port plugged back).
-  FaultInjector(FirmwareSim& sim, PtyBridge& table_port, PtyBridge& imu_port, std::vector<scenario::FaultSpec> faults,
-                const std::filesystem::path& log, std::function<void(const std::string& json_line)> announce = {});
+  FaultInjector(FirmwareSim& sim, PtyBridge& table_port, PtyBridge& imu_port,
+                std::vector<scenario::FaultSpec> faults, const std::filesystem::path& log,
+                std::function<void(const std::string& json_line)> announce = {});
   FaultInjector(const FaultInjector&) = delete;
   FaultInjector& operator=(const FaultInjector&) = delete;
   ~FaultInjector();
@@ -73,7 +74,9 @@ class FaultInjector {
   /// (wall) from the firmware's (emulated), whatever the emulator's pace.
   double last_from_host_wall_s_[2] = {-1.0, -1.0};
   std::chrono::steady_clock::time_point wall_epoch_ = std::chrono::steady_clock::now();
-  double wall_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_epoch_).count(); }
+  double wall_s() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_epoch_).count();
+  }
   bool finished_ = false;
 };
 

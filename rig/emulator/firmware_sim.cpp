@@ -9,7 +9,8 @@
 
 namespace rig::emulator {
 namespace {
-constexpr int kLimitPins[4] = {RIG_PIN_LIMIT_MIN0, RIG_PIN_LIMIT_MAX0, RIG_PIN_LIMIT_MIN1, RIG_PIN_LIMIT_MAX1};
+constexpr int kLimitPins[4] = {RIG_PIN_LIMIT_MIN0, RIG_PIN_LIMIT_MAX0, RIG_PIN_LIMIT_MIN1,
+                               RIG_PIN_LIMIT_MAX1};
 
 /// The bus between the IMU streamer and the chip, where an injected fault can silence the chip.
 class I2cGate final : public I2cSlave {
@@ -56,11 +57,20 @@ FirmwareSim::FirmwareSim(const scenario::Scenario& sc, const FirmwareSimOptions&
   for (int a = 0; a < 2; ++a) {
     double lo = -inf, hi = inf;
     switch (physics_.role(a)) {
-      case AxisRole::kLinearX: lo = sc.tables.linear.x.min_m, hi = sc.tables.linear.x.max_m; break;
-      case AxisRole::kLinearY: lo = sc.tables.linear.y.min_m, hi = sc.tables.linear.y.max_m; break;
-      case AxisRole::kRotaryYaw: lo = sc.tables.rotary.min_angle_rad, hi = sc.tables.rotary.max_angle_rad; break;
-      case AxisRole::kShaker: lo = -sc.tables.shaker.stroke_limit_m / 2.0, hi = sc.tables.shaker.stroke_limit_m / 2.0; break;
-      case AxisRole::kNone: break;
+      case AxisRole::kLinearX:
+        lo = sc.tables.linear.x.min_m, hi = sc.tables.linear.x.max_m;
+        break;
+      case AxisRole::kLinearY:
+        lo = sc.tables.linear.y.min_m, hi = sc.tables.linear.y.max_m;
+        break;
+      case AxisRole::kRotaryYaw:
+        lo = sc.tables.rotary.min_angle_rad, hi = sc.tables.rotary.max_angle_rad;
+        break;
+      case AxisRole::kShaker:
+        lo = -sc.tables.shaker.stroke_limit_m / 2.0, hi = sc.tables.shaker.stroke_limit_m / 2.0;
+        break;
+      case AxisRole::kNone:
+        break;
     }
     travel_[static_cast<std::size_t>(2 * a)] = lo;
     travel_[static_cast<std::size_t>(2 * a + 1)] = hi;
@@ -71,10 +81,9 @@ FirmwareSim::FirmwareSim(const scenario::Scenario& sc, const FirmwareSimOptions&
   }
   scenario::ImuSettings imu = sc.imu;
   imu.errors.seed = o_.seed;
-  mpu_ = std::make_unique<VirtualMpu9250>(
-      imu, env::make_environment(sc.site), [this] {
-        return imu_ ? imu_clock_.time_at(imu_->cycle()) : time_s();
-      });
+  mpu_ = std::make_unique<VirtualMpu9250>(imu, env::make_environment(sc.site), [this] {
+    return imu_ ? imu_clock_.time_at(imu_->cycle()) : time_s();
+  });
   if (!o_.imu_elf.empty()) {
     imu_ = std::make_unique<AvrDevice>(o_.imu_elf, "IMU streamer");
     wire_imu();
@@ -208,7 +217,8 @@ bool FirmwareSim::run_quantum() {
   follow_end_switches();
   write_truth();
   // 3. The chip samples that motion; what it makes visible is delivered at the exact cycle.
-  const auto events = mpu_->advance_to(t1, [this](double t, double window) { return physics_.imu_mean(t, window); });
+  const auto events = mpu_->advance_to(
+      t1, [this](double t, double window) { return physics_.imu_mean(t, window); });
   if (imu_) {
     for (const ChipEvent& e : events) {
       if (chip_state_ == ImuChipState::kNoDataReady) continue;  // no sample, no INT
@@ -238,7 +248,8 @@ bool FirmwareSim::run_quantum() {
     constexpr double kMaxLag = 100e-3;
     if (wall - t1 > kMaxLag) {
       const double slip = wall - t1 - kMaxLag;
-      *wall_start_ += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(slip));
+      *wall_start_ += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(slip));
       slipped_s_ += slip;
       wall -= slip;
     }

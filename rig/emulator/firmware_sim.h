@@ -48,7 +48,7 @@ struct FirmwareSimOptions {
   double imu_jitter_ppm = 0.0;
   std::uint64_t jitter_seed = 1;
   std::uint64_t quantum_cycles = 1000;  ///< lock-step quantum, cycles at 16 MHz (62.5 us)
-  bool pace = true;                 ///< never run ahead of the wall clock
+  bool pace = true;                     ///< never run ahead of the wall clock
   TableGeometry geometry;
   std::filesystem::path truth_out;  ///< empty: no truth file
   double truth_rate_hz = 1000.0;    ///< rows per second of the table device's clock
@@ -103,7 +103,9 @@ class FirmwareSim {
   /// scenario's table limits (linear min_m/max_m, rotary min/max angle, shaker +-stroke/2).
   /// The min switch is closed while the axis is below min, the max one while above max: the
   /// home switch the firmware's HOME seeks, and the hard limits it watches when CONFIG says so.
-  double end_of_travel(int axis, bool max_side) const { return travel_[static_cast<std::size_t>(2 * axis + (max_side ? 1 : 0))]; }
+  double end_of_travel(int axis, bool max_side) const {
+    return travel_[static_cast<std::size_t>(2 * axis + (max_side ? 1 : 0))];
+  }
   /// Whether a switch pin reads closed now (either an end of travel or a fault).
   bool switch_closed(int axis, bool max_side) const;
   void set_imu_chip_state(ImuChipState s) { chip_state_ = s; }

@@ -36,22 +36,43 @@ int main(int argc, char** argv) {
   bool watch_stdin = true;
   std::vector<std::string> fault_texts;
   std::string fault_log;
-  app.add_option("--table-elf", o.table_elf, "table controller firmware (ELF)")->required()->check(CLI::ExistingFile);
-  app.add_option("--imu-elf", o.imu_elf, "IMU streamer firmware (ELF)")->required()->check(CLI::ExistingFile);
-  app.add_option("--scenario", scenario_file, "scenario YAML: mechanics, sensor model, site")->required();
+  app.add_option("--table-elf", o.table_elf, "table controller firmware (ELF)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--imu-elf", o.imu_elf, "IMU streamer firmware (ELF)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--scenario", scenario_file, "scenario YAML: mechanics, sensor model, site")
+      ->required();
   app.add_option("--seed", o.seed, "seed of the sensor model's errors")->required();
-  app.add_option("--truth-out", o.truth_out, "CSV of the IMU's physical motion (t in the table's microseconds)");
-  app.add_option("--truth-rate-hz", o.truth_rate_hz, "rows per second of the truth file")->capture_default_str();
-  app.add_option("--imu-clock-ppm", o.imu_clock_ppm, "crystal error of the IMU streamer, ppm")->capture_default_str();
-  app.add_option("--table-clock-ppm", o.table_clock_ppm, "crystal error of the table controller, ppm")->capture_default_str();
-  app.add_option("--quantum-cycles", o.quantum_cycles, "lock-step quantum, cycles")->capture_default_str()->check(CLI::Range(16, 160000));
-  app.add_option("--linear-steps-per-m", o.geometry.linear_steps_per_m, "linear table microsteps per metre")->capture_default_str();
-  app.add_option("--rotary-steps-per-rev", o.geometry.rotary_steps_per_rev, "rotary plate microsteps per turn")->capture_default_str();
-  app.add_option("--carriage-bandwidth-hz", o.geometry.carriage_bandwidth_hz, "linear/rotary carriage response to the steps, Hz")->capture_default_str();
+  app.add_option("--truth-out", o.truth_out,
+                 "CSV of the IMU's physical motion (t in the table's microseconds)");
+  app.add_option("--truth-rate-hz", o.truth_rate_hz, "rows per second of the truth file")
+      ->capture_default_str();
+  app.add_option("--imu-clock-ppm", o.imu_clock_ppm, "crystal error of the IMU streamer, ppm")
+      ->capture_default_str();
+  app.add_option("--table-clock-ppm", o.table_clock_ppm,
+                 "crystal error of the table controller, ppm")
+      ->capture_default_str();
+  app.add_option("--quantum-cycles", o.quantum_cycles, "lock-step quantum, cycles")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 160000));
+  app.add_option("--linear-steps-per-m", o.geometry.linear_steps_per_m,
+                 "linear table microsteps per metre")
+      ->capture_default_str();
+  app.add_option("--rotary-steps-per-rev", o.geometry.rotary_steps_per_rev,
+                 "rotary plate microsteps per turn")
+      ->capture_default_str();
+  app.add_option("--carriage-bandwidth-hz", o.geometry.carriage_bandwidth_hz,
+                 "linear/rotary carriage response to the steps, Hz")
+      ->capture_default_str();
   app.add_flag("!--no-stdin-watch", watch_stdin, "keep running when standard input ends");
   app.add_flag("!--no-pacing", o.pace, "run as fast as possible (faster than real time)");
-  app.add_option("--fault", fault_texts, "a fault to inject: KIND,key=value,... (docs/emulator.md); repeatable");
-  app.add_option("--fault-log", fault_log, "JSON lines: each fault's begin and end, with the table's clock; counters at the end");
+  app.add_option("--fault", fault_texts,
+                 "a fault to inject: KIND,key=value,... (docs/emulator.md); repeatable");
+  app.add_option(
+      "--fault-log", fault_log,
+      "JSON lines: each fault's begin and end, with the table's clock; counters at the end");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<rig::scenario::FaultSpec> faults;
@@ -63,14 +84,18 @@ int main(int argc, char** argv) {
     }
     const auto& spec = std::get<rig::scenario::FaultSpec>(f);
     if (spec.kind == rig::scenario::FaultKind::kDisk) {
-      std::cerr << "rig-firmware-sim: --fault: " << t << ": a disk fault is the host's (rig run --fault), not the emulator's\n";
+      std::cerr << "rig-firmware-sim: --fault: " << t
+                << ": a disk fault is the host's (rig run --fault), not the emulator's\n";
       return 2;
     }
     if (spec.kind == rig::scenario::FaultKind::kClock) {
       // A crystal error is a property of the device: it replaces the ppm option.
-      (spec.device == rig::scenario::FaultDevice::kTable ? o.table_clock_ppm : o.imu_clock_ppm) = spec.ppm;
-      if (spec.device == rig::scenario::FaultDevice::kTable) o.table_jitter_ppm = spec.jitter_ppm;
-      else o.imu_jitter_ppm = spec.jitter_ppm;
+      (spec.device == rig::scenario::FaultDevice::kTable ? o.table_clock_ppm : o.imu_clock_ppm) =
+          spec.ppm;
+      if (spec.device == rig::scenario::FaultDevice::kTable)
+        o.table_jitter_ppm = spec.jitter_ppm;
+      else
+        o.imu_jitter_ppm = spec.jitter_ppm;
       o.jitter_seed = spec.seed;
     }
     faults.push_back(spec);
@@ -89,8 +114,9 @@ int main(int argc, char** argv) {
     rig::emulator::PtyBridge table_port, imu_port;
     table_port.connect(*sim.table());
     imu_port.connect(*sim.imu());
-    rig::emulator::FaultInjector injector(sim, table_port, imu_port, faults, fault_log,
-                                          [](const std::string& line) { std::cout << line << std::endl; });
+    rig::emulator::FaultInjector injector(
+        sim, table_port, imu_port, faults, fault_log,
+        [](const std::string& line) { std::cout << line << std::endl; });
     std::uint64_t quanta = 0;
     sim.on_quantum([&] {
       injector.on_quantum();
@@ -102,11 +128,13 @@ int main(int argc, char** argv) {
       }
       if (quanta % 160 == 0 && watch_stdin && stdin_closed()) g_stop = 1;  // every 10 ms
     });
-    std::cout << nlohmann::json{{"table_port", table_port.port()}, {"imu_port", imu_port.port()}}.dump()
-              << std::endl;
+    std::cout
+        << nlohmann::json{{"table_port", table_port.port()}, {"imu_port", imu_port.port()}}.dump()
+        << std::endl;
     while (!g_stop) {
       if (!sim.run_quantum()) {
-        std::cerr << "rig-firmware-sim: a firmware stopped (sleep with interrupts off, or a crash) at t = "
+        std::cerr << "rig-firmware-sim: a firmware stopped (sleep with interrupts off, or a crash) "
+                     "at t = "
                   << sim.time_s() << " s\n";
         return 3;
       }

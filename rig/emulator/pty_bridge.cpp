@@ -72,7 +72,8 @@ void PtyBridge::pump(std::size_t max_pending) {
   if (to_host_filter_ && !to_host_.empty()) {
     // Only bytes not yet offered to the pty pass the filter: a partial write keeps the rest,
     // which were filtered already, at the front.
-    std::vector<std::uint8_t> fresh(to_host_.begin() + static_cast<std::ptrdiff_t>(filtered_), to_host_.end());
+    std::vector<std::uint8_t> fresh(to_host_.begin() + static_cast<std::ptrdiff_t>(filtered_),
+                                    to_host_.end());
     to_host_.resize(filtered_);
     to_host_filter_(fresh);
     to_host_.insert(to_host_.end(), fresh.begin(), fresh.end());

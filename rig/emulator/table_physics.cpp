@@ -13,13 +13,17 @@ using hikz::Vec3;
 AxisRole axis_role(const scenario::Scenario& s, int axis) {
   using scenario::MountOn;
   switch (s.mount.on) {
-    case MountOn::kShaker: return axis == 0 ? AxisRole::kShaker : AxisRole::kNone;
+    case MountOn::kShaker:
+      return axis == 0 ? AxisRole::kShaker : AxisRole::kNone;
     case MountOn::kLinear:
       if (axis == 0) return AxisRole::kLinearX;
       return s.tables.linear.has_y ? AxisRole::kLinearY : AxisRole::kNone;
-    case MountOn::kRotary: return axis == 0 ? AxisRole::kRotaryYaw : AxisRole::kNone;
-    case MountOn::kRotaryOnLinear: return axis == 0 ? AxisRole::kLinearX : AxisRole::kRotaryYaw;
-    case MountOn::kTilt: break;
+    case MountOn::kRotary:
+      return axis == 0 ? AxisRole::kRotaryYaw : AxisRole::kNone;
+    case MountOn::kRotaryOnLinear:
+      return axis == 0 ? AxisRole::kLinearX : AxisRole::kRotaryYaw;
+    case MountOn::kTilt:
+      break;
   }
   throw EmulatorError("firmware-sim: the tilt stage has no stepper axis on the table controller");
 }
@@ -41,7 +45,8 @@ TablePhysics::TablePhysics(const scenario::Scenario& s, const TableGeometry& g) 
   q_pb_ = hikz::quat_from_euler(s.mount.rpy_rad);
   if (roles_[0] == AxisRole::kShaker) {
     const auto& sh = s.tables.shaker;
-    motor_ = std::make_unique<tables::StepperMotor>(sh.stepper, sh.platform_mass_kg, sh.friction_N, kTickS);
+    motor_ = std::make_unique<tables::StepperMotor>(sh.stepper, sh.platform_mass_kg, sh.friction_N,
+                                                    kTickS);
     structure_ = std::make_unique<tables::TwoDofStructure>(sh.structure, kTickS);
   }
   update_imu(0.0);
@@ -89,10 +94,17 @@ void TablePhysics::tick_once() {
   for (std::size_t a = 0; a < 2; ++a) {
     const double cmd = static_cast<double>(steps_[a]);
     switch (roles_[a]) {
-      case AxisRole::kLinearX: lin_x_.tick(cmd * m_per_step_, kTickS); break;
-      case AxisRole::kLinearY: lin_y_.tick(cmd * m_per_step_, kTickS); break;
-      case AxisRole::kRotaryYaw: yaw_.tick(cmd * rad_per_step_, kTickS); break;
-      default: break;
+      case AxisRole::kLinearX:
+        lin_x_.tick(cmd * m_per_step_, kTickS);
+        break;
+      case AxisRole::kLinearY:
+        lin_y_.tick(cmd * m_per_step_, kTickS);
+        break;
+      case AxisRole::kRotaryYaw:
+        yaw_.tick(cmd * rad_per_step_, kTickS);
+        break;
+      default:
+        break;
     }
   }
   ++tick_;
@@ -138,7 +150,8 @@ hikz::MotionState TablePhysics::imu_mean(double t_s, double window_s) const {
   if (window_s <= 0.0 || history_.empty()) return m;
   const double newest = history_.back().t_s;
   const double end = std::min(t_s, newest);
-  const auto skip = static_cast<std::size_t>(std::max(0.0, std::ceil((newest - end) / kTickS - 1e-9)));
+  const auto skip =
+      static_cast<std::size_t>(std::max(0.0, std::ceil((newest - end) / kTickS - 1e-9)));
   const auto n = static_cast<std::size_t>(std::max(1.0, std::round(window_s / kTickS)));
   if (skip >= history_.size()) return m;
   Vec3 a = Vec3::Zero(), w = Vec3::Zero();

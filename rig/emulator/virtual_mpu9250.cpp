@@ -1,8 +1,8 @@
 #include "rig/emulator/virtual_mpu9250.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <stdexcept>
 
 #include "protocols/rig_protocol.h"
@@ -26,9 +26,14 @@ mpu::Ak8963Registers to_14_bit(const mpu::Ak8963Registers& r16) {
 }
 }  // namespace
 
-VirtualMpu9250::VirtualMpu9250(const scenario::ImuSettings& base, const env::Environment& environment,
-                               std::function<double()> now_s, const devices::ChipMount& mount)
-    : base_(base), env_(environment), earth_(environment.earth()), now_s_(std::move(now_s)), mount_(mount) {
+VirtualMpu9250::VirtualMpu9250(const scenario::ImuSettings& base,
+                               const env::Environment& environment, std::function<double()> now_s,
+                               const devices::ChipMount& mount)
+    : base_(base),
+      env_(environment),
+      earth_(environment.earth()),
+      now_s_(std::move(now_s)),
+      mount_(mount) {
   reset_registers();
   rebuild_model();
   tick_origin_s_ = 0.0;
@@ -101,8 +106,10 @@ std::vector<ChipEvent> VirtualMpu9250::advance_to(double t_s, const MotionAt& mo
       if ((ak_[ak_reg::kCntl1] & 0x10) == 0) e.mag = to_14_bit(e.mag);
       out.push_back(e);
       const double period = mag_period_s();
-      if (period > 0.0) *next_mag_s_ += period;
-      else next_mag_s_.reset();
+      if (period > 0.0)
+        *next_mag_s_ += period;
+      else
+        next_mag_s_.reset();
     }
   };
   for (;;) {
@@ -145,24 +152,30 @@ std::vector<ChipEvent> VirtualMpu9250::advance_to(double t_s, const MotionAt& mo
 
 double VirtualMpu9250::mag_period_s() const {
   switch (ak_[ak_reg::kCntl1] & 0x0F) {
-    case 0x2: return 1.0 / 8.0;    // continuous mode 1
-    case 0x6: return 1.0 / 100.0;  // continuous mode 2
-    default: return 0.0;           // single, power-down, fuse ROM: no next measurement
+    case 0x2:
+      return 1.0 / 8.0;  // continuous mode 1
+    case 0x6:
+      return 1.0 / 100.0;  // continuous mode 2
+    default:
+      return 0.0;  // single, power-down, fuse ROM: no next measurement
   }
 }
 
 void VirtualMpu9250::deliver(const ChipEvent& e) {
   if (e.kind == ChipEvent::Kind::kDataReady) {
-    for (std::size_t i = 0; i < e.accel_gyro.size(); ++i) mpu_[mpu_reg::kAccelXoutH + i] = e.accel_gyro[i];
+    for (std::size_t i = 0; i < e.accel_gyro.size(); ++i)
+      mpu_[mpu_reg::kAccelXoutH + i] = e.accel_gyro[i];
     mpu_[mpu_reg::kIntStatus] |= 0x01;  // RAW_DATA_RDY_INT
     ++samples_;
     if (mpu_[mpu_reg::kIntEnable] & 0x01) set_int(true);
   } else {
-    if (ak_[ak_reg::kSt1] & ak_reg::kSt1Drdy) ak_[ak_reg::kSt1] |= ak_reg::kSt1Dor;  // AK: data overrun
+    if (ak_[ak_reg::kSt1] & ak_reg::kSt1Drdy)
+      ak_[ak_reg::kSt1] |= ak_reg::kSt1Dor;  // AK: data overrun
     for (std::size_t i = 0; i < e.mag.size(); ++i) ak_[ak_reg::kHxl + i] = e.mag[i];
     ak_[ak_reg::kSt1] |= ak_reg::kSt1Drdy;
     ++mag_samples_;
-    if ((ak_[ak_reg::kCntl1] & 0x0F) == 0x1) ak_[ak_reg::kCntl1] &= 0xF0;  // single: back to power-down
+    if ((ak_[ak_reg::kCntl1] & 0x0F) == 0x1)
+      ak_[ak_reg::kCntl1] &= 0xF0;  // single: back to power-down
   }
 }
 
@@ -225,7 +238,8 @@ void VirtualMpu9250::write_mpu(std::uint8_t reg, std::uint8_t v) {
   using namespace mpu_reg;
   switch (reg) {
     case kWhoAmI:
-    case kIntStatus: return;  // read-only
+    case kIntStatus:
+      return;  // read-only
     case kPwrMgmt1:
       if (v & kPwrHReset) {
         reset_registers();
@@ -233,7 +247,8 @@ void VirtualMpu9250::write_mpu(std::uint8_t reg, std::uint8_t v) {
         return;
       }
       break;
-    default: break;
+    default:
+      break;
   }
   if (reg >= kAccelXoutH && reg < kAccelXoutH + 14) return;  // read-only
   const std::uint8_t old_pin_cfg = mpu_[kIntPinCfg];
@@ -264,10 +279,16 @@ void VirtualMpu9250::write_ak(std::uint8_t reg, std::uint8_t v) {
   if (reg != ak_reg::kCntl1) return;
   const double now = now_s_();
   switch (v & 0x0F) {
-    case 0x1: next_mag_s_ = now + kAkSingleMeasurementS; break;
+    case 0x1:
+      next_mag_s_ = now + kAkSingleMeasurementS;
+      break;
     case 0x2:
-    case 0x6: next_mag_s_ = now + mag_period_s(); break;
-    default: next_mag_s_.reset(); break;
+    case 0x6:
+      next_mag_s_ = now + mag_period_s();
+      break;
+    default:
+      next_mag_s_.reset();
+      break;
   }
 }
 
@@ -282,7 +303,8 @@ std::uint8_t VirtualMpu9250::read_ak(std::uint8_t reg) {
   }
   const std::uint8_t v = ak_[reg];
   // AK: DRDY returns to 0 when ST2 or a measurement data register is read; ST2 clears DOR.
-  if (reg >= ak_reg::kHxl && reg <= ak_reg::kSt2) ak_[ak_reg::kSt1] &= static_cast<std::uint8_t>(~ak_reg::kSt1Drdy);
+  if (reg >= ak_reg::kHxl && reg <= ak_reg::kSt2)
+    ak_[ak_reg::kSt1] &= static_cast<std::uint8_t>(~ak_reg::kSt1Drdy);
   if (reg == ak_reg::kSt2) ak_[ak_reg::kSt1] &= static_cast<std::uint8_t>(~ak_reg::kSt1Dor);
   return v;
 }

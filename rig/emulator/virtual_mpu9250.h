@@ -26,8 +26,7 @@ namespace mpu_reg {
 inline constexpr std::uint8_t kSmplrtDiv = 0x19, kConfig = 0x1A, kGyroConfig = 0x1B,
                               kAccelConfig = 0x1C, kAccelConfig2 = 0x1D, kIntPinCfg = 0x37,
                               kIntEnable = 0x38, kIntStatus = 0x3A, kAccelXoutH = 0x3B,
-                              kUserCtrl = 0x6A, kPwrMgmt1 = 0x6B, kPwrMgmt2 = 0x6C,
-                              kWhoAmI = 0x75;
+                              kUserCtrl = 0x6A, kPwrMgmt1 = 0x6B, kPwrMgmt2 = 0x6C, kWhoAmI = 0x75;
 inline constexpr std::uint8_t kWhoAmIValue = 0x71;
 // INT_PIN_CFG bits (RM register 55)
 inline constexpr std::uint8_t kActl = 0x80, kLatchIntEn = 0x20, kIntAnyRd2Clear = 0x10,

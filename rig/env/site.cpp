@@ -35,7 +35,8 @@ const hikz::WorldMagneticModel* magnetic_model_at(double decimal_year) {
 std::string magnetic_model_list() {
   std::string out;
   for (const auto& m : magnetic_models())
-    out += fmt::format("{}{} {:.1f}-{:.1f}", out.empty() ? "" : ", ", m.model_name(), m.epoch_year(), m.valid_until_year());
+    out += fmt::format("{}{} {:.1f}-{:.1f}", out.empty() ? "" : ", ", m.model_name(),
+                       m.epoch_year(), m.valid_until_year());
   return out;
 }
 
@@ -65,12 +66,15 @@ Environment make_environment(const Site& site) {
   if (model == nullptr) {  // the nearest model in time; the field's flags say it is outside
     double best = std::numeric_limits<double>::infinity();
     for (const auto& m : magnetic_models()) {
-      const double d = std::min(std::abs(site.decimal_year - m.epoch_year()), std::abs(site.decimal_year - m.valid_until_year()));
+      const double d = std::min(std::abs(site.decimal_year - m.epoch_year()),
+                                std::abs(site.decimal_year - m.valid_until_year()));
       if (d < best) best = d, model = &m;
     }
   }
   env.magnetic_model = model->model_name();
-  env.field = model->evaluate({site.latitude_deg * kRadPerDeg, site.longitude_deg * kRadPerDeg, site.height_m}, site.decimal_year);
+  env.field = model->evaluate(
+      {site.latitude_deg * kRadPerDeg, site.longitude_deg * kRadPerDeg, site.height_m},
+      site.decimal_year);
   return env;
 }
 

@@ -120,7 +120,8 @@ std::string column_name_in(const std::vector<std::string>& header, std::size_t c
 }
 
 /// Resolves a header name or a 1-based index; `width` bounds an index.
-CsvResult<std::size_t> find_column_in(const std::string& source, const std::vector<std::string>& header,
+CsvResult<std::size_t> find_column_in(const std::string& source,
+                                      const std::vector<std::string>& header,
                                       std::size_t header_line, std::size_t width,
                                       std::string_view name_or_index) {
   const std::string_view wanted = trim(name_or_index);
@@ -145,12 +146,15 @@ CsvResult<std::size_t> find_column_in(const std::string& source, const std::vect
   }
   if (header.empty())
     return error_at(source, 0, 0,
-                    "no column named " + quote_cell(wanted) + ": the file has no header row; give a 1-based index");
+                    "no column named " + quote_cell(wanted) +
+                        ": the file has no header row; give a 1-based index");
   constexpr std::size_t kNamesShown = 12;
   std::string names;
-  for (std::size_t i = 0; i < header.size() && i < kNamesShown; ++i) names += (names.empty() ? "" : ", ") + quote_cell(header[i]);
+  for (std::size_t i = 0; i < header.size() && i < kNamesShown; ++i)
+    names += (names.empty() ? "" : ", ") + quote_cell(header[i]);
   if (header.size() > kNamesShown) names += ", ... (" + std::to_string(header.size()) + " columns)";
-  return error_at(source, header_line, 0, "no column named " + quote_cell(wanted) + " (header: " + names + ")");
+  return error_at(source, header_line, 0,
+                  "no column named " + quote_cell(wanted) + " (header: " + names + ")");
 }
 
 }  // namespace
@@ -172,10 +176,12 @@ struct CsvReader::Input {
   bool read(std::string_view& out, const std::string& source, std::optional<CsvError>& error) {
     if (is_file) {
       if (!std::getline(file, buffer)) {
-        if (file.bad()) error = error_at(source, line_no + 1, 0, "read error", ErrorKind::kSystemFailure);
+        if (file.bad())
+          error = error_at(source, line_no + 1, 0, "read error", ErrorKind::kSystemFailure);
         return false;
       }
-      terminated = !file.eof();  // getline stops at end of file without a '\n' only on the last line
+      terminated =
+          !file.eof();  // getline stops at end of file without a '\n' only on the last line
       out = buffer;
     } else {
       if (pos > text.size()) return false;
@@ -185,7 +191,8 @@ struct CsvReader::Input {
       pos = (end == std::string_view::npos) ? text.size() + 1 : end + 1;
     }
     ++line_no;
-    if (line_no == 1 && out.starts_with("\xEF\xBB\xBF")) out.remove_prefix(3);  // spreadsheet exports
+    if (line_no == 1 && out.starts_with("\xEF\xBB\xBF"))
+      out.remove_prefix(3);  // spreadsheet exports
     return true;
   }
 };
@@ -212,7 +219,8 @@ CsvResult<CsvReader> CsvReader::open(const std::filesystem::path& file, const Cs
   return r;
 }
 
-CsvReader CsvReader::over_text(std::string_view text, std::string source, const CsvOptions& options) {
+CsvReader CsvReader::over_text(std::string_view text, std::string source,
+                               const CsvOptions& options) {
   CsvReader r;
   r.in_ = std::make_unique<Input>();
   r.in_->text = text;
@@ -241,7 +249,8 @@ void CsvReader::start(const CsvOptions& options) {
   split(line, delimiter_, cells);
   bool header = options.header == HeaderMode::kPresent;
   if (options.header == HeaderMode::kAuto)
-    header = std::any_of(cells.begin(), cells.end(), [](std::string_view c) { return !parse_number(c); });
+    header = std::any_of(cells.begin(), cells.end(),
+                         [](std::string_view c) { return !parse_number(c); });
   if (header) {
     header_.assign(cells.begin(), cells.end());
     header_line_ = in_->line_no;
@@ -307,8 +316,9 @@ CsvResult<std::vector<double>> CsvTable::numeric_column(std::size_t col,
       return error_at(source_, line(r), col + 1,
                       quote_cell(cell_text) + " in " + column_name(col) + " is not a number");
     if (non_finite == NonFinite::kReject && !std::isfinite(*v))
-      return error_at(source_, line(r), col + 1,
-                      quote_cell(cell_text) + " in " + column_name(col) + " is not a finite number");
+      return error_at(
+          source_, line(r), col + 1,
+          quote_cell(cell_text) + " in " + column_name(col) + " is not a finite number");
     values.push_back(*v);
   }
   return values;
@@ -346,7 +356,8 @@ CsvResult<CsvTable> read_all(CsvReader reader) {
   return table;
 }
 
-CsvResult<CsvTable> parse_csv(std::string_view text, std::string source, const CsvOptions& options) {
+CsvResult<CsvTable> parse_csv(std::string_view text, std::string source,
+                              const CsvOptions& options) {
   return read_all(CsvReader::over_text(text, std::move(source), options));
 }
 

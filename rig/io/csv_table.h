@@ -84,9 +84,11 @@ struct CsvRowView {
 class CsvReader {
  public:
   /// Opens a file and reads up to its first data row. An unreadable file is kSystemFailure.
-  static CsvResult<CsvReader> open(const std::filesystem::path& file, const CsvOptions& options = {});
+  static CsvResult<CsvReader> open(const std::filesystem::path& file,
+                                   const CsvOptions& options = {});
   /// Reads text already in memory (which must outlive the reader); source names it in errors.
-  static CsvReader over_text(std::string_view text, std::string source, const CsvOptions& options = {});
+  static CsvReader over_text(std::string_view text, std::string source,
+                             const CsvOptions& options = {});
 
   CsvReader(CsvReader&&) noexcept;
   CsvReader& operator=(CsvReader&&) noexcept;
@@ -164,8 +166,9 @@ class CsvTable {
   std::vector<std::string> header_;
   std::size_t header_line_ = 0;
   std::size_t widest_ = 0;
-  std::string text_;                      ///< every cell's text, one after the other
-  std::vector<std::uint32_t> cell_end_;   ///< end of each cell in text_ (its start: the previous end)
+  std::string text_;  ///< every cell's text, one after the other
+  std::vector<std::uint32_t>
+      cell_end_;  ///< end of each cell in text_ (its start: the previous end)
   std::vector<std::uint32_t> row_first_;  ///< index of each row's first cell
   std::vector<std::uint32_t> row_line_;
 };

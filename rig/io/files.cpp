@@ -34,7 +34,8 @@ void AtomicFile::spill() {
 
 void AtomicFile::write_out() {
   if (!buf.empty() && std::fwrite(buf.data(), 1, buf.size(), f_) != buf.size())
-    throw WriteError("write failed: " + tmp_.string() + ": " + std::strerror(errno) + " (disk full?)");
+    throw WriteError("write failed: " + tmp_.string() + ": " + std::strerror(errno) +
+                     " (disk full?)");
   buf.clear();
 }
 
@@ -47,13 +48,15 @@ void AtomicFile::commit() {
   if (!ok) {
     std::error_code ec;
     std::filesystem::remove(tmp_, ec);
-    throw WriteError("write failed: " + tmp_.string() + ": " + std::strerror(err) + " (disk full?)");
+    throw WriteError("write failed: " + tmp_.string() + ": " + std::strerror(err) +
+                     " (disk full?)");
   }
   std::error_code ec;
   std::filesystem::rename(tmp_, path_, ec);
   if (ec) {
     std::filesystem::remove(tmp_, ec);
-    throw WriteError("cannot rename " + tmp_.string() + " to " + path_.filename().string() + ": " + ec.message());
+    throw WriteError("cannot rename " + tmp_.string() + " to " + path_.filename().string() + ": " +
+                     ec.message());
   }
 }
 
@@ -66,8 +69,8 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view t
 bool is_safe_path_component(const std::string& name) {
   if (name.empty() || name == "." || name == ".." || name.size() > 128) return false;
   for (char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
-                    c == '-' || c == '.';
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-' || c == '.';
     if (!ok) return false;
   }
   return true;

@@ -19,8 +19,9 @@ CsvError invalid(std::string source, std::size_t line, std::size_t column, std::
 
 std::string lower(std::string_view s) {
   std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); });
+  std::transform(out.begin(), out.end(), out.begin(), [](char c) {
+    return static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  });
   return out;
 }
 
@@ -103,7 +104,8 @@ double peak_abs(const std::vector<double>& y) {
 CsvResult<std::string> read_text(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in)
-    return CsvError{ErrorKind::kSystemFailure, file.string(), 0, 0, "cannot open the file for reading"};
+    return CsvError{ErrorKind::kSystemFailure, file.string(), 0, 0,
+                    "cannot open the file for reading"};
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -116,7 +118,8 @@ double GroundMotion::pga_mps2() const { return peak_abs(accel_mps2); }
 std::optional<AccelUnit> parse_accel_unit(std::string_view text) {
   const std::string u = lower(text);
   if (u == "g") return AccelUnit::kG;
-  if (u == "m/s^2" || u == "m/s2" || u == "mps2" || u == "m/s/s") return AccelUnit::kMetresPerSecond2;
+  if (u == "m/s^2" || u == "m/s2" || u == "mps2" || u == "m/s/s")
+    return AccelUnit::kMetresPerSecond2;
   return std::nullopt;
 }
 
@@ -127,8 +130,8 @@ CsvResult<GroundMotion> read_ground_motion_csv(const std::filesystem::path& file
   const CsvTable& t = table.value();
   const std::size_t ncols = t.row_count() == 0 ? t.header().size() : t.width(0);
   const std::string_view default_accel = ncols >= 2 ? "2" : "1";
-  auto accel_col = t.find_column(options.accel_column.empty() ? default_accel
-                                                              : std::string_view(options.accel_column));
+  auto accel_col = t.find_column(
+      options.accel_column.empty() ? default_accel : std::string_view(options.accel_column));
   if (!accel_col) return accel_col.error();
   auto accel = t.numeric_column(accel_col.value());
   if (!accel) return accel.error();
@@ -154,8 +157,9 @@ CsvResult<GroundMotion> read_ground_motion_csv(const std::filesystem::path& file
     for (std::size_t i = 1; i < ts.size(); ++i) {
       if (std::abs(ts[i] - ts[i - 1] - first) > options.dt_tolerance * first)
         return invalid(t.source(), t.line(i), time_col.value() + 1,
-                       "uneven time step " + std::to_string(ts[i] - ts[i - 1]) + " s (the first is " +
-                           std::to_string(first) + " s); resample the record first");
+                       "uneven time step " + std::to_string(ts[i] - ts[i - 1]) +
+                           " s (the first is " + std::to_string(first) +
+                           " s); resample the record first");
     }
     g.dt_s = (ts.back() - ts.front()) / static_cast<double>(ts.size() - 1);
   }
@@ -175,7 +179,8 @@ CsvResult<GroundMotion> parse_peer_at2(std::string_view text, std::string source
     start = end + 1;
   }
   if (lines.size() < 4)
-    return invalid(source, lines.size(), 0, "a PEER .AT2 file has 4 header lines; the file ends early");
+    return invalid(source, lines.size(), 0,
+                   "a PEER .AT2 file has 4 header lines; the file ends early");
   const std::string_view head = lines[3];
   std::optional<double> npts = keyed_number(head, "NPTS=");
   std::optional<double> dt = keyed_number(head, "DT=");
@@ -191,9 +196,11 @@ CsvResult<GroundMotion> parse_peer_at2(std::string_view text, std::string source
   if (units.find("cm/s") != std::string::npos || units.find("velocity") != std::string::npos ||
       units.find("displacement") != std::string::npos)
     return CsvError{ErrorKind::kNotSupported, source, 3, 0,
-                    "only acceleration records in g are supported (header says: " + std::string(lines[2]) + ")"};
+                    "only acceleration records in g are supported (header says: " +
+                        std::string(lines[2]) + ")"};
   if (!npts || !dt || !(*npts >= 2.0) || std::floor(*npts) != *npts || !(*dt > 0.0))
-    return invalid(source, 4, 0, "expected 'NPTS= <count>, DT= <seconds> SEC' (or '<count> <dt> NPTS, DT')");
+    return invalid(source, 4, 0,
+                   "expected 'NPTS= <count>, DT= <seconds> SEC' (or '<count> <dt> NPTS, DT')");
   const auto n = static_cast<std::size_t>(*npts);
   GroundMotion g;
   g.source = std::move(source);
@@ -203,7 +210,8 @@ CsvResult<GroundMotion> parse_peer_at2(std::string_view text, std::string source
     for (const Token& tk : tokens(lines[li], false)) {
       const auto v = parse_number(tk.text);
       if (!v || !std::isfinite(*v))
-        return invalid(g.source, li + 1, tk.column, "'" + std::string(tk.text) + "' is not a number");
+        return invalid(g.source, li + 1, tk.column,
+                       "'" + std::string(tk.text) + "' is not a number");
       if (g.accel_mps2.size() == n)
         return invalid(g.source, li + 1, tk.column, "more values than NPTS = " + std::to_string(n));
       g.accel_mps2.push_back(*v * kStandardGravity);
@@ -228,11 +236,14 @@ CsvResult<GroundMotion> read_ground_motion(const std::filesystem::path& file,
   return read_ground_motion_csv(file, csv_options);
 }
 
-CsvResult<TableCommand> to_table_command(const GroundMotion& record, const TableCommandSettings& s) {
+CsvResult<TableCommand> to_table_command(const GroundMotion& record,
+                                         const TableCommandSettings& s) {
   const double dt = record.dt_s;
   std::size_t n = record.accel_mps2.size();
-  if (s.duration_s > 0.0) n = std::min(n, static_cast<std::size_t>(std::floor(s.duration_s / dt)) + 1);
-  if (n < 8 || !(dt > 0.0)) return invalid(record.source, 0, 0, "record too short for a table command");
+  if (s.duration_s > 0.0)
+    n = std::min(n, static_cast<std::size_t>(std::floor(s.duration_s / dt)) + 1);
+  if (n < 8 || !(dt > 0.0))
+    return invalid(record.source, 0, 0, "record too short for a table command");
   if (!(s.stroke_m > 0.0)) return invalid(record.source, 0, 0, "stroke must be > 0");
   if (!(s.highpass_hz > 0.0) || s.highpass_hz >= 0.5 / dt)
     return invalid(record.source, 0, 0, "high-pass corner must be in (0, Nyquist)");
@@ -263,13 +274,15 @@ CsvResult<TableCommand> to_table_command(const GroundMotion& record, const Table
   // Raised-cosine taper: the command starts and ends at home with zero speed.
   const auto nt = static_cast<std::size_t>(std::round(s.taper_s / dt));
   for (std::size_t i = 0; i < nt && nt > 0; ++i) {
-    const double w = 0.5 * (1.0 - std::cos(std::numbers::pi * static_cast<double>(i) / static_cast<double>(nt)));
+    const double w =
+        0.5 * (1.0 - std::cos(std::numbers::pi * static_cast<double>(i) / static_cast<double>(nt)));
     d[i] *= w;
     d[n - 1 - i] *= w;
   }
   if (nt > 0) d.front() = d.back() = 0.0;
   const double peak = peak_abs(d);
-  if (!(peak > 0.0)) return invalid(record.source, 0, 0, "the corrected record has no displacement");
+  if (!(peak > 0.0))
+    return invalid(record.source, 0, 0, "the corrected record has no displacement");
 
   TableCommand c;
   c.source = record.source;

@@ -23,10 +23,12 @@ namespace rig::io {
 
 /// A ground acceleration record, evenly sampled, SI.
 struct GroundMotion {
-  std::string source;          ///< file it came from
+  std::string source;  ///< file it came from
   double dt_s = 0.0;
   std::vector<double> accel_mps2;
-  double duration_s() const { return accel_mps2.empty() ? 0.0 : dt_s * static_cast<double>(accel_mps2.size() - 1); }
+  double duration_s() const {
+    return accel_mps2.empty() ? 0.0 : dt_s * static_cast<double>(accel_mps2.size() - 1);
+  }
   /// Peak ground acceleration |a|max, m/s^2.
   double pga_mps2() const;
 };
@@ -61,34 +63,36 @@ CsvResult<GroundMotion> read_ground_motion(const std::filesystem::path& file,
                                            const GroundMotionCsvOptions& csv_options = {});
 
 struct TableCommandSettings {
-  double highpass_hz = 0.1;         ///< baseline-correction corner
-  int highpass_order = 4;           ///< run twice (zero phase): 8th-order magnitude roll-off
-  double highpass_ripple_db = 0.05; ///< Chebyshev type I passband ripple (3 passes: <= 0.3 dB)
+  double highpass_hz = 0.1;          ///< baseline-correction corner
+  int highpass_order = 4;            ///< run twice (zero phase): 8th-order magnitude roll-off
+  double highpass_ripple_db = 0.05;  ///< Chebyshev type I passband ripple (3 passes: <= 0.3 dB)
   /// The command is scaled so that it stays within +-stroke_m / 2 of home (its peak-to-peak is
   /// then at most stroke_m, exactly stroke_m for a record symmetric about home).
   double stroke_m = 0.02;
-  double duration_s = 0.0;          ///< 0: the whole record; else its first duration_s
-  double taper_s = 0.5;             ///< raised-cosine taper at each end (start and end at rest)
+  double duration_s = 0.0;  ///< 0: the whole record; else its first duration_s
+  double taper_s = 0.5;     ///< raised-cosine taper at each end (start and end at rest)
 };
 
 /// A displacement command for the table, evenly sampled, starting and ending at home (0).
 struct TableCommand {
   std::string source;
   double dt_s = 0.0;
-  std::vector<double> x_m;          ///< position from home
-  std::vector<double> v_mps;        ///< its derivative (central differences)
-  std::vector<double> a_mps2;       ///< its second derivative
-  double scale = 0.0;               ///< table displacement per metre of corrected ground displacement
+  std::vector<double> x_m;     ///< position from home
+  std::vector<double> v_mps;   ///< its derivative (central differences)
+  std::vector<double> a_mps2;  ///< its second derivative
+  double scale = 0.0;          ///< table displacement per metre of corrected ground displacement
   double peak_to_peak_m = 0.0;
   double peak_abs_m = 0.0;
   double peak_speed_mps = 0.0;
   double peak_accel_mps2 = 0.0;
-  double duration_s() const { return x_m.empty() ? 0.0 : dt_s * static_cast<double>(x_m.size() - 1); }
+  double duration_s() const {
+    return x_m.empty() ? 0.0 : dt_s * static_cast<double>(x_m.size() - 1);
+  }
 };
 
 /// What a table can do along its axis.
 struct TableLimits {
-  double stroke_m = 0.03;           ///< full travel, centred on home: |x| <= stroke_m / 2
+  double stroke_m = 0.03;  ///< full travel, centred on home: |x| <= stroke_m / 2
   double max_speed_mps = 0.5;
   double max_accel_mps2 = 20.0;
 };

@@ -8,7 +8,8 @@ namespace rig::kinematics {
 
 MotionProfile::MotionProfile(double distance, double v_max, double a_max, ProfileShape shape)
     : d_(std::abs(distance)), sign_(distance < 0 ? -1.0 : 1.0), a_max_(a_max), shape_(shape) {
-  if (!(v_max > 0) || !(a_max > 0)) throw std::invalid_argument("motion profile needs v_max > 0 and a_max > 0");
+  if (!(v_max > 0) || !(a_max > 0))
+    throw std::invalid_argument("motion profile needs v_max > 0 and a_max > 0");
   // The S-curve's raised-cosine pulse has mean a_max/2: it takes twice as long to reach a speed.
   const double a_mean = shape == ProfileShape::kTrapezoidal ? a_max : a_max / 2.0;
   v_peak_ = v_max;

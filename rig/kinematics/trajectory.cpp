@@ -24,10 +24,13 @@ SineState sine_at(const Segment& s, double t) {
     wd = sign * k * std::sin(k * u) / 2.0;
     wdd = k * k * std::cos(k * u) / 2.0;
   };
-  if (r > 0 && t < r) ramp(t, 1.0);
-  else if (r > 0 && t > T - r) ramp(T - t, -1.0);
+  if (r > 0 && t < r)
+    ramp(t, 1.0);
+  else if (r > 0 && t > T - r)
+    ramp(T - t, -1.0);
   const double sn = std::sin(W * t), cs = std::cos(W * t);
-  return {A * w * sn, A * (wd * sn + w * W * cs), A * (wdd * sn + 2.0 * wd * W * cs - w * W * W * sn)};
+  return {A * w * sn, A * (wd * sn + w * W * cs),
+          A * (wdd * sn + 2.0 * wd * W * cs - w * W * W * sn)};
 }
 }  // namespace
 
@@ -145,7 +148,8 @@ Trajectory& Trajectory::sampled(std::vector<hikz::MotionState> samples, std::str
 
 Trajectory& Trajectory::sine(const Vec3& axis, double f, double amplitude, double cycles,
                              double ramp, std::string label) {
-  if (!(f > 0) || !(cycles > 0)) throw std::invalid_argument("sine needs frequency > 0 and cycles > 0");
+  if (!(f > 0) || !(cycles > 0))
+    throw std::invalid_argument("sine needs frequency > 0 and cycles > 0");
   Segment s;
   s.kind = SegmentKind::kSine;
   s.label = std::move(label);
@@ -175,7 +179,8 @@ hikz::MotionState Trajectory::at(double t) const {
     if (seg->tilt) {
       const ProfileSample r = seg->tilt->at(u);
       tilt = seg->tilt0_rad + (seg->tilt_end_rad - seg->tilt0_rad) * r.s;
-      if (t - seg->start_s < seg->duration_s) tilt_rate = (seg->tilt_end_rad - seg->tilt0_rad) * r.v;
+      if (t - seg->start_s < seg->duration_s)
+        tilt_rate = (seg->tilt_end_rad - seg->tilt0_rad) * r.v;
     }
     if (seg->translation) {
       const ProfileSample p = seg->translation->at(u);
@@ -217,7 +222,8 @@ hikz::MotionState Trajectory::at(double t) const {
   // vertical, the tilt stage tilts under it. Its rate in p from the ZYX Euler rates (exact).
   const double r = tilt.x(), p = tilt.y();
   const Quat q_np = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())) *
-                    Quat(Eigen::AngleAxisd(p, Vec3::UnitY())) * Quat(Eigen::AngleAxisd(r, Vec3::UnitX()));
+                    Quat(Eigen::AngleAxisd(p, Vec3::UnitY())) *
+                    Quat(Eigen::AngleAxisd(r, Vec3::UnitX()));
   const double rd = tilt_rate.x(), pd = tilt_rate.y(), yd = yaw_rate;
   const Vec3 omega_np_p(rd - yd * std::sin(p), pd * std::cos(r) + yd * std::cos(p) * std::sin(r),
                         -pd * std::sin(r) + yd * std::cos(p) * std::cos(r));

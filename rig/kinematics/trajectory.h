@@ -60,8 +60,9 @@ class Trajectory {
                         double accel_max_radps2, ProfileShape shape = ProfileShape::kSCurve,
                         std::string label = "move_turn");
   /// Tilts the stage to an absolute roll and pitch (rad) with a rate-limited profile.
-  Trajectory& tilt(double roll_rad, double pitch_rad, double rate_max_radps, double accel_max_radps2,
-                   ProfileShape shape = ProfileShape::kSCurve, std::string label = "tilt");
+  Trajectory& tilt(double roll_rad, double pitch_rad, double rate_max_radps,
+                   double accel_max_radps2, ProfileShape shape = ProfileShape::kSCurve,
+                   std::string label = "tilt");
   /// A sine dwell of `cycles` full periods (ramps included in the count) along axis_n.
   Trajectory& sine(const Vec3& axis_n, double frequency_hz, double amplitude_m, double cycles,
                    double ramp_s, std::string label = "sine");

@@ -1,15 +1,14 @@
 #include "rig/replay/log_format.h"
 
+#include <Eigen/LU>
 #include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
-#include <Eigen/LU>
-
+#include "hikz/units.h"
 #include "rig/scenario/scenario_loader.h"
 #include "rig/scenario/yaml_reader.h"
-#include "hikz/units.h"
 
 namespace rig::replay {
 
@@ -21,7 +20,7 @@ using scenario::ErrorKind;
 namespace {
 
 constexpr std::size_t kMaxFormatBytes = 64 * 1024;  // a format file is a page of text
-constexpr int kMaxDepth = 8;                         // the schema needs 3
+constexpr int kMaxDepth = 8;                        // the schema needs 3
 using hikz::kRadPerDeg;
 
 /// The format file's choices for a quantity's unit: the unit table's names.
@@ -45,9 +44,9 @@ class FormatReader {
 
   void read(const Node& root, LogFormat& f) {
     MapReader top(r_, &root, "the log format",
-                  {"schema_version", "name", "description", "delimiter", "skip_lines", "header", "time",
-                   "gyroscope", "accelerometer", "magnetometer", "sensor_to_body", "drop_rows", "rest_window_s",
-                   "site", "reference"});
+                  {"schema_version", "name", "description", "delimiter", "skip_lines", "header",
+                   "time", "gyroscope", "accelerometer", "magnetometer", "sensor_to_body",
+                   "drop_rows", "rest_window_s", "site", "reference"});
     if (!top.valid()) return;
     if (top.integer("schema_version", f.schema_version, closed(1, 1000)) &&
         f.schema_version != kLogFormatSchemaVersion) {
@@ -58,8 +57,10 @@ class FormatReader {
     top.text("description", f.description, false, false);
     read_layout(top, f.layout);
     read_time(top.child("time", Node::Kind::kMap, true), "time", f.time);
-    read_sensor(top.child("gyroscope", Node::Kind::kMap, true), "gyroscope", Quantity::kAngularRate, f.gyro);
-    read_sensor(top.child("accelerometer", Node::Kind::kMap, true), "accelerometer", Quantity::kSpecificForce, f.accel);
+    read_sensor(top.child("gyroscope", Node::Kind::kMap, true), "gyroscope", Quantity::kAngularRate,
+                f.gyro);
+    read_sensor(top.child("accelerometer", Node::Kind::kMap, true), "accelerometer",
+                Quantity::kSpecificForce, f.accel);
     read_mag(top.child("magnetometer", Node::Kind::kMap), f);
     if (const Node* n = top.find("sensor_to_body")) read_rotation(*n, f.C_bs);
     read_drop(top.child("drop_rows", Node::Kind::kMap), f.drop);
@@ -69,7 +70,8 @@ class FormatReader {
       env::Site site;
       // a log without a magnetometer needs no magnetic model: any date reads (gravity only)
       scenario::read_site(r_, n, site,
-                          f.mag.source == MagSource::kNone ? scenario::SiteField::kNotNeeded : scenario::SiteField::kNeeded);
+                          f.mag.source == MagSource::kNone ? scenario::SiteField::kNotNeeded
+                                                           : scenario::SiteField::kNeeded);
       f.site = site;
     }
   }
@@ -82,12 +84,14 @@ class FormatReader {
         layout.delimiter = *d;
       } else {
         r_.error(n->mark, m.what() + ": delimiter must be " + std::string(kDelimiterNames) +
-                              (n->kind == Node::Kind::kScalar ? ", found '" + n->value + "'" : std::string()));
+                              (n->kind == Node::Kind::kScalar ? ", found '" + n->value + "'"
+                                                              : std::string()));
       }
     }
     m.integer("skip_lines", layout.skip_lines, closed(0, 100000));
     bool header = true;
-    if (m.boolean("header", header)) layout.header = header ? HeaderLine::kPresent : HeaderLine::kAbsent;
+    if (m.boolean("header", header))
+      layout.header = header ? HeaderLine::kPresent : HeaderLine::kAbsent;
   }
 
   void read_time(const Node* n, const std::string& what, TimeSpec& t) {
@@ -95,15 +99,17 @@ class FormatReader {
     MapReader m(r_, n, what, {"column", "unit", "rate_hz"});
     if (!m.valid()) return;
     if (m.has("column") == m.has("rate_hz")) {
-      r_.error(m.mark(), what + " needs either column (with unit) or rate_hz (rows without time), not " +
-                             (m.has("column") ? "both" : "neither"));
+      r_.error(m.mark(),
+               what + " needs either column (with unit) or rate_hz (rows without time), not " +
+                   (m.has("column") ? "both" : "neither"));
       return;
     }
     if (m.has("column")) {
       read_column_name(m.find("column"), what + ".column", t.column);
       m.choice("unit", t.scale_to_s, unit_choices(Quantity::kTime), true);
     } else {
-      if (m.has("unit")) r_.error(m.mark_of("unit"), what + ": unit applies to a time column; rate_hz is in Hz");
+      if (m.has("unit"))
+        r_.error(m.mark_of("unit"), what + ": unit applies to a time column; rate_hz is in Hz");
       m.number("rate_hz", t.rate_hz, positive(1e6));
     }
   }
@@ -112,7 +118,8 @@ class FormatReader {
   void read_column_name(const Node* n, const std::string& what, std::string& out) {
     if (n == nullptr) return;
     if (n->kind != Node::Kind::kScalar || n->value.empty()) {
-      r_.error(n->mark, what + " must be a column name or a 1-based column number, found " + kind_name(*n));
+      r_.error(n->mark,
+               what + " must be a column name or a 1-based column number, found " + kind_name(*n));
       return;
     }
     out = n->value;
@@ -121,7 +128,8 @@ class FormatReader {
   void read_columns(const Node* n, const std::string& what, std::array<std::string, 3>& cols) {
     if (n == nullptr) return;
     if (n->kind != Node::Kind::kSequence || n->children.size() != 3) {
-      r_.error(n->mark, what + " must be a list of 3 columns (x, y, z), each a name or a 1-based number");
+      r_.error(n->mark,
+               what + " must be a list of 3 columns (x, y, z), each a name or a 1-based number");
       return;
     }
     for (std::size_t i = 0; i < 3; ++i) read_column_name(&n->children[i], what, cols[i]);
@@ -140,11 +148,13 @@ class FormatReader {
   void read_mag(const Node* n, LogFormat& f) {
     if (n == nullptr) return;
     MapReader m(r_, n, "magnetometer",
-                {"columns", "unit", "axes", "file", "time", "delimiter", "skip_lines", "header", "only_changed_values"});
+                {"columns", "unit", "axes", "file", "time", "delimiter", "skip_lines", "header",
+                 "only_changed_values"});
     if (!m.valid()) return;
     MagSpec& mag = f.mag;
     mag.source = MagSource::kSameFile;
-    m.choice<MagSource>("file", mag.source, {{"same", MagSource::kSameFile}, {"second", MagSource::kSecondFile}});
+    m.choice<MagSource>("file", mag.source,
+                        {{"same", MagSource::kSameFile}, {"second", MagSource::kSecondFile}});
     if (!m.has("columns")) m.missing("columns");
     read_columns(m.find("columns"), "magnetometer.columns", mag.sensor.columns);
     // The field's units, and `normalised`: not a unit but readings scaled to the site's field.
@@ -154,7 +164,8 @@ class FormatReader {
       mag.normalised = true;
       mag.sensor.scale_to_si = 1.0;  // times the site's field, when the log is read
     }
-    if (const Node* a = m.find("axes")) read_permutation(*a, "magnetometer.axes", mag.sensor.C_sensor_raw, true);
+    if (const Node* a = m.find("axes"))
+      read_permutation(*a, "magnetometer.axes", mag.sensor.C_sensor_raw, true);
     m.boolean("only_changed_values", mag.only_changed_values);
     if (mag.source == MagSource::kSecondFile) {
       mag.layout = f.layout;  // unless the second file says otherwise
@@ -164,13 +175,15 @@ class FormatReader {
     } else {
       for (const char* k : {"time", "delimiter", "skip_lines", "header"}) {
         if (m.has(k))
-          r_.error(m.mark_of(k), std::string("magnetometer: ") + k +
-                                     " describes a second file; set file: second (and give --input twice)");
+          r_.error(m.mark_of(k),
+                   std::string("magnetometer: ") + k +
+                       " describes a second file; set file: second (and give --input twice)");
       }
     }
   }
 
-  bool read_permutation(const Node& n, const std::string& what, hikz::Mat3& out, bool allow_reflection) {
+  bool read_permutation(const Node& n, const std::string& what, hikz::Mat3& out,
+                        bool allow_reflection) {
     std::array<std::string, 3> words;
     bool scalars = n.kind == Node::Kind::kSequence && n.children.size() == 3;
     for (std::size_t i = 0; scalars && i < 3; ++i) {
@@ -188,9 +201,11 @@ class FormatReader {
       return false;
     }
     if (!allow_reflection && c->determinant() < 0.0) {
-      r_.error(n.mark, what + " [" + join(std::vector<std::string>(words.begin(), words.end())) +
-                           "] is a reflection (a left-handed frame), not a rotation; flip one more sign, or "
-                           "correct the sensor's own sign convention with its axes key");
+      r_.error(
+          n.mark,
+          what + " [" + join(std::vector<std::string>(words.begin(), words.end())) +
+              "] is a reflection (a left-handed frame), not a rotation; flip one more sign, or "
+              "correct the sensor's own sign convention with its axes key");
       return false;
     }
     out = *c;
@@ -214,7 +229,8 @@ class FormatReader {
       for (int j = 0; j < 3; ++j) {
         const Node& e = row.children[static_cast<std::size_t>(j)];
         double x = 0.0;
-        if (e.kind != Node::Kind::kScalar || !e.plain || parse_double(e.value, x) != NumberError::kNone) {
+        if (e.kind != Node::Kind::kScalar || !e.plain ||
+            parse_double(e.value, x) != NumberError::kNone) {
           r_.error(e.mark, "sensor_to_body: matrix entries must be finite numbers");
           return;
         }
@@ -224,8 +240,9 @@ class FormatReader {
     // Entries typed to 4-6 decimals: orthonormal to 1e-3 is a rotation someone wrote down.
     const double err = (c * c.transpose() - hikz::Mat3::Identity()).cwiseAbs().maxCoeff();
     if (err > 1e-3 || c.determinant() <= 0.0) {
-      r_.error(n.mark, "sensor_to_body matrix is not a rotation (C C^T differs from I by " + fmt_num(err) +
-                           ", det = " + fmt_num(c.determinant()) + "; needs orthonormal rows and det +1)");
+      r_.error(n.mark, "sensor_to_body matrix is not a rotation (C C^T differs from I by " +
+                           fmt_num(err) + ", det = " + fmt_num(c.determinant()) +
+                           "; needs orthonormal rows and det +1)");
       return;
     }
     out = hikz::Quat(c).normalized().toRotationMatrix();  // the nearest rotation
@@ -258,12 +275,15 @@ class FormatReader {
     const Node* c = om.find("columns");
     if (c == nullptr) return;
     if (c->kind != Node::Kind::kSequence || c->children.size() != 4) {
-      r_.error(c->mark, "reference.orientation.columns must be a list of 4 columns (the quaternion's components "
-                        "in the order given by order:), each a name or a 1-based number");
+      r_.error(
+          c->mark,
+          "reference.orientation.columns must be a list of 4 columns (the quaternion's components "
+          "in the order given by order:), each a name or a 1-based number");
       return;
     }
     std::array<std::string, 4> cols;
-    for (std::size_t i = 0; i < 4; ++i) read_column_name(&c->children[i], "reference.orientation.columns", cols[i]);
+    for (std::size_t i = 0; i < 4; ++i)
+      read_column_name(&c->children[i], "reference.orientation.columns", cols[i]);
     if (order == "xyzw") cols = {cols[3], cols[0], cols[1], cols[2]};
     ref.orientation_columns = cols;
   }
@@ -273,14 +293,18 @@ class FormatReader {
     bool ok = n.kind == Node::Kind::kSequence && n.children.size() == 2;
     for (std::size_t i = 0; ok && i < 2; ++i) {
       const Node& c = n.children[i];
-      ok = c.kind == Node::Kind::kScalar && c.plain && parse_double(c.value, v[i]) == NumberError::kNone;
+      ok = c.kind == Node::Kind::kScalar && c.plain &&
+           parse_double(c.value, v[i]) == NumberError::kNone;
     }
     if (!ok) {
-      r_.error(n.mark, "rest_window_s must be [begin, end] in s of the log's time (leave it out to detect it)");
+      r_.error(
+          n.mark,
+          "rest_window_s must be [begin, end] in s of the log's time (leave it out to detect it)");
       return;
     }
     if (!(v[1] > v[0])) {
-      r_.error(n.mark, "rest_window_s [" + fmt_num(v[0]) + ", " + fmt_num(v[1]) + "] is empty: end must be after begin");
+      r_.error(n.mark, "rest_window_s [" + fmt_num(v[0]) + ", " + fmt_num(v[1]) +
+                           "] is empty: end must be after begin");
       return;
     }
     f.rest = hikz::TimeInterval{v[0], v[1]};
@@ -297,13 +321,18 @@ const std::vector<UnitName>& units_of(Quantity q) {
       {"rad/s", 1.0}, {"radps", 1.0}, {"deg/s", kRadPerDeg}, {"dps", kRadPerDeg}};
   static const std::vector<UnitName> force = {
       {"m/s^2", 1.0}, {"mps2", 1.0}, {"g", kStandardGravity}, {"mg", 1e-3 * kStandardGravity}};
-  static const std::vector<UnitName> field = {{"T", 1.0},     {"mT", 1e-3},    {"uT", 1e-6}, {"nT", 1e-9},
-                                              {"G", 1e-4},    {"gauss", 1e-4}, {"mG", 1e-7}};
+  static const std::vector<UnitName> field = {{"T", 1.0},   {"mT", 1e-3}, {"uT", 1e-6},
+                                              {"nT", 1e-9}, {"G", 1e-4},  {"gauss", 1e-4},
+                                              {"mG", 1e-7}};
   switch (q) {
-    case Quantity::kTime: return time;
-    case Quantity::kAngularRate: return rate;
-    case Quantity::kSpecificForce: return force;
-    case Quantity::kMagneticField: return field;
+    case Quantity::kTime:
+      return time;
+    case Quantity::kAngularRate:
+      return rate;
+    case Quantity::kSpecificForce:
+      return force;
+    case Quantity::kMagneticField:
+      return field;
   }
   return time;
 }
@@ -324,14 +353,16 @@ std::optional<char> delimiter_named(std::string_view name) {
   std::string lower(name);
   for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   static const std::vector<std::pair<std::string_view, char>> words = {
-      {"comma", ','}, {"semicolon", ';'}, {"tab", '\t'}, {"\\t", '\t'}, {"space", ' '}, {"whitespace", ' '}};
+      {"comma", ','}, {"semicolon", ';'}, {"tab", '\t'},
+      {"\\t", '\t'},  {"space", ' '},     {"whitespace", ' '}};
   for (const auto& [w, c] : words)
     if (lower == w) return c;
   if (name.size() == 1 && name[0] != '\n' && name[0] != '\r' && name[0] != '#') return name[0];
   return std::nullopt;
 }
 
-std::optional<hikz::Mat3> parse_axis_permutation(const std::array<std::string, 3>& words, std::string& why) {
+std::optional<hikz::Mat3> parse_axis_permutation(const std::array<std::string, 3>& words,
+                                                 std::string& why) {
   hikz::Mat3 c = hikz::Mat3::Zero();
   bool used[3] = {false, false, false};
   for (int i = 0; i < 3; ++i) {
@@ -342,7 +373,8 @@ std::optional<hikz::Mat3> parse_axis_permutation(const std::array<std::string, 3
       w.remove_prefix(1);
     }
     if (w.size() != 1 || (w[0] != 'x' && w[0] != 'y' && w[0] != 'z')) {
-      why = "'" + words[static_cast<std::size_t>(i)] + "' is not an axis (allowed: +x, -x, +y, -y, +z, -z)";
+      why = "'" + words[static_cast<std::size_t>(i)] +
+            "' is not an axis (allowed: +x, -x, +y, -y, +z, -z)";
       return std::nullopt;
     }
     const int axis = w[0] - 'x';
@@ -360,13 +392,17 @@ FormatResult load_log_format_text(std::string_view text, const std::string& file
   try {
     if (text.size() > kMaxFormatBytes)
       return fail(file_name, ErrorKind::kNotSupported,
-                  "the document is " + std::to_string(text.size()) + " bytes, more than the limit of " +
-                      std::to_string(kMaxFormatBytes) + " bytes for a log format");
+                  "the document is " + std::to_string(text.size()) +
+                      " bytes, more than the limit of " + std::to_string(kMaxFormatBytes) +
+                      " bytes for a log format");
     Diagnostics diag(file_name, 100);
-    const std::optional<Node> root = parse_tree(text, diag, kMaxDepth, "the log format needs at most 3");
+    const std::optional<Node> root =
+        parse_tree(text, diag, kMaxDepth, "the log format needs at most 3");
     if (!root || root->kind == Node::Kind::kNull) {
       if (diag.empty())
-        diag.add(YAML::Mark::null_mark(), "the file is empty; a log format needs at least time:, gyroscope: and accelerometer:");
+        diag.add(
+            YAML::Mark::null_mark(),
+            "the file is empty; a log format needs at least time:, gyroscope: and accelerometer:");
       return diag.take();
     }
     if (!diag.empty()) return diag.take();
@@ -377,7 +413,8 @@ FormatResult load_log_format_text(std::string_view text, const std::string& file
     if (!diag.empty()) return diag.take_sorted();
     return f;
   } catch (const std::exception& e) {
-    return fail(file_name, ErrorKind::kSystemFailure, std::string("internal error while loading: ") + e.what());
+    return fail(file_name, ErrorKind::kSystemFailure,
+                std::string("internal error while loading: ") + e.what());
   }
 }
 
@@ -386,7 +423,8 @@ FormatResult load_log_format_file(const fs::path& file) {
   try {
     std::error_code ec;
     if (!fs::is_regular_file(file, ec))
-      return fail(name, ErrorKind::kSystemFailure, fs::exists(file, ec) ? "not a regular file" : "no such file");
+      return fail(name, ErrorKind::kSystemFailure,
+                  fs::exists(file, ec) ? "not a regular file" : "no such file");
     const auto size = fs::file_size(file, ec);
     if (!ec && size > kMaxFormatBytes)
       return fail(name, ErrorKind::kNotSupported,

@@ -25,16 +25,16 @@ inline constexpr double kStandardGravity = 9.80665;  ///< the unit "g", m/s^2
 /// How the table of one file is laid out.
 enum class HeaderLine { kAuto, kPresent, kAbsent };
 struct TableLayout {
-  char delimiter = ',';      ///< ' ' = any run of blanks (whitespace-aligned tables)
-  int skip_lines = 0;        ///< lines dropped before the table (a preamble)
+  char delimiter = ',';                   ///< ' ' = any run of blanks (whitespace-aligned tables)
+  int skip_lines = 0;                     ///< lines dropped before the table (a preamble)
   HeaderLine header = HeaderLine::kAuto;  ///< whether the first line after them names the columns
 };
 
 /// The time of each row: a column (scaled to s) or a fixed sample rate from t = 0.
 struct TimeSpec {
-  std::string column;        ///< header name or 1-based index; empty: rate_hz
-  double scale_to_s = 1.0;   ///< s per unit of the column
-  double rate_hz = 0.0;      ///< > 0 when the rows carry no time
+  std::string column;       ///< header name or 1-based index; empty: rate_hz
+  double scale_to_s = 1.0;  ///< s per unit of the column
+  double rate_hz = 0.0;     ///< > 0 when the rows carry no time
 };
 
 /// What a column of a log holds. Each quantity has one table of unit names: the format file's
@@ -58,7 +58,8 @@ std::string unit_list(Quantity q);
 std::optional<char> delimiter_named(std::string_view name);
 /// What delimiter_named accepts, for messages.
 inline constexpr std::string_view kDelimiterNames =
-    "one character (\",\", \";\", \"\\t\") or one of comma, semicolon, tab, space (any run of blanks)";
+    "one character (\",\", \";\", \"\\t\") or one of comma, semicolon, tab, space (any run of "
+    "blanks)";
 
 /// A three-axis sensor: its columns, the factor from its unit to SI, and a signed permutation
 /// from its own axes to the common sensor axes (a device whose accelerometer reads -1 g up, or
@@ -78,22 +79,22 @@ enum class MagSource { kNone, kSameFile, kSecondFile };
 
 struct MagSpec {
   MagSource source = MagSource::kNone;
-  SensorSpec sensor;             ///< scale_to_si: from the unit's entry in the unit table
+  SensorSpec sensor;  ///< scale_to_si: from the unit's entry in the unit table
   /// `unit: normalised` (unit-less, e.g. |m| = 1): the readings are multiplied by the site's total
   /// field intensity from the WMM, so that magnitude gates see tesla.
   bool normalised = false;
-  TableLayout layout;        ///< kSecondFile: the layout of the second file
-  TimeSpec time;             ///< kSecondFile: its time column
+  TableLayout layout;                ///< kSecondFile: the layout of the second file
+  TimeSpec time;                     ///< kSecondFile: its time column
   bool only_changed_values = false;  ///< keep a row only when the reading differs from the last
 };
 
 /// Rows removed before estimation, counted in the record. Without them a row that breaks the
 /// rule is an error naming its file and line.
 struct DropRows {
-  int first = 0;                 ///< the first N data rows (a start-up transient)
-  bool repeated_time = false;    ///< a row whose time equals the previous kept row's
-  bool backwards_time = false;   ///< a row whose time is before the previous kept row's
-  bool non_finite = false;       ///< a row with a nan/inf reading
+  int first = 0;                ///< the first N data rows (a start-up transient)
+  bool repeated_time = false;   ///< a row whose time equals the previous kept row's
+  bool backwards_time = false;  ///< a row whose time is before the previous kept row's
+  bool non_finite = false;      ///< a row with a nan/inf reading
 };
 
 /// What the log holds besides the IMU readings to score the estimates against (docs/replay.md,
@@ -106,23 +107,24 @@ struct ReferenceSpec {
   /// false: the quaternion rotates the reference body's vectors into the reference frame (as the
   /// estimates' q_nb does); true: the inverse (reference frame into body).
   bool orientation_inverse = false;
-  bool closed_loop = false;   ///< the log ends where it started: score the closure of the track
-  bool stationary = false;    ///< the sensor never moves: score the tilt against the mean specific force
+  bool closed_loop = false;  ///< the log ends where it started: score the closure of the track
+  bool stationary =
+      false;  ///< the sensor never moves: score the tilt against the mean specific force
 };
 
 struct LogFormat {
   int schema_version = kLogFormatSchemaVersion;
-  std::string name;          ///< the format file's stem unless given
+  std::string name;  ///< the format file's stem unless given
   std::string description;
-  std::string file;          ///< the format file ("" for the built-in rig-run format)
+  std::string file;  ///< the format file ("" for the built-in rig-run format)
   TableLayout layout;
   TimeSpec time;
   SensorSpec gyro, accel;
   MagSpec mag;
   hikz::Mat3 C_bs = hikz::Mat3::Identity();  ///< sensor axes -> body frame (FRD), a rotation
   DropRows drop;
-  std::optional<hikz::TimeInterval> rest;     ///< in the log's time base, s; absent = detect
-  std::optional<env::Site> site;              ///< absent: the default site
+  std::optional<hikz::TimeInterval> rest;  ///< in the log's time base, s; absent = detect
+  std::optional<env::Site> site;           ///< absent: the default site
   ReferenceSpec reference;
 };
 
@@ -142,6 +144,7 @@ LogFormat rig_mag_csv_format();
 /// A signed axis permutation such as "[+y, -x, +z]" as a matrix: row i of the result picks the
 /// source axis that becomes axis i. std::nullopt (with the reason in `why`) when a word is not
 /// [+|-]x/y/z or an axis repeats.
-std::optional<hikz::Mat3> parse_axis_permutation(const std::array<std::string, 3>& words, std::string& why);
+std::optional<hikz::Mat3> parse_axis_permutation(const std::array<std::string, 3>& words,
+                                                 std::string& why);
 
 }  // namespace rig::replay

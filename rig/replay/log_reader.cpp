@@ -6,9 +6,8 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <stdexcept>
-
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "rig/record/run_record.h"
 
@@ -18,7 +17,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-io::CsvError error_at(const std::string& source, std::size_t line, std::size_t column, std::string message) {
+io::CsvError error_at(const std::string& source, std::size_t line, std::size_t column,
+                      std::string message) {
   return io::CsvError{io::ErrorKind::kInvalidInput, source, line, column, std::move(message)};
 }
 
@@ -57,7 +57,8 @@ class ColumnResolver {
   explicit ColumnResolver(const io::CsvReader& t) : t_(t) {}
   /// `what` names the reading in a message about a missing column, `used_as` in one about a
   /// column used twice (default: `what`).
-  std::optional<std::size_t> one(const std::string& what, const std::string& name, const std::string& used_as = "") {
+  std::optional<std::size_t> one(const std::string& what, const std::string& name,
+                                 const std::string& used_as = "") {
     auto c = t_.find_column(name);
     if (!c) {
       io::CsvError e = c.error();
@@ -69,10 +70,12 @@ class ColumnResolver {
     return c.value();
   }
   /// A sensor's three columns; an axis without a name is kNoColumn (the description leaves it out).
-  std::array<std::size_t, 3> vector(const std::string& what, const std::array<std::string, 3>& names) {
+  std::array<std::size_t, 3> vector(const std::string& what,
+                                    const std::array<std::string, 3>& names) {
     std::array<std::size_t, 3> idx{kNoColumn, kNoColumn, kNoColumn};
     for (std::size_t a = 0; a < 3; ++a)
-      if (!names[a].empty()) idx[a] = one(what, names[a], what + " " + "xyz"[a]).value_or(kNoColumn);
+      if (!names[a].empty())
+        idx[a] = one(what, names[a], what + " " + "xyz"[a]).value_or(kNoColumn);
     return idx;
   }
   /// The first problem, with every other missing column on a line of its own after it.
@@ -94,8 +97,8 @@ class ColumnResolver {
         message += " are the same column (";
         message += t_.column_name(used_[i].second);
         message += ")";
-        return io::CsvError{io::ErrorKind::kInvalidInput, t_.source(), t_.header_line(), used_[i].second + 1,
-                            std::move(message)};
+        return io::CsvError{io::ErrorKind::kInvalidInput, t_.source(), t_.header_line(),
+                            used_[i].second + 1, std::move(message)};
       }
     }
     return std::nullopt;
@@ -108,7 +111,9 @@ class ColumnResolver {
 };
 
 /// A cell for a message: as written, or quoted and cut when it is long.
-std::string cell_text(std::string_view cell) { return cell.size() <= 32 ? std::string(cell) : io::quote_cell(cell); }
+std::string cell_text(std::string_view cell) {
+  return cell.size() <= 32 ? std::string(cell) : io::quote_cell(cell);
+}
 
 /// One row's readings, as read (before units and axes), and its reference quaternion when the
 /// format has one (quat_ok: all four cells are numbers).
@@ -124,19 +129,21 @@ struct RowReader {
   io::CsvResult<double> cell(std::size_t col) const {
     if (col >= row.cells.size())
       return error_at(table.source(), row.line, col + 1,
-                      "missing cell for " + table.column_name(col) + " (the row has " + std::to_string(row.cells.size()) +
-                          " cell(s))");
+                      "missing cell for " + table.column_name(col) + " (the row has " +
+                          std::to_string(row.cells.size()) + " cell(s))");
     const auto v = io::parse_number(row.cells[col]);
     if (!v)
-      return error_at(table.source(), row.line, col + 1,
-                      io::quote_cell(row.cells[col]) + " in " + table.column_name(col) + " is not a number");
+      return error_at(
+          table.source(), row.line, col + 1,
+          io::quote_cell(row.cells[col]) + " in " + table.column_name(col) + " is not a number");
     return *v;
   }
 };
 
 /// A bad cell on a last line with no line end is the logger's cut (the row is dropped and
 /// counted: no error); anywhere else it is the error.
-std::optional<io::CsvError> truncated_or(io::CsvError e, const io::CsvRowView& row, RowCounts& counts) {
+std::optional<io::CsvError> truncated_or(io::CsvError e, const io::CsvRowView& row,
+                                         RowCounts& counts) {
   if (row.terminated) return e;
   ++counts.dropped_truncated_last;
   return std::nullopt;
@@ -213,9 +220,10 @@ std::optional<io::CsvError> walk(io::CsvReader& table, const TimeSpec& time, con
         ++counts.dropped_non_finite;
         continue;
       }
-      return error_at(table.source(), row.line, bad_col + 1,
-                      io::quote_cell(row.cells[bad_col]) + " in " + table.column_name(bad_col) +
-                          " is not a finite number (set drop_rows.non_finite: true to drop such rows)");
+      return error_at(
+          table.source(), row.line, bad_col + 1,
+          io::quote_cell(row.cells[bad_col]) + " in " + table.column_name(bad_col) +
+              " is not a finite number (set drop_rows.non_finite: true to drop such rows)");
     }
     if (!std::isnan(prev_t) && t <= prev_t) {
       const bool repeated = t == prev_t;
@@ -228,29 +236,35 @@ std::optional<io::CsvError> walk(io::CsvReader& table, const TimeSpec& time, con
         continue;
       }
       const std::string now = cols.time ? cell_text(row.cells[time_col]) : fmt::format("{} s", t);
-      return error_at(table.source(), row.line, cols.time ? time_col + 1 : 0,
-                      fmt::format("time {} does not increase (previous {} on line {}): it {} the previous row's; set "
-                                  "drop_rows.{}: true in a format file to drop such rows",
-                                  now, prev_cell, prev_line, repeated ? "repeats" : "is before",
-                                  repeated ? "repeated_time" : "backwards_time"));
+      return error_at(
+          table.source(), row.line, cols.time ? time_col + 1 : 0,
+          fmt::format(
+              "time {} does not increase (previous {} on line {}): it {} the previous row's; set "
+              "drop_rows.{}: true in a format file to drop such rows",
+              now, prev_cell, prev_line, repeated ? "repeats" : "is before",
+              repeated ? "repeated_time" : "backwards_time"));
     }
     // A finite reading can still overflow when its unit is converted (1e308 g): refused, never
     // handed to the estimators as an infinity.
     if (!keep(t, vecs, counts, row.line))
-      return error_at(table.source(), row.line, 0,
-                      "a reading of this row is too large to convert to SI units (overflows to infinity)");
+      return error_at(
+          table.source(), row.line, 0,
+          "a reading of this row is too large to convert to SI units (overflows to infinity)");
     prev_t = t;
     prev_line = row.line;
-    if (cols.time) prev_cell = cell_text(row.cells[time_col]);
-    else prev_cell = fmt::format("{} s", t);
+    if (cols.time)
+      prev_cell = cell_text(row.cells[time_col]);
+    else
+      prev_cell = fmt::format("{} s", t);
   }
   return table.error();
 }
 
 }  // namespace
 
-io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, const std::optional<fs::path>& mag_file,
-                                  double field_T, const LogParts& parts) {
+io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file,
+                                  const std::optional<fs::path>& mag_file, double field_T,
+                                  const LogParts& parts) {
   ReplayLog out;
   const bool want_gyro = parts.gyroscope && f.gyro.present();
   const bool want_accel = parts.accelerometer && f.accel.present();
@@ -258,17 +272,20 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
   const bool want_mag = parts.magnetometer && f.mag.source != MagSource::kNone;
   const bool mag_here = want_mag && f.mag.source == MagSource::kSameFile;
   if (!want_imu && !want_mag)
-    return error_at(imu_file.string(), 0, 0, "the log's description names none of the sensors to read");
+    return error_at(imu_file.string(), 0, 0,
+                    "the log's description names none of the sensors to read");
   if (mag_file && f.mag.source != MagSource::kSecondFile)
     return error_at(mag_file->string(), 0, 0,
                     "a second input was given but the format has no magnetometer in a second file "
                     "(magnetometer.file: second)");
   if (want_mag && f.mag.source == MagSource::kSecondFile && !mag_file)
-    return error_at(imu_file.string(), 0, 0,
-                    "the format's magnetometer is in a second file (magnetometer.file: second): give that file "
-                    "as the second input, after this one");
+    return error_at(
+        imu_file.string(), 0, 0,
+        "the format's magnetometer is in a second file (magnetometer.file: second): give that file "
+        "as the second input, after this one");
   if (want_mag && f.mag.normalised && !(field_T > 0.0))
-    return error_at(imu_file.string(), 0, 0, "a normalised magnetometer needs the site's field intensity (WMM)");
+    return error_at(imu_file.string(), 0, 0,
+                    "a normalised magnetometer needs the site's field intensity (WMM)");
 
   const double mag_scale = f.mag.sensor.scale_to_si * (f.mag.normalised ? field_T : 1.0);
   const hikz::Mat3 C_gyro = f.C_bs * f.gyro.C_sensor_raw * f.gyro.scale_to_si;
@@ -302,7 +319,8 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
     if (want_imu && parts.reference && f.reference.orientation_columns) {
       std::array<std::size_t, 4> idx{};
       for (std::size_t a = 0; a < 4; ++a)
-        idx[a] = resolve.one("reference.orientation", (*f.reference.orientation_columns)[a]).value_or(0);
+        idx[a] =
+            resolve.one("reference.orientation", (*f.reference.orientation_columns)[a]).value_or(0);
       cols.quat = idx;
     }
     if (auto e = resolve.error()) return *e;
@@ -320,7 +338,8 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
                           const double n = q.norm();
                           if (v.quat_ok && n >= 0.5 && n <= 1.5) {
                             const hikz::Quat u = q.normalized();
-                            out.reference.push_back({time_s, f.reference.orientation_inverse ? u.conjugate() : u});
+                            out.reference.push_back(
+                                {time_s, f.reference.orientation_inverse ? u.conjugate() : u});
                           } else {
                             ++out.reference_rows_missing;
                           }
@@ -328,10 +347,12 @@ io::CsvResult<ReplayLog> read_log(const LogFormat& f, const fs::path& imu_file, 
                         return true;
                       }))
       return *e;
-    if (want_imu && mag_here) out.mag_rows.read = out.imu.size();  // the kept IMU rows carry the readings
+    if (want_imu && mag_here)
+      out.mag_rows.read = out.imu.size();  // the kept IMU rows carry the readings
     if (want_imu && out.imu.empty())
-      return error_at(imu_file.string(), 0, 0,
-                      "no IMU rows left to read (the file has no data rows, or every one was dropped)");
+      return error_at(
+          imu_file.string(), 0, 0,
+          "no IMU rows left to read (the file has no data rows, or every one was dropped)");
   }
 
   if (want_mag && f.mag.source == MagSource::kSecondFile) {
@@ -357,10 +378,14 @@ ReplaySource rig_run_source(const fs::path& given) {
   ReplaySource src;
   src.format = rig_run_format();
   src.input = fs::is_directory(given, ec) ? folder / "imu.csv" : given;
-  if (!fs::is_regular_file(src.input, ec)) throw std::runtime_error(src.input.string() + ": no such file (a rig run folder holds imu.csv)");
+  if (!fs::is_regular_file(src.input, ec))
+    throw std::runtime_error(src.input.string() +
+                             ": no such file (a rig run folder holds imu.csv)");
   const fs::path mag = folder / "mag.csv";
-  if (fs::is_regular_file(mag, ec)) src.mag_input = mag;
-  else src.format.mag.source = MagSource::kNone;
+  if (fs::is_regular_file(mag, ec))
+    src.mag_input = mag;
+  else
+    src.format.mag.source = MagSource::kNone;
   const fs::path record_file = folder / "record.json";
   if (!fs::is_regular_file(record_file, ec)) return src;
   record::RunRecord rec;
@@ -369,7 +394,8 @@ ReplaySource rig_run_source(const fs::path& given) {
   } catch (const record::RecordError& e) {
     throw std::runtime_error(e.what());
   }
-  if (rec.recording) src.rest = hikz::TimeInterval{rec.recording->rest_begin_s, rec.recording->rest_end_s};
+  if (rec.recording)
+    src.rest = hikz::TimeInterval{rec.recording->rest_begin_s, rec.recording->rest_end_s};
   if (rec.site) {
     env::Site site;
     site.name = rec.site->name;

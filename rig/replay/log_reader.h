@@ -18,18 +18,18 @@ namespace rig::replay {
 
 /// Rows of one file: how many were read and why some were dropped.
 struct RowCounts {
-  std::size_t read = 0;                 ///< data rows in the file
-  std::size_t dropped_first = 0;        ///< drop_rows.first
+  std::size_t read = 0;           ///< data rows in the file
+  std::size_t dropped_first = 0;  ///< drop_rows.first
   std::size_t dropped_repeated_time = 0;
   std::size_t dropped_backwards_time = 0;
   std::size_t dropped_non_finite = 0;
-  std::size_t dropped_unchanged = 0;    ///< magnetometer.only_changed_values
+  std::size_t dropped_unchanged = 0;  ///< magnetometer.only_changed_values
   /// The file's last line, cut off mid-write (no line end, fewer cells than a whole row, or a
   /// cell that does not read): what a logger leaves when it stops. Any other short row is an error.
   std::size_t dropped_truncated_last = 0;
   std::size_t dropped() const {
-    return dropped_first + dropped_repeated_time + dropped_backwards_time + dropped_non_finite + dropped_unchanged +
-           dropped_truncated_last;
+    return dropped_first + dropped_repeated_time + dropped_backwards_time + dropped_non_finite +
+           dropped_unchanged + dropped_truncated_last;
   }
 };
 
@@ -53,7 +53,7 @@ struct ReplayLog {
   std::size_t reference_rows_missing = 0;
   std::vector<hikz::MagSample> mag;
   RowCounts imu_rows;
-  RowCounts mag_rows;   ///< the magnetometer's rows (of the second file, or of the main one)
+  RowCounts mag_rows;  ///< the magnetometer's rows (of the second file, or of the main one)
 };
 
 /// The sensors a command uses of a log: `rig replay` everything the description has, a
@@ -63,7 +63,7 @@ struct LogParts {
   bool gyroscope = true;
   bool accelerometer = true;
   bool magnetometer = true;
-  bool reference = true;     ///< the reference orientation (read with the IMU rows)
+  bool reference = true;  ///< the reference orientation (read with the IMU rows)
 };
 
 /// Reads `imu_file` (and `mag_file` when the format's magnetometer is in a second file).
@@ -71,18 +71,18 @@ struct LogParts {
 /// Errors name the file and line (and column for a bad cell); every column the description names
 /// that the file lacks is reported at once, one per line.
 io::CsvResult<ReplayLog> read_log(const LogFormat& format, const std::filesystem::path& imu_file,
-                                  const std::optional<std::filesystem::path>& mag_file, double field_T,
-                                  const LogParts& parts = {});
+                                  const std::optional<std::filesystem::path>& mag_file,
+                                  double field_T, const LogParts& parts = {});
 
 /// A log to read: its file(s), its description, and what a run record beside it tells.
 struct ReplaySource {
   LogFormat format;
-  std::filesystem::path input;                    ///< IMU (and same-file magnetometer) log
+  std::filesystem::path input;                     ///< IMU (and same-file magnetometer) log
   std::optional<std::filesystem::path> mag_input;  ///< magnetometer log (magnetometer.file: second)
   /// A rest window and site that override the format's (a `rig run` folder's record.json).
   std::optional<hikz::TimeInterval> rest;
   std::optional<env::Site> site;
-  std::string origin = "format";                  ///< "format" or "rig run record"
+  std::string origin = "format";  ///< "format" or "rig run record"
 };
 
 /// The source of a folder written by `rig run` (or of its imu.csv): imu.csv, mag.csv and, when

@@ -1,13 +1,13 @@
 #include "rig/replay/replay_metrics.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include "hikz/units.h"
 
 namespace rig::replay {
@@ -64,7 +64,8 @@ Quat chordal_mean(const std::vector<Quat>& qs) {
 
 double cost_of(std::span<const Quat> est, std::span<const Quat> ref, const Quat& l, const Quat& r) {
   double c = 0.0;
-  for (std::size_t k = 0; k < est.size(); ++k) c += log_of((l * est[k] * r).conjugate() * ref[k]).squaredNorm();
+  for (std::size_t k = 0; k < est.size(); ++k)
+    c += log_of((l * est[k] * r).conjugate() * ref[k]).squaredNorm();
   return c;
 }
 
@@ -141,7 +142,8 @@ std::optional<Quat> hand_eye(std::span<const Quat> est, std::span<const Quat> re
 
 double rotation_angle(const Quat& q) { return log_of(q.normalized()).norm(); }
 
-std::optional<TwoRotationFit> fit_two_rotations(std::span<const Quat> est, std::span<const Quat> ref) {
+std::optional<TwoRotationFit> fit_two_rotations(std::span<const Quat> est,
+                                                std::span<const Quat> ref) {
   if (est.size() != ref.size() || est.size() < 2) return std::nullopt;
   std::vector<Quat> starts = axis_rotations();
   if (const auto h = hand_eye(est, ref)) starts.push_back(*h);
@@ -185,7 +187,8 @@ Closure closure_of(std::span<const hikz::Estimate> track) {
   return c;
 }
 
-std::optional<StaticTilt> static_tilt(std::span<const hikz::Estimate> track, std::span<const hikz::ImuSample> imu) {
+std::optional<StaticTilt> static_tilt(std::span<const hikz::Estimate> track,
+                                      std::span<const hikz::ImuSample> imu) {
   if (track.empty() || imu.empty()) return std::nullopt;
   Vec3 mean = Vec3::Zero();
   for (const auto& s : imu) mean += s.specific_force_b;

@@ -7,13 +7,13 @@
 #include <stdexcept>
 
 #include "hikz/rest_detection.h"
+#include "hikz/units.h"
+#include "rig/record/run_record.h"
 #include "rig/replay/log_reader.h"
 #include "rig/replay/replay_metrics.h"
-#include "rig/record/run_record.h"
-#include "rig/run/run_writer.h"
 #include "rig/run/recording.h"
+#include "rig/run/run_writer.h"
 #include "rig/version.h"
-#include "hikz/units.h"
 
 namespace rig::replay {
 
@@ -23,17 +23,20 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using hikz::kDegPerRad;
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 record::MetricRecord metric(double value, const char* unit) {
-  return record::metric_record(value, unit, std::nullopt, std::nullopt, scoring::Verdict::kNotJudged);
+  return record::metric_record(value, unit, std::nullopt, std::nullopt,
+                               scoring::Verdict::kNotJudged);
 }
 
 std::array<double, 4> wxyz(const hikz::Quat& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 
 /// The scores the format's reference allows (docs/replay.md, "Scoring a replay"), into `alg`.
-void score(const ReferenceSpec& spec, const ReplayLog& data, const std::vector<hikz::Estimate>& track,
-           record::AlgorithmRecord& alg) {
+void score(const ReferenceSpec& spec, const ReplayLog& data,
+           const std::vector<hikz::Estimate>& track, record::AlgorithmRecord& alg) {
   auto& m = alg.metrics;
   if (spec.orientation_columns) {
     // estimates and reference rows come from the same IMU rows: pair them by time
@@ -75,8 +78,14 @@ void score(const ReferenceSpec& spec, const ReplayLog& data, const std::vector<h
 }
 
 record::RowCountsRecord counts_record(const RowCounts& c) {
-  return {c.read,          c.dropped(),        c.dropped_first,     c.dropped_repeated_time, c.dropped_backwards_time,
-          c.dropped_non_finite, c.dropped_unchanged, c.dropped_truncated_last};
+  return {c.read,
+          c.dropped(),
+          c.dropped_first,
+          c.dropped_repeated_time,
+          c.dropped_backwards_time,
+          c.dropped_non_finite,
+          c.dropped_unchanged,
+          c.dropped_truncated_last};
 }
 }  // namespace
 
@@ -85,8 +94,9 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
   ReplayResult result;
   record::RunRecord& rec = result.record;
   if (opt.write_files && fs::exists(opt.out_dir / "record.json"))
-    throw std::runtime_error((opt.out_dir / "record.json").string() +
-                             " already exists: replay into a new folder so that no result is overwritten");
+    throw std::runtime_error(
+        (opt.out_dir / "record.json").string() +
+        " already exists: replay into a new folder so that no result is overwritten");
 
   const env::Site site = src.site ? *src.site : src.format.site.value_or(env::Site{});
   const env::Environment environment = env::make_environment(site);
@@ -104,7 +114,8 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
   rec.repetition = 0;
   rec.seed = 0;
   rec.rig.kind = "replay";
-  rec.rig.info = std::map<std::string, std::string>{{"format", src.format.name}, {"device", src.format.description}};
+  rec.rig.info = std::map<std::string, std::string>{{"format", src.format.name},
+                                                    {"device", src.format.description}};
   rec.run_id = opt.write_files ? opt.out_dir.filename().string() : std::string();
   rec.site = record::site_record(environment);
   rec.steps.emplace();
@@ -143,8 +154,10 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
   replay.mag_rows = counts_record(data.mag_rows);
   replay.rest_window = rest_window;
   if (src.format.reference.orientation_columns)
-    replay.reference = std::pair<std::uint64_t, std::uint64_t>{data.reference.size(), data.reference_rows_missing};
-  rec.recording = record::RecordingRecord{data.imu.size(), data.mag.size(), rest.begin_s, rest.end_s};
+    replay.reference =
+        std::pair<std::uint64_t, std::uint64_t>{data.reference.size(), data.reference_rows_missing};
+  rec.recording =
+      record::RecordingRecord{data.imu.size(), data.mag.size(), rest.begin_s, rest.end_s};
   if (opt.write_files) {
     fs::create_directories(opt.out_dir);
     result.dir = opt.out_dir;
@@ -161,22 +174,26 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
   if (!have_rest || rest_samples == 0) {
     // A log the estimators cannot start on is a bad input (exit 2), not an estimator's failure;
     // the record still says why, so that a campaign of replays keeps it.
-    const std::string why = have_rest ? "the rest window holds no IMU sample"
-                                      : "no rest window found: no interval of at least 1 s where the accelerometer and "
-                                  "gyroscope norms are quiet; give rest_window_s in the format";
+    const std::string why =
+        have_rest ? "the rest window holds no IMU sample"
+                  : "no rest window found: no interval of at least 1 s where the accelerometer and "
+                    "gyroscope norms are quiet; give rest_window_s in the format";
     result.input_error = io::CsvError{io::ErrorKind::kInvalidInput, src.input.string(), 0, 0, why};
     return finish("ERROR", why);
   }
 
   record::FilesRecord files;
   if (opt.write_files) {
-    run::write_series_atomically(result.dir / "imu.csv", run::format_imu_csv, std::span<const hikz::ImuSample>(data.imu));
-    run::write_series_atomically(result.dir / "mag.csv", run::format_mag_csv, std::span<const hikz::MagSample>(data.mag));
+    run::write_series_atomically(result.dir / "imu.csv", run::format_imu_csv,
+                                 std::span<const hikz::ImuSample>(data.imu));
+    run::write_series_atomically(result.dir / "mag.csv", run::format_mag_csv,
+                                 std::span<const hikz::MagSample>(data.mag));
     files.imu = "imu.csv";
     files.mag = "mag.csv";
   }
   const auto t_est = Clock::now();
-  const std::vector<std::string>& names = opt.algorithms.empty() ? hikz::pipeline_names() : opt.algorithms;
+  const std::vector<std::string>& names =
+      opt.algorithms.empty() ? hikz::pipeline_names() : opt.algorithms;
   std::map<std::string, record::AlgorithmRecord> algorithms;
   try {
     const hikz::NavigationContext ctx = environment.navigation_context();
@@ -185,7 +202,8 @@ ReplayResult run_replay(const ReplaySource& src, const ReplayOptions& opt) {
       const auto track = hikz::run_offline(*est, ctx, data.imu, data.mag, rest);
       if (opt.write_files) {
         const std::string file = "estimates_" + name + ".csv";
-        run::write_series_atomically(result.dir / file, run::format_estimates_csv, std::span<const hikz::Estimate>(track));
+        run::write_series_atomically(result.dir / file, run::format_estimates_csv,
+                                     std::span<const hikz::Estimate>(track));
         files.estimates[name] = file;
       }
       record::AlgorithmRecord& a = algorithms[name];

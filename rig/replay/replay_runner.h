@@ -24,9 +24,10 @@ struct ReplayOptions {
 
 struct ReplayResult {
   record::RunRecord record;
-  std::filesystem::path dir;            ///< empty when nothing was written
-  std::string outcome;                  ///< PASS (every estimator ran), ERROR (one failed)
-  std::optional<io::CsvError> input_error;  ///< the log could not be read (nothing was written) or has no rest window (the record says so)
+  std::filesystem::path dir;                ///< empty when nothing was written
+  std::string outcome;                      ///< PASS (every estimator ran), ERROR (one failed)
+  std::optional<io::CsvError> input_error;  ///< the log could not be read (nothing was written) or
+                                            ///< has no rest window (the record says so)
 };
 
 /// Reads the log, finds the rest window (format, record, or detected), runs the algorithms and

@@ -11,9 +11,12 @@ namespace rig::report {
 
 const char* to_string(Significance s) {
   switch (s) {
-    case Significance::kSignificant: return "yes";
-    case Significance::kNotSignificant: return "no";
-    case Significance::kUndetermined: break;
+    case Significance::kSignificant:
+      return "yes";
+    case Significance::kNotSignificant:
+      return "no";
+    case Significance::kUndetermined:
+      break;
   }
   return "n/a";
 }
@@ -49,7 +52,9 @@ std::vector<ComparisonRow> compare_statistics(const std::map<MetricKey, MetricSt
 
 namespace {
 
-std::string num(double v, int digits = 4) { return std::isfinite(v) ? format_number(v, digits) : "-"; }
+std::string num(double v, int digits = 4) {
+  return std::isfinite(v) ? format_number(v, digits) : "-";
+}
 
 std::string mean_text(const std::optional<MetricStats>& s) {
   return s ? num(s->mean) + " (n=" + std::to_string(s->n) + ")" : "-";
@@ -103,7 +108,9 @@ std::string comparison_markdown(const std::vector<ComparisonRow>& rows, const Co
 
 nlohmann::json comparison_json(const std::vector<ComparisonRow>& rows, const CompareOptions& o,
                                const std::string& label_a, const std::string& label_b) {
-  auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  auto finite_or_null = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+  };
   auto side = [&](const std::optional<MetricStats>& s) {
     if (!s) return nlohmann::json();
     return nlohmann::json{{"n", s->n},

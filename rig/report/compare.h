@@ -2,11 +2,10 @@
 // `rig compare A B`: what changed between two result sets (campaigns or folders of runs), per
 // scenario, algorithm and metric, with Welch's t-test for the difference of the means.
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "rig/report/statistics.h"
 

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
-#include <cstdio>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -73,10 +73,14 @@ std::string csv_quote(const std::string& s) {
 std::string md_text(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -199,7 +203,8 @@ class Document {
         // Every traced cell keeps one attribute of its own (data-value, data-stat or data-field),
         // so that a reader can tell it from a label.
         const bool column_has_stat = c < column_stats.size() && !column_stats[c].empty();
-        const bool own_stat = !cell.stat.empty() && (!column_has_stat || cell.stat != column_stats[c] || !cell.value);
+        const bool own_stat =
+            !cell.stat.empty() && (!column_has_stat || cell.stat != column_stats[c] || !cell.value);
         if (traced && !cell.value && !own_stat && !cell.field.empty()) own_field = true;
         if (own_runs && (!cell.run_ids.empty() || (traced && row.runs))) write_runs(cell.run_ids);
         if (own_field && (!cell.field.empty() || (traced && row.field)))
@@ -219,8 +224,10 @@ class Document {
           } else {
             if (cell.field != row.field.value_or("")) own.field = cell.field;
             if (cell.source != row.source.value_or("")) own.source = cell.source;
-            if (cell.run_ids != row.runs.value_or(std::vector<std::string>{})) own.run_ids = cell.run_ids;
-            if (!own.field.empty() || !own.source.empty() || !own.run_ids.empty()) own.stat = cell.stat;
+            if (cell.run_ids != row.runs.value_or(std::vector<std::string>{}))
+              own.run_ids = cell.run_ids;
+            if (!own.field.empty() || !own.source.empty() || !own.run_ids.empty())
+              own.stat = cell.stat;
           }
           const std::string tip = trace_text(own);
           if (!tip.empty()) html_ << " title=\"" << xml_escape(tip) << '"';
@@ -230,8 +237,8 @@ class Document {
         csv << csv_quote(t.id) << ',' << r + 1 << ','
             << csv_quote(c < t.columns.size() ? t.columns[c] : "") << ',' << csv_quote(cell.text)
             << ',' << (cell.value ? format_number(*cell.value, 17) : "") << ','
-            << csv_quote(cell.stat) << ',' << csv_quote(cell.field) << ','
-            << csv_quote(cell.source) << ',' << csv_quote(join(cell.run_ids, " ")) << ','
+            << csv_quote(cell.stat) << ',' << csv_quote(cell.field) << ',' << csv_quote(cell.source)
+            << ',' << csv_quote(join(cell.run_ids, " ")) << ','
             << (cell.low ? format_number(*cell.low, 17) : "") << ','
             << (cell.high ? format_number(*cell.high, 17) : "") << '\n';
       }
@@ -252,9 +259,10 @@ class Document {
           << f.svg << "<figcaption>" << xml_escape(f.caption) << " <a href=\""
           << xml_escape(svg_name) << "\">SVG</a> <a href=\"" << xml_escape(csv_name)
           << "\">CSV</a></figcaption></figure>\n";
-    md_ << "![" << md_text(f.title) << "](" << svg_name << ")\n\n" << md_text(f.caption) << " Data: [" << csv_name
-        << "](" << csv_name << ").\n\n";
-    io::write_file_atomically(out_ / svg_name, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + f.svg);
+    md_ << "![" << md_text(f.title) << "](" << svg_name << ")\n\n"
+        << md_text(f.caption) << " Data: [" << csv_name << "](" << csv_name << ").\n\n";
+    io::write_file_atomically(out_ / svg_name,
+                              "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + f.svg);
     io::write_file_atomically(out_ / csv_name, f.csv);
     ++figures_, ++csv_files_;
   }
@@ -268,7 +276,8 @@ class Document {
     std::ostringstream h;
     h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
       << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>"
-      << xml_escape(title_) << "</title>\n<style>\n" << kCss << "</style>\n</head>\n<body>\n"
+      << xml_escape(title_) << "</title>\n<style>\n"
+      << kCss << "</style>\n</head>\n<body>\n"
       << "<nav id=\"toc\"><h2>Contents</h2>\n<ul>\n";
     for (const auto& e : toc_)
       h << "<li class=\"toc" << e.level << "\"><a href=\"#" << xml_escape(e.id) << "\">"
@@ -319,9 +328,12 @@ class Document {
         if (!is_traced(c)) continue;
         K k = key(c);
         if (k.empty()) continue;
-        auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& e) { return e.first == k; });
-        if (it == counts.end()) counts.emplace_back(std::move(k), 1);
-        else ++it->second;
+        auto it =
+            std::find_if(counts.begin(), counts.end(), [&](const auto& e) { return e.first == k; });
+        if (it == counts.end())
+          counts.emplace_back(std::move(k), 1);
+        else
+          ++it->second;
       }
       std::optional<K> best;
       std::size_t n = 1;
@@ -355,9 +367,12 @@ class Document {
 
   /// data-run (one run), data-runs (up to kInlineRuns, or none: ""), else data-runset.
   void write_runs(const std::vector<std::string>& runs) {
-    if (runs.size() == 1) html_ << " data-run=\"" << xml_escape(runs[0]) << '"';
-    else if (runs.size() <= kInlineRuns) html_ << " data-runs=\"" << xml_escape(join(runs, " ")) << '"';
-    else html_ << " data-runset=\"" << run_set(runs) << '"';
+    if (runs.size() == 1)
+      html_ << " data-run=\"" << xml_escape(runs[0]) << '"';
+    else if (runs.size() <= kInlineRuns)
+      html_ << " data-runs=\"" << xml_escape(join(runs, " ")) << '"';
+    else
+      html_ << " data-runset=\"" << run_set(runs) << '"';
   }
 
   /// The id of the run set holding exactly these runs (made on first use).
@@ -374,12 +389,14 @@ class Document {
     if (!c.stat.empty()) t = t.empty() ? c.stat : c.stat + " of " + t;
     if (!c.source.empty()) t += (t.empty() ? "(" : " (") + c.source + ")";
     if (!c.run_ids.empty())
-      t += (t.empty() ? "" : "; ") + (c.run_ids.size() == 1 ? "run " + c.run_ids[0]
-                                                             : std::to_string(c.run_ids.size()) + " runs");
+      t += (t.empty() ? "" : "; ") + (c.run_ids.size() == 1
+                                          ? "run " + c.run_ids[0]
+                                          : std::to_string(c.run_ids.size()) + " runs");
     return t;
   }
 
-  static constexpr const char* kCss = R"(body{font-family:sans-serif;margin:0;color:#111;background:#fff}
+  static constexpr const char* kCss =
+      R"(body{font-family:sans-serif;margin:0;color:#111;background:#fff}
 nav#toc{position:fixed;top:0;left:0;bottom:0;width:200px;overflow-y:auto;background:#f4f4f4;border-right:1px solid #ccc;padding:8px;font-size:12px;box-sizing:border-box}
 nav#toc ul{list-style:none;padding-left:0;margin:0}
 nav#toc li.toc3{padding-left:12px}
@@ -412,7 +429,8 @@ ul.run-sets{font-size:10px;word-break:break-all}
 // ---------------------------------------------------------------------------------------------
 // Helpers over records.
 
-const std::vector<std::string> kPreferredOrder = {"strapdown", "ikz", "ikz_cf", "hikz", "eskf", "shm"};
+const std::vector<std::string> kPreferredOrder = {"strapdown", "ikz",  "ikz_cf",
+                                                  "hikz",      "eskf", "shm"};
 
 std::vector<std::string> ordered(std::set<std::string> names) {
   std::vector<std::string> out;
@@ -422,9 +440,7 @@ std::vector<std::string> ordered(std::set<std::string> names) {
   return out;
 }
 
-std::string scenario_of(const RunEntry& r) {
-  return r.record.scenario.name;
-}
+std::string scenario_of(const RunEntry& r) { return r.record.scenario.name; }
 
 std::string cell_number(double v, const DisplayUnit& u) {
   return std::isfinite(v) ? format_number(v * u.factor, 4) : "";
@@ -449,14 +465,14 @@ Cell text_cell(std::string text, std::string field = "", std::vector<std::string
 // ---------------------------------------------------------------------------------------------
 // Sections.
 
-void overview_section(Document& doc, Document& runs_page, const ResultSet& set, const ReportOptions& opt,
-                      const std::vector<std::string>& warnings) {
+void overview_section(Document& doc, Document& runs_page, const ResultSet& set,
+                      const ReportOptions& opt, const std::vector<std::string>& warnings) {
   doc.heading(2, "overview", "Overview");
   std::set<std::string> scenarios;
   for (const auto& r : set.runs) scenarios.insert(scenario_of(r));
   doc.paragraph(std::to_string(set.runs.size()) + " runs of " + std::to_string(scenarios.size()) +
-                " scenarios, " + std::to_string(set.campaigns.size()) + " campaigns. Inputs: " +
-                join(opt.inputs, ", ") + ".");
+                " scenarios, " + std::to_string(set.campaigns.size()) +
+                " campaigns. Inputs: " + join(opt.inputs, ", ") + ".");
   doc.paragraph(
       "Every number traces to a run record: each table cell carries the run id(s) and the "
       "record.json field it comes from (data-run/data-runs and data-field attributes, shown on "
@@ -465,9 +481,9 @@ void overview_section(Document& doc, Document& runs_page, const ResultSet& set, 
   for (const auto& w : warnings) doc.warning(w);
   for (const auto& c : set.campaigns) {
     doc.paragraph("Campaign " + c.campaign_id + " (" + (c.dir / "campaign.json").string() +
-                  "): state " + c.manifest.state + ", started " + c.manifest.started_utc + ", finished " +
-                  c.manifest.finished_utc.value_or("?") + ", " + std::to_string(c.manifest.runs.size()) +
-                  " runs listed.");
+                  "): state " + c.manifest.state + ", started " + c.manifest.started_utc +
+                  ", finished " + c.manifest.finished_utc.value_or("?") + ", " +
+                  std::to_string(c.manifest.runs.size()) + " runs listed.");
   }
   Table t;
   t.id = "table-runs";
@@ -481,14 +497,13 @@ void overview_section(Document& doc, Document& runs_page, const ResultSet& set, 
                       text_cell(scenario_of(r), "scenario.name", id),
                       text_cell(std::to_string(rec.repetition), "repetition", id),
                       text_cell(std::to_string(rec.seed), "seed", id),
-                      text_cell(rec.outcome, "outcome", id),
-                      text_cell(rec.reason, "reason", id),
-                      text_cell(rec.rig.kind, "rig.kind", id),
-                      text_cell(r.campaign_id)});
+                      text_cell(rec.outcome, "outcome", id), text_cell(rec.reason, "reason", id),
+                      text_cell(rec.rig.kind, "rig.kind", id), text_cell(r.campaign_id)});
   }
   // The list of every run is a page of its own: a campaign's hundreds of rows are not what the
   // report is read for.
-  doc.link("Every run (" + std::to_string(t.rows.size()) + " rows: id, scenario, repetition, seed, outcome, reason, rig, campaign):",
+  doc.link("Every run (" + std::to_string(t.rows.size()) +
+               " rows: id, scenario, repetition, seed, outcome, reason, rig, campaign):",
            "runs.html", "runs.html");
   runs_page.heading(2, "runs-list", "Every run");
   runs_page.link("One row per run record. Back to", "report.html", "the report");
@@ -530,7 +545,8 @@ void references_section(Document& doc, const ResultSet& set,
     ++k;
     std::set<std::pair<std::string, std::string>> rows;  // scenario, metric
     std::set<std::string> ref_algs, our_algs;
-    for (const auto& ref : refs) rows.insert({ref.scenario, ref.metric}), ref_algs.insert(ref.algorithm);
+    for (const auto& ref : refs)
+      rows.insert({ref.scenario, ref.metric}), ref_algs.insert(ref.algorithm);
     for (const auto& [key, st] : stats)
       if (rows.count({key.scenario, key.metric}) && st.n > 0) our_algs.insert(key.algorithm);
     const auto ours = ordered(our_algs), theirs = ordered(ref_algs);
@@ -549,7 +565,8 @@ void references_section(Document& doc, const ResultSet& set,
         if (ref.scenario == scenario && ref.metric == metric) unit = ref.unit;
       for (const auto& a : ours) {
         const auto it = stats.find({scenario, a, metric});
-        if (it != stats.end()) n = std::max(n, it->second.n), unit = unit.empty() ? it->second.unit : unit;
+        if (it != stats.end())
+          n = std::max(n, it->second.n), unit = unit.empty() ? it->second.unit : unit;
       }
       const DisplayUnit du = display_unit(unit);
       std::vector<Cell> row{text_cell(scenario), text_cell(metric), text_cell(du.label),
@@ -585,7 +602,6 @@ void references_section(Document& doc, const ResultSet& set,
   }
 }
 
-
 // ---------------------------------------------------------------------------------------------
 // The headline: one table, scenario x pipeline, and what changed the most.
 
@@ -596,7 +612,8 @@ bool lower_is_better(const std::string& m) {
 }
 
 /// A metric's limits in the first record of the scenario that judges it.
-std::optional<std::pair<double, double>> metric_limits(const ResultSet& set, const std::string& scenario,
+std::optional<std::pair<double, double>> metric_limits(const ResultSet& set,
+                                                       const std::string& scenario,
                                                        const std::string& metric) {
   for (const auto& r : set.runs) {
     if (scenario_of(r) != scenario) continue;
@@ -617,7 +634,8 @@ std::string headline_metric(const std::string& scenario, const ResultSet& set,
                             const std::map<MetricKey, MetricStats>& stats) {
   auto pipelines = [&](const std::string& m) {
     std::size_t n = 0;
-    for (const auto& [key, st] : stats) n += key.scenario == scenario && key.metric == m && st.n > 0;
+    for (const auto& [key, st] : stats)
+      n += key.scenario == scenario && key.metric == m && st.n > 0;
     return n;
   };
   std::vector<std::string> refs;
@@ -630,7 +648,8 @@ std::string headline_metric(const std::string& scenario, const ResultSet& set,
   }
   for (const auto& m : refs)
     if (pipelines(m) >= 2) return m;
-  for (const char* m : {"peak_to_peak_error_1", "closure", "final_position_error", "max_abs_yaw_error_turns", "position_rmse"})
+  for (const char* m : {"peak_to_peak_error_1", "closure", "final_position_error",
+                        "max_abs_yaw_error_turns", "position_rmse"})
     if (pipelines(m) > 0) return m;
   for (const auto& m : refs)
     if (pipelines(m) > 0) return m;
@@ -704,7 +723,8 @@ std::string signed_number(double v, const DisplayUnit& u) {
   return v > 0 ? "+" + t : t;
 }
 
-void headline_section(Document& doc, const ResultSet& set, const std::map<MetricKey, MetricStats>& stats,
+void headline_section(Document& doc, const ResultSet& set,
+                      const std::map<MetricKey, MetricStats>& stats,
                       const std::vector<std::string>& warnings) {
   const auto samples = collect_samples(set);
   std::set<std::string> scenarios;
@@ -722,20 +742,30 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
     const auto& refs = references_of(r.record);
     for (std::size_t i = 0; i < refs.size(); ++i) {
       const record::ReferenceRecord& e = refs[i];
-      published.emplace(MetricKey{scenario_of(r), e.algorithm, e.metric}, Pub{e.value, e.unit, e.source, r.run_id, i});
+      published.emplace(MetricKey{scenario_of(r), e.algorithm, e.metric},
+                        Pub{e.value, e.unit, e.source, r.run_id, i});
     }
   }
 
   Table t;
   t.id = "table-headline";
   t.title = "Headline: each scenario's metric, per pipeline.";
-  t.caption = "Median over runs and the 2.5-97.5 % range of the runs (display units); ★ the best "
-              "pipeline of the scenario; the published value and the ratio ours / published (median over "
-              "it); pass: PASS over judged runs; vs ikz, vs hikz: the paired improvement (mean over the "
-              "same runs of |baseline error| - |pipeline error|, positive: better) and its 95 % interval, "
-              "from campaign.json's paired entries or computed likewise from the records.";
-  t.columns = {"scenario, metric [unit]", "pipeline", "n", "median", "95 % of runs", "published",
-               "ratio", "pass", "vs ikz", "vs hikz"};
+  t.caption =
+      "Median over runs and the 2.5-97.5 % range of the runs (display units); ★ the best "
+      "pipeline of the scenario; the published value and the ratio ours / published (median over "
+      "it); pass: PASS over judged runs; vs ikz, vs hikz: the paired improvement (mean over the "
+      "same runs of |baseline error| - |pipeline error|, positive: better) and its 95 % interval, "
+      "from campaign.json's paired entries or computed likewise from the records.";
+  t.columns = {"scenario, metric [unit]",
+               "pipeline",
+               "n",
+               "median",
+               "95 % of runs",
+               "published",
+               "ratio",
+               "pass",
+               "vs ikz",
+               "vs hikz"};
 
   struct Finding {
     std::string scenario, metric, alg, baseline;
@@ -767,7 +797,8 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
     for (const auto& a : alg_list) {
       const double m = stats.at({scenario, a, metric}).median;
       double score = std::numeric_limits<double>::quiet_NaN();
-      if (lower_is_better(metric)) score = std::abs(m);
+      if (lower_is_better(metric))
+        score = std::abs(m);
       else if (limits && std::isfinite(limits->first) && std::isfinite(limits->second))
         score = std::abs(m - (limits->first + limits->second) / 2);
       else {
@@ -783,7 +814,9 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
       const auto& st = stats.at(key);
       const std::string field = metric_field(a, metric);
       // The scenario on its first line, the metric and unit on the second.
-      std::vector<Cell> row{text_cell(line == 0 ? scenario : line == 1 ? metric + " [" + du.label + "]" : ""),
+      std::vector<Cell> row{text_cell(line == 0   ? scenario
+                                      : line == 1 ? metric + " [" + du.label + "]"
+                                                  : ""),
                             text_cell(a == best ? a + " ★" : a),
                             text_cell(std::to_string(st.n), field, st.run_ids)};
       if (line == 0) row[0].cls = "group";
@@ -801,10 +834,12 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
         std::vector<std::string> ids;
         for (const auto& x : sm->second.samples) v.push_back(x.value), ids.push_back(x.run_id);
         std::sort(v.begin(), v.end());
-        const double lo = campaign::quantile_of_sorted(v, 0.025), hi = campaign::quantile_of_sorted(v, 0.975);
+        const double lo = campaign::quantile_of_sorted(v, 0.025),
+                     hi = campaign::quantile_of_sorted(v, 0.975);
         range.text = "[" + compact_number(lo, du) + ", " + compact_number(hi, du) + "]";
         range.low = lo, range.high = hi;
-        range.field = field, range.run_ids = ids, range.source = "records", range.stat = "p02.5-p97.5";
+        range.field = field, range.run_ids = ids, range.source = "records",
+        range.stat = "p02.5-p97.5";
       }
       row.push_back(range);
       const auto pub = published.find(key);
@@ -818,7 +853,8 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
           ratio.text = format_number(r, 3);
           ratio.value = r;
           ratio.field = field + " / references[" + std::to_string(pv.index) + "].value";
-          ratio.run_ids = st.run_ids, ratio.source = st.source + " / " + pv.source, ratio.stat = "median / published";
+          ratio.run_ids = st.run_ids, ratio.source = st.source + " / " + pv.source,
+          ratio.stat = "median / published";
           const double dev = std::abs(std::log(std::abs(r)));
           if (r > 0 && (!farthest || dev > farthest->rel))
             farthest = Finding{scenario, metric, a, pv.source, dev, r, du};
@@ -827,7 +863,8 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
       } else {
         row.push_back(text_cell("")), row.push_back(text_cell(""));
       }
-      Cell pass = value_cell(st.pass_rate, DisplayUnit{"1", 1.0}, field, st.run_ids, st.source, "pass_rate");
+      Cell pass = value_cell(st.pass_rate, DisplayUnit{"1", 1.0}, field, st.run_ids, st.source,
+                             "pass_rate");
       if (std::isfinite(st.pass_rate)) {
         pass.text = format_number(100.0 * st.pass_rate, 3) + " %";
         if (st.pass_rate < 1.0) failing.push_back(scenario + " " + a + " " + pass.text);
@@ -843,14 +880,17 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
           row.push_back(text_cell(""));
           continue;
         }
-        Cell c = value_cell(p.mean, du, field, st.run_ids, p.source, "paired improvement over " + baseline);
+        Cell c = value_cell(p.mean, du, field, st.run_ids, p.source,
+                            "paired improvement over " + baseline);
         c.text = signed_number(p.mean, du);
-        if (p.low && p.high) c.text += " [" + compact_number(*p.low, du) + ", " + compact_number(*p.high, du) + "]";
+        if (p.low && p.high)
+          c.text += " [" + compact_number(*p.low, du) + ", " + compact_number(*p.high, du) + "]";
         c.low = p.low, c.high = p.high;
         row.push_back(c);
         const double base_median = stats.at({scenario, baseline, metric}).median;
         if (base_median != 0 && std::isfinite(base_median))
-          gains.push_back({scenario, metric, a, baseline, p.mean / std::abs(base_median), p.mean, du});
+          gains.push_back(
+              {scenario, metric, a, baseline, p.mean / std::abs(base_median), p.mean, du});
       }
       t.rows.push_back(std::move(row));
     }
@@ -862,8 +902,12 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
   doc.table(t);
 
   // What changed the most, in words.
-  std::string text = std::to_string(set.runs.size()) + " runs of " + std::to_string(scenarios.size()) +
-                     " scenarios" + (set.campaigns.empty() ? "" : " in " + std::to_string(set.campaigns.size()) + " campaign(s)") + ". ";
+  std::string text =
+      std::to_string(set.runs.size()) + " runs of " + std::to_string(scenarios.size()) +
+      " scenarios" +
+      (set.campaigns.empty() ? ""
+                             : " in " + std::to_string(set.campaigns.size()) + " campaign(s)") +
+      ". ";
   if (!best_count.empty()) {
     std::vector<std::pair<int, std::string>> bc;
     for (const auto& [a, n] : best_count) bc.push_back({-n, a});
@@ -872,7 +916,8 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
             std::to_string(rows_scenarios) + " scenarios";
     if (bc.size() > 1) {
       std::vector<std::string> rest;
-      for (std::size_t i = 1; i < bc.size(); ++i) rest.push_back(bc[i].second + " " + std::to_string(-bc[i].first));
+      for (std::size_t i = 1; i < bc.size(); ++i)
+        rest.push_back(bc[i].second + " " + std::to_string(-bc[i].first));
       text += " (" + join(rest, ", ") + ")";
     }
     text += ". ";
@@ -886,24 +931,31 @@ void headline_section(Document& doc, const ResultSet& set, const std::map<Metric
       if (!worst || g.rel < worst->rel) worst = &g;
     }
     if (top && top->rel > 0)
-      text += "The largest paired improvement over " + baseline + ": " + top->alg + " on " + top->scenario + " (" +
-              top->metric + "), " + cell_number(top->value, top->du) + " " + top->du.label + " smaller, " +
-              compact_number(100 * top->rel, DisplayUnit{"%", 1.0}) + " % of " + baseline + "'s median. ";
+      text += "The largest paired improvement over " + baseline + ": " + top->alg + " on " +
+              top->scenario + " (" + top->metric + "), " + cell_number(top->value, top->du) + " " +
+              top->du.label + " smaller, " + compact_number(100 * top->rel, DisplayUnit{"%", 1.0}) +
+              " % of " + baseline + "'s median. ";
     if (worst && worst->rel < 0)
-      text += "The largest loss against " + baseline + ": " + worst->alg + " on " + worst->scenario + ", " +
-              cell_number(-worst->value, worst->du) + " " + worst->du.label + " larger (" +
-              compact_number(-100 * worst->rel, DisplayUnit{"%", 1.0}) + " % of " + baseline + "'s median). ";
+      text += "The largest loss against " + baseline + ": " + worst->alg + " on " +
+              worst->scenario + ", " + cell_number(-worst->value, worst->du) + " " +
+              worst->du.label + " larger (" +
+              compact_number(-100 * worst->rel, DisplayUnit{"%", 1.0}) + " % of " + baseline +
+              "'s median). ";
   }
   if (farthest)
-    text += "Farthest from the published value: " + farthest->alg + " on " + farthest->scenario + " (" +
-            farthest->metric + "), " + format_number(farthest->value, 3) + " times " + farthest->baseline + ". ";
+    text += "Farthest from the published value: " + farthest->alg + " on " + farthest->scenario +
+            " (" + farthest->metric + "), " + format_number(farthest->value, 3) + " times " +
+            farthest->baseline + ". ";
   text += failing.empty() ? std::string("Every judged pipeline passed every run.")
                           : "Pass rate below 100 %: " + join(failing, ", ") + ".";
-  if (!warnings.empty()) text += " " + std::to_string(warnings.size()) + " warning(s): see the Overview.";
+  if (!warnings.empty())
+    text += " " + std::to_string(warnings.size()) + " warning(s): see the Overview.";
   doc.paragraph(text);
-  doc.link("Below: replays (if any), the published tables, distributions, runs in detail, then the overview "
-           "with every run. Every metric's statistics:",
-           "statistics.html", "statistics.html");
+  doc.link(
+      "Below: replays (if any), the published tables, distributions, runs in detail, then the "
+      "overview "
+      "with every run. Every metric's statistics:",
+      "statistics.html", "statistics.html");
 }
 
 /// The metrics a scenario is judged or compared by: those its references and limits name,
@@ -918,9 +970,11 @@ std::vector<std::string> headline_metrics(const std::string& scenario, const Res
       for (const auto& [m, v] : a.metrics)
         if (v.min || v.max) names.insert(m);
   }
-  for (const char* m : {"peak_to_peak_error_1", "max_abs_yaw_error_turns", "final_position_error", "closure"}) {
+  for (const char* m :
+       {"peak_to_peak_error_1", "max_abs_yaw_error_turns", "final_position_error", "closure"}) {
     bool present = false;
-    for (const auto& [key, st] : stats) present |= key.scenario == scenario && key.metric == m && st.n > 0;
+    for (const auto& [key, st] : stats)
+      present |= key.scenario == scenario && key.metric == m && st.n > 0;
     if (present) {
       names.insert(m);
       break;
@@ -938,28 +992,35 @@ std::vector<Cell> stats_row(const MetricKey& key, const MetricStats& st,
   std::vector<Cell> row{text_cell(key.algorithm), text_cell(key.metric), text_cell(st.unit),
                         text_cell(std::to_string(st.n), field, st.run_ids)};
   row.back().stat = "n", row.back().source = st.source;  // n is the source's, as the others
-  const std::map<std::string, double> v{{"mean", st.mean},         {"std", st.std},
-                                        {"median", st.median},     {"p05", st.p05},
-                                        {"p95", st.p95},           {"min", st.min},
-                                        {"max", st.max},           {"ci95_low", st.ci95_low},
-                                        {"ci95_high", st.ci95_high}, {"pass_rate", st.pass_rate}};
-  for (const auto& name : names) row.push_back(value_cell(v.at(name), si, field, st.run_ids, st.source, name));
+  const std::map<std::string, double> v{{"mean", st.mean},
+                                        {"std", st.std},
+                                        {"median", st.median},
+                                        {"p05", st.p05},
+                                        {"p95", st.p95},
+                                        {"min", st.min},
+                                        {"max", st.max},
+                                        {"ci95_low", st.ci95_low},
+                                        {"ci95_high", st.ci95_high},
+                                        {"pass_rate", st.pass_rate}};
+  for (const auto& name : names)
+    row.push_back(value_cell(v.at(name), si, field, st.run_ids, st.source, name));
   row.push_back(text_cell(st.source));
   return row;
 }
 
-const std::vector<std::string> kAllStats = {"mean", "std", "median", "p05", "p95", "min", "max",
-                                            "ci95_low", "ci95_high", "pass_rate"};
-const std::vector<std::string> kAllStatColumns = {"mean", "std", "median", "p05", "p95", "min", "max",
-                                                  "ci95 low", "ci95 high", "pass rate"};
+const std::vector<std::string> kAllStats = {"mean", "std", "median",   "p05",       "p95",
+                                            "min",  "max", "ci95_low", "ci95_high", "pass_rate"};
+const std::vector<std::string> kAllStatColumns = {
+    "mean", "std", "median", "p05", "p95", "min", "max", "ci95 low", "ci95 high", "pass rate"};
 
 /// Every metric of every scenario, on its own page (statistics.html): on the main page a
 /// campaign's thousands of rows would bury everything else.
 void statistics_page(Document& page, const std::map<MetricKey, MetricStats>& stats) {
   page.heading(2, "statistics", "Every metric's statistics");
-  page.link("Statistics of every metric, per scenario and algorithm, from the run records or from "
-            "campaign.json where a campaign covers them (the source column says which). Back to",
-            "report.html", "the report");
+  page.link(
+      "Statistics of every metric, per scenario and algorithm, from the run records or from "
+      "campaign.json where a campaign covers them (the source column says which). Back to",
+      "report.html", "the report");
   std::set<std::string> scenarios;
   for (const auto& [key, st] : stats) scenarios.insert(key.scenario);
   for (const auto& scenario : scenarios) {
@@ -1011,7 +1072,8 @@ void distributions_section(Document& doc, const ResultSet& set,
       csv << "run_id,scenario,algorithm,metric,unit,value,field\n";
       std::set<std::string> algs;
       for (const auto& [key, st] : stats)
-        if (key.scenario == scenario && key.metric == metric && st.n > 0) algs.insert(key.algorithm);
+        if (key.scenario == scenario && key.metric == metric && st.n > 0)
+          algs.insert(key.algorithm);
       for (const auto& a : ordered(algs)) {
         const auto& st = stats.at({scenario, a, metric});
         unit = st.unit;
@@ -1041,9 +1103,11 @@ void distributions_section(Document& doc, const ResultSet& set,
       bp.y_scale = scale_for(all);
       const DisplayUnit du = display_unit(unit);
       bp.title = scenario + ": " + metric;
-      bp.y_label = metric + " [" + du.label + "]" + (bp.y_scale == AxisScale::kLog10 ? ", log" : "");
+      bp.y_label =
+          metric + " [" + du.label + "]" + (bp.y_scale == AxisScale::kLog10 ? ", log" : "");
       doc.figure({bp.id, bp.title,
-                  bp.title + " over runs, per algorithm (record field algorithms.<algorithm>.metrics." +
+                  bp.title +
+                      " over runs, per algorithm (record field algorithms.<algorithm>.metrics." +
                       metric + ".value; each point carries its run id).",
                   render_box_plot(bp), csv.str()});
     }
@@ -1051,15 +1115,17 @@ void distributions_section(Document& doc, const ResultSet& set,
     std::set<std::string> key_metrics;
     for (const auto& m : headline_metrics(scenario, set, stats)) key_metrics.insert(m);
     key_metrics.insert("position_rmse");
-    const std::vector<std::string> names = {"mean", "std", "median", "p05", "p95", "ci95_low", "ci95_high", "pass_rate"};
+    const std::vector<std::string> names = {"mean", "std",      "median",    "p05",
+                                            "p95",  "ci95_low", "ci95_high", "pass_rate"};
     Table t;
     t.id = "table-key-" + slug(scenario);
     t.title = scenario + ": key metrics.";
     t.caption = "Values in record units (SI); every metric: statistics.html.";
-    t.columns = {"algorithm", "metric", "unit", "n", "mean", "std", "median", "p05", "p95",
-                 "ci95 low", "ci95 high", "pass rate", "source"};
+    t.columns = {"algorithm", "metric", "unit",     "n",         "mean",      "std",   "median",
+                 "p05",       "p95",    "ci95 low", "ci95 high", "pass rate", "source"};
     for (const auto& [key, st] : stats)
-      if (key.scenario == scenario && key_metrics.count(key.metric)) t.rows.push_back(stats_row(key, st, names));
+      if (key.scenario == scenario && key_metrics.count(key.metric))
+        t.rows.push_back(stats_row(key, st, names));
     if (t.rows.empty()) continue;
     doc.open_details("statistics of the key metrics (" + std::to_string(t.rows.size()) + " rows)");
     doc.table(t);
@@ -1078,7 +1144,9 @@ std::string series_csv(const LinePlot& p, const std::string& x_name) {
   std::ostringstream o;
   bool shared = !p.series.empty();
   for (const auto& s : p.series) shared &= s.x == p.series.front().x;
-  auto in_range = [&](double x) { return !p.x_range || (x >= p.x_range->first && x <= p.x_range->second); };
+  auto in_range = [&](double x) {
+    return !p.x_range || (x >= p.x_range->first && x <= p.x_range->second);
+  };
   if (shared) {
     o << "run_id," << x_name;
     for (const auto& s : p.series) o << ',' << csv_quote(s.name + " [" + s.source + "]");
@@ -1127,8 +1195,9 @@ std::vector<double> on_truth_time(const SeriesFile& est, const std::string& col,
 
 /// A run's CSV series, or a warning in the report and the warnings list ("WHAT: figures not
 /// drawn: why") when they cannot be read.
-std::optional<RunSeries> series_or_warning(Document& doc, const RunEntry& run, const ReportOptions& opt,
-                                           const std::string& what, std::vector<std::string>& warnings) {
+std::optional<RunSeries> series_or_warning(Document& doc, const RunEntry& run,
+                                           const ReportOptions& opt, const std::string& what,
+                                           std::vector<std::string>& warnings) {
   try {
     return load_run_series(run, opt.algorithms);
   } catch (const ResultsError& e) {
@@ -1145,10 +1214,10 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
   const std::string fid = "run-" + slug(rid);
   doc.heading(3, fid, "Run " + rid);
   const auto& rec = run.record;
-  doc.paragraph("Scenario " + scenario_of(run) + ", repetition " + std::to_string(rec.repetition) + ", seed " +
-                std::to_string(rec.seed) + ", outcome " + rec.outcome +
-                (rec.reason.empty() ? "" : " (" + rec.reason + ")") +
-                ", folder " + run.dir.string() + ".");
+  doc.paragraph("Scenario " + scenario_of(run) + ", repetition " + std::to_string(rec.repetition) +
+                ", seed " + std::to_string(rec.seed) + ", outcome " + rec.outcome +
+                (rec.reason.empty() ? "" : " (" + rec.reason + ")") + ", folder " +
+                run.dir.string() + ".");
 
   // Every metric of this run, one column per algorithm.
   {
@@ -1174,11 +1243,13 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
       for (const auto& a : alg_list) {
         const record::MetricRecord* metric = rec.metric(a, m);
         if (metric == nullptr || !metric->value) {
-          row.push_back(text_cell(metric == nullptr ? "" : "null", metric == nullptr ? "" : metric_field(a, m), {rid}));
+          row.push_back(text_cell(metric == nullptr ? "" : "null",
+                                  metric == nullptr ? "" : metric_field(a, m), {rid}));
           continue;
         }
         Cell c = value_cell(*metric->value, du, metric_field(a, m), {rid}, "", "");
-        if (metric->verdict == scoring::Verdict::kPass || metric->verdict == scoring::Verdict::kFail)
+        if (metric->verdict == scoring::Verdict::kPass ||
+            metric->verdict == scoring::Verdict::kFail)
           c.text += std::string(" ") + scoring::to_string(metric->verdict);
         row.push_back(c);
       }
@@ -1202,7 +1273,8 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
     std::set<std::string> s(algs.begin(), algs.end());
     algs = ordered(s);
   }
-  auto base_plot = [&](const std::string& id, const std::string& title, const std::string& y_label) {
+  auto base_plot = [&](const std::string& id, const std::string& title,
+                       const std::string& y_label) {
     LinePlot p;
     p.id = fid + "-" + id;
     p.title = title;
@@ -1212,7 +1284,9 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
     p.simplify_px = kSimplifyPx;
     return p;
   };
-  const std::string files_note = " Series: truth from truth.csv, each algorithm from its estimates_<algorithm>.csv (as recorded, before the scorer's heading alignment); shaded: commanded motion steps.";
+  const std::string files_note =
+      " Series: truth from truth.csv, each algorithm from its estimates_<algorithm>.csv (as "
+      "recorded, before the scorer's heading alignment); shaded: commanded motion steps.";
 
   // Position and attitude per axis against the truth (thesis figs. 4.7-4.13).
   struct Quantity {
@@ -1220,9 +1294,9 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
     double factor;
   };
   const std::vector<Quantity> quantities = {
-      {"px", "north position p_x", "m", 1.0},      {"py", "east position p_y", "m", 1.0},
-      {"pz", "down position p_z", "m", 1.0},       {"roll", "roll", "deg", kRadToDeg},
-      {"pitch", "pitch", "deg", kRadToDeg},        {"yaw", "yaw", "deg", kRadToDeg}};
+      {"px", "north position p_x", "m", 1.0}, {"py", "east position p_y", "m", 1.0},
+      {"pz", "down position p_z", "m", 1.0},  {"roll", "roll", "deg", kRadToDeg},
+      {"pitch", "pitch", "deg", kRadToDeg},   {"yaw", "yaw", "deg", kRadToDeg}};
   for (const auto& q : quantities) {
     LinePlot p = base_plot(q.column, rid + ": " + q.label, q.label + " [" + q.unit + "]");
     p.series.push_back({"truth", t, scaled(series.truth.column(q.column), q.factor),
@@ -1233,15 +1307,18 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
       p.series.push_back({a, t, scaled(on_truth_time(est, q.column, t), q.factor),
                           est.file + ":" + q.column, rid, false});
     }
-    doc.figure({p.id, p.title, p.title + " of each algorithm against the commanded truth." + files_note,
+    doc.figure({p.id, p.title,
+                p.title + " of each algorithm against the commanded truth." + files_note,
                 render_line_plot(p), series_csv(p, "t_s")});
   }
 
   // Error over time: position error norm and attitude error angle.
   {
     LinePlot pe = base_plot("position-error", rid + ": position error", "|p - p_truth| [m]");
-    LinePlot ae = base_plot("attitude-error", rid + ": attitude error", "attitude error angle [deg]");
-    const auto &tx = series.truth.column("px"), &ty = series.truth.column("py"), &tz = series.truth.column("pz");
+    LinePlot ae =
+        base_plot("attitude-error", rid + ": attitude error", "attitude error angle [deg]");
+    const auto &tx = series.truth.column("px"), &ty = series.truth.column("py"),
+               &tz = series.truth.column("pz");
     const auto &qw = series.truth.column("qw"), &qx = series.truth.column("qx"),
                &qy = series.truth.column("qy"), &qz = series.truth.column("qz");
     for (const auto& a : algs) {
@@ -1254,11 +1331,13 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
       for (std::size_t i = 0; i < t.size(); ++i) {
         perr[i] = std::hypot(ex[i] - tx[i], ey[i] - ty[i], ez[i] - tz[i]);
         // Rotation angle between the two attitudes: 2 acos |<q_est, q_truth>|.
-        const double dot = std::abs(ew[i] * qw[i] + eqx[i] * qx[i] + eqy[i] * qy[i] + eqz[i] * qz[i]);
+        const double dot =
+            std::abs(ew[i] * qw[i] + eqx[i] * qx[i] + eqy[i] * qy[i] + eqz[i] * qz[i]);
         aerr[i] = 2.0 * std::acos(std::min(1.0, dot)) * kRadToDeg;
       }
       pe.series.push_back({a, t, perr, est.file + ":px,py,pz - truth.csv:px,py,pz", rid, false});
-      ae.series.push_back({a, t, aerr, est.file + ":qw,qx,qy,qz vs truth.csv:qw,qx,qy,qz", rid, false});
+      ae.series.push_back(
+          {a, t, aerr, est.file + ":qw,qx,qy,qz vs truth.csv:qw,qx,qy,qz", rid, false});
     }
     // Errors of pipelines a decade or more apart (strapdown's metres, eskf's millimetres) are
     // only both readable on a log axis.
@@ -1281,9 +1360,11 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
       }
     }
     if (!pe.series.empty()) {
-      doc.figure({pe.id, pe.title, pe.title + ": distance between estimated and true position." + files_note,
+      doc.figure({pe.id, pe.title,
+                  pe.title + ": distance between estimated and true position." + files_note,
                   render_line_plot(pe), series_csv(pe, "t_s")});
-      doc.figure({ae.id, ae.title, ae.title + ": rotation angle between estimated and true attitude." + files_note,
+      doc.figure({ae.id, ae.title,
+                  ae.title + ": rotation angle between estimated and true attitude." + files_note,
                   render_line_plot(ae), series_csv(ae, "t_s")});
     }
   }
@@ -1346,8 +1427,8 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
                               rid + ": displacement along " + axis + ", sine step " + k,
                               "displacement - mean over the step [mm]");
     disp.x_range = std::make_pair(t0 - 0.5, t1 + 0.5);
-    LinePlot psd = base_plot("sine" + k + "-psd", rid + ": displacement power spectrum, sine step " + k,
-                             "PSD [m^2/Hz]");
+    LinePlot psd = base_plot("sine" + k + "-psd",
+                             rid + ": displacement power spectrum, sine step " + k, "PSD [m^2/Hz]");
     psd.bands.clear();
     psd.x_label = "f [Hz]";
     psd.y_scale = AxisScale::kLog10;
@@ -1366,27 +1447,33 @@ void run_section(Document& doc, const RunEntry& run, const ReportOptions& opt,
       for (double v : seg) finite &= std::isfinite(v);
       if (!finite) return;
       const auto spec = hikz::power_spectrum(seg, fs_hz);
-      psd.series.push_back({name, spec.frequency_hz, spec.psd, source + " (Hann, mean removed)", rid, dashed});
+      psd.series.push_back(
+          {name, spec.frequency_hz, spec.psd, source + " (Hann, mean removed)", rid, dashed});
     };
     add("truth", series.truth.column(axis), "truth.csv:" + axis, true);
-    for (const auto& a : algs) add(a, on_truth_time(series.estimates.at(a), axis, t), series.estimates.at(a).file + ":" + axis, false);
-    doc.figure({disp.id, disp.title,
-                disp.title + " (" + format_number(f_cmd, 4) + " Hz commanded), truth and every algorithm, each minus its mean over the step." + files_note,
-                render_line_plot(disp), series_csv(disp, "t_s")});
+    for (const auto& a : algs)
+      add(a, on_truth_time(series.estimates.at(a), axis, t),
+          series.estimates.at(a).file + ":" + axis, false);
+    doc.figure(
+        {disp.id, disp.title,
+         disp.title + " (" + format_number(f_cmd, 4) +
+             " Hz commanded), truth and every algorithm, each minus its mean over the step." +
+             files_note,
+         render_line_plot(disp), series_csv(disp, "t_s")});
     doc.figure({psd.id, psd.title,
-                psd.title + ": one-sided modified periodogram (hikz::power_spectrum, Hann window) of the displacement along " +
-                    axis + " over the step [" + format_number(t0, 4) + ", " + format_number(t1, 4) + "] s.",
+                psd.title +
+                    ": one-sided modified periodogram (hikz::power_spectrum, Hann window) of the "
+                    "displacement along " +
+                    axis + " over the step [" + format_number(t0, 4) + ", " + format_number(t1, 4) +
+                    "] s.",
                 render_line_plot(psd), series_csv(psd, "f_hz")});
   }
 }
 
-
 // ---------------------------------------------------------------------------------------------
 // Replays: a recording run through the pipelines, no ground truth.
 
-bool is_replay(const RunEntry& r) {
-  return r.record.replay.has_value();
-}
+bool is_replay(const RunEntry& r) { return r.record.replay.has_value(); }
 
 /// Heading without its +-180 deg jumps, for drawing.
 std::vector<double> unwrapped_deg(const std::vector<double>& yaw_rad) {
@@ -1411,9 +1498,11 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
   doc.heading(3, fid, "Replay " + rid);
   std::vector<std::string> inputs;
   if (rec.replay) inputs = rec.replay->inputs;
-  doc.paragraph("Recording " + (inputs.empty() ? scenario_of(run) : join(inputs, ", ")) +
-                " replayed through every pipeline (no ground truth: the walk is judged by its closure, "
-                "the distance from its end back to its start over its path length), folder " + run.dir.string() + ".");
+  doc.paragraph(
+      "Recording " + (inputs.empty() ? scenario_of(run) : join(inputs, ", ")) +
+      " replayed through every pipeline (no ground truth: the walk is judged by its closure, "
+      "the distance from its end back to its start over its path length), folder " +
+      run.dir.string() + ".");
   const auto loaded = series_or_warning(doc, run, opt, "replay " + rid, warnings);
   if (!loaded) return;
   const RunSeries& series = *loaded;
@@ -1421,7 +1510,8 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
   {
     std::set<std::string> names;
     for (const auto& [a, f] : series.estimates)
-      if (f.has("t") && f.has("px") && f.has("py") && f.has("pz") && f.column("t").size() >= 2) names.insert(a);
+      if (f.has("t") && f.has("px") && f.has("py") && f.has("pz") && f.column("t").size() >= 2)
+        names.insert(a);
     algs = ordered(names);
   }
   if (algs.empty()) {
@@ -1438,7 +1528,8 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
     for (std::size_t i = 0; i < t.size(); ++i) out[i] = t[i] - t0;
     return out;
   };
-  const auto& metrics_of = [&](const std::string& a) -> const std::map<std::string, record::MetricRecord>& {
+  const auto& metrics_of =
+      [&](const std::string& a) -> const std::map<std::string, record::MetricRecord>& {
     static const std::map<std::string, record::MetricRecord> none;
     const auto& algorithms = algorithms_of(rec);
     const auto it = algorithms.find(a);
@@ -1466,11 +1557,13 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
     std::vector<std::array<double, 4>> boxes;
     for (const auto& a : algs) {
       const auto &x = series.estimates.at(a).column("py"), &y = series.estimates.at(a).column("px");
-      std::array<double, 4> b{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-                              std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+      std::array<double, 4> b{
+          std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
       for (std::size_t i = 0; i < x.size(); ++i)
         if (std::isfinite(x[i]) && std::isfinite(y[i]))
-          b[0] = std::min(b[0], x[i]), b[1] = std::max(b[1], x[i]), b[2] = std::min(b[2], y[i]), b[3] = std::max(b[3], y[i]);
+          b[0] = std::min(b[0], x[i]), b[1] = std::max(b[1], x[i]), b[2] = std::min(b[2], y[i]),
+          b[3] = std::max(b[3], y[i]);
       boxes.push_back(b);
       extents.push_back(std::max(b[1] - b[0], b[3] - b[2]));
     }
@@ -1506,7 +1599,8 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
       const auto& a = algs[k];
       const auto& est = series.estimates.at(a);
       const auto &x = est.column("py"), &y = est.column("px"), &t = est.column("t");
-      const auto closure = metric_value(a, "horizontal_closure"), dist = metric_value(a, "horizontal_closure_distance");
+      const auto closure = metric_value(a, "horizontal_closure"),
+                 dist = metric_value(a, "horizontal_closure_distance");
       // The legend carries each path's closure: fraction of the path length and distance.
       std::string name = a;
       if (closure) name += " " + format_number(100 * *closure, 2) + " %";
@@ -1514,8 +1608,8 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
       if (off[k]) name += " (off)";
       p.series.push_back({name, x, y, est.file + ":py,px", rid, false});
       for (std::size_t i = 0; i < x.size(); ++i)
-        csv << rid << ',' << a << ',' << est.file << ":py;px," << format_number(t[i] - t0, 10) << ','
-            << format_number(x[i], 9) << ',' << format_number(y[i], 9) << '\n';
+        csv << rid << ',' << a << ',' << est.file << ":py;px," << format_number(t[i] - t0, 10)
+            << ',' << format_number(x[i], 9) << ',' << format_number(y[i], 9) << '\n';
       if (off[k] || x.empty()) continue;
       if (!start_marked) {
         p.markers.push_back({x.front(), y.front(), "start", "#000000", true});
@@ -1524,15 +1618,18 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
       p.markers.push_back({x.back(), y.back(), "", series_colour(a, k), false});
     }
     // The legend names carry the closure: colour each path by its pipeline's name.
-    for (std::size_t k = 0; k < p.series.size(); ++k) p.colours.push_back(series_colour(algs[k], k));
-    doc.figure({p.id, p.title,
-                p.title + ": each pipeline's horizontal position (estimates_<pipeline>.csv: py east, px north), "
-                          "the start (filled) and each end (ring) marked; the legend gives each path's "
-                          "horizontal closure, as a fraction of its path length and as a distance "
-                          "(record.json: algorithms.<pipeline>.metrics.horizontal_closure and "
-                          "horizontal_closure_distance). (off): a path more than 4 times the size of the "
-                          "best one's, drawn but not setting the scale.",
-                render_line_plot(p), csv.str()});
+    for (std::size_t k = 0; k < p.series.size(); ++k)
+      p.colours.push_back(series_colour(algs[k], k));
+    doc.figure(
+        {p.id, p.title,
+         p.title +
+             ": each pipeline's horizontal position (estimates_<pipeline>.csv: py east, px north), "
+             "the start (filled) and each end (ring) marked; the legend gives each path's "
+             "horizontal closure, as a fraction of its path length and as a distance "
+             "(record.json: algorithms.<pipeline>.metrics.horizontal_closure and "
+             "horizontal_closure_distance). (off): a path more than 4 times the size of the "
+             "best one's, drawn but not setting the scale.",
+         render_line_plot(p), csv.str()});
   }
 
   auto time_plot = [&](const std::string& id, const std::string& title, const std::string& y_label,
@@ -1546,16 +1643,20 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
     for (const auto& a : algs) {
       const auto& est = series.estimates.at(a);
       if (!est.has(column)) continue;
-      p.series.push_back({a, rel_time(est.column("t")), transform(est.column(column)), est.file + ":" + column, rid, false});
+      p.series.push_back({a, rel_time(est.column("t")), transform(est.column(column)),
+                          est.file + ":" + column, rid, false});
     }
     if (p.series.empty()) return;
-    doc.figure({p.id, p.title, p.title + " of each pipeline: " + what, render_line_plot(p), series_csv(p, "t_s")});
+    doc.figure({p.id, p.title, p.title + " of each pipeline: " + what, render_line_plot(p),
+                series_csv(p, "t_s")});
   };
-  time_plot("height", "height over time", "height -p_z [m]", "pz",
-            [](const std::vector<double>& v) { return scaled(v, -1.0); },
-            "minus the down position p_z (estimates_<pipeline>.csv:pz); a level walk stays near 0.");
+  time_plot(
+      "height", "height over time", "height -p_z [m]", "pz",
+      [](const std::vector<double>& v) { return scaled(v, -1.0); },
+      "minus the down position p_z (estimates_<pipeline>.csv:pz); a level walk stays near 0.");
   time_plot("heading", "heading over time", "heading [deg], unwrapped", "yaw", unwrapped_deg,
-            "yaw (estimates_<pipeline>.csv:yaw) unwrapped, so a turn is a step rather than a jump at +-180 deg.");
+            "yaw (estimates_<pipeline>.csv:yaw) unwrapped, so a turn is a step rather than a jump "
+            "at +-180 deg.");
 
   // Stance and still flags, one strip per pipeline and flag.
   {
@@ -1581,8 +1682,9 @@ void replay_section(Document& doc, const RunEntry& run, const ReportOptions& opt
             << format_number(on, 10) << ',' << format_number(off, 10) << '\n';
     if (!f.rows.empty())
       doc.figure({f.id, f.title,
-                  f.title + ": stance (foot at rest, zero-velocity update) and still (zero rate) of each "
-                            "pipeline that has them; a pipeline whose flag is never set has no strip.",
+                  f.title +
+                      ": stance (foot at rest, zero-velocity update) and still (zero rate) of each "
+                      "pipeline that has them; a pipeline whose flag is never set has no strip.",
                   render_flag_strips(f), csv.str()});
   }
 
@@ -1638,8 +1740,12 @@ ReportSummary write_report(const ResultSet& set, const ReportOptions& opt) {
   std::set<std::string> drawn_scenarios;
   std::vector<const RunEntry*> detail;
   for (const auto& r : set.runs)
-    if (!is_replay(r) && (opt.all_runs || drawn_scenarios.insert(scenario_of(r)).second)) detail.push_back(&r);
-  doc.paragraph(opt.all_runs ? "Every run." : "The first run (by run id) of each scenario; `rig report --all-runs` draws every run.");
+    if (!is_replay(r) && (opt.all_runs || drawn_scenarios.insert(scenario_of(r)).second))
+      detail.push_back(&r);
+  doc.paragraph(
+      opt.all_runs
+          ? "Every run."
+          : "The first run (by run id) of each scenario; `rig report --all-runs` draws every run.");
   for (const auto* r : detail) run_section(doc, *r, opt, run_warnings);
   Document runs_page(opt.out_dir, opt.title + ": every run", "runs");
   overview_section(doc, runs_page, set, opt, warnings);
@@ -1649,7 +1755,8 @@ ReportSummary write_report(const ResultSet& set, const ReportOptions& opt) {
   statistics_page(page, stats);
   const ReportSummary ps = page.finish();
   ReportSummary s = doc.finish();
-  s.figures += ps.figures + rs.figures, s.tables += ps.tables + rs.tables, s.csv_files += ps.csv_files + rs.csv_files;
+  s.figures += ps.figures + rs.figures, s.tables += ps.tables + rs.tables,
+      s.csv_files += ps.csv_files + rs.csv_files;
   s.warnings = warnings;
   s.warnings.insert(s.warnings.end(), run_warnings.begin(), run_warnings.end());
   return s;

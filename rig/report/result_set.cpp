@@ -33,7 +33,8 @@ struct Loader {
     Campaign c;
     c.dir = dir;
     c.manifest = read_campaign(dir / "campaign.json");
-    c.campaign_id = c.manifest.campaign_id.empty() ? dir.filename().string() : c.manifest.campaign_id;
+    c.campaign_id =
+        c.manifest.campaign_id.empty() ? dir.filename().string() : c.manifest.campaign_id;
     const auto& runs = c.manifest.runs;
     for (std::size_t i = 0; i < runs.size(); ++i) {
       const auto& r = runs[i];
@@ -109,7 +110,8 @@ ResultSet load_results(const std::vector<fs::path>& paths) {
   return std::move(loader.set);
 }
 
-const std::map<std::string, record::AlgorithmRecord>& algorithms_of(const record::RunRecord& record) {
+const std::map<std::string, record::AlgorithmRecord>& algorithms_of(
+    const record::RunRecord& record) {
   static const std::map<std::string, record::AlgorithmRecord> none;
   return record.algorithms ? *record.algorithms : none;
 }

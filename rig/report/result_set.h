@@ -3,11 +3,10 @@
 // per docs/run-record.md beside the CSV series), folders holding many of them, and campaign
 // folders (campaign.json and one run folder per run).
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "rig/record/campaign_manifest.h"
 #include "rig/record/run_record.h"
@@ -51,7 +50,8 @@ record::CampaignManifest read_campaign(const std::filesystem::path& campaign_jso
 ResultSet load_results(const std::vector<std::filesystem::path>& paths);
 
 /// The record's algorithms (empty when the run produced none).
-const std::map<std::string, record::AlgorithmRecord>& algorithms_of(const record::RunRecord& record);
+const std::map<std::string, record::AlgorithmRecord>& algorithms_of(
+    const record::RunRecord& record);
 /// The record's references and steps (empty when it has none).
 const std::vector<record::ReferenceRecord>& references_of(const record::RunRecord& record);
 const std::vector<StepRecord>& steps_of(const record::RunRecord& record);

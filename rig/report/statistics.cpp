@@ -26,7 +26,8 @@ std::map<MetricKey, MetricSamples> collect_samples(const ResultSet& set) {
       }
     }
   }
-  // The pass rate counts every run of the scenario, one without the metric too (campaign::pass_rate).
+  // The pass rate counts every run of the scenario, one without the metric too
+  // (campaign::pass_rate).
   for (auto& [key, samples] : out) {
     for (const RunEntry* run : runs_of[key.scenario]) {
       const record::MetricRecord* m = run->record.metric(key.algorithm, key.metric);
@@ -50,7 +51,8 @@ MetricStats summarize(const MetricSamples& samples) {
   const campaign::SampleSummary sum = campaign::summarize(v);
   st.n = sum.n;
   st.mean = or_nan(sum.mean), st.std = or_nan(sum.std), st.median = or_nan(sum.median);
-  st.p05 = or_nan(sum.p05), st.p25 = or_nan(sum.p25), st.p75 = or_nan(sum.p75), st.p95 = or_nan(sum.p95);
+  st.p05 = or_nan(sum.p05), st.p25 = or_nan(sum.p25), st.p75 = or_nan(sum.p75),
+  st.p95 = or_nan(sum.p95);
   st.min = or_nan(sum.min), st.max = or_nan(sum.max);
   st.ci95_low = or_nan(sum.ci95_low), st.ci95_high = or_nan(sum.ci95_high);
   st.pass_rate = or_nan(campaign::pass_rate(samples.verdicts));
@@ -59,7 +61,9 @@ MetricStats summarize(const MetricSamples& samples) {
 
 namespace {
 
-double number_or_nan(const std::optional<double>& v) { return v ? *v : std::numeric_limits<double>::quiet_NaN(); }
+double number_or_nan(const std::optional<double>& v) {
+  return v ? *v : std::numeric_limits<double>::quiet_NaN();
+}
 
 }  // namespace
 

@@ -26,7 +26,7 @@ struct MetricSample {
 
 struct MetricSamples {
   std::string unit;
-  std::vector<MetricSample> samples;       ///< runs with a numeric value, in run-id order
+  std::vector<MetricSample> samples;      ///< runs with a numeric value, in run-id order
   std::vector<std::string> null_run_ids;  ///< runs where the value is null (undefined)
   campaign::VerdictCount verdicts;        ///< over every run of the scenario, for the pass rate
 };

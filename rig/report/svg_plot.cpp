@@ -76,7 +76,8 @@ void draw_x_axis(std::ostringstream& o, const Scale& sx, double y_top, double y_
     const double x = sx(v);
     grid += 'M' + px(x) + ' ' + px(y_top) + 'V' + px(y_bottom);
     marks += 'M' + px(x) + ' ' + px(y_bottom) + "v4";
-    labels += "<text x=\"" + px(x) + "\" y=\"" + px(y_bottom + 15) + "\">" + xml_escape(tick_label(v, t.step)) + "</text>";
+    labels += "<text x=\"" + px(x) + "\" y=\"" + px(y_bottom + 15) + "\">" +
+              xml_escape(tick_label(v, t.step)) + "</text>";
   }
   if (!t.values.empty())
     o << "<path class=\"grid\" d=\"" << grid << "\" fill=\"none\" stroke=\"#e4e4e4\"/>\n"
@@ -131,12 +132,23 @@ std::string xml_escape(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -144,9 +156,9 @@ std::string xml_escape(const std::string& text) {
 
 std::string series_colour(const std::string& name, std::size_t index) {
   static const std::map<std::string, std::string> known = {
-      {"truth", "#000000"},     {"strapdown", "#8c8c8c"}, {"ikz", "#1f77b4"},
-      {"ikz_cf", "#ff7f0e"},    {"hikz", "#2ca02c"},      {"eskf", "#d62728"},
-      {"shm", "#9467bd"},       {"commanded rest", "#555555"}};
+      {"truth", "#000000"},  {"strapdown", "#8c8c8c"},     {"ikz", "#1f77b4"},
+      {"ikz_cf", "#ff7f0e"}, {"hikz", "#2ca02c"},          {"eskf", "#d62728"},
+      {"shm", "#9467bd"},    {"commanded rest", "#555555"}};
   const auto it = known.find(name);
   if (it != known.end()) return it->second;
   static const char* palette[] = {"#17becf", "#bcbd22", "#e377c2", "#8c564b", "#7f7f7f",
@@ -314,9 +326,9 @@ std::string render_line_plot(const LinePlot& plot) {
   std::ostringstream o;
   o << svg_open(plot.width, plot.height, plot.id, plot.title);
   const std::string clip_id = plot.id + "-area";
-  o << "<defs><clipPath id=\"" << xml_escape(clip_id) << "\"><rect x=\"" << px(left)
-    << "\" y=\"" << px(top) << "\" width=\"" << px(right - left) << "\" height=\""
-    << px(bottom - top) << "\"/></clipPath></defs>\n";
+  o << "<defs><clipPath id=\"" << xml_escape(clip_id) << "\"><rect x=\"" << px(left) << "\" y=\""
+    << px(top) << "\" width=\"" << px(right - left) << "\" height=\"" << px(bottom - top)
+    << "\"/></clipPath></defs>\n";
   for (const auto& b : plot.bands) {
     const double b0 = std::clamp(sx(b.x0), left, right), b1 = std::clamp(sx(b.x1), left, right);
     if (b1 <= b0) continue;
@@ -326,8 +338,9 @@ std::string render_line_plot(const LinePlot& plot) {
     // The step's boundaries, and its label when there is room for it.
     for (double e : {b0, b1})
       if (e > left && e < right)
-        o << "<line class=\"step-edge\" x1=\"" << px(e) << "\" y1=\"" << px(top) << "\" x2=\"" << px(e)
-          << "\" y2=\"" << px(bottom) << "\" stroke=\"#c9b98a\" stroke-dasharray=\"2 2\"/>\n";
+        o << "<line class=\"step-edge\" x1=\"" << px(e) << "\" y1=\"" << px(top) << "\" x2=\""
+          << px(e) << "\" y2=\"" << px(bottom)
+          << "\" stroke=\"#c9b98a\" stroke-dasharray=\"2 2\"/>\n";
     if (b1 - b0 > 6.0 * static_cast<double>(b.label.size()) + 4)
       o << "<text class=\"step-label\" x=\"" << px(b0 + 3) << "\" y=\"" << px(top + 11)
         << "\" font-size=\"9\" fill=\"#7a6a3a\">" << xml_escape(b.label) << "</text>\n";
@@ -343,13 +356,14 @@ std::string render_line_plot(const LinePlot& plot) {
     std::vector<double> xs, ys;
     for (std::size_t i = 0; i < s.y.size() && i < s.x.size(); ++i) {
       // A path leaves the area through the clip path; a time series is cut to the x range.
-      if (!std::isfinite(s.x[i]) || (!plot.equal_aspect && (s.x[i] < x_lo || s.x[i] > x_hi))) continue;
+      if (!std::isfinite(s.x[i]) || (!plot.equal_aspect && (s.x[i] < x_lo || s.x[i] > x_hi)))
+        continue;
       xs.push_back(s.x[i]);
       ys.push_back(s.y[i]);
     }
     o << "<g class=\"series\" data-name=\"" << xml_escape(s.name) << "\" data-run=\""
-      << xml_escape(s.run_id) << "\" data-source=\"" << xml_escape(s.source) << "\" clip-path=\"url(#"
-      << xml_escape(clip_id) << ")\">";
+      << xml_escape(s.run_id) << "\" data-source=\"" << xml_escape(s.source)
+      << "\" clip-path=\"url(#" << xml_escape(clip_id) << ")\">";
     // A non-finite (or, on a log axis, non-positive) value breaks the line into pieces.
     std::vector<std::pair<double, double>> piece;
     auto flush = [&] {
@@ -357,13 +371,16 @@ std::string render_line_plot(const LinePlot& plot) {
       std::string points;
       auto kept = simplify_polyline(piece, plot.simplify_px);
       // Never more than the plot's point budget: coarsen the tolerance until it fits.
-      for (double tol = std::max(plot.simplify_px, 0.25); kept.size() > max_drawn_points(plot); tol *= 1.5)
+      for (double tol = std::max(plot.simplify_px, 0.25); kept.size() > max_drawn_points(plot);
+           tol *= 1.5)
         kept = simplify_polyline(piece, tol);
       for (std::size_t i : kept) {
         if (!points.empty()) points += ' ';
         points += px(piece[i].first) + ',' + px(piece[i].second);
       }
-      o << "<polyline fill=\"none\" stroke=\"" << (k < plot.colours.size() && !plot.colours[k].empty() ? plot.colours[k] : series_colour(s.name, k))
+      o << "<polyline fill=\"none\" stroke=\""
+        << (k < plot.colours.size() && !plot.colours[k].empty() ? plot.colours[k]
+                                                                : series_colour(s.name, k))
         << "\" stroke-width=\"1.3\"" << (s.dashed ? " stroke-dasharray=\"5 3\"" : "")
         << " points=\"" << points << "\"/>";
       piece.clear();
@@ -390,17 +407,20 @@ std::string render_line_plot(const LinePlot& plot) {
   for (const auto& m : plot.markers) {
     if (!std::isfinite(m.x) || !usable(m.y)) continue;
     const double mx = sx(m.x), my = sy(m.y);
-    o << "<g class=\"marker\"><circle cx=\"" << px(mx) << "\" cy=\"" << px(my) << "\" r=\"4\" fill=\""
-      << (m.filled ? m.colour : std::string("#ffffff")) << "\" stroke=\"" << m.colour
-      << "\" stroke-width=\"1.5\"/><text x=\"" << px(mx + 6) << "\" y=\"" << px(my - 5)
-      << "\" font-size=\"10\" fill=\"" << m.colour << "\">" << xml_escape(m.label) << "</text></g>\n";
+    o << "<g class=\"marker\"><circle cx=\"" << px(mx) << "\" cy=\"" << px(my)
+      << "\" r=\"4\" fill=\"" << (m.filled ? m.colour : std::string("#ffffff")) << "\" stroke=\""
+      << m.colour << "\" stroke-width=\"1.5\"/><text x=\"" << px(mx + 6) << "\" y=\"" << px(my - 5)
+      << "\" font-size=\"10\" fill=\"" << m.colour << "\">" << xml_escape(m.label)
+      << "</text></g>\n";
   }
 
   // Legend, one line per series, in the right margin.
   double ly = top + 8;
   for (std::size_t k = 0; k < plot.series.size(); ++k) {
     const auto& s = plot.series[k];
-    const std::string colour = (k < plot.colours.size() && !plot.colours[k].empty() ? plot.colours[k] : series_colour(s.name, k));
+    const std::string colour =
+        (k < plot.colours.size() && !plot.colours[k].empty() ? plot.colours[k]
+                                                             : series_colour(s.name, k));
     o << "<line x1=\"" << px(right + 10) << "\" y1=\"" << px(ly) << "\" x2=\"" << px(right + 30)
       << "\" y2=\"" << px(ly) << "\" stroke=\"" << colour << "\" stroke-width=\"2\""
       << (s.dashed ? " stroke-dasharray=\"5 3\"" : "") << "/>"
@@ -468,7 +488,8 @@ std::string render_flag_strips(const FlagStrips& strips) {
       o << "<path d=\"";
       for (const auto& [x0, x1] : spans)
         o << 'M' << px(x0) << ' ' << px(y + 2 + h / 2) << 'h' << px(std::max(x1 - x0, 0.8));
-      o << "\" fill=\"none\" stroke=\"" << series_colour(alg, r) << "\" stroke-width=\"" << px(h) << "\"/>";
+      o << "\" fill=\"none\" stroke=\"" << series_colour(alg, r) << "\" stroke-width=\"" << px(h)
+        << "\"/>";
     }
     o << "</g>\n";
     o << "<line x1=\"" << px(left) << "\" y1=\"" << px(y + strips.row_height) << "\" x2=\""
@@ -511,7 +532,8 @@ std::string render_box_plot(const BoxPlot& plot) {
   draw_y_axis(o, sy, left, right, plot.y_label);
   o << "<rect x=\"" << px(left) << "\" y=\"" << px(top) << "\" width=\"" << px(right - left)
     << "\" height=\"" << px(bottom - top) << "\" fill=\"none\" stroke=\"#000\"/>\n";
-  const double slot = (right - left) / std::max<double>(1.0, static_cast<double>(plot.groups.size()));
+  const double slot =
+      (right - left) / std::max<double>(1.0, static_cast<double>(plot.groups.size()));
   for (std::size_t k = 0; k < plot.groups.size(); ++k) {
     const auto& g = plot.groups[k];
     const double xc = left + slot * (static_cast<double>(k) + 0.5);

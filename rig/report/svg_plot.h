@@ -39,10 +39,10 @@ std::vector<std::size_t> minmax_decimate(const std::vector<double>& y, std::size
 enum class AxisScale { kLinear, kLog10 };
 
 struct Series {
-  std::string name;                ///< legend text
-  std::vector<double> x, y;        ///< same length
-  std::string source;              ///< e.g. "estimates_hikz.csv:px"
-  std::string run_id;              ///< run the data came from
+  std::string name;          ///< legend text
+  std::vector<double> x, y;  ///< same length
+  std::string source;        ///< e.g. "estimates_hikz.csv:px"
+  std::string run_id;        ///< run the data came from
   bool dashed = false;
 };
 
@@ -71,7 +71,7 @@ std::vector<std::size_t> simplify_polyline(const std::vector<std::pair<double, d
 bool spans_decades(double lo, double hi);
 
 struct LinePlot {
-  std::string id;       ///< element id, unique in the report
+  std::string id;  ///< element id, unique in the report
   std::string title;
   std::string x_label, y_label;
   AxisScale y_scale = AxisScale::kLinear;

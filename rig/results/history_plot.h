@@ -15,7 +15,8 @@ std::string sparkline(const std::vector<std::optional<double>>& values);
 
 /// A line chart of the values in run order with a y axis in `unit`; `groups[i]` labels value i
 /// (a firmware or software version) and a dashed line marks where it changes. Self-contained SVG.
-std::string svg_chart(const std::vector<std::optional<double>>& values, const std::vector<std::string>& groups,
-                      const std::string& title, const std::string& unit);
+std::string svg_chart(const std::vector<std::optional<double>>& values,
+                      const std::vector<std::string>& groups, const std::string& title,
+                      const std::string& unit);
 
 }  // namespace rig::results

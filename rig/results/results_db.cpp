@@ -71,7 +71,9 @@ class Statement {
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
 
-  void bind(int i, const std::string& s) { check(sqlite3_bind_text(st_, i, s.c_str(), -1, SQLITE_TRANSIENT)); }
+  void bind(int i, const std::string& s) {
+    check(sqlite3_bind_text(st_, i, s.c_str(), -1, SQLITE_TRANSIENT));
+  }
   void bind(int i, std::int64_t v) { check(sqlite3_bind_int64(st_, i, v)); }
   void bind_null(int i) { check(sqlite3_bind_null(st_, i)); }
   void bind_number_or_null(int i, const std::optional<double>& v) {
@@ -81,7 +83,10 @@ class Statement {
       bind_null(i);
   }
   void bind_text_or_null(int i, const std::string& s) {
-    if (s.empty()) bind_null(i); else bind(i, s);
+    if (s.empty())
+      bind_null(i);
+    else
+      bind(i, s);
   }
   /// Steps once; true while rows come back.
   bool step() {
@@ -106,7 +111,8 @@ class Statement {
 
  private:
   void check(int rc) const {
-    if (rc != SQLITE_OK) throw ResultsDbError(std::string("results database: ") + sqlite3_errmsg(db_));
+    if (rc != SQLITE_OK)
+      throw ResultsDbError(std::string("results database: ") + sqlite3_errmsg(db_));
   }
   sqlite3* db_;
   sqlite3_stmt* st_ = nullptr;
@@ -123,7 +129,8 @@ std::string firmware_version(const record::RunRecord& rec) {
   std::string out;
   for (const char* key : {"table.firmware", "imu.firmware"}) {
     const auto it = rec.rig.info->find(key);
-    if (it != rec.rig.info->end() && !it->second.empty()) out += (out.empty() ? "" : " + ") + it->second;
+    if (it != rec.rig.info->end() && !it->second.empty())
+      out += (out.empty() ? "" : " + ") + it->second;
   }
   return out;
 }
@@ -131,7 +138,8 @@ std::string firmware_version(const record::RunRecord& rec) {
 
 ResultsDb::ResultsDb(const std::filesystem::path& path, int busy_timeout_ms) : path_(path) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+  if (sqlite3_open_v2(path.c_str(), &db_,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
@@ -182,10 +190,11 @@ void ResultsDb::insert_run(const record::RunRecord& rec, const std::filesystem::
       del.bind(1, run_id);
       del.step();
     }
-    Statement run(db_,
-                  "INSERT OR REPLACE INTO runs(run_id, scenario, scenario_file, repetition, seed, rig, "
-                  "software_version, firmware_version, outcome, reason, started_utc, finished_utc, dir) "
-                  "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
+    Statement run(
+        db_,
+        "INSERT OR REPLACE INTO runs(run_id, scenario, scenario_file, repetition, seed, rig, "
+        "software_version, firmware_version, outcome, reason, started_utc, finished_utc, dir) "
+        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
     run.bind(1, run_id);
     run.bind(2, rec.scenario.name);
     run.bind(3, rec.scenario.file);
@@ -200,9 +209,10 @@ void ResultsDb::insert_run(const record::RunRecord& rec, const std::filesystem::
     run.bind(12, rec.finished_utc);
     run.bind(13, dir.string());
     run.step();
-    Statement metric(db_,
-                     "INSERT INTO metrics(run_id, algorithm, metric, value, unit, min, max, verdict) "
-                     "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
+    Statement metric(
+        db_,
+        "INSERT INTO metrics(run_id, algorithm, metric, value, unit, min, max, verdict) "
+        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
     if (rec.algorithms) {
       for (const auto& [alg, a] : *rec.algorithms) {
         for (const auto& [name, m] : a.metrics) {
@@ -226,14 +236,16 @@ void ResultsDb::insert_run(const record::RunRecord& rec, const std::filesystem::
   }
 }
 
-void ResultsDb::upsert_campaign(const record::CampaignManifest& m, const std::filesystem::path& dir) {
+void ResultsDb::upsert_campaign(const record::CampaignManifest& m,
+                                const std::filesystem::path& dir) {
   const std::string& id = m.campaign_id;
   if (id.empty()) throw ResultsDbError("a campaign without an id cannot be stored");
   exec("BEGIN IMMEDIATE");
   try {
-    Statement c(db_,
-                "INSERT OR REPLACE INTO campaigns(campaign_id, dir, state, rig, repetitions, shard_index, "
-                "shard_count, started_utc, finished_utc) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
+    Statement c(
+        db_,
+        "INSERT OR REPLACE INTO campaigns(campaign_id, dir, state, rig, repetitions, shard_index, "
+        "shard_count, started_utc, finished_utc) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
     c.bind(1, id);
     c.bind(2, dir.string());
     c.bind(3, m.state);
@@ -280,7 +292,8 @@ std::vector<HistoryPoint> ResultsDb::history(const HistoryQuery& q) const {
   st.bind(2, q.algorithm);
   st.bind(3, q.metric);
   st.bind(4, q.rig);
-  st.bind(5, q.last == 0 ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(q.last));
+  st.bind(5, q.last == 0 ? std::numeric_limits<std::int64_t>::max()
+                         : static_cast<std::int64_t>(q.last));
   std::vector<HistoryPoint> out;
   while (st.step()) {
     HistoryPoint p;

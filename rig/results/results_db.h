@@ -32,9 +32,9 @@ struct HistoryPoint {
   std::string software_version;
   std::string firmware_version;  ///< empty when the rig reports none (the sim rig)
   std::string rig;
-  std::string campaign_id;       ///< the latest campaign the run belongs to; empty for `rig run`
+  std::string campaign_id;  ///< the latest campaign the run belongs to; empty for `rig run`
   std::uint64_t seed = 0;
-  std::optional<double> value;   ///< empty when the metric was undefined in that run
+  std::optional<double> value;  ///< empty when the metric was undefined in that run
   std::string unit;
   std::string verdict;
 };
@@ -43,8 +43,8 @@ struct HistoryQuery {
   std::string scenario;
   std::string algorithm;
   std::string metric;
-  std::size_t last = 200;        ///< the most recent runs; 0: all
-  std::string rig;               ///< empty: any
+  std::size_t last = 200;  ///< the most recent runs; 0: all
+  std::string rig;         ///< empty: any
 };
 
 class ResultsDb {

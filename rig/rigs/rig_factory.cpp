@@ -15,7 +15,8 @@ namespace rig::rigs {
 
 std::unique_ptr<RigBackend> make_rig(const RigOptions& a) {
   if (!a.faults.empty() && a.kind == "serial")
-    throw std::invalid_argument("--fault needs --rig sim or firmware-sim: real hardware is not faulted on purpose");
+    throw std::invalid_argument(
+        "--fault needs --rig sim or firmware-sim: real hardware is not faulted on purpose");
   std::vector<scenario::FaultSpec> faults;
   for (const auto& t : a.faults) {
     auto f = scenario::parse_fault(t);
@@ -36,7 +37,9 @@ std::unique_ptr<RigBackend> make_rig(const RigOptions& a) {
     } else if (a.ask_at_terminal && ::isatty(STDIN_FILENO) != 0) {
       o.clear_latched_alarm = [](const std::string& alarm) {
         std::cerr << "rig: the table controller holds " << alarm
-                  << " latched from before this run. Is the bench safe to move? Clear it and go on [y/N]: " << std::flush;
+                  << " latched from before this run. Is the bench safe to move? Clear it and go on "
+                     "[y/N]: "
+                  << std::flush;
         std::string answer;
         std::getline(std::cin, answer);
         return answer == "y" || answer == "Y" || answer == "yes";

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "rig/scenario/scenario.h"
 #include "rig/run/recording.h"
+#include "rig/scenario/scenario.h"
 
 namespace rig {
 
@@ -21,7 +21,7 @@ inline constexpr double kImuStallTimeoutS = 0.5;
 
 /// What one step of the scenario did, in the recording's time base.
 struct StepRecord {
-  std::string kind;   ///< rest, move, turn, move_turn, sine, playback, tilt
+  std::string kind;  ///< rest, move, turn, move_turn, sine, playback, tilt
   std::string label;
   double start_s = 0.0;
   double end_s = 0.0;
@@ -59,13 +59,13 @@ class RigError : public std::runtime_error {
 
 /// How far a run got before a fault stopped it (the record's `progress`).
 struct RunProgress {
-  std::string phase;                ///< connecting, configuring, running, finishing
+  std::string phase;  ///< connecting, configuring, running, finishing
   std::size_t steps_total = 0;
-  std::size_t steps_done = 0;       ///< steps completed before the fault
-  std::string failed_step;          ///< "step 3 'label' (move)" when the fault came during a step
-  double elapsed_s = 0.0;           ///< since the first step started (host clock)
+  std::size_t steps_done = 0;  ///< steps completed before the fault
+  std::string failed_step;     ///< "step 3 'label' (move)" when the fault came during a step
+  double elapsed_s = 0.0;      ///< since the first step started (host clock)
   std::uint64_t imu_samples = 0, mag_samples = 0;  ///< received before the fault
-  bool safe_stop_sent = false;      ///< ESTOP written to the table
+  bool safe_stop_sent = false;                     ///< ESTOP written to the table
   /// The operator stopped the run (run::StopRequest: SIGINT, SIGTERM): not a fault of the rig,
   /// so the record's outcome is ABORTED, and a campaign runs this repetition again on --resume.
   bool stopped_by_operator = false;

@@ -2,6 +2,7 @@
 
 #include <fmt/compile.h>
 #include <fmt/core.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
@@ -10,7 +11,6 @@
 #include <iterator>
 #include <stdexcept>
 #include <string_view>
-#include <unistd.h>
 
 #include "hikz/rotation.h"
 
@@ -21,7 +21,8 @@ std::uintmax_t estimated_run_bytes(double imu_samples, double mag_samples, std::
   // estimates_*.csv 222, mag.csv 63; a raw capture record per frame about 45 (serial rigs).
   const double per_imu = 132.0 + 51.0 + 222.0 * static_cast<double>(algorithms) + 45.0;
   const double per_mag = 63.0 + 35.0;
-  const double bytes = 1.5 * (imu_samples * per_imu + mag_samples * per_mag) + 256.0 * 1024.0;  // + record, logs
+  const double bytes =
+      1.5 * (imu_samples * per_imu + mag_samples * per_mag) + 256.0 * 1024.0;  // + record, logs
   return static_cast<std::uintmax_t>(bytes);
 }
 
@@ -30,9 +31,11 @@ void format_estimates_csv(io::TextSink& out, std::span<const hikz::Estimate> tra
   for (const char* n : hikz::kFlagNames) (out.buf += ',') += n;
   out.buf += '\n';
   for (const auto& e : track) {
-    fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}"),
-                   e.t_s, e.p_n.x(), e.p_n.y(), e.p_n.z(), e.v_n.x(), e.v_n.y(), e.v_n.z(), e.q_nb.w(),
-                   e.q_nb.x(), e.q_nb.y(), e.q_nb.z(), e.rpy.x(), e.rpy.y(), e.rpy.z());
+    fmt::format_to(std::back_inserter(out.buf),
+                   FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:"
+                               ".12g},{:.12g},{:.9g},{:.9g},{:.9g}"),
+                   e.t_s, e.p_n.x(), e.p_n.y(), e.p_n.z(), e.v_n.x(), e.v_n.y(), e.v_n.z(),
+                   e.q_nb.w(), e.q_nb.x(), e.q_nb.y(), e.q_nb.z(), e.rpy.x(), e.rpy.y(), e.rpy.z());
     for (int b = 0; b < hikz::kFlagCount; ++b) out.buf += (e.flags & (1u << b)) ? ",1" : ",0";
     out.buf += '\n';
     out.spill();
@@ -42,8 +45,9 @@ void format_estimates_csv(io::TextSink& out, std::span<const hikz::Estimate> tra
 void format_imu_csv(io::TextSink& out, std::span<const hikz::ImuSample> imu) {
   out.buf += "t,fx,fy,fz,wx,wy,wz\n";
   for (const auto& s : imu) {
-    fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{},{},{},{},{},{},{}\n"), s.t_s, s.specific_force_b.x(),
-                   s.specific_force_b.y(), s.specific_force_b.z(), s.omega_b.x(), s.omega_b.y(), s.omega_b.z());
+    fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{},{},{},{},{},{},{}\n"), s.t_s,
+                   s.specific_force_b.x(), s.specific_force_b.y(), s.specific_force_b.z(),
+                   s.omega_b.x(), s.omega_b.y(), s.omega_b.z());
     out.spill();
   }
 }
@@ -51,7 +55,8 @@ void format_imu_csv(io::TextSink& out, std::span<const hikz::ImuSample> imu) {
 void format_mag_csv(io::TextSink& out, std::span<const hikz::MagSample> mag) {
   out.buf += "t,mx,my,mz\n";
   for (const auto& s : mag) {
-    fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{},{},{},{}\n"), s.t_s, s.m_b.x(), s.m_b.y(), s.m_b.z());
+    fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{},{},{},{}\n"), s.t_s, s.m_b.x(),
+                   s.m_b.y(), s.m_b.z());
     out.spill();
   }
 }
@@ -60,9 +65,12 @@ void format_truth_csv(io::TextSink& out, std::span<const hikz::MotionState> trut
   out.buf += "t,px,py,pz,vx,vy,vz,ax,ay,az,qw,qx,qy,qz,roll,pitch,yaw\n";
   for (const auto& m : truth) {
     const hikz::Vec3 rpy = hikz::euler_from_quat(m.q_nb);
-    fmt::format_to(std::back_inserter(out.buf), FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}\n"),
-                   m.t_s, m.p_n.x(), m.p_n.y(), m.p_n.z(), m.v_n.x(), m.v_n.y(), m.v_n.z(), m.a_n.x(),
-                   m.a_n.y(), m.a_n.z(), m.q_nb.w(), m.q_nb.x(), m.q_nb.y(), m.q_nb.z(), rpy.x(), rpy.y(), rpy.z());
+    fmt::format_to(std::back_inserter(out.buf),
+                   FMT_COMPILE("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:."
+                               "9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g}\n"),
+                   m.t_s, m.p_n.x(), m.p_n.y(), m.p_n.z(), m.v_n.x(), m.v_n.y(), m.v_n.z(),
+                   m.a_n.x(), m.a_n.y(), m.a_n.z(), m.q_nb.w(), m.q_nb.x(), m.q_nb.y(), m.q_nb.z(),
+                   rpy.x(), rpy.y(), rpy.z());
     out.spill();
   }
 }
@@ -100,12 +108,12 @@ std::string utc_now_iso8601() {
   return buf;
 }
 
-
-std::string make_run_id(const std::filesystem::path& dir, const std::string& scenario, int repetition,
-                        std::uint64_t seed) {
+std::string make_run_id(const std::filesystem::path& dir, const std::string& scenario,
+                        int repetition, std::uint64_t seed) {
   if (!io::is_safe_path_component(scenario)) {
-    throw std::invalid_argument("scenario name '" + scenario +
-                                "' cannot name a results folder (letters, digits, '_', '-', '.' only)");
+    throw std::invalid_argument(
+        "scenario name '" + scenario +
+        "' cannot name a results folder (letters, digits, '_', '-', '.' only)");
   }
   const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   std::tm tm{};
@@ -114,7 +122,9 @@ std::string make_run_id(const std::filesystem::path& dir, const std::string& sce
   std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
   const std::string base = fmt::format("{}-{}-r{}-s{}", stamp, scenario, repetition, seed);
   std::string id = base;
-  for (int k = 2; std::filesystem::exists(dir / id) || std::filesystem::exists(dir / staging_dir_name(id)); ++k)
+  for (int k = 2;
+       std::filesystem::exists(dir / id) || std::filesystem::exists(dir / staging_dir_name(id));
+       ++k)
     id = base + "-" + std::to_string(k);
   return id;
 }

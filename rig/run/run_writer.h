@@ -3,9 +3,9 @@
 // written to a temporary name and renamed into place, so a reader never sees half a file.
 #include <cstdint>
 #include <cstdio>
-#include <stdexcept>
 #include <filesystem>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,7 +20,6 @@ namespace rig::run {
 /// folder (series, raw captures, record), from the measured size of each file's row; about 1.5x
 /// over, so that a run that starts has the room to finish.
 std::uintmax_t estimated_run_bytes(double imu_samples, double mag_samples, std::size_t algorithms);
-
 
 /// The estimate CSV: t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw then one 0/1 column per flag
 /// (SI units, radians, body-to-navigation quaternion).
@@ -39,7 +38,8 @@ std::string truth_csv(const Recording& r);
 
 /// Formats a series straight into `path`, atomically, a chunk at a time.
 template <class Rows>
-void write_series_atomically(const std::filesystem::path& path, void (*format)(io::TextSink&, Rows), Rows rows) {
+void write_series_atomically(const std::filesystem::path& path, void (*format)(io::TextSink&, Rows),
+                             Rows rows) {
   io::AtomicFile f(path);
   format(f, rows);
   f.commit();
@@ -56,7 +56,5 @@ std::string staging_dir_name(const std::string& run_id);
 bool is_staging_dir_name(const std::string& name);
 /// The current time, ISO 8601 UTC ("2026-12-14T00:57:30Z"), for the records' timestamps.
 std::string utc_now_iso8601();
-
-
 
 }  // namespace rig::run

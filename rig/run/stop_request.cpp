@@ -9,7 +9,8 @@
 namespace rig::run {
 
 namespace {
-struct sigaction g_old_int {}, g_old_term {};
+struct sigaction g_old_int {
+}, g_old_term{};
 
 extern "C" void rig_stop_signal_handler(int sig) { StopRequest::process().on_signal(sig); }
 }  // namespace
@@ -44,9 +45,12 @@ void StopRequest::restore_signal_handlers() {
 
 const char* StopRequest::cause() const {
   switch (signal_.load()) {
-    case SIGINT: return "SIGINT";
-    case SIGTERM: return "SIGTERM";
-    default: return "a stop request";
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    default:
+      return "a stop request";
   }
 }
 
@@ -77,7 +81,8 @@ void StopRequest::reset() {
   flag_.store(false);
   signal_.store(0);
   std::uint64_t v = 0;
-  [[maybe_unused]] const ssize_t n = ::read(wake_fd_, &v, sizeof v);  // drains it: not readable any more
+  [[maybe_unused]] const ssize_t n =
+      ::read(wake_fd_, &v, sizeof v);  // drains it: not readable any more
 }
 
 StopRequest::EmergencyPort StopRequest::register_emergency_port(int fd, std::uint8_t byte) {

@@ -1,20 +1,20 @@
 #include "rig/runner/scenario_runner.h"
 
+#include <fmt/core.h>
+
 #include <chrono>
 #include <cmath>
 #include <ctime>
 #include <numbers>
 #include <optional>
 
-#include <fmt/core.h>
-
 #include "hikz/pipelines.h"
+#include "hikz/units.h"
 #include "rig/calibration/calibration_file.h"
 #include "rig/run/run_writer.h"
 #include "rig/scenario/scenario_loader.h"
 #include "rig/scoring/scorer.h"
 #include "rig/version.h"
-#include "hikz/units.h"
 
 namespace rig::runner {
 
@@ -39,7 +39,8 @@ record::AlgorithmRecord score_record(const scoring::AlgorithmScore& score) {
   record::AlgorithmRecord a;
   bool any_fail = false;
   for (const auto& m : score.metrics) {
-    a.metrics[m.metric.name] = record::metric_record(m.metric.value, m.metric.unit, m.min, m.max, m.verdict);
+    a.metrics[m.metric.name] =
+        record::metric_record(m.metric.value, m.metric.unit, m.min, m.max, m.verdict);
     any_fail |= m.verdict == scoring::Verdict::kFail;
   }
   a.outcome = any_fail ? "FAIL" : "PASS";
@@ -47,7 +48,8 @@ record::AlgorithmRecord score_record(const scoring::AlgorithmScore& score) {
 }
 }  // namespace
 
-RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repetition, const RunOptions& opt) {
+RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repetition,
+                       const RunOptions& opt) {
   const auto t_start = Clock::now();
   const std::uint64_t seed = sc.seed + static_cast<std::uint64_t>(repetition);
   RunResult result;
@@ -83,9 +85,10 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
         record::write_run_record(staging / "record.json", rec);
       } catch (const io::WriteError& e) {
         // Whatever the rig wrote as it went (raw captures) stays in the staging folder.
-        throw io::WriteError(std::string("the run record could not be written: ") + e.what() + "; the run (" + outcome +
-                         ": " + reason + ") is not in " + opt.results_dir.string() + "; what was written is in " +
-                         staging.string());
+        throw io::WriteError(std::string("the run record could not be written: ") + e.what() +
+                             "; the run (" + outcome + ": " + reason + ") is not in " +
+                             opt.results_dir.string() + "; what was written is in " +
+                             staging.string());
       }
       result.dir = opt.results_dir / run_id;
       std::filesystem::rename(staging, result.dir);
@@ -99,13 +102,17 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
     std::error_code ec;
     const auto space = std::filesystem::space(opt.results_dir, ec);
     const double duration_s = scenario::nominal_duration_s(sc);
-    const std::uintmax_t need = estimated_run_bytes(duration_s * sc.imu.rate_hz, duration_s * sc.imu.mag_rate_hz,
-                                                    opt.write_series ? sc.algorithms.size() : 0);
+    const std::uintmax_t need =
+        estimated_run_bytes(duration_s * sc.imu.rate_hz, duration_s * sc.imu.mag_rate_hz,
+                            opt.write_series ? sc.algorithms.size() : 0);
     if (!ec && space.available < need)
-      return finish("ERROR", fmt::format("not enough room for the run's files: {:.1f} MiB free in {}, the run needs about "
-                                         "{:.1f} MiB; nothing was moved",
-                                         static_cast<double>(space.available) / 1048576.0, opt.results_dir.string(),
-                                         static_cast<double>(need) / 1048576.0));
+      return finish(
+          "ERROR",
+          fmt::format(
+              "not enough room for the run's files: {:.1f} MiB free in {}, the run needs about "
+              "{:.1f} MiB; nothing was moved",
+              static_cast<double>(space.available) / 1048576.0, opt.results_dir.string(),
+              static_cast<double>(need) / 1048576.0));
   }
 
   RunRecording run;
@@ -127,8 +134,8 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   const env::Environment environment = env::make_environment(sc.site);
   rec.site = record::site_record(environment);
   rec.steps = run.steps;
-  rec.recording = record::RecordingRecord{run.data.imu.size(), run.data.mag.size(), run.data.rest.begin_s,
-                                          run.data.rest.end_s};
+  rec.recording = record::RecordingRecord{run.data.imu.size(), run.data.mag.size(),
+                                          run.data.rest.begin_s, run.data.rest.end_s};
 
   const auto t_est = Clock::now();
   std::string overall = "PASS";
@@ -161,7 +168,8 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
         if (opt.write_files && opt.write_series) {
           const std::string file = "estimates_" + name + ".csv";
           try {
-            write_series_atomically(staging / file, format_estimates_csv, std::span<const hikz::Estimate>(track));
+            write_series_atomically(staging / file, format_estimates_csv,
+                                    std::span<const hikz::Estimate>(track));
             files.estimates[name] = file;
           } catch (const io::WriteError& e) {
             if (write_error.empty()) write_error = e.what();  // scored all the same, below
@@ -175,7 +183,8 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
       for (const auto& l : sc.limits) {
         if ((l.algorithm == name || l.algorithm == "*") && !score.find(l.metric)) {
           a.outcome = "FAIL";
-          a.metrics[l.metric] = record::MetricRecord{std::nullopt, "", std::nullopt, std::nullopt, scoring::Verdict::kMissing};
+          a.metrics[l.metric] = record::MetricRecord{std::nullopt, "", std::nullopt, std::nullopt,
+                                                     scoring::Verdict::kMissing};
           reason += "limit on '" + l.metric + "' for " + name + ": no such metric; ";
         }
       }
@@ -189,7 +198,8 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   rec.algorithms = std::move(algorithms);
   rec.timing->estimate_and_score_s = seconds_since(t_est);
   rec.references.emplace();
-  for (const auto& r : sc.references) rec.references->push_back({r.source, r.algorithm, r.metric, r.value, r.unit});
+  for (const auto& r : sc.references)
+    rec.references->push_back({r.source, r.algorithm, r.metric, r.value, r.unit});
   if (opt.write_files && opt.write_series) {
     const auto series = [&](std::optional<std::string>& file, auto format, auto samples) {
       try {
@@ -207,8 +217,9 @@ RunResult run_scenario(const scenario::Scenario& sc, RigBackend& rig, int repeti
   // A file that could not be written (disk full) costs the run its files, not its scores: the
   // estimators saw the whole recording.
   if (!write_error.empty())
-    return finish("ERROR", "the time series could not all be written: " + write_error +
-                               " (the scores are from the whole recording; `files` lists what was written)");
+    return finish("ERROR",
+                  "the time series could not all be written: " + write_error +
+                      " (the scores are from the whole recording; `files` lists what was written)");
   if (overall == "FAIL" && reason.empty()) reason = "a metric is outside its limits";
   return finish(overall, reason);
 }

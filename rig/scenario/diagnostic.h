@@ -32,8 +32,9 @@ std::string to_string(const std::vector<Diagnostic>& diagnostics);
 template <typename T>
 class Result {
  public:
-  Result(T value) : v_(std::move(value)) {}                               // NOLINT(google-explicit-constructor)
-  Result(std::vector<Diagnostic> errors) : v_(std::move(errors)) {}       // NOLINT(google-explicit-constructor)
+  Result(T value) : v_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(std::vector<Diagnostic> errors)
+      : v_(std::move(errors)) {}  // NOLINT(google-explicit-constructor)
   bool ok() const { return std::holds_alternative<T>(v_); }
   explicit operator bool() const { return ok(); }
   const T& value() const& { return std::get<T>(v_); }

@@ -33,7 +33,8 @@ enum class SiteField { kNeeded, kNotNeeded };
 /// checked; with kNeeded the date must lie inside one of the built-in WMMs, env::magnetic_models)
 /// into `site`; shared by every loader whose files name a site. Problems go to the reader's
 /// diagnostics.
-void read_site(yaml::Reader& reader, const yaml::Node* node, env::Site& site, SiteField field = SiteField::kNeeded);
+void read_site(yaml::Reader& reader, const yaml::Node* node, env::Site& site,
+               SiteField field = SiteField::kNeeded);
 
 using LoadResult = Result<Scenario>;
 
@@ -42,7 +43,7 @@ struct LoadLimits {
   std::size_t max_bytes = 1u << 20;  ///< 1 MiB: a scenario is a page of text, not a data set
   int max_depth = 16;                ///< nested maps/lists; the schema itself needs 5
   std::size_t max_steps = 10000;
-  std::size_t max_diagnostics = 100; ///< stop reporting after this many
+  std::size_t max_diagnostics = 100;  ///< stop reporting after this many
 };
 
 struct LoadOptions {

@@ -83,7 +83,8 @@ class TreeBuilder : public YAML::EventHandler {
     n.mark = mark;
     n.value = value;
     n.plain = tag != "!";  // yaml-cpp tags quoted scalars "!" and plain ones "?"
-    if (n.plain && (value.empty() || value == "~" || value == "null" || value == "Null" || value == "NULL")) {
+    if (n.plain &&
+        (value.empty() || value == "~" || value == "null" || value == "Null" || value == "NULL")) {
       n.kind = Node::Kind::kNull;
     }
     add(std::move(n));
@@ -185,10 +186,14 @@ class TreeBuilder : public YAML::EventHandler {
 
 const char* kind_name(const Node& n) {
   switch (n.kind) {
-    case Node::Kind::kNull: return "nothing (null)";
-    case Node::Kind::kScalar: return n.plain ? "a scalar" : "a quoted string";
-    case Node::Kind::kSequence: return "a list";
-    case Node::Kind::kMap: return "a map";
+    case Node::Kind::kNull:
+      return "nothing (null)";
+    case Node::Kind::kScalar:
+      return n.plain ? "a scalar" : "a quoted string";
+    case Node::Kind::kSequence:
+      return "a list";
+    case Node::Kind::kMap:
+      return "a map";
   }
   return "?";
 }
@@ -212,13 +217,15 @@ std::optional<Node> parse_tree(std::string_view text, Diagnostics& diag, int max
       root = builder.take_root();
       TreeBuilder second(diag, max_depth);
       if (parser.HandleNextDocument(second)) {
-        diag.add(YAML::Mark::null_mark(), "the file holds more than one YAML document (allowed: one)",
+        diag.add(YAML::Mark::null_mark(),
+                 "the file holds more than one YAML document (allowed: one)",
                  ErrorKind::kNotSupported);
       }
     }
   } catch (const TooDeep& e) {
-    diag.add(e.mark, "the document nests deeper than " + std::to_string(max_depth) +
-                         " levels of maps and lists (" + std::string(depth_note) + ")",
+    diag.add(e.mark,
+             "the document nests deeper than " + std::to_string(max_depth) +
+                 " levels of maps and lists (" + std::string(depth_note) + ")",
              ErrorKind::kNotSupported);
     return std::nullopt;
   } catch (const YAML::DeepRecursion& e) {
@@ -264,15 +271,16 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
   return s.empty() ? std::string() : "; did you mean '" + s + "'?";
 }
 
-
 NumberError parse_double(const std::string& text, double& out) {
   std::string_view t = text;
-  static const std::vector<std::string> non_finite = {".nan", ".NaN", ".NAN", ".inf", ".Inf", ".INF",
-                                                      "+.inf", "+.Inf", "+.INF", "-.inf", "-.Inf", "-.INF",
-                                                      "nan", "NaN", "inf", "-inf", "+inf", "infinity"};
-  if (std::find(non_finite.begin(), non_finite.end(), text) != non_finite.end()) return NumberError::kNonFinite;
+  static const std::vector<std::string> non_finite = {
+      ".nan",  ".NaN",  ".NAN",  ".inf", ".Inf", ".INF", "+.inf", "+.Inf", "+.INF",
+      "-.inf", "-.Inf", "-.INF", "nan",  "NaN",  "inf",  "-inf",  "+inf",  "infinity"};
+  if (std::find(non_finite.begin(), non_finite.end(), text) != non_finite.end())
+    return NumberError::kNonFinite;
   if (!t.empty() && t.front() == '+') t.remove_prefix(1);
-  if (t.empty() || !(std::isdigit(static_cast<unsigned char>(t.front())) || t.front() == '-' || t.front() == '.')) {
+  if (t.empty() || !(std::isdigit(static_cast<unsigned char>(t.front())) || t.front() == '-' ||
+                     t.front() == '.')) {
     return NumberError::kNotANumber;
   }
   const auto r = std::from_chars(t.data(), t.data() + t.size(), out, std::chars_format::general);
@@ -320,17 +328,20 @@ const Node* MapReader::value_of(const std::string& key, bool required) {
   return n;
 }
 
-bool MapReader::number(const std::string& key, double& out, Range range, double scale, bool required) {
+bool MapReader::number(const std::string& key, double& out, Range range, double scale,
+                       bool required) {
   const Node* n = value_of(key, required);
   if (n == nullptr) return false;
   double x = 0.0;
   NumberError e = NumberError::kNotANumber;
   if (n->kind == Node::Kind::kScalar && n->plain) e = parse_double(n->value, x);
   switch (e) {
-    case NumberError::kNone: break;
+    case NumberError::kNone:
+      break;
     case NumberError::kNotANumber:
       r_.error(n->mark, what_ + ": " + key + " must be a number, found " +
-                            (n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n))) +
+                            (n->kind == Node::Kind::kScalar ? "'" + n->value + "'"
+                                                            : std::string(kind_name(*n))) +
                             " (allowed: " + range.describe(key) + ")");
       return false;
     case NumberError::kNonFinite:
@@ -338,13 +349,14 @@ bool MapReader::number(const std::string& key, double& out, Range range, double 
                             "' (allowed: " + range.describe(key) + ")");
       return false;
     case NumberError::kOutOfRange:
-      r_.error(n->mark, what_ + ": " + key + " = " + n->value + " is too large (no value may exceed " +
-                            fmt_num(kHugeNumber) + " in magnitude; allowed: " + range.describe(key) + ")");
+      r_.error(n->mark, what_ + ": " + key + " = " + n->value +
+                            " is too large (no value may exceed " + fmt_num(kHugeNumber) +
+                            " in magnitude; allowed: " + range.describe(key) + ")");
       return false;
   }
   if (!range.contains(x)) {
-    r_.error(n->mark, what_ + ": " + key + " = " + n->value + " is out of range (allowed: " +
-                          range.describe(key) + ")");
+    r_.error(n->mark, what_ + ": " + key + " = " + n->value +
+                          " is out of range (allowed: " + range.describe(key) + ")");
     return false;
   }
   out = x * scale;
@@ -365,14 +377,15 @@ bool MapReader::integer(const std::string& key, int& out, Range range, bool requ
   }
   if (!ok) {
     r_.error(n->mark, what_ + ": " + key + " must be a whole number, found " +
-                          (n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n))) +
+                          (n->kind == Node::Kind::kScalar ? "'" + n->value + "'"
+                                                          : std::string(kind_name(*n))) +
                           " (allowed: " + range.describe(key) + ")");
     return false;
   }
   const double x = static_cast<double>(v);
   if (!range.contains(x)) {
-    r_.error(n->mark, what_ + ": " + key + " = " + n->value + " is out of range (allowed: " +
-                          range.describe(key) + ")");
+    r_.error(n->mark, what_ + ": " + key + " = " + n->value +
+                          " is out of range (allowed: " + range.describe(key) + ")");
     return false;
   }
   out = static_cast<int>(v);
@@ -389,8 +402,10 @@ bool MapReader::unsigned64(const std::string& key, std::uint64_t& out) {
     ok = r.ec == std::errc() && r.ptr == n->value.data() + n->value.size();
   }
   if (!ok) {
-    r_.error(n->mark, what_ + ": " + key + " must be a whole number from 0 to 18446744073709551615, found " +
-                          (n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n))));
+    r_.error(
+        n->mark,
+        what_ + ": " + key + " must be a whole number from 0 to 18446744073709551615, found " +
+            (n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n))));
     return false;
   }
   out = v;
@@ -405,7 +420,8 @@ bool MapReader::boolean(const std::string& key, bool& out) {
     return true;
   }
   r_.error(n->mark, what_ + ": " + key + " must be true or false, found " +
-                        (n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n))));
+                        (n->kind == Node::Kind::kScalar ? "'" + n->value + "'"
+                                                        : std::string(kind_name(*n))));
   return false;
 }
 
@@ -413,8 +429,8 @@ bool MapReader::text(const std::string& key, std::string& out, bool required, bo
   const Node* n = value_of(key, required);
   if (n == nullptr) return false;
   if (n->kind != Node::Kind::kScalar || (non_empty && n->value.empty())) {
-    r_.error(n->mark, what_ + ": " + key + " must be " + (non_empty ? "a non-empty " : "a ") + "string, found " +
-                          kind_name(*n));
+    r_.error(n->mark, what_ + ": " + key + " must be " + (non_empty ? "a non-empty " : "a ") +
+                          "string, found " + kind_name(*n));
     return false;
   }
   out = n->value;
@@ -426,7 +442,8 @@ const Node* MapReader::child(const std::string& key, Node::Kind kind, bool requi
   if (n == nullptr) return nullptr;
   if (n->kind == kind) return n;
   r_.error(n->mark, what_ + ": " + key + " must be " +
-                        (kind == Node::Kind::kMap ? "a map of keys" : "a list") + ", found " + kind_name(*n));
+                        (kind == Node::Kind::kMap ? "a map of keys" : "a list") + ", found " +
+                        kind_name(*n));
   return nullptr;
 }
 

@@ -3,6 +3,8 @@
 // that keeps the line and column of every node and key, built from parser events so that depth,
 // anchors and aliases are refused before anything expands, and typed readers of maps that report
 // unknown keys (with a "did you mean"), wrong types and values out of range at the value's mark.
+#include <yaml-cpp/mark.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -10,8 +12,6 @@
 #include <string_view>
 #include <utility>
 #include <vector>
-
-#include <yaml-cpp/mark.h>
 
 #include "rig/scenario/diagnostic.h"
 
@@ -24,12 +24,12 @@ inline constexpr double kHugeNumber = 1e9;
 struct Node {
   enum class Kind { kNull, kScalar, kSequence, kMap };
   Kind kind = Kind::kNull;
-  std::string value;          ///< scalar text
-  bool plain = true;          ///< an unquoted scalar (numbers and booleans must be plain)
-  YAML::Mark mark;            ///< where the node starts
-  std::string key;            ///< for a map entry: its key
+  std::string value;  ///< scalar text
+  bool plain = true;  ///< an unquoted scalar (numbers and booleans must be plain)
+  YAML::Mark mark;    ///< where the node starts
+  std::string key;    ///< for a map entry: its key
   YAML::Mark key_mark;
-  std::vector<Node> children; ///< sequence items, or map entries (key + value)
+  std::vector<Node> children;  ///< sequence items, or map entries (key + value)
 };
 
 /// "a list", "a map", ... for messages.
@@ -88,7 +88,8 @@ struct Range {
   double hi = kHugeNumber;
   bool lo_open = false;
   bool hi_open = false;
-  std::string limit_from;  ///< where the upper limit comes from, e.g. "tables.linear.x.max_speed_mps"
+  std::string
+      limit_from;  ///< where the upper limit comes from, e.g. "tables.linear.x.max_speed_mps"
   Range from(std::string key) const {
     Range r = *this;
     r.limit_from = std::move(key);
@@ -98,8 +99,8 @@ struct Range {
     return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
   }
   std::string describe(const std::string& name) const {
-    return fmt_num(lo) + (lo_open ? " < " : " <= ") + name + (hi_open ? " < " : " <= ") + fmt_num(hi) +
-           (limit_from.empty() ? "" : ", the limit of " + limit_from);
+    return fmt_num(lo) + (lo_open ? " < " : " <= ") + name + (hi_open ? " < " : " <= ") +
+           fmt_num(hi) + (limit_from.empty() ? "" : ", the limit of " + limit_from);
   }
 };
 Range make_range(double lo, double hi, bool lo_open, bool hi_open);
@@ -143,7 +144,8 @@ class MapReader {
   const std::string& what() const { return what_; }
 
   /// A number in the key's unit, converted to SI by `scale`. Untouched when absent or invalid.
-  bool number(const std::string& key, double& out, Range range, double scale = 1.0, bool required = false);
+  bool number(const std::string& key, double& out, Range range, double scale = 1.0,
+              bool required = false);
   bool integer(const std::string& key, int& out, Range range, bool required = false);
   bool unsigned64(const std::string& key, std::uint64_t& out);
   bool boolean(const std::string& key, bool& out);
@@ -164,8 +166,8 @@ class MapReader {
 };
 
 template <typename T>
-bool MapReader::choice(const std::string& key, T& out, const std::vector<std::pair<std::string, T>>& options,
-                       bool required) {
+bool MapReader::choice(const std::string& key, T& out,
+                       const std::vector<std::pair<std::string, T>>& options, bool required) {
   const Node* n = value_of(key, required);
   if (n == nullptr) return false;
   std::vector<std::string> names;
@@ -178,9 +180,11 @@ bool MapReader::choice(const std::string& key, T& out, const std::vector<std::pa
       }
     }
   }
-  const std::string found = n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n));
-  r_.error(n->mark, what_ + ": " + key + " " + found + " is not one of " + join(names) +
-                        (n->kind == Node::Kind::kScalar ? did_you_mean(n->value, names) : std::string()));
+  const std::string found =
+      n->kind == Node::Kind::kScalar ? "'" + n->value + "'" : std::string(kind_name(*n));
+  r_.error(n->mark,
+           what_ + ": " + key + " " + found + " is not one of " + join(names) +
+               (n->kind == Node::Kind::kScalar ? did_you_mean(n->value, names) : std::string()));
   return false;
 }
 

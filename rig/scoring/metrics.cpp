@@ -14,7 +14,8 @@ std::vector<hikz::Estimate> align_initial_heading(const std::vector<hikz::Estima
   return out;
 }
 
-void align_initial_heading_in_place(std::vector<hikz::Estimate>& track, const std::vector<hikz::MotionState>& truth) {
+void align_initial_heading_in_place(std::vector<hikz::Estimate>& track,
+                                    const std::vector<hikz::MotionState>& truth) {
   if (track.empty() || track.size() != truth.size()) {
     throw std::invalid_argument("scoring needs one estimate per truth sample");
   }
@@ -40,12 +41,14 @@ std::vector<Metric> trajectory_metrics(const std::vector<hikz::Estimate>& track,
     const double e = (track[i].p_n - truth[i].p_n).norm();
     sq += e * e;
     max_err = std::max(max_err, e);
-    const double a = hikz::rotation_vector_from_quat(truth[i].q_nb.conjugate() * track[i].q_nb).norm();
+    const double a =
+        hikz::rotation_vector_from_quat(truth[i].q_nb.conjugate() * track[i].q_nb).norm();
     att_sq += a * a;
   }
   const hikz::Vec3 rpy_true = hikz::euler_from_quat(truth.back().q_nb);
   const hikz::Vec3 d = track.back().p_n - truth.back().p_n;
-  const double yaw_err = hikz::wrap_pi(track.back().rpy.z() - hikz::euler_from_quat(truth.back().q_nb).z());
+  const double yaw_err =
+      hikz::wrap_pi(track.back().rpy.z() - hikz::euler_from_quat(truth.back().q_nb).z());
   return {
       {"final_position_error", d.norm(), "m"},
       {"final_position_error_x", d.x(), "m"},

@@ -19,7 +19,8 @@ struct Metric {
 std::vector<hikz::Estimate> align_initial_heading(const std::vector<hikz::Estimate>& track,
                                                   const std::vector<hikz::MotionState>& truth);
 /// The same, rotating `track` itself.
-void align_initial_heading_in_place(std::vector<hikz::Estimate>& track, const std::vector<hikz::MotionState>& truth);
+void align_initial_heading_in_place(std::vector<hikz::Estimate>& track,
+                                    const std::vector<hikz::MotionState>& truth);
 
 /// Final position error (per axis and total), position RMSE over the track, final yaw error
 /// and the largest position error. Track and truth have one entry per IMU sample.

@@ -29,7 +29,8 @@ double median_peak_to_peak(const std::vector<double>& x, double fs, double f) {
 }
 
 /// The steady part of a sine step (ramps excluded).
-std::pair<std::size_t, std::size_t> steady_window(const Recording& r, const StepRecord& s, double ramp_s) {
+std::pair<std::size_t, std::size_t> steady_window(const Recording& r, const StepRecord& s,
+                                                  double ramp_s) {
   return {index_at(r, s.start_s + ramp_s), index_at(r, s.end_s - ramp_s)};
 }
 }  // namespace
@@ -42,16 +43,21 @@ double median_cycle_peak_to_peak(std::span<const double> x, std::size_t n) {
                                               x.begin() + static_cast<std::ptrdiff_t>(b + n));
     p2p.push_back(*hi - *lo);
   }
-  std::nth_element(p2p.begin(), p2p.begin() + static_cast<std::ptrdiff_t>(p2p.size() / 2), p2p.end());
+  std::nth_element(p2p.begin(), p2p.begin() + static_cast<std::ptrdiff_t>(p2p.size() / 2),
+                   p2p.end());
   return p2p[p2p.size() / 2];
 }
 
 const char* to_string(Verdict v) {
   switch (v) {
-    case Verdict::kPass: return "PASS";
-    case Verdict::kFail: return "FAIL";
-    case Verdict::kNotJudged: return "NOT_JUDGED";
-    case Verdict::kMissing: return "MISSING";
+    case Verdict::kPass:
+      return "PASS";
+    case Verdict::kFail:
+      return "FAIL";
+    case Verdict::kNotJudged:
+      return "NOT_JUDGED";
+    case Verdict::kMissing:
+      return "MISSING";
   }
   return "?";
 }
@@ -83,7 +89,8 @@ std::vector<Metric> score_track(const RunRecording& run, std::vector<hikz::Estim
       worst_turn = std::max(worst_turn, std::abs(e));
     } else if (s.kind == "rest") {
       ++rest;
-      const double d = ((track[i1].p_n - track[i0].p_n) - (r.truth[i1].p_n - r.truth[i0].p_n)).norm();
+      const double d =
+          ((track[i1].p_n - track[i0].p_n) - (r.truth[i1].p_n - r.truth[i0].p_n)).norm();
       out.push_back({"rest_drift_" + std::to_string(rest), d, "m"});
       worst_drift = std::max(worst_drift, d);
     } else if (s.kind == "sine") {
@@ -98,7 +105,8 @@ std::vector<Metric> score_track(const RunRecording& run, std::vector<hikz::Estim
       const double fs = 1.0 / (r.imu[1].t_s - r.imu[0].t_s);
       hikz::DominantFrequencySettings ds;
       ds.min_hz = 0.5;
-      const auto df = x_est.size() > 8 ? hikz::dominant_frequency(x_est, fs, ds) : hikz::DominantFrequency{};
+      const auto df =
+          x_est.size() > 8 ? hikz::dominant_frequency(x_est, fs, ds) : hikz::DominantFrequency{};
       const std::string k = std::to_string(sine);
       out.push_back({"dominant_frequency_error_" + k, df.found ? df.frequency_hz - f : kNaN, "Hz"});
       out.push_back({"peak_to_peak_error_" + k,
@@ -140,11 +148,13 @@ std::vector<Metric> score_shm(const RunRecording& run) {
     const double fs = 1.0 / (r.imu[1].t_s - r.imu[0].t_s);
     const std::string n = std::to_string(sine);
     const double f = s.commanded.at("frequency_hz");
-    const double stroke = s.executed.count("stroke_m") ? s.executed.at("stroke_m") : s.commanded.at("stroke_m");
+    const double stroke =
+        s.executed.count("stroke_m") ? s.executed.at("stroke_m") : s.commanded.at("stroke_m");
     try {
       const hikz::ShmResult res = hikz::analyze_shm(ax, fs, {});
       const bool ok = res.status == hikz::ShmStatus::kOk;
-      out.push_back({"dominant_frequency_error_" + n, ok ? res.dominant_frequency_hz - f : kNaN, "Hz"});
+      out.push_back(
+          {"dominant_frequency_error_" + n, ok ? res.dominant_frequency_hz - f : kNaN, "Hz"});
       out.push_back({"peak_to_peak_error_" + n, ok ? res.peak_to_peak_m - stroke : kNaN, "m"});
       out.push_back({"dominant_frequency_" + n, ok ? res.dominant_frequency_hz : kNaN, "Hz"});
       out.push_back({"peak_to_peak_" + n, ok ? res.peak_to_peak_m : kNaN, "m"});
@@ -170,7 +180,8 @@ AlgorithmScore judge(const std::string& algorithm, const std::vector<Metric>& me
       if (l.metric != m.name || (l.algorithm != "*" && l.algorithm != algorithm)) continue;
       j.min = l.min;
       j.max = l.max;
-      const bool ok = std::isfinite(m.value) && (!l.min || m.value >= *l.min) && (!l.max || m.value <= *l.max);
+      const bool ok =
+          std::isfinite(m.value) && (!l.min || m.value >= *l.min) && (!l.max || m.value <= *l.max);
       j.verdict = ok ? Verdict::kPass : Verdict::kFail;
     }
     score.metrics.push_back(j);

@@ -37,12 +37,12 @@ class LinkError : public RigError {
 
 /// Timeouts of the link (protocols/README.md section 5); defaults are the spec's.
 struct LinkSettings {
-  double hello_interval_s = 0.250;   ///< HELLO repeated until a HELLO frame comes
-  double hello_timeout_s = 3.0;      ///< the Uno's bootloader listens for ~1.5 s after DTR
-  double ack_timeout_s = 0.100;      ///< plus the line's transmission time
+  double hello_interval_s = 0.250;  ///< HELLO repeated until a HELLO frame comes
+  double hello_timeout_s = 3.0;     ///< the Uno's bootloader listens for ~1.5 s after DTR
+  double ack_timeout_s = 0.100;     ///< plus the line's transmission time
   int max_retries = 5;
   int handshake_clock_queries = 8;
-  double command_timeout_s = 1.0;    ///< bound on waiting for one command's ACK (retries included)
+  double command_timeout_s = 1.0;  ///< bound on waiting for one command's ACK (retries included)
 };
 
 /// Counters for the run record (rig.info); every frame and byte is accounted for.
@@ -54,8 +54,8 @@ struct LinkStats {
 class DeviceLink {
  public:
   /// `role` names the device in messages ("table", "imu"); `epoch` is the host time 0.
-  DeviceLink(boost::asio::io_context& io, std::string port, std::string role, SteadyClock::time_point epoch,
-             LinkSettings settings = {});
+  DeviceLink(boost::asio::io_context& io, std::string port, std::string role,
+             SteadyClock::time_point epoch, LinkSettings settings = {});
   ~DeviceLink();
   DeviceLink(const DeviceLink&) = delete;
   DeviceLink& operator=(const DeviceLink&) = delete;
@@ -157,9 +157,9 @@ class DeviceLink {
   std::deque<std::string> tx_;
   bool writing_ = false;
   std::uint64_t bytes_out_ = 0;
-  std::map<std::uint8_t, protocols::AckPayload> acks_;   ///< completed lines not yet collected
-  std::map<std::uint8_t, double> sent_at_;               ///< last write time of each seq
-  std::deque<std::optional<double>> clock_sends_;        ///< CLOCK queries whose frame is due
+  std::map<std::uint8_t, protocols::AckPayload> acks_;  ///< completed lines not yet collected
+  std::map<std::uint8_t, double> sent_at_;              ///< last write time of each seq
+  std::deque<std::optional<double>> clock_sends_;       ///< CLOCK queries whose frame is due
   std::optional<std::string> io_error_;
   double last_frame_s_ = -1.0;
   const bool* interrupt_ = nullptr;
@@ -168,7 +168,8 @@ class DeviceLink {
   std::vector<const DeviceLink*> peers_;
   bool watch_restarts_ = false, restart_detected_ = false;
   bool hello_hunt_ = false;  ///< decoding without sequence expectation until a HELLO frame
-  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);  ///< guards handlers after destruction
+  std::shared_ptr<bool> alive_ =
+      std::make_shared<bool>(true);  ///< guards handlers after destruction
 };
 
 }  // namespace rig::serial

@@ -81,8 +81,12 @@ class Child {
     std::string line;
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (line.find('\n') == std::string::npos) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now()).count();
-      if (left <= 0) throw RigError(fmt::format("the emulator printed no port line within {:.0f} s (got '{}')", timeout_s, line));
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                            end - std::chrono::steady_clock::now())
+                            .count();
+      if (left <= 0)
+        throw RigError(fmt::format("the emulator printed no port line within {:.0f} s (got '{}')",
+                                   timeout_s, line));
       pollfd p{out_, POLLIN, 0};
       if (poll(&p, 1, static_cast<int>(left)) <= 0) continue;
       char buf[256];
@@ -90,7 +94,8 @@ class Child {
       if (n <= 0) {
         int status = 0;
         waitpid(pid_, &status, WNOHANG);
-        throw RigError(fmt::format("the emulator exited before printing its ports (output so far: '{}')", line));
+        throw RigError(fmt::format(
+            "the emulator exited before printing its ports (output so far: '{}')", line));
       }
       line.append(buf, static_cast<std::size_t>(n));
     }
@@ -131,7 +136,9 @@ std::pair<std::string, std::string> parse_emulator_ports(const std::string& line
     const auto j = nlohmann::json::parse(line);
     return {j.at("table_port").get<std::string>(), j.at("imu_port").get<std::string>()};
   } catch (const std::exception& e) {
-    throw RigError(fmt::format("the emulator's first line is not {{\"table_port\":...,\"imu_port\":...}}: '{}' ({})", line, e.what()));
+    throw RigError(fmt::format(
+        "the emulator's first line is not {{\"table_port\":...,\"imu_port\":...}}: '{}' ({})", line,
+        e.what()));
   }
 }
 
@@ -145,7 +152,8 @@ fs::path FirmwareSimRig::find_emulator() const {
     if (fs::exists(p)) return p;
   std::string list;
   for (const auto& p : tried) list.append(" ").append(p.string());
-  throw RigError("rig-firmware-sim not found (tried:" + list + "); build it (see docs/serial.md) or set RIG_FIRMWARE_SIM");
+  throw RigError("rig-firmware-sim not found (tried:" + list +
+                 "); build it (see docs/serial.md) or set RIG_FIRMWARE_SIM");
 }
 
 fs::path FirmwareSimRig::find_elf(const std::string& name) const {
@@ -153,13 +161,16 @@ fs::path FirmwareSimRig::find_elf(const std::string& name) const {
   if (!o_.firmware_dir.empty()) dirs.push_back(o_.firmware_dir);
   if (const char* e = std::getenv("RIG_FIRMWARE_DIR")) dirs.emplace_back(e);
   const fs::path d = self_dir();
-  for (const auto& rel : std::vector<std::string>{"firmware", "../firmware", "firmware/" + name, "../firmware/" + name}) dirs.push_back(d / rel);
+  for (const auto& rel : std::vector<std::string>{"firmware", "../firmware", "firmware/" + name,
+                                                  "../firmware/" + name})
+    dirs.push_back(d / rel);
   dirs.push_back(d);
   for (const auto& dir : dirs)
     if (fs::exists(dir / (name + ".elf"))) return dir / (name + ".elf");
   std::string list;
   for (const auto& p : dirs) list.append(" ").append((p / (name + ".elf")).string());
-  throw RigError(name + ".elf not found (tried:" + list + "); configure with -DBUILD_FIRMWARE=ON or set RIG_FIRMWARE_DIR");
+  throw RigError(name + ".elf not found (tried:" + list +
+                 "); configure with -DBUILD_FIRMWARE=ON or set RIG_FIRMWARE_DIR");
 }
 
 std::vector<hikz::MotionState> read_truth_csv(const fs::path& file) {
@@ -182,7 +193,10 @@ std::vector<hikz::MotionState> read_truth_csv(const fs::path& file) {
   const std::string tcol = micro ? "t_us" : (col.count("t") ? "t" : "t_s");
   const bool framed = col.count("p_n_x_m") > 0;
   if (!col.count(tcol) || !(framed || col.count("px")))
-    throw RigError(fmt::format("{}:1:1: error: the truth file needs a time column (t_us, t or t_s) and positions (p_n_x_m or px)", file.string()));
+    throw RigError(
+        fmt::format("{}:1:1: error: the truth file needs a time column (t_us, t or t_s) and "
+                    "positions (p_n_x_m or px)",
+                    file.string()));
   std::vector<hikz::MotionState> out;
   std::string line;
   for (int ln = 2; std::getline(in, line); ++ln) {
@@ -194,7 +208,8 @@ std::vector<hikz::MotionState> read_truth_csv(const fs::path& file) {
       try {
         v.push_back(std::stod(cell));
       } catch (const std::exception&) {
-        throw RigError(fmt::format("{}:{}:{}: error: '{}' is not a number", file.string(), ln, v.size() + 1, cell));
+        throw RigError(fmt::format("{}:{}:{}: error: '{}' is not a number", file.string(), ln,
+                                   v.size() + 1, cell));
       }
     }
     auto get = [&](const char* name, double def) {
@@ -210,8 +225,10 @@ std::vector<hikz::MotionState> read_truth_csv(const fs::path& file) {
     m.v_n = {pick("v_n_x_mps", "vx", 0), pick("v_n_y_mps", "vy", 0), pick("v_n_z_mps", "vz", 0)};
     m.a_n = {pick("a_n_x_mps2", "ax", 0), pick("a_n_y_mps2", "ay", 0), pick("a_n_z_mps2", "az", 0)};
     m.q_nb = hikz::Quat(pick("q_nb_w", "qw", 1), pick("q_nb_x", "qx", 0), pick("q_nb_y", "qy", 0),
-                        pick("q_nb_z", "qz", 0)).normalized();
-    m.omega_nb_b = {get("omega_nb_b_x_radps", 0), get("omega_nb_b_y_radps", 0), get("omega_nb_b_z_radps", 0)};
+                        pick("q_nb_z", "qz", 0))
+                 .normalized();
+    m.omega_nb_b = {get("omega_nb_b_x_radps", 0), get("omega_nb_b_y_radps", 0),
+                    get("omega_nb_b_z_radps", 0)};
     out.push_back(m);
   }
   return out;
@@ -220,23 +237,31 @@ std::vector<hikz::MotionState> read_truth_csv(const fs::path& file) {
 RunRecording FirmwareSimRig::execute(const scenario::Scenario& sc, std::uint64_t seed) {
   const fs::path emu = find_emulator();
   const fs::path table_elf = find_elf("table_controller"), imu_elf = find_elf("imu_streamer");
-  if (sc.file.empty()) throw RigError("the firmware-sim rig passes the scenario file to the emulator: load it from a file");
+  if (sc.file.empty())
+    throw RigError(
+        "the firmware-sim rig passes the scenario file to the emulator: load it from a file");
   // With a run folder the emulator's truth and fault log stay beside the run's files (the
   // emulator's own account of what happened: steps, faults); else a temporary truth file.
   const bool keep = !run_folder_.empty();
-  const fs::path truth = keep ? run_folder_ / kEmulatorTruthName
-                              : fs::temp_directory_path() / fmt::format("rig-truth-{}-{}.csv", getpid(), seed);
-  std::vector<std::string> argv{emu.string(), "--table-elf", table_elf.string(), "--imu-elf", imu_elf.string(),
-                                "--scenario", sc.file, "--seed", std::to_string(seed), "--truth-out", truth.string()};
-  if (keep) argv.insert(argv.end(), {"--fault-log", (run_folder_ / kEmulatorFaultLogName).string()});
+  const fs::path truth =
+      keep ? run_folder_ / kEmulatorTruthName
+           : fs::temp_directory_path() / fmt::format("rig-truth-{}-{}.csv", getpid(), seed);
+  std::vector<std::string> argv{emu.string(),  "--table-elf",    table_elf.string(),
+                                "--imu-elf",   imu_elf.string(), "--scenario",
+                                sc.file,       "--seed",         std::to_string(seed),
+                                "--truth-out", truth.string()};
+  if (keep)
+    argv.insert(argv.end(), {"--fault-log", (run_folder_ / kEmulatorFaultLogName).string()});
   // The scenario's faults for this repetition (seed = scenario seed + repetition), then the
   // command line's.
   // A disk fault is the host's (its raw capture); the emulator gets the others.
   std::string faults;
   std::vector<scenario::FaultSpec> disk_faults;
   auto add_fault = [&](const scenario::FaultSpec& f) {
-    if (f.kind == scenario::FaultKind::kDisk) disk_faults.push_back(f);
-    else argv.insert(argv.end(), {"--fault", f.text()});
+    if (f.kind == scenario::FaultKind::kDisk)
+      disk_faults.push_back(f);
+    else
+      argv.insert(argv.end(), {"--fault", f.text()});
     faults += (faults.empty() ? "" : "; ") + f.text();
   };
   const auto repetition = static_cast<int>(seed - sc.seed);
@@ -274,7 +299,8 @@ RunRecording FirmwareSimRig::execute(const scenario::Scenario& sc, std::uint64_t
   } catch (const RigError&) {
     // The bench does not switch off when the host gives up: the emulated tables run on for
     // o_.after_fault_s of their own time, so that the emulator's truth shows how they came to
-    // rest (a table the host could not reach stops by its dead-man, 1 s after the host's last byte).
+    // rest (a table the host could not reach stops by its dead-man, 1 s after the host's last
+    // byte).
     wait_emulated(truth, o_.after_fault_s, 10.0 * o_.after_fault_s + 5.0);
     throw;
   }
@@ -291,7 +317,8 @@ double last_truth_time_s(const fs::path& file) {
   const auto end = tail.rfind('\n');
   if (end == std::string::npos || end == 0) return -1.0;
   const auto begin = tail.rfind('\n', end - 1);
-  const std::string line = tail.substr(begin == std::string::npos ? 0 : begin + 1, end - (begin == std::string::npos ? 0 : begin + 1));
+  const std::string line = tail.substr(begin == std::string::npos ? 0 : begin + 1,
+                                       end - (begin == std::string::npos ? 0 : begin + 1));
   try {
     return std::stod(line.substr(0, line.find(','))) * 1e-6;
   } catch (const std::exception&) {

@@ -11,10 +11,10 @@
 namespace rig::serial {
 
 struct FirmwareSimOptions {
-  std::filesystem::path emulator;     ///< empty: $RIG_FIRMWARE_SIM, else next to the rig binary
-  std::filesystem::path firmware_dir; ///< empty: $RIG_FIRMWARE_DIR, else the build tree
-  std::string rig_config;             ///< optional, as for the serial rig
-  double startup_timeout_s = 10.0;    ///< bound on waiting for the emulator's JSON line
+  std::filesystem::path emulator;      ///< empty: $RIG_FIRMWARE_SIM, else next to the rig binary
+  std::filesystem::path firmware_dir;  ///< empty: $RIG_FIRMWARE_DIR, else the build tree
+  std::string rig_config;              ///< optional, as for the serial rig
+  double startup_timeout_s = 10.0;     ///< bound on waiting for the emulator's JSON line
   /// Faults to inject (`rig run --fault`), on top of the scenario's `faults:` (docs/emulator.md).
   std::vector<scenario::FaultSpec> faults;
   /// After a fault the emulator runs on for this long of emulated time before it is stopped,
@@ -24,7 +24,8 @@ struct FirmwareSimOptions {
 
 /// The emulator's files kept in the run folder.
 inline constexpr const char* kEmulatorTruthName = "emulator_truth.csv";
-inline constexpr const char* kEmulatorFaultLogName = "emulator_faults.jsonl";  ///< rig-firmware-sim --fault-log
+inline constexpr const char* kEmulatorFaultLogName =
+    "emulator_faults.jsonl";  ///< rig-firmware-sim --fault-log
 
 class FirmwareSimRig final : public RigBackend {
  public:

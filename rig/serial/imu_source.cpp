@@ -26,8 +26,9 @@ void ImuSource::watchdog_tick() {
   if (!streaming_) return;
   const double silent = link_.now_s() - last_sample_s_;
   if (silent > s_.stall_timeout_s) {
-    link_.fail(fmt::format("{}: no IMU sample for {:.0f} ms while streaming (the chip or the streamer stopped)", link_.where(),
-                           silent * 1e3));
+    link_.fail(fmt::format(
+        "{}: no IMU sample for {:.0f} ms while streaming (the chip or the streamer stopped)",
+        link_.where(), silent * 1e3));
     return;
   }
   watchdog_.expires_after(std::chrono::milliseconds(20));
@@ -51,7 +52,8 @@ void ImuSource::heartbeat_tick() {
 void ImuSource::on_frame(const protocols::Frame& f, double t) {
   if (f.type == RIG_FRAME_EVENT) {
     if (const auto e = protocols::decode_event(f); e && e->event == RIG_EVENT_ALARM)
-      link_.fail(fmt::format("{}: the IMU streamer reports alarm {}", link_.where(), protocols::code_name(e->code)));
+      link_.fail(fmt::format("{}: the IMU streamer reports alarm {}", link_.where(),
+                             protocols::code_name(e->code)));
     return;
   }
   if (const auto s = protocols::decode_imu_sample(f)) {
@@ -72,25 +74,32 @@ void ImuSource::configure() {
     const int before = config_frames_;
     const auto ack = link_.command(verb, args);
     if (ack.code != RIG_CODE_OK)
-      throw LinkError(fmt::format("{}: {} refused with {}", link_.where(), verb, protocols::code_name(ack.code)));
+      throw LinkError(fmt::format("{}: {} refused with {}", link_.where(), verb,
+                                  protocols::code_name(ack.code)));
     if (!link_.run_until([&] { return config_frames_ > before; }, link_.now_s() + 0.5))
       throw LinkError(fmt::format("{}: no IMU_CONFIG frame after {}", link_.where(), verb));
   };
-  expect_config("IMUCFG", {static_cast<int>(s_.accel_fs), static_cast<int>(s_.gyro_fs), s_.dlpf_cfg, s_.smplrt_div});
+  expect_config("IMUCFG", {static_cast<int>(s_.accel_fs), static_cast<int>(s_.gyro_fs), s_.dlpf_cfg,
+                           s_.smplrt_div});
   expect_config("MAGCFG", {s_.mag_mode, s_.mag_bits});
   const auto& c = *config_;
   if (c.accel_fs != static_cast<int>(s_.accel_fs) || c.gyro_fs != static_cast<int>(s_.gyro_fs))
-    throw LinkError(fmt::format("{}: the chip reports ranges accel_fs {} gyro_fs {}, asked for {} and {}", link_.where(), c.accel_fs,
-                                c.gyro_fs, static_cast<int>(s_.accel_fs), static_cast<int>(s_.gyro_fs)));
+    throw LinkError(fmt::format(
+        "{}: the chip reports ranges accel_fs {} gyro_fs {}, asked for {} and {}", link_.where(),
+        c.accel_fs, c.gyro_fs, static_cast<int>(s_.accel_fs), static_cast<int>(s_.gyro_fs)));
   if (c.who_am_i != 0x71 && c.who_am_i != 0x73)
-    throw LinkError(fmt::format("{}: WHO_AM_I 0x{:02X} is not an MPU-9250 (0x71)", link_.where(), c.who_am_i));
-  if (c.ak_wia != 0x48) throw LinkError(fmt::format("{}: AK8963 WIA 0x{:02X}, expected 0x48", link_.where(), c.ak_wia));
+    throw LinkError(
+        fmt::format("{}: WHO_AM_I 0x{:02X} is not an MPU-9250 (0x71)", link_.where(), c.who_am_i));
+  if (c.ak_wia != 0x48)
+    throw LinkError(fmt::format("{}: AK8963 WIA 0x{:02X}, expected 0x48", link_.where(), c.ak_wia));
 }
 
 void ImuSource::start() {
   const std::vector<std::int32_t> on{1};
   const auto ack = link_.command("STREAM", on);
-  if (ack.code != RIG_CODE_OK) throw LinkError(fmt::format("{}: STREAM 1 refused with {}", link_.where(), protocols::code_name(ack.code)));
+  if (ack.code != RIG_CODE_OK)
+    throw LinkError(
+        fmt::format("{}: STREAM 1 refused with {}", link_.where(), protocols::code_name(ack.code)));
   // The streamer's dead-man stops the stream when the host is silent (section 7): CLOCK queries
   // alone come once a second, the timeout's own length, so the host beats every 200 ms.
   streaming_ = true;

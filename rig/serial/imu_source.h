@@ -9,8 +9,8 @@
 
 #include "protocols/device_time_base.h"
 #include "rig/devices/mpu9250_decoder.h"
-#include "rig/serial/device_link.h"
 #include "rig/run/recording.h"
+#include "rig/serial/device_link.h"
 
 namespace rig::serial {
 
@@ -18,8 +18,8 @@ struct ImuStreamSettings {
   protocols::mpu9250::AccelFullScale accel_fs = protocols::mpu9250::AccelFullScale::k4g;
   protocols::mpu9250::GyroFullScale gyro_fs = protocols::mpu9250::GyroFullScale::k500dps;
   std::uint8_t dlpf_cfg = 1;
-  std::uint8_t smplrt_div = 1;       ///< 1 kHz / (1 + div): 500 Hz
-  std::uint8_t mag_mode = 6;         ///< AK8963 CNTL1 mode 6: 100 Hz continuous
+  std::uint8_t smplrt_div = 1;  ///< 1 kHz / (1 + div): 500 Hz
+  std::uint8_t mag_mode = 6;    ///< AK8963 CNTL1 mode 6: 100 Hz continuous
   std::uint8_t mag_bits = 16;
   devices::ChipMount mount = devices::ChipMount::flat_x_forward_z_up();
   double heartbeat_interval_s = 0.200;  ///< real-time HEARTBEAT while streaming

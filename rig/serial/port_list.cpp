@@ -36,8 +36,12 @@ std::vector<PortInfo> list_ports() {
         i.product = str(sp_get_port_usb_product(*p));
         break;
       }
-      case SP_TRANSPORT_BLUETOOTH: i.transport = "bluetooth"; break;
-      default: i.transport = "native"; break;
+      case SP_TRANSPORT_BLUETOOTH:
+        i.transport = "bluetooth";
+        break;
+      default:
+        i.transport = "native";
+        break;
     }
     out.push_back(std::move(i));
   }
@@ -51,9 +55,12 @@ std::string resolve_port(const std::string& v) {
   std::string seen;
   for (const auto& p : list_ports()) {
     if (p.serial_number == v) return p.name;
-    if (!p.serial_number.empty()) seen += (seen.empty() ? "" : ", ") + p.serial_number + " (" + p.name + ")";
+    if (!p.serial_number.empty())
+      seen += (seen.empty() ? "" : ", ") + p.serial_number + " (" + p.name + ")";
   }
-  throw RigError(fmt::format("no serial port with USB serial number '{}' (serial numbers present: {})", v, seen.empty() ? "none" : seen));
+  throw RigError(
+      fmt::format("no serial port with USB serial number '{}' (serial numbers present: {})", v,
+                  seen.empty() ? "none" : seen));
 }
 
 }  // namespace rig::serial

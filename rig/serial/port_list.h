@@ -9,9 +9,9 @@
 namespace rig::serial {
 
 struct PortInfo {
-  std::string name;          ///< /dev/ttyACM0
-  std::string description;   ///< libserialport's description
-  std::string transport;     ///< usb, native, bluetooth
+  std::string name;         ///< /dev/ttyACM0
+  std::string description;  ///< libserialport's description
+  std::string transport;    ///< usb, native, bluetooth
   std::optional<int> usb_vid, usb_pid;
   std::string serial_number, manufacturer, product;
 };

@@ -39,10 +39,13 @@ std::uint64_t get_le(const std::uint8_t* p, int n) {
 
 namespace {
 using SteadyTime = std::chrono::steady_clock::time_point;
-double seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
+double seconds(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
 
 /// One record, whole: sync, kind, length, time, payload, CRC.
-void encode_record(std::vector<std::uint8_t>& r, char kind, double t, std::span<const std::uint8_t> part) {
+void encode_record(std::vector<std::uint8_t>& r, char kind, double t,
+                   std::span<const std::uint8_t> part) {
   r.push_back(kSync0);
   r.push_back(kSync1);
   r.push_back(static_cast<std::uint8_t>(kind));
@@ -56,13 +59,18 @@ void encode_record(std::vector<std::uint8_t>& r, char kind, double t, std::span<
 }
 }  // namespace
 
-RawCapture::RawCapture(const std::filesystem::path& file, const std::string& start_json, RawCaptureSettings settings)
+RawCapture::RawCapture(const std::filesystem::path& file, const std::string& start_json,
+                       RawCaptureSettings settings)
     : path_(file), s_(std::move(settings)), opened_(std::chrono::steady_clock::now()) {
   fd_ = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw RigError(fmt::format("{}: cannot write the raw capture: {}", file.string(), std::strerror(errno)));
+  if (fd_ < 0)
+    throw RigError(
+        fmt::format("{}: cannot write the raw capture: {}", file.string(), std::strerror(errno)));
   std::vector<std::uint8_t> head;
   if (::lseek(fd_, 0, SEEK_END) == 0) head.assign(kRawCaptureMagic, kRawCaptureMagic + 8);
-  encode_record(head, 'S', 0.0, std::span(reinterpret_cast<const std::uint8_t*>(start_json.data()), start_json.size()));
+  encode_record(
+      head, 'S', 0.0,
+      std::span(reinterpret_cast<const std::uint8_t*>(start_json.data()), start_json.size()));
   write_all(head);
   if (!error_.empty()) {
     ::close(fd_);
@@ -117,7 +125,8 @@ void RawCapture::record(char kind, double t, std::span<const std::uint8_t> paylo
   r.reserve(kHeader + payload.size() + 4);
   std::uint64_t n = 0;
   for (std::size_t off = 0; off < payload.size() || (off == 0 && payload.empty()); off += 65535) {
-    encode_record(r, kind, t, payload.subspan(off, std::min<std::size_t>(65535, payload.size() - off)));
+    encode_record(r, kind, t,
+                  payload.subspan(off, std::min<std::size_t>(65535, payload.size() - off)));
     ++n;
     if (payload.empty()) break;
   }
@@ -132,8 +141,10 @@ void RawCapture::record(char kind, double t, std::span<const std::uint8_t> paylo
     stats_.max_backlog_bytes = std::max(stats_.max_backlog_bytes, waiting);
     const double age = seconds(now - *oldest_waiting_);
     if (age > s_.max_backlog_s && error_.empty())
-      error_ = fmt::format("{}: the disk has taken none of the last {:.1f} s of the raw capture ({} bytes waiting, bound {:.1f} s)",
-                           path_.string(), age, waiting, s_.max_backlog_s);
+      error_ = fmt::format(
+          "{}: the disk has taken none of the last {:.1f} s of the raw capture ({} bytes waiting, "
+          "bound {:.1f} s)",
+          path_.string(), age, waiting, s_.max_backlog_s);
   }
   wake_.notify_one();
 }
@@ -167,8 +178,10 @@ void RawCapture::writer() {
     }
     std::lock_guard lock(m_);
     in_flight_bytes_ = 0;
-    if (queue_.empty()) oldest_waiting_.reset();
-    else oldest_waiting_ = queue_since_;
+    if (queue_.empty())
+      oldest_waiting_.reset();
+    else
+      oldest_waiting_ = queue_since_;
     stats_.records += records;
     stats_.bytes += batch.size();
     ++stats_.writes;
@@ -183,9 +196,11 @@ void RawCapture::hello_sent(double t) { record('H', t, {}); }
 CaptureContents read_raw_capture(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw RigError(fmt::format("{}: cannot read the raw capture", file.string()));
-  const std::vector<std::uint8_t> d((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::uint8_t> d((std::istreambuf_iterator<char>(in)),
+                                    std::istreambuf_iterator<char>());
   if (d.size() < 8 || std::memcmp(d.data(), kRawCaptureMagic, 8) != 0)
-    throw RigError(fmt::format("{}:1:1: error: not a raw capture (no RIGCAP1 header)", file.string()));
+    throw RigError(
+        fmt::format("{}:1:1: error: not a raw capture (no RIGCAP1 header)", file.string()));
   CaptureContents c;
   std::size_t i = 8;
   while (i < d.size()) {

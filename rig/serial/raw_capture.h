@@ -46,16 +46,17 @@ struct RawCaptureSettings {
 /// What the writer saw: how far the disk fell behind.
 struct RawCaptureStats {
   std::uint64_t records = 0, bytes = 0, writes = 0;
-  double max_backlog_s = 0.0;       ///< the longest a record waited before its write returned
+  double max_backlog_s = 0.0;  ///< the longest a record waited before its write returned
   std::uint64_t max_backlog_bytes = 0;
-  double max_write_s = 0.0;         ///< the longest write(2) + injected delay
+  double max_write_s = 0.0;  ///< the longest write(2) + injected delay
 };
 
 class RawCapture {
  public:
   /// Creates (or appends to) the file and writes its header and start record before it
   /// returns; throws RigError naming the file when it cannot be written.
-  RawCapture(const std::filesystem::path& file, const std::string& start_json, RawCaptureSettings settings = {});
+  RawCapture(const std::filesystem::path& file, const std::string& start_json,
+             RawCaptureSettings settings = {});
   /// Writes everything still waiting, syncs and closes (waits for a slow disk).
   ~RawCapture();
   RawCapture(const RawCapture&) = delete;
@@ -116,6 +117,7 @@ struct CapturedFrame {
 
 /// The frames in a capture, decoded as the host decoded them (the counter restarts at each
 /// HELLO record), and the decoder's counts.
-std::vector<CapturedFrame> captured_frames(const CaptureContents& c, protocols::FrameStats* stats = nullptr);
+std::vector<CapturedFrame> captured_frames(const CaptureContents& c,
+                                           protocols::FrameStats* stats = nullptr);
 
 }  // namespace rig::serial

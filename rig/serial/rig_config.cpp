@@ -40,34 +40,57 @@ AxisMechanics parse_axis(const std::string& file, const YAML::Node& n, bool rota
     const YAML::Node& v = kv.second;
     if (k == "axis") {
       a.device_axis = static_cast<int>(number(file, v, k));
-      if (a.device_axis != 0 && a.device_axis != 1) fail(file, v, "'axis' is 0 or 1 (the controller's two axes)");
-    } else if (!rotary && k == "steps_per_m") a.steps_per_unit = number(file, v, k), have_scale = true;
-    else if (!rotary && k == "min_m") a.min = number(file, v, k);
-    else if (!rotary && k == "max_m") a.max = number(file, v, k);
-    else if (!rotary && k == "max_speed_mps") a.max_rate = number(file, v, k);
-    else if (!rotary && k == "max_accel_mps2") a.max_accel = number(file, v, k);
-    else if (!rotary && k == "home_speed_mps") a.home_rate = number(file, v, k);
-    else if (rotary && k == "steps_per_rev") a.steps_per_unit = number(file, v, k) / (2.0 * std::numbers::pi), have_scale = true;
-    else if (rotary && k == "min_deg") a.min = number(file, v, k) * deg;
-    else if (rotary && k == "max_deg") a.max = number(file, v, k) * deg;
-    else if (rotary && k == "max_rate_dps") a.max_rate = number(file, v, k) * deg;
-    else if (rotary && k == "max_accel_dps2") a.max_accel = number(file, v, k) * deg;
-    else if (rotary && k == "home_rate_dps") a.home_rate = number(file, v, k) * deg;
-    else if (k == "invert_dir") a.invert_dir = boolean(file, v, k);
-    else if (k == "home_switch") a.has_home = boolean(file, v, k);
-    else if (k == "limit_switches") a.has_limits = boolean(file, v, k);
+      if (a.device_axis != 0 && a.device_axis != 1)
+        fail(file, v, "'axis' is 0 or 1 (the controller's two axes)");
+    } else if (!rotary && k == "steps_per_m")
+      a.steps_per_unit = number(file, v, k), have_scale = true;
+    else if (!rotary && k == "min_m")
+      a.min = number(file, v, k);
+    else if (!rotary && k == "max_m")
+      a.max = number(file, v, k);
+    else if (!rotary && k == "max_speed_mps")
+      a.max_rate = number(file, v, k);
+    else if (!rotary && k == "max_accel_mps2")
+      a.max_accel = number(file, v, k);
+    else if (!rotary && k == "home_speed_mps")
+      a.home_rate = number(file, v, k);
+    else if (rotary && k == "steps_per_rev")
+      a.steps_per_unit = number(file, v, k) / (2.0 * std::numbers::pi), have_scale = true;
+    else if (rotary && k == "min_deg")
+      a.min = number(file, v, k) * deg;
+    else if (rotary && k == "max_deg")
+      a.max = number(file, v, k) * deg;
+    else if (rotary && k == "max_rate_dps")
+      a.max_rate = number(file, v, k) * deg;
+    else if (rotary && k == "max_accel_dps2")
+      a.max_accel = number(file, v, k) * deg;
+    else if (rotary && k == "home_rate_dps")
+      a.home_rate = number(file, v, k) * deg;
+    else if (k == "invert_dir")
+      a.invert_dir = boolean(file, v, k);
+    else if (k == "home_switch")
+      a.has_home = boolean(file, v, k);
+    else if (k == "limit_switches")
+      a.has_limits = boolean(file, v, k);
     else
-      fail(file, kv.first, fmt::format("unknown key '{}' (a {} axis has: axis, {}, invert_dir, home_switch, limit_switches)", k,
-                                       rotary ? "rotary" : "linear",
-                                       rotary ? "steps_per_rev, min_deg, max_deg, max_rate_dps, max_accel_dps2, home_rate_dps"
-                                              : "steps_per_m, min_m, max_m, max_speed_mps, max_accel_mps2, home_speed_mps"));
+      fail(
+          file, kv.first,
+          fmt::format(
+              "unknown key '{}' (a {} axis has: axis, {}, invert_dir, home_switch, limit_switches)",
+              k, rotary ? "rotary" : "linear",
+              rotary
+                  ? "steps_per_rev, min_deg, max_deg, max_rate_dps, max_accel_dps2, home_rate_dps"
+                  : "steps_per_m, min_m, max_m, max_speed_mps, max_accel_mps2, home_speed_mps"));
   }
   if (!have_scale) fail(file, n, rotary ? "missing 'steps_per_rev'" : "missing 'steps_per_m'");
   if (!(a.steps_per_unit > 0) || !(a.max_rate > 0) || !(a.max_accel > 0) || !(a.min < a.max))
     fail(file, n, "the step scale, rate and acceleration must be positive and min below max");
   if (!(a.home_rate >= 0.0) || a.home_rate > a.max_rate)
-    fail(file, n, rotary ? "'home_rate_dps' must lie between 0 (a quarter of max_rate_dps) and max_rate_dps"
-                         : "'home_speed_mps' must lie between 0 (a quarter of max_speed_mps) and max_speed_mps");
+    fail(
+        file, n,
+        rotary
+            ? "'home_rate_dps' must lie between 0 (a quarter of max_rate_dps) and max_rate_dps"
+            : "'home_speed_mps' must lie between 0 (a quarter of max_speed_mps) and max_speed_mps");
   if (a.has_home && !(a.min <= 0.0 && a.max >= 0.0))
     fail(file, n, "an axis with a home switch starts its runs at 0: min must be <= 0 <= max");
   return a;
@@ -89,24 +112,35 @@ RigConfig load_rig_config(const std::string& path) {
   } catch (const YAML::BadFile&) {
     throw RigError(fmt::format("{}: error: cannot read the rig config", path));
   } catch (const YAML::ParserException& e) {
-    throw RigError(fmt::format("{}:{}:{}: error: {}", path, e.mark.line + 1, e.mark.column + 1, e.msg));
+    throw RigError(
+        fmt::format("{}:{}:{}: error: {}", path, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
-  if (!root.IsMap()) throw RigError(fmt::format("{}:1:1: error: a rig config is a map (table_port, imu_port, axes)", path));
+  if (!root.IsMap())
+    throw RigError(
+        fmt::format("{}:1:1: error: a rig config is a map (table_port, imu_port, axes)", path));
   RigConfig c;
   c.file = path;
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
-    if (k == "table_port") c.table_port = kv.second.as<std::string>();
-    else if (k == "imu_port") c.imu_port = kv.second.as<std::string>();
+    if (k == "table_port")
+      c.table_port = kv.second.as<std::string>();
+    else if (k == "imu_port")
+      c.imu_port = kv.second.as<std::string>();
     else if (k == "axes") {
-      if (!kv.second.IsMap()) fail(path, kv.second, "'axes' maps linear_x, linear_y, rotary, shaker to their mechanics");
+      if (!kv.second.IsMap())
+        fail(path, kv.second, "'axes' maps linear_x, linear_y, rotary, shaker to their mechanics");
       for (const auto& ax : kv.second) {
         const std::string name = ax.first.as<std::string>();
-        if (name == "linear_x") c.linear_x = parse_axis(path, ax.second, false);
-        else if (name == "linear_y") c.linear_y = parse_axis(path, ax.second, false);
-        else if (name == "shaker") c.shaker = parse_axis(path, ax.second, false);
-        else if (name == "rotary") c.rotary = parse_axis(path, ax.second, true);
-        else fail(path, ax.first, "unknown axis '" + name + "' (linear_x, linear_y, rotary, shaker)");
+        if (name == "linear_x")
+          c.linear_x = parse_axis(path, ax.second, false);
+        else if (name == "linear_y")
+          c.linear_y = parse_axis(path, ax.second, false);
+        else if (name == "shaker")
+          c.shaker = parse_axis(path, ax.second, false);
+        else if (name == "rotary")
+          c.rotary = parse_axis(path, ax.second, true);
+        else
+          fail(path, ax.first, "unknown axis '" + name + "' (linear_x, linear_y, rotary, shaker)");
       }
     } else {
       fail(path, kv.first, "unknown key '" + k + "' (table_port, imu_port, axes)");

@@ -14,7 +14,7 @@ struct RigConfig {
   std::string table_port;  ///< path or USB serial number
   std::string imu_port;
   std::optional<AxisMechanics> linear_x, linear_y, rotary, shaker;
-  std::string file;        ///< where it came from ("" when derived)
+  std::string file;  ///< where it came from ("" when derived)
 };
 
 /// Reads a rig config YAML. Throws RigError naming the file, line and column of a bad key.

@@ -1,12 +1,11 @@
 #include "rig/serial/serial_rig.h"
 
 #include <fmt/core.h>
-
-#include <boost/asio/posix/stream_descriptor.hpp>
-#include <algorithm>
-#include <cmath>
 #include <unistd.h>
 
+#include <algorithm>
+#include <boost/asio/posix/stream_descriptor.hpp>
+#include <cmath>
 #include <csignal>
 #include <type_traits>
 #include <variant>
@@ -29,12 +28,17 @@ using kinematics::MotionProfile;
 using kinematics::ProfileShape;
 
 std::string where(const scenario::Step& st, std::size_t i) {
-  std::string w = st.where.file.empty() ? "" : fmt::format("{}:{}:{}: ", st.where.file, st.where.line, st.where.column);
+  std::string w = st.where.file.empty()
+                      ? ""
+                      : fmt::format("{}:{}:{}: ", st.where.file, st.where.line, st.where.column);
   return w + fmt::format("step {}{}", i + 1, st.label.empty() ? "" : " '" + st.label + "'");
 }
 
-const AxisMechanics& need(const std::optional<AxisMechanics>& a, const std::string& what, const std::string& w) {
-  if (!a) throw RigError(fmt::format("{}: needs the {} axis, which the rig config does not have", w, what));
+const AxisMechanics& need(const std::optional<AxisMechanics>& a, const std::string& what,
+                          const std::string& w) {
+  if (!a)
+    throw RigError(
+        fmt::format("{}: needs the {} axis, which the rig config does not have", w, what));
   return *a;
 }
 
@@ -49,21 +53,28 @@ const std::optional<AxisMechanics>& linear_axis(const RigConfig& c, scenario::Li
 
 template <typename T>
 std::string step_kind(const T&) {
-  if constexpr (std::is_same_v<T, scenario::RestStep>) return "rest";
-  else if constexpr (std::is_same_v<T, scenario::MoveStep>) return "move";
-  else if constexpr (std::is_same_v<T, scenario::TurnStep>) return "turn";
-  else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>) return "move_turn";
-  else if constexpr (std::is_same_v<T, scenario::SineStep>) return "sine";
-  else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) return "playback";
-  else return "tilt";
+  if constexpr (std::is_same_v<T, scenario::RestStep>)
+    return "rest";
+  else if constexpr (std::is_same_v<T, scenario::MoveStep>)
+    return "move";
+  else if constexpr (std::is_same_v<T, scenario::TurnStep>)
+    return "turn";
+  else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>)
+    return "move_turn";
+  else if constexpr (std::is_same_v<T, scenario::SineStep>)
+    return "sine";
+  else if constexpr (std::is_same_v<T, scenario::PlaybackStep>)
+    return "playback";
+  else
+    return "tilt";
 }
 
 /// What one step did on the table, for the truth.
 struct Executed {
   std::size_t step = 0;
-  std::vector<MotionReport> reports;  ///< in axis order of the step (move, then turn)
+  std::vector<MotionReport> reports;        ///< in axis order of the step (move, then turn)
   double rest_start_s = 0, rest_end_s = 0;  ///< the table controller's seconds
-  std::vector<std::int16_t> playback;  ///< positions relative to the start, steps
+  std::vector<std::int16_t> playback;       ///< positions relative to the start, steps
   std::int32_t playback_dt_us = 0;
 };
 
@@ -75,7 +86,8 @@ double time_scale(double distance, double v, double a, double measured_s) {
   return measured_s / p.duration();
 }
 
-std::vector<hikz::MotionState> sampled_playback(const std::vector<std::int16_t>& pos, double dt_s, double steps_per_m, const Vec3& dir) {
+std::vector<hikz::MotionState> sampled_playback(const std::vector<std::int16_t>& pos, double dt_s,
+                                                double steps_per_m, const Vec3& dir) {
   std::vector<hikz::MotionState> out;
   const std::size_t n = pos.size();
   out.reserve(n + 1);
@@ -106,8 +118,9 @@ constexpr double kScheduleLeadS = 0.3;
 /// The part of a table-clock truth series inside [start_s, end_s] of the recording, mapped to
 /// the run's time base, resampled evenly at its own mean interval and made relative to its
 /// first sample.
-std::vector<hikz::MotionState> window_of(const std::vector<hikz::MotionState>& all, double start_s, double end_s,
-                                         const protocols::DeviceTimeBase& time, double t0) {
+std::vector<hikz::MotionState> window_of(const std::vector<hikz::MotionState>& all, double start_s,
+                                         double end_s, const protocols::DeviceTimeBase& time,
+                                         double t0) {
   std::vector<hikz::MotionState> in;
   for (const auto& m : all) {
     hikz::MotionState h = m;
@@ -121,7 +134,8 @@ std::vector<hikz::MotionState> window_of(const std::vector<hikz::MotionState>& a
   for (std::size_t k = 0; k < in.size(); ++k) {
     const double t = in.front().t_s + dt * static_cast<double>(k);
     while (j + 2 < in.size() && in[j + 1].t_s < t) ++j;
-    const double u = std::clamp((t - in[j].t_s) / std::max(1e-12, in[j + 1].t_s - in[j].t_s), 0.0, 1.0);
+    const double u =
+        std::clamp((t - in[j].t_s) / std::max(1e-12, in[j + 1].t_s - in[j].t_s), 0.0, 1.0);
     hikz::MotionState m = in[j];
     m.p_n = in[j].p_n + u * (in[j + 1].p_n - in[j].p_n) - in.front().p_n;
     m.v_n = in[j].v_n + u * (in[j + 1].v_n - in[j].v_n);
@@ -136,20 +150,23 @@ std::vector<hikz::MotionState> window_of(const std::vector<hikz::MotionState>& a
 /// The run's time base in rig.info (docs/serial.md, "Time base"): the reference, the IMU -> table
 /// map and each device's fit against the host over the whole run, and what mapping through the
 /// host would have cost.
-void describe_time_base(const protocols::DeviceTimeBase& t, std::map<std::string, std::string>& info) {
+void describe_time_base(const protocols::DeviceTimeBase& t,
+                        std::map<std::string, std::string>& info) {
   auto line = [](const protocols::ClockLine& l) {
-    return fmt::format("rate_ppm {:.2f} residual_us {:.1f} bound_us {:.0f} points {} span_s {:.1f}", l.rate_ppm(), l.residual_s * 1e6,
-                       l.bound_s * 1e6, l.points, l.span_s);
+    return fmt::format("rate_ppm {:.2f} residual_us {:.1f} bound_us {:.0f} points {} span_s {:.1f}",
+                       l.rate_ppm(), l.residual_s * 1e6, l.bound_s * 1e6, l.points, l.span_s);
   };
   info["time_base.reference"] = protocols::time_reference_name(t.reference);
   info["time_base.samples"] = "imu streamer stamps";
-  info["time_base.imu_to_table"] = line(t.imu_to_table) + fmt::format(" matched_pairs {}", t.matched_pairs);
+  info["time_base.imu_to_table"] =
+      line(t.imu_to_table) + fmt::format(" matched_pairs {}", t.matched_pairs);
   info["time_base.imu_to_host"] = line(t.imu_to_host);
   info["time_base.table_to_host"] = line(t.table_to_host);
   info["time_base.composed_rms_us"] = fmt::format("{:.1f}", t.composed_rms_s * 1e6);
 }
 
-void describe_link(const DeviceLink& link, const std::string& p, std::map<std::string, std::string>& info) {
+void describe_link(const DeviceLink& link, const std::string& p,
+                   std::map<std::string, std::string>& info) {
   const auto& h = link.hello();
   info[p + ".port"] = link.port();
   info[p + ".firmware"] = fmt::format("{} {}.{}.{}", h.name, h.fw_major, h.fw_minor, h.fw_patch);
@@ -157,18 +174,23 @@ void describe_link(const DeviceLink& link, const std::string& p, std::map<std::s
   info[p + ".config_crc"] = fmt::format("0x{:04X}", h.config_crc);
   const LinkStats s = link.stats();
   info[p + ".link"] = fmt::format(
-      "frames {} bytes_in {} bytes_out {} crc_errors {} bad_length {} lost {} duplicates {} lines {} retransmissions {} naks {} "
+      "frames {} bytes_in {} bytes_out {} crc_errors {} bad_length {} lost {} duplicates {} lines "
+      "{} retransmissions {} naks {} "
       "ack_timeouts {}",
-      s.frames, s.bytes_in, s.bytes_out, s.crc_errors, s.bad_length, s.lost, s.duplicates, s.lines, s.retransmissions, s.naks, s.timeouts);
+      s.frames, s.bytes_in, s.bytes_out, s.crc_errors, s.bad_length, s.lost, s.duplicates, s.lines,
+      s.retransmissions, s.naks, s.timeouts);
   if (const RawCapture* c = link.capture()) {
     const RawCaptureStats cs = c->stats();
-    info[p + ".capture"] = fmt::format("records {} bytes {} writes {} max_backlog_ms {:.1f} max_backlog_bytes {} max_write_ms {:.1f}",
-                                       cs.records, cs.bytes, cs.writes, cs.max_backlog_s * 1e3, cs.max_backlog_bytes,
-                                       cs.max_write_s * 1e3);
+    info[p + ".capture"] = fmt::format(
+        "records {} bytes {} writes {} max_backlog_ms {:.1f} max_backlog_bytes {} max_write_ms "
+        "{:.1f}",
+        cs.records, cs.bytes, cs.writes, cs.max_backlog_s * 1e3, cs.max_backlog_bytes,
+        cs.max_write_s * 1e3);
   }
   if (const auto f = link.clock().fit())
-    info[p + ".clock"] = fmt::format("offset_s {:.6f} drift_ppm {:.2f} residual_us {:.1f} min_rtt_us {:.0f} pairs {}", f->offset_s,
-                                     f->drift * 1e6, f->residual_s * 1e6, f->min_rtt_s * 1e6, f->pairs);
+    info[p + ".clock"] = fmt::format(
+        "offset_s {:.6f} drift_ppm {:.2f} residual_us {:.1f} min_rtt_us {:.0f} pairs {}",
+        f->offset_s, f->drift * 1e6, f->residual_s * 1e6, f->min_rtt_s * 1e6, f->pairs);
 }
 
 void SerialRig::check_scenario(const scenario::Scenario& sc, const RigConfig& c) {
@@ -179,8 +201,11 @@ void SerialRig::check_scenario(const scenario::Scenario& sc, const RigConfig& c)
         [&](const auto& a) {
           using T = std::decay_t<decltype(a)>;
           if constexpr (std::is_same_v<T, scenario::TiltStep>) {
-            throw RigError(w + ": tilt is not supported on the serial rig: the table controller drives no tilt stage "
-                               "(tilt the IMU by hand with a wedge and use the mount's rpy_deg instead)");
+            throw RigError(
+                w +
+                ": tilt is not supported on the serial rig: the table controller drives no tilt "
+                "stage "
+                "(tilt the IMU by hand with a wedge and use the mount's rpy_deg instead)");
           } else if constexpr (std::is_same_v<T, scenario::MoveStep>) {
             need(linear_axis(c, a.axis), "linear", w);
           } else if constexpr (std::is_same_v<T, scenario::TurnStep>) {
@@ -189,9 +214,11 @@ void SerialRig::check_scenario(const scenario::Scenario& sc, const RigConfig& c)
             need(linear_axis(c, a.move.axis), "linear", w);
             need(c.rotary, "rotary", w);
           } else if constexpr (std::is_same_v<T, scenario::SineStep>) {
-            if (!c.shaker && !c.linear_x) throw RigError(w + ": a sine needs the shaker or the linear x axis");
+            if (!c.shaker && !c.linear_x)
+              throw RigError(w + ": a sine needs the shaker or the linear x axis");
             if (std::abs(a.cycles - std::round(a.cycles)) > 1e-9)
-              throw RigError(fmt::format("{}: SINE runs whole cycles; {} is not an integer", w, a.cycles));
+              throw RigError(
+                  fmt::format("{}: SINE runs whole cycles; {} is not an integer", w, a.cycles));
           } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
             need(c.shaker, "shaker", w);
           }
@@ -200,15 +227,19 @@ void SerialRig::check_scenario(const scenario::Scenario& sc, const RigConfig& c)
   }
 }
 
-RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*seed: the hardware has its own noise*/) {
+RunRecording SerialRig::execute(const scenario::Scenario& sc,
+                                std::uint64_t /*seed: the hardware has its own noise*/) {
   RigConfig cfg = o_.rig_config.empty() ? RigConfig{} : load_rig_config(o_.rig_config);
   complete_from_scenario(cfg, sc);
   if (!o_.table_port.empty()) cfg.table_port = o_.table_port;
   if (!o_.imu_port.empty()) cfg.imu_port = o_.imu_port;
   if (cfg.table_port.empty() || cfg.imu_port.empty())
-    throw RigError("the serial rig needs --table-port and --imu-port (paths or USB serial numbers) or a --rig-config naming them");
+    throw RigError(
+        "the serial rig needs --table-port and --imu-port (paths or USB serial numbers) or a "
+        "--rig-config naming them");
   check_scenario(sc, cfg);
-  const std::string table_port = resolve_port(cfg.table_port), imu_port = resolve_port(cfg.imu_port);
+  const std::string table_port = resolve_port(cfg.table_port),
+                    imu_port = resolve_port(cfg.imu_port);
 
   std::vector<AxisMechanics> axes;
   for (const auto* a : {&cfg.shaker, &cfg.linear_x, &cfg.linear_y, &cfg.rotary}) {
@@ -230,9 +261,10 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   std::optional<boost::asio::posix::stream_descriptor> stop_wake;
   if (const int fd = stop.wake_fd() >= 0 ? ::dup(stop.wake_fd()) : -1; fd >= 0) {
     stop_wake.emplace(io, fd);
-    stop_wake->async_wait(boost::asio::posix::stream_descriptor::wait_read, [&](const boost::system::error_code& ec) {
-      if (!ec) interrupted = true;
-    });
+    stop_wake->async_wait(boost::asio::posix::stream_descriptor::wait_read,
+                          [&](const boost::system::error_code& ec) {
+                            if (!ec) interrupted = true;
+                          });
   }
   table_link.set_interrupt_flag(&interrupted);
   imu_link.set_interrupt_flag(&interrupted);
@@ -241,17 +273,20 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   imu_link.add_peer(&table_link);
   std::optional<RawCapture> table_capture, imu_capture;
   if (!o_.run_folder.empty()) {
-    const double epoch_unix_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
-                                std::chrono::duration<double>(SteadyClock::now() - epoch).count();
+    const double epoch_unix_s =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
+        std::chrono::duration<double>(SteadyClock::now() - epoch).count();
     auto start = [&](const char* role, const std::string& port) {
-      return fmt::format(R"({{"role":"{}","port":"{}","epoch_unix_s":{:.6f}}})", role, port, epoch_unix_s);
+      return fmt::format(R"({{"role":"{}","port":"{}","epoch_unix_s":{:.6f}}})", role, port,
+                         epoch_unix_s);
     };
     RawCaptureSettings cs;
     if (!o_.disk_faults.empty()) {
       cs.write_delay_s = [faults = o_.disk_faults](double since_open_s) {
         double d = 0.0;
         for (const auto& f : faults)
-          if (since_open_s >= f.at_s && since_open_s < f.at_s + f.duration_s) d = std::max(d, f.delay_ms * 1e-3);
+          if (since_open_s >= f.at_s && since_open_s < f.at_s + f.duration_s)
+            d = std::max(d, f.delay_ms * 1e-3);
         return d;
       };
     }
@@ -262,8 +297,10 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   }
 
   ImuStreamSettings iss;
-  if (auto fs = protocols::mpu9250::accel_full_scale_from_range_g(sc.imu.accel_range_g)) iss.accel_fs = *fs;
-  if (auto fs = protocols::mpu9250::gyro_full_scale_from_range_dps(sc.imu.gyro_range_dps)) iss.gyro_fs = *fs;
+  if (auto fs = protocols::mpu9250::accel_full_scale_from_range_g(sc.imu.accel_range_g))
+    iss.accel_fs = *fs;
+  if (auto fs = protocols::mpu9250::gyro_full_scale_from_range_dps(sc.imu.gyro_range_dps))
+    iss.gyro_fs = *fs;
   iss.dlpf_cfg = static_cast<std::uint8_t>(sc.imu.dlpf_config);
   iss.smplrt_div = static_cast<std::uint8_t>(std::lround(1000.0 / sc.imu.rate_hz) - 1);
   iss.mag_mode = sc.imu.mag_rate_hz > 50 ? 6 : 2;
@@ -285,7 +322,8 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   // whether the run completes or not.
   auto start_facts = [&](std::map<std::string, std::string>& info) {
     if (!homing.empty()) info["table.homing"] = homing;
-    if (table && table->alarm_before_run()) info["table.alarm_before_run"] = protocols::code_name(*table->alarm_before_run());
+    if (table && table->alarm_before_run())
+      info["table.alarm_before_run"] = protocols::code_name(*table->alarm_before_run());
   };
   try {
     table_link.open();
@@ -330,21 +368,26 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
           [&](const auto& a) {
             using T = std::decay_t<decltype(a)>;
             auto move_cmd = [&](const AxisMechanics& ax, double distance, double v, double acc) {
-              const std::int32_t target = table->position_steps(ax.device_axis) + ax.to_steps(distance);
-              return table->move(ax.device_axis, target, std::max(1, ax.to_steps(v)), std::max(1, ax.to_steps(acc)), scheduled_start);
+              const std::int32_t target =
+                  table->position_steps(ax.device_axis) + ax.to_steps(distance);
+              return table->move(ax.device_axis, target, std::max(1, ax.to_steps(v)),
+                                 std::max(1, ax.to_steps(acc)), scheduled_start);
             };
             // a wait for a scheduled motion also covers the time until its start
             [[maybe_unused]] const double lead = scheduled_start ? kScheduleLeadS : 0.0;
             if constexpr (std::is_same_v<T, scenario::RestStep>) {
               rec.kind = "rest";
               const bool next_schedulable =
-                  i + 1 < sc.steps.size() && std::visit(
-                                                 [](const auto& n) {
-                                                   using N = std::decay_t<decltype(n)>;
-                                                   return std::is_same_v<N, scenario::MoveStep> || std::is_same_v<N, scenario::TurnStep> ||
-                                                          std::is_same_v<N, scenario::MoveTurnStep> || std::is_same_v<N, scenario::SineStep>;
-                                                 },
-                                                 sc.steps[i + 1].action);
+                  i + 1 < sc.steps.size() &&
+                  std::visit(
+                      [](const auto& n) {
+                        using N = std::decay_t<decltype(n)>;
+                        return std::is_same_v<N, scenario::MoveStep> ||
+                               std::is_same_v<N, scenario::TurnStep> ||
+                               std::is_same_v<N, scenario::MoveTurnStep> ||
+                               std::is_same_v<N, scenario::SineStep>;
+                      },
+                      sc.steps[i + 1].action);
               if (table->can_schedule() && next_schedulable && a.duration_s > kScheduleLeadS) {
                 const auto span = table->idle(a.duration_s - kScheduleLeadS, at_rest_since);
                 ex.rest_start_s = span.start_s;
@@ -363,31 +406,41 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
               rec.commanded["distance_m"] = a.distance_m;
               const auto& ax = *linear_axis(cfg, a.axis);
               const auto c = move_cmd(ax, a.distance_m, a.speed_mps, a.accel_mps2);
-              const MotionProfile p(a.distance_m, a.speed_mps, a.accel_mps2, ProfileShape::kTrapezoidal);
+              const MotionProfile p(a.distance_m, a.speed_mps, a.accel_mps2,
+                                    ProfileShape::kTrapezoidal);
               ex.reports = table->wait_done({c}, lead + p.duration());
             } else if constexpr (std::is_same_v<T, scenario::TurnStep>) {
               rec.kind = "turn";
               rec.commanded["angle_rad"] = a.angle_rad;
               const auto c = move_cmd(*cfg.rotary, a.angle_rad, a.rate_radps, a.accel_radps2);
-              const MotionProfile p(a.angle_rad, a.rate_radps, a.accel_radps2, ProfileShape::kTrapezoidal);
+              const MotionProfile p(a.angle_rad, a.rate_radps, a.accel_radps2,
+                                    ProfileShape::kTrapezoidal);
               ex.reports = table->wait_done({c}, lead + p.duration());
             } else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>) {
               rec.kind = "move_turn";
               rec.commanded["distance_m"] = a.move.distance_m;
               rec.commanded["angle_rad"] = a.turn.angle_rad;
-              const auto c1 = move_cmd(*linear_axis(cfg, a.move.axis), a.move.distance_m, a.move.speed_mps, a.move.accel_mps2);
-              const auto c2 = move_cmd(*cfg.rotary, a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2);
-              const double d = std::max(MotionProfile(a.move.distance_m, a.move.speed_mps, a.move.accel_mps2, ProfileShape::kTrapezoidal).duration(),
-                                        MotionProfile(a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2, ProfileShape::kTrapezoidal).duration());
+              const auto c1 = move_cmd(*linear_axis(cfg, a.move.axis), a.move.distance_m,
+                                       a.move.speed_mps, a.move.accel_mps2);
+              const auto c2 =
+                  move_cmd(*cfg.rotary, a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2);
+              const double d =
+                  std::max(MotionProfile(a.move.distance_m, a.move.speed_mps, a.move.accel_mps2,
+                                         ProfileShape::kTrapezoidal)
+                               .duration(),
+                           MotionProfile(a.turn.angle_rad, a.turn.rate_radps, a.turn.accel_radps2,
+                                         ProfileShape::kTrapezoidal)
+                               .duration());
               ex.reports = table->wait_done({c1, c2}, lead + d);
             } else if constexpr (std::is_same_v<T, scenario::SineStep>) {
               rec.kind = "sine";
               rec.commanded["frequency_hz"] = a.frequency_hz;
               rec.commanded["stroke_m"] = a.stroke_m;
               const auto& ax = cfg.shaker ? *cfg.shaker : *cfg.linear_x;
-              const auto c = table->sine(ax.device_axis, static_cast<std::int32_t>(std::lround(a.frequency_hz * 1000.0)),
-                                         ax.to_steps(a.stroke_m / 2.0), static_cast<std::int32_t>(std::lround(a.cycles)),
-                                         static_cast<std::int32_t>(std::lround(a.ramp_s * 1000.0)), scheduled_start);
+              const auto c = table->sine(
+                  ax.device_axis, static_cast<std::int32_t>(std::lround(a.frequency_hz * 1000.0)),
+                  ax.to_steps(a.stroke_m / 2.0), static_cast<std::int32_t>(std::lround(a.cycles)),
+                  static_cast<std::int32_t>(std::lround(a.ramp_s * 1000.0)), scheduled_start);
               ex.reports = table->wait_done({c}, lead + a.cycles / a.frequency_hz);
             } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
               rec.kind = "playback";
@@ -397,7 +450,9 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
               std::vector<std::int16_t> pos;
               for (double x : cmd.x_m) {
                 const double s = std::round((x - cmd.x_m.front()) * ax.steps_per_unit);
-                if (std::abs(s) > 32767) throw RigError(where(st, i) + ": playback position beyond the int16 step range of PDATA");
+                if (std::abs(s) > 32767)
+                  throw RigError(where(st, i) +
+                                 ": playback position beyond the int16 step range of PDATA");
                 pos.push_back(static_cast<std::int16_t>(s));
               }
               ex.playback = pos;
@@ -407,7 +462,8 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
             }
           },
           st.action);
-      for (const auto& r : ex.reports) at_rest_since = std::max(at_rest_since, static_cast<double>(r.done_ticks) / 1e6);
+      for (const auto& r : ex.reports)
+        at_rest_since = std::max(at_rest_since, static_cast<double>(r.done_ticks) / 1e6);
       if (!std::holds_alternative<scenario::RestStep>(st.action)) scheduled_start.reset();
       out.steps.push_back(rec);
       done.push_back(std::move(ex));
@@ -443,9 +499,11 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
       if (!l->restart_detected()) continue;
       const std::uint16_t before = l->hello().config_crc;
       if (const auto h = l->probe_hello(1.5)) {
-        why += fmt::format("; HELLO after the restart: {} {}.{}.{}, config CRC 0x{:04X} (0x{:04X} before)", h->name, h->fw_major,
-                           h->fw_minor, h->fw_patch, h->config_crc, before);
-        if (l == &table_link) table_link.realtime_flush(RIG_RT_ESTOP);  // the restarted firmware latches it too
+        why += fmt::format(
+            "; HELLO after the restart: {} {}.{}.{}, config CRC 0x{:04X} (0x{:04X} before)",
+            h->name, h->fw_major, h->fw_minor, h->fw_patch, h->config_crc, before);
+        if (l == &table_link)
+          table_link.realtime_flush(RIG_RT_ESTOP);  // the restarted firmware latches it too
       } else {
         why += "; no HELLO reply after the restart";
       }
@@ -453,9 +511,13 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     }
     if (current_step) {
       const auto& st = sc.steps[*current_step];
-      progress.failed_step = where(st, *current_step) + " (" + std::visit([](const auto& a) { return step_kind(a); }, st.action) + ")";
+      progress.failed_step = where(st, *current_step) + " (" +
+                             std::visit([](const auto& a) { return step_kind(a); }, st.action) +
+                             ")";
     }
-    progress.elapsed_s = t0 > 0.0 && table_link.clock().fit() ? table_link.clock().to_device_s(table_link.now_s()) - t0 : 0.0;
+    progress.elapsed_s = t0 > 0.0 && table_link.clock().fit()
+                             ? table_link.clock().to_device_s(table_link.now_s()) - t0
+                             : 0.0;
     if (imu) progress.imu_samples = imu->imu_samples(), progress.mag_samples = imu->mag_samples();
     std::map<std::string, std::string> info;
     describe_link(table_link, "table", info);
@@ -463,11 +525,12 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     for (const auto& [k, v] : o_.extra_info) info[k] = v;
     start_facts(info);
     if (imu) info["imu.index_gaps"] = std::to_string(imu->index_gaps());
-    throw RigAbort(fmt::format("{} (ESTOP {}; the run is abandoned in phase '{}' after {} of {} steps{})", why,
-                               progress.safe_stop_sent ? "sent to the table" : "could not reach the table", progress.phase,
-                               progress.steps_done, progress.steps_total,
-                               progress.failed_step.empty() ? "" : ", during " + progress.failed_step),
-                   progress, info);
+    throw RigAbort(
+        fmt::format("{} (ESTOP {}; the run is abandoned in phase '{}' after {} of {} steps{})", why,
+                    progress.safe_stop_sent ? "sent to the table" : "could not reach the table",
+                    progress.phase, progress.steps_done, progress.steps_total,
+                    progress.failed_step.empty() ? "" : ", during " + progress.failed_step),
+        progress, info);
   }
   emergency = {};  // before the port's descriptor is closed (and could be reused)
   table_link.close();
@@ -476,7 +539,8 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
   // ---- the recording on the run's time base (protocols/device_time_base.h): the IMU
   // streamer's stamps, the table's events mapped onto them through near-simultaneous CLOCK
   // pairs, in seconds of the rig's reference clock; 0 = the run's start
-  const protocols::DeviceTimeBase time = protocols::fit_device_time_base(imu_link.clock().history(), table_link.clock().history(), o_.time_reference);
+  const protocols::DeviceTimeBase time = protocols::fit_device_time_base(
+      imu_link.clock().history(), table_link.clock().history(), o_.time_reference);
   const double t0_table_s = t0;
   t0 = time.of_table_s(t0_table_s);
   out.data = imu->recording(time, t0);
@@ -501,12 +565,14 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
       continue;
     }
     double start = 1e300, end = -1e300;
-    for (const auto& r : ex.reports) start = std::min(start, r.start_s - t0), end = std::max(end, r.done_s - t0);
+    for (const auto& r : ex.reports)
+      start = std::min(start, r.start_s - t0), end = std::max(end, r.done_s - t0);
     rec.start_s = start;
     rec.end_s = end;
     rest_until(start);
     auto executed_units = [&](const MotionReport& r, const AxisMechanics& ax) {
-      return ax.to_units(static_cast<std::int64_t>(r.done->position_steps) - r.start_position_steps);
+      return ax.to_units(static_cast<std::int64_t>(r.done->position_steps) -
+                         r.start_position_steps);
     };
     auto measured = [&](const MotionReport& r) { return r.done_s - r.start_s; };
     std::visit(
@@ -519,24 +585,30 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
             rec.executed["step_count"] = r.done->step_count;
             const double kk = time_scale(d, a.speed_mps, a.accel_mps2, measured(r));
             const Vec3 dir = a.axis == scenario::LinearAxis::kY ? Vec3::UnitY() : Vec3::UnitX();
-            traj.move(q_heading * dir, d, a.speed_mps / kk, a.accel_mps2 / (kk * kk), ProfileShape::kTrapezoidal, st.label);
+            traj.move(q_heading * dir, d, a.speed_mps / kk, a.accel_mps2 / (kk * kk),
+                      ProfileShape::kTrapezoidal, st.label);
           } else if constexpr (std::is_same_v<T, scenario::TurnStep>) {
             const auto& r = ex.reports[0];
             const double ang = executed_units(r, *cfg.rotary);
             rec.executed["angle_rad"] = ang;
             rec.executed["step_count"] = r.done->step_count;
             const double kk = time_scale(ang, a.rate_radps, a.accel_radps2, measured(r));
-            traj.turn(ang, a.rate_radps / kk, a.accel_radps2 / (kk * kk), ProfileShape::kTrapezoidal, st.label);
+            traj.turn(ang, a.rate_radps / kk, a.accel_radps2 / (kk * kk),
+                      ProfileShape::kTrapezoidal, st.label);
           } else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>) {
             const double d = executed_units(ex.reports[0], *linear_axis(cfg, a.move.axis));
             const double ang = executed_units(ex.reports[1], *cfg.rotary);
             rec.executed["distance_m"] = d;
             rec.executed["angle_rad"] = ang;
-            const double k1 = time_scale(d, a.move.speed_mps, a.move.accel_mps2, measured(ex.reports[0]));
-            const double k2 = time_scale(ang, a.turn.rate_radps, a.turn.accel_radps2, measured(ex.reports[1]));
-            const Vec3 dir = a.move.axis == scenario::LinearAxis::kY ? Vec3::UnitY() : Vec3::UnitX();
-            traj.move_turn(q_heading * dir, d, a.move.speed_mps / k1, a.move.accel_mps2 / (k1 * k1), ang, a.turn.rate_radps / k2,
-                           a.turn.accel_radps2 / (k2 * k2), ProfileShape::kTrapezoidal, st.label);
+            const double k1 =
+                time_scale(d, a.move.speed_mps, a.move.accel_mps2, measured(ex.reports[0]));
+            const double k2 =
+                time_scale(ang, a.turn.rate_radps, a.turn.accel_radps2, measured(ex.reports[1]));
+            const Vec3 dir =
+                a.move.axis == scenario::LinearAxis::kY ? Vec3::UnitY() : Vec3::UnitX();
+            traj.move_turn(q_heading * dir, d, a.move.speed_mps / k1, a.move.accel_mps2 / (k1 * k1),
+                           ang, a.turn.rate_radps / k2, a.turn.accel_radps2 / (k2 * k2),
+                           ProfileShape::kTrapezoidal, st.label);
           } else if constexpr (std::is_same_v<T, scenario::SineStep>) {
             const auto& r = ex.reports[0];
             const auto& ax = cfg.shaker ? *cfg.shaker : *cfg.linear_x;
@@ -551,14 +623,18 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
               traj.sampled(std::move(s), st.label);
             } else {
               rec.executed["stroke_m"] = 2.0 * ax.to_units(ax.to_steps(a.stroke_m / 2.0));
-              traj.sine(q_heading * Vec3::UnitX(), a.frequency_hz, ax.to_units(ax.to_steps(a.stroke_m / 2.0)), std::round(a.cycles), a.ramp_s, st.label);
+              traj.sine(q_heading * Vec3::UnitX(), a.frequency_hz,
+                        ax.to_units(ax.to_steps(a.stroke_m / 2.0)), std::round(a.cycles), a.ramp_s,
+                        st.label);
             }
           } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
             const auto& r = ex.reports[0];
             rec.executed["step_count"] = r.done->step_count;
             std::vector<hikz::MotionState> s;
             if (!device_truth.empty()) s = window_of(device_truth, start, end, time, t0);
-            if (s.size() < 2) s = sampled_playback(ex.playback, ex.playback_dt_us * 1e-6, cfg.shaker->steps_per_unit, q_heading * Vec3::UnitX());
+            if (s.size() < 2)
+              s = sampled_playback(ex.playback, ex.playback_dt_us * 1e-6,
+                                   cfg.shaker->steps_per_unit, q_heading * Vec3::UnitX());
             double lo = 1e300, hi = -1e300;
             for (const auto& m : s) lo = std::min(lo, m.p_n.x()), hi = std::max(hi, m.p_n.x());
             rec.executed["stroke_m"] = hi - lo;
@@ -602,19 +678,24 @@ RunRecording SerialRig::execute(const scenario::Scenario& sc, std::uint64_t /*se
     std::visit(
         [&](const auto& a) {
           using T = std::decay_t<decltype(a)>;
-          if constexpr (std::is_same_v<T, scenario::MoveStep> || std::is_same_v<T, scenario::TurnStep>)
+          if constexpr (std::is_same_v<T, scenario::MoveStep> ||
+                        std::is_same_v<T, scenario::TurnStep>)
             s_curves += static_cast<std::size_t>(a.profile == kinematics::ProfileShape::kSCurve);
           else if constexpr (std::is_same_v<T, scenario::MoveTurnStep>)
-            s_curves += static_cast<std::size_t>(a.move.profile == kinematics::ProfileShape::kSCurve) +
-                        static_cast<std::size_t>(a.turn.profile == kinematics::ProfileShape::kSCurve);
+            s_curves +=
+                static_cast<std::size_t>(a.move.profile == kinematics::ProfileShape::kSCurve) +
+                static_cast<std::size_t>(a.turn.profile == kinematics::ProfileShape::kSCurve);
         },
         st.action);
   out.rig_info["table.executed_profile"] =
       s_curves == 0 ? "trapezoid (as the scenario asks)"
-                    : fmt::format("trapezoid: {} move(s)/turn(s) the scenario asks as s_curve ran as trapezoids with the same "
-                                  "rate and acceleration limits (the controller plans trapezoids only)",
-                                  s_curves);
-  if (table->config_crc()) out.rig_info["table.config_ack_crc"] = fmt::format("0x{:04X}", *table->config_crc());
+                    : fmt::format(
+                          "trapezoid: {} move(s)/turn(s) the scenario asks as s_curve ran as "
+                          "trapezoids with the same "
+                          "rate and acceleration limits (the controller plans trapezoids only)",
+                          s_curves);
+  if (table->config_crc())
+    out.rig_info["table.config_ack_crc"] = fmt::format("0x{:04X}", *table->config_crc());
   start_facts(out.rig_info);
   if (!cfg.file.empty()) out.rig_info["rig_config"] = cfg.file;
   for (const auto& [k, v] : o_.extra_info) out.rig_info[k] = v;

@@ -9,19 +9,19 @@
 #include <string>
 #include <vector>
 
-#include "rig/run/rig_backend.h"
 #include "protocols/device_time_base.h"
+#include "rig/run/rig_backend.h"
+#include "rig/scenario/fault_spec.h"
 #include "rig/serial/device_link.h"
 #include "rig/serial/imu_source.h"
-#include "rig/scenario/fault_spec.h"
 #include "rig/serial/rig_config.h"
 
 namespace rig::serial {
 
 struct SerialRigOptions {
-  std::string table_port;      ///< path or USB serial number (overrides the rig config)
+  std::string table_port;  ///< path or USB serial number (overrides the rig config)
   std::string imu_port;
-  std::string rig_config;      ///< YAML file, optional
+  std::string rig_config;  ///< YAML file, optional
   LinkSettings link;
   std::string kind = "serial";
   /// When set, the shaker's truth of sine and playback steps comes from it instead of the
@@ -65,6 +65,7 @@ class SerialRig final : public RigBackend {
 };
 
 /// Fills rig_info with a link's device identity, statistics and clock fit under `prefix.`.
-void describe_link(const DeviceLink& link, const std::string& prefix, std::map<std::string, std::string>& info);
+void describe_link(const DeviceLink& link, const std::string& prefix,
+                   std::map<std::string, std::string>& info);
 
 }  // namespace rig::serial

@@ -14,7 +14,8 @@ using protocols::EventPayload;
 
 std::int32_t AxisMechanics::to_steps(double x) const {
   const double s = std::round(x * steps_per_unit);
-  if (!(std::abs(s) < 2147483647.0)) throw RigError(fmt::format("{} is beyond the int32 step range of axis {}", x, device_axis));
+  if (!(std::abs(s) < 2147483647.0))
+    throw RigError(fmt::format("{} is beyond the int32 step range of axis {}", x, device_axis));
   return static_cast<std::int32_t>(s);
 }
 
@@ -39,32 +40,42 @@ const AxisMechanics& TableDriver::axis(int device_axis) const {
 
 void TableDriver::configure() {
   for (const auto& a : axes_) {
-    if (a.device_axis < 0 || a.device_axis > 1) throw RigError(fmt::format("axis {}: the controller has axes 0 and 1", a.device_axis));
-    const std::int32_t flags = (a.invert_dir ? 1 : 0) | (a.has_home ? 2 : 0) | (a.has_limits ? 4 : 0);
-    const std::vector<std::int32_t> args{a.device_axis, a.to_steps(a.min), a.to_steps(a.max),
-                                         a.to_steps(a.max_rate), a.to_steps(a.max_accel), flags};
+    if (a.device_axis < 0 || a.device_axis > 1)
+      throw RigError(fmt::format("axis {}: the controller has axes 0 and 1", a.device_axis));
+    const std::int32_t flags =
+        (a.invert_dir ? 1 : 0) | (a.has_home ? 2 : 0) | (a.has_limits ? 4 : 0);
+    const std::vector<std::int32_t> args{a.device_axis,           a.to_steps(a.min),
+                                         a.to_steps(a.max),       a.to_steps(a.max_rate),
+                                         a.to_steps(a.max_accel), flags};
     const auto ack = link_.command("CONFIG", args);
     if (ack.code != RIG_CODE_OK)
-      throw LinkError(fmt::format("{}: CONFIG of axis {} refused with {}", link_.where(), a.device_axis, protocols::code_name(ack.code)));
+      throw LinkError(fmt::format("{}: CONFIG of axis {} refused with {}", link_.where(),
+                                  a.device_axis, protocols::code_name(ack.code)));
     config_crc_ = ack.info;
   }
   request_status();
   if (last_status_->alarm_code != RIG_CODE_OK) {
     const std::string alarm = protocols::code_name(last_status_->alarm_code);
     if (!s_.clear_latched_alarm || !s_.clear_latched_alarm(alarm))
-      throw RigError(fmt::format("{}: the controller holds {} latched from before this run (the stop or fault that ended the "
-                                 "last one): nothing was moved; check the bench, then run again with --clear-alarm",
-                                 link_.where(), alarm));
+      throw RigError(fmt::format(
+          "{}: the controller holds {} latched from before this run (the stop or fault that ended "
+          "the "
+          "last one): nothing was moved; check the bench, then run again with --clear-alarm",
+          link_.where(), alarm));
     alarm_before_run_ = last_status_->alarm_code;
     const auto un = link_.command("UNLOCK");
     if (un.code != RIG_CODE_OK)
-      throw LinkError(fmt::format("{}: the controller holds {} from before this run and refuses UNLOCK with {} (a limit switch "
-                                  "still closed: move the table off it by hand)",
-                                  link_.where(), protocols::code_name(*alarm_before_run_), protocols::code_name(un.code)));
+      throw LinkError(fmt::format(
+          "{}: the controller holds {} from before this run and refuses UNLOCK with {} (a limit "
+          "switch "
+          "still closed: move the table off it by hand)",
+          link_.where(), protocols::code_name(*alarm_before_run_), protocols::code_name(un.code)));
   }
   const std::vector<std::int32_t> on{1};
   const auto ack = link_.command("ENABLE", on);
-  if (ack.code != RIG_CODE_OK) throw LinkError(fmt::format("{}: ENABLE refused with {}", link_.where(), protocols::code_name(ack.code)));
+  if (ack.code != RIG_CODE_OK)
+    throw LinkError(
+        fmt::format("{}: ENABLE refused with {}", link_.where(), protocols::code_name(ack.code)));
   last_clock_s_ = link_.now_s();
 }
 
@@ -77,13 +88,15 @@ void TableDriver::request_status() {
     const auto st = link_.command("STATUS");
     if (st.code != RIG_CODE_OK) {
       status_seen_ = nullptr;
-      throw LinkError(fmt::format("{}: STATUS refused with {}", link_.where(), protocols::code_name(st.code)));
+      throw LinkError(
+          fmt::format("{}: STATUS refused with {}", link_.where(), protocols::code_name(st.code)));
     }
     link_.run_until([&] { return got; }, link_.now_s() + 0.5);
     status_seen_ = nullptr;
     if (got) return;
   }
-  throw LinkError(fmt::format("{}: no STATUS frame after {} STATUS requests", link_.where(), kTries));
+  throw LinkError(
+      fmt::format("{}: no STATUS frame after {} STATUS requests", link_.where(), kTries));
 }
 
 bool TableDriver::homed(int device_axis) const {
@@ -98,28 +111,36 @@ std::string TableDriver::bring_to_start() {
     const bool was_homed = homed(a.device_axis) && !alarm_before_run_;
     std::string line = fmt::format("axis {}: ", a.device_axis);
     if (!was_homed) {
-      if (alarm_before_run_) line += fmt::format("{} before the run, ", protocols::code_name(*alarm_before_run_));
-      const std::int32_t rate = std::max(4, a.to_steps(a.home_rate > 0.0 ? a.home_rate : a.max_rate / 4.0));
+      if (alarm_before_run_)
+        line += fmt::format("{} before the run, ", protocols::code_name(*alarm_before_run_));
+      const std::int32_t rate =
+          std::max(4, a.to_steps(a.home_rate > 0.0 ? a.home_rate : a.max_rate / 4.0));
       // The firmware's own bounds: the seek gives up after 1.25 travels + 1000 steps, the
       // back-off after 2000 steps at a quarter of the rate.
-      const double seek_s = (1.25 * (a.max - a.min) * a.steps_per_unit + 1000.0) / rate + 2000.0 / std::max(1, rate / 4);
+      const double seek_s = (1.25 * (a.max - a.min) * a.steps_per_unit + 1000.0) / rate +
+                            2000.0 / std::max(1, rate / 4);
       const std::uint8_t c = home(a.device_axis, rate);
       const auto r = wait_done({c}, seek_s);
       request_status();
       if (!homed(a.device_axis))
-        throw LinkError(fmt::format("{}: HOME of axis {} finished but the controller does not report it homed", link_.where(),
-                                    a.device_axis));
+        throw LinkError(
+            fmt::format("{}: HOME of axis {} finished but the controller does not report it homed",
+                        link_.where(), a.device_axis));
       const std::int64_t travelled = r.empty() || !r.front().done ? 0 : r.front().done->step_count;
-      line += fmt::format("not homed: HOME at {} steps/s, {} steps to the switch and off it, position set to {} (the minimum); ",
-                          rate, travelled, positions_[static_cast<std::size_t>(a.device_axis)]);
+      line += fmt::format(
+          "not homed: HOME at {} steps/s, {} steps to the switch and off it, position set to {} "
+          "(the minimum); ",
+          rate, travelled, positions_[static_cast<std::size_t>(a.device_axis)]);
     } else {
-      line += fmt::format("homed, at {} steps; ", positions_[static_cast<std::size_t>(a.device_axis)]);
+      line +=
+          fmt::format("homed, at {} steps; ", positions_[static_cast<std::size_t>(a.device_axis)]);
     }
     const std::int32_t from = positions_[static_cast<std::size_t>(a.device_axis)];
     if (from != 0) {
       const double v = a.max_rate / 2.0, acc = a.max_accel / 2.0, d = std::abs(a.to_units(from));
       const double nominal = d > v * v / acc ? d / v + v / acc : 2.0 * std::sqrt(d / acc);
-      const std::uint8_t c = move(a.device_axis, 0, std::max(1, a.to_steps(v)), std::max(1, a.to_steps(acc)));
+      const std::uint8_t c =
+          move(a.device_axis, 0, std::max(1, a.to_steps(v)), std::max(1, a.to_steps(acc)));
       wait_done({c}, nominal);
       line += fmt::format("moved to 0 from {} steps", from);
     } else {
@@ -153,7 +174,8 @@ void TableDriver::on_frame(const protocols::Frame& f, double /*t*/) {
   if (e->event == RIG_EVENT_MOTION_START) {
     m.start = *e;
     m.start_ticks = clock.unwrap_stream(e->t_us);
-  } else if (e->event == RIG_EVENT_MOTION_DONE || e->event == RIG_EVENT_ABORTED || e->event == RIG_EVENT_HOMED) {
+  } else if (e->event == RIG_EVENT_MOTION_DONE || e->event == RIG_EVENT_ABORTED ||
+             e->event == RIG_EVENT_HOMED) {
     if (e->event == RIG_EVENT_HOMED && m.verb != "HOME") return;
     m.done = *e;
     m.done_ticks = clock.unwrap_stream(e->t_us);
@@ -166,7 +188,8 @@ void TableDriver::on_frame(const protocols::Frame& f, double /*t*/) {
   }
 }
 
-std::uint8_t TableDriver::start_motion(const std::string& verb, int device_axis, std::vector<std::int32_t> args) {
+std::uint8_t TableDriver::start_motion(const std::string& verb, int device_axis,
+                                       std::vector<std::int32_t> args) {
   axis(device_axis);
   MotionReport r;
   r.verb = verb;
@@ -180,7 +203,8 @@ std::uint8_t TableDriver::start_motion(const std::string& verb, int device_axis,
   const auto ack = link_.wait_ack(seq, bound);
   if (ack.code != RIG_CODE_OK) {
     motions_.erase(seq);
-    throw LinkError(fmt::format("{}: {} of axis {} refused with {}", link_.where(), verb, device_axis, protocols::code_name(ack.code)));
+    throw LinkError(fmt::format("{}: {} of axis {} refused with {}", link_.where(), verb,
+                                device_axis, protocols::code_name(ack.code)));
   }
   return seq;
 }
@@ -188,7 +212,8 @@ std::uint8_t TableDriver::start_motion(const std::string& verb, int device_axis,
 namespace {
 /// The 32-bit wrapping device stamp of a time in s of the unwrapped clock, as a line argument.
 std::int32_t start_argument(double start_s) {
-  const auto ticks = static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(start_s * 1e6)) & 0xFFFFFFFFull);
+  const auto ticks = static_cast<std::uint32_t>(
+      static_cast<std::uint64_t>(std::llround(start_s * 1e6)) & 0xFFFFFFFFull);
   return static_cast<std::int32_t>(ticks);
 }
 }  // namespace
@@ -198,29 +223,35 @@ bool TableDriver::can_schedule() const {
   return h.name == "table_controller" && (h.fw_major > 1 || (h.fw_major == 1 && h.fw_minor >= 2));
 }
 
-std::uint8_t TableDriver::move(int a, std::int32_t target, std::int32_t rate, std::int32_t accel, std::optional<double> start_s) {
+std::uint8_t TableDriver::move(int a, std::int32_t target, std::int32_t rate, std::int32_t accel,
+                               std::optional<double> start_s) {
   std::vector<std::int32_t> args{a, target, rate, accel};
   if (start_s && can_schedule()) args.push_back(start_argument(*start_s));
   return start_motion("MOVE", a, std::move(args));
 }
-std::uint8_t TableDriver::sine(int a, std::int32_t f_mhz, std::int32_t amp, std::int32_t cycles, std::int32_t ramp_ms,
-                               std::optional<double> start_s) {
+std::uint8_t TableDriver::sine(int a, std::int32_t f_mhz, std::int32_t amp, std::int32_t cycles,
+                               std::int32_t ramp_ms, std::optional<double> start_s) {
   std::vector<std::int32_t> args{a, f_mhz, amp, cycles, ramp_ms};
   if (start_s && can_schedule()) args.push_back(start_argument(*start_s));
   return start_motion("SINE", a, std::move(args));
 }
-std::uint8_t TableDriver::home(int a, std::int32_t rate) { return start_motion("HOME", a, {a, rate}); }
+std::uint8_t TableDriver::home(int a, std::int32_t rate) {
+  return start_motion("HOME", a, {a, rate});
+}
 
-std::uint8_t TableDriver::play(int a, std::int32_t dt_us, const std::vector<std::int16_t>& positions) {
+std::uint8_t TableDriver::play(int a, std::int32_t dt_us,
+                               const std::vector<std::int16_t>& positions) {
   play_data_ = positions;
   play_sent_ = 0;
   play_free_.reset();
   pdata_in_flight_.clear();
   play_dt_us_ = dt_us;
-  const std::uint8_t seq = start_motion("PLAY", a, {a, dt_us, static_cast<std::int32_t>(positions.size())});
+  const std::uint8_t seq =
+      start_motion("PLAY", a, {a, dt_us, static_cast<std::int32_t>(positions.size())});
   // Prime the buffer: the playback starts when it holds 3/4 of its capacity or every sample.
   const double deadline = link_.now_s() + 2.0;
-  while (play_sent_ < play_data_.size() && link_.now_s() < deadline && (!play_free_ || *play_free_ > 0 || !pdata_in_flight_.empty())) {
+  while (play_sent_ < play_data_.size() && link_.now_s() < deadline &&
+         (!play_free_ || *play_free_ > 0 || !pdata_in_flight_.empty())) {
     feed_playback();
     link_.run_until([&] { return false; }, link_.now_s() + 0.005);
     if (motions_.at(seq).start) break;
@@ -243,7 +274,8 @@ void TableDriver::feed_playback() {
       play_free_ = 0;
       pdata_retry_s_ = link_.now_s() + 8.0 * play_dt_us_ * 1e-6;
     } else {
-      throw LinkError(fmt::format("{}: PDATA at sample {} refused with {}", link_.where(), it->second.first, protocols::code_name(ack->code)));
+      throw LinkError(fmt::format("{}: PDATA at sample {} refused with {}", link_.where(),
+                                  it->second.first, protocols::code_name(ack->code)));
     }
     it = pdata_in_flight_.erase(it);
   }
@@ -251,7 +283,8 @@ void TableDriver::feed_playback() {
   std::size_t in_flight = 0;
   for (const auto& [seq, chunk] : pdata_in_flight_) in_flight += chunk.second;
   // Unknown free space: one chunk at a time until an ACK tells; free 0: probe after a wait.
-  std::size_t budget = play_free_ ? *play_free_ : (pdata_in_flight_.empty() ? protocols::kPdataMaxSamples : 0);
+  std::size_t budget =
+      play_free_ ? *play_free_ : (pdata_in_flight_.empty() ? protocols::kPdataMaxSamples : 0);
   while (play_sent_ < play_data_.size()) {
     const std::size_t n = std::min(protocols::kPdataMaxSamples, play_data_.size() - play_sent_);
     if (in_flight + n > budget) {
@@ -261,7 +294,8 @@ void TableDriver::feed_playback() {
       budget = in_flight + n;
       pdata_retry_s_ = link_.now_s() + 8.0 * play_dt_us_ * 1e-6;
     }
-    const std::uint8_t seq = link_.send_pdata(static_cast<std::int32_t>(play_sent_), std::span(play_data_).subspan(play_sent_, n));
+    const std::uint8_t seq = link_.send_pdata(static_cast<std::int32_t>(play_sent_),
+                                              std::span(play_data_).subspan(play_sent_, n));
     pdata_in_flight_[seq] = {play_sent_, n};
     play_sent_ += n;
     in_flight += n;
@@ -282,7 +316,8 @@ void TableDriver::heartbeat_tick() {
   }
   heartbeat_armed_ = true;
   link_.realtime(RIG_RT_HEARTBEAT);
-  heartbeat_.expires_after(std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(s_.heartbeat_interval_s)));
+  heartbeat_.expires_after(std::chrono::duration_cast<SteadyClock::duration>(
+      std::chrono::duration<double>(s_.heartbeat_interval_s)));
   heartbeat_.async_wait([this, alive = alive_](const boost::system::error_code& ec) {
     if (!*alive || ec) return;
     heartbeat_tick();
@@ -299,8 +334,9 @@ TableDriver::DeviceSpan TableDriver::idle(double duration_s, std::optional<doubl
   // first CLOCK reply stamped at or past start + duration_s: queried four times a second, then,
   // from the host instant the fit predicts for the end, again as soon as each reply comes back
   // short of it (a reply lost on the line is given 100 ms), so that a device slower than
-  // predicted is waited for and one on time ends the rest within a round trip. A host bound of ten times the rest (plus 2 s) remains for a device that stops
-  // answering (its link fails first: no ACK).
+  // predicted is waited for and one on time ends the rest within a round trip. A host bound of ten
+  // times the rest (plus 2 s) remains for a device that stops answering (its link fails first: no
+  // ACK).
   auto& clock = link_.clock();
   const double host_start = link_.now_s();
   const double hard_cap = host_start + 10.0 * duration_s + 2.0;
@@ -321,17 +357,21 @@ TableDriver::DeviceSpan TableDriver::idle(double duration_s, std::optional<doubl
       awaited = clock.history().size() + 1;
       query_clocks();
     }
-    const double next = now >= eta ? now + 0.02 : std::min(eta, last_clock_s_ + s_.clock_query_interval_s);
-    link_.run_until([&] { return alarm_.has_value() || (now >= eta && clock.history().size() >= awaited); },
-                    std::min(hard_cap, next));
+    const double next =
+        now >= eta ? now + 0.02 : std::min(eta, last_clock_s_ + s_.clock_query_interval_s);
+    link_.run_until(
+        [&] { return alarm_.has_value() || (now >= eta && clock.history().size() >= awaited); },
+        std::min(hard_cap, next));
     if (alarm_)
-      throw LinkError(fmt::format("{}: alarm {} at rest", link_.where(), protocols::code_name(alarm_->code)));
+      throw LinkError(
+          fmt::format("{}: alarm {} at rest", link_.where(), protocols::code_name(alarm_->code)));
   }
   span.end_s = clock.latest_device_s().value_or(target);
   return span;
 }
 
-std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>& cmds, double nominal_s) {
+std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>& cmds,
+                                                 double nominal_s) {
   // The motion takes nominal_s of the device's clock, so the wait is judged on that clock: it
   // ends in a timeout once the controller's own time (its newest CLOCK reply, queried every
   // clock_query_interval_s) has passed nominal_s + event_margin_s since the wait began without
@@ -349,10 +389,12 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
   if (link_.clock().fit()) device_started = link_.clock().to_device_s(started);
   auto current_deadline = [&] {
     const auto device_now = link_.clock().latest_device_s();
-    if (!device_started || !device_now) return started + wait_s;  // no CLOCK reply yet: the host's clock
+    if (!device_started || !device_now)
+      return started + wait_s;  // no CLOCK reply yet: the host's clock
     const double device_left = wait_s - (*device_now - *device_started);
     // the next CLOCK reply is due within one query interval: keep waiting until it says
-    return std::min(hard_cap, link_.now_s() + std::max(device_left, 0.0) + (device_left > 0.0 ? s_.clock_query_interval_s : 0.0));
+    return std::min(hard_cap, link_.now_s() + std::max(device_left, 0.0) +
+                                  (device_left > 0.0 ? s_.clock_query_interval_s : 0.0));
   };
   double deadline = current_deadline();
   auto all_done = [&] {
@@ -379,7 +421,8 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
       e.axis = static_cast<std::uint8_t>(m.device_axis);
       e.cmd_seq = c;
       e.position_steps = ax.position_steps;
-      e.step_count = static_cast<std::uint32_t>(std::llabs(static_cast<long long>(ax.position_steps) - m.start_position_steps));
+      e.step_count = static_cast<std::uint32_t>(
+          std::llabs(static_cast<long long>(ax.position_steps) - m.start_position_steps));
       m.done = e;
       m.done_ticks = clock.unwrap_stream(e.t_us);
       if (!m.start) m.start = e, m.start_ticks = m.done_ticks;
@@ -388,7 +431,8 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
     }
   };
   while (!all_done()) {
-    if (link_.stats().lost > lost_at_start && link_.now_s() >= next_status_s && link_.now_s() - started >= 0.05) {
+    if (link_.stats().lost > lost_at_start && link_.now_s() >= next_status_s &&
+        link_.now_s() - started >= 0.05) {
       if (last_status_ && status_requests_ > 0) recover_from_status();
       if (all_done()) break;
       last_status_.reset();
@@ -397,16 +441,20 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
       next_status_s = link_.now_s() + 0.2;
     }
     if (alarm_)
-      throw LinkError(fmt::format("{}: alarm {} during the motion", link_.where(), protocols::code_name(alarm_->code)));
+      throw LinkError(fmt::format("{}: alarm {} during the motion", link_.where(),
+                                  protocols::code_name(alarm_->code)));
     deadline = current_deadline();
     if (link_.now_s() >= deadline) {
       std::string which;
       for (auto c : cmds)
         if (!motions_.at(c).done) which += fmt::format(" {} (line {})", motions_.at(c).verb, c);
       const auto device_now = link_.clock().latest_device_s();
-      throw LinkError(fmt::format("{}: no MOTION_DONE within {:.1f} s of the controller's clock ({:.1f} s of the host's) for{}",
-                                  link_.where(), device_started && device_now ? *device_now - *device_started : link_.now_s() - started,
-                                  link_.now_s() - started, which));
+      throw LinkError(fmt::format(
+          "{}: no MOTION_DONE within {:.1f} s of the controller's clock ({:.1f} s of the host's) "
+          "for{}",
+          link_.where(),
+          device_started && device_now ? *device_now - *device_started : link_.now_s() - started,
+          link_.now_s() - started, which));
     }
     if (link_.now_s() - last_clock_s_ >= s_.clock_query_interval_s) {
       query_clocks();
@@ -414,7 +462,8 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
     if (!play_data_.empty()) feed_playback();
     // 20 ms slices: the playback feed and the CLOCK queries need the loop; the io_context
     // sleeps in between.
-    link_.run_until([&] { return all_done() || alarm_.has_value(); }, std::min(deadline, link_.now_s() + 0.02));
+    link_.run_until([&] { return all_done() || alarm_.has_value(); },
+                    std::min(deadline, link_.now_s() + 0.02));
   }
   std::vector<MotionReport> out;
   for (auto c : cmds) {
@@ -425,11 +474,13 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
       // A HOME that ends without an alarm ended without its switch: the seek ran its 1.25
       // travels (or the back-off its 2000 steps) without the switch changing.
       const bool no_switch = m.verb == "HOME" && m.done->code == RIG_CODE_OK;
-      throw LinkError(fmt::format("{}: {} of axis {} aborted (code {}){}", link_.where(), m.verb, m.device_axis,
-                                  protocols::code_name(m.done->code),
-                                  no_switch ? ": the home switch was not found within 1.25 travels of the axis (or did not open "
-                                              "within 2000 steps of backing off); check its wiring and the axis's min"
-                                            : ""));
+      throw LinkError(fmt::format(
+          "{}: {} of axis {} aborted (code {}){}", link_.where(), m.verb, m.device_axis,
+          protocols::code_name(m.done->code),
+          no_switch
+              ? ": the home switch was not found within 1.25 travels of the axis (or did not open "
+                "within 2000 steps of backing off); check its wiring and the axis's min"
+              : ""));
     }
   }
   play_data_.clear();
@@ -444,7 +495,8 @@ void TableDriver::query_clocks() {
 
 bool TableDriver::estop() { return link_.realtime_flush(RIG_RT_ESTOP); }
 
-void TableDriver::finalize_times(std::vector<MotionReport>& reports, const protocols::DeviceTimeBase& time) const {
+void TableDriver::finalize_times(std::vector<MotionReport>& reports,
+                                 const protocols::DeviceTimeBase& time) const {
   for (auto& r : reports) {
     r.start_s = time.of_table_ticks(r.start_ticks);
     r.done_s = time.of_table_ticks(r.done_ticks);

@@ -4,8 +4,8 @@
 // while anything moves, and the safe stop (ESTOP) on any fault.
 #include <boost/asio/steady_timer.hpp>
 #include <cstdint>
-#include <map>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,12 +17,12 @@ namespace rig::serial {
 
 /// One axis of the controller in SI (metres or radians) and its step scale.
 struct AxisMechanics {
-  int device_axis = 0;                ///< 0 or 1
-  double steps_per_unit = 80000.0;    ///< steps per metre (linear) or per radian (rotary)
-  double min = -0.3, max = 0.3;       ///< soft limits from home, m or rad
-  double max_rate = 0.2;              ///< m/s or rad/s
-  double max_accel = 1.0;             ///< m/s^2 or rad/s^2
-  double home_rate = 0.0;             ///< HOME seek rate, m/s or rad/s (0: max_rate / 4)
+  int device_axis = 0;              ///< 0 or 1
+  double steps_per_unit = 80000.0;  ///< steps per metre (linear) or per radian (rotary)
+  double min = -0.3, max = 0.3;     ///< soft limits from home, m or rad
+  double max_rate = 0.2;            ///< m/s or rad/s
+  double max_accel = 1.0;           ///< m/s^2 or rad/s^2
+  double home_rate = 0.0;           ///< HOME seek rate, m/s or rad/s (0: max_rate / 4)
   bool invert_dir = false, has_home = false, has_limits = false;
   std::int32_t to_steps(double x) const;
   double to_units(std::int64_t steps) const { return static_cast<double>(steps) / steps_per_unit; }
@@ -72,9 +72,10 @@ class TableDriver {
   /// Starts motions; each returns the command's seq. Throws LinkError when refused (code named).
   /// `start_s`: the controller's time (s of its unwrapped clock) to start at, when the firmware
   /// can schedule (can_schedule()); unset: at once.
-  std::uint8_t move(int device_axis, std::int32_t target_steps, std::int32_t rate_sps, std::int32_t accel_sps2,
-                    std::optional<double> start_s = std::nullopt);
-  std::uint8_t sine(int device_axis, std::int32_t freq_mhz, std::int32_t amplitude_steps, std::int32_t cycles, std::int32_t ramp_ms,
+  std::uint8_t move(int device_axis, std::int32_t target_steps, std::int32_t rate_sps,
+                    std::int32_t accel_sps2, std::optional<double> start_s = std::nullopt);
+  std::uint8_t sine(int device_axis, std::int32_t freq_mhz, std::int32_t amplitude_steps,
+                    std::int32_t cycles, std::int32_t ramp_ms,
                     std::optional<double> start_s = std::nullopt);
   /// Whether the controller starts a MOVE or SINE at a device time it is given (table_controller
   /// 1.2.0 and later, protocols/README.md section 6).
@@ -91,7 +92,8 @@ class TableDriver {
   bool homed(int device_axis) const;
   /// PLAY and the PDATA stream (several chunks in flight, bounded by the free slots the device
   /// reports); returns the PLAY's seq. Feeds the rest of the data while the playback runs.
-  std::uint8_t play(int device_axis, std::int32_t dt_us, const std::vector<std::int16_t>& positions);
+  std::uint8_t play(int device_axis, std::int32_t dt_us,
+                    const std::vector<std::int16_t>& positions);
   void stop(int device_axis);
   /// Waits (heartbeats, CLOCK queries) for MOTION_DONE or ABORTED of each command, at most
   /// nominal_s + event_margin_s. Throws LinkError on a timeout, an ALARM or an abort.
@@ -107,9 +109,12 @@ class TableDriver {
   /// Real-time ESTOP, written at once: every axis stops, drivers off. True when the OS took it.
   bool estop();
   /// Maps every report's device stamps with the final clock fit.
-  void finalize_times(std::vector<MotionReport>& reports, const protocols::DeviceTimeBase& time) const;
+  void finalize_times(std::vector<MotionReport>& reports,
+                      const protocols::DeviceTimeBase& time) const;
 
-  std::int32_t position_steps(int device_axis) const { return positions_.at(static_cast<std::size_t>(device_axis)); }
+  std::int32_t position_steps(int device_axis) const {
+    return positions_.at(static_cast<std::size_t>(device_axis));
+  }
   const std::vector<AxisMechanics>& axes() const { return axes_; }
   DeviceLink& link() { return link_; }
   /// Other links whose clocks are queried on the same schedule (the IMU streamer's).
@@ -122,7 +127,8 @@ class TableDriver {
 
  private:
   const AxisMechanics& axis(int device_axis) const;
-  std::uint8_t start_motion(const std::string& verb, int device_axis, std::vector<std::int32_t> args);
+  std::uint8_t start_motion(const std::string& verb, int device_axis,
+                            std::vector<std::int32_t> args);
   void on_frame(const protocols::Frame& f, double t);
   /// STATUS and its frame (positions, homed bits), within 0.5 s.
   void request_status();
@@ -144,7 +150,8 @@ class TableDriver {
   std::vector<std::int16_t> play_data_;
   std::size_t play_sent_ = 0;
   std::optional<std::uint16_t> play_free_;
-  std::map<std::uint8_t, std::pair<std::size_t, std::size_t>> pdata_in_flight_;  ///< seq -> first sample, count
+  std::map<std::uint8_t, std::pair<std::size_t, std::size_t>>
+      pdata_in_flight_;  ///< seq -> first sample, count
   double pdata_retry_s_ = 0.0;
   bool* status_seen_ = nullptr;
   std::vector<DeviceLink*> clock_peers_;

@@ -25,7 +25,8 @@ void CrystalClock::extend_to(double t_s) {
       z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
       return (static_cast<double>((z ^ (z >> 31)) >> 11) + 0.5) / 9007199254740992.0;
     };
-    const double n = std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * 3.141592653589793 * uniform());
+    const double n =
+        std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * 3.141592653589793 * uniform());
     segments_.push_back({b.t0 + kSegmentS, b.d0 + (1.0 + b.ppm * 1e-6) * kSegmentS,
                          b.ppm + jitter_ppm_ * std::sqrt(kSegmentS) * n});
   }
@@ -34,14 +35,16 @@ void CrystalClock::extend_to(double t_s) {
 double CrystalClock::device_time_at(double t_s) {
   if (segments_.empty()) return t_s * (1.0 + ppm_ * 1e-6);
   extend_to(t_s);
-  auto it = std::upper_bound(segments_.begin(), segments_.end(), t_s, [](double t, const Segment& s) { return t < s.t0; });
+  auto it = std::upper_bound(segments_.begin(), segments_.end(), t_s,
+                             [](double t, const Segment& s) { return t < s.t0; });
   const Segment& s = *std::prev(it == segments_.begin() ? std::next(it) : it);
   return s.d0 + (1.0 + s.ppm * 1e-6) * (t_s - s.t0);
 }
 
 double CrystalClock::physical_time_at(double d_s) const {
   if (segments_.empty()) return d_s / (1.0 + ppm_ * 1e-6);
-  auto it = std::upper_bound(segments_.begin(), segments_.end(), d_s, [](double v, const Segment& s) { return v < s.d0; });
+  auto it = std::upper_bound(segments_.begin(), segments_.end(), d_s,
+                             [](double v, const Segment& s) { return v < s.d0; });
   const Segment& s = *std::prev(it == segments_.begin() ? std::next(it) : it);
   return s.t0 + (d_s - s.d0) / (1.0 + s.ppm * 1e-6);
 }

@@ -20,7 +20,8 @@ TriadErrorModel::TriadErrorModel(const InertialSensorErrors& e, std::mt19937_64&
   for (int i = 0; i < 3; ++i) temp_coeff_(i) = e.bias_temperature_coeff_sigma * n01_(rng);
 }
 
-Vec3 TriadErrorModel::apply(const Vec3& ideal, double dt, std::mt19937_64& rng, double temperature_C) {
+Vec3 TriadErrorModel::apply(const Vec3& ideal, double dt, std::mt19937_64& rng,
+                            double temperature_C) {
   // Exact discretisation of the Gauss-Markov process: x' = phi x + sigma sqrt(1 - phi^2) w.
   const double phi = std::exp(-dt / e_.bias_correlation_s);
   const double gm_drive = e_.bias_instability_sigma * std::sqrt(1.0 - phi * phi);
@@ -40,7 +41,8 @@ Vec3 TriadErrorModel::apply(const Vec3& ideal, double dt, std::mt19937_64& rng, 
 ImuErrorModel::ImuErrorModel(const ImuErrorSettings& s)
     : s_(s), rng_(s.seed), gyro_(s.gyro, rng_), accel_(s.accel, rng_) {}
 
-hikz::ImuSample ImuErrorModel::apply(const hikz::ImuSample& ideal, double dt, double temperature_C) {
+hikz::ImuSample ImuErrorModel::apply(const hikz::ImuSample& ideal, double dt,
+                                     double temperature_C) {
   hikz::ImuSample out = ideal;
   out.specific_force_b = accel_.apply(ideal.specific_force_b, dt, rng_, temperature_C);
   out.omega_b = gyro_.apply(ideal.omega_b, dt, rng_, temperature_C);

@@ -48,8 +48,10 @@ class ImuErrorModel {
   hikz::ImuSample apply(const hikz::ImuSample& ideal, double dt_s,
                         double temperature_C = kBiasReferenceTemperatureC);
   /// One triad alone, for a chip whose accelerometer and gyroscope sample at different rates.
-  Vec3 apply_accel(const Vec3& ideal, double dt_s, double temperature_C = kBiasReferenceTemperatureC);
-  Vec3 apply_gyro(const Vec3& ideal, double dt_s, double temperature_C = kBiasReferenceTemperatureC);
+  Vec3 apply_accel(const Vec3& ideal, double dt_s,
+                   double temperature_C = kBiasReferenceTemperatureC);
+  Vec3 apply_gyro(const Vec3& ideal, double dt_s,
+                  double temperature_C = kBiasReferenceTemperatureC);
   hikz::MagSample apply(const hikz::MagSample& ideal);
   const TriadErrorModel& gyro() const { return gyro_; }
   const TriadErrorModel& accel() const { return accel_; }

@@ -27,10 +27,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 template <typename Payload>
 std::size_t wire_bytes(const Payload& p) {
-  return protocols::encode_frame(protocols::frame_type_of(p), 0, protocols::encode_payload(p)).size();
+  return protocols::encode_frame(protocols::frame_type_of(p), 0, protocols::encode_payload(p))
+      .size();
 }
 
-bool on_imu_stream(const FaultSpec& f) { return f.applies_to(FaultDevice::kImu) && f.applies_to(FaultDirection::kToHost); }
+bool on_imu_stream(const FaultSpec& f) {
+  return f.applies_to(FaultDevice::kImu) && f.applies_to(FaultDirection::kToHost);
+}
 
 /// When the fault starts on the recording's time base (`at=step+T`: from the first motion).
 double start_of(const FaultSpec& f, const RunRecording& run) {
@@ -47,7 +50,8 @@ std::string fault_list(const std::vector<FaultSpec>& faults) {
 }
 
 /// The tables stop and the run ends at t, as the serial host reports it.
-[[noreturn]] void abort_at(double t, const std::string& why, const RunRecording& run, const std::vector<FaultSpec>& faults) {
+[[noreturn]] void abort_at(double t, const std::string& why, const RunRecording& run,
+                           const std::vector<FaultSpec>& faults) {
   RunProgress p;
   p.phase = "running";
   p.steps_total = run.steps.size();
@@ -56,7 +60,8 @@ std::string fault_list(const std::vector<FaultSpec>& faults) {
     if (s.end_s <= t) {
       ++p.steps_done;
     } else if (s.start_s <= t && p.failed_step.empty()) {
-      p.failed_step = fmt::format("step {}{} ({})", i + 1, s.label.empty() ? "" : " '" + s.label + "'", s.kind);
+      p.failed_step =
+          fmt::format("step {}{} ({})", i + 1, s.label.empty() ? "" : " '" + s.label + "'", s.kind);
     }
   }
   p.elapsed_s = t;
@@ -74,7 +79,8 @@ std::string fault_list(const std::vector<FaultSpec>& faults) {
 
 /// Axis `axis` of the rig config's default mapping, from the start: 0 the shaker or linear x (m,
 /// along the table's x), 1 the rotary plate (rad of yaw).
-double axis_position(const hikz::MotionState& s, const hikz::MotionState& start, int axis, double table_heading_rad) {
+double axis_position(const hikz::MotionState& s, const hikz::MotionState& start, int axis,
+                     double table_heading_rad) {
   if (axis == 0) {
     const Eigen::AngleAxisd heading(table_heading_rad, Vec3::UnitZ());
     return (heading.inverse() * (s.p_n - start.p_n)).x();
@@ -92,13 +98,17 @@ std::string sim_fault_refusal(const FaultSpec& f) {
     case FaultKind::kDrop:
     case FaultKind::kDuplicate:
       if (!on_imu_stream(f))
-        return name + ": the sim rig has no command link; its byte faults act on the IMU's frames to the host "
-                      "(device=imu or both, dir=to-host or both). Use --rig firmware-sim for the table's link";
+        return name +
+               ": the sim rig has no command link; its byte faults act on the IMU's frames to the "
+               "host "
+               "(device=imu or both, dir=to-host or both). Use --rig firmware-sim for the table's "
+               "link";
       return {};
     case FaultKind::kSilence:
       if (f.device != FaultDevice::kImu || !f.applies_to(FaultDirection::kToHost))
-        return name + ": on the sim rig only the IMU's stream can go silent (device=imu, dir=to-host); "
-                      "a silent table link needs --rig firmware-sim (its dead-man)";
+        return name +
+               ": on the sim rig only the IMU's stream can go silent (device=imu, dir=to-host); "
+               "a silent table link needs --rig firmware-sim (its dead-man)";
       return {};
     case FaultKind::kUnplug:
     case FaultKind::kReset:
@@ -106,21 +116,26 @@ std::string sim_fault_refusal(const FaultSpec& f) {
     case FaultKind::kLimit:  // axis 0 or 1, as the parser allows
       return {};
     case FaultKind::kStall:
-      return name + ": a stalled stepper needs the step-level physics of --rig firmware-sim "
-                    "(the sim's shaker loses steps on its own when its pull-out torque is exceeded)";
+      return name +
+             ": a stalled stepper needs the step-level physics of --rig firmware-sim "
+             "(the sim's shaker loses steps on its own when its pull-out torque is exceeded)";
     case FaultKind::kClock:
       if (f.device != FaultDevice::kImu)
-        return name + ": on the sim rig only the IMU's crystal can be set (device=imu); the table's needs "
-                      "--rig firmware-sim";
+        return name +
+               ": on the sim rig only the IMU's crystal can be set (device=imu); the table's needs "
+               "--rig firmware-sim";
       return {};
     case FaultKind::kDisk:
-      return name + ": the sim rig writes no raw capture as it runs; a slow disk acts on the serial host's capture "
-                    "(--rig firmware-sim)";
+      return name +
+             ": the sim rig writes no raw capture as it runs; a slow disk acts on the serial "
+             "host's capture "
+             "(--rig firmware-sim)";
   }
   return name + ": unknown fault";
 }
 
-SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const kinematics::Trajectory& trajectory, RunRecording& run) {
+SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults,
+                                const kinematics::Trajectory& trajectory, RunRecording& run) {
   SimFaultCounts counts;
   Recording& data = run.data;
   counts.imu_frames_sent = data.imu.size();
@@ -143,21 +158,29 @@ SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const kine
     const double t0 = start_of(f, run);
     switch (f.kind) {
       case FaultKind::kUnplug:
-        propose(t0, fmt::format("the {} port closed (unplugged); a run is not resumed on a lost port",
-                                f.device == FaultDevice::kTable ? "table's" : f.device == FaultDevice::kImu ? "IMU's" : "table's and IMU's"));
+        propose(t0,
+                fmt::format("the {} port closed (unplugged); a run is not resumed on a lost port",
+                            f.device == FaultDevice::kTable ? "table's"
+                            : f.device == FaultDevice::kImu ? "IMU's"
+                                                            : "table's and IMU's"));
         break;
       case FaultKind::kReset:
-        propose(t0, fmt::format("the {} restarted (its HELLO counter began again); the run is not resumed blind and the "
-                                "table must be homed again",
-                                f.device == FaultDevice::kImu ? "IMU streamer" : "table controller"));
+        propose(t0,
+                fmt::format("the {} restarted (its HELLO counter began again); the run is not "
+                            "resumed blind and the "
+                            "table must be homed again",
+                            f.device == FaultDevice::kImu ? "IMU streamer" : "table controller"));
         break;
       case FaultKind::kImuStop:
-        propose(t0 + stall_s, fmt::format("no IMU sample for {:.0f} ms while streaming (the chip stopped: {})", stall_s * 1e3,
-                                          f.imu_nack ? "I2C NACK" : "no data-ready"));
+        propose(t0 + stall_s,
+                fmt::format("no IMU sample for {:.0f} ms while streaming (the chip stopped: {})",
+                            stall_s * 1e3, f.imu_nack ? "I2C NACK" : "no data-ready"));
         break;
       case FaultKind::kSilence:
         if (f.duration_s > stall_s)
-          propose(t0 + stall_s, fmt::format("no IMU sample for {:.0f} ms while streaming (the line went silent)", stall_s * 1e3));
+          propose(t0 + stall_s,
+                  fmt::format("no IMU sample for {:.0f} ms while streaming (the line went silent)",
+                              stall_s * 1e3));
         break;
       case FaultKind::kLimit: {
         if (data.truth.empty()) break;
@@ -166,8 +189,9 @@ SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const kine
         for (const hikz::MotionState& s : data.truth) {
           const double x = axis_position(s, start, f.axis, heading);
           if (s.t_s >= t0 && (f.max_side ? x >= f.position : x <= f.position)) {
-            propose(s.t_s, fmt::format("the {} limit switch of axis {} closed (position {:.4g} {})", f.max_side ? "max" : "min",
-                                       f.axis, x, f.axis == 0 ? "m" : "rad"));
+            propose(s.t_s,
+                    fmt::format("the {} limit switch of axis {} closed (position {:.4g} {})",
+                                f.max_side ? "max" : "min", f.axis, x, f.axis == 0 ? "m" : "rad"));
             break;
           }
         }
@@ -184,7 +208,8 @@ SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const kine
     if (f.kind != FaultKind::kClock || data.imu.size() < 2) continue;
     CrystalClock clock(f.ppm, f.jitter_ppm, f.seed);
     std::vector<double> device_t(data.imu.size());
-    for (std::size_t i = 0; i < data.imu.size(); ++i) device_t[i] = clock.device_time_at(data.imu[i].t_s);
+    for (std::size_t i = 0; i < data.imu.size(); ++i)
+      device_t[i] = clock.device_time_at(data.imu[i].t_s);
     // least squares d = a + b t over the run (the host's final clock fit)
     double st = 0, sd = 0, stt = 0, std_ = 0;
     for (std::size_t i = 0; i < data.imu.size(); ++i) {
@@ -195,7 +220,8 @@ SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const kine
     const double b = (n * std_ - st * sd) / (n * stt - st * st), a = (sd - b * st) / n;
     for (std::size_t i = 0; i < data.imu.size(); ++i) {
       const double stamped = (device_t[i] - a) / b;
-      counts.max_clock_residual_s = std::max(counts.max_clock_residual_s, std::abs(stamped - data.imu[i].t_s));
+      counts.max_clock_residual_s =
+          std::max(counts.max_clock_residual_s, std::abs(stamped - data.imu[i].t_s));
       data.imu[i].t_s = stamped;
       data.truth[i] = trajectory.at(stamped);  // the truth the host takes for that stamp
       data.truth[i].t_s = stamped;
@@ -211,9 +237,12 @@ SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const kine
     const double t0 = start_of(f, run), t1 = t0 + f.duration_s;
     const auto in_window = [&](double t) { return t >= t0 && t < t1; };
     if (f.kind == FaultKind::kSilence) {
-      for (std::size_t i = 0; i < data.imu.size(); ++i) lose_imu[i] = lose_imu[i] || in_window(data.imu[i].t_s);
-      for (std::size_t i = 0; i < data.mag.size(); ++i) lose_mag[i] = lose_mag[i] || in_window(data.mag[i].t_s);
-    } else if (f.kind == FaultKind::kCorrupt || f.kind == FaultKind::kDrop || f.kind == FaultKind::kDuplicate) {
+      for (std::size_t i = 0; i < data.imu.size(); ++i)
+        lose_imu[i] = lose_imu[i] || in_window(data.imu[i].t_s);
+      for (std::size_t i = 0; i < data.mag.size(); ++i)
+        lose_mag[i] = lose_mag[i] || in_window(data.mag[i].t_s);
+    } else if (f.kind == FaultKind::kCorrupt || f.kind == FaultKind::kDrop ||
+               f.kind == FaultKind::kDuplicate) {
       std::mt19937_64 rng(f.seed);
       std::uniform_real_distribution<double> u(0.0, 1.0);
       const double p_imu = 1.0 - std::pow(1.0 - f.rate, static_cast<double>(imu_bytes));
@@ -221,7 +250,8 @@ SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const kine
       // Frames in time order, IMU and magnetometer interleaved as they travel on the one line.
       std::size_t i = 0, m = 0;
       while (i < data.imu.size() || m < data.mag.size()) {
-        const bool imu_next = m >= data.mag.size() || (i < data.imu.size() && data.imu[i].t_s <= data.mag[m].t_s);
+        const bool imu_next =
+            m >= data.mag.size() || (i < data.imu.size() && data.imu[i].t_s <= data.mag[m].t_s);
         if (imu_next) {
           const bool hit = u(rng) < p_imu;
           lose_imu[i] = lose_imu[i] || (hit && in_window(data.imu[i].t_s));
@@ -240,15 +270,19 @@ SimFaultCounts apply_sim_faults(const std::vector<FaultSpec>& faults, const kine
       if (!lose[i]) v[k++] = v[i];
     v.resize(k);
   };
-  counts.imu_frames_lost = static_cast<std::uint64_t>(std::count(lose_imu.begin(), lose_imu.end(), true));
-  counts.mag_frames_lost = static_cast<std::uint64_t>(std::count(lose_mag.begin(), lose_mag.end(), true));
+  counts.imu_frames_lost =
+      static_cast<std::uint64_t>(std::count(lose_imu.begin(), lose_imu.end(), true));
+  counts.mag_frames_lost =
+      static_cast<std::uint64_t>(std::count(lose_mag.begin(), lose_mag.end(), true));
   erase_marked(data.imu, lose_imu);
   erase_marked(data.truth, lose_imu);
   erase_marked(data.mag, lose_mag);
   if (data.imu.empty()) abort_at(0.0, "every IMU frame was lost", run, faults);
   run.rig_info["faults"] = fault_list(faults);
-  run.rig_info["imu_frames_lost"] = fmt::format("{} of {}", counts.imu_frames_lost, counts.imu_frames_sent);
-  run.rig_info["mag_frames_lost"] = fmt::format("{} of {}", counts.mag_frames_lost, counts.mag_frames_sent);
+  run.rig_info["imu_frames_lost"] =
+      fmt::format("{} of {}", counts.imu_frames_lost, counts.imu_frames_sent);
+  run.rig_info["mag_frames_lost"] =
+      fmt::format("{} of {}", counts.mag_frames_lost, counts.mag_frames_sent);
   if (counts.max_clock_residual_s > 0.0)
     run.rig_info["imu_clock_residual_max_s"] = fmt::format("{:.3g}", counts.max_clock_residual_s);
   return counts;

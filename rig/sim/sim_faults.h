@@ -9,13 +9,15 @@
 //                             and is lost: each frame is lost with probability 1 - (1 - rate)^n,
 //                             n its length on the wire; the estimators see the gaps;
 //   silence (IMU)             no frame in the window: a gap, or, from the host's stall timeout on
-//                             (ImuStreamSettings::stall_timeout_s), an abort with the tables stopped;
+//                             (ImuStreamSettings::stall_timeout_s), an abort with the tables
+//                             stopped;
 //   unplug, reset             the serial host does not resume a run on a lost port or a restarted
 //                             device: an abort at `at`;
 //   limit                     an abort when the axis reaches `position` (axis 0: the shaker or the
 //                             linear x axis, 1: the rotary plate, as in the rig config's defaults);
 //   imu-stop                  an abort at `at` plus the stall timeout;
-//   clock (IMU)               the samples are stamped by the IMU's crystal (rig/sim/crystal_clock.h)
+//   clock (IMU)               the samples are stamped by the IMU's crystal
+//   (rig/sim/crystal_clock.h)
 //                             and mapped to the host's time by a straight-line fit, as the serial
 //                             host does: a constant offset cancels, the jitter's wander remains,
 //                             and the truth is taken at the stamped times.
@@ -43,7 +45,7 @@ std::string sim_fault_refusal(const scenario::FaultSpec& f);
 
 /// Applies the faults to a run the sim rig recorded from `trajectory`. Throws RigAbort (the
 /// progress as the serial host would report it, tables stopped) for the faults that end a run.
-SimFaultCounts apply_sim_faults(const std::vector<scenario::FaultSpec>& faults, const kinematics::Trajectory& trajectory,
-                                RunRecording& run);
+SimFaultCounts apply_sim_faults(const std::vector<scenario::FaultSpec>& faults,
+                                const kinematics::Trajectory& trajectory, RunRecording& run);
 
 }  // namespace rig::sim

@@ -15,9 +15,12 @@ namespace rig::sim {
 namespace {
 Vec3 axis_vector(scenario::LinearAxis a) {
   switch (a) {
-    case scenario::LinearAxis::kX: return Vec3::UnitX();
-    case scenario::LinearAxis::kY: return Vec3::UnitY();
-    case scenario::LinearAxis::kZ: return Vec3::UnitZ();
+    case scenario::LinearAxis::kX:
+      return Vec3::UnitX();
+    case scenario::LinearAxis::kY:
+      return Vec3::UnitY();
+    case scenario::LinearAxis::kZ:
+      return Vec3::UnitZ();
   }
   return Vec3::UnitX();
 }
@@ -32,7 +35,8 @@ void record_shake(StepRecord& rec, const tables::ShakeResult& r) {
 }
 }  // namespace
 
-kinematics::Trajectory trajectory_from_scenario(const scenario::Scenario& sc, std::vector<StepRecord>* steps) {
+kinematics::Trajectory trajectory_from_scenario(const scenario::Scenario& sc,
+                                                std::vector<StepRecord>* steps) {
   const double heading = sc.mount.table_heading_rad;
   kinematics::Trajectory t(hikz::quat_from_euler(sc.mount.rpy_rad), heading);
   // The table axes are rotated by the table's heading in n.
@@ -70,7 +74,8 @@ kinematics::Trajectory trajectory_from_scenario(const scenario::Scenario& sc, st
           } else if constexpr (std::is_same_v<T, scenario::MoveStep>) {
             rec.kind = "move";
             rec.commanded["distance_m"] = a.distance_m;
-            t.move(q_heading * axis_vector(a.axis), a.distance_m, a.speed_mps, a.accel_mps2, a.profile, step.label);
+            t.move(q_heading * axis_vector(a.axis), a.distance_m, a.speed_mps, a.accel_mps2,
+                   a.profile, step.label);
           } else if constexpr (std::is_same_v<T, scenario::TurnStep>) {
             rec.kind = "turn";
             rec.commanded["angle_rad"] = a.angle_rad;
@@ -95,16 +100,19 @@ kinematics::Trajectory trajectory_from_scenario(const scenario::Scenario& sc, st
               if (ring_s > 0.0) rec.end_s = rec.start_s + tables::SineCommand(a).duration_s;
             } else {
               rec.executed["stroke_m"] = a.stroke_m;  // an ideal table: the command is the motion
-              t.sine(q_heading * Vec3::UnitX(), a.frequency_hz, a.stroke_m / 2.0, a.cycles, a.ramp_s, step.label);
+              t.sine(q_heading * Vec3::UnitX(), a.frequency_hz, a.stroke_m / 2.0, a.cycles,
+                     a.ramp_s, step.label);
             }
           } else if constexpr (std::is_same_v<T, scenario::TiltStep>) {
             rec.kind = "tilt";
             rec.commanded["roll_rad"] = a.roll_rad;
             rec.commanded["pitch_rad"] = a.pitch_rad;
-            t.tilt(a.roll_rad, a.pitch_rad, a.rate_radps, a.accel_radps2, kinematics::ProfileShape::kSCurve, step.label);
+            t.tilt(a.roll_rad, a.pitch_rad, a.rate_radps, a.accel_radps2,
+                   kinematics::ProfileShape::kSCurve, step.label);
           } else if constexpr (std::is_same_v<T, scenario::PlaybackStep>) {
             rec.kind = "playback";
-            if (!sc.tables.shaker.present) throw RigError("playback needs the shaking table (step '" + step.label + "')");
+            if (!sc.tables.shaker.present)
+              throw RigError("playback needs the shaking table (step '" + step.label + "')");
             const io::TableCommand command = rig::run::playback_command(a);
             rec.commanded["stroke_m"] = command.peak_to_peak_m;
             ring_s = following_rest_s(i);

@@ -6,7 +6,8 @@
 namespace rig::sim {
 
 /// The trajectory a scenario commands (linear, rotary, tilt and sine steps) with the IMU mount.
-kinematics::Trajectory trajectory_from_scenario(const scenario::Scenario& s, std::vector<StepRecord>* steps);
+kinematics::Trajectory trajectory_from_scenario(const scenario::Scenario& s,
+                                                std::vector<StepRecord>* steps);
 
 class SimRig final : public RigBackend {
  public:

@@ -5,9 +5,9 @@
 #include "rig/devices/mpu9250_decoder.h"
 #include "rig/env/site.h"
 #include "rig/kinematics/trajectory.h"
+#include "rig/run/recording.h"
 #include "rig/scenario/scenario.h"
 #include "rig/sim/imu_error_model.h"
-#include "rig/run/recording.h"
 
 namespace rig::sim {
 
@@ -27,7 +27,8 @@ Recording record_trajectory(
 
 /// The same with the scenario defaults for the chip (+-4 g, +-500 deg/s, DLPF_CFG 1, 25 degC)
 /// and the given errors and rates.
-Recording record_trajectory(const kinematics::Trajectory& trajectory, const env::Environment& environment,
-                            const ImuErrorSettings& errors, const SamplingSettings& sampling = {});
+Recording record_trajectory(const kinematics::Trajectory& trajectory,
+                            const env::Environment& environment, const ImuErrorSettings& errors,
+                            const SamplingSettings& sampling = {});
 
 }  // namespace rig::sim

@@ -62,8 +62,9 @@ struct SampledCommand {
     const double s = u - static_cast<double>(i);
     const double p0 = x[i > 0 ? i - 1 : 0], p1 = x[i], p2 = x[i + 1];
     const double p3 = x[std::min(i + 2, x.size() - 1)];
-    return p1 + 0.5 * s * (p2 - p0 + s * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 +
-                                          s * (3.0 * (p1 - p2) + p3 - p0)));
+    return p1 + 0.5 * s *
+                    (p2 - p0 +
+                     s * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + s * (3.0 * (p1 - p2) + p3 - p0)));
   }
 };
 }  // namespace
@@ -98,7 +99,8 @@ double SineCommand::velocity_mps(double t) const {
 ShakingTable::ShakingTable(scenario::ShakingTable settings, ShakerSimOptions options)
     : s_(std::move(settings)), o_(options) {
   if (!(o_.tick_s > 0.0) || !(o_.output_rate_hz > 0.0) || o_.output_rate_hz * o_.tick_s > 1.0)
-    throw std::invalid_argument("ShakingTable: tick must be > 0 and no longer than an output sample");
+    throw std::invalid_argument(
+        "ShakingTable: tick must be > 0 and no longer than an output sample");
 }
 
 double ShakingTable::metres_per_microstep() const {
@@ -116,7 +118,8 @@ io::TableLimits ShakingTable::limits() const {
   return l;
 }
 
-std::optional<std::string> ShakingTable::check_rate(double peak_speed_mps, const std::string& what) const {
+std::optional<std::string> ShakingTable::check_rate(double peak_speed_mps,
+                                                    const std::string& what) const {
   const double rate = peak_speed_mps / metres_per_microstep();
   const double limit = std::min(s_.stepper.max_step_rate_hz, 1.0 / o_.tick_s);
   if (rate > limit)
@@ -126,7 +129,8 @@ std::optional<std::string> ShakingTable::check_rate(double peak_speed_mps, const
 }
 
 std::optional<std::string> ShakingTable::validate(const scenario::SineStep& step) const {
-  const std::string what = "sine " + num(step.frequency_hz) + " Hz, " + num(step.stroke_m * 1e3) + " mm";
+  const std::string what =
+      "sine " + num(step.frequency_hz) + " Hz, " + num(step.stroke_m * 1e3) + " mm";
   if (!(step.frequency_hz > 0.0)) return what + ": frequency must be > 0";
   if (!(step.stroke_m > 0.0)) return what + ": stroke must be > 0";
   if (!(step.cycles > 0.0)) return what + ": cycles must be > 0";
@@ -138,12 +142,14 @@ std::optional<std::string> ShakingTable::validate(const scenario::SineStep& step
   const SineCommand c(step);
   const int n = std::max(256, static_cast<int>(std::ceil(256.0 * step.cycles)));
   double vmax = 0.0;
-  for (int i = 0; i <= n; ++i) vmax = std::max(vmax, std::abs(c.velocity_mps(c.duration_s * i / n)));
+  for (int i = 0; i <= n; ++i)
+    vmax = std::max(vmax, std::abs(c.velocity_mps(c.duration_s * i / n)));
   return check_rate(vmax, what);
 }
 
 std::optional<std::string> ShakingTable::validate(const io::TableCommand& command) const {
-  const std::string what = "playback of " + (command.source.empty() ? std::string("a command") : command.source);
+  const std::string what =
+      "playback of " + (command.source.empty() ? std::string("a command") : command.source);
   if (command.x_m.size() < 2 || !(command.dt_s > 0.0)) return what + ": empty command";
   if (command.peak_abs_m > 0.5 * s_.stroke_limit_m)
     return what + ": peak displacement " + num(command.peak_abs_m * 1e3) +
@@ -179,7 +185,8 @@ ShakeResult ShakingTable::simulate(const Command& command, double duration_s) co
     m.a_n = axis_n * structure.absolute_acceleration_mps2(1);
     m.q_nb = q_nb;
     r.imu.push_back(m);
-    r.platform.push_back({t, cmd, x, v, motor.acceleration_mps2(), x + structure.relative_position_m(1)});
+    r.platform.push_back(
+        {t, cmd, x, v, motor.acceleration_mps2(), x + structure.relative_position_m(1)});
   };
   record(0.0, 0.0);
   std::int64_t issued = 0;
@@ -192,7 +199,8 @@ ShakeResult ShakingTable::simulate(const Command& command, double duration_s) co
     motor.tick(target - issued, -structure.base_force_N());
     issued = target;
     structure.advance(motor.acceleration_mps2());
-    if ((k + 1) % per_sample == 0) record(static_cast<double>(k + 1) * dt, command.position_m(t + dt));
+    if ((k + 1) % per_sample == 0)
+      record(static_cast<double>(k + 1) * dt, command.position_m(t + dt));
   }
   r.stepper = motor.report();
   r.final_offset_m = motor.position_m() - static_cast<double>(issued) * step_m;

@@ -33,21 +33,21 @@ struct PlatformSample {
   double command_m = 0.0;
   double x_m = 0.0;
   double v_mps = 0.0;
-  double a_mps2 = 0.0;  ///< mean over the last tick (carries the microstep ripple)
+  double a_mps2 = 0.0;       ///< mean over the last tick (carries the microstep ripple)
   double top_floor_m = 0.0;  ///< the top floor's absolute position along x_p (the IMU)
 };
 
 struct ShakeResult {
-  std::vector<hikz::MotionState> imu;     ///< the IMU on the top floor, in n
+  std::vector<hikz::MotionState> imu;  ///< the IMU on the top floor, in n
   std::vector<PlatformSample> platform;
   StepperReport stepper;
   /// Peak-to-peak strokes. Sine: mean over the whole periods of the steady dwell (between the
   /// ramps); playback: over the whole run.
   double commanded_stroke_m = 0.0;
-  double platform_stroke_m = 0.0;         ///< what the platform executed
-  double structure_stroke_m = 0.0;        ///< the top floor's absolute motion
-  double final_offset_m = 0.0;            ///< platform minus command at the end (lost steps)
-  int steady_cycles = 0;                  ///< whole periods the sine strokes are averaged over
+  double platform_stroke_m = 0.0;   ///< what the platform executed
+  double structure_stroke_m = 0.0;  ///< the top floor's absolute motion
+  double final_offset_m = 0.0;      ///< platform minus command at the end (lost steps)
+  int steady_cycles = 0;            ///< whole periods the sine strokes are averaged over
 };
 
 class ShakingTable {

@@ -42,8 +42,8 @@ double StepperMotor::available_torque_Nm() const {
 }
 
 double StepperMotor::load_angle_full_steps() const {
-  const double e = rotor_teeth_ * (theta_ - field_angle_rad()) -
-                   kTwoPi * static_cast<double>(equilibrium_);
+  const double e =
+      rotor_teeth_ * (theta_ - field_angle_rad()) - kTwoPi * static_cast<double>(equilibrium_);
   return e / (rotor_teeth_ * full_step_rad_);
 }
 
@@ -51,12 +51,14 @@ void StepperMotor::tick(std::int64_t microsteps, double external_force_N) {
   field_ += microsteps;
   if (microsteps != 0) report_.commanded_microsteps += microsteps > 0 ? microsteps : -microsteps;
   const double field_rate = static_cast<double>(microsteps) * microstep_rad_ / dt_;
-  const double torque = -available_torque_Nm() * std::sin(rotor_teeth_ * (theta_ - field_angle_rad()));
+  const double torque =
+      -available_torque_Nm() * std::sin(rotor_teeth_ * (theta_ - field_angle_rad()));
   const double damping = s_.field_damping_Nms + s_.bearing_damping_Nms;
   const double j_eff = inertia_ + dt_ * damping;
   const double omega0 = omega_;
   double omega = (inertia_ * omega_ + dt_ * (torque + s_.field_damping_Nms * field_rate +
-                                              radius_m_ * external_force_N)) / j_eff;
+                                             radius_m_ * external_force_N)) /
+                 j_eff;
   const double stop = dt_ * friction_torque_Nm_ / j_eff;  // speed friction can take in one tick
   omega = std::abs(omega) <= stop ? 0.0 : omega - std::copysign(stop, omega);
   omega_ = omega;
@@ -71,8 +73,8 @@ void StepperMotor::track_slip() {
   if (nearest != equilibrium_ &&
       std::abs(e - kTwoPi * static_cast<double>(nearest)) < kCommitElectricalRad) {
     const std::int64_t slipped = 4 * (nearest - equilibrium_);
-    report_.slip_events += static_cast<int>(nearest > equilibrium_ ? nearest - equilibrium_
-                                                                    : equilibrium_ - nearest);
+    report_.slip_events +=
+        static_cast<int>(nearest > equilibrium_ ? nearest - equilibrium_ : equilibrium_ - nearest);
     report_.lost_full_steps += slipped > 0 ? slipped : -slipped;
     report_.net_slip_full_steps += slipped;
     equilibrium_ = nearest;
@@ -95,7 +97,8 @@ StepperReport run_step_train(const scenario::StepperSettings& settings, double l
     const double t = static_cast<double>(k) * tick_s;
     std::int64_t issued = 0;
     // A pulse belongs to the tick whose start is nearest to it.
-    while (next < pulses.size() && pulses[next].t_s <= t + 0.5 * tick_s) issued += pulses[next++].microsteps;
+    while (next < pulses.size() && pulses[next].t_s <= t + 0.5 * tick_s)
+      issued += pulses[next++].microsteps;
     motor.tick(issued);
     if (trace)
       trace->push_back({t + tick_s, motor.field_angle_rad(), motor.rotor_angle_rad(),

@@ -14,14 +14,16 @@ namespace {
 
 const rig::scenario::Scenario& shaker_scenario() {
   static const rig::scenario::Scenario sc = [] {
-    auto r = rig::scenario::load_scenario_file(std::filesystem::path(RIG_SOURCE_DIR) / "scenarios/thesis/shaker_8_92hz.yaml");
+    auto r = rig::scenario::load_scenario_file(std::filesystem::path(RIG_SOURCE_DIR) /
+                                               "scenarios/thesis/shaker_8_92hz.yaml");
     if (!r) throw std::runtime_error(r.errors().front().to_string());
     return r.value();
   }();
   return sc;
 }
 
-void send_line(rig::emulator::AvrDevice& d, std::uint8_t seq, std::string_view verb, std::vector<std::int32_t> args) {
+void send_line(rig::emulator::AvrDevice& d, std::uint8_t seq, std::string_view verb,
+               std::vector<std::int32_t> args) {
   const std::string l = protocols::encode_line(seq, verb, args);
   d.uart_send(reinterpret_cast<const std::uint8_t*>(l.data()), l.size());
 }
@@ -65,14 +67,19 @@ void BM_firmware_sim(benchmark::State& state, Load load) {
     }
     emulated += sim.time_s() - t0;
   }
-  if (load != Load::kIdle && bytes_out < 1000) state.SkipWithError("the IMU streamer sent nothing: the set-up lines were refused");
+  if (load != Load::kIdle && bytes_out < 1000)
+    state.SkipWithError("the IMU streamer sent nothing: the set-up lines were refused");
   if (load == Load::kStreamingAndShaking && sim.physics().steps(0) == 0 && sim.step_edges().empty())
     state.SkipWithError("the table never stepped");
   state.counters["emulated_s_per_s"] = benchmark::Counter(emulated, benchmark::Counter::kIsRate);
   state.counters["uart_bytes_per_emulated_s"] = static_cast<double>(bytes_out) / sim.time_s();
 }
 BENCHMARK_CAPTURE(BM_firmware_sim, idle, Load::kIdle)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK_CAPTURE(BM_firmware_sim, streaming, Load::kStreaming)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK_CAPTURE(BM_firmware_sim, streaming_shaking_8_92hz, Load::kStreamingAndShaking)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_firmware_sim, streaming, Load::kStreaming)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_firmware_sim, streaming_shaking_8_92hz, Load::kStreamingAndShaking)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 }  // namespace

@@ -1,7 +1,6 @@
 // Google Benchmark suites (BUILD_BENCHMARKS=ON): estimator throughput in samples per second per
 // core, and the sim rig end to end. Run: build/bench/tests/bench/rig_bench
 #include <benchmark/benchmark.h>
-
 #include <malloc.h>
 
 #include <filesystem>
@@ -27,7 +26,8 @@ const rig::scenario::Scenario& thesis(const char* name) {
   static std::map<std::string, rig::scenario::Scenario> cache;
   auto it = cache.find(name);
   if (it == cache.end()) {
-    auto r = rig::scenario::load_scenario_file(std::filesystem::path(RIG_SOURCE_DIR) / "scenarios/thesis" / name);
+    auto r = rig::scenario::load_scenario_file(std::filesystem::path(RIG_SOURCE_DIR) /
+                                               "scenarios/thesis" / name);
     if (!r) throw std::runtime_error(r.errors().front().to_string());
     it = cache.emplace(name, r.value()).first;
   }
@@ -44,14 +44,16 @@ const rig::RunRecording& recording() {
 
 void run_pipeline(benchmark::State& state, std::unique_ptr<hikz::Estimator> (*make)()) {
   const auto& rec = recording();
-  const auto ctx = rig::env::make_environment(thesis("exp7_move_turn.yaml").site).navigation_context();
+  const auto ctx =
+      rig::env::make_environment(thesis("exp7_move_turn.yaml").site).navigation_context();
   for (auto _ : state) {
     auto est = make();
     auto track = hikz::run_offline(*est, ctx, rec.data.imu, rec.data.mag, rec.data.rest);
     benchmark::DoNotOptimize(track.data());
   }
   state.counters["samples_per_s"] = benchmark::Counter(
-      static_cast<double>(rec.data.imu.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+      static_cast<double>(rec.data.imu.size()) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate);
 }
 
 #define PIPELINE_BENCH(NAME, EXPR)                                              \
@@ -82,8 +84,10 @@ void BM_sim_rig_record(benchmark::State& state, const char* scenario) {
   }
   state.counters["simulated_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
-BENCHMARK_CAPTURE(BM_sim_rig_record, exp7_move_turn, "exp7_move_turn.yaml")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_sim_rig_record, shaker_8_92hz, "shaker_8_92hz.yaml")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_sim_rig_record, exp7_move_turn, "exp7_move_turn.yaml")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_sim_rig_record, shaker_8_92hz, "shaker_8_92hz.yaml")
+    ->Unit(benchmark::kMillisecond);
 
 void BM_run_scenario(benchmark::State& state, const char* scenario) {
   const auto& sc = thesis(scenario);
@@ -98,8 +102,8 @@ void BM_run_scenario(benchmark::State& state, const char* scenario) {
   }
   state.counters["simulated_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
-BENCHMARK_CAPTURE(BM_run_scenario, exp7_move_turn, "exp7_move_turn.yaml")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_run_scenario, shaker_8_92hz, "shaker_8_92hz.yaml")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_run_scenario, exp7_move_turn, "exp7_move_turn.yaml")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_run_scenario, shaker_8_92hz, "shaker_8_92hz.yaml")
+    ->Unit(benchmark::kMillisecond);
 }  // namespace
-
-

@@ -43,7 +43,8 @@ void BM_encode_imu_frame(benchmark::State& state) {
     auto f = protocols::encode_frame(protocols::make_frame(p, seq++));
     benchmark::DoNotOptimize(f.data());
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_encode_imu_frame);
 
@@ -64,15 +65,19 @@ void BM_decode_imu_stream(benchmark::State& state) {
     for (std::size_t i = 0; i < bytes.size(); i += kChunk) {
       const auto n = std::min(kChunk, bytes.size() - i);
       for (const auto& f : dec.push(std::span<const std::uint8_t>(bytes.data() + i, n))) {
-        if (f.type == RIG_FRAME_IMU_SAMPLE) decoded += protocols::decode_imu_sample(f).has_value();
-        else decoded += protocols::decode_mag_sample(f).has_value();
+        if (f.type == RIG_FRAME_IMU_SAMPLE)
+          decoded += protocols::decode_imu_sample(f).has_value();
+        else
+          decoded += protocols::decode_mag_sample(f).has_value();
       }
     }
     frames += dec.stats().frames;
   }
   benchmark::DoNotOptimize(decoded);
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
-  state.counters["stream_x_real_time"] = benchmark::Counter(static_cast<double>(frames) / 600.0, benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+  state.counters["stream_x_real_time"] =
+      benchmark::Counter(static_cast<double>(frames) / 600.0, benchmark::Counter::kIsRate);
   state.SetBytesProcessed(static_cast<std::int64_t>(bytes.size()) * state.iterations());
 }
 BENCHMARK(BM_decode_imu_stream)->Arg(0)->Arg(100)->Unit(benchmark::kMillisecond);
@@ -85,20 +90,23 @@ void BM_parse_line(benchmark::State& state) {
     auto p = protocols::parse_line(line);
     benchmark::DoNotOptimize(p.args.data());
   }
-  state.counters["lines_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["lines_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_parse_line);
 
 void BM_encode_pdata_line(benchmark::State& state) {
   std::vector<std::int16_t> samples(16);
-  for (std::size_t i = 0; i < samples.size(); ++i) samples[i] = static_cast<std::int16_t>(100 * i - 700);
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    samples[i] = static_cast<std::int16_t>(100 * i - 700);
   std::int32_t index = 0;
   for (auto _ : state) {
     auto l = protocols::encode_pdata_line(3, index, samples);
     index += 16;
     benchmark::DoNotOptimize(l.data());
   }
-  state.counters["lines_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["lines_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_encode_pdata_line);
 

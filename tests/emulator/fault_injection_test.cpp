@@ -6,6 +6,7 @@
 // fault began, on the table controller's clock) and emulator_truth.csv (the step count of each
 // axis every millisecond of that clock), not what the host believes.
 #include <fcntl.h>
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -17,7 +18,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fmt/core.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -26,8 +26,8 @@
 #include <vector>
 
 #include "protocols/messages.h"
-#include "rig/serial/firmware_sim_rig.h"
 #include "rig/io/csv_table.h"
+#include "rig/serial/firmware_sim_rig.h"
 #include "rig/serial/raw_capture.h"
 #include "rig/sim/crystal_clock.h"
 #include "support/emulator_process.h"
@@ -41,10 +41,10 @@ namespace {
 /// A message with the source tree's path taken off the files it names (for the docs' tables).
 std::string relative_to_source(std::string text) {
   const std::string root = std::string(RIG_SOURCE_DIR) + "/";
-  for (auto at = text.find(root); at != std::string::npos; at = text.find(root)) text.erase(at, root.size());
+  for (auto at = text.find(root); at != std::string::npos; at = text.find(root))
+    text.erase(at, root.size());
   return text;
 }
-
 
 constexpr double kRunLimitS = 90.0;  // one rig run: ~6 s paced, far more on a loaded machine
 const std::string kScenario = std::string(RIG_SOURCE_DIR) + "/scenarios/faults/short_move.yaml";
@@ -78,9 +78,11 @@ struct FaultRun {
       if (j.value("event", "") == ev && j.value("fault", "").rfind(kind, 0) == 0) return &j;
     return nullptr;
   }
-  const json* summary(const std::string& ev, const std::string& device, const std::string& direction = "") const {
+  const json* summary(const std::string& ev, const std::string& device,
+                      const std::string& direction = "") const {
     for (const auto& j : log)
-      if (j.value("event", "") == ev && j.value("device", "") == device && (direction.empty() || j.value("direction", "") == direction))
+      if (j.value("event", "") == ev && j.value("device", "") == device &&
+          (direction.empty() || j.value("direction", "") == direction))
         return &j;
     return nullptr;
   }
@@ -131,8 +133,9 @@ std::vector<json> read_log(const fs::path& file) {
 /// `rig run SCENARIO --results RESULTS --no-db --json EXTRA`, under a hard kill after
 /// kRunLimitS; the emulator's files are read from the run folder when it kept them.
 FaultRun run_rig(const fs::path& results, const std::string& scenario, const std::string& extra) {
-  const std::string cmd = fmt::format("timeout -s KILL {:.0f} {} run {} --results {} --no-db --json {} 2>/dev/null", kRunLimitS,
-                                      RIG_BINARY, scenario, results.string(), extra);
+  const std::string cmd =
+      fmt::format("timeout -s KILL {:.0f} {} run {} --results {} --no-db --json {} 2>/dev/null",
+                  kRunLimitS, RIG_BINARY, scenario, results.string(), extra);
   FaultRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -145,14 +148,15 @@ FaultRun run_rig(const fs::path& results, const std::string& scenario, const std
   if (brace == std::string::npos) return r;
   r.record = json::parse(r.output.substr(brace));
   r.dir = results / r.record.value("run_id", std::string());
-  if (fs::exists(r.dir / "emulator_faults.jsonl")) r.log = read_log(r.dir / "emulator_faults.jsonl");
+  if (fs::exists(r.dir / "emulator_faults.jsonl"))
+    r.log = read_log(r.dir / "emulator_faults.jsonl");
   if (fs::exists(r.dir / "emulator_truth.csv")) r.truth = read_truth(r.dir / "emulator_truth.csv");
   return r;
 }
 
 /// `rig run --rig firmware-sim` with faults.
-FaultRun run_with_faults(const fs::path& results, const std::vector<std::string>& faults, const std::string& extra = "",
-                         const std::string& scenario = kScenario) {
+FaultRun run_with_faults(const fs::path& results, const std::vector<std::string>& faults,
+                         const std::string& extra = "", const std::string& scenario = kScenario) {
   std::string more = "--rig firmware-sim " + extra;
   for (const auto& f : faults) more += " --fault " + shell_quote(f);
   return run_rig(results, scenario, more);
@@ -169,8 +173,9 @@ struct EmulatorPace {
   double drift = 0.0, residual_s = 0.0;
   bool kept() const { return std::abs(drift) < 0.05 && residual_s < 0.005; }
   std::string text() const {
-    return fmt::format("the emulator ran {:.1f} % off real time (table clock fit residual {:.1f} ms)", drift * 100.0,
-                       residual_s * 1e3);
+    return fmt::format(
+        "the emulator ran {:.1f} % off real time (table clock fit residual {:.1f} ms)",
+        drift * 100.0, residual_s * 1e3);
   }
 };
 EmulatorPace emulator_pace(const std::string& table_clock) {
@@ -222,7 +227,8 @@ TEST_F(FirmwareSimFaults, CorruptedDroppedAndRepeatedBytesAreAllDetectedAndTheRu
   const json* imu_bytes = r.summary("bytes", "imu", "to-host");
   const json* imu_frames = r.summary("frames", "imu");
   ASSERT_TRUE(imu_bytes && imu_frames) << "no counters in the emulator's fault log";
-  const long long hit = (*imu_bytes)["corrupted"].get<long long>() + (*imu_bytes)["dropped"].get<long long>() +
+  const long long hit = (*imu_bytes)["corrupted"].get<long long>() +
+                        (*imu_bytes)["dropped"].get<long long>() +
                         (*imu_bytes)["duplicated"].get<long long>();
   ASSERT_GT(hit, 10) << "the faults did not fire: the test proves nothing";
   // AND every frame the IMU sent is accounted for: delivered + counted missing = sent (the
@@ -247,10 +253,14 @@ TEST_F(FirmwareSimFaults, CorruptedDroppedAndRepeatedBytesAreAllDetectedAndTheRu
     const auto s = protocols::decode_imu_sample(cf.frame);
     if (!s) continue;
     ++samples;
-    const double off = static_cast<double>(s->t_us) - 2000.0 * (1.0 + 50e-6) * s->sample_index;  // +50 ppm crystal
+    const double off =
+        static_cast<double>(s->t_us) - 2000.0 * (1.0 + 50e-6) * s->sample_index;  // +50 ppm crystal
     if (!offset_us) offset_us = off;
-    auto be16 = [&](std::size_t k) { return static_cast<double>(static_cast<std::int16_t>((s->regs[k] << 8) | s->regs[k + 1])); };
-    const double g = std::sqrt(be16(0) * be16(0) + be16(2) * be16(2) + be16(4) * be16(4)) / 8192.0;  // +-4 g: 8192 LSB/g
+    auto be16 = [&](std::size_t k) {
+      return static_cast<double>(static_cast<std::int16_t>((s->regs[k] << 8) | s->regs[k + 1]));
+    };
+    const double g = std::sqrt(be16(0) * be16(0) + be16(2) * be16(2) + be16(4) * be16(4)) /
+                     8192.0;  // +-4 g: 8192 LSB/g
     if (std::abs(off - *offset_us) > 200.0 || g < 0.9 || g > 1.1) ++bad;
   }
   EXPECT_GT(samples, 1000);
@@ -262,9 +272,11 @@ TEST_F(FirmwareSimFaults, CorruptedDroppedAndRepeatedBytesAreAllDetectedAndTheRu
   EXPECT_LE(rtx, 5 * lines) << table;
   rig_test::record_outcome(
       "fault", "corrupted/dropped/repeated bytes (1e-3/5e-4/5e-4 to host, 5e-3 to table)", 1,
-      fmt::format("run {}; IMU {} bytes hit, {} frames sent = {} delivered + {} counted missing (+{} after the last read); "
+      fmt::format("run {}; IMU {} bytes hit, {} frames sent = {} delivered + {} counted missing "
+                  "(+{} after the last read); "
                   "{} damaged samples delivered; table {} retransmissions for {} lines",
-                  r.record.value("outcome", "?"), hit, sent, delivered, lost, sent - delivered - lost, bad, rtx, lines),
+                  r.record.value("outcome", "?"), hit, sent, delivered, lost,
+                  sent - delivered - lost, bad, rtx, lines),
       !HasFailure());
 }
 
@@ -292,7 +304,8 @@ pid_t spawn_rig(const std::vector<std::string>& args) {
 fs::path staging_dir(const fs::path& results) {
   if (!fs::exists(results)) return {};
   for (const auto& e : fs::directory_iterator(results))
-    if (e.path().filename().string().rfind('.', 0) == 0 && e.path().extension() == ".partial") return e.path();
+    if (e.path().filename().string().rfind('.', 0) == 0 && e.path().extension() == ".partial")
+      return e.path();
   return {};
 }
 
@@ -312,13 +325,18 @@ bool wait_for(P pred, double timeout_s) {
 /// folder, or kills the process group and returns an empty path when it never does.
 fs::path wait_until_moving(pid_t pid, const fs::path& results) {
   fs::path staging;
-  const bool moving = wait_for([&] {
-    staging = staging_dir(results);
-    if (staging.empty() || !fs::exists(staging / "raw_table.rcap")) return false;
-    for (const auto& f : rig::serial::captured_frames(rig::serial::read_raw_capture(staging / "raw_table.rcap")))
-      if (const auto e = protocols::decode_event(f.frame); e && e->event == RIG_EVENT_MOTION_START) return true;
-    return false;
-  }, 40.0);
+  const bool moving = wait_for(
+      [&] {
+        staging = staging_dir(results);
+        if (staging.empty() || !fs::exists(staging / "raw_table.rcap")) return false;
+        for (const auto& f : rig::serial::captured_frames(
+                 rig::serial::read_raw_capture(staging / "raw_table.rcap")))
+          if (const auto e = protocols::decode_event(f.frame);
+              e && e->event == RIG_EVENT_MOTION_START)
+            return true;
+        return false;
+      },
+      40.0);
   if (moving) return staging;
   kill(-pid, SIGKILL), waitpid(pid, nullptr, 0);
   return {};
@@ -327,7 +345,8 @@ fs::path wait_until_moving(pid_t pid, const fs::path& results) {
 TEST_F(FirmwareSimFaults, FirmwareDeadManStopsTheTableWhenTheHostVanishesMidMove) {
   rig_test::Watchdog wd(kRunLimitS);
   // GIVEN a run whose host process freezes (SIGSTOP) mid-move: no heartbeat, no line
-  const pid_t pid = spawn_rig({"run", kScenario, "--rig", "firmware-sim", "--results", dir_.string(), "--no-db"});
+  const pid_t pid =
+      spawn_rig({"run", kScenario, "--rig", "firmware-sim", "--results", dir_.string(), "--no-db"});
   ASSERT_GT(pid, 0);
   const fs::path staging = wait_until_moving(pid, dir_);
   ASSERT_FALSE(staging.empty()) << "the move never started";
@@ -337,12 +356,19 @@ TEST_F(FirmwareSimFaults, FirmwareDeadManStopsTheTableWhenTheHostVanishesMidMove
   // WHEN the firmware is left alone for 1.6 s of its own time (its dead-man timeout is 1 s;
   // on a loaded machine the emulator runs slower than the wall clock)
   const double stopped_at = rig::serial::last_truth_time_s(staging / "emulator_truth.csv");
-  const bool waited = wait_for([&] { return rig::serial::last_truth_time_s(staging / "emulator_truth.csv") >= stopped_at + 1.6; }, 40.0);
-  kill(pid, SIGKILL);  // the emulator (its own process group, not stopped) sees its stdin close and writes its logs
+  const bool waited = wait_for(
+      [&] {
+        return rig::serial::last_truth_time_s(staging / "emulator_truth.csv") >= stopped_at + 1.6;
+      },
+      40.0);
+  kill(pid, SIGKILL);  // the emulator (its own process group, not stopped) sees its stdin close and
+                       // writes its logs
   waitpid(pid, nullptr, 0);
   const fs::path log_file = staging / "emulator_faults.jsonl";
-  ASSERT_TRUE(wait_for([&] { return fs::exists(log_file) && read_log(log_file).size() >= 9; }, 10.0));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the truth file is closed after the log
+  ASSERT_TRUE(
+      wait_for([&] { return fs::exists(log_file) && read_log(log_file).size() >= 9; }, 10.0));
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(300));  // the truth file is closed after the log
   FaultRun r;
   r.log = read_log(log_file);
   r.truth = read_truth(staging / "emulator_truth.csv");
@@ -359,11 +385,12 @@ TEST_F(FirmwareSimFaults, FirmwareDeadManStopsTheTableWhenTheHostVanishesMidMove
   EXPECT_GT(r.final_steps(), 0);
   EXPECT_GE(stop_ms, 1000.0);
   EXPECT_LE(stop_ms, kDeadManBoundMs);
-  rig_test::record_outcome("fault", "host vanished mid-move (rig run SIGSTOPped, then kill -9)", 1,
-                           fmt::format("firmware dead-man stopped the table {:.0f} ms after the host's last byte "
-                                       "(bound 1110 ms); {} of {} steps done",
-                                       stop_ms, r.final_steps(), kMoveSteps),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "host vanished mid-move (rig run SIGSTOPped, then kill -9)", 1,
+      fmt::format("firmware dead-man stopped the table {:.0f} ms after the host's last byte "
+                  "(bound 1110 ms); {} of {} steps done",
+                  stop_ms, r.final_steps(), kMoveSteps),
+      !HasFailure());
 }
 
 TEST_F(FirmwareSimFaults, SilentLineToTheTableEndsTheRunAndTheFirmwareStopsOnItsOwn) {
@@ -379,7 +406,8 @@ TEST_F(FirmwareSimFaults, SilentLineToTheTableEndsTheRunAndTheFirmwareStopsOnIts
   EXPECT_EQ(r.record["outcome"], "ERROR");
   EXPECT_NE(r.reason().find("table link"), std::string::npos) << r.reason();
   EXPECT_EQ(r.record["progress"]["steps_done"], 1) << r.record["progress"].dump();
-  EXPECT_NE(r.record["progress"]["failed_step"].get<std::string>().find("X+ move"), std::string::npos);
+  EXPECT_NE(r.record["progress"]["failed_step"].get<std::string>().find("X+ move"),
+            std::string::npos);
   // AND the table stopped within the dead-man bound of the silence (its last byte came at
   // most one 200 ms heartbeat before it), before the end of the move
   const double stop_ms = (r.last_motion_us() - fault_us) / 1e3;
@@ -387,14 +415,17 @@ TEST_F(FirmwareSimFaults, SilentLineToTheTableEndsTheRunAndTheFirmwareStopsOnIts
   EXPECT_GE(stop_ms, 800.0);
   EXPECT_LE(stop_ms, kDeadManBoundMs);
   const double total_s = r.record["timing"]["total_s"].get<double>();
-  rig_test::record_outcome("fault", "line to the table silent mid-move", 1,
-                           fmt::format("run ERROR after {:.1f} s ('{}'); table stopped {:.0f} ms after the silence by its "
-                                       "dead-man (bound 1110 ms); {} of {} steps",
-                                       total_s, r.reason().substr(0, 90), stop_ms, r.final_steps(), kMoveSteps),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "line to the table silent mid-move", 1,
+      fmt::format(
+          "run ERROR after {:.1f} s ('{}'); table stopped {:.0f} ms after the silence by its "
+          "dead-man (bound 1110 ms); {} of {} steps",
+          total_s, r.reason().substr(0, 90), stop_ms, r.final_steps(), kMoveSteps),
+      !HasFailure());
 }
 
-// ------------------------------------------------------------------ unplug, IMU stop: host stops the table
+// ------------------------------------------------------------------ unplug, IMU stop: host stops
+// the table
 
 TEST_F(FirmwareSimFaults, UnpluggedImuMidMoveStopsTheTableAtOnce) {
   rig_test::Watchdog wd(kRunLimitS);
@@ -417,11 +448,12 @@ TEST_F(FirmwareSimFaults, UnpluggedImuMidMoveStopsTheTableAtOnce) {
   if (end) {
     EXPECT_TRUE((*end).contains("port"));
   }
-  rig_test::record_outcome("fault", "IMU unplugged mid-move (pty closed, back after 1 s)", 1,
-                           fmt::format("host ESTOP; table stopped {:.1f} ms after the unplug (bound 50 ms); run ERROR, "
-                                       "progress: 1 of 3 steps, failed in the move",
-                                       stop_ms),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "IMU unplugged mid-move (pty closed, back after 1 s)", 1,
+      fmt::format("host ESTOP; table stopped {:.1f} ms after the unplug (bound 50 ms); run ERROR, "
+                  "progress: 1 of 3 steps, failed in the move",
+                  stop_ms),
+      !HasFailure());
 }
 
 TEST_F(FirmwareSimFaults, UnpluggedTableMidMoveIsStoppedByItsDeadMan) {
@@ -440,11 +472,13 @@ TEST_F(FirmwareSimFaults, UnpluggedTableMidMoveIsStoppedByItsDeadMan) {
   EXPECT_LT(r.final_steps(), kMoveSteps);
   EXPECT_GE(stop_ms, 800.0);
   EXPECT_LE(stop_ms, kDeadManBoundMs);
-  rig_test::record_outcome("fault", "table unplugged mid-move", 1,
-                           fmt::format("host: ERROR at once, ESTOP could not be sent (recorded); firmware dead-man stopped "
-                                       "the table {:.0f} ms after the unplug (bound 1110 ms)",
-                                       stop_ms),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "table unplugged mid-move", 1,
+      fmt::format(
+          "host: ERROR at once, ESTOP could not be sent (recorded); firmware dead-man stopped "
+          "the table {:.0f} ms after the unplug (bound 1110 ms)",
+          stop_ms),
+      !HasFailure());
 }
 
 class ImuStop : public FirmwareSimFaults, public ::testing::WithParamInterface<const char*> {};
@@ -474,19 +508,24 @@ TEST_P(ImuStop, TheHostStopsTheTableWithinItsStreamTimeout) {
   // clock, which is no property of the host or the firmware: reported, bounded only when the
   // emulator kept pace (its fitted drift within 5 %, as the FirmwareSimRig comparisons).
   EXPECT_EQ(r.record["outcome"], "ERROR");
-  EXPECT_NE(r.reason().find(mode == "nack" ? "ALARM_SENSOR_LOST" : "no IMU sample"), std::string::npos) << r.reason();
+  EXPECT_NE(r.reason().find(mode == "nack" ? "ALARM_SENSOR_LOST" : "no IMU sample"),
+            std::string::npos)
+      << r.reason();
   double silence_ms = 0.0;
   if (mode != "nack") {
     const auto at = r.reason().find("no IMU sample for ");
     ASSERT_NE(at, std::string::npos) << r.reason();
     silence_ms = std::stod(r.reason().substr(at + 18));
     EXPECT_GE(silence_ms, 500.0) << "the host stopped before its stream timeout";
-    EXPECT_LE(silence_ms, 500.0 + 20.0 + 200.0) << "the host's watchdog fired far later than its period";
+    EXPECT_LE(silence_ms, 500.0 + 20.0 + 200.0)
+        << "the host's watchdog fired far later than its period";
   }
-  const double host_and_links_ms = ((*host)["last_wall_s"].get<double>() - (*begin)["wall_s"].get<double>()) * 1e3;
+  const double host_and_links_ms =
+      ((*host)["last_wall_s"].get<double>() - (*begin)["wall_s"].get<double>()) * 1e3;
   const double firmware_ms = (r.last_motion_us() - (*host)["last_table_us"].get<double>()) / 1e3;
   const double stop_ms = (r.last_motion_us() - (*begin)["table_us"].get<double>()) / 1e3;
-  EXPECT_LT(host_and_links_ms, std::max(500.0 + 20.0, silence_ms) * (mode == "nack" ? 0.0 : 1.0) + 50.0);
+  EXPECT_LT(host_and_links_ms,
+            std::max(500.0 + 20.0, silence_ms) * (mode == "nack" ? 0.0 : 1.0) + 50.0);
   EXPECT_LE(firmware_ms, 2.0);
   const std::string clock = r.info("table.clock");
   const double drift = std::stod(clock.substr(clock.find("drift_ppm ") + 10)) * 1e-6;
@@ -495,12 +534,14 @@ TEST_P(ImuStop, TheHostStopsTheTableWithinItsStreamTimeout) {
     EXPECT_LT(stop_ms, bound_ms) << "emulator drift " << drift;
   }
   EXPECT_LT(r.final_steps(), kMoveSteps);
-  rig_test::record_outcome("fault", "IMU stopped mid-move (" + mode + ")", 1,
-                           fmt::format("host ESTOP; table stopped {:.0f} ms after the chip died (bound {:.0f} ms): the host "
-                                       "saw {:.0f} ms of silence, ESTOP at the table's port {:.0f} ms after the death (wall "
-                                       "clock), last step {:.1f} ms after it (emulated); '{}'",
-                                       stop_ms, bound_ms, silence_ms, host_and_links_ms, firmware_ms, r.reason().substr(0, 60)),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "IMU stopped mid-move (" + mode + ")", 1,
+      fmt::format(
+          "host ESTOP; table stopped {:.0f} ms after the chip died (bound {:.0f} ms): the host "
+          "saw {:.0f} ms of silence, ESTOP at the table's port {:.0f} ms after the death (wall "
+          "clock), last step {:.1f} ms after it (emulated); '{}'",
+          stop_ms, bound_ms, silence_ms, host_and_links_ms, firmware_ms, r.reason().substr(0, 60)),
+      !HasFailure());
 }
 INSTANTIATE_TEST_SUITE_P(Modes, ImuStop, ::testing::Values("nack", "no-drdy"));
 
@@ -510,12 +551,14 @@ TEST_F(FirmwareSimFaults, CtrlCDuringACampaignStopsTheTableAndNoFurtherRunStarts
   rig_test::Watchdog wd(2 * kRunLimitS);
   // GIVEN a campaign of three repetitions of a move on firmware-sim
   const fs::path out = dir_ / "campaign";
-  const pid_t pid = spawn_rig({"campaign", kScenario, "-n", "3", "--rig", "firmware-sim", "--output", out.string(), "--no-db"});
+  const pid_t pid = spawn_rig({"campaign", kScenario, "-n", "3", "--rig", "firmware-sim",
+                               "--output", out.string(), "--no-db"});
   ASSERT_GT(pid, 0);
   // WHEN the operator presses Ctrl-C 0.3 s into the first run's move (the move lasts 2.5 s)
   ASSERT_FALSE(wait_until_moving(pid, out).empty()) << "the move never started";
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  kill(pid, SIGINT);  // to the host only (a terminal's Ctrl-C reaches its group; the emulator has its own)
+  kill(pid, SIGINT);  // to the host only (a terminal's Ctrl-C reaches its group; the emulator has
+                      // its own)
   int status = 0;
   const bool exited = wait_for([&] { return waitpid(pid, &status, WNOHANG) == pid; }, 60.0);
   if (!exited) kill(-pid, SIGKILL), waitpid(pid, &status, 0);
@@ -532,7 +575,8 @@ TEST_F(FirmwareSimFaults, CtrlCDuringACampaignStopsTheTableAndNoFurtherRunStarts
   ASSERT_EQ(runs.size(), 1u) << "a further run started after the stop";
   const json rec = json::parse(std::ifstream(runs[0] / "record.json"));
   EXPECT_EQ(rec["outcome"], "ABORTED");
-  EXPECT_NE(rec.value("reason", "").find("stopped by the operator (SIGINT)"), std::string::npos) << rec.value("reason", "");
+  EXPECT_NE(rec.value("reason", "").find("stopped by the operator (SIGINT)"), std::string::npos)
+      << rec.value("reason", "");
   EXPECT_TRUE(rec["progress"]["stopped_by_operator"].get<bool>());
   EXPECT_TRUE(rec["progress"]["safe_stop_sent"].get<bool>());
   EXPECT_EQ(rec["progress"]["steps_done"], 1) << rec["progress"].dump();
@@ -548,13 +592,15 @@ TEST_F(FirmwareSimFaults, CtrlCDuringACampaignStopsTheTableAndNoFurtherRunStarts
   EXPECT_GT(r.final_steps(), 0);
   EXPECT_LT(r.final_steps(), kMoveSteps);
   EXPECT_LE(stop_ms, 2.0);
-  rig_test::record_outcome("stop", "Ctrl-C (SIGINT) mid-move during a firmware-sim campaign of 3 runs", 1,
-                           fmt::format("campaign exit 130, interrupted, 0 runs counted; run ABORTED ({}), ESTOP sent; the "
-                                       "table's last step {:.1f} ms after the host's last byte, at {} of {} steps; no further "
-                                       "run started",
-                                       relative_to_source(rec["progress"]["failed_step"].get<std::string>()), stop_ms, r.final_steps(),
-                                       kMoveSteps),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "stop", "Ctrl-C (SIGINT) mid-move during a firmware-sim campaign of 3 runs", 1,
+      fmt::format(
+          "campaign exit 130, interrupted, 0 runs counted; run ABORTED ({}), ESTOP sent; the "
+          "table's last step {:.1f} ms after the host's last byte, at {} of {} steps; no further "
+          "run started",
+          relative_to_source(rec["progress"]["failed_step"].get<std::string>()), stop_ms,
+          r.final_steps(), kMoveSteps),
+      !HasFailure());
 }
 
 // ------------------------------------------------------------------ firmware reset
@@ -577,11 +623,13 @@ TEST_F(FirmwareSimFaults, TableResetMidMoveIsNoticedAndNothingMovesAfterIt) {
   EXPECT_LE(r.last_motion_us(), reset_us + 1000.0);
   EXPECT_LT(r.final_steps(), kMoveSteps);
   const double noticed_s = r.record["progress"]["elapsed_s"].get<double>();
-  rig_test::record_outcome("fault", "table controller reset mid-move", 1,
-                           fmt::format("host noticed (frame counter restarted; HELLO confirmed), aborted {:.1f} s into the run; "
-                                       "0 steps after the reset; {} of {} steps done",
-                                       noticed_s, r.final_steps(), kMoveSteps),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "table controller reset mid-move", 1,
+      fmt::format(
+          "host noticed (frame counter restarted; HELLO confirmed), aborted {:.1f} s into the run; "
+          "0 steps after the reset; {} of {} steps done",
+          noticed_s, r.final_steps(), kMoveSteps),
+      !HasFailure());
 }
 
 // ------------------------------------------------------------------ re-homing after a reset
@@ -593,18 +641,22 @@ TEST_F(FirmwareSimFaults, AfterAResetMidMoveTheNextRunRehomesAndStartsFromTheTru
   // controller resetting 3.9 s after its first step pulse: in the first run's move, which runs
   // from about 2.7 s to 5.2 s after it (the run homes the fresh firmware first: 1 s to the
   // switch, 0.7 s back to 0, then 1 s of rest), with more than a second to spare either way
-  const std::string scen = std::string(RIG_SOURCE_DIR) + "/scenarios/faults/homing_short_travel.yaml";
-  const std::string bench = std::string(RIG_SOURCE_DIR) + "/tests/emulator/fixtures/homing_bench.yaml";
+  const std::string scen =
+      std::string(RIG_SOURCE_DIR) + "/scenarios/faults/homing_short_travel.yaml";
+  const std::string bench =
+      std::string(RIG_SOURCE_DIR) + "/tests/emulator/fixtures/homing_bench.yaml";
   const fs::path elfs = fs::path(RIG_BINARY).parent_path() / "firmware";
   const fs::path truth = dir_ / "truth.csv", faults = dir_ / "faults.jsonl";
-  rig_test::EmulatorProcess emu((elfs / "table_controller.elf").string(), (elfs / "imu_streamer.elf").string(), scen,
-                                {"--truth-out", truth.string(), "--fault", "reset,device=table,at=step+3.9", "--fault-log",
-                                 faults.string(), "--no-stdin-watch"});
+  rig_test::EmulatorProcess emu(
+      (elfs / "table_controller.elf").string(), (elfs / "imu_streamer.elf").string(), scen,
+      {"--truth-out", truth.string(), "--fault", "reset,device=table,at=step+3.9", "--fault-log",
+       faults.string(), "--no-stdin-watch"});
   const std::string line = emu.first_line(std::chrono::seconds(20));
   ASSERT_FALSE(line.empty()) << "the emulator printed no ports";
   const json ports = json::parse(line);
-  const std::string serial = fmt::format("--rig serial --table-port {} --imu-port {} --rig-config {}",
-                                         ports.at("table_port").get<std::string>(), ports.at("imu_port").get<std::string>(), bench);
+  const std::string serial = fmt::format(
+      "--rig serial --table-port {} --imu-port {} --rig-config {}",
+      ports.at("table_port").get<std::string>(), ports.at("imu_port").get<std::string>(), bench);
   // WHEN a run is cut by the reset, and a second run follows on the same table
   const auto first = run_rig(dir_ / "first", scen, serial);
   ASSERT_FALSE(first.record.is_null()) << first.output.substr(0, 2000);
@@ -630,19 +682,24 @@ TEST_F(FirmwareSimFaults, AfterAResetMidMoveTheNextRunRehomesAndStartsFromTheTru
   const long long steps_at_reset = rows[at_reset].steps0;
   // THEN the first run homed the fresh controller, then ended on the reset and said the table
   // must be homed
-  EXPECT_NE(first.info("table.homing").find("not homed: HOME"), std::string::npos) << first.info("table.homing");
+  EXPECT_NE(first.info("table.homing").find("not homed: HOME"), std::string::npos)
+      << first.info("table.homing");
   EXPECT_EQ(first.record["outcome"], "ERROR");
   EXPECT_NE(first.reason().find("restarted"), std::string::npos) << first.reason();
   EXPECT_NE(first.reason().find("home the table"), std::string::npos) << first.reason();
   // AND the reset left the carriage away from the origin (mid-move), a position the restarted
   // firmware does not know (it counts from 0 again)
-  EXPECT_GT(steps_at_reset, 800) << "the reset came before the move: the table was still at its origin";
+  EXPECT_GT(steps_at_reset, 800)
+      << "the reset came before the move: the table was still at its origin";
   EXPECT_LT(steps_at_reset, 16000);
   // AND a run without --clear-alarm was refused in the configuring phase, naming the alarm
   EXPECT_EQ(refused.record["outcome"], "ERROR");
-  EXPECT_NE(refused.reason().find("holds ALARM_ESTOP latched from before this run"), std::string::npos) << refused.reason();
+  EXPECT_NE(refused.reason().find("holds ALARM_ESTOP latched from before this run"),
+            std::string::npos)
+      << refused.reason();
   EXPECT_NE(refused.reason().find("--clear-alarm"), std::string::npos) << refused.reason();
-  EXPECT_EQ(refused.record["progress"]["phase"], "configuring") << refused.record["progress"].dump();
+  EXPECT_EQ(refused.record["progress"]["phase"], "configuring")
+      << refused.record["progress"].dump();
   // AND the second run found the controller not homed, homed it (the carriage went to the
   // switch at -0.05 m: -4000 steps), came back to the true origin and ran its move from there
   // (the rig's part always; the scores only while the emulator kept pace: EmulatorPace)
@@ -651,9 +708,11 @@ TEST_F(FirmwareSimFaults, AfterAResetMidMoveTheNextRunRehomesAndStartsFromTheTru
   if (pace.kept()) {
     EXPECT_NE(second.record["outcome"], "ERROR") << second.reason();
   } else {
-    std::printf("second run's outcome not judged: %s ('%s')\n", pace.text().c_str(), second.reason().c_str());
+    std::printf("second run's outcome not judged: %s ('%s')\n", pace.text().c_str(),
+                second.reason().c_str());
   }
-  EXPECT_NE(second.info("table.homing").find("not homed: HOME"), std::string::npos) << second.info("table.homing");
+  EXPECT_NE(second.info("table.homing").find("not homed: HOME"), std::string::npos)
+      << second.info("table.homing");
   // (the e-stop the first run sent the restarted firmware was still latched: cleared with
   // UNLOCK at the start of the second and kept in its record)
   EXPECT_EQ(second.info("table.alarm_before_run"), "ALARM_ESTOP");
@@ -663,11 +722,13 @@ TEST_F(FirmwareSimFaults, AfterAResetMidMoveTheNextRunRehomesAndStartsFromTheTru
   EXPECT_GE(lowest, -4000 - 40);  // the seek stops within a few steps past the switch
   ASSERT_FALSE(rows.empty());
   EXPECT_NEAR(static_cast<double>(rows.back().steps0), 16000.0, 1.0);
-  rig_test::record_outcome("fault", "table reset mid-move, then the next run", 1,
-                           fmt::format("run 1 ERROR (restart noticed, 'home the table'); carriage left at {} steps; run 2 "
-                                       "homed (switch at {} steps), ended at {} steps (16000 from the origin)",
-                                       steps_at_reset, lowest, rows.back().steps0),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "table reset mid-move, then the next run", 1,
+      fmt::format(
+          "run 1 ERROR (restart noticed, 'home the table'); carriage left at {} steps; run 2 "
+          "homed (switch at {} steps), ended at {} steps (16000 from the origin)",
+          steps_at_reset, lowest, rows.back().steps0),
+      !HasFailure());
 }
 
 TEST_F(FirmwareSimFaults, AHomeSwitchOutOfReachStopsTheSeekAndTheRunSaysSo) {
@@ -683,7 +744,8 @@ TEST_F(FirmwareSimFaults, AHomeSwitchOutOfReachStopsTheSeekAndTheRunSaysSo) {
   text.replace(at, 12, "min_m: -1.00");
   const fs::path scen = dir_ / "far_switch.yaml";
   std::ofstream(scen) << text;
-  const std::string bench = std::string(RIG_SOURCE_DIR) + "/tests/emulator/fixtures/homing_bench.yaml";
+  const std::string bench =
+      std::string(RIG_SOURCE_DIR) + "/tests/emulator/fixtures/homing_bench.yaml";
   const auto r = run_with_faults(dir_, {}, "--rig-config " + bench, scen.string());
   ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
   // THEN the firmware's seek gives up after 1.25 travels of the axis + 1000 steps (31000 steps
@@ -696,11 +758,13 @@ TEST_F(FirmwareSimFaults, AHomeSwitchOutOfReachStopsTheSeekAndTheRunSaysSo) {
   EXPECT_NEAR(static_cast<double>(lowest), -31000.0, 20.0);
   // AND nothing moved after the seek stopped: no move back, no scenario step
   EXPECT_EQ(r.final_steps(), lowest);
-  rig_test::record_outcome("fault", "home switch out of reach (1 m behind, the bench says 5 cm)", 1,
-                           fmt::format("seek stopped after {} steps (bound 31000); run ERROR in phase 'homing', nothing moved "
-                                       "after it",
-                                       -lowest),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "home switch out of reach (1 m behind, the bench says 5 cm)", 1,
+      fmt::format(
+          "seek stopped after {} steps (bound 31000); run ERROR in phase 'homing', nothing moved "
+          "after it",
+          -lowest),
+      !HasFailure());
 }
 
 // ------------------------------------------------------------------ stalled stepper
@@ -721,11 +785,13 @@ TEST_F(FirmwareSimFaults, AStalledStepperIsInTheEmulatorsTruthButNotSeenByTheOpe
   // AND the host, with no encoder, records the firmware's count: the whole move (this is the
   // limitation the record carries; the emulator's truth is the only witness)
   EXPECT_EQ(r.record["steps"][1]["executed"]["step_count"].get<double>(), kMoveSteps);
-  rig_test::record_outcome("fault", "stalled stepper mid-move (0.5 s of missed pulses)", 1,
-                           fmt::format("not detected by the host (open loop): record says {} steps, the emulator's truth {} "
-                                       "({} missed)",
-                                       kMoveSteps, r.final_steps(), missed),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "stalled stepper mid-move (0.5 s of missed pulses)", 1,
+      fmt::format(
+          "not detected by the host (open loop): record says {} steps, the emulator's truth {} "
+          "({} missed)",
+          kMoveSteps, r.final_steps(), missed),
+      !HasFailure());
 }
 
 // ------------------------------------------------------------------ clock offset and jitter
@@ -735,7 +801,8 @@ TEST_F(FirmwareSimFaults, AWanderingImuCrystalIsInjectedAndTheHostsTimeBaseStays
   // GIVEN the IMU streamer's crystal 300 ppm fast, its error wandering as a random walk of
   // 200 ppm per square root of a second (seed 7)
   constexpr double kPpm = 300.0, kJitter = 200.0;
-  const auto r = run_with_faults(dir_, {fmt::format("clock,device=imu,ppm={},jitter_ppm={},seed=7", kPpm, kJitter)});
+  const auto r = run_with_faults(
+      dir_, {fmt::format("clock,device=imu,ppm={},jitter_ppm={},seed=7", kPpm, kJitter)});
   ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
   // THEN the run completes
   EXPECT_NE(r.record["outcome"], "ERROR") << r.reason();
@@ -751,7 +818,8 @@ TEST_F(FirmwareSimFaults, AWanderingImuCrystalIsInjectedAndTheHostsTimeBaseStays
   for (const auto& cf : rig::serial::captured_frames(cap)) {
     const auto smp = protocols::decode_imu_sample(cf.frame);
     if (!smp) continue;
-    index = index < 0.0 ? smp->sample_index : index + static_cast<std::uint16_t>(smp->sample_index - last);
+    index = index < 0.0 ? smp->sample_index
+                        : index + static_cast<std::uint16_t>(smp->sample_index - last);
     last = smp->sample_index;
     stamps.emplace_back(index, static_cast<double>(smp->t_us));
   }
@@ -780,7 +848,8 @@ TEST_F(FirmwareSimFaults, AWanderingImuCrystalIsInjectedAndTheHostsTimeBaseStays
     }
     // the same least-squares slope of the device's time against physical time, from the
     // streamer's stamps and from the model
-    const double measured_ppm = (slope_of(measured) - 1.0) * 1e6, model_ppm = (slope_of(model) - 1.0) * 1e6;
+    const double measured_ppm = (slope_of(measured) - 1.0) * 1e6,
+                 model_ppm = (slope_of(model) - 1.0) * 1e6;
     differences.push_back(measured_ppm - model_ppm);
     lo = std::min(lo, model_ppm), hi = std::max(hi, model_ppm);
     ++windows;
@@ -810,10 +879,12 @@ TEST_F(FirmwareSimFaults, AWanderingImuCrystalIsInjectedAndTheHostsTimeBaseStays
     dt.push_back(t[i] - t[i - 1]);
   }
   std::vector<double> sorted = dt;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
+                   sorted.end());
   const double period = sorted[sorted.size() / 2];
   const double widest = *std::max_element(dt.begin(), dt.end());
-  EXPECT_LT(widest, 1.5 * period) << "a sample is missing from the recording (period " << period << " s)";
+  EXPECT_LT(widest, 1.5 * period) << "a sample is missing from the recording (period " << period
+                                  << " s)";
   const double end_s = r.record["steps"].back()["end_s"].get<double>();
   // (its span against the run's host-time length only while the emulator kept pace)
   const EmulatorPace pace = emulator_pace(r.info("table.clock"));
@@ -822,11 +893,16 @@ TEST_F(FirmwareSimFaults, AWanderingImuCrystalIsInjectedAndTheHostsTimeBaseStays
   } else {
     std::printf("recording span not compared with the run's: %s\n", pace.text().c_str());
   }
-  rig_test::record_outcome("fault", fmt::format("IMU crystal {} ppm with a {} ppm/sqrt(s) random walk", kPpm, kJitter), 1,
-                           fmt::format("run {}; the streamer's stamps follow the crystal's wander within {:.1f} ppm over {} s (mean "
-                                       "offset {:.1f} ppm; it ranged {:.0f}-{:.0f} ppm); {} samples in order; host fit {}",
-                                       r.record.value("outcome", "?"), worst, windows, mean, lo, hi, t.size(), r.info("imu.clock")),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", fmt::format("IMU crystal {} ppm with a {} ppm/sqrt(s) random walk", kPpm, kJitter),
+      1,
+      fmt::format(
+          "run {}; the streamer's stamps follow the crystal's wander within {:.1f} ppm over {} s "
+          "(mean "
+          "offset {:.1f} ppm; it ranged {:.0f}-{:.0f} ppm); {} samples in order; host fit {}",
+          r.record.value("outcome", "?"), worst, windows, mean, lo, hi, t.size(),
+          r.info("imu.clock")),
+      !HasFailure());
 }
 
 // ------------------------------------------------------------------ limit switch
@@ -835,9 +911,11 @@ TEST_F(FirmwareSimFaults, LimitSwitchHitStopsTheAxisAtTheSwitch) {
   rig_test::Watchdog wd(kRunLimitS);
   // GIVEN a bench whose x axis has limit switches, the max one closing at +0.1 m (half way)
   const fs::path cfg = dir_ / "bench.yaml";
-  std::ofstream(cfg) << "axes:\n  linear_x: {axis: 0, steps_per_m: 80000, min_m: -0.3, max_m: 0.3, max_speed_mps: 0.2, "
+  std::ofstream(cfg) << "axes:\n  linear_x: {axis: 0, steps_per_m: 80000, min_m: -0.3, max_m: 0.3, "
+                        "max_speed_mps: 0.2, "
                         "max_accel_mps2: 1.0, limit_switches: true}\n";
-  const auto r = run_with_faults(dir_, {"limit,axis=0,side=max,position=0.1"}, "--rig-config " + cfg.string());
+  const auto r =
+      run_with_faults(dir_, {"limit,axis=0,side=max,position=0.1"}, "--rig-config " + cfg.string());
   ASSERT_FALSE(r.record.is_null()) << r.output.substr(0, 2000);
   const json* closed = r.event("limit", "closed");
   ASSERT_TRUE(closed);
@@ -847,11 +925,13 @@ TEST_F(FirmwareSimFaults, LimitSwitchHitStopsTheAxisAtTheSwitch) {
   EXPECT_NEAR(static_cast<double>(r.final_steps()), 8000.0, 5.0);
   EXPECT_EQ(r.record["outcome"], "ERROR");
   EXPECT_NE(r.reason().find("ALARM_HARD_LIMIT"), std::string::npos) << r.reason();
-  rig_test::record_outcome("fault", "limit switch hit mid-move", 1,
-                           fmt::format("firmware stopped the axis {:.1f} ms after the switch closed, {} steps (switch at "
-                                       "8000); run ERROR with ALARM_HARD_LIMIT",
-                                       stop_ms, r.final_steps()),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "limit switch hit mid-move", 1,
+      fmt::format(
+          "firmware stopped the axis {:.1f} ms after the switch closed, {} steps (switch at "
+          "8000); run ERROR with ALARM_HARD_LIMIT",
+          stop_ms, r.final_steps()),
+      !HasFailure());
 }
 
 // ------------------------------------------------------------------ raw capture and kill -9
@@ -859,23 +939,28 @@ TEST_F(FirmwareSimFaults, LimitSwitchHitStopsTheAxisAtTheSwitch) {
 TEST_F(FirmwareSimFaults, RawCaptureKeepsEveryFrameUpToAKillMinus9) {
   rig_test::Watchdog wd(kRunLimitS);
   // GIVEN a run killed with SIGKILL once its capture holds 1200 IMU samples (2.4 s of streaming)
-  const pid_t pid = spawn_rig({"run", kScenario, "--rig", "firmware-sim", "--results", dir_.string(), "--no-db"});
+  const pid_t pid =
+      spawn_rig({"run", kScenario, "--rig", "firmware-sim", "--results", dir_.string(), "--no-db"});
   ASSERT_GT(pid, 0);
   fs::path staging;
-  const bool streaming = wait_for([&] {
-    staging = staging_dir(dir_);
-    if (staging.empty() || !fs::exists(staging / "raw_imu.rcap")) return false;
-    long long n = 0;
-    for (const auto& f : rig::serial::captured_frames(rig::serial::read_raw_capture(staging / "raw_imu.rcap")))
-      n += f.frame.type == RIG_FRAME_IMU_SAMPLE;
-    return n >= 1200;
-  }, 60.0);
+  const bool streaming = wait_for(
+      [&] {
+        staging = staging_dir(dir_);
+        if (staging.empty() || !fs::exists(staging / "raw_imu.rcap")) return false;
+        long long n = 0;
+        for (const auto& f :
+             rig::serial::captured_frames(rig::serial::read_raw_capture(staging / "raw_imu.rcap")))
+          n += f.frame.type == RIG_FRAME_IMU_SAMPLE;
+        return n >= 1200;
+      },
+      60.0);
   if (!streaming) kill(-pid, SIGKILL), waitpid(pid, nullptr, 0);
   ASSERT_TRUE(streaming);
   kill(pid, SIGKILL);  // the host only: the emulator notices its stdin close and exits cleanly
   waitpid(pid, nullptr, 0);
   const fs::path log_file = staging / "emulator_faults.jsonl";
-  ASSERT_TRUE(wait_for([&] { return fs::exists(log_file) && read_log(log_file).size() >= 9; }, 10.0));
+  ASSERT_TRUE(
+      wait_for([&] { return fs::exists(log_file) && read_log(log_file).size() >= 9; }, 10.0));
   FaultRun em;
   em.log = read_log(log_file);
   // THEN the capture reads back whole, and every frame the IMU sent is in it, but for those
@@ -902,11 +987,13 @@ TEST_F(FirmwareSimFaults, RawCaptureKeepsEveryFrameUpToAKillMinus9) {
     }
   EXPECT_EQ(gaps, 0);
   EXPECT_GE(samples, 1200);
-  rig_test::record_outcome("fault", "kill -9 of rig run mid-run (raw capture)", 1,
-                           fmt::format("capture read back: {} records, torn tail {} B; {} of {} IMU frames sent are in it "
-                                       "({} in flight at the kill), 0 CRC errors, 0 sample gaps",
-                                       cap.records.size(), cap.torn_tail_bytes, got, sent, sent - got),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "kill -9 of rig run mid-run (raw capture)", 1,
+      fmt::format(
+          "capture read back: {} records, torn tail {} B; {} of {} IMU frames sent are in it "
+          "({} in flight at the kill), 0 CRC errors, 0 sample gaps",
+          cap.records.size(), cap.torn_tail_bytes, got, sent, sent - got),
+      !HasFailure());
 }
 
 // ------------------------------------------------------------------ slow and stalled disk
@@ -939,12 +1026,14 @@ TEST_F(FirmwareSimFaults, ASlowDiskDelaysTheRawCaptureButTheRunAndEveryFrameGoOn
   EXPECT_EQ(st.crc_errors, 0u);
   EXPECT_EQ(cap.skipped_bytes, 0u);
   EXPECT_EQ(cap.torn_tail_bytes, 0u);
-  rig_test::record_outcome("fault", "slow disk (300 ms per write of the raw capture)", 1,
-                           fmt::format("run {}; capture {} writes, backlog up to {:.0f} ms (bound 2000); {} of {} IMU frames "
-                                       "received are in it",
-                                       r.record["outcome"].get<std::string>(), capture_field(cap_stats, "writes"),
-                                       capture_field(cap_stats, "max_backlog_ms"), st.frames, link_field(imu, "frames")),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "slow disk (300 ms per write of the raw capture)", 1,
+      fmt::format(
+          "run {}; capture {} writes, backlog up to {:.0f} ms (bound 2000); {} of {} IMU frames "
+          "received are in it",
+          r.record["outcome"].get<std::string>(), capture_field(cap_stats, "writes"),
+          capture_field(cap_stats, "max_backlog_ms"), st.frames, link_field(imu, "frames")),
+      !HasFailure());
 }
 
 TEST_F(FirmwareSimFaults, AStalledDiskStopsTheTableAndTheCaptureKeepsEveryFrame) {
@@ -956,7 +1045,8 @@ TEST_F(FirmwareSimFaults, AStalledDiskStopsTheTableAndTheCaptureKeepsEveryFrame)
   // THEN once no write has returned for 2 s the capture fails, the link with it, and the
   // host stops the table with ESTOP: the run does not go on unrecorded
   EXPECT_EQ(r.record["outcome"], "ERROR");
-  EXPECT_NE(r.reason().find("the disk has taken none of the last"), std::string::npos) << r.reason();
+  EXPECT_NE(r.reason().find("the disk has taken none of the last"), std::string::npos)
+      << r.reason();
   EXPECT_NE(r.reason().find("ESTOP sent to the table"), std::string::npos) << r.reason();
   EXPECT_LT(r.final_steps(), kMoveSteps);
   // AND the capture, written once the disk came back (the host waits for it before it ends),
@@ -969,11 +1059,13 @@ TEST_F(FirmwareSimFaults, AStalledDiskStopsTheTableAndTheCaptureKeepsEveryFrame)
   EXPECT_GT(st.frames, 250u);  // 0.5 s of streaming at least
   EXPECT_EQ(st.crc_errors, 0u);
   EXPECT_EQ(cap.skipped_bytes, 0u);
-  rig_test::record_outcome("fault", "disk stalled for 10 s mid-run", 1,
-                           fmt::format("run ERROR after the 2 s backlog bound ('{}'); ESTOP sent; table stopped at {} of {} "
-                                       "steps; capture holds {} IMU frames, 0 damaged",
-                                       r.reason().substr(0, 70), r.final_steps(), kMoveSteps, st.frames),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "disk stalled for 10 s mid-run", 1,
+      fmt::format(
+          "run ERROR after the 2 s backlog bound ('{}'); ESTOP sent; table stopped at {} of {} "
+          "steps; capture holds {} IMU frames, 0 damaged",
+          r.reason().substr(0, 70), r.final_steps(), kMoveSteps, st.frames),
+      !HasFailure());
 }
 
 // ------------------------------------------------------------------ campaign
@@ -981,10 +1073,12 @@ TEST_F(FirmwareSimFaults, AStalledDiskStopsTheTableAndTheCaptureKeepsEveryFrame)
 TEST_F(FirmwareSimFaults, ACampaignGoesOnToTheNextRepetitionAfterADeviceFault) {
   rig_test::Watchdog wd(2 * kRunLimitS);
   // GIVEN a scenario whose repetition 0 loses its IMU mid-move
-  const std::string scen = std::string(RIG_SOURCE_DIR) + "/scenarios/faults/imu_unplug_first_repetition.yaml";
-  const std::string cmd = fmt::format("timeout -s KILL {:.0f} {} campaign {} --rig firmware-sim --repetitions 2 --output {} "
-                                      "--no-db > /dev/null 2>&1",
-                                      2 * kRunLimitS, RIG_BINARY, scen, (dir_ / "c").string());
+  const std::string scen =
+      std::string(RIG_SOURCE_DIR) + "/scenarios/faults/imu_unplug_first_repetition.yaml";
+  const std::string cmd = fmt::format(
+      "timeout -s KILL {:.0f} {} campaign {} --rig firmware-sim --repetitions 2 --output {} "
+      "--no-db > /dev/null 2>&1",
+      2 * kRunLimitS, RIG_BINARY, scen, (dir_ / "c").string());
   const int rc = std::system(cmd.c_str());
   (void)rc;
   // THEN both repetitions ran: 0 ended in ERROR with its reason, 1 passed
@@ -992,12 +1086,14 @@ TEST_F(FirmwareSimFaults, ACampaignGoesOnToTheNextRepetitionAfterADeviceFault) {
   ASSERT_TRUE(in) << "no campaign.json";
   const json manifest = json::parse(in);
   std::map<int, std::string> outcome;
-  for (const auto& run : manifest["runs"]) outcome[run["repetition"].get<int>()] = run["outcome"].get<std::string>();
+  for (const auto& run : manifest["runs"])
+    outcome[run["repetition"].get<int>()] = run["outcome"].get<std::string>();
   EXPECT_EQ(outcome[0], "ERROR");
   EXPECT_EQ(outcome[1], "PASS");
-  rig_test::record_outcome("fault", "device fault in one repetition of a campaign", 1,
-                           fmt::format("repetition 0 {}, repetition 1 {}: the campaign went on", outcome[0], outcome[1]),
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "device fault in one repetition of a campaign", 1,
+      fmt::format("repetition 0 {}, repetition 1 {}: the campaign went on", outcome[0], outcome[1]),
+      !HasFailure());
 }
 
 }  // namespace

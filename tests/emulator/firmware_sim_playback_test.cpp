@@ -51,34 +51,38 @@ class FirmwareSimPlayback : public ::testing::Test {
     GTEST_SKIP() << "the firmware ELFs are not built here (avr-gcc or arduino-core-avr missing)";
 #endif
     if (elcentro_csv().empty() || !fs::exists(elcentro_csv()))
-      GTEST_SKIP() << "the El Centro record is in the shared data folder (configure with -DRIG_SHARED_DATA_DIR=...)";
+      GTEST_SKIP() << "the El Centro record is in the shared data folder (configure with "
+                      "-DRIG_SHARED_DATA_DIR=...)";
     dir_ = fs::temp_directory_path() / ("rig-fwsim-play-" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     scenario_ = dir_ / "shaker_elcentro_8s.yaml";
-    std::ofstream(scenario_) << "schema_version: 1\n"
-                                "name: shaker_elcentro_8s\n"
-                                "description: \"shaking table: El Centro 1940 N-S, first 8 s, 20 mm peak-to-peak\"\n"
-                                "tables:\n  shaker: {stroke_limit_mm: 30}\n"
-                                "mount: {on: shaker}\n"
-                                "imu: {accel_range_g: 8, rate_hz: 500}\n"
-                                "steps:\n"
-                                "  - rest: {duration_s: 2}\n"
-                                "  - label: El Centro 1940 N-S\n"
-                                "    playback:\n"
-                                "      file: " << elcentro_csv().string() << "\n"
-                                "      column: acc_g\n"
-                                "      unit: g\n"
-                                "      scale_to_stroke_mm: 20\n"
-                                "      highpass_hz: 0.1\n"
-                                "      duration_s: 8\n"
-                                "  - rest: {duration_s: 1}\n";
+    std::ofstream(scenario_)
+        << "schema_version: 1\n"
+           "name: shaker_elcentro_8s\n"
+           "description: \"shaking table: El Centro 1940 N-S, first 8 s, 20 mm peak-to-peak\"\n"
+           "tables:\n  shaker: {stroke_limit_mm: 30}\n"
+           "mount: {on: shaker}\n"
+           "imu: {accel_range_g: 8, rate_hz: 500}\n"
+           "steps:\n"
+           "  - rest: {duration_s: 2}\n"
+           "  - label: El Centro 1940 N-S\n"
+           "    playback:\n"
+           "      file: "
+        << elcentro_csv().string()
+        << "\n"
+           "      column: acc_g\n"
+           "      unit: g\n"
+           "      scale_to_stroke_mm: 20\n"
+           "      highpass_hz: 0.1\n"
+           "      duration_s: 8\n"
+           "  - rest: {duration_s: 1}\n";
   }
   void TearDown() override { fs::remove_all(dir_); }
 
   json run_record(const std::string& rig, const std::string& out) {
-    const auto r = rig_test::run_rig("run " + scenario_.string() + " --rig " + rig + " --results " + (dir_ / out).string() +
-                                         " --no-db --json",
+    const auto r = rig_test::run_rig("run " + scenario_.string() + " --rig " + rig + " --results " +
+                                         (dir_ / out).string() + " --no-db --json",
                                      /*with_stderr=*/false);
     EXPECT_NE(r.exit_code, 3) << "the " << rig << " rig failed: " << r.output.substr(0, 2000);
     const auto brace = r.output.find('{');
@@ -122,8 +126,10 @@ TEST_F(FirmwareSimPlayback, ElCentroPlaybackMovesTheShakerAsOnTheSimRig) {
 
   const json fw = run_record("firmware-sim", "fw");
   const json sim = run_record("sim", "sim");
-  ASSERT_EQ(fw.value("outcome", "ERROR") == "ERROR", false) << fw.value("reason", std::string("no record"));
-  ASSERT_EQ(sim.value("outcome", "ERROR") == "ERROR", false) << sim.value("reason", std::string("no record"));
+  ASSERT_EQ(fw.value("outcome", "ERROR") == "ERROR", false)
+      << fw.value("reason", std::string("no record"));
+  ASSERT_EQ(sim.value("outcome", "ERROR") == "ERROR", false)
+      << sim.value("reason", std::string("no record"));
   EXPECT_EQ(fw["rig"]["info"]["table.firmware"], "table_controller 1.2.0");
   const std::string link = fw["rig"]["info"]["table.link"].get<std::string>();
   EXPECT_NE(link.find("crc_errors 0 "), std::string::npos) << link;
@@ -134,13 +140,17 @@ TEST_F(FirmwareSimPlayback, ElCentroPlaybackMovesTheShakerAsOnTheSimRig) {
   // the firmware executed one pulse per step of the interpolated command, no more, no fewer
   EXPECT_EQ(pf["executed"]["step_count"].get<double>(), static_cast<double>(total_variation));
   // both rigs were given the same command
-  EXPECT_NEAR(pf["commanded"]["stroke_m"].get<double>(), ps["commanded"]["stroke_m"].get<double>(), 1e-9);
+  EXPECT_NEAR(pf["commanded"]["stroke_m"].get<double>(), ps["commanded"]["stroke_m"].get<double>(),
+              1e-9);
   const double fw_stroke = pf["executed"]["stroke_m"].get<double>();
   const double sim_stroke = ps["executed"]["stroke_m"].get<double>();
   const double drift = table_drift(fw);
-  std::printf("El Centro 8 s: %ld pulses; top-floor stroke %.3f mm on firmware-sim, %.3f mm on sim (command %.3f mm); "
-              "table clock drift %.0f ppm\n",
-              total_variation, fw_stroke * 1e3, sim_stroke * 1e3, pf["commanded"]["stroke_m"].get<double>() * 1e3, drift * 1e6);
+  std::printf(
+      "El Centro 8 s: %ld pulses; top-floor stroke %.3f mm on firmware-sim, %.3f mm on sim "
+      "(command %.3f mm); "
+      "table clock drift %.0f ppm\n",
+      total_variation, fw_stroke * 1e3, sim_stroke * 1e3,
+      pf["commanded"]["stroke_m"].get<double>() * 1e3, drift * 1e6);
   // The strokes come from each rig's own physics in its own (device or simulated) time, so the
   // emulator running slower than real time (the drift) does not enter them; it only stretches the
   // host's time base. The structure's top floor moves with the same physics on both rigs; what
@@ -154,8 +164,8 @@ TEST_F(FirmwareSimPlayback, ElCentroPlaybackMovesTheShakerAsOnTheSimRig) {
   const double sag = command.value().peak_accel_mps2 * dt * dt / 8.0 + 1.0 / kStepsPerM;
   const double gain = 1.0 + sim_stroke / pf["commanded"]["stroke_m"].get<double>();
   const double bound = 2.0 * sag * gain;
-  std::printf("bound %.3f mm (chord sag %.3f mm at %.2f m/s^2, gain %.2f)\n", bound * 1e3, sag * 1e3,
-              command.value().peak_accel_mps2, gain);
+  std::printf("bound %.3f mm (chord sag %.3f mm at %.2f m/s^2, gain %.2f)\n", bound * 1e3,
+              sag * 1e3, command.value().peak_accel_mps2, gain);
   EXPECT_NEAR(fw_stroke, sim_stroke, bound);
 }
 

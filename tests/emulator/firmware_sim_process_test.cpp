@@ -1,6 +1,7 @@
 // The rig-firmware-sim process: its pseudo-terminals, several instances at once, and bytes at
 // 500000 baud through an echo firmware without loss.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -8,7 +9,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
@@ -19,7 +19,8 @@
 namespace {
 
 using rig_test::EmulatorProcess;
-const std::string kEchoScenario = std::string(RIG_SOURCE_DIR) + "/scenarios/examples/linear_x_plus.yaml";
+const std::string kEchoScenario =
+    std::string(RIG_SOURCE_DIR) + "/scenarios/examples/linear_x_plus.yaml";
 
 using Clock = std::chrono::steady_clock;
 
@@ -35,13 +36,15 @@ int open_port(const std::string& path) {
 
 /// Writes `data` and reads back as much within the timeout, interleaved (the pty holds only a
 /// few kB in each direction).
-std::vector<std::uint8_t> echo(int fd, const std::vector<std::uint8_t>& data, std::chrono::seconds timeout) {
+std::vector<std::uint8_t> echo(int fd, const std::vector<std::uint8_t>& data,
+                               std::chrono::seconds timeout) {
   std::vector<std::uint8_t> got;
   std::size_t sent = 0;
   const auto end = Clock::now() + timeout;
   while (got.size() < data.size() && Clock::now() < end) {
     if (sent < data.size()) {
-      const ssize_t n = write(fd, data.data() + sent, std::min<std::size_t>(256, data.size() - sent));
+      const ssize_t n =
+          write(fd, data.data() + sent, std::min<std::size_t>(256, data.size() - sent));
       if (n > 0) sent += static_cast<std::size_t>(n);
     }
     std::uint8_t buf[4096];
@@ -90,7 +93,8 @@ TEST(EmulatorProcess, TwoInstancesRunAtOnceOnTheirOwnPorts) {
   const auto pa = nlohmann::json::parse(a.first_line());
   const auto pb = nlohmann::json::parse(b.first_line());
   // THEN all four ports differ
-  std::vector<std::string> all = {pa.at("table_port"), pa.at("imu_port"), pb.at("table_port"), pb.at("imu_port")};
+  std::vector<std::string> all = {pa.at("table_port"), pa.at("imu_port"), pb.at("table_port"),
+                                  pb.at("imu_port")};
   for (std::size_t i = 0; i < all.size(); ++i)
     for (std::size_t j = i + 1; j < all.size(); ++j) EXPECT_NE(all[i], all[j]);
   // AND each answers on its own port with what was sent to it

@@ -40,11 +40,13 @@ using nlohmann::json;
 
 namespace {
 
-json run_record(const std::string& scenario, const std::string& rig, const fs::path& out, int repetition = 0) {
-  const auto r = rig_test::run_rig("run " + std::string(RIG_SOURCE_DIR) + "/scenarios/thesis/" + scenario + " --rig " + rig +
-                                       " --repetition " + std::to_string(repetition) + " --results " + out.string() +
-                                       " --no-db --json",
-                                   /*with_stderr=*/false);
+json run_record(const std::string& scenario, const std::string& rig, const fs::path& out,
+                int repetition = 0) {
+  const auto r =
+      rig_test::run_rig("run " + std::string(RIG_SOURCE_DIR) + "/scenarios/thesis/" + scenario +
+                            " --rig " + rig + " --repetition " + std::to_string(repetition) +
+                            " --results " + out.string() + " --no-db --json",
+                        /*with_stderr=*/false);
   EXPECT_NE(r.exit_code, 3) << "the " << rig << " rig failed: " << r.output.substr(0, 2000);
   return json::parse(r.output.substr(r.output.find('{')));
 }
@@ -127,20 +129,24 @@ TEST_F(FirmwareSimRig, LinearTableMoveScoresLikeTheSimRig) {
   // each rest lasts what the scenario says on the controller's clock (3 s): the first ends where
   // the move is scheduled to start, the last is waited for on that clock
   for (std::size_t k : {0u, 2u}) {
-    const double rest = fw["steps"][k]["end_s"].get<double>() - fw["steps"][k]["start_s"].get<double>();
+    const double rest =
+        fw["steps"][k]["end_s"].get<double>() - fw["steps"][k]["start_s"].get<double>();
     EXPECT_NEAR(rest, 3.0, 1e-6);
   }
   // the IMU streamer's +50 ppm crystal against the table controller's, found through the pairs:
   // over the 8.5 s run the map's drift stays within what its widest kept pair is known to
   // (bound_us: the IMU's CLOCK reply queues behind its 500 Hz frames; measured 2-8 ms, the drift
   // error 0.1-0.4 ms)
-  const double rate_error_ppm = rate_ppm(fw, "time_base.imu_to_table") - (1e6 / (1.0 + 50e-6) - 1e6);
+  const double rate_error_ppm =
+      rate_ppm(fw, "time_base.imu_to_table") - (1e6 / (1.0 + 50e-6) - 1e6);
   const std::string map = fw["rig"]["info"]["time_base.imu_to_table"].get<std::string>();
   const double bound_s = std::stod(map.substr(map.find("bound_us ") + 9)) * 1e-6;
-  EXPECT_LT(std::abs(rate_error_ppm) * 1e-6 * duration, std::max(0.5e-3, bound_s)) << rate_error_ppm << " ppm; " << map;
+  EXPECT_LT(std::abs(rate_error_ppm) * 1e-6 * duration, std::max(0.5e-3, bound_s))
+      << rate_error_ppm << " ppm; " << map;
   // hikz's final error is the move's length on both rigs (ZVOB zeroes the whole move,
   // docs/thesis-results.md): within 1 cm of each other
-  EXPECT_NEAR(metric(fw, "hikz", "final_position_error"), metric(sim, "hikz", "final_position_error"), 1e-2);
+  EXPECT_NEAR(metric(fw, "hikz", "final_position_error"),
+              metric(sim, "hikz", "final_position_error"), 1e-2);
   // eskf tracks the move on both (the five-seed comparison is below), and beats hikz on both
   EXPECT_LT(metric(sim, "eskf", "final_position_error"), 0.02);
   EXPECT_LT(metric(fw, "eskf", "final_position_error"), 0.02);
@@ -161,7 +167,8 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
   // THEN every rest lasts its 3 s of the controller's clock in both
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded})
     for (std::size_t k : {0u, 2u}) {
-      const double rest = (*r)["steps"][k]["end_s"].get<double>() - (*r)["steps"][k]["start_s"].get<double>();
+      const double rest =
+          (*r)["steps"][k]["end_s"].get<double>() - (*r)["steps"][k]["start_s"].get<double>();
       EXPECT_NEAR(rest, 3.0, 1e-6);
     }
   // AND the move starts where the timeline puts it in both: at the first rest's end, scheduled
@@ -169,7 +176,8 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
   // step from rest at 16 000 steps/s^2, plus the planner's first segment, about 3 ms), whatever
   // the host's latency in sending it
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded}) {
-    const double gap = (*r)["steps"][1]["start_s"].get<double>() - (*r)["steps"][0]["end_s"].get<double>();
+    const double gap =
+        (*r)["steps"][1]["start_s"].get<double>() - (*r)["steps"][0]["end_s"].get<double>();
     EXPECT_GE(gap, 0.0);
     EXPECT_LT(gap, 0.025);
   }
@@ -177,16 +185,22 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
   // so it starts up to one loop iteration late, longer when that iteration handles a command
   // line the host sent at that moment (a CLOCK query) and its housekeeping (measured under
   // ASan with a concurrent build: 0.12 ms apart; under 0.1 ms in the runs without sanitizers)
-  EXPECT_NEAR(idle["steps"][1]["start_s"].get<double>() - idle["steps"][0]["end_s"].get<double>(),
-              loaded["steps"][1]["start_s"].get<double>() - loaded["steps"][0]["end_s"].get<double>(), 5e-4);
+  EXPECT_NEAR(
+      idle["steps"][1]["start_s"].get<double>() - idle["steps"][0]["end_s"].get<double>(),
+      loaded["steps"][1]["start_s"].get<double>() - loaded["steps"][0]["end_s"].get<double>(),
+      5e-4);
   // AND the move lasts the same on the controller's clock in both (the firmware executed it: to
   // 1 ms), and each recording is its steps on that clock plus the 50 ms tail at 500 Hz: the same
   // samples in both, to the phase of the sample grid against the run's start
-  EXPECT_NEAR(idle["steps"][1]["end_s"].get<double>() - idle["steps"][1]["start_s"].get<double>(),
-              loaded["steps"][1]["end_s"].get<double>() - loaded["steps"][1]["start_s"].get<double>(), 1e-3);
+  EXPECT_NEAR(
+      idle["steps"][1]["end_s"].get<double>() - idle["steps"][1]["start_s"].get<double>(),
+      loaded["steps"][1]["end_s"].get<double>() - loaded["steps"][1]["start_s"].get<double>(),
+      1e-3);
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded})
-    EXPECT_NEAR((*r)["recording"]["imu_samples"].get<double>(), 500.0 * ((*r)["steps"].back()["end_s"].get<double>() + 0.05), 2.0);
-  EXPECT_NEAR(idle["recording"]["imu_samples"].get<double>(), loaded["recording"]["imu_samples"].get<double>(), 2.0);
+    EXPECT_NEAR((*r)["recording"]["imu_samples"].get<double>(),
+                500.0 * ((*r)["steps"].back()["end_s"].get<double>() + 0.05), 2.0);
+  EXPECT_NEAR(idle["recording"]["imu_samples"].get<double>(),
+              loaded["recording"]["imu_samples"].get<double>(), 2.0);
   // AND both score the same: the emulated chip draws its noise afresh at every stream the
   // streamer starts (VirtualMpu9250::restart_noise), so the samples carry the same draw wherever
   // the host's setup put the run's start (before that, the two runs' noise was 36-50 ms apart on
@@ -194,8 +208,10 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
   // 1 mm (measured 0.01-0.12 mm apart). hikz to 3 mm: its threshold decides to the sample, and
   // the phase of the IMU's sample grid against the move's start is whatever two free-running
   // devices make it, idle or not (six idle runs: 197.0-199.0 mm; idle against loaded 0.4-1.4 mm)
-  EXPECT_NEAR(metric(idle, "eskf", "final_position_error"), metric(loaded, "eskf", "final_position_error"), 1e-3);
-  EXPECT_NEAR(metric(idle, "hikz", "final_position_error"), metric(loaded, "hikz", "final_position_error"), 3e-3);
+  EXPECT_NEAR(metric(idle, "eskf", "final_position_error"),
+              metric(loaded, "eskf", "final_position_error"), 1e-3);
+  EXPECT_NEAR(metric(idle, "hikz", "final_position_error"),
+              metric(loaded, "hikz", "final_position_error"), 3e-3);
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded}) {
     EXPECT_LT(metric(*r, "eskf", "final_position_error"), 0.02);
     EXPECT_NEAR(metric(*r, "hikz", "final_position_error"), 0.2, 0.01);
@@ -204,10 +220,10 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
             << metric(loaded, "eskf", "final_position_error") * 1e3 << " mm; hikz idle "
             << metric(idle, "hikz", "final_position_error") * 1e3 << " mm, loaded "
             << metric(loaded, "hikz", "final_position_error") * 1e3 << " mm\n";
-  std::cout << "time base idle:   " << idle["rig"]["info"]["time_base.imu_to_table"] << ", host map cost "
-            << idle["rig"]["info"]["time_base.composed_rms_us"] << " us\n"
-            << "time base loaded: " << loaded["rig"]["info"]["time_base.imu_to_table"] << ", host map cost "
-            << loaded["rig"]["info"]["time_base.composed_rms_us"] << " us\n";
+  std::cout << "time base idle:   " << idle["rig"]["info"]["time_base.imu_to_table"]
+            << ", host map cost " << idle["rig"]["info"]["time_base.composed_rms_us"] << " us\n"
+            << "time base loaded: " << loaded["rig"]["info"]["time_base.imu_to_table"]
+            << ", host map cost " << loaded["rig"]["info"]["time_base.composed_rms_us"] << " us\n";
 }
 
 TEST_F(FirmwareSimRig, EskfAgreesWithTheSimRigOverFiveSeeds) {
@@ -218,8 +234,10 @@ TEST_F(FirmwareSimRig, EskfAgreesWithTheSimRigOverFiveSeeds) {
       const json fw = run_record(scenario, "firmware-sim", dir_ / "fw", rep);
       const json sim = run_record(scenario, "sim", dir_ / "sim", rep);
       ASSERT_NE(fw["outcome"], "ERROR") << fw["reason"];
-      const double f = metric(fw, "eskf", "final_position_error"), s = metric(sim, "eskf", "final_position_error");
-      std::cout << scenario << " r" << rep << ": eskf sim " << s * 1e3 << " mm, firmware-sim " << f * 1e3 << " mm\n";
+      const double f = metric(fw, "eskf", "final_position_error"),
+                   s = metric(sim, "eskf", "final_position_error");
+      std::cout << scenario << " r" << rep << ": eskf sim " << s * 1e3 << " mm, firmware-sim "
+                << f * 1e3 << " mm\n";
       // every seed within 2 cm (the worst seen over 10 seeds of each: 8.4 mm)
       EXPECT_LT(f, 0.02) << scenario << " repetition " << rep;
       sim_sum += s;
@@ -253,15 +271,19 @@ TEST_F(FirmwareSimRig, ShakingTableDwellScoresLikeTheSimRig) {
 TEST_F(FirmwareSimRig, HistoryGroupsItsRunsByTheFirmwareTheBoardsReported) {
   // GIVEN a firmware-sim run written to a results database (the record as the rig wrote it)
   const fs::path db = dir_ / "results.sqlite";
-  const auto r = rig_test::run_rig("run " + std::string(RIG_SOURCE_DIR) + "/scenarios/faults/short_move.yaml --rig firmware-sim --results " +
-                                       (dir_ / "runs").string() + " --db " + db.string(),
-                                   /*with_stderr=*/false);
+  const auto r =
+      rig_test::run_rig("run " + std::string(RIG_SOURCE_DIR) +
+                            "/scenarios/faults/short_move.yaml --rig firmware-sim --results " +
+                            (dir_ / "runs").string() + " --db " + db.string(),
+                        /*with_stderr=*/false);
   ASSERT_NE(r.exit_code, 3) << r.output.substr(0, 2000);
   // WHEN the history is grouped by firmware (the default)
-  const auto h = rig_test::run_rig("history -s fault_short_move -a ikz_cf -m final_position_error --db " + db.string());
+  const auto h = rig_test::run_rig(
+      "history -s fault_short_move -a ikz_cf -m final_position_error --db " + db.string());
   EXPECT_EQ(h.exit_code, 0) << h.output;
   // THEN the group is what both boards said in their HELLO, not "(no firmware: ...)"
-  EXPECT_NE(h.output.find("table_controller 1.2.0 + imu_streamer 1.0.0"), std::string::npos) << h.output;
+  EXPECT_NE(h.output.find("table_controller 1.2.0 + imu_streamer 1.0.0"), std::string::npos)
+      << h.output;
   EXPECT_EQ(h.output.find("no firmware"), std::string::npos) << h.output;
 }
 

@@ -1,4 +1,6 @@
 // STEP pulses from a fixture firmware driving the shaking-table physics, and the truth file.
+#include "rig/emulator/table_physics.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include <vector>
 
 #include "rig/emulator/firmware_sim.h"
-#include "rig/emulator/table_physics.h"
 
 namespace rig::emulator {
 namespace {
@@ -83,10 +84,12 @@ TEST(EmulatorTablePhysics, TheImuSeesTheCarriagesMeanAccelerationNotItsStepStair
   // cruise as unaccelerated; the instants read a bias the carriage does not have
   EXPECT_NEAR(mean * 0.001 * n, v1 - v0, 1e-9);
   EXPECT_NEAR(mean, 0.0, 1e-3);
-  EXPECT_GT(std::abs(point - mean), 0.02) << "the point samples were expected to alias the staircase";
+  EXPECT_GT(std::abs(point - mean), 0.02)
+      << "the point samples were expected to alias the staircase";
 }
 
-TEST(EmulatorTablePhysics, EndOfTravelSwitchesCloseBeyondTheTableLimitsAndKeepTheirLevelThroughAReset) {
+TEST(EmulatorTablePhysics,
+     EndOfTravelSwitchesCloseBeyondTheTableLimitsAndKeepTheirLevelThroughAReset) {
   // GIVEN a linear table whose travel ends 5 mm (400 microsteps) ahead of the start, and the
   // fixture stepping axis 0 forward at 1000 pulses/s
   scenario::Scenario s;

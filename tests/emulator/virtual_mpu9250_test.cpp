@@ -109,10 +109,11 @@ TEST_F(EmulatorVirtualMpu9250, DataRegistersDecodeToTheKnownMotion) {
   // each burst read decodes to gravity in the chip's axes within the quantisation.
   const double a_lsb = mpu::kStandardGravity / 8192.0, g_lsb = mpu::kDegToRad / 65.5;
   for (std::size_t i = r_.imu.size() - 20; i < r_.imu.size(); ++i) {
-    const mpu::AccelGyroReading x = mpu::decode(r_.imu[i].second, mpu::AccelFullScale::k4g,
-                                                mpu::GyroFullScale::k500dps);
+    const mpu::AccelGyroReading x =
+        mpu::decode(r_.imu[i].second, mpu::AccelFullScale::k4g, mpu::GyroFullScale::k500dps);
     for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(x.specific_force_mps2[static_cast<std::size_t>(k)], f_chip_(k), a_lsb) << "axis " << k;
+      EXPECT_NEAR(x.specific_force_mps2[static_cast<std::size_t>(k)], f_chip_(k), a_lsb)
+          << "axis " << k;
       // the Earth's rate (7.3e-5 rad/s) is a quarter of a count at +-500 deg/s
       EXPECT_NEAR(x.omega_radps[static_cast<std::size_t>(k)], 0.0, g_lsb) << "axis " << k;
     }
@@ -218,14 +219,18 @@ TEST(EmulatorVirtualMpu9250Noise, AStreamsSamplesCarryTheSameDrawWhateverCameBef
     std::vector<std::vector<std::uint8_t>> out;
     for (const ChipEvent& e : ev) {
       if (e.kind != kind) continue;
-      if (kind == ChipEvent::Kind::kDataReady) out.emplace_back(e.accel_gyro.begin(), e.accel_gyro.end());
-      else out.emplace_back(e.mag.begin(), e.mag.end());
+      if (kind == ChipEvent::Kind::kDataReady)
+        out.emplace_back(e.accel_gyro.begin(), e.accel_gyro.end());
+      else
+        out.emplace_back(e.mag.begin(), e.mag.end());
     }
     return out;
   };
   EXPECT_EQ(a.chip.noise_restarts(), 1u);
-  const auto ia = registers(ea, ChipEvent::Kind::kDataReady), ib = registers(eb, ChipEvent::Kind::kDataReady);
-  const auto ma = registers(ea, ChipEvent::Kind::kMagReady), mb = registers(eb, ChipEvent::Kind::kMagReady);
+  const auto ia = registers(ea, ChipEvent::Kind::kDataReady),
+             ib = registers(eb, ChipEvent::Kind::kDataReady);
+  const auto ma = registers(ea, ChipEvent::Kind::kMagReady),
+             mb = registers(eb, ChipEvent::Kind::kMagReady);
   ASSERT_GE(ia.size(), 499u);
   ASSERT_GE(ma.size(), 99u);
   const std::size_t n = std::min(ia.size(), ib.size()), nm = std::min(ma.size(), mb.size());

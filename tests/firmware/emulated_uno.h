@@ -55,7 +55,9 @@ class EmulatedUno {
 
   /// Records the edges of a pin.
   void watch_pin(PortPin p) {
-    device_.on_pin(p, [this, p](std::uint64_t cycle, bool level) { edges_.push_back(PinEdge{cycle, p, level}); });
+    device_.on_pin(p, [this, p](std::uint64_t cycle, bool level) {
+      edges_.push_back(PinEdge{cycle, p, level});
+    });
   }
   const std::vector<PinEdge>& edges() const { return edges_; }
   void clear_edges() { edges_.clear(); }
@@ -63,11 +65,14 @@ class EmulatedUno {
   void set_pin(PortPin p, bool high) { device_.set_input(p, high); }
 
   /// Runs the emulator for `us` microseconds of device time.
-  void run_for_us(double us) { run_to(device_.cycle() + static_cast<std::uint64_t>(us * kCyclesPerUs)); }
+  void run_for_us(double us) {
+    run_to(device_.cycle() + static_cast<std::uint64_t>(us * kCyclesPerUs));
+  }
   /// Runs until `done()` is true or `timeout_us` of device time passed, asking every 100 us;
   /// returns done().
   bool run_until(const std::function<bool()>& done, double timeout_us) {
-    const std::uint64_t end = device_.cycle() + static_cast<std::uint64_t>(timeout_us * kCyclesPerUs);
+    const std::uint64_t end =
+        device_.cycle() + static_cast<std::uint64_t>(timeout_us * kCyclesPerUs);
     constexpr auto kPoll = static_cast<std::uint64_t>(100 * kCyclesPerUs);
     while (device_.cycle() < end) {
       if (done()) return true;

@@ -9,9 +9,9 @@
 namespace rig_test {
 namespace {
 
-using rig::emulator::ak_reg::kCntl1;
 using rig::emulator::ChipEvent;
 using rig::emulator::VirtualMpu9250;
+using rig::emulator::ak_reg::kCntl1;
 namespace mpu_reg = rig::emulator::mpu_reg;
 
 struct ImuDevice {
@@ -72,14 +72,15 @@ TEST(FirmwareImuStreamer, ConfiguresTheSensorAndReadsTheFuseRom) {
   std::size_t from = dev.sim.frames().size();
   ASSERT_EQ(dev.command("IMUCFG 2 3 3 1").code, RIG_CODE_OK);
   EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kSmplrtDiv), 1);         // 1 kHz / 2 = 500 Hz
-  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kConfig), 3);             // DLPF
-  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kGyroConfig), 3 << 3);    // 2000 dps
-  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kAccelConfig), 2 << 3);   // 8 g
-  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kIntEnable), 1);          // data-ready interrupt on
-  EXPECT_TRUE(dev.mpu.mpu_register(mpu_reg::kIntPinCfg) & mpu_reg::kBypassEn);  // bypass to the AK8963
+  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kConfig), 3);            // DLPF
+  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kGyroConfig), 3 << 3);   // 2000 dps
+  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kAccelConfig), 2 << 3);  // 8 g
+  EXPECT_EQ(dev.mpu.mpu_register(mpu_reg::kIntEnable), 1);         // data-ready interrupt on
+  EXPECT_TRUE(dev.mpu.mpu_register(mpu_reg::kIntPinCfg) &
+              mpu_reg::kBypassEn);  // bypass to the AK8963
   ASSERT_EQ(dev.command("MAGCFG 6 16").code, RIG_CODE_OK);
   EXPECT_EQ(dev.mpu.ak_register(kCntl1), 0x16);  // CNTL1: 16 bit, 100 Hz continuous
-  dev.sim.run_for_us(2000);           // the IMU_CONFIG frame follows the ACK
+  dev.sim.run_for_us(2000);                      // the IMU_CONFIG frame follows the ACK
   const auto configs = dev.frames_of(RIG_FRAME_IMU_CONFIG, from);
   ASSERT_EQ(configs.size(), 2u);
   const auto& c = configs.back().payload;
@@ -109,7 +110,8 @@ TEST(FirmwareImuStreamer, StreamsEveryDataReadyAt500HzWithMagAt100Hz) {
   constexpr unsigned kSamples = 100;
   std::vector<double> int_us;
   for (unsigned n = 0; n < kSamples; ++n) {
-    if (n % 5 == 0) dev.mag_ready({static_cast<std::uint8_t>(n), 1, 2, 3, 4, 5, 0x10});  // ST2: BITM, 16 bit
+    if (n % 5 == 0)
+      dev.mag_ready({static_cast<std::uint8_t>(n), 1, 2, 3, 4, 5, 0x10});  // ST2: BITM, 16 bit
     int_us.push_back(dev.sim.now_us());
     dev.data_ready(pattern(n));  // INT: a 50 us pulse
     dev.sim.run_for_us(VirtualMpu9250::kIntPulseS * 1e6);
@@ -127,13 +129,14 @@ TEST(FirmwareImuStreamer, StreamsEveryDataReadyAt500HzWithMagAt100Hz) {
     EXPECT_EQ(p->regs, pattern(n)) << "registers of sample " << n;
     if (n > 0) {
       // stamps at the data-ready interrupt: 2000 us apart like the INT edges
-      const double dt = static_cast<double>(p->t_us - protocols::decode_imu_sample(imu[n - 1])->t_us);
+      const double dt =
+          static_cast<double>(p->t_us - protocols::decode_imu_sample(imu[n - 1])->t_us);
       EXPECT_NEAR(dt, int_us[n] - int_us[n - 1], 8.0);
     }
   }
-  const double rate =
-      (kSamples - 1) /
-      ((protocols::decode_imu_sample(imu.back())->t_us - protocols::decode_imu_sample(imu.front())->t_us) * 1e-6);
+  const double rate = (kSamples - 1) / ((protocols::decode_imu_sample(imu.back())->t_us -
+                                         protocols::decode_imu_sample(imu.front())->t_us) *
+                                        1e-6);
   EXPECT_NEAR(rate, 500.0, 1.0);
   const auto mag = dev.frames_of(RIG_FRAME_MAG_SAMPLE, from);
   ASSERT_EQ(mag.size(), kSamples / 5);
@@ -144,7 +147,8 @@ TEST(FirmwareImuStreamer, StreamsEveryDataReadyAt500HzWithMagAt100Hz) {
   }
   // frame counter without gaps (every frame's CRC was checked by the reader)
   const auto& all = dev.sim.frames();
-  for (std::size_t i = 1; i < all.size(); ++i) EXPECT_EQ(all[i].seq, static_cast<std::uint16_t>(all[i - 1].seq + 1));
+  for (std::size_t i = 1; i < all.size(); ++i)
+    EXPECT_EQ(all[i].seq, static_cast<std::uint16_t>(all[i - 1].seq + 1));
   EXPECT_EQ(dev.sim.stray_bytes(), 0u);
 }
 

@@ -40,10 +40,11 @@ inline Event parse_event(const Frame& f) {
 class TableDevice {
  public:
   TableDevice() : sim(std::string(RIG_FIRMWARE_DIR) + "/table_controller.elf") {
-    for (int pin : {RIG_PIN_STEP0, RIG_PIN_DIR0, RIG_PIN_STEP1, RIG_PIN_DIR1, RIG_PIN_ENABLE}) sim.watch_pin(uno_pin(pin));
+    for (int pin : {RIG_PIN_STEP0, RIG_PIN_DIR0, RIG_PIN_STEP1, RIG_PIN_DIR1, RIG_PIN_ENABLE})
+      sim.watch_pin(uno_pin(pin));
     for (int pin : {RIG_PIN_LIMIT_MIN0, RIG_PIN_LIMIT_MAX0, RIG_PIN_LIMIT_MIN1, RIG_PIN_LIMIT_MAX1})
       sim.set_pin(uno_pin(pin), true);  // switches open
-    sim.run_for_us(2000);  // boot
+    sim.run_for_us(2000);               // boot
   }
 
   /// Sends raw bytes and waits for the ACK carrying `seq` (after frame index `from`).
@@ -71,8 +72,9 @@ class TableDevice {
 
   /// Configures axis a: travel [min, max], limits, flags.
   void configure(int axis, int min, int max, int rate, int accel, int flags = 0) {
-    const Ack a = command("CONFIG " + std::to_string(axis) + " " + std::to_string(min) + " " + std::to_string(max) +
-                          " " + std::to_string(rate) + " " + std::to_string(accel) + " " + std::to_string(flags));
+    const Ack a = command("CONFIG " + std::to_string(axis) + " " + std::to_string(min) + " " +
+                          std::to_string(max) + " " + std::to_string(rate) + " " +
+                          std::to_string(accel) + " " + std::to_string(flags));
     ASSERT_EQ(a.code, RIG_CODE_OK);
   }
 

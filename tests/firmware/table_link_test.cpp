@@ -17,7 +17,8 @@ TEST(FirmwareTableLink, HelloReportsVersionsAndResetsTheFrameCounter) {
   const auto h = dev.sim.wait_frame(RIG_FRAME_HELLO, from, 5000);
   ASSERT_TRUE(h.has_value());
   const Frame& f = dev.sim.frames()[*h];
-  EXPECT_EQ(dev.sim.frames()[ack.index].seq, 0) << "HELLO resets the frame counter: its ACK is frame 0";
+  EXPECT_EQ(dev.sim.frames()[ack.index].seq, 0)
+      << "HELLO resets the frame counter: its ACK is frame 0";
   EXPECT_EQ(f.seq, 1);
   const auto hello = protocols::decode_hello(f);  // its 13 fixed bytes, a name of up to 16
   ASSERT_TRUE(hello.has_value()) << f.payload.size() << " bytes";

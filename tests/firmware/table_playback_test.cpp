@@ -17,8 +17,10 @@
 namespace rig_test {
 namespace {
 
-constexpr std::size_t kRing = 64;  // RIG_PLAY_RING_SAMPLES of the firmware (rig/firmware/table_controller/playback.h)
-constexpr std::size_t kStartAt = kRing * 3 / 4;  // the playback starts with this many samples buffered
+constexpr std::size_t kRing =
+    64;  // RIG_PLAY_RING_SAMPLES of the firmware (rig/firmware/table_controller/playback.h)
+constexpr std::size_t kStartAt =
+    kRing * 3 / 4;  // the playback starts with this many samples buffered
 static_assert(kStartAt % 16 == 0, "the tests fill the ring in chunks of 16");
 
 double us(std::uint64_t cycle) { return static_cast<double>(cycle) / kCyclesPerUs; }
@@ -36,8 +38,11 @@ std::vector<std::int16_t> two_tone_record(std::size_t n, double dt_s, double amp
     const double t = static_cast<double>(i + 1) * dt_s;  // sample i is the position at (i + 1) dt
     double w = 1;
     if (t < taper) w = 0.5 * (1 - std::cos(std::numbers::pi * t / taper));
-    if (t > duration - taper) w = std::min(w, 0.5 * (1 - std::cos(std::numbers::pi * (duration - t) / taper)));
-    const double x = amplitude * w * (0.6 * std::sin(2 * std::numbers::pi * 3.1 * t) + 0.4 * std::sin(2 * std::numbers::pi * 7.3 * t + 1));
+    if (t > duration - taper)
+      w = std::min(w, 0.5 * (1 - std::cos(std::numbers::pi * (duration - t) / taper)));
+    const double x = amplitude * w *
+                     (0.6 * std::sin(2 * std::numbers::pi * 3.1 * t) +
+                      0.4 * std::sin(2 * std::numbers::pi * 7.3 * t + 1));
     s[i] = static_cast<std::int16_t>(std::lround(x));
   }
   return s;
@@ -68,7 +73,8 @@ std::vector<Crossing> ideal_crossings(const std::vector<std::int16_t>& s, double
 /// last ACK showed room, otherwise waits for the playback to consume some.
 class Feeder {
  public:
-  Feeder(TableDevice& dev, std::vector<std::int16_t> samples, double dt_us) : dev_(dev), s_(std::move(samples)), dt_us_(dt_us) {}
+  Feeder(TableDevice& dev, std::vector<std::int16_t> samples, double dt_us)
+      : dev_(dev), s_(std::move(samples)), dt_us_(dt_us) {}
 
   /// Sends the next chunk (at most `max` samples); returns its ACK.
   Ack send_chunk(std::size_t max = protocols::kPdataMaxSamples) {
@@ -88,7 +94,8 @@ class Feeder {
       const std::size_t n = std::min(protocols::kPdataMaxSamples, limit - sent_);
       if (free_ < n) dev_.sim.run_for_us((static_cast<double>(n - free_) + 0.5) * dt_us_);
       const Ack a = send_chunk(n);
-      if (a.code == RIG_CODE_BUFFER_FULL) free_ = a.info;
+      if (a.code == RIG_CODE_BUFFER_FULL)
+        free_ = a.info;
       else if (a.code != RIG_CODE_OK) {
         ADD_FAILURE() << "PDATA at " << sent_ << " refused with code " << int(a.code);
         return;
@@ -114,15 +121,16 @@ struct Timing {
 
 /// Matches every pulse to the ideal crossing in order (same direction, none missing or extra),
 /// with the time origin from the first pulse (what the host gets as MOTION_START).
-void check_against_command(const std::vector<std::pair<std::uint64_t, int>>& pulses, const std::vector<std::int16_t>& s,
-                           double dt_s, Timing& r) {
+void check_against_command(const std::vector<std::pair<std::uint64_t, int>>& pulses,
+                           const std::vector<std::int16_t>& s, double dt_s, Timing& r) {
   const auto ideal = ideal_crossings(s, dt_s);
   ASSERT_EQ(pulses.size(), ideal.size()) << "one pulse per crossing of the interpolated command";
   ASSERT_FALSE(pulses.empty());
   const double origin = us(pulses.front().first) * 1e-6 - ideal.front().t;
   double sum2 = 0;
   for (std::size_t i = 0; i < ideal.size(); ++i) {
-    ASSERT_EQ(pulses[i].second, ideal[i].dir) << "direction of crossing " << i << " at " << ideal[i].t << " s";
+    ASSERT_EQ(pulses[i].second, ideal[i].dir)
+        << "direction of crossing " << i << " at " << ideal[i].t << " s";
     const double e = (us(pulses[i].first) * 1e-6 - origin - ideal[i].t) * 1e6;
     sum2 += e * e;
     if (std::abs(e) > r.max_error_us) {
@@ -149,7 +157,8 @@ TEST(FirmwarePlayback, PulsesFollowTheInterpolatedCommandRelativeToTheStart) {
   std::size_t from = dev.sim.frames().size();
   ASSERT_EQ(dev.command("MOVE 0 1000 8000 80000").code, RIG_CODE_OK);
   ASSERT_TRUE(dev.wait_event(RIG_EVENT_MOTION_DONE, from, 1e6));
-  const std::size_t moved = dev.steps(0).size();  // the MOVE's pulses (DIR stays known: no clear_edges)
+  const std::size_t moved =
+      dev.steps(0).size();  // the MOVE's pulses (DIR stays known: no clear_edges)
   ASSERT_EQ(moved, 1000u);
   constexpr int kDtUs = 5000;
   constexpr std::size_t kN = 240;  // 1.2 s, almost four ring capacities
@@ -165,7 +174,8 @@ TEST(FirmwarePlayback, PulsesFollowTheInterpolatedCommandRelativeToTheStart) {
     EXPECT_EQ(a.info, kRing - 16 * (k + 1)) << "free slots after chunk " << k;
     if (k + 1 < kStartAt / 16) {
       dev.sim.run_for_us(3000);
-      EXPECT_EQ(dev.steps(0).size(), moved) << "no pulse with " << 16 * (k + 1) << " samples buffered";
+      EXPECT_EQ(dev.steps(0).size(), moved)
+          << "no pulse with " << 16 * (k + 1) << " samples buffered";
     }
   }
   feed.feed();
@@ -173,17 +183,22 @@ TEST(FirmwarePlayback, PulsesFollowTheInterpolatedCommandRelativeToTheStart) {
   ASSERT_TRUE(done);
   const auto start = dev.wait_event(RIG_EVENT_MOTION_START, from, 1);
   ASSERT_TRUE(start);
-  for (const Event& e : dev.events(from)) EXPECT_NE(e.event, RIG_EVENT_ALARM) << "alarm " << int(e.code);
+  for (const Event& e : dev.events(from))
+    EXPECT_NE(e.event, RIG_EVENT_ALARM) << "alarm " << int(e.code);
   auto pulses = dev.steps(0);
   pulses.erase(pulses.begin(), pulses.begin() + static_cast<std::ptrdiff_t>(moved));
   EXPECT_EQ(done->steps, pulses.size());
   EXPECT_EQ(done->position, 1000 + s.back()) << "the samples are relative to the position at PLAY";
   EXPECT_EQ(done->cmd_seq, play.seq);
-  EXPECT_NEAR(static_cast<double>(done->t_us - start->t_us), us(pulses.back().first - pulses.front().first), 10.0);
+  EXPECT_NEAR(static_cast<double>(done->t_us - start->t_us),
+              us(pulses.back().first - pulses.front().first), 10.0);
   Timing r;
   check_against_command(pulses, s, kDtUs * 1e-6, r);
-  std::printf("PLAY %zu samples at %d us: %zu pulses, max |error| %.1f us (at %.3f s), rms %.1f us, worst boundary count %d\n",
-              kN, kDtUs, r.pulses, r.max_error_us, r.max_error_at_s, r.rms_error_us, r.worst_boundary_error);
+  std::printf(
+      "PLAY %zu samples at %d us: %zu pulses, max |error| %.1f us (at %.3f s), rms %.1f us, worst "
+      "boundary count %d\n",
+      kN, kDtUs, r.pulses, r.max_error_us, r.max_error_at_s, r.rms_error_us,
+      r.worst_boundary_error);
   // the specification's step timing bound (section 6) and the brief's +-1 step at each boundary
   EXPECT_LE(r.max_error_us, 50.0);
   EXPECT_LE(r.worst_boundary_error, 1);
@@ -224,16 +239,19 @@ TEST(FirmwarePlayback, FreeSlotsAndBufferFullFollowTheRing) {
     next += 16;
   }
   ASSERT_EQ(next, kRing);
-  expect(pdata(next, std::span(s).subspan(next, 16)), RIG_CODE_BUFFER_FULL, 1);  // 16 > 1 free: none taken
+  expect(pdata(next, std::span(s).subspan(next, 16)), RIG_CODE_BUFFER_FULL,
+         1);  // 16 > 1 free: none taken
   expect(pdata(next, std::span(s).subspan(next, 1)), RIG_CODE_OK, 0);
   ++next;
   expect(pdata(next, std::span(s).subspan(next, 1)), RIG_CODE_BUFFER_FULL, 0);
-  expect(pdata(0, std::span(s).subspan(0, 16)), RIG_CODE_RANGE, std::nullopt);      // already taken
-  expect(pdata(992, std::span(s).subspan(0, 16)), RIG_CODE_RANGE, std::nullopt);    // beyond n
-  expect("PDATA " + std::to_string(next) + " 0100020", RIG_CODE_SYNTAX, std::nullopt);  // not 4 digits per sample
-  expect("PDATA " + std::to_string(next) + " 0a00", RIG_CODE_SYNTAX, std::nullopt);     // lower case
+  expect(pdata(0, std::span(s).subspan(0, 16)), RIG_CODE_RANGE, std::nullopt);    // already taken
+  expect(pdata(992, std::span(s).subspan(0, 16)), RIG_CODE_RANGE, std::nullopt);  // beyond n
+  expect("PDATA " + std::to_string(next) + " 0100020", RIG_CODE_SYNTAX,
+         std::nullopt);  // not 4 digits per sample
+  expect("PDATA " + std::to_string(next) + " 0a00", RIG_CODE_SYNTAX, std::nullopt);  // lower case
   expect("PDATA " + std::to_string(next), RIG_CODE_SYNTAX, std::nullopt);
-  expect("PDATA " + std::to_string(next) + " " + std::string(68, '0'), RIG_CODE_SYNTAX, std::nullopt);  // 17 samples
+  expect("PDATA " + std::to_string(next) + " " + std::string(68, '0'), RIG_CODE_SYNTAX,
+         std::nullopt);  // 17 samples
   // one interval later the planner has taken sample 1: one slot
   dev.sim.run_for_us(kDtUs);
   expect(pdata(next, std::span(s).subspan(next, 1)), RIG_CODE_OK, 0);
@@ -241,15 +259,20 @@ TEST(FirmwarePlayback, FreeSlotsAndBufferFullFollowTheRing) {
   // the samples taken so far moved the axis one step each, at the middle of each interval
   dev.sim.run_for_us(kDtUs / 2);
   const auto steps = dev.steps(0);
-  EXPECT_EQ(steps.size(), 2u) << "0.15-0.2 s after the start: the pulses of intervals 0 and 1 (at 0.05 and 0.15 s)";
+  EXPECT_EQ(steps.size(), 2u)
+      << "0.15-0.2 s after the start: the pulses of intervals 0 and 1 (at 0.05 and 0.15 s)";
   ASSERT_TRUE(dev.wait_event(RIG_EVENT_MOTION_START, from, 1));
   ASSERT_EQ(dev.command("STOP 0").code, RIG_CODE_OK);
   const auto aborted = dev.wait_event(RIG_EVENT_ABORTED, from, 500000);
   ASSERT_TRUE(aborted);
   EXPECT_EQ(aborted->steps, dev.steps(0).size());
-  expect(pdata(next, std::span(s).subspan(next, 1)), RIG_CODE_RANGE, std::nullopt);  // the playback ended
-  record_outcome("bad input", "PDATA out of order, beyond the free slots or n, malformed hex, without a PLAY", trials,
-                 std::to_string(as_specified) + "/" + std::to_string(trials) + " refused or taken as specified, nothing taken from a refused line",
+  expect(pdata(next, std::span(s).subspan(next, 1)), RIG_CODE_RANGE,
+         std::nullopt);  // the playback ended
+  record_outcome("bad input",
+                 "PDATA out of order, beyond the free slots or n, malformed hex, without a PLAY",
+                 trials,
+                 std::to_string(as_specified) + "/" + std::to_string(trials) +
+                     " refused or taken as specified, nothing taken from a refused line",
                  !::testing::Test::HasFailure());
 }
 
@@ -277,24 +300,32 @@ TEST(FirmwarePlayback, SamplesOutsideTheLimitsAreRefusedAtAcceptance) {
   refuse({0, 0, 0, -5001}, RIG_CODE_SOFT_LIMIT, "x0 + s beyond min");
   refuse({11}, RIG_CODE_RATE_LIMIT, "the first interval starts at rest: a change of 11 > 10");
   refuse(positions({10, 20, 30, 40, 51}), RIG_CODE_RATE_LIMIT, "a change of step of 11 > 10");
-  refuse(positions({10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 100, 101}), RIG_CODE_RATE_LIMIT, "a step of 101 > 100");
+  refuse(positions({10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 100, 101}), RIG_CODE_RATE_LIMIT,
+         "a step of 101 > 100");
   // exactly at the limits (changes of 10, steps of 100): taken
-  const auto ok = positions({10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 100, 100, 100, 100, 100, 100});
+  const auto ok =
+      positions({10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 100, 100, 100, 100, 100, 100});
   const Ack a = dev.command(pdata(0, ok));
   EXPECT_EQ(a.code, RIG_CODE_OK);
   EXPECT_EQ(a.info, kRing - 16);
   // the last interval ends at rest: its step is a change of step too
-  const auto rest = positions({90, 80, 70, 60, 50, 40, 30, 20, 20, 20, 20, 20, 20, 20, 20, 20, 20, 20, 20, 20, 20, 20, 20, 20}, ok.back());
+  const auto rest = positions({90, 80, 70, 60, 50, 40, 30, 20, 20, 20, 20, 20,
+                               20, 20, 20, 20, 20, 20, 20, 20, 20, 20, 20, 20},
+                              ok.back());
   const Ack a2 = dev.command(pdata(16, std::span(rest).subspan(0, 16)));
   EXPECT_EQ(a2.code, RIG_CODE_OK);
   ++trials;
   const Ack last = dev.command(pdata(32, std::span(rest).subspan(16, 8)));
   refused += last.code == RIG_CODE_RATE_LIMIT;
-  EXPECT_EQ(last.code, RIG_CODE_RATE_LIMIT) << "the last sample leaves the axis at 20 steps per interval";
+  EXPECT_EQ(last.code, RIG_CODE_RATE_LIMIT)
+      << "the last sample leaves the axis at 20 steps per interval";
   dev.sim.run_for_us(20000);
-  EXPECT_TRUE(dev.steps(0).empty()) << "32 of 40 samples (< 3/4 of the ring, not all): waiting, no pulse";
-  record_outcome("bad input", "PDATA samples beyond the soft limits, the rate or the acceleration", trials,
-                 std::to_string(refused) + "/" + std::to_string(trials) + " refused with SOFT_LIMIT / RATE_LIMIT, no sample taken, no pulse",
+  EXPECT_TRUE(dev.steps(0).empty())
+      << "32 of 40 samples (< 3/4 of the ring, not all): waiting, no pulse";
+  record_outcome("bad input", "PDATA samples beyond the soft limits, the rate or the acceleration",
+                 trials,
+                 std::to_string(refused) + "/" + std::to_string(trials) +
+                     " refused with SOFT_LIMIT / RATE_LIMIT, no sample taken, no pulse",
                  !::testing::Test::HasFailure());
 }
 
@@ -306,7 +337,8 @@ TEST(FirmwarePlayback, UnderrunLatchesAnAlarmAndDeceleratesWithoutAJump) {
   // a ramp up to 40 steps per interval (8000 steps/s), 1 step per interval more each time
   std::vector<std::int16_t> s(400);
   int x = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) s[i] = static_cast<std::int16_t>(x += std::min<int>(static_cast<int>(i) + 1, 40));
+  for (std::size_t i = 0; i < s.size(); ++i)
+    s[i] = static_cast<std::int16_t>(x += std::min<int>(static_cast<int>(i) + 1, 40));
   std::size_t from = dev.sim.frames().size();
   ASSERT_EQ(dev.command("PLAY 0 5000 400").code, RIG_CODE_OK);
   Feeder feed(dev, s, kDtUs);
@@ -333,9 +365,11 @@ TEST(FirmwarePlayback, UnderrunLatchesAnAlarmAndDeceleratesWithoutAJump) {
   // never a jump: no pulse interval much shorter than the last interval's 125 us (the pulses'
   // own jitter is up to ~20 us, docs/firmware.md), and after the last sample the rate only falls:
   // the mean interval of each run of 8 pulses is at least the previous run's
-  const std::size_t k_last = static_cast<std::size_t>(last);  // index of the first pulse past the last sample
+  const std::size_t k_last =
+      static_cast<std::size_t>(last);  // index of the first pulse past the last sample
   double min_gap = 1e9;
-  for (std::size_t i = 1; i < pulses.size(); ++i) min_gap = std::min(min_gap, us(pulses[i].first - pulses[i - 1].first));
+  for (std::size_t i = 1; i < pulses.size(); ++i)
+    min_gap = std::min(min_gap, us(pulses[i].first - pulses[i - 1].first));
   EXPECT_GE(min_gap, 125.0 - 40.0);
   double previous_mean = 0;
   for (std::size_t i = k_last; i + 8 < pulses.size(); i += 8) {
@@ -347,7 +381,8 @@ TEST(FirmwarePlayback, UnderrunLatchesAnAlarmAndDeceleratesWithoutAJump) {
   EXPECT_EQ(dev.command(pdata(112, std::span(s).subspan(112, 16))).code, RIG_CODE_LOCKED);
   EXPECT_EQ(dev.command("UNLOCK").code, RIG_CODE_OK);
   record_outcome("fault", "playback ring runs dry (host stops sending PDATA)", 1,
-                 "ALARM_UNDERRUN, decelerated " + std::to_string(beyond) + " steps past the last sample (v^2/2a = 80), no reversal",
+                 "ALARM_UNDERRUN, decelerated " + std::to_string(beyond) +
+                     " steps past the last sample (v^2/2a = 80), no reversal",
                  !::testing::Test::HasFailure());
 }
 
@@ -384,7 +419,8 @@ TEST(FirmwarePlayback, EstopHoldAndDeadmanActDuringPlayback) {
       if (e.pin == uno_pin(RIG_PIN_ENABLE)) enable_high = e.high;
     EXPECT_TRUE(enable_high) << "drivers disabled";
     EXPECT_EQ(dev.command(pdata(160, std::span(s).subspan(160, 16))).code, RIG_CODE_LOCKED);
-    record_outcome("fault", "e-stop during playback", 1, "no pulse after it, drivers off, ABORTED count = pulses, PDATA LOCKED",
+    record_outcome("fault", "e-stop during playback", 1,
+                   "no pulse after it, drivers off, ABORTED count = pulses, PDATA LOCKED",
                    !::testing::Test::HasFailure());
   }
   // hold: decelerates to rest, HELD then ABORTED (a playback cannot resume its clock)
@@ -424,7 +460,8 @@ TEST(FirmwarePlayback, EstopHoldAndDeadmanActDuringPlayback) {
     ASSERT_TRUE(aborted);
     EXPECT_EQ(aborted->code, RIG_CODE_ALARM_DEADMAN);
     EXPECT_EQ(aborted->steps, dev.steps(0).size());
-    record_outcome("fault", "host silent during playback (dead-man 100 ms)", 1, "ALARM_DEADMAN, decelerated, ABORTED count = pulses",
+    record_outcome("fault", "host silent during playback (dead-man 100 ms)", 1,
+                   "ALARM_DEADMAN, decelerated, ABORTED count = pulses",
                    !::testing::Test::HasFailure());
   }
 }
@@ -459,7 +496,8 @@ TEST(FirmwarePlayback, StackStaysClearOfTheStaticDataDuringPlaybackAndSine) {
   }
   feed.feed();
   ASSERT_TRUE(dev.wait_event(RIG_EVENT_MOTION_DONE, from, 2e6));
-  for (const Event& e : dev.events(from)) EXPECT_NE(e.event, RIG_EVENT_ALARM) << "alarm " << int(e.code);
+  for (const Event& e : dev.events(from))
+    EXPECT_NE(e.event, RIG_EVENT_ALARM) << "alarm " << int(e.code);
   ASSERT_EQ(dev.command("PLAY 0 5000 240").code, RIG_CODE_OK);
   Feeder again(dev, two_tone_record(240, 0.005, 600), 5000);
   again.feed(80);
@@ -469,8 +507,9 @@ TEST(FirmwarePlayback, StackStaysClearOfTheStaticDataDuringPlaybackAndSine) {
   for (std::uint32_t a = *bss_end; a < sp && ram[a] == 0xC3; ++a) ++untouched;
   const std::uint32_t static_bytes = *bss_end - 0x100u;
   const std::uint32_t peak_stack = kRamEnd + 1u - (*bss_end + untouched);
-  std::printf("RAM: %u B static (ring %zu samples = %zu B), peak stack %u B, %u B never touched of 2048\n", static_bytes, kRing,
-              2 * kRing, peak_stack, untouched);
+  std::printf(
+      "RAM: %u B static (ring %zu samples = %zu B), peak stack %u B, %u B never touched of 2048\n",
+      static_bytes, kRing, 2 * kRing, peak_stack, untouched);
   EXPECT_GE(untouched, 64u) << "a margin below the deepest stack seen";
 }
 

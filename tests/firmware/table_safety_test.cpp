@@ -9,7 +9,8 @@
 namespace rig_test {
 namespace {
 
-std::size_t pulses_after(const std::vector<std::pair<std::uint64_t, int>>& steps, std::uint64_t cycle) {
+std::size_t pulses_after(const std::vector<std::pair<std::uint64_t, int>>& steps,
+                         std::uint64_t cycle) {
   std::size_t n = 0;
   for (const auto& s : steps) n += s.first > cycle;
   return n;
@@ -53,7 +54,8 @@ TEST(FirmwareTableSafety, EstopActsWhileTheLineBufferIsFull) {
   const auto steps = dev.steps(0);
   EXPECT_EQ(pulses_after(steps, alarm_cycle), 0u) << "no pulse after the e-stop";
   EXPECT_LT(steps.size(), 20000u);
-  EXPECT_GT(steps.size(), 150u) << "the axis was moving until the e-stop (200 steps after 100 ms at 40000 steps/s^2)";
+  EXPECT_GT(steps.size(), 150u)
+      << "the axis was moving until the e-stop (200 steps after 100 ms at 40000 steps/s^2)";
   EXPECT_EQ(aborted->steps, steps.size());
   EXPECT_EQ(aborted->position, static_cast<std::int32_t>(steps.size()));
   EXPECT_TRUE(enable_pin_high(dev.sim)) << "drivers disabled";
@@ -96,7 +98,8 @@ TEST(FirmwareTableSafety, DeadmanDeceleratesAndLatchesWhenTheHostFallsSilent) {
   EXPECT_LT(steps.size(), 30000u);
   // decelerated, not stopped dead: at 100000 steps/s^2 from 8000 steps/s, 80 ms and 320 steps
   const std::uint64_t alarm_cycle = static_cast<std::uint64_t>(alarm_us * kCyclesPerUs);
-  const std::size_t after = pulses_after(steps, alarm_cycle - 16000);  // from ~1 ms before the frame
+  const std::size_t after =
+      pulses_after(steps, alarm_cycle - 16000);  // from ~1 ms before the frame
   EXPECT_GT(after, 200u);
   EXPECT_LT(after, 450u);
   EXPECT_EQ(dev.command("MOVE 0 0 8000 40000").code, RIG_CODE_LOCKED);
@@ -112,7 +115,8 @@ TEST(FirmwareTableSafety, SoftLimitsAndRatesAreCheckedAtAcceptance) {
   EXPECT_EQ(dev.command("MOVE 0 500 6000 1000").code, RIG_CODE_RATE_LIMIT);
   EXPECT_EQ(dev.command("MOVE 0 500 1000 60000").code, RIG_CODE_RATE_LIMIT);
   EXPECT_EQ(dev.command("SINE 0 1000 1200 1 100").code, RIG_CODE_SOFT_LIMIT);
-  EXPECT_EQ(dev.command("SINE 0 8920 480 3 100").code, RIG_CODE_RATE_LIMIT);  // 2 pi f A = 26900 steps/s
+  EXPECT_EQ(dev.command("SINE 0 8920 480 3 100").code,
+            RIG_CODE_RATE_LIMIT);  // 2 pi f A = 26900 steps/s
   EXPECT_EQ(dev.command("MOVE 2 0 1000 1000").code, RIG_CODE_RANGE);
   dev.sim.run_for_us(20000);
   EXPECT_TRUE(dev.steps(0).empty()) << "a refused command never moves";
@@ -138,7 +142,9 @@ TEST(FirmwareTableSafety, HardLimitStopsTheAxisAtOnce) {
   ASSERT_TRUE(alarm);
   EXPECT_EQ(alarm->code, RIG_CODE_ALARM_HARD_LIMIT);
   dev.sim.run_for_us(20000);
-  EXPECT_EQ(pulses_after(dev.steps(0), closed_at + static_cast<std::uint64_t>(20 * kCyclesPerUs)), 0u) << "no pulse 20 us after the switch closed";
+  EXPECT_EQ(pulses_after(dev.steps(0), closed_at + static_cast<std::uint64_t>(20 * kCyclesPerUs)),
+            0u)
+      << "no pulse 20 us after the switch closed";
   EXPECT_EQ(dev.command("UNLOCK").code, RIG_CODE_LOCKED) << "the switch is still closed";
   dev.sim.set_pin(uno_pin(RIG_PIN_LIMIT_MAX0), true);
   dev.sim.run_for_us(1000);

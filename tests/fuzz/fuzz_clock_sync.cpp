@@ -46,7 +46,8 @@ RIG_FUZZ_TARGET(clock_sync) {
     started = true;
     const auto fit = sync.fit();
     RIG_FUZZ_CHECK(fit.has_value());
-    RIG_FUZZ_CHECK(std::isfinite(fit->offset_s) && std::isfinite(fit->drift) && std::isfinite(fit->residual_s));
+    RIG_FUZZ_CHECK(std::isfinite(fit->offset_s) && std::isfinite(fit->drift) &&
+                   std::isfinite(fit->residual_s));
     RIG_FUZZ_CHECK(fit->pairs >= 1 && fit->pairs <= sync.size());
     RIG_FUZZ_CHECK(fit->min_rtt_s >= 0.0);
     RIG_FUZZ_CHECK(std::isfinite(sync.to_host_s(ticks)));

@@ -23,8 +23,9 @@ void check_line(std::string_view line, protocols::DeviceSequencer& seq) {
   RIG_FUZZ_CHECK(p.seq.has_value());
   RIG_FUZZ_CHECK(p.args.size() <= RIG_MAX_ARGS);
   // The canonical text of the command: what the host would have sent for it.
-  const std::string again = p.verb == "PDATA" ? protocols::encode_pdata_line(*p.seq, p.args.at(0), p.pdata)
-                                              : protocols::encode_line(*p.seq, p.verb, p.args);
+  const std::string again = p.verb == "PDATA"
+                                ? protocols::encode_pdata_line(*p.seq, p.args.at(0), p.pdata)
+                                : protocols::encode_line(*p.seq, p.verb, p.args);
   RIG_FUZZ_CHECK(again.size() <= line.size() + 2);  // never longer than what was read (+ "\r\n")
   const protocols::ParsedLine q = protocols::parse_line(again);
   RIG_FUZZ_CHECK(q.status == protocols::LineStatus::kOk);

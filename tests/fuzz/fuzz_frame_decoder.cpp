@@ -38,7 +38,8 @@ void check_payloads(const protocols::Frame& f) {
   round_trip(f, protocols::decode_imu_config);
   // The names used in error messages never fail.
   (void)protocols::frame_type_name(f.type);
-  if (!f.payload.empty()) (void)protocols::code_name(f.payload.front()), (void)protocols::event_name(f.payload.front());
+  if (!f.payload.empty())
+    (void)protocols::code_name(f.payload.front()), (void)protocols::event_name(f.payload.front());
   // The frame itself survives the wire.
   protocols::FrameDecoder fresh;
   const auto bytes = protocols::encode_frame(f);
@@ -53,7 +54,8 @@ RIG_FUZZ_TARGET(frame_decoder) {
   const bool expect_zero = in.ConsumeBool();  // after a HELLO: the first SEQ is known
   std::vector<std::uint8_t> chunk_sizes;
   const std::size_t n_sizes = in.ConsumeIntegralInRange<std::size_t>(0, 16);
-  for (std::size_t i = 0; i < n_sizes; ++i) chunk_sizes.push_back(in.ConsumeIntegralInRange<std::uint8_t>(1, 80));
+  for (std::size_t i = 0; i < n_sizes; ++i)
+    chunk_sizes.push_back(in.ConsumeIntegralInRange<std::uint8_t>(1, 80));
   const std::vector<std::uint8_t> stream = in.ConsumeRemainingBytes<std::uint8_t>();
 
   protocols::FrameDecoder whole, chunked;
@@ -65,14 +67,16 @@ RIG_FUZZ_TARGET(frame_decoder) {
   while (pos < stream.size()) {
     const std::size_t n = chunk_sizes.empty() ? 1 : chunk_sizes[k++ % chunk_sizes.size()];
     const std::size_t take = std::min(n, stream.size() - pos);
-    for (auto& f : chunked.push(std::span(stream).subspan(pos, take))) pieces.push_back(std::move(f));
+    for (auto& f : chunked.push(std::span(stream).subspan(pos, take)))
+      pieces.push_back(std::move(f));
     pos += take;
   }
   RIG_FUZZ_CHECK(all == pieces);
   const protocols::FrameStats& a = whole.stats();
   const protocols::FrameStats& b = chunked.stats();
-  RIG_FUZZ_CHECK(a.frames == b.frames && a.crc_errors == b.crc_errors && a.bad_length == b.bad_length &&
-                 a.skipped_bytes == b.skipped_bytes && a.lost == b.lost && a.duplicates == b.duplicates);
+  RIG_FUZZ_CHECK(a.frames == b.frames && a.crc_errors == b.crc_errors &&
+                 a.bad_length == b.bad_length && a.skipped_bytes == b.skipped_bytes &&
+                 a.lost == b.lost && a.duplicates == b.duplicates);
   RIG_FUZZ_CHECK(a.frames == all.size());
   RIG_FUZZ_CHECK(a.bytes == stream.size());
   std::uint64_t framed = 0;

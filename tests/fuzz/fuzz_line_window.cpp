@@ -27,7 +27,8 @@ RIG_FUZZ_TARGET(line_window) {
   protocols::LineWindow w(s);
   std::deque<std::uint8_t> outstanding;  // queued, not yet completed, oldest first
   double now_s = 0.0;
-  static const char* const kVerbs[] = {"HELLO", "MOVE", "HOME", "STOP", "CLOCK", "STATUS", "PLAY", "X9"};
+  static const char* const kVerbs[] = {"HELLO", "MOVE",   "HOME", "STOP",
+                                       "CLOCK", "STATUS", "PLAY", "X9"};
   int steps = 0;
   while (in.remaining_bytes() > 0 && ++steps < 2000) {
     switch (in.ConsumeIntegralInRange<int>(0, 4)) {
@@ -37,7 +38,8 @@ RIG_FUZZ_TARGET(line_window) {
         const std::uint8_t before = w.next_seq();
         try {
           outstanding.push_back(w.queue(kVerbs[in.ConsumeIntegralInRange<int>(0, 7)], args));
-          RIG_FUZZ_CHECK(outstanding.back() == before && w.next_seq() == static_cast<std::uint8_t>(before + 1));
+          RIG_FUZZ_CHECK(outstanding.back() == before &&
+                         w.next_seq() == static_cast<std::uint8_t>(before + 1));
         } catch (const std::invalid_argument&) {
           // a line longer than RIG_MAX_LINE: refused before it is queued, and it takes no seq
           RIG_FUZZ_CHECK(w.next_seq() == before);
@@ -45,13 +47,15 @@ RIG_FUZZ_TARGET(line_window) {
         break;
       }
       case 1: {  // a PDATA block
-        std::vector<std::int16_t> samples(in.ConsumeIntegralInRange<std::size_t>(0, protocols::kPdataMaxSamples));
+        std::vector<std::int16_t> samples(
+            in.ConsumeIntegralInRange<std::size_t>(0, protocols::kPdataMaxSamples));
         for (auto& v : samples) v = in.ConsumeIntegral<std::int16_t>();
         const std::uint8_t before = w.next_seq();
         try {
           outstanding.push_back(w.queue_pdata(in.ConsumeIntegral<std::int32_t>(), samples));
         } catch (const std::invalid_argument&) {
-          RIG_FUZZ_CHECK(samples.empty() && w.next_seq() == before);  // refused, not sent as a line the device rejects
+          RIG_FUZZ_CHECK(samples.empty() &&
+                         w.next_seq() == before);  // refused, not sent as a line the device rejects
         }
         break;
       }
@@ -60,8 +64,10 @@ RIG_FUZZ_TARGET(line_window) {
         const bool was_lost = w.lost();
         const auto lines = w.to_send(now_s);
         if (was_lost) RIG_FUZZ_CHECK(lines.empty());
-        for (const auto& l : lines) RIG_FUZZ_CHECK(protocols::parse_line(l).status == protocols::LineStatus::kOk);
-        RIG_FUZZ_CHECK(w.in_flight_bytes() <= std::max<std::size_t>(s.rx_buffer_bytes, RIG_MAX_LINE));
+        for (const auto& l : lines)
+          RIG_FUZZ_CHECK(protocols::parse_line(l).status == protocols::LineStatus::kOk);
+        RIG_FUZZ_CHECK(w.in_flight_bytes() <=
+                       std::max<std::size_t>(s.rx_buffer_bytes, RIG_MAX_LINE));
         if (w.lost()) RIG_FUZZ_CHECK(w.lost_line().has_value());
         if (w.in_flight_bytes() > 0 && !w.lost()) RIG_FUZZ_CHECK(w.next_deadline().has_value());
         break;
@@ -95,7 +101,8 @@ RIG_FUZZ_TARGET(line_window) {
       w.reset(w.next_seq());
       outstanding.clear();
     }
-    RIG_FUZZ_CHECK(w.stats().retransmissions <= w.stats().lines * static_cast<std::uint64_t>(s.max_retries));
+    RIG_FUZZ_CHECK(w.stats().retransmissions <=
+                   w.stats().lines * static_cast<std::uint64_t>(s.max_retries));
   }
   return 0;
 }

@@ -44,10 +44,14 @@ RIG_FUZZ_TARGET(log_format) {
   RIG_FUZZ_CHECK(std::isfinite(f.time.scale_to_s) && f.time.scale_to_s > 0.0);
   RIG_FUZZ_CHECK(f.time.column.empty() == (f.time.rate_hz > 0.0));
   RIG_FUZZ_CHECK(std::isfinite(f.gyro.scale_to_si) && std::isfinite(f.accel.scale_to_si));
-  RIG_FUZZ_CHECK(signed_permutation(f.gyro.C_sensor_raw) && signed_permutation(f.accel.C_sensor_raw));
-  RIG_FUZZ_CHECK((f.C_bs * f.C_bs.transpose() - hikz::Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-9);
+  RIG_FUZZ_CHECK(signed_permutation(f.gyro.C_sensor_raw) &&
+                 signed_permutation(f.accel.C_sensor_raw));
+  RIG_FUZZ_CHECK((f.C_bs * f.C_bs.transpose() - hikz::Mat3::Identity()).cwiseAbs().maxCoeff() <
+                 1e-9);
   RIG_FUZZ_CHECK(std::abs(f.C_bs.determinant() - 1.0) < 1e-9);
   RIG_FUZZ_CHECK(f.layout.skip_lines >= 0 && f.drop.first >= 0);
-  if (f.rest) RIG_FUZZ_CHECK(std::isfinite(f.rest->begin_s) && std::isfinite(f.rest->end_s) && f.rest->begin_s < f.rest->end_s);
+  if (f.rest)
+    RIG_FUZZ_CHECK(std::isfinite(f.rest->begin_s) && std::isfinite(f.rest->end_s) &&
+                   f.rest->begin_s < f.rest->end_s);
   return 0;
 }

@@ -30,7 +30,8 @@ std::vector<LogFormat> g_formats;
 std::filesystem::path g_imu, g_mag;
 
 LogFormat load_shipped(const std::string& name) {
-  const auto r = rig::replay::load_log_format_file(std::string(RIG_SOURCE_DIR) + "/scenarios/formats/" + name);
+  const auto r =
+      rig::replay::load_log_format_file(std::string(RIG_SOURCE_DIR) + "/scenarios/formats/" + name);
   RIG_FUZZ_CHECK(r.ok());
   return r.value();
 }
@@ -67,7 +68,9 @@ LogFormat semicolon_format() {
   return f;
 }
 
-std::size_t line_count(std::string_view s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')) + 1; }
+std::size_t line_count(std::string_view s) {
+  return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')) + 1;
+}
 
 void check_table(std::string_view text) {
   for (const char delimiter : {',', ' '}) {
@@ -89,18 +92,23 @@ void check_table(std::string_view text) {
         RIG_FUZZ_CHECK(v.value().size() == table.row_count());
         for (double x : v.value()) RIG_FUZZ_CHECK(std::isfinite(x));
       } else {
-        RIG_FUZZ_CHECK(v.error().line >= 1 && v.error().line <= line_count(text) && v.error().column == c + 1);
+        RIG_FUZZ_CHECK(v.error().line >= 1 && v.error().line <= line_count(text) &&
+                       v.error().column == c + 1);
       }
     }
     for (const auto& h : table.header()) RIG_FUZZ_CHECK(table.find_column(h).ok());
     // The compact table holds exactly what the streaming reader hands out, cell for cell.
-    auto reader = rig::io::CsvReader::over_text(text, "fuzz.csv", {delimiter, rig::io::HeaderMode::kAuto});
-    RIG_FUZZ_CHECK(reader.header() == table.header() && reader.header_line() == table.header_line());
+    auto reader =
+        rig::io::CsvReader::over_text(text, "fuzz.csv", {delimiter, rig::io::HeaderMode::kAuto});
+    RIG_FUZZ_CHECK(reader.header() == table.header() &&
+                   reader.header_line() == table.header_line());
     rig::io::CsvRowView row;
     std::size_t r = 0;
     while (reader.next(row)) {
-      RIG_FUZZ_CHECK(r < table.row_count() && row.line == table.line(r) && row.cells.size() == table.width(r));
-      for (std::size_t c = 0; c < row.cells.size(); ++c) RIG_FUZZ_CHECK(row.cells[c] == table.cell(r, c));
+      RIG_FUZZ_CHECK(r < table.row_count() && row.line == table.line(r) &&
+                     row.cells.size() == table.width(r));
+      for (std::size_t c = 0; c < row.cells.size(); ++c)
+        RIG_FUZZ_CHECK(row.cells[c] == table.cell(r, c));
       ++r;
     }
     RIG_FUZZ_CHECK(r == table.row_count() && !reader.error());
@@ -110,8 +118,9 @@ void check_table(std::string_view text) {
 }  // namespace
 
 RIG_FUZZ_INIT(replay_csv) {
-  g_formats = {load_shipped("xio_fusion_sensor_data.yaml"), load_shipped("mpu6050_static_10min.yaml"),
-               rig::replay::rig_run_format(), whitespace_format(), semicolon_format()};
+  g_formats = {load_shipped("xio_fusion_sensor_data.yaml"),
+               load_shipped("mpu6050_static_10min.yaml"), rig::replay::rig_run_format(),
+               whitespace_format(), semicolon_format()};
   g_imu = rig_fuzz::temp_path("imu.csv");
   g_mag = rig_fuzz::temp_path("mag.csv");
   return 0;
@@ -127,7 +136,8 @@ RIG_FUZZ_TARGET(replay_csv) {
   rig_fuzz::write_file(g_imu, imu_text);
   const bool two_files = f.mag.source == rig::replay::MagSource::kSecondFile;
   if (two_files) rig_fuzz::write_file(g_mag, mag_text);
-  const auto log = rig::replay::read_log(f, g_imu, two_files ? std::optional(g_mag) : std::nullopt, 50e-6);
+  const auto log =
+      rig::replay::read_log(f, g_imu, two_files ? std::optional(g_mag) : std::nullopt, 50e-6);
   if (!log) {
     const auto& e = log.error();
     RIG_FUZZ_CHECK(!e.message.empty());
@@ -139,7 +149,8 @@ RIG_FUZZ_TARGET(replay_csv) {
     RIG_FUZZ_CHECK(l.imu_rows.read == l.imu.size() + l.imu_rows.dropped());
     for (std::size_t i = 0; i < l.imu.size(); ++i) {
       const auto& s = l.imu[i];
-      RIG_FUZZ_CHECK(std::isfinite(s.t_s) && s.specific_force_b.allFinite() && s.omega_b.allFinite());
+      RIG_FUZZ_CHECK(std::isfinite(s.t_s) && s.specific_force_b.allFinite() &&
+                     s.omega_b.allFinite());
       if (i > 0) RIG_FUZZ_CHECK(s.t_s > l.imu[i - 1].t_s);
     }
     for (std::size_t i = 0; i < l.mag.size(); ++i) {

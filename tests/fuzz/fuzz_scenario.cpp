@@ -33,7 +33,8 @@ RIG_FUZZ_TARGET(scenario) {
   const rig::scenario::Scenario& s = result.value();
   RIG_FUZZ_CHECK(!s.steps.empty() && s.steps.size() <= options.limits.max_steps);
   bool playback = false;
-  for (const auto& st : s.steps) playback = playback || std::holds_alternative<rig::scenario::PlaybackStep>(st.action);
+  for (const auto& st : s.steps)
+    playback = playback || std::holds_alternative<rig::scenario::PlaybackStep>(st.action);
   if (!playback) {  // a playback's length would be read from its file
     const double d = rig::scenario::nominal_duration_s(s);
     RIG_FUZZ_CHECK(std::isfinite(d) && d >= 0.0);

@@ -14,8 +14,9 @@ namespace rig_fuzz {
 
 inline std::filesystem::path temp_path(const std::string& name) {
   std::error_code ec;
-  const std::filesystem::path dir =
-      std::filesystem::is_directory("/dev/shm", ec) ? std::filesystem::path("/dev/shm") : std::filesystem::temp_directory_path();
+  const std::filesystem::path dir = std::filesystem::is_directory("/dev/shm", ec)
+                                        ? std::filesystem::path("/dev/shm")
+                                        : std::filesystem::temp_directory_path();
   return dir / ("rig-fuzz-" + std::to_string(::getpid()) + "-" + name);
 }
 

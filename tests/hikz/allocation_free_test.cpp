@@ -14,7 +14,6 @@
 #include "hikz/pipelines.h"
 #include "support/allocation_counter.h"
 
-
 namespace {
 
 constexpr double kRate = 500.0;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+
 #include "hikz/units.h"
 
 using namespace hikz;
@@ -15,7 +16,8 @@ using hikz::kRadPerDeg;
 double somigliana_original(double lat) {
   const double c2 = std::cos(lat) * std::cos(lat), s2 = std::sin(lat) * std::sin(lat);
   const double a = Wgs84::a_m, b = Wgs84::b_m;
-  return (a * Wgs84::gamma_e_m_s2 * c2 + b * Wgs84::gamma_p_m_s2 * s2) / std::sqrt(a * a * c2 + b * b * s2);
+  return (a * Wgs84::gamma_e_m_s2 * c2 + b * Wgs84::gamma_p_m_s2 * s2) /
+         std::sqrt(a * a * c2 + b * b * s2);
 }
 }  // namespace
 
@@ -28,7 +30,8 @@ TEST(Earth, NormalGravityMatchesWgs84AtTheEquatorAndThePoles) {
 TEST(Earth, NormalGravityOnTheEllipsoidAgreesWithSomiglianasOriginalForm) {
   // b is printed to 0.1 mm (TR8350.2 table 3.3), which bounds the agreement near 1e-10 m/s^2.
   for (double lat = -90.0; lat <= 90.0; lat += 7.5)
-    EXPECT_NEAR(normal_gravity(lat * kRadPerDeg, 0.0), somigliana_original(lat * kRadPerDeg), 1e-9) << lat;
+    EXPECT_NEAR(normal_gravity(lat * kRadPerDeg, 0.0), somigliana_original(lat * kRadPerDeg), 1e-9)
+        << lat;
 }
 
 TEST(Earth, FreeAirGradientIsTheTextbook0_3086MilligalPerMetre) {
@@ -39,13 +42,15 @@ TEST(Earth, FreeAirGradientIsTheTextbook0_3086MilligalPerMetre) {
   EXPECT_NEAR(gradient, -3.086e-6, 3.086e-6 * 3e-3);
   // Gravity falls monotonically with height at every latitude (up to 20 km, the formula's range).
   for (double lat_deg : {0.0, 30.0, 60.0, 90.0})
-    EXPECT_LT(normal_gravity(lat_deg * kRadPerDeg, 20e3), normal_gravity(lat_deg * kRadPerDeg, 0.0) - 0.06);
+    EXPECT_LT(normal_gravity(lat_deg * kRadPerDeg, 20e3),
+              normal_gravity(lat_deg * kRadPerDeg, 0.0) - 0.06);
 }
 
 TEST(Earth, EarthRateIsOneTurnPerSiderealDayAndLiesInTheMeridianPlane) {
   // Independent oracle: 2 pi / sidereal day (86164.0905 s); WGS-84 rounds omega to 7 digits.
   EXPECT_NEAR(kEarthRate_rad_s, 2.0 * std::numbers::pi / 86164.0905, 1e-11);
-  EXPECT_NEAR(kEarthRate_rad_s * 3600.0 / kRadPerDeg, 15.041, 1e-3);  // the deg/h of the method notes
+  EXPECT_NEAR(kEarthRate_rad_s * 3600.0 / kRadPerDeg, 15.041,
+              1e-3);  // the deg/h of the method notes
   const Vec3 w = earth_rate_n(32.62 * kRadPerDeg);
   EXPECT_NEAR(w.norm(), kEarthRate_rad_s, 1e-18);
   EXPECT_EQ(w.y(), 0.0);

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -150,10 +149,11 @@ TEST(Eskf, AtRestNothingMovesWithinTheNoiseBound) {
   // and the ZUPT/ZARU flags say why
   EXPECT_NE(last.flags & kFlagStance, 0u);
   EXPECT_NE(last.flags & kFlagStill, 0u);
-  std::printf("[measured] 30 s at rest: |p| %.2f mm (bound %.1f), |v| %.3f mm/s, yaw drift "
-              "%.3f mrad, tilt sigma %.1f -> %.1f mrad\n",
-              1e3 * last.p_n.norm(), 5e3 * sigma_p, 1e3 * last.v_n.norm(), 1e3 * yaw_drift,
-              1e3 * std::sqrt(P0(6, 6)), 1e3 * std::sqrt(P(6, 6)));
+  std::printf(
+      "[measured] 30 s at rest: |p| %.2f mm (bound %.1f), |v| %.3f mm/s, yaw drift "
+      "%.3f mrad, tilt sigma %.1f -> %.1f mrad\n",
+      1e3 * last.p_n.norm(), 5e3 * sigma_p, 1e3 * last.v_n.norm(), 1e3 * yaw_drift,
+      1e3 * std::sqrt(P0(6, 6)), 1e3 * std::sqrt(P(6, 6)));
 }
 
 TEST(Eskf, AtRestTheCompassHoldsTheYawToItsTiltSensitivity) {
@@ -170,8 +170,10 @@ TEST(Eskf, AtRestTheCompassHoldsTheYawToItsTiltSensitivity) {
   const double bound = std::tan(st.field.inclination_rad) * tilt_err + 5e-3;
   const double err = wrap_pi(track.back().rpy.z() - yaw_of(run.truth.back().q_nb));
   EXPECT_LT(std::abs(err), bound);
-  std::printf("[measured] 30 s at rest with compass: yaw error %.2f mrad (bound %.1f, tilt "
-              "error %.1f mrad)\n", 1e3 * err, 1e3 * bound, 1e3 * tilt_err);
+  std::printf(
+      "[measured] 30 s at rest with compass: yaw error %.2f mrad (bound %.1f, tilt "
+      "error %.1f mrad)\n",
+      1e3 * err, 1e3 * bound, 1e3 * tilt_err);
 }
 
 // Error budget of a 0.2 m move (per axis, 1 sigma), after a rest window of n samples, a rest of
@@ -227,10 +229,11 @@ TEST_P(EskfLinearMove, ATwentyCentimetreMoveEndsWithinTheDerivedBound) {
   }
   // and the ZARU kept working through the move (no rotation)
   EXPECT_NE(fwd[run.index_at(3.0)].flags & kFlagStill, 0u);
-  std::printf("[measured] move (%.1f, %.1f, %.1f) m: end error forward %.2f mm, smoothed %.2f "
-              "mm, bound %.1f mm\n",
-              GetParam().x(), GetParam().y(), GetParam().z(), 1e3 * e_fwd.norm(),
-              1e3 * e_smo.norm(), 1e3 * bound);
+  std::printf(
+      "[measured] move (%.1f, %.1f, %.1f) m: end error forward %.2f mm, smoothed %.2f "
+      "mm, bound %.1f mm\n",
+      GetParam().x(), GetParam().y(), GetParam().z(), 1e3 * e_fwd.norm(), 1e3 * e_smo.norm(),
+      1e3 * bound);
 }
 
 // The thesis's four linear-table experiments: X+, X-, Y+, Y-.
@@ -280,9 +283,8 @@ TEST_P(EskfTurn, ANinetyDegreeTurnGivesTheRightYaw) {
   SimulationSettings st = mpu9250_run(7);
   st.imu.accel_bias_b = Vec3(0.03, -0.02, 0.05);
   const double yaw0 = 30.0 * kDeg;
-  const SyntheticRun run =
-      simulate(scenarios::yaw_turn(GetParam(), 2.0, 2.0, 2.0, quat_from_euler(Vec3(0, 0, yaw0))),
-               st);
+  const SyntheticRun run = simulate(
+      scenarios::yaw_turn(GetParam(), 2.0, 2.0, 2.0, quat_from_euler(Vec3(0, 0, yaw0))), st);
   // Gyro budget over the 6 s run: ARW sqrt(q_g 6 s) = 0.30 mrad, rest-mean bias error
   // sigma_g / sqrt(n) * 4 s = 0.35 mrad, Earth rate's horizontal part re-projected by the turn
   // (not modelled) 6.1e-5 rad/s * 2 s = 0.12 mrad: 1 mrad covers them; 5 sigma -> 5 mrad.
@@ -341,9 +343,10 @@ TEST(Eskf, SmoothingReducesThePositionErrorOfAMove) {
     const double e_smo = rms_position_error(smo, run, 2.0, 6.0);
     sum_fwd += e_fwd;
     sum_smo += e_smo;
-    std::printf("[measured] move X+ seed %llu: RMS position error forward %.2f mm, smoothed "
-                "%.2f mm\n",
-                static_cast<unsigned long long>(seed), 1e3 * e_fwd, 1e3 * e_smo);
+    std::printf(
+        "[measured] move X+ seed %llu: RMS position error forward %.2f mm, smoothed "
+        "%.2f mm\n",
+        static_cast<unsigned long long>(seed), 1e3 * e_fwd, 1e3 * e_smo);
   }
   // THEN the smoother (which uses the ZUPTs after the move for the whole move) is better on
   // average: RTS minimises the expected error given the segment's data, not every draw's
@@ -369,10 +372,11 @@ TEST(Eskf, SmoothingRepairsTheMoveAndTurnWhereTheBiasShowsUp) {
   const double b_h = st.imu.accel_bias_b.head<2>().norm();
   EXPECT_NEAR(wrap_pi(smo.back().rpy.z() - yaw_of(run.truth.back().q_nb)), 0.0,
               std::tan(st.field.inclination_rad) * b_h / kG + 5e-3);
-  std::printf("[measured] move+turn: RMS position error forward %.2f mm, smoothed %.2f mm; end "
-              "error forward %.2f mm, smoothed %.2f mm\n",
-              1e3 * e_fwd, 1e3 * e_smo, 1e3 * (fwd.back().p_n - run.truth.back().p_n).norm(),
-              1e3 * (smo.back().p_n - run.truth.back().p_n).norm());
+  std::printf(
+      "[measured] move+turn: RMS position error forward %.2f mm, smoothed %.2f mm; end "
+      "error forward %.2f mm, smoothed %.2f mm\n",
+      1e3 * e_fwd, 1e3 * e_smo, 1e3 * (fwd.back().p_n - run.truth.back().p_n).norm(),
+      1e3 * (smo.back().p_n - run.truth.back().p_n).norm());
 }
 
 TEST(Eskf, SmoothedEstimatesAreFlaggedAndSmoothingCanBeTurnedOff) {
@@ -491,7 +495,8 @@ namespace {
 double median_cycle_peak_to_peak(const std::vector<double>& x, std::size_t n) {
   std::vector<double> pp;
   for (std::size_t i = 0; n > 0 && i + n <= x.size(); i += n) {
-    const auto [lo, hi] = std::minmax_element(x.begin() + static_cast<std::ptrdiff_t>(i), x.begin() + static_cast<std::ptrdiff_t>(i + n));
+    const auto [lo, hi] = std::minmax_element(x.begin() + static_cast<std::ptrdiff_t>(i),
+                                              x.begin() + static_cast<std::ptrdiff_t>(i + n));
     pp.push_back(*hi - *lo);
   }
   if (pp.empty()) return 0.0;
@@ -540,7 +545,8 @@ TEST(Eskf, AGlideAfterAShakeIsNotZeroVelocityUpdatedAndSmoothingKeepsTheAmplitud
   // and min are half a cycle apart); the accelerometer noise alone gives a velocity random walk
   // of sigma sqrt(q_a t) = 4.6 mm/s after 5 s; 3 sigma is 2.2 mm per 0.16 s cycle, 1.1 mm of bias.
   EXPECT_LT(std::abs(e_smo), 1.1e-3) << "forward " << e_fwd << " smoothed " << e_smo;
-  EXPECT_LT(std::abs(e_smo), std::abs(e_fwd) + 0.2e-3) << "forward " << e_fwd << " smoothed " << e_smo;
+  EXPECT_LT(std::abs(e_smo), std::abs(e_fwd) + 0.2e-3)
+      << "forward " << e_fwd << " smoothed " << e_smo;
 }
 
 namespace {
@@ -570,7 +576,8 @@ PendulumRun pendulum(double amplitude_rad, double length_m, double duration_s, d
   const auto steps = static_cast<std::size_t>((kRestS + duration_s) / dt);
   for (std::size_t k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt, u = std::max(0.0, t - kRestS);
-    const double env = amplitude_rad * std::exp(-u / tau), c = std::cos(w0 * u), s = std::sin(w0 * u);
+    const double env = amplitude_rad * std::exp(-u / tau), c = std::cos(w0 * u),
+                 s = std::sin(w0 * u);
     double th = env * c, thd = env * (-c / tau - w0 * s),
            thdd = env * ((1.0 / (tau * tau) - w0 * w0) * c + 2.0 * w0 / tau * s);
     if (t < kRestS) thd = thdd = 0.0;
@@ -711,10 +718,11 @@ TEST(Eskf, ARingDownAfterARestStaysBoundedByTheZeroMeanVelocityUpdate) {
       if (run.imu[k].t_s > t0 + 0.1 && (with.track[k].flags & kFlagStance) != 0) ++stance;
     const double e_with = max_position_error(with.track, run, t0);
     const double e_without = max_position_error(without.track, run, t0);
-    std::printf("[measured] ring-down seed %llu: %zu updates, max position error %.2f mm with "
-                "(bound %.1f), %.2f mm without\n",
-                static_cast<unsigned long long>(seed), with.vibration_updates, 1e3 * e_with,
-                1e3 * bound, 1e3 * e_without);
+    std::printf(
+        "[measured] ring-down seed %llu: %zu updates, max position error %.2f mm with "
+        "(bound %.1f), %.2f mm without\n",
+        static_cast<unsigned long long>(seed), with.vibration_updates, 1e3 * e_with, 1e3 * bound,
+        1e3 * e_without);
     // THEN there is no ZUPT in the ring-down, every one of its six windows is applied,
     EXPECT_EQ(stance, 0u) << seed;
     EXPECT_EQ(with.vibration_updates, 6u) << seed;
@@ -769,10 +777,11 @@ TEST(Eskf, ACruiseAtConstantSpeedAfterAMoveGetsNoZeroMeanVelocityUpdate) {
       const EskfStepDiagnostics& d = r.diag[k];
       if (!d.vibration_window_closed) continue;
       ++closed;
-      std::printf("[measured] cruise (min cycles %.0f): window at %.2f s, var(a) / noise %.1f, "
-                  "%.2f cycles, trend NIS %.1f, velocity NIS %.1f\n",
-                  es.vibration_min_cycles, run.imu[k].t_s, d.vibration_accel_ratio,
-                  d.vibration_cycles, d.vibration_trend_nis, d.vibration_nis);
+      std::printf(
+          "[measured] cruise (min cycles %.0f): window at %.2f s, var(a) / noise %.1f, "
+          "%.2f cycles, trend NIS %.1f, velocity NIS %.1f\n",
+          es.vibration_min_cycles, run.imu[k].t_s, d.vibration_accel_ratio, d.vibration_cycles,
+          d.vibration_trend_nis, d.vibration_nis);
       EXPECT_FALSE(d.vibration_applied) << "t " << run.imu[k].t_s;
       if (es.vibration_min_cycles > 0.0) {
         EXPECT_LT(d.vibration_cycles, es.vibration_min_cycles);
@@ -818,9 +827,10 @@ TEST(Eskf, AMoveThatVibratesIsRefusedByTheTrendAndVelocityGates) {
     const EskfStepDiagnostics& d = r.diag[k];
     if (!d.vibration_window_closed) continue;
     ++closed;
-    std::printf("[measured] vibrating move: window at %.2f s, %.1f cycles, trend NIS %.1f, "
-                "velocity NIS %.1f\n",
-                run.imu[k].t_s, d.vibration_cycles, d.vibration_trend_nis, d.vibration_nis);
+    std::printf(
+        "[measured] vibrating move: window at %.2f s, %.1f cycles, trend NIS %.1f, "
+        "velocity NIS %.1f\n",
+        run.imu[k].t_s, d.vibration_cycles, d.vibration_trend_nis, d.vibration_nis);
     EXPECT_GE(d.vibration_cycles, EskfSettings{}.vibration_min_cycles);
     EXPECT_FALSE(d.vibration_applied) << "t " << run.imu[k].t_s;
     if (d.vibration_trend_nis > chi2) {

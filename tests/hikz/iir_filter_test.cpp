@@ -15,7 +15,6 @@
 #include "hikz/chebyshev.h"
 #include "support/allocation_counter.h"
 
-
 using namespace hikz;
 
 namespace {

@@ -15,9 +15,10 @@ using hikz::Vec3;
 constexpr double kG = 9.79;
 
 /// Static samples of f = M (g up) + b and omega = w_bias, with white noise of sigma per sample.
-std::vector<hikz::ImuSample> rest_samples(double t0, double duration_s, double rate_hz, const Vec3& up,
-                                          const Mat3& M, const Vec3& b, const Vec3& w_bias, double sigma_f,
-                                          double sigma_w, std::mt19937_64& rng) {
+std::vector<hikz::ImuSample> rest_samples(double t0, double duration_s, double rate_hz,
+                                          const Vec3& up, const Mat3& M, const Vec3& b,
+                                          const Vec3& w_bias, double sigma_f, double sigma_w,
+                                          std::mt19937_64& rng) {
   std::normal_distribution<double> n01;
   std::vector<hikz::ImuSample> out;
   const auto n = static_cast<std::size_t>(duration_s * rate_hz);
@@ -33,24 +34,28 @@ std::vector<hikz::ImuSample> rest_samples(double t0, double duration_s, double r
 
 /// A rotation between two rests: the up direction swings from `from` to `to` at 0.5 rad/s, with
 /// the same sensor noise as the rests (a real sensor is never noise-free).
-void append_swing(std::vector<hikz::ImuSample>& x, const Vec3& from, const Vec3& to, double rate_hz, const Mat3& M,
-                  const Vec3& b, double sigma_f, double sigma_w, std::mt19937_64& rng) {
+void append_swing(std::vector<hikz::ImuSample>& x, const Vec3& from, const Vec3& to, double rate_hz,
+                  const Mat3& M, const Vec3& b, double sigma_f, double sigma_w,
+                  std::mt19937_64& rng) {
   std::normal_distribution<double> n01;
   const double angle = std::acos(std::clamp(from.dot(to), -1.0, 1.0));
-  const Vec3 axis = from.cross(to).norm() > 1e-9 ? Vec3(from.cross(to).normalized()) : from.unitOrthogonal();
+  const Vec3 axis =
+      from.cross(to).norm() > 1e-9 ? Vec3(from.cross(to).normalized()) : from.unitOrthogonal();
   const double w = 0.5, t0 = x.back().t_s;
   const auto n = static_cast<std::size_t>(angle / w * rate_hz);
   for (std::size_t i = 1; i <= n; ++i) {
     const double a = angle * static_cast<double>(i) / static_cast<double>(n);
     hikz::ImuSample s;
     s.t_s = t0 + static_cast<double>(i) / rate_hz;
-    s.specific_force_b = M * (kG * (Eigen::AngleAxisd(a, axis) * from)) + b + sigma_f * Vec3(n01(rng), n01(rng), n01(rng));
+    s.specific_force_b = M * (kG * (Eigen::AngleAxisd(a, axis) * from)) + b +
+                         sigma_f * Vec3(n01(rng), n01(rng), n01(rng));
     s.omega_b = -w * axis + sigma_w * Vec3(n01(rng), n01(rng), n01(rng));
     x.push_back(s);
   }
 }
 
-const Vec3 kAxes[6] = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+const Vec3 kAxes[6] = {Vec3::UnitX(),  -Vec3::UnitX(), Vec3::UnitY(),
+                       -Vec3::UnitY(), Vec3::UnitZ(),  -Vec3::UnitZ()};
 
 }  // namespace
 
@@ -59,7 +64,8 @@ TEST(StaticBias, TheMeanOfALevelRestIsTheBiasWithinItsStandardError) {
   std::mt19937_64 rng(7);
   const Vec3 b_a(0.05, -0.03, 0.12), b_w(0.01, -0.02, 0.005);
   const double sf = 0.05, sw = 0.002;
-  const auto x = rest_samples(0.0, 60.0, 200.0, -Vec3::UnitZ(), Mat3::Identity(), b_a, b_w, sf, sw, rng);
+  const auto x =
+      rest_samples(0.0, 60.0, 200.0, -Vec3::UnitZ(), Mat3::Identity(), b_a, b_w, sf, sw, rng);
   // WHEN the biases are estimated
   const auto e = hikz::estimate_static_bias(x, -Vec3::UnitZ(), kG);
   // THEN each is within 4 standard errors sigma / sqrt(n) of the truth
@@ -87,7 +93,8 @@ TEST(SixPosition, NoiseFreeRestsGiveTheGainMatrixAndBiasExactly) {
   std::mt19937_64 rng(1);
   std::vector<hikz::StaticStatistics> rests;
   for (const Vec3& up : kAxes)
-    rests.push_back(hikz::static_statistics(rest_samples(0, 1, 100, up, M, b, Vec3::Zero(), 0, 0, rng)));
+    rests.push_back(
+        hikz::static_statistics(rest_samples(0, 1, 100, up, M, b, Vec3::Zero(), 0, 0, rng)));
   // WHEN the six-position solution is formed
   const auto r = hikz::six_position_calibration(rests, kG);
   // THEN it is M and b to rounding
@@ -100,8 +107,8 @@ TEST(SixPosition, AMissingDirectionIsNamed) {
   std::mt19937_64 rng(1);
   std::vector<hikz::StaticStatistics> rests;
   for (int k = 0; k < 5; ++k)  // +x, -x, +y, -y, +z: no -z
-    rests.push_back(hikz::static_statistics(
-        rest_samples(0, 1, 100, kAxes[k], Mat3::Identity(), Vec3::Zero(), Vec3::Zero(), 0.01, 0, rng)));
+    rests.push_back(hikz::static_statistics(rest_samples(
+        0, 1, 100, kAxes[k], Mat3::Identity(), Vec3::Zero(), Vec3::Zero(), 0.01, 0, rng)));
   try {
     hikz::six_position_calibration(rests, kG);
     FAIL() << "expected an error";
@@ -133,7 +140,8 @@ TEST(FindRests, SixRestsJoinedBySwingsAreFoundAndClassified) {
     EXPECT_EQ(d.axis, k / 2) << k;
     EXPECT_EQ(d.sign, k % 2 ? -1 : +1) << k;
     // AND each keeps most of its 8 s (the trimmed 2 x 0.5 s and a block at either end go)
-    EXPECT_GT(rests[static_cast<std::size_t>(k)].end_s - rests[static_cast<std::size_t>(k)].start_s, 5.5);
+    EXPECT_GT(rests[static_cast<std::size_t>(k)].end_s - rests[static_cast<std::size_t>(k)].start_s,
+              5.5);
   }
   // AND the six-position solution from them recovers the scale within the noise: each column
   // is a difference of two means of ~1400 samples, sigma sqrt(2) sf / sqrt(n) / (2 g) ~ 6e-5

@@ -1,8 +1,8 @@
 #include "hikz/magnetometer_calibration.h"
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -12,8 +12,8 @@
 
 #include "hikz/heading.h"
 #include "hikz/rotation.h"
-#include "hikz/wmm.h"
 #include "hikz/units.h"
+#include "hikz/wmm.h"
 
 using namespace hikz;
 
@@ -30,7 +30,8 @@ const GeomagneticField& site_field() {
     std::ifstream in(std::string(RIG_SHARED_DATA_DIR) + "/WMM2025.COF", std::ios::binary);
     std::ostringstream text;
     text << in.rdbuf();
-    return WorldMagneticModel::parse(text.str()).evaluate({32.62 * kRadPerDeg, -115.45 * kRadPerDeg, 0.0}, 2026.0);
+    return WorldMagneticModel::parse(text.str())
+        .evaluate({32.62 * kRadPerDeg, -115.45 * kRadPerDeg, 0.0}, 2026.0);
   }();
   return f;
 }
@@ -52,7 +53,8 @@ Sweep make_sweep(const Mat3& W, const Vec3& o, SweepKind kind, int count, unsign
   for (int i = 0; i < count; ++i) {
     Vec3 rpy;
     if (kind == SweepKind::kFullSphere) {
-      const Quat q = Quat(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized();  // uniform on SO(3)
+      const Quat q =
+          Quat(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized();  // uniform on SO(3)
       rpy = euler_from_quat(q);
     } else if (kind == SweepKind::kTiltedTurns) {
       std::uniform_real_distribution<double> tilt(-30.0 * kRadPerDeg, 30.0 * kRadPerDeg);
@@ -69,8 +71,9 @@ Sweep make_sweep(const Mat3& W, const Vec3& o, SweepKind kind, int count, unsign
   return s;
 }
 
-const Vec3 kHardIron_T = Vec3(12.0, -7.5, 21.0) * kMicroTesla;  // tens of uT: a board with a battery
-const Mat3 kDiagonalW = Vec3(1.10, 0.92, 1.03).asDiagonal();     // per-axis gains +-10 %
+const Vec3 kHardIron_T =
+    Vec3(12.0, -7.5, 21.0) * kMicroTesla;                     // tens of uT: a board with a battery
+const Mat3 kDiagonalW = Vec3(1.10, 0.92, 1.03).asDiagonal();  // per-axis gains +-10 %
 Mat3 symmetric_W() {
   Mat3 W;
   W << 1.10, 0.06, -0.04,  //
@@ -164,7 +167,8 @@ TEST(MagnetometerCalibration, EllipsoidFitRecoversHardIronAndAFullSymmetricSoftI
   // and the semi-axes are the singular values of W times F
   EXPECT_LT((fit.calibration.offset_T - kHardIron_T).cwiseAbs().maxCoeff(), 0.1 * kMicroTesla);
   EXPECT_LT((fit.calibration.soft_iron - W.inverse()).cwiseAbs().maxCoeff(), 2e-3);
-  const Vec3 expected_axes = Eigen::SelfAdjointEigenSolver<Mat3>(W).eigenvalues() * site_field().total_T;
+  const Vec3 expected_axes =
+      Eigen::SelfAdjointEigenSolver<Mat3>(W).eigenvalues() * site_field().total_T;
   EXPECT_LT((fit.semi_axes_T - expected_axes).cwiseAbs().maxCoeff(), 0.1 * kMicroTesla);
   // A full sphere: the principal spreads of the readings are in the ratio of the axes of W.
   EXPECT_NEAR(fit.spread_ratio, expected_axes(0) / expected_axes(2), 0.05);
@@ -201,7 +205,8 @@ TEST(MagnetometerCalibration, EllipsoidFitBeatsMinMaxWhenTheSoftIronHasCrossTerm
   EllipsoidFitSettings ef;
   ef.reference_field_T = F;
   const CalibrationQuality q_mm = assess_calibration(s.m_raw, calibrate_min_max(s.m_raw, mm), F);
-  const CalibrationQuality q_ef = assess_calibration(s.m_raw, fit_ellipsoid(s.m_raw, ef).calibration, F);
+  const CalibrationQuality q_ef =
+      assess_calibration(s.m_raw, fit_ellipsoid(s.m_raw, ef).calibration, F);
   EXPECT_LT(q_ef.magnitude_rms_error_T, 0.5 * q_mm.magnitude_rms_error_T);
 }
 
@@ -213,7 +218,8 @@ TEST(MagnetometerCalibration, YawOnlySweepIsDegenerateAndScoresLowCoverage) {
   EXPECT_EQ(fit.status, EllipsoidFitStatus::kDegenerate) << fit.spread_ratio;
   EXPECT_LT(fit.spread_ratio, 0.05);
   EXPECT_TRUE(fit.calibration.soft_iron.isIdentity(0.0));
-  const CalibrationQuality q = assess_calibration(s.m_raw, MagnetometerCalibration{}, site_field().total_T);
+  const CalibrationQuality q =
+      assess_calibration(s.m_raw, MagnetometerCalibration{}, site_field().total_T);
   EXPECT_LE(q.coverage, 2.0 / 6.0);  // one or two of the six z bands
   EXPECT_FALSE(q.acceptable);
 }
@@ -229,7 +235,8 @@ TEST(MagnetometerCalibration, QualityScoresCoverageAndMagnitudeSpreadAgainstTheR
   // Calibrated: 3000 uniform directions fill all 72 bins (expected ~42 readings per bin).
   EllipsoidFitSettings ef;
   ef.reference_field_T = F;
-  const CalibrationQuality good = assess_calibration(s.m_raw, fit_ellipsoid(s.m_raw, ef).calibration, F);
+  const CalibrationQuality good =
+      assess_calibration(s.m_raw, fit_ellipsoid(s.m_raw, ef).calibration, F);
   EXPECT_EQ(good.bins_covered, 72u);
   EXPECT_DOUBLE_EQ(good.coverage, 1.0);
   EXPECT_NEAR(good.magnitude_mean_T, F, 0.1 * kMicroTesla);
@@ -243,11 +250,14 @@ TEST(MagnetometerCalibration, QualityScoresCoverageAndMagnitudeSpreadAgainstTheR
 }
 
 TEST(MagnetometerCalibration, RejectsInputsThatCannotBeCalibrated) {
-  EXPECT_EQ(fit_ellipsoid(std::vector<Vec3>(8, Vec3(1e-5, 0, 0))).status, EllipsoidFitStatus::kTooFewSamples);
+  EXPECT_EQ(fit_ellipsoid(std::vector<Vec3>(8, Vec3(1e-5, 0, 0))).status,
+            EllipsoidFitStatus::kTooFewSamples);
   EXPECT_NE(fit_ellipsoid(std::vector<Vec3>(50, Vec3(1e-5, 0, 0))).status, EllipsoidFitStatus::kOk);
   EXPECT_THROW(calibrate_min_max(std::vector<Vec3>(1, Vec3::Zero())), std::invalid_argument);
-  EXPECT_THROW(calibrate_min_max(std::vector<Vec3>{Vec3(0, 0, 0), Vec3(1e-5, 1e-5, 0)}), std::invalid_argument);
-  EXPECT_THROW(assess_calibration(std::vector<Vec3>{}, MagnetometerCalibration{}, 0.0), std::invalid_argument);
+  EXPECT_THROW(calibrate_min_max(std::vector<Vec3>{Vec3(0, 0, 0), Vec3(1e-5, 1e-5, 0)}),
+               std::invalid_argument);
+  EXPECT_THROW(assess_calibration(std::vector<Vec3>{}, MagnetometerCalibration{}, 0.0),
+               std::invalid_argument);
 }
 
 TEST(MagnetometerCalibration, TiltedTurnsFitButTheCoverageScoreFlagsTheWeakAxis) {
@@ -266,7 +276,8 @@ TEST(MagnetometerCalibration, TiltedTurnsFitButTheCoverageScoreFlagsTheWeakAxis)
   MagnetometerCalibration truth;
   truth.offset_T = kHardIron_T;
   truth.soft_iron = symmetric_W().inverse();
-  EXPECT_LT(rms_heading_error(s, fit.calibration, 30.0 * kRadPerDeg), 1.5 * rms_heading_error(s, truth, 30.0 * kRadPerDeg));
+  EXPECT_LT(rms_heading_error(s, fit.calibration, 30.0 * kRadPerDeg),
+            1.5 * rms_heading_error(s, truth, 30.0 * kRadPerDeg));
   // and the quality score reports the partial sphere: about 0.4 coverage, below the 0.5 needed
   const CalibrationQuality q = assess_calibration(s.m_raw, fit.calibration, site_field().total_T);
   EXPECT_GT(q.coverage, 0.3);

@@ -4,6 +4,7 @@
 
 #include <numbers>
 #include <random>
+
 #include "hikz/units.h"
 
 using namespace hikz;
@@ -39,7 +40,9 @@ TEST(Rotation, DcmMatchesQuaternionRotationOfRandomVectors) {
     const Mat3 C = dcm_from_euler(euler_from_quat(q));
     const Vec3 via_quat = q * v;  // q v q*
     EXPECT_LT((C * v - via_quat).norm(), 1e-12);
-    EXPECT_LT((quat_from_dcm(q.toRotationMatrix()).toRotationMatrix() - q.toRotationMatrix()).norm(), 1e-12);
+    EXPECT_LT(
+        (quat_from_dcm(q.toRotationMatrix()).toRotationMatrix() - q.toRotationMatrix()).norm(),
+        1e-12);
   }
 }
 
@@ -52,7 +55,8 @@ TEST(Rotation, RotationVectorRoundTripsAndHandlesTinyAngles) {
 }
 
 TEST(Rotation, EulerRateMatrixMatchesNumericalDerivativeOfTheDcm) {
-  // GIVEN an attitude and a body rate WHEN rpy advances by J * omega * h THEN C advances by C skew(omega) h
+  // GIVEN an attitude and a body rate WHEN rpy advances by J * omega * h THEN C advances by C
+  // skew(omega) h
   const Vec3 rpy(0.3, -0.4, 1.1), omega_b(0.2, -0.5, 0.7);
   const double h = 1e-6;
   const Mat3 C0 = dcm_from_euler(rpy);

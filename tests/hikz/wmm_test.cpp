@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
 #include "hikz/units.h"
 
 using namespace hikz;
@@ -78,8 +79,10 @@ TEST(Wmm, ReproducesEveryRowOfNoaasTestValueTable) {
   ASSERT_EQ(rows.size(), 12u);
   for (const TestRow& r : rows) {
     // GIVEN a NOAA test point WHEN the model is evaluated THEN every element rounds to the table
-    const GeomagneticField f = wmm2025().evaluate(at(r.lat_deg, r.lon_deg, r.height_km * 1000.0), r.year);
-    SCOPED_TRACE(testing::Message() << r.year << " " << r.height_km << " km " << r.lat_deg << " " << r.lon_deg);
+    const GeomagneticField f =
+        wmm2025().evaluate(at(r.lat_deg, r.lon_deg, r.height_km * 1000.0), r.year);
+    SCOPED_TRACE(testing::Message()
+                 << r.year << " " << r.height_km << " km " << r.lat_deg << " " << r.lon_deg);
     EXPECT_NEAR(f.B_n_T.x() / kNanoTesla, r.X, kFieldTol_nT);
     EXPECT_NEAR(f.B_n_T.y() / kNanoTesla, r.Y, kFieldTol_nT);
     EXPECT_NEAR(f.B_n_T.z() / kNanoTesla, r.Z, kFieldTol_nT);
@@ -121,15 +124,18 @@ TEST(Wmm, SecularVariationEqualsTheTimeDerivativeOfTheField) {
   EXPECT_LT(((a.B_n_T - b.B_n_T) / (2 * h) - f.B_n_dot_T_per_yr).norm(), 1e-15);
   EXPECT_NEAR((a.horizontal_T - b.horizontal_T) / (2 * h), f.horizontal_dot_T_per_yr, 1e-14);
   EXPECT_NEAR((a.total_T - b.total_T) / (2 * h), f.total_dot_T_per_yr, 1e-14);
-  EXPECT_NEAR((a.declination_rad - b.declination_rad) / (2 * h), f.declination_dot_rad_per_yr, 1e-9);
-  EXPECT_NEAR((a.inclination_rad - b.inclination_rad) / (2 * h), f.inclination_dot_rad_per_yr, 1e-9);
+  EXPECT_NEAR((a.declination_rad - b.declination_rad) / (2 * h), f.declination_dot_rad_per_yr,
+              1e-9);
+  EXPECT_NEAR((a.inclination_rad - b.inclination_rad) / (2 * h), f.inclination_dot_rad_per_yr,
+              1e-9);
 }
 
 TEST(Wmm, IsFiniteAndContinuousAtTheGeographicPoles) {
   // GIVEN the exact poles WHEN evaluated THEN finite and equal to the limit along the meridian
   for (double lat : {90.0, -90.0}) {
     const GeomagneticField pole = wmm2025().evaluate(at(lat, 30.0, 0.0), 2026.0);
-    const GeomagneticField near = wmm2025().evaluate(at(lat - std::copysign(1e-7, lat), 30.0, 0.0), 2026.0);
+    const GeomagneticField near =
+        wmm2025().evaluate(at(lat - std::copysign(1e-7, lat), 30.0, 0.0), 2026.0);
     ASSERT_TRUE(pole.B_n_T.allFinite());
     EXPECT_LT((pole.B_n_T - near.B_n_T).norm(), 1e-12);  // 1 pT; 1e-7 deg is ~1 cm of ground
   }
@@ -187,12 +193,24 @@ int parse_error_line(const std::string& text, const std::string& expected_fragme
 TEST(Wmm, RejectsMalformedCoefficientTextNamingTheLine) {
   const std::string good = cof_text();
   // Line 1 is the header; line 2 is "1 0 ...", line 5 is "2 1 ...".
-  EXPECT_EQ(parse_error_line(edit_line(good, 5, "  2  1   2951.1   -3133.6       -5.2"), "expected 6 fields"), 5);
-  EXPECT_EQ(parse_error_line(edit_line(good, 5, "  2  1   2951.1   -3133.6       -5.2  x"), "h_dot is not"), 5);
-  EXPECT_EQ(parse_error_line(edit_line(good, 5, "  2  3   2951.1   -3133.6  -5.2  -27.7"), "order m = 3"), 5);
-  EXPECT_EQ(parse_error_line(edit_line(good, 5, "  2.5 1   2951.1   -3133.6  -5.2  -27.7"), "degree n is not"), 5);
-  EXPECT_EQ(parse_error_line(edit_line(good, 4, "  2  0   -2556.6       7.0       -11.6        0.0"), "m = 0"), 4);
-  EXPECT_EQ(parse_error_line(edit_line(good, 5, "  1  1   2951.1   -3133.6  -5.2  -27.7"), "first on line 3"), 5);
+  EXPECT_EQ(parse_error_line(edit_line(good, 5, "  2  1   2951.1   -3133.6       -5.2"),
+                             "expected 6 fields"),
+            5);
+  EXPECT_EQ(parse_error_line(edit_line(good, 5, "  2  1   2951.1   -3133.6       -5.2  x"),
+                             "h_dot is not"),
+            5);
+  EXPECT_EQ(
+      parse_error_line(edit_line(good, 5, "  2  3   2951.1   -3133.6  -5.2  -27.7"), "order m = 3"),
+      5);
+  EXPECT_EQ(parse_error_line(edit_line(good, 5, "  2.5 1   2951.1   -3133.6  -5.2  -27.7"),
+                             "degree n is not"),
+            5);
+  EXPECT_EQ(parse_error_line(
+                edit_line(good, 4, "  2  0   -2556.6       7.0       -11.6        0.0"), "m = 0"),
+            4);
+  EXPECT_EQ(parse_error_line(edit_line(good, 5, "  1  1   2951.1   -3133.6  -5.2  -27.7"),
+                             "first on line 3"),
+            5);
   EXPECT_EQ(parse_error_line(edit_line(good, 1, "2025.0"), "header"), 1);
   EXPECT_EQ(parse_error_line(edit_line(good, 1, "abc WMM-2025 11/13/2024"), "epoch"), 1);
   // A missing term is reported at the end-of-coefficients line (line 91 after erasing one).
@@ -206,8 +224,10 @@ TEST(Wmm, RejectsMalformedCoefficientTextNamingTheLine) {
 TEST(Wmm, AcceptsWindowsLineEndingsAndBlankLines) {
   std::string crlf;
   for (char ch : cof_text()) {
-    if (ch == '\n') crlf += "\r\n\r\n";
-    else crlf += ch;
+    if (ch == '\n')
+      crlf += "\r\n\r\n";
+    else
+      crlf += ch;
   }
   const WorldMagneticModel m = WorldMagneticModel::parse(crlf);
   const GeodeticPosition p = at(45.0, 7.0, 300.0);

@@ -17,8 +17,8 @@ namespace {
 SimulationSettings noisy_mpu9250(std::uint64_t seed) {
   SimulationSettings st;
   st.imu = ImuErrors::mpu9250_noise();
-  st.imu.accel_bias_b = Vec3(0.25, -0.15, 0.35);           // within the +-60/80 mg tolerance
-  st.imu.gyro_bias_b = Vec3(0.8, -0.5, 1.2) * kDeg;         // within the +-5 deg/s ZRO tolerance
+  st.imu.accel_bias_b = Vec3(0.25, -0.15, 0.35);     // within the +-60/80 mg tolerance
+  st.imu.gyro_bias_b = Vec3(0.8, -0.5, 1.2) * kDeg;  // within the +-5 deg/s ZRO tolerance
   st.earth.latitude_rad = 32.62 * kDeg;
   st.seed = seed;
   return st;
@@ -46,7 +46,8 @@ Confusion score(const SyntheticRun& run, const Decisions& decisions, double sigm
   for (std::size_t k = 0; k < run.imu.size(); ++k) {
     const MotionState& m = run.truth[k];
     const bool rest = m.v_n.norm() == 0.0 && m.omega_nb_b.norm() == 0.0 && m.a_n.norm() == 0.0;
-    const double snr2 = std::pow(m.a_n.norm() / sigma_a, 2) + std::pow(m.omega_nb_b.norm() / sigma_g, 2);
+    const double snr2 =
+        std::pow(m.a_n.norm() / sigma_a, 2) + std::pow(m.omega_nb_b.norm() / sigma_g, 2);
     const bool moving = snr2 >= 4.0;
     const bool stance = decisions[k].stance;
     if (rest) {
@@ -159,17 +160,17 @@ TEST(ZeroVelocityGlrt, StreamingDetectorSeparatesRestFromEveryTableMotion) {
     // THEN precision (stance decisions that are true rest) >= 0.99: a false stance on an
     // observable sample needs the noise to cancel an SNR excess of >= 4 against a T spread of
     // 0.69, which happens only on the few samples at the edge of observability
-    EXPECT_GE(c.precision(), 0.99) << "seed " << seed << ": " << c.stance_while_moving << " of "
-                                   << c.moving;
+    EXPECT_GE(c.precision(), 0.99)
+        << "seed " << seed << ": " << c.stance_while_moving << " of " << c.moving;
     // and recall >= 0.95: rest windows missed are (a) the W - 1 = 24 samples after each of the
     // 4 motions, before the window has emptied of motion (96 of 5000 rest samples, 1.9 %), and
     // (b) the k = 3 false alarm rate, ~0.5 %; 0.95 leaves room for their clustering
     EXPECT_GE(c.recall(), 0.95) << "seed " << seed;
     EXPECT_GT(c.moving, 3000u);
-    std::printf("[measured] GLRT streaming seed %llu: precision %.4f recall %.4f (%zu rest, %zu "
-                "observably moving samples)\n",
-                static_cast<unsigned long long>(seed), c.precision(), c.recall(), c.rest,
-                c.moving);
+    std::printf(
+        "[measured] GLRT streaming seed %llu: precision %.4f recall %.4f (%zu rest, %zu "
+        "observably moving samples)\n",
+        static_cast<unsigned long long>(seed), c.precision(), c.recall(), c.rest, c.moving);
   }
 }
 
@@ -195,8 +196,10 @@ TEST(ZeroVelocityGlrt, WithoutTheRestReferenceSkogsTestCannotSeeASmoothLinearMov
   }
   const double skog_rate = static_cast<double>(skog_stance) / static_cast<double>(moving);
   const double aided_rate = static_cast<double>(aided_stance) / static_cast<double>(moving);
-  std::printf("[measured] linear move, stance on observably accelerating samples: Skog %.3f, "
-              "with rest reference %.4f\n", skog_rate, aided_rate);
+  std::printf(
+      "[measured] linear move, stance on observably accelerating samples: Skog %.3f, "
+      "with rest reference %.4f\n",
+      skog_rate, aided_rate);
   // THEN plain SHOE calls most of the move stance, and the rest reference sees it
   EXPECT_GT(skog_rate, 0.5);
   EXPECT_LE(aided_rate, 0.01);
@@ -273,8 +276,10 @@ TEST(ZeroVelocityGlrt, AWrongReferenceAtRestIsReportedAndRenewedOnRequest) {
       stance_after += d.stance ? 1u : 0u;
     }
   }
-  std::printf("[measured] wrong reference at rest: refused by the reference %zu of %zu, stance %zu; "
-              "after renewal stance %zu of %zu\n", refused, n, stance_before, stance_after, after);
+  std::printf(
+      "[measured] wrong reference at rest: refused by the reference %zu of %zu, stance %zu; "
+      "after renewal stance %zu of %zu\n",
+      refused, n, stance_before, stance_after, after);
   // THEN the reference alone refuses that rest, and says so
   EXPECT_EQ(stance_before, 0u);
   EXPECT_GE(static_cast<double>(refused) / static_cast<double>(n), 0.95);

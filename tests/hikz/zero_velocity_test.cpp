@@ -12,7 +12,8 @@ using namespace hikz;
 
 TEST(Zvob, ZetaIsTheMeanMagnitudePlusThePerAxisStandardDeviation) {
   // GIVEN a known rest sample (hand-computable)
-  const std::vector<Vec3> a = {{0.01, 0.0, 0.0}, {-0.01, 0.0, 0.0}, {0.0, 0.02, 0.0}, {0.0, -0.02, 0.0}};
+  const std::vector<Vec3> a = {
+      {0.01, 0.0, 0.0}, {-0.01, 0.0, 0.0}, {0.0, 0.02, 0.0}, {0.0, -0.02, 0.0}};
   const ZvobThreshold z = zvob_threshold(a);
   // THEN mu_epsilon = mean |a| = (0.01 + 0.01 + 0.02 + 0.02) / 4 = 0.015 (eq. 3.1)
   EXPECT_NEAR(z.mu_epsilon, 0.015, 1e-15);
@@ -108,7 +109,8 @@ TEST(BadInput, NanAndBackwardsTimeAreFlaggedNotFatal) {
   EXPECT_TRUE(bad.p_n.allFinite());
   const Estimate back = p.add_imu({0.5, Vec3(0, 0, -9.80665), Vec3::Zero()});
   EXPECT_TRUE(back.flags & kFlagInvalidInput);
-  const Estimate inf = p.add_imu({1.004, Vec3(0, 0, -9.8), Vec3(std::numeric_limits<double>::infinity(), 0, 0)});
+  const Estimate inf =
+      p.add_imu({1.004, Vec3(0, 0, -9.8), Vec3(std::numeric_limits<double>::infinity(), 0, 0)});
   EXPECT_TRUE(inf.flags & kFlagInvalidInput);
   EXPECT_EQ(p.rejected_imu_samples(), 3u);
   // A jump in time is a gap

@@ -12,7 +12,7 @@ TEST(TickUnwrapper, ExtendsAWrappingCounterBothWays) {
   EXPECT_EQ(u.unwrap(0xFFFFFF00u), 0xFFFFFF00ll);
   EXPECT_EQ(u.unwrap(0x00000100u), 0x100000100ll);
   EXPECT_EQ(u.unwrap_near(0xFFFFFFF0u), 0xFFFFFFF0ll);  // a late stamp from before the wrap
-  EXPECT_EQ(u.unwrap(0x7FFF0000u), 0x17FFF0000ll);  // forward by less than half a wrap
+  EXPECT_EQ(u.unwrap(0x7FFF0000u), 0x17FFF0000ll);      // forward by less than half a wrap
 }
 
 TEST(ClockSync, RecoversOffsetAnd50PpmDriftAcrossAWrapDespiteRoundTripJitter) {
@@ -21,7 +21,8 @@ TEST(ClockSync, RecoversOffsetAnd50PpmDriftAcrossAWrapDespiteRoundTripJitter) {
   const double drift = 50e-6, dev0_s = 4294.0;  // device seconds at host 0: wraps at 4294.967 s
   auto device_ticks = [&](double host_s) {
     const double dev_us = (dev0_s + host_s * (1.0 + drift)) * 1e6;
-    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(dev_us)) & 0xFFFFFFFFull);
+    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(dev_us)) &
+                                      0xFFFFFFFFull);
   };
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> up(0.15e-3, 1.5e-3), down(0.15e-3, 1.5e-3);
@@ -53,7 +54,8 @@ TEST(ClockSync, PrefersTheLowestRoundTripPairs) {
     const double send = 0.1 * i;
     const bool slow = i % 3 == 0;
     const double stamp = send + 0.1e-3;
-    cs.add(send, slow ? send + 20e-3 : send + 0.2e-3, static_cast<std::uint32_t>(std::llround(stamp * 1e6) + 1000000));
+    cs.add(send, slow ? send + 20e-3 : send + 0.2e-3,
+           static_cast<std::uint32_t>(std::llround(stamp * 1e6) + 1000000));
   }
   EXPECT_NEAR(cs.to_host_s(1000000u + 1500000u), 1.5, 50e-6);
 }

@@ -45,7 +45,8 @@ std::set<std::string> verbs_in_readme(const std::string& section) {
     std::smatch m;
     if (!in_section || !std::regex_search(line, m, first_cell)) continue;
     const std::string cell = m[1];
-    for (auto it = std::sregex_iterator(cell.begin(), cell.end(), verb); it != std::sregex_iterator(); ++it)
+    for (auto it = std::sregex_iterator(cell.begin(), cell.end(), verb);
+         it != std::sregex_iterator(); ++it)
       verbs.insert((*it)[1]);
   }
   return verbs;
@@ -61,12 +62,14 @@ TEST(CodeTable, ReadmeSection8ListsExactlyTheCodesOfRigProtocolH) {
   ASSERT_FALSE(doc.empty()) << "no code table found in section 8 of protocols/README.md";
   EXPECT_EQ(doc.size(), header.size());
   for (const auto& [value, row] : header) {
-    ASSERT_TRUE(doc.count(value)) << "code " << value << " (" << row.name << ") missing from README section 8";
+    ASSERT_TRUE(doc.count(value)) << "code " << value << " (" << row.name
+                                  << ") missing from README section 8";
     EXPECT_EQ(doc.at(value).name, row.name) << "code " << value;
     EXPECT_EQ(doc.at(value).text, row.text) << "code " << value;
     EXPECT_EQ(protocols::code_name(static_cast<std::uint8_t>(value)), row.name);
   }
-  for (const auto& [value, row] : doc) EXPECT_TRUE(header.count(value)) << "README code " << value << " not in RIG_CODES";
+  for (const auto& [value, row] : doc)
+    EXPECT_TRUE(header.count(value)) << "README code " << value << " not in RIG_CODES";
 }
 
 TEST(CodeTable, ReadmeFrameTypeTableAgreesWithRigFrameTypes) {
@@ -74,11 +77,11 @@ TEST(CodeTable, ReadmeFrameTypeTableAgreesWithRigFrameTypes) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string doc = ss.str();
-#define RIG_FT_(value, name, text)                                                                   \
-  {                                                                                                  \
-    char cell[32];                                                                                   \
-    std::snprintf(cell, sizeof cell, "| 0x%02X | %s |", value, #name);                               \
-    EXPECT_NE(doc.find(cell), std::string::npos) << cell;                                            \
+#define RIG_FT_(value, name, text)                                     \
+  {                                                                    \
+    char cell[32];                                                     \
+    std::snprintf(cell, sizeof cell, "| 0x%02X | %s |", value, #name); \
+    EXPECT_NE(doc.find(cell), std::string::npos) << cell;              \
   }
   RIG_FRAME_TYPES(RIG_FT_)
 #undef RIG_FT_

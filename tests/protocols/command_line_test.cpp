@@ -19,8 +19,9 @@ TEST(CommandLine, EncodesTheSpecExampleWithTheCrcOfEverythingBeforeTheStar) {
 }
 
 TEST(CommandLine, RoundTripsEveryVerbWithArgumentsAtTheInt32Limits) {
-  for (const char* verb : {"HELLO", "CLOCK", "STATUS", "CONFIG", "ENABLE", "DEADMAN", "HOME", "MOVE", "SINE", "PLAY",
-                           "STOP", "UNLOCK", "IMUCFG", "MAGCFG", "STREAM"}) {
+  for (const char* verb :
+       {"HELLO", "CLOCK", "STATUS", "CONFIG", "ENABLE", "DEADMAN", "HOME", "MOVE", "SINE", "PLAY",
+        "STOP", "UNLOCK", "IMUCFG", "MAGCFG", "STREAM"}) {
     for (int seq : {0, 1, 99, 255}) {
       const std::vector<std::int32_t> args{INT32_MIN, -1, 0, 1, INT32_MAX};
       const ParsedLine p = parse_line(encode_line(static_cast<std::uint8_t>(seq), verb, args));
@@ -36,13 +37,15 @@ TEST(CommandLine, AcceptsCrLfAndRejectsMalformedLines) {
   std::string line = encode_line(3, "CLOCK");
   line.insert(line.size() - 1, "\r");
   EXPECT_EQ(parse_line(line).status, LineStatus::kOk);
-  EXPECT_EQ(parse_line("3 CLOCK\n").status, LineStatus::kSyntax);                   // no CRC field
+  EXPECT_EQ(parse_line("3 CLOCK\n").status, LineStatus::kSyntax);  // no CRC field
   const std::string body = "3 clock ";
-  EXPECT_EQ(parse_line(body + "*" + line_crc_hex(body)).status, LineStatus::kSyntax);  // lower-case verb
+  EXPECT_EQ(parse_line(body + "*" + line_crc_hex(body)).status,
+            LineStatus::kSyntax);  // lower-case verb
   const std::string big = "3 MOVE 99999999999 ";
-  EXPECT_EQ(parse_line(big + "*" + line_crc_hex(big)).status, LineStatus::kSyntax);   // 11 digits
+  EXPECT_EQ(parse_line(big + "*" + line_crc_hex(big)).status, LineStatus::kSyntax);  // 11 digits
   const std::string many = "3 X 1 2 3 4 5 6 7 8 9 ";
-  EXPECT_EQ(parse_line(many + "*" + line_crc_hex(many)).status, LineStatus::kSyntax);  // 9 arguments
+  EXPECT_EQ(parse_line(many + "*" + line_crc_hex(many)).status,
+            LineStatus::kSyntax);  // 9 arguments
   EXPECT_EQ(parse_line(std::string(RIG_MAX_LINE + 1, '1')).status, LineStatus::kOverflow);
   EXPECT_THROW(encode_line(0, "move"), std::invalid_argument);
   EXPECT_THROW(encode_line(0, "X", std::vector<std::int32_t>(9, 1)), std::invalid_argument);
@@ -55,7 +58,8 @@ TEST(CommandLine, EverySingleBitErrorInALineIsRejected) {
     for (int b = 0; b < 8; ++b) {
       std::string bad = good;
       bad[i] = static_cast<char>(bad[i] ^ (1 << b));
-      if (bad[i] == '\n') continue;  // the line would end there: a shorter line, still rejected below
+      if (bad[i] == '\n')
+        continue;  // the line would end there: a shorter line, still rejected below
       EXPECT_NE(parse_line(bad).status, LineStatus::kOk) << "byte " << i << " bit " << b;
     }
   }
@@ -63,7 +67,9 @@ TEST(CommandLine, EverySingleBitErrorInALineIsRejected) {
 
 TEST(DeviceSequencer, ExecutesInOrderRepeatsTheLastAckAndRejectsOtherSeqs) {
   DeviceSequencer d;
-  auto line = [](int seq, const char* verb) { return parse_line(encode_line(static_cast<std::uint8_t>(seq), verb)); };
+  auto line = [](int seq, const char* verb) {
+    return parse_line(encode_line(static_cast<std::uint8_t>(seq), verb));
+  };
   // GIVEN HELLO with seq 200: the device expects 201
   EXPECT_EQ(d.on_line(line(200, "HELLO")).disposition, LineDisposition::kExecute);
   EXPECT_EQ(d.expected(), 201);
@@ -91,7 +97,8 @@ TEST(DeviceSequencer, ExecutesInOrderRepeatsTheLastAckAndRejectsOtherSeqs) {
 
 TEST(CommandLine, PdataCarriesSixteenInt16SamplesLowByteFirstWithinTheLineLimit) {
   std::vector<std::int16_t> s(16);
-  for (int i = 0; i < 16; ++i) s[static_cast<std::size_t>(i)] = static_cast<std::int16_t>(i * 4099 - 32768);
+  for (int i = 0; i < 16; ++i)
+    s[static_cast<std::size_t>(i)] = static_cast<std::int16_t>(i * 4099 - 32768);
   const std::string line = encode_pdata_line(255, 65535, s);
   EXPECT_LE(line.size(), static_cast<std::size_t>(RIG_MAX_LINE));
   const ParsedLine p = parse_line(line);

@@ -17,8 +17,12 @@ struct TwoClocks {
   double imu_rate = 1.0 + 150e-6, imu_offset_s = 12.0;
   double table_rate = 1.0 - 250e-6, table_offset_s = 3.0;
   std::function<double(double)> world = [](double h) { return h; };
-  std::int64_t imu_ticks(double h) const { return std::llround((imu_offset_s + imu_rate * world(h)) * 1e6); }
-  std::int64_t table_ticks(double h) const { return std::llround((table_offset_s + table_rate * world(h)) * 1e6); }
+  std::int64_t imu_ticks(double h) const {
+    return std::llround((imu_offset_s + imu_rate * world(h)) * 1e6);
+  }
+  std::int64_t table_ticks(double h) const {
+    return std::llround((table_offset_s + table_rate * world(h)) * 1e6);
+  }
   double imu_s_at_world(double w) const { return imu_offset_s + imu_rate * w; }
   double table_s_at_world(double w) const { return table_offset_s + table_rate * w; }
 };
@@ -29,7 +33,8 @@ struct Replies {
 
 /// Round trips of 0.3-3 ms with asymmetric legs; `spike` of the queries (1 in 4) are delayed by
 /// up to 40 ms on one leg, as a host that was busy when the reply came in.
-Replies query(const TwoClocks& c, double duration_s, double period_s, unsigned seed, double spike_s = 0.0) {
+Replies query(const TwoClocks& c, double duration_s, double period_s, unsigned seed,
+              double spike_s = 0.0) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> leg(0.15e-3, 1.5e-3), late(0.0, 1.0);
   Replies r;
@@ -63,7 +68,8 @@ TEST(DeviceTimeBase, TiesTheImuClockToTheTableClockThroughNearSimultaneousPairs)
   EXPECT_NEAR(tb.imu_to_table.rate, ratio, 20e-6);
   EXPECT_GT(tb.matched_pairs, 50u);
   for (double w : {0.0, 30.0, 60.0})
-    EXPECT_NEAR(tb.imu_to_table(c.imu_s_at_world(w)), c.table_s_at_world(w), 0.6e-3) << "at " << w << " s";
+    EXPECT_NEAR(tb.imu_to_table(c.imu_s_at_world(w)), c.table_s_at_world(w), 0.6e-3)
+        << "at " << w << " s";
   // AND the late replies did not enter the fits: the points kept lie on the line to well under
   // the 40 ms a late reply is off by
   EXPECT_LT(tb.imu_to_table.residual_s, 1e-3);
@@ -88,7 +94,8 @@ TEST(DeviceTimeBase, AnEmulatorThatRunsAtAVaryingPaceLeavesTheDeviceToDeviceMapE
   EXPECT_NEAR(tb.imu_to_table.rate, 1.0, 60e-6);
   for (double h : {1.0, 10.0, 20.0, 29.0}) {
     const double w = c.world(h);
-    EXPECT_NEAR(tb.of_imu_ticks(c.imu_ticks(h)), c.table_s_at_world(w), 1e-3) << "host " << h << " s";
+    EXPECT_NEAR(tb.of_imu_ticks(c.imu_ticks(h)), c.table_s_at_world(w), 1e-3)
+        << "host " << h << " s";
   }
   // AND the map through the host, which the recording used to take, is off by far more: a
   // straight line cannot follow the pace, and composed_rms_s says by how much

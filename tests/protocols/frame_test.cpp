@@ -13,20 +13,26 @@ namespace {
 std::vector<Frame> corpus(std::uint16_t first_seq) {
   std::vector<Frame> out;
   std::uint16_t seq = first_seq;
-  HelloPayload h{RIG_PROTOCOL_VERSION, RIG_DEVICE_IMU, 1, 2, 3, 0xBEEF, 1000000, 128, "imu_streamer"};
+  HelloPayload h{RIG_PROTOCOL_VERSION, RIG_DEVICE_IMU, 1, 2, 3, 0xBEEF, 1000000, 128,
+                 "imu_streamer"};
   out.push_back(make_frame(h, seq++));
   out.push_back(make_frame(AckPayload{7, RIG_CODE_BUSY, 8, 0, 0x1234}, seq++));
-  StatusPayload st{0xA5A5A5A5u, RIG_STATE_MOVING, RIG_CODE_OK, 0x05, 0x13, {{{-16000, 8000}, {0x7FFFFFFF, -1}}}};
+  StatusPayload st{
+      0xA5A5A5A5u, RIG_STATE_MOVING, RIG_CODE_OK, 0x05, 0x13, {{{-16000, 8000}, {0x7FFFFFFF, -1}}}};
   out.push_back(make_frame(st, seq++));
-  out.push_back(make_frame(EventPayload{4000000000u, RIG_EVENT_MOTION_DONE, 1, 42, 0, -123456, 654321}, seq++));
+  out.push_back(make_frame(
+      EventPayload{4000000000u, RIG_EVENT_MOTION_DONE, 1, 42, 0, -123456, 654321}, seq++));
   out.push_back(make_frame(ClockPayload{0xFFFFFFF0u}, seq++));
   ImuSamplePayload imu{123456, 65535, {}};
-  for (int i = 0; i < 14; ++i) imu.regs[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(0xA5 + i);
+  for (int i = 0; i < 14; ++i)
+    imu.regs[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(0xA5 + i);
   out.push_back(make_frame(imu, seq++));
   out.push_back(make_frame(MagSamplePayload{99, {1, 2, 3, 0xA5, 5, 6, 0x10}}, seq++));
-  out.push_back(make_frame(ImuConfigPayload{1, 1, 1, 1, 6, 16, {170, 171, 160}, 0x71, 0x48}, seq++));
+  out.push_back(
+      make_frame(ImuConfigPayload{1, 1, 1, 1, 6, 16, {170, 171, 160}, 0x71, 0x48}, seq++));
   out.push_back(Frame{RIG_FRAME_LOG, seq++, std::vector<std::uint8_t>{'b', 'o', 'o', 't'}});
-  out.push_back(Frame{RIG_FRAME_LOG, seq++, std::vector<std::uint8_t>(RIG_FRAME_MAX_PAYLOAD, 0xA5)});
+  out.push_back(
+      Frame{RIG_FRAME_LOG, seq++, std::vector<std::uint8_t>(RIG_FRAME_MAX_PAYLOAD, 0xA5)});
   return out;
 }
 
@@ -146,7 +152,8 @@ TEST(FrameDecoder, ATapDeliversARepeatedSeqAndCountsOnFromIt) {
 
 TEST(FrameDecoder, ResyncsOnAFrameHiddenBehindAFalseSyncAndSkipsGarbage) {
   const auto f = encode_frame(make_frame(ClockPayload{5}, 0));
-  std::vector<std::uint8_t> s{0x00, 0x13, RIG_FRAME_SYNC, 61 /* LEN too long */, RIG_FRAME_SYNC, 3};  // false syncs
+  std::vector<std::uint8_t> s{0x00,           0x13, RIG_FRAME_SYNC, 61 /* LEN too long */,
+                              RIG_FRAME_SYNC, 3};  // false syncs
   s.insert(s.end(), f.begin(), f.end());
   FrameDecoder d;
   const auto got = d.push(s);
@@ -157,5 +164,6 @@ TEST(FrameDecoder, ResyncsOnAFrameHiddenBehindAFalseSyncAndSkipsGarbage) {
 }
 
 TEST(FrameEncoder, RefusesAPayloadLongerThanSixtyBytes) {
-  EXPECT_THROW(encode_frame(RIG_FRAME_LOG, 0, std::vector<std::uint8_t>(61, 0)), std::invalid_argument);
+  EXPECT_THROW(encode_frame(RIG_FRAME_LOG, 0, std::vector<std::uint8_t>(61, 0)),
+               std::invalid_argument);
 }

@@ -55,7 +55,7 @@ TEST(LineWindow, ALostAckIsRecoveredByTimeoutWithoutExecutingTheLineTwice) {
   w.queue("MOVE", std::vector<std::int32_t>{0, 1000, 100, 100});
   const auto l = w.to_send(0.0);
   ASSERT_EQ(l.size(), 1u);
-  dev.feed(l[0]);  // executed, but its ACK is lost
+  dev.feed(l[0]);                        // executed, but its ACK is lost
   EXPECT_TRUE(w.to_send(0.05).empty());  // not yet timed out
   const double timeout = 0.1 + static_cast<double>(l[0].size()) * 10.0 / RIG_BAUD;
   const auto again = w.to_send(timeout + 1e-6);
@@ -108,7 +108,8 @@ TEST(LineWindow, DeclaresTheLinkLostAfterFiveRetries) {
   w.queue("STATUS");
   double t = 0.0;
   int writes = 0;
-  for (int i = 0; i < 20 && !w.lost(); ++i, t += 0.2) writes += static_cast<int>(w.to_send(t).size());
+  for (int i = 0; i < 20 && !w.lost(); ++i, t += 0.2)
+    writes += static_cast<int>(w.to_send(t).size());
   EXPECT_TRUE(w.lost());
   EXPECT_EQ(writes, 6);  // the first transmission and 5 retries
   ASSERT_TRUE(w.lost_line().has_value());

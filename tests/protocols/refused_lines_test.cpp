@@ -31,7 +31,8 @@ TEST(RefusedLines, AnEmptyPdataBlockIsRefusedAsTheDeviceWouldRefuseIt) {
   EXPECT_THROW(w.queue_pdata(0, none), std::invalid_argument);
   EXPECT_TRUE(w.idle());
   rig_test::record_outcome("fuzz", "PDATA block with no samples (line_window target)", 1,
-                           "refused by the encoder (std::invalid_argument), nothing queued", !HasFailure());
+                           "refused by the encoder (std::invalid_argument), nothing queued",
+                           !HasFailure());
 }
 
 TEST(RefusedLines, ARefusedLineTakesNoSeqSoTheNextLineIsTheOneTheDeviceExpects) {
@@ -53,10 +54,12 @@ TEST(RefusedLines, ARefusedLineTakesNoSeqSoTheNextLineIsTheOneTheDeviceExpects) 
   const SequencerDecision d = device.on_line(parse_line(lines.front()));
   EXPECT_EQ(d.disposition, LineDisposition::kExecute);
   EXPECT_EQ(device.expected(), 2);
-  rig_test::record_outcome("fuzz", "line longer than RIG_MAX_LINE queued (line_window target)", 1,
-                           std::string("refused; next seq stays ") + std::to_string(w.next_seq() - 1) +
-                               ", the next line executes (" + (d.disposition == LineDisposition::kExecute ? "EXECUTE" : "not executed") + ")",
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fuzz", "line longer than RIG_MAX_LINE queued (line_window target)", 1,
+      std::string("refused; next seq stays ") + std::to_string(w.next_seq() - 1) +
+          ", the next line executes (" +
+          (d.disposition == LineDisposition::kExecute ? "EXECUTE" : "not executed") + ")",
+      !HasFailure());
 }
 
 }  // namespace

@@ -4,15 +4,13 @@
 // numbers set (docs/real-data.md, which holds the table of every pipeline on every set).
 // A data set that is not there skips its test with the path it looked for.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "support/rig_command.h"
 
@@ -31,7 +29,8 @@ class Replay {
     fs::remove_all(dir_);
     std::string args = "replay";
     for (const auto& in : inputs) args += " --input '" + in.string() + "'";
-    args += " --format '" + (kFormats / format).string() + "' --algorithms " + algorithms + " --out '" + dir_.string() + "'";
+    args += " --format '" + (kFormats / format).string() + "' --algorithms " + algorithms +
+            " --out '" + dir_.string() + "'";
     run_ = rig_test::run_rig(args);
     std::ifstream in(dir_ / "record.json");
     if (in) record_ = nlohmann::json::parse(in, nullptr, false);
@@ -40,12 +39,15 @@ class Replay {
   Replay(const Replay&) = delete;
   Replay& operator=(const Replay&) = delete;
 
-  bool ok() const { return run_.exit_code == 0 && record_.is_object() && record_.value("outcome", "") == "PASS"; }
+  bool ok() const {
+    return run_.exit_code == 0 && record_.is_object() && record_.value("outcome", "") == "PASS";
+  }
   std::string output() const { return run_.output; }
   /// algorithms.<alg>.metrics.<metric>.value; NaN when absent
   double metric(const std::string& alg, const std::string& name) const {
     const auto& a = record_["algorithms"];
-    if (!a.contains(alg) || !a[alg]["metrics"].contains(name) || !a[alg]["metrics"][name]["value"].is_number())
+    if (!a.contains(alg) || !a[alg]["metrics"].contains(name) ||
+        !a[alg]["metrics"][name]["value"].is_number())
       return std::nan("");
     return a[alg]["metrics"][name]["value"].get<double>();
   }
@@ -67,12 +69,13 @@ bool have(const std::vector<fs::path>& files, std::string& missing) {
   return true;
 }
 
-#define REQUIRE_DATA(...)                                                                                    \
-  do {                                                                                                       \
-    std::string missing_;                                                                                    \
-    if (!have({__VA_ARGS__}, missing_))                                                                      \
-      GTEST_SKIP() << missing_ << " is not there: the public data sets are looked for in RIG_SHARED_DATA_DIR " \
-                   << "(cmake -DRIG_SHARED_DATA_DIR=...; default ../shared/data)";                          \
+#define REQUIRE_DATA(...)                                                                          \
+  do {                                                                                             \
+    std::string missing_;                                                                          \
+    if (!have({__VA_ARGS__}, missing_))                                                            \
+      GTEST_SKIP() << missing_                                                                     \
+                   << " is not there: the public data sets are looked for in RIG_SHARED_DATA_DIR " \
+                   << "(cmake -DRIG_SHARED_DATA_DIR=...; default ../shared/data)";                 \
   } while (0)
 
 // ---- OpenShoe foot-mounted walks: closed loops ----------------------------------------------
@@ -88,14 +91,15 @@ constexpr double kWalkPathMin = 0.8 * (0.84 / 0.0083), kWalkPathMax = 1.2 * (0.7
 class OpenShoeWalk : public ::testing::TestWithParam<int> {};
 
 TEST_P(OpenShoeWalk, EskfClosesTheLoopWithinOnePercentOfThePath) {
-  const fs::path file = kData / "openshoe_walks" / ("data_inert_" + std::to_string(GetParam()) + ".txt");
+  const fs::path file =
+      kData / "openshoe_walks" / ("data_inert_" + std::to_string(GetParam()) + ".txt");
   REQUIRE_DATA(file);
   const Replay r("walk" + std::to_string(GetParam()), {file}, "openshoe_walks.yaml", "eskf");
   ASSERT_TRUE(r.ok()) << r.output();
   const double closure = r.metric("eskf", "closure"), path = r.metric("eskf", "path_length");
   std::cout << "walk " << GetParam() << ": eskf closure " << 100 * closure << " % ("
-            << r.metric("eskf", "closure_distance") << " m; horizontal " << 100 * r.metric("eskf", "horizontal_closure")
-            << " %), path " << path << " m\n";
+            << r.metric("eskf", "closure_distance") << " m; horizontal "
+            << 100 * r.metric("eskf", "horizontal_closure") << " %), path " << path << " m\n";
   EXPECT_LE(closure, 0.01);
   EXPECT_LE(r.metric("eskf", "horizontal_closure"), 0.01);
   EXPECT_GE(path, kWalkPathMin);
@@ -113,7 +117,7 @@ INSTANTIATE_TEST_SUITE_P(RealData, OpenShoeWalk, ::testing::Values(3, 30, 31, 32
 // most 1.1 x strapdown's.
 struct RepoImuCase {
   const char* file;
-  double max_rms_deg;        // absolute bound (0: none)
+  double max_rms_deg;  // absolute bound (0: none)
   double max_over_strapdown;
 };
 
@@ -125,8 +129,10 @@ TEST_P(RepoImu, EskfOrientationAgainstVicon) {
   REQUIRE_DATA(file);
   const Replay r(c.file, {file}, "repoimu.yaml", "strapdown,eskf");
   ASSERT_TRUE(r.ok()) << r.output();
-  const double eskf = r.metric("eskf", "orientation_rms_deg"), gyro = r.metric("strapdown", "orientation_rms_deg");
-  std::cout << c.file << ": orientation RMS eskf " << eskf << " deg, strapdown " << gyro << " deg\n";
+  const double eskf = r.metric("eskf", "orientation_rms_deg"),
+               gyro = r.metric("strapdown", "orientation_rms_deg");
+  std::cout << c.file << ": orientation RMS eskf " << eskf << " deg, strapdown " << gyro
+            << " deg\n";
   ASSERT_FALSE(std::isnan(eskf));
   ASSERT_FALSE(std::isnan(gyro));
   if (c.max_rms_deg > 0.0) {
@@ -139,7 +145,8 @@ INSTANTIATE_TEST_SUITE_P(RealData, RepoImu,
                          ::testing::Values(RepoImuCase{"TStick_Test02_Trial2", 2.5, 1.25},
                                            RepoImuCase{"TStick_Test03_Trial1", 2.5, 1.25},
                                            RepoImuCase{"TStick_Test11_Trial2", 2.5, 1.25},
-                                           RepoImuCase{"Pendulum_Test03_Trial1_Segment_1", 0.0, 1.1}),
+                                           RepoImuCase{"Pendulum_Test03_Trial1_Segment_1", 0.0,
+                                                       1.1}),
                          [](const auto& p) { return std::string(p.param.file); });
 
 // ---- MPU6050 at rest for 655 s -------------------------------------------------------------
@@ -152,13 +159,14 @@ TEST(RealData, Mpu6050StaticTiltStaysWithinHalfADegree) {
   const Replay r("mpu6050", {imu, mag}, "mpu6050_static_10min.yaml", "eskf");
   ASSERT_TRUE(r.ok()) << r.output();
   const double worst = r.metric("eskf", "static_tilt_max_deg");
-  std::cout << "mpu6050 static: eskf tilt against the mean specific force: max " << worst << " deg, RMS "
-            << r.metric("eskf", "static_tilt_rms_deg") << " deg\n";
+  std::cout << "mpu6050 static: eskf tilt against the mean specific force: max " << worst
+            << " deg, RMS " << r.metric("eskf", "static_tilt_rms_deg") << " deg\n";
   EXPECT_LE(worst, 0.5);
 }
 
 // ---- x-io: no reference; every pipeline replays it ------------------------------------------
-// (its heading after three turns is judged in rig_tests, Replay.TheXioLogsHeadingReturnsToItsStartAfterTheThreeTurns)
+// (its heading after three turns is judged in rig_tests,
+// Replay.TheXioLogsHeadingReturnsToItsStartAfterTheThreeTurns)
 
 TEST(RealData, XioLogReplaysThroughEveryPipeline) {
   const fs::path file = kData / "xio_fusion_sensor_data" / "sensor_data.csv";

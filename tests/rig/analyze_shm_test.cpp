@@ -11,7 +11,6 @@
 #include <string>
 
 #include "support/rig_command.h"
-
 #include "support/shaking_table.h"
 
 namespace fs = std::filesystem;
@@ -158,14 +157,16 @@ TEST_F(AnalyzeShm, AFormatFileDescribesTheLogAsItDoesForReplayAndCalibration) {
     csv += line;
   }
   const fs::path log = write("device.csv", csv);
-  const fs::path format = write("device.yaml",
-                                "delimiter: semicolon\n"
-                                "time: {column: ms, unit: ms}\n"
-                                "gyroscope: {columns: [gyr_x_dps, gyr_y_dps, gyr_z_dps], unit: deg/s}\n"
-                                "accelerometer: {columns: [acc_x_mg, acc_y_mg, acc_z_mg], unit: mg}\n"
-                                "sensor_to_body: [+y, +x, -z]\n");
+  const fs::path format =
+      write("device.yaml",
+            "delimiter: semicolon\n"
+            "time: {column: ms, unit: ms}\n"
+            "gyroscope: {columns: [gyr_x_dps, gyr_y_dps, gyr_z_dps], unit: deg/s}\n"
+            "accelerometer: {columns: [acc_x_mg, acc_y_mg, acc_z_mg], unit: mg}\n"
+            "sensor_to_body: [+y, +x, -z]\n");
   // WHEN analysed along body x
-  const CommandRun r = run_rig("analyze shm --format " + format.string() + " --input " + log.string() + " --json");
+  const CommandRun r =
+      run_rig("analyze shm --format " + format.string() + " --input " + log.string() + " --json");
   // THEN the numbers are back
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json j = nlohmann::json::parse(r.output);
@@ -173,39 +174,48 @@ TEST_F(AnalyzeShm, AFormatFileDescribesTheLogAsItDoesForReplayAndCalibration) {
   EXPECT_NEAR(j.at("sample_rate_hz").get<double>(), 500.0, 1e-6);  // 2 ms steps: the format's ms
   EXPECT_EQ(j.at("samples").get<int>(), 5000);
   EXPECT_LT(std::abs(j.at("dominant_frequency_hz").get<double>() - 6.94) / 6.94, 5e-4);
-  EXPECT_LT(std::abs(j.at("peak_to_peak_m").get<double>() - 0.0113) / 0.0113, 0.01);  // mg read as mg
+  EXPECT_LT(std::abs(j.at("peak_to_peak_m").get<double>() - 0.0113) / 0.0113,
+            0.01);  // mg read as mg
   // AND along body y (the sensor's x, which reads a constant) there is no stroke
-  const CommandRun y =
-      run_rig("analyze shm --format " + format.string() + " --input " + log.string() + " --axis y --json");
+  const CommandRun y = run_rig("analyze shm --format " + format.string() + " --input " +
+                               log.string() + " --axis y --json");
   ASSERT_EQ(y.exit_code, 0) << y.output;
   EXPECT_LT(nlohmann::json::parse(y.output).at("peak_to_peak_m").get<double>(), 1e-6);
   // AND the column options, which build the same description, say so too
-  const CommandRun c = run_rig("analyze shm --input " + log.string() +
-                               " --delimiter semicolon --time-column none --sample-rate 500 --accel-column acc_y_mg"
-                               " --unit mg --json");
+  const CommandRun c =
+      run_rig("analyze shm --input " + log.string() +
+              " --delimiter semicolon --time-column none --sample-rate 500 --accel-column acc_y_mg"
+              " --unit mg --json");
   ASSERT_EQ(c.exit_code, 0) << c.output;
   const nlohmann::json jc = nlohmann::json::parse(c.output);
   // (to the rounding of the ms time steps, which the options' fixed rate does not have)
-  EXPECT_NEAR(jc.at("dominant_frequency_hz").get<double>(), j.at("dominant_frequency_hz").get<double>(), 1e-6 * 6.94);
-  EXPECT_NEAR(jc.at("peak_to_peak_m").get<double>(), j.at("peak_to_peak_m").get<double>(), 1e-6 * 0.0113);
+  EXPECT_NEAR(jc.at("dominant_frequency_hz").get<double>(),
+              j.at("dominant_frequency_hz").get<double>(), 1e-6 * 6.94);
+  EXPECT_NEAR(jc.at("peak_to_peak_m").get<double>(), j.at("peak_to_peak_m").get<double>(),
+              1e-6 * 0.0113);
 }
 
 TEST_F(AnalyzeShm, TheXioLogReadThroughItsReplayFormatHasItsTimeGapNamedByLine) {
-  // GIVEN the x-io log (100 Hz, time in s, acceleration in g) and the format `rig replay` reads it with
+  // GIVEN the x-io log (100 Hz, time in s, acceleration in g) and the format `rig replay` reads it
+  // with
   const fs::path log = fs::path(RIG_SHARED_DATA_DIR) / "xio_fusion_sensor_data" / "sensor_data.csv";
-  const fs::path format = fs::path(RIG_SOURCE_DIR) / "scenarios/formats/xio_fusion_sensor_data.yaml";
+  const fs::path format =
+      fs::path(RIG_SOURCE_DIR) / "scenarios/formats/xio_fusion_sensor_data.yaml";
   ASSERT_TRUE(fs::exists(log)) << "missing data set " << log << " (RIG_SHARED_DATA_DIR)";
   // WHEN analysed along body z through the format
-  const CommandRun r = run_rig("analyze shm --format " + format.string() + " --input " + log.string() + " --axis z", true);
+  const CommandRun r = run_rig(
+      "analyze shm --format " + format.string() + " --input " + log.string() + " --axis z", true);
   // THEN the log is read and its 30 ms gap (line 1738: 17.349 s to 17.379 s), which a spectrum of
   // uniform samples cannot represent, is refused at its line and the time column
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find(log.string() + ": line 1738, column 1: time step 0.030238 s differs from the mean step"),
+  EXPECT_NE(r.output.find(log.string() +
+                          ": line 1738, column 1: time step 0.030238 s differs from the mean step"),
             std::string::npos)
       << r.output;
   // AND the column options on the same file find the same
-  const CommandRun c =
-      run_rig("analyze shm --input " + log.string() + " --accel-column 'Accelerometer Z (g)' --unit g", true);
+  const CommandRun c = run_rig(
+      "analyze shm --input " + log.string() + " --accel-column 'Accelerometer Z (g)' --unit g",
+      true);
   EXPECT_EQ(c.exit_code, 2);
   EXPECT_EQ(r.output, c.output);
 }
@@ -214,7 +224,8 @@ TEST_F(AnalyzeShm, AFormatIsTheWholeDescriptionAndItsErrorsNameTheirPlace) {
   // GIVEN the thesis-like log (t_s, ax_g, ay_g) with a third accelerometer column
   std::string text = shaking_table_csv(6.94, 0.0113);
   std::string with_z;
-  for (std::size_t b = 0, e = text.find('\n'); e != std::string::npos; b = e + 1, e = text.find('\n', b))
+  for (std::size_t b = 0, e = text.find('\n'); e != std::string::npos;
+       b = e + 1, e = text.find('\n', b))
     with_z += text.substr(b, e - b) + (b == 0 ? ", az_g\n" : ", 1.0\n");
   const fs::path csv = write("run.csv", with_z);
   // AND a format that names gyroscope columns the file does not have: the analysis reads the
@@ -223,12 +234,16 @@ TEST_F(AnalyzeShm, AFormatIsTheWholeDescriptionAndItsErrorsNameTheirPlace) {
                                 "time: {column: t_s, unit: s}\n"
                                 "gyroscope: {columns: [gx, gy, gz], unit: rad/s}\n"
                                 "accelerometer: {columns: [ax_g, ay_g, az_g], unit: g}\n");
-  const CommandRun ok = run_rig("analyze shm --format " + format.string() + " --input " + csv.string() + " --json");
+  const CommandRun ok =
+      run_rig("analyze shm --format " + format.string() + " --input " + csv.string() + " --json");
   ASSERT_EQ(ok.exit_code, 0) << ok.output;
-  EXPECT_LT(std::abs(nlohmann::json::parse(ok.output).at("dominant_frequency_hz").get<double>() - 6.94) / 6.94, 5e-4);
+  EXPECT_LT(
+      std::abs(nlohmann::json::parse(ok.output).at("dominant_frequency_hz").get<double>() - 6.94) /
+          6.94,
+      5e-4);
   // A format with the column options would be two descriptions of the log
-  const CommandRun both =
-      run_rig("analyze shm --format " + format.string() + " --input " + csv.string() + " --unit g", true);
+  const CommandRun both = run_rig(
+      "analyze shm --format " + format.string() + " --input " + csv.string() + " --unit g", true);
   EXPECT_NE(both.exit_code, 0);
   EXPECT_NE(both.output.find("--format excludes --unit"), std::string::npos) << both.output;
   // A bad format file: its file, line and column
@@ -236,21 +251,28 @@ TEST_F(AnalyzeShm, AFormatIsTheWholeDescriptionAndItsErrorsNameTheirPlace) {
                              "time: {column: t_s, unit: s}\n"
                              "gyroscope: {columns: [gx, gy, gz], unit: rad/s}\n"
                              "accelerometer: {columns: [ax_g, ay_g, az_g], unit: gee}\n");
-  const CommandRun b = run_rig("analyze shm --format " + bad.string() + " --input " + csv.string(), true);
+  const CommandRun b =
+      run_rig("analyze shm --format " + bad.string() + " --input " + csv.string(), true);
   EXPECT_EQ(b.exit_code, 2);
   EXPECT_NE(b.output.find(bad.string() + ":3:"), std::string::npos) << b.output;
-  EXPECT_NE(b.output.find("unit 'gee' is not one of m/s^2, mps2, g, mg"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("unit 'gee' is not one of m/s^2, mps2, g, mg"), std::string::npos)
+      << b.output;
   // A column the file does not have: the log's file and its header
   const fs::path missing = write("missing.yaml",
                                  "time: {column: t_s, unit: s}\n"
                                  "gyroscope: {columns: [gx, gy, gz], unit: rad/s}\n"
                                  "accelerometer: {columns: [ax_g, ay_g, a_z], unit: g}\n");
-  const CommandRun m = run_rig("analyze shm --format " + missing.string() + " --input " + csv.string(), true);
+  const CommandRun m =
+      run_rig("analyze shm --format " + missing.string() + " --input " + csv.string(), true);
   EXPECT_EQ(m.exit_code, 2);
-  EXPECT_NE(m.output.find(csv.string() + ": line 1: accelerometer: no column named 'a_z'"), std::string::npos)
+  EXPECT_NE(m.output.find(csv.string() + ": line 1: accelerometer: no column named 'a_z'"),
+            std::string::npos)
       << m.output;
-  // The column options' unit names are the format file's: mg is accepted, a name not in the table listed
+  // The column options' unit names are the format file's: mg is accepted, a name not in the table
+  // listed
   const CommandRun u = run_rig("analyze shm --input " + csv.string() + " --unit gee", true);
   EXPECT_EQ(u.exit_code, 2);
-  EXPECT_NE(u.output.find("--unit: unknown unit 'gee' (known: m/s^2, mps2, g, mg)"), std::string::npos) << u.output;
+  EXPECT_NE(u.output.find("--unit: unknown unit 'gee' (known: m/s^2, mps2, g, mg)"),
+            std::string::npos)
+      << u.output;
 }

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "hikz/imu_noise.h"
+#include "hikz/units.h"
 #include "rig/calibration/calibration_file.h"
 #include "rig/devices/mpu9250_decoder.h"
 #include "rig/env/site.h"
@@ -22,7 +23,6 @@
 #include "rig/sim/imu_error_model.h"
 #include "rig/sim/simulated_imu.h"
 #include "support/rig_command.h"
-#include "hikz/units.h"
 
 namespace fs = std::filesystem;
 using hikz::Mat3;
@@ -52,8 +52,9 @@ Mat3 mat(const YAML::Node& n) {
 class Calibrate : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("rig_calibrate_" + std::to_string(getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("rig_calibrate_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -96,8 +97,8 @@ TEST_F(Calibrate, ImuBiasOfASimulatedLevelRestRecoversTheInjectedBiases) {
   // model adds (Gauss-Markov, 0.005 deg/s steady state, 100 s correlation: it does not average
   // out over 60 s).
   const rig::sim::ImuErrorModel truth(errors);
-  const double sigma_g_mean = hikz::mpu9250::kGyroNoiseDensity * std::sqrt(std::numbers::pi / 2 * 184.0) /
-                              std::sqrt(12000.0);
+  const double sigma_g_mean = hikz::mpu9250::kGyroNoiseDensity *
+                              std::sqrt(std::numbers::pi / 2 * 184.0) / std::sqrt(12000.0);
   const double bound_g = 4.0 * std::hypot(sigma_g_mean, errors.gyro.bias_instability_sigma);
   const Vec3 gyro_truth = kC_bc * truth.gyro().bias();
   const Vec3 gyro_est = vec(bias["gyro_bias_radps"]);
@@ -109,12 +110,14 @@ TEST_F(Calibrate, ImuBiasOfASimulatedLevelRestRecoversTheInjectedBiases) {
   // construction: 218 Hz DLPF, 0.05 mg instability.
   const Mat3 M_b = kC_bc * truth.accel().gain() * kC_bc.transpose();
   const Vec3 up(0, 0, -1);
-  const Vec3 accel_truth = kC_bc * truth.accel().bias() + (M_b - Mat3::Identity()) * (env.gravity_mps2 * up);
-  const double sigma_a_mean = hikz::mpu9250::kAccelNoiseDensity * std::sqrt(std::numbers::pi / 2 * 218.1) /
-                              std::sqrt(12000.0);
+  const Vec3 accel_truth =
+      kC_bc * truth.accel().bias() + (M_b - Mat3::Identity()) * (env.gravity_mps2 * up);
+  const double sigma_a_mean = hikz::mpu9250::kAccelNoiseDensity *
+                              std::sqrt(std::numbers::pi / 2 * 218.1) / std::sqrt(12000.0);
   const double bound_a = 4.0 * std::hypot(sigma_a_mean, errors.accel.bias_instability_sigma);
   const Vec3 accel_est = vec(bias["accel_bias_mps2"]);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(accel_est(i), accel_truth(i), bound_a) << "accel axis " << i;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(accel_est(i), accel_truth(i), bound_a) << "accel axis " << i;
   EXPECT_EQ(bias["up_axis"].as<std::string>(), "-z");
   EXPECT_NEAR(bias["gravity_mps2"].as<double>(), env.gravity_mps2, 1e-9);
 }
@@ -123,7 +126,8 @@ TEST_F(Calibrate, SixPositionOfTheSimulatedGimbalRecoversBiasAndScalePerAxis) {
   // GIVEN the six-position scenario run on the sim rig (an uncalibrated accelerometer: 20 mg
   // bias and 1 % scale error, 1-sigma)
   const fs::path scenario = fs::path(RIG_SOURCE_DIR) / "scenarios/calibration/six_position.yaml";
-  const auto run = rig_test::run_rig("run " + scenario.string() + " --results " + (dir_ / "results").string());
+  const auto run =
+      rig_test::run_rig("run " + scenario.string() + " --results " + (dir_ / "results").string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   fs::path run_dir;
   for (const auto& e : fs::directory_iterator(dir_ / "results"))
@@ -145,8 +149,10 @@ TEST_F(Calibrate, SixPositionOfTheSimulatedGimbalRecoversBiasAndScalePerAxis) {
   // per-sample sigma N sqrt(pi / 2 * 218 Hz) = 0.054 m/s^2, so a rest's mean has sigma_m =
   // 1.2e-3 m/s^2; the bias instability (0.05 mg) moves between rests. The bias averages six
   // rests, a gain column is the difference of two over 2 g.
-  const double sigma_sample = hikz::mpu9250::kAccelNoiseDensity * std::sqrt(std::numbers::pi / 2 * 218.1);
-  const double sigma_m = sigma_sample / std::sqrt(2200.0), sigma_gm = errors.accel.bias_instability_sigma;
+  const double sigma_sample =
+      hikz::mpu9250::kAccelNoiseDensity * std::sqrt(std::numbers::pi / 2 * 218.1);
+  const double sigma_m = sigma_sample / std::sqrt(2200.0),
+               sigma_gm = errors.accel.bias_instability_sigma;
   const double g = six["gravity_mps2"].as<double>();
   const double bound_b = 4.0 * std::hypot(sigma_m / std::sqrt(6.0), sigma_gm);
   const double bound_m = 4.0 * std::sqrt(2.0) * std::hypot(sigma_m, sigma_gm) / (2.0 * g);
@@ -155,7 +161,8 @@ TEST_F(Calibrate, SixPositionOfTheSimulatedGimbalRecoversBiasAndScalePerAxis) {
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(b_est(i), b_b(i), bound_b) << "bias axis " << i;
     EXPECT_NEAR(s_est(i), M_b(i, i), bound_m) << "scale axis " << i;
-    for (int j = 0; j < 3; ++j) EXPECT_NEAR(M_est(i, j), M_b(i, j), bound_m) << "gain " << i << "," << j;
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(M_est(i, j), M_b(i, j), bound_m) << "gain " << i << "," << j;
   }
   // AND the injected errors are far outside those bounds (an identity answer would fail)
   EXPECT_GT(b_b.cwiseAbs().maxCoeff(), 10 * bound_b);
@@ -172,8 +179,8 @@ TEST_F(Calibrate, MagOfASimulatedTumbleRecoversHardAndSoftIron) {
   errors.mag_soft_iron << 1.05, 0.03, -0.02, 0.03, 0.97, 0.04, -0.02, 0.04, 1.01;
   rig::kinematics::Trajectory traj;
   traj.rest(2.0);
-  const double tilts[10][2] = {{0, 0},    {45, 0},  {90, 0},   {135, 0},  {180, 0},
-                               {0, 45},   {0, -45}, {-45, 0},  {-90, 0},  {-135, 0}};
+  const double tilts[10][2] = {{0, 0},  {45, 0},  {90, 0},  {135, 0}, {180, 0},
+                               {0, 45}, {0, -45}, {-45, 0}, {-90, 0}, {-135, 0}};
   for (const auto& t : tilts) {
     traj.tilt(t[0] * kRadPerDeg, t[1] * kRadPerDeg, 1.0, 2.0);
     traj.turn(2 * std::numbers::pi, 1.5, 3.0);
@@ -198,7 +205,8 @@ TEST_F(Calibrate, MagOfASimulatedTumbleRecoversHardAndSoftIron) {
   const double sigma = std::hypot(0.3e-6, 0.15e-6 / std::sqrt(12.0));
   const double bound_o = 10 * 4 * sigma * std::sqrt(3.0 / n);
   const Vec3 o_est = vec(mag["ellipsoid"]["offset_T"]);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(o_est(i), errors.mag_hard_iron_T(i), bound_o) << "offset axis " << i;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(o_est(i), errors.mag_hard_iron_T(i), bound_o) << "offset axis " << i;
   // The soft-iron matrix's error is the relative version of that: sigma / F sqrt(3 / n) per term.
   const Mat3 KW = mat(mag["ellipsoid"]["soft_iron"]) * errors.mag_soft_iron;
   EXPECT_LT((KW - Mat3::Identity()).cwiseAbs().maxCoeff(), 10 * 4 * sigma / F * std::sqrt(3.0 / n));
@@ -209,18 +217,21 @@ TEST_F(Calibrate, MagOfASimulatedTumbleRecoversHardAndSoftIron) {
   EXPECT_GE(q["coverage"].as<double>(), 0.5);
   EXPECT_TRUE(q["acceptable"].as<bool>());
   // AND the min/max method, which cannot see the off-diagonal soft iron, scores worse
-  EXPECT_GT(mag["min_max"]["quality"]["magnitude_rms_error_ratio"].as<double>(), q["magnitude_rms_error_ratio"].as<double>());
+  EXPECT_GT(mag["min_max"]["quality"]["magnitude_rms_error_ratio"].as<double>(),
+            q["magnitude_rms_error_ratio"].as<double>());
   EXPECT_EQ(mag["recommended"].as<std::string>(), "ellipsoid");
 }
 
 TEST_F(Calibrate, AllanDeviationOfTheRealMpu6050LogMatchesItsDatasheet) {
   // GIVEN the 655 s static MPU-6050 log (accel in g, gyro in deg/s, ~99.3 Hz; README.txt)
-  const fs::path log = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min/unmoved-with-x-pointing-forward-10min_mpu6050.csv";
+  const fs::path log = fs::path(RIG_SHARED_DATA_DIR) /
+                       "mpu6050_static_10min/unmoved-with-x-pointing-forward-10min_mpu6050.csv";
   ASSERT_TRUE(fs::exists(log)) << "missing data set " << log << " (RIG_SHARED_DATA_DIR)";
   // WHEN `rig calibrate allan` reads it through a column mapping
-  const auto r = calibrate("allan " + log.string() +
-                           " --columns t=time_s,fx=acc_x_g,fy=acc_y_g,fz=acc_z_g,wx=gyr_x_dps,wy=gyr_y_dps,wz=gyr_z_dps"
-                           " --accel-unit g --gyro-unit deg/s");
+  const auto r = calibrate(
+      "allan " + log.string() +
+      " --columns t=time_s,fx=acc_x_g,fy=acc_y_g,fz=acc_z_g,wx=gyr_x_dps,wy=gyr_y_dps,wz=gyr_z_dps"
+      " --accel-unit g --gyro-unit deg/s");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const YAML::Node allan = result()["allan"];
   ASSERT_TRUE(allan) << r.output;
@@ -263,7 +274,8 @@ TEST_F(Calibrate, SectionsMergeIntoOneFile) {
   rig::kinematics::Trajectory traj;
   traj.rest(20.0);
   const auto env = rig::env::make_environment(test_site());
-  write("imu.csv", rig::run::imu_csv(rig::sim::record_trajectory(traj, env, rig::sim::ImuErrorSettings{}, {200.0, 100.0})));
+  write("imu.csv", rig::run::imu_csv(rig::sim::record_trajectory(
+                       traj, env, rig::sim::ImuErrorSettings{}, {200.0, 100.0})));
   ASSERT_EQ(calibrate("imu-bias " + dir_.string() + " " + kSite).exit_code, 0);
   const Vec3 first = vec(result()["imu_bias"]["gyro_bias_radps"]);
   // WHEN `allan` writes into the same file
@@ -283,10 +295,12 @@ TEST_F(Calibrate, SectionsMergeIntoOneFile) {
 }
 
 TEST_F(Calibrate, ABadCellIsReportedWithFileLineAndColumn) {
-  const fs::path f = write("imu.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,abc,-9.8,0,0,0\n");
+  const fs::path f =
+      write("imu.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,abc,-9.8,0,0,0\n");
   const auto r = calibrate("imu-bias " + f.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find(f.string() + ": line 3, column 3: 'abc' in 'fy' is not a number"), std::string::npos)
+  EXPECT_NE(r.output.find(f.string() + ": line 3, column 3: 'abc' in 'fy' is not a number"),
+            std::string::npos)
       << r.output;
 }
 
@@ -294,8 +308,9 @@ TEST_F(Calibrate, TimeThatGoesBackIsReportedWithItsLine) {
   const fs::path f = write("mag.csv", "t,mx,my,mz\n0,1e-5,0,0\n0.02,1e-5,0,0\n0.01,1e-5,0,0\n");
   const auto r = calibrate("mag " + f.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("line 4, column 1: time 0.01 does not increase (previous 0.02 on line 3)"),
-            std::string::npos)
+  EXPECT_NE(
+      r.output.find("line 4, column 1: time 0.01 does not increase (previous 0.02 on line 3)"),
+      std::string::npos)
       << r.output;
 }
 
@@ -303,7 +318,8 @@ TEST_F(Calibrate, AForeignHeaderWithoutAMappingSaysHowToMapIt) {
   const fs::path f = write("log.csv", "time_s,acc_x_g\n0,1\n");
   const auto r = calibrate("allan " + f.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("no column named 'fx' (header: 'time_s', 'acc_x_g')"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no column named 'fx' (header: 'time_s', 'acc_x_g')"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("--columns"), std::string::npos) << r.output;
 }
 
@@ -315,11 +331,16 @@ TEST_F(Calibrate, BadMappingsAndUnitsAreRejected) {
   r = calibrate("mag " + f.string() + " --columns t=time_s,qx=a");
   EXPECT_NE(r.output.find("unknown key 'qx'"), std::string::npos) << r.output;
   r = calibrate("mag " + f.string() + " --columns t=time_s,mx=a,my=b,mz=9");
-  EXPECT_NE(r.output.find("column 9 requested but the widest row has 4 column(s)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("column 9 requested but the widest row has 4 column(s)"),
+            std::string::npos)
+      << r.output;
   r = calibrate("mag " + f.string() + " --columns t=time_s,mx=a,my=b,mz=c --mag-unit tesla");
-  EXPECT_NE(r.output.find("unknown unit 'tesla' (known: T, mT, uT, nT, G, gauss, mG)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("unknown unit 'tesla' (known: T, mT, uT, nT, G, gauss, mG)"),
+            std::string::npos)
+      << r.output;
   r = calibrate("mag " + f.string() + " --columns t=time_s,mx=a,my=b,mz=c --site 95,0");
-  EXPECT_NE(r.output.find("--site: latitude '95' is not a number in [-90, 90]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--site: latitude '95' is not a number in [-90, 90]"), std::string::npos)
+      << r.output;
 }
 
 TEST_F(Calibrate, SixPositionWithoutSixOrientationsNamesWhatIsMissing) {
@@ -327,7 +348,8 @@ TEST_F(Calibrate, SixPositionWithoutSixOrientationsNamesWhatIsMissing) {
   rig::kinematics::Trajectory traj;
   traj.rest(20.0);
   const auto env = rig::env::make_environment(test_site());
-  write("imu.csv", rig::run::imu_csv(rig::sim::record_trajectory(traj, env, rig::sim::ImuErrorSettings{}, {200.0, 100.0})));
+  write("imu.csv", rig::run::imu_csv(rig::sim::record_trajectory(
+                       traj, env, rig::sim::ImuErrorSettings{}, {200.0, 100.0})));
   const auto r = calibrate("six-position " + dir_.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("no rest with +x, -x, +y, -y, +z up"), std::string::npos) << r.output;
@@ -337,7 +359,8 @@ TEST_F(Calibrate, SixPositionWithoutSixOrientationsNamesWhatIsMissing) {
 TEST_F(Calibrate, AnExistingFileThatIsNotACalibrationIsLeftAlone) {
   const std::string other = "name: my_scenario\nsteps: []\n";
   write("calibration.yaml", other);
-  const fs::path f = write("imu.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n");
+  const fs::path f =
+      write("imu.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n");
   const auto r = calibrate("imu-bias " + f.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("is not a calibration file"), std::string::npos) << r.output;
@@ -348,7 +371,8 @@ TEST_F(Calibrate, AnExistingFileThatIsNotACalibrationIsLeftAlone) {
 
 TEST_F(Calibrate, AScenarioCanNameACalibrationFileAndAMissingOneIsAnErrorAtItsKey) {
   const std::string text =
-      "schema_version: 1\nname: c\ntables: {linear: {}}\nsteps:\n  - rest: {duration_s: 2}\ncalibration: nowhere.yaml\n";
+      "schema_version: 1\nname: c\ntables: {linear: {}}\nsteps:\n  - rest: {duration_s: "
+      "2}\ncalibration: nowhere.yaml\n";
   const auto bad = rig::scenario::load_scenario_text(text, (dir_ / "c.yaml").string());
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.errors().front().line, 6);
@@ -380,13 +404,14 @@ TEST_F(Calibrate, AScenarioCalibrationCorrectsTheEstimatorsInputAndNotTheRecordi
         "  accel_gain: [[1.1, 0, 0], [0, 1, 0], [0, 0, 1]]\n");
   const std::string body =
       "schema_version: 1\ntables: {linear: {}}\nmount: {on: linear}\nimu: {rate_hz: 200}\n"
-      "steps:\n  - rest: {duration_s: 2}\n  - move: {axis: x, distance_m: 0.2}\n  - rest: {duration_s: 1}\n"
+      "steps:\n  - rest: {duration_s: 2}\n  - move: {axis: x, distance_m: 0.2}\n  - rest: "
+      "{duration_s: 1}\n"
       "algorithms: [eskf]\nseed: 3\n";
   write("plain.yaml", "name: plain\n" + body);
   write("calibrated.yaml", "name: calibrated\n" + body + "calibration: cal.yaml\n");
   for (const char* s : {"plain", "calibrated"}) {
-    const auto r = rig_test::run_rig("run " + (dir_ / (std::string(s) + ".yaml")).string() + " --results " +
-                                     (dir_ / s).string());
+    const auto r = rig_test::run_rig("run " + (dir_ / (std::string(s) + ".yaml")).string() +
+                                     " --results " + (dir_ / s).string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
   }
   // the run's folder (the results folder also holds the results database)
@@ -415,9 +440,12 @@ TEST_F(Calibrate, AScenarioCalibrationCorrectsTheEstimatorsInputAndNotTheRecordi
 
 TEST_F(Calibrate, AMagLogThatDoesNotTumbleIsRejected) {
   // GIVEN the real HMC5883L log of a sensor that did not move (README.txt: |m| 0.47-0.485 G)
-  const fs::path log = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min/unmoved-with-x-pointing-forward-10min_hmc5883l.csv";
+  const fs::path log = fs::path(RIG_SHARED_DATA_DIR) /
+                       "mpu6050_static_10min/unmoved-with-x-pointing-forward-10min_hmc5883l.csv";
   ASSERT_TRUE(fs::exists(log)) << "missing data set " << log << " (RIG_SHARED_DATA_DIR)";
-  const auto r = calibrate("mag " + log.string() + " --columns t=time_s,mx=mag_x_gauss,my=mag_y_gauss,mz=mag_z_gauss --mag-unit gauss");
+  const auto r = calibrate(
+      "mag " + log.string() +
+      " --columns t=time_s,mx=mag_x_gauss,my=mag_y_gauss,mz=mag_z_gauss --mag-unit gauss");
   // THEN it is not calibrated: a static log's noise would be scaled up to the field strength
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("not a tumble"), std::string::npos) << r.output;
@@ -430,11 +458,13 @@ namespace {
 const fs::path kMpuDir = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min";
 const fs::path kMpuImu = kMpuDir / "unmoved-with-x-pointing-forward-10min_mpu6050.csv";
 const fs::path kMpuMag = kMpuDir / "unmoved-with-x-pointing-forward-10min_hmc5883l.csv";
-const fs::path kMpuFormat = fs::path(RIG_SOURCE_DIR) / "scenarios/formats/mpu6050_static_10min.yaml";
+const fs::path kMpuFormat =
+    fs::path(RIG_SOURCE_DIR) / "scenarios/formats/mpu6050_static_10min.yaml";
 /// What the format file says, as a column mapping: its accelerometer axes [-x, -y, -z] and gyro
 /// axes [-x, +y, +z], then sensor_to_body [+x, -y, -z].
 const char* kMpuColumns =
-    " --columns t=time_s,fx=-acc_x_g,fy=acc_y_g,fz=acc_z_g,wx=-gyr_x_dps,wy=-gyr_y_dps,wz=-gyr_z_dps"
+    " --columns "
+    "t=time_s,fx=-acc_x_g,fy=acc_y_g,fz=acc_z_g,wx=-gyr_x_dps,wy=-gyr_y_dps,wz=-gyr_z_dps"
     " --accel-unit g --gyro-unit deg/s";
 }  // namespace
 
@@ -443,29 +473,34 @@ TEST_F(Calibrate, MagOfTheTwoFileMpu6050LogThroughItsFormatSaysTheStaticLogIsNoT
   // GIVEN the MPU6050 log and its HMC5883L file, described by the format file `rig replay` reads
   // them with (magnetometer: file: second, gauss)
   // WHEN `rig calibrate mag --format` reads them
-  const auto r = calibrate("mag --format " + kMpuFormat.string() + " " + kMpuImu.string() + " " + kMpuMag.string());
+  const auto r = calibrate("mag --format " + kMpuFormat.string() + " " + kMpuImu.string() + " " +
+                           kMpuMag.string());
   // THEN every row of the magnetometer file is read (50401, as the replay reads it) and the log
   // is refused as the --columns reading of the same file is: a sensor that did not turn cannot
   // be calibrated, and nothing is written
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find(kMpuMag.string() + ": the 50401 readings span"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(kMpuMag.string() + ": the 50401 readings span"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("not a tumble"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("no calibration written"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "calibration.yaml"));
-  const auto columns = calibrate("mag " + kMpuMag.string() +
-                                 " --columns t=time_s,mx=mag_x_gauss,my=mag_y_gauss,mz=mag_z_gauss --mag-unit gauss");
+  const auto columns = calibrate(
+      "mag " + kMpuMag.string() +
+      " --columns t=time_s,mx=mag_x_gauss,my=mag_y_gauss,mz=mag_z_gauss --mag-unit gauss");
   EXPECT_EQ(columns.exit_code, 2);
   EXPECT_EQ(r.output, columns.output);  // the same readings, spans and field
   // AND the magnetometer file alone is not the log the format describes: it comes second
   const auto alone = calibrate("mag --format " + kMpuFormat.string() + " " + kMpuMag.string());
   EXPECT_EQ(alone.exit_code, 2);
-  EXPECT_NE(alone.output.find("magnetometer is in a second file"), std::string::npos) << alone.output;
+  EXPECT_NE(alone.output.find("magnetometer is in a second file"), std::string::npos)
+      << alone.output;
 }
 
 TEST_F(Calibrate, ImuBiasAndAllanOfTheMpu6050LogThroughItsFormatAreInTheBodyFrame) {
   ASSERT_TRUE(fs::exists(kMpuImu)) << "missing data set " << kMpuImu << " (RIG_SHARED_DATA_DIR)";
   // GIVEN the same two files and format WHEN `imu-bias --format` reads them
-  const auto r = calibrate("imu-bias --format " + kMpuFormat.string() + " " + kMpuImu.string() + " " + kMpuMag.string());
+  const auto r = calibrate("imu-bias --format " + kMpuFormat.string() + " " + kMpuImu.string() +
+                           " " + kMpuMag.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const YAML::Node bias = result()["imu_bias"];
   ASSERT_TRUE(bias) << r.output;
@@ -483,10 +518,12 @@ TEST_F(Calibrate, ImuBiasAndAllanOfTheMpu6050LogThroughItsFormatAreInTheBodyFram
   EXPECT_NEAR(vec(bias["accel_bias_mps2"]).z(), -0.037 * 9.80665, 0.05);
   // AND the same numbers come from the column mapping that says what the format says
   const fs::path other = dir_ / "columns.yaml";
-  const auto c = rig_test::run_rig("calibrate imu-bias " + kMpuImu.string() + kMpuColumns + " -o " + other.string());
+  const auto c = rig_test::run_rig("calibrate imu-bias " + kMpuImu.string() + kMpuColumns + " -o " +
+                                   other.string());
   ASSERT_EQ(c.exit_code, 0) << c.output;
   const YAML::Node by_columns = YAML::LoadFile(other.string())["imu_bias"];
-  for (const char* key : {"gyro_bias_radps", "accel_bias_mps2", "gyro_noise_std_radps", "accel_noise_std_mps2"})
+  for (const char* key :
+       {"gyro_bias_radps", "accel_bias_mps2", "gyro_noise_std_radps", "accel_noise_std_mps2"})
     EXPECT_TRUE(vec(bias[key]).isApprox(vec(by_columns[key]), 1e-12)) << key;
 
   // WHEN `allan --format` reads the IMU file alone (the magnetometer file is not needed)
@@ -496,15 +533,18 @@ TEST_F(Calibrate, ImuBiasAndAllanOfTheMpu6050LogThroughItsFormatAreInTheBodyFram
   ASSERT_TRUE(allan) << a.output;
   // THEN the rate and the densities are those of the column mapping of the existing test
   EXPECT_NEAR(allan["rate_hz"].as<double>(), 99.32, 0.01);
-  const auto m = rig_test::run_rig("calibrate allan " + kMpuImu.string() + kMpuColumns + " -o " + other.string());
+  const auto m = rig_test::run_rig("calibrate allan " + kMpuImu.string() + kMpuColumns + " -o " +
+                                   other.string());
   ASSERT_EQ(m.exit_code, 0) << m.output;
   const YAML::Node allan_columns = YAML::LoadFile(other.string())["allan"];
   for (const char* axis : {"x", "y", "z"}) {
     EXPECT_NEAR(allan["gyro"][axis]["noise_density_one_sided_radps_rthz"].as<double>(),
-                allan_columns["gyro"][axis]["noise_density_one_sided_radps_rthz"].as<double>(), 1e-12)
+                allan_columns["gyro"][axis]["noise_density_one_sided_radps_rthz"].as<double>(),
+                1e-12)
         << axis;
     EXPECT_NEAR(allan["accel"][axis]["noise_density_one_sided_mps2_rthz"].as<double>(),
-                allan_columns["accel"][axis]["noise_density_one_sided_mps2_rthz"].as<double>(), 1e-12)
+                allan_columns["accel"][axis]["noise_density_one_sided_mps2_rthz"].as<double>(),
+                1e-12)
         << axis;
   }
 }
@@ -514,7 +554,8 @@ TEST_F(Calibrate, TheColumnShorthandAndAFormatFileShareOneUnitTable) {
   // of the --columns options, which a format file now reads from the same table
   std::string csv = "ms;a1;a2;a3;r1;r2;r3\n";
   for (int k = 0; k < 400; ++k)
-    csv += std::to_string(5 * k) + ";" + (k % 2 ? "3" : "1") + ";-2;-1000;0.5;" + (k % 2 ? "-0.25" : "-0.35") + ";1\n";
+    csv += std::to_string(5 * k) + ";" + (k % 2 ? "3" : "1") + ";-2;-1000;0.5;" +
+           (k % 2 ? "-0.25" : "-0.35") + ";1\n";
   const fs::path log = write("log.csv", csv);
   const fs::path format = write("dev.yaml",
                                 "delimiter: semicolon\n"
@@ -526,22 +567,26 @@ TEST_F(Calibrate, TheColumnShorthandAndAFormatFileShareOneUnitTable) {
   ASSERT_EQ(f.exit_code, 0) << f.output;
   const YAML::Node by_format = result()["imu_bias"];
   const fs::path other = dir_ / "columns.yaml";
-  const auto c = rig_test::run_rig("calibrate imu-bias " + log.string() +
-                                   " --delimiter semicolon --columns t=ms,fx=a1,fy=a2,fz=a3,wx=r1,wy=r2,wz=r3"
-                                   " --time-unit ms --accel-unit mg --gyro-unit dps -o " + other.string());
+  const auto c =
+      rig_test::run_rig("calibrate imu-bias " + log.string() +
+                        " --delimiter semicolon --columns t=ms,fx=a1,fy=a2,fz=a3,wx=r1,wy=r2,wz=r3"
+                        " --time-unit ms --accel-unit mg --gyro-unit dps -o " +
+                        other.string());
   ASSERT_EQ(c.exit_code, 0) << c.output;
   const YAML::Node by_columns = YAML::LoadFile(other.string())["imu_bias"];
   // THEN both read 1 mg as 9.80665e-3 m/s^2, 1 dps as pi/180 rad/s and 5 ms steps as 200 Hz
   EXPECT_NEAR(by_format["rate_hz"].as<double>(), 200.0, 1e-9);
   EXPECT_NEAR(vec(by_format["accel_bias_mps2"]).x(), 2e-3 * 9.80665, 1e-12);
   EXPECT_NEAR(vec(by_format["gyro_bias_radps"]).x(), 0.5 * kRadPerDeg, 1e-12);
-  for (const char* key : {"gyro_bias_radps", "accel_bias_mps2", "gyro_noise_std_radps", "accel_noise_std_mps2"})
+  for (const char* key :
+       {"gyro_bias_radps", "accel_bias_mps2", "gyro_noise_std_radps", "accel_noise_std_mps2"})
     EXPECT_TRUE(vec(by_format[key]).isApprox(vec(by_columns[key]), 1e-12)) << key;
   EXPECT_EQ(by_format["rate_hz"].as<double>(), by_columns["rate_hz"].as<double>());
 }
 
 TEST_F(Calibrate, AFormatFileOrItsLogWithAProblemIsReportedAtFileLineAndColumn) {
-  const fs::path log = write("log.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.02,0,0,x,0,0,0\n");
+  const fs::path log = write(
+      "log.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.02,0,0,x,0,0,0\n");
   // GIVEN a format whose accelerometer unit is misspelt (line 3)
   const fs::path bad = write("bad.yaml",
                              "time: {column: t, unit: s}\n"
@@ -550,7 +595,8 @@ TEST_F(Calibrate, AFormatFileOrItsLogWithAProblemIsReportedAtFileLineAndColumn) 
   auto r = calibrate("imu-bias --format " + bad.string() + " " + log.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find(bad.string() + ":3:"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("unit 'mps' is not one of m/s^2, mps2, g, mg; did you mean 'mps2'?"), std::string::npos)
+  EXPECT_NE(r.output.find("unit 'mps' is not one of m/s^2, mps2, g, mg; did you mean 'mps2'?"),
+            std::string::npos)
       << r.output;
   // AND a good format on a log with a bad cell: the log's file, line and column
   const fs::path good = write("good.yaml",
@@ -559,10 +605,12 @@ TEST_F(Calibrate, AFormatFileOrItsLogWithAProblemIsReportedAtFileLineAndColumn) 
                               "accelerometer: {columns: [fx, fy, fz], unit: m/s^2}\n");
   r = calibrate("imu-bias --format " + good.string() + " " + log.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find(log.string() + ": line 4, column 4: 'x' in 'fz' is not a number"), std::string::npos)
+  EXPECT_NE(r.output.find(log.string() + ": line 4, column 4: 'x' in 'fz' is not a number"),
+            std::string::npos)
       << r.output;
   // AND a format with the column shorthand would be two descriptions of one log
-  r = calibrate("imu-bias --format " + good.string() + " " + log.string() + " --columns t=t,fx=fx,fy=fy,fz=fz");
+  r = calibrate("imu-bias --format " + good.string() + " " + log.string() +
+                " --columns t=t,fx=fx,fy=fy,fz=fz");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("--format excludes --columns"), std::string::npos) << r.output;
   // AND a second file is only ever the magnetometer file of a format that has one there
@@ -571,7 +619,8 @@ TEST_F(Calibrate, AFormatFileOrItsLogWithAProblemIsReportedAtFileLineAndColumn) 
   EXPECT_NE(r.output.find("imu-bias takes one static log"), std::string::npos) << r.output;
   r = calibrate("imu-bias --format " + good.string() + " " + log.string() + " " + log.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("a second input was given but the format has no magnetometer in a second file"),
-            std::string::npos)
+  EXPECT_NE(
+      r.output.find("a second input was given but the format has no magnetometer in a second file"),
+      std::string::npos)
       << r.output;
 }

@@ -1,8 +1,8 @@
 // `rig campaign`, `rig merge` and `rig history` end to end, through the built binary: a campaign
 // interrupted by SIGINT resumes without repeating or losing runs, and shards merge to exactly the
 // statistics of one unsharded campaign with the same seeds.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,11 +11,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "support/rig_command.h"
 
@@ -107,7 +106,8 @@ std::vector<fs::path> run_dirs(const fs::path& dir) {
 
 std::size_t staging_dirs(const fs::path& dir) {
   std::size_t n = 0;
-  for (const auto& e : fs::directory_iterator(dir)) n += e.is_directory() && e.path().filename().string()[0] == '.';
+  for (const auto& e : fs::directory_iterator(dir))
+    n += e.is_directory() && e.path().filename().string()[0] == '.';
   return n;
 }
 
@@ -131,8 +131,8 @@ class CampaignCommand : public ::testing::Test {
     std::ofstream(root_ / "move.yaml") << kMove;
     std::ofstream(root_ / "turn.yaml") << kTurn;
     // The reference: one unsharded campaign on two workers.
-    const auto r = rig_test::run_rig(files() + " -n " + std::to_string(kRepetitions) + " -j 2 -o " + (root_ / "full").string() +
-                                     " --db " + db().string());
+    const auto r = rig_test::run_rig(files() + " -n " + std::to_string(kRepetitions) + " -j 2 -o " +
+                                     (root_ / "full").string() + " --db " + db().string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     reference_ = read_json(root_ / "full" / "campaign.json");
   }
@@ -187,7 +187,9 @@ TEST_F(CampaignCommand, ACompleteCampaignWritesTheManifestOfTheContract) {
   }
   bool found = false;
   for (const auto& s : m["statistics"]) {
-    if (s["scenario"] != "camp_move" || s["algorithm"] != "hikz" || s["metric"] != "final_position_error") continue;
+    if (s["scenario"] != "camp_move" || s["algorithm"] != "hikz" ||
+        s["metric"] != "final_position_error")
+      continue;
     found = true;
     double sum = 0;
     for (double v : values) sum += v;
@@ -197,7 +199,8 @@ TEST_F(CampaignCommand, ACompleteCampaignWritesTheManifestOfTheContract) {
     EXPECT_LE(s["ci95_low"].get<double>(), s["mean"].get<double>());
     EXPECT_LE(s["p05"].get<double>(), s["median"].get<double>());
     EXPECT_EQ(s["unit"], "m");
-    for (const char* k : {"std", "p25", "p75", "p95", "min", "max", "ci95_high"}) EXPECT_TRUE(s[k].is_number()) << k;
+    for (const char* k : {"std", "p25", "p75", "p95", "min", "max", "ci95_high"})
+      EXPECT_TRUE(s[k].is_number()) << k;
   }
   EXPECT_TRUE(found);
   bool paired = false;
@@ -210,9 +213,10 @@ TEST_F(CampaignCommand, ACompleteCampaignWritesTheManifestOfTheContract) {
 TEST_F(CampaignCommand, AnInterruptedCampaignResumesWithoutRepeatingOrLosingRuns) {
   const fs::path dir = root_ / "interrupted";
   // GIVEN a campaign on one worker, interrupted by SIGINT once a few runs are in its manifest
-  const pid_t pid = spawn_rig({"campaign", (root_ / "move.yaml").string(), (root_ / "turn.yaml").string(), "-n",
-                               std::to_string(kRepetitions), "-j", "1", "-o", dir.string(), "--no-db"},
-                              root_ / "interrupted.log");
+  const pid_t pid =
+      spawn_rig({"campaign", (root_ / "move.yaml").string(), (root_ / "turn.yaml").string(), "-n",
+                 std::to_string(kRepetitions), "-j", "1", "-o", dir.string(), "--no-db"},
+                root_ / "interrupted.log");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   std::size_t seen = 0;
   while (std::chrono::steady_clock::now() < deadline) {
@@ -290,8 +294,8 @@ TEST_F(CampaignCommand, ShardsMergeToExactlyTheStatisticsOfOneUnshardedCampaign)
     std::string name = "shard";
     name += std::to_string(i);  // (not "shard" + to_string: g++ 12 -O3 warns -Wrestrict on it)
     const fs::path d = root_ / name;
-    const auto r = rig_test::run_rig(files() + " -n " + std::to_string(kRepetitions) + " --shard " + std::to_string(i) +
-                                     "/3 -j 1 --no-db -o " + d.string());
+    const auto r = rig_test::run_rig(files() + " -n " + std::to_string(kRepetitions) + " --shard " +
+                                     std::to_string(i) + "/3 -j 1 --no-db -o " + d.string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const json m = read_json(d / "campaign.json");
     EXPECT_EQ(m["shard"]["index"], i);
@@ -313,24 +317,29 @@ TEST_F(CampaignCommand, ShardsMergeToExactlyTheStatisticsOfOneUnshardedCampaign)
   EXPECT_EQ(m["paired"], reference_["paired"]);
   EXPECT_EQ(run_dirs(merged).size(), 2u * kRepetitions);
   // and a shard missing or given twice is refused by name
-  const auto missing = rig_test::run_rig("merge " + (root_ / "shard0").string() + " " + (root_ / "shard2").string() + " -o " +
-                                         (root_ / "merged_bad").string() + " --no-db");
+  const auto missing =
+      rig_test::run_rig("merge " + (root_ / "shard0").string() + " " + (root_ / "shard2").string() +
+                        " -o " + (root_ / "merged_bad").string() + " --no-db");
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.output.find("shard(s) 1 of 3 are missing"), std::string::npos) << missing.output;
-  const auto twice = rig_test::run_rig("merge " + (root_ / "shard0").string() + " " + (root_ / "shard0").string() + " -o " +
-                                       (root_ / "merged_bad2").string() + " --no-db");
+  EXPECT_NE(missing.output.find("shard(s) 1 of 3 are missing"), std::string::npos)
+      << missing.output;
+  const auto twice =
+      rig_test::run_rig("merge " + (root_ / "shard0").string() + " " + (root_ / "shard0").string() +
+                        " -o " + (root_ / "merged_bad2").string() + " --no-db");
   EXPECT_EQ(twice.exit_code, 2);
   EXPECT_NE(twice.output.find("given twice"), std::string::npos) << twice.output;
 }
 
 TEST_F(CampaignCommand, HistoryShowsAMetricOverTheRunsInTheDatabaseAsTextCsvAndSvg) {
   const fs::path csv = root_ / "h.csv", svg = root_ / "h.svg";
-  const auto r = rig_test::run_rig("history --db " + db().string() +
-                                   " -s camp_move -a hikz -m final_position_error --last 5 --by campaign --csv " + csv.string() +
-                                   " --svg " + svg.string());
+  const auto r = rig_test::run_rig(
+      "history --db " + db().string() +
+      " -s camp_move -a hikz -m final_position_error --last 5 --by campaign --csv " + csv.string() +
+      " --svg " + svg.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("last 5 runs"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(reference_["campaign_id"].get<std::string>()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(reference_["campaign_id"].get<std::string>()), std::string::npos)
+      << r.output;
   // The CSV holds the last 5 runs of the campaign with the values of their records
   std::ifstream in(csv);
   std::string header;
@@ -340,7 +349,8 @@ TEST_F(CampaignCommand, HistoryShowsAMetricOverTheRunsInTheDatabaseAsTextCsvAndS
   for (const auto& run : reference_["runs"]) {
     if (run["scenario"] != "camp_move") continue;
     const json rec = read_json(root_ / "full" / run["dir"].get<std::string>() / "record.json");
-    from_records[run["run_id"]] = rec["algorithms"]["hikz"]["metrics"]["final_position_error"]["value"];
+    from_records[run["run_id"]] =
+        rec["algorithms"]["hikz"]["metrics"]["final_position_error"]["value"];
   }
   int rows = 0;
   for (std::string line; std::getline(in, line); ++rows) {
@@ -353,7 +363,8 @@ TEST_F(CampaignCommand, HistoryShowsAMetricOverTheRunsInTheDatabaseAsTextCsvAndS
   EXPECT_EQ(rows, 5);
   EXPECT_EQ(slurp(svg).rfind("<svg", 0), 0u);
   // An unknown metric says what it looked for
-  const auto none = rig_test::run_rig("history --db " + db().string() + " -s camp_move -a hikz -m no_such_metric");
+  const auto none = rig_test::run_rig("history --db " + db().string() +
+                                      " -s camp_move -a hikz -m no_such_metric");
   EXPECT_EQ(none.exit_code, 1);
   EXPECT_NE(none.output.find("no_such_metric"), std::string::npos);
 }
@@ -368,7 +379,8 @@ TEST_F(CampaignCommand, ProgressIsPlainLinesWhenNotATerminalAndBadInputIsRefused
   EXPECT_EQ(again.exit_code, 2);
   EXPECT_NE(again.output.find("--resume"), std::string::npos) << again.output;
   // A bad shard is named
-  const auto shard = rig_test::run_rig(files() + " -n 1 --shard 3/3 --no-db -o " + (root_ / "bad_shard").string());
+  const auto shard =
+      rig_test::run_rig(files() + " -n 1 --shard 3/3 --no-db -o " + (root_ / "bad_shard").string());
   EXPECT_EQ(shard.exit_code, 2);
   EXPECT_NE(shard.output.find("3/3"), std::string::npos) << shard.output;
 }

@@ -7,7 +7,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "support/rig_command.h"
@@ -15,14 +14,18 @@
 namespace fs = std::filesystem;
 
 TEST(CampaignPerformance, TheThesisPackWithThirtySeedsTakesAboutAMinuteOnTwoCores) {
-  if (std::getenv("RIG_LONG_TESTS") == nullptr) GTEST_SKIP() << "set RIG_LONG_TESTS=1 to run (about a minute)";
-  const fs::path dir = fs::temp_directory_path() / ("rig_campaign_perf_" + std::to_string(::getpid()));
+  if (std::getenv("RIG_LONG_TESTS") == nullptr)
+    GTEST_SKIP() << "set RIG_LONG_TESTS=1 to run (about a minute)";
+  const fs::path dir =
+      fs::temp_directory_path() / ("rig_campaign_perf_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const std::string pack = (fs::path(RIG_SOURCE_DIR) / "scenarios" / "thesis" / "*.yaml").string();
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = rig_test::run_rig("campaign " + pack + " -n 30 -j 2 --quiet -o " + (dir / "c").string() + " --db " +
-                                   (dir / "results.sqlite").string());
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto r =
+      rig_test::run_rig("campaign " + pack + " -n 30 -j 2 --quiet -o " + (dir / "c").string() +
+                        " --db " + (dir / "results.sqlite").string());
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(dir / "c" / "campaign.json");
   const auto m = nlohmann::json::parse(in);

@@ -1,7 +1,5 @@
 // Statistics of a campaign: summary definitions against hand-computed values, the confidence
 // interval's coverage on simulated samples, the paired improvement, and the shard plan.
-#include "rig/campaign/statistics.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +8,7 @@
 #include <set>
 
 #include "rig/campaign/campaign.h"
+#include "rig/campaign/statistics.h"
 #include "rig/report/statistics.h"
 
 using namespace rig::campaign;
@@ -106,15 +105,16 @@ TEST(CampaignPlan, ShardsAreDisjointCoverThePlanAndMixScenarios) {
 TEST(CampaignPlan, ShardAndPairTextsAreCheckedWithTheReason) {
   EXPECT_EQ(parse_shard("2/5").index, 2);
   EXPECT_EQ(parse_shard("2/5").count, 5);
-  for (const char* bad : {"5/5", "-1/3", "1", "a/b", "1/0", "1/2x"}) EXPECT_THROW(parse_shard(bad), CampaignError) << bad;
+  for (const char* bad : {"5/5", "-1/3", "1", "a/b", "1/0", "1/2x"})
+    EXPECT_THROW(parse_shard(bad), CampaignError) << bad;
   EXPECT_EQ(parse_pair("hikz:ikz"), (AlgorithmPair{"hikz", "ikz"}));
   EXPECT_THROW(parse_pair("hikz"), CampaignError);
   EXPECT_THROW(parse_pair(":ikz"), CampaignError);
 }
 
 namespace {
-rig::record::RunRecord record(const std::string& scenario, int rep, const std::string& outcome, double ikz, double hikz,
-                              const char* hikz_verdict) {
+rig::record::RunRecord record(const std::string& scenario, int rep, const std::string& outcome,
+                              double ikz, double hikz, const char* hikz_verdict) {
   using rig::scoring::Verdict;
   rig::record::RunRecord r;
   r.scenario.name = scenario;
@@ -135,8 +135,9 @@ rig::record::RunRecord record(const std::string& scenario, int rep, const std::s
 
 TEST(CampaignStatistics, PassRateCountsEveryRunAndPairsOnlyErrorMetrics) {
   // GIVEN four runs of one scenario: two pass, one fails, one ended in ERROR
-  const std::vector<rig::record::RunRecord> recs = {record("s", 0, "PASS", 0.4, 0.1, "PASS"), record("s", 1, "FAIL", 0.3, 0.5, "FAIL"),
-                                                    record("s", 2, "PASS", 0.2, 0.1, "PASS"), record("s", 3, "ERROR", 0, 0, "")};
+  const std::vector<rig::record::RunRecord> recs = {
+      record("s", 0, "PASS", 0.4, 0.1, "PASS"), record("s", 1, "FAIL", 0.3, 0.5, "FAIL"),
+      record("s", 2, "PASS", 0.2, 0.1, "PASS"), record("s", 3, "ERROR", 0, 0, "")};
   const auto st = compute_statistics({"s"}, recs, {});
   const rig::record::StatisticEntry* hikz = nullptr;
   const rig::record::StatisticEntry* ikz = nullptr;
@@ -163,8 +164,8 @@ TEST(CampaignStatistics, PassRateCountsEveryRunAndPairsOnlyErrorMetrics) {
 /// Two-sided tail probability of Student's t by Simpson integration of its density, an oracle
 /// independent of Boost's incomplete beta function.
 static double t_two_sided_by_quadrature(double t, double df) {
-  const double c = std::exp(std::lgamma((df + 1) / 2) - std::lgamma(df / 2)) /
-                   std::sqrt(df * std::numbers::pi);
+  const double c =
+      std::exp(std::lgamma((df + 1) / 2) - std::lgamma(df / 2)) / std::sqrt(df * std::numbers::pi);
   auto pdf = [&](double x) { return c * std::pow(1 + x * x / df, -(df + 1) / 2); };
   const int n = 200000;
   const double h = std::abs(t) / n;
@@ -201,7 +202,6 @@ TEST(WelchTTest, IsUndefinedWithOneRunOrNoSpread) {
   EXPECT_FALSE(welch_t_test(1, 0, 5, 2, 0, 5).defined);
 }
 
-
 TEST(CampaignStatistics, TheReportRecomputesEveryFieldOfACampaignEntryFromTheRecords) {
   // GIVEN the records of one scenario: runs that pass and fail, one ERROR, one metric without a
   // limit, five numeric values so that every field is defined
@@ -213,7 +213,8 @@ TEST(CampaignStatistics, TheReportRecomputesEveryFieldOfACampaignEntryFromTheRec
   // WHEN campaign.json's entries are computed, and the report summarizes the same records itself
   const auto campaign_side = compute_statistics({"s"}, recs, {});
   rig::report::ResultSet set;
-  for (std::size_t k = 0; k < recs.size(); ++k) set.runs.push_back({"run-" + std::to_string(k), {}, recs[k], ""});
+  for (std::size_t k = 0; k < recs.size(); ++k)
+    set.runs.push_back({"run-" + std::to_string(k), {}, recs[k], ""});
   const auto samples = rig::report::collect_samples(set);
   // THEN every field of every entry is the same number (or both undefined)
   ASSERT_FALSE(campaign_side.statistics.empty());
@@ -224,15 +225,24 @@ TEST(CampaignStatistics, TheReportRecomputesEveryFieldOfACampaignEntryFromTheRec
     EXPECT_EQ(e.n, r.n);
     EXPECT_EQ(e.unit, r.unit);
     const std::tuple<const char*, std::optional<double>, double> fields[] = {
-        {"mean", e.mean, r.mean}, {"std", e.std, r.std}, {"median", e.median, r.median}, {"p05", e.p05, r.p05},
-        {"p25", e.p25, r.p25}, {"p75", e.p75, r.p75}, {"p95", e.p95, r.p95}, {"min", e.min, r.min},
-        {"max", e.max, r.max}, {"ci95_low", e.ci95_low, r.ci95_low}, {"ci95_high", e.ci95_high, r.ci95_high},
+        {"mean", e.mean, r.mean},
+        {"std", e.std, r.std},
+        {"median", e.median, r.median},
+        {"p05", e.p05, r.p05},
+        {"p25", e.p25, r.p25},
+        {"p75", e.p75, r.p75},
+        {"p95", e.p95, r.p95},
+        {"min", e.min, r.min},
+        {"max", e.max, r.max},
+        {"ci95_low", e.ci95_low, r.ci95_low},
+        {"ci95_high", e.ci95_high, r.ci95_high},
         {"pass_rate", e.pass_rate, r.pass_rate}};
     for (const auto& [name, campaign_value, value] : fields) {
       if (!campaign_value) {
         EXPECT_TRUE(std::isnan(value)) << key.algorithm << " " << key.metric << " " << name;
       } else {
-        EXPECT_DOUBLE_EQ(*campaign_value, value) << key.algorithm << " " << key.metric << " " << name;
+        EXPECT_DOUBLE_EQ(*campaign_value, value)
+            << key.algorithm << " " << key.metric << " " << name;
       }
     }
   }

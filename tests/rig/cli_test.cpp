@@ -21,7 +21,10 @@ TEST(RigCli, RunRejectsAnInvalidScenarioWithItsLocation) {
   {
     FILE* f = fopen(file.c_str(), "w");
     ASSERT_NE(f, nullptr);
-    fputs("schema_version: 1\nname: bad\ntables: {linear: {}}\nsteps:\n  - rest: {duration_s: 3}\n  - move: {axis: x, distance_m: 5}\n", f);
+    fputs(
+        "schema_version: 1\nname: bad\ntables: {linear: {}}\nsteps:\n  - rest: {duration_s: 3}\n  "
+        "- move: {axis: x, distance_m: 5}\n",
+        f);
     fclose(f);
   }
   const auto r = rig_test::run_rig("run " + file + " --results " + ::testing::TempDir());

@@ -63,7 +63,8 @@ TEST(CsvReader, StreamsAFileRowByRowWithTheLinesOfTheFile) {
   const auto file = std::filesystem::temp_directory_path() / "rig_csv_reader_test.csv";
   {
     std::ofstream out(file, std::ios::binary);
-    out << "\xEF\xBB\xBFpreamble, not a table\r\n# comment\r\nt;ax;ay\r\n\r\n0;1;2\r\n0.5;+3; 4 \r\n1;5\r\n";
+    out << "\xEF\xBB\xBFpreamble, not a table\r\n# comment\r\nt;ax;ay\r\n\r\n0;1;2\r\n0.5;+3; 4 "
+           "\r\n1;5\r\n";
   }
   CsvOptions opt;
   opt.delimiter = ';';

@@ -7,12 +7,11 @@
 
 #include <cerrno>
 #include <cstring>
-#include <set>
-#include <vector>
-
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <vector>
 
 #include "support/reliability_log.h"
 #include "support/rig_command.h"
@@ -26,7 +25,8 @@ const std::string kScenario = std::string(RIG_SOURCE_DIR) + "/scenarios/faults/s
 
 struct TempDir {
   fs::path path;
-  explicit TempDir(const std::string& name) : path(fs::temp_directory_path() / (name + "-" + std::to_string(::getpid()))) {
+  explicit TempDir(const std::string& name)
+      : path(fs::temp_directory_path() / (name + "-" + std::to_string(::getpid()))) {
     fs::remove_all(path);
     fs::create_directories(path);
   }
@@ -41,8 +41,10 @@ fs::path only_run(const fs::path& results, std::vector<std::string>* others = nu
   fs::path run;
   for (const auto& e : fs::directory_iterator(results)) {
     const std::string name = e.path().filename().string();
-    if (e.is_directory() && name.front() != '.') run = e.path();
-    else if (others) others->push_back(name);
+    if (e.is_directory() && name.front() != '.')
+      run = e.path();
+    else if (others)
+      others->push_back(name);
   }
   return run;
 }
@@ -56,7 +58,8 @@ TEST(DiskFull, FilesThatDoNotFitCostTheRunItsFilesNotItsScores) {
   TempDir dir("rig-disk-full");
   // GIVEN no file may grow past 100 KiB: the 4 s run's estimate track (~440 KB) and IMU series
   // (~260 KB) cannot be written, its magnetometer series (~24 KB) and record can
-  const auto r = rig_test::run_rig_with_file_limit("run " + kScenario + " --results " + dir.path.string() + " --no-db", 100);
+  const auto r = rig_test::run_rig_with_file_limit(
+      "run " + kScenario + " --results " + dir.path.string() + " --no-db", 100);
   const fs::path run = only_run(dir.path);
   ASSERT_FALSE(run.empty()) << r.output;
   // THEN the record is whole, says ERROR and why, and keeps the scores (the estimators saw the
@@ -66,7 +69,8 @@ TEST(DiskFull, FilesThatDoNotFitCostTheRunItsFilesNotItsScores) {
   const std::string reason = rec["reason"];
   EXPECT_NE(reason.find("could not all be written"), std::string::npos) << reason;
   EXPECT_NE(reason.find("File too large"), std::string::npos) << reason;
-  EXPECT_TRUE(rec["algorithms"]["ikz_cf"]["metrics"].contains("final_position_error")) << rec["algorithms"].dump();
+  EXPECT_TRUE(rec["algorithms"]["ikz_cf"]["metrics"].contains("final_position_error"))
+      << rec["algorithms"].dump();
   // AND `files` lists exactly the files that are there, and no temporary file is left
   std::set<std::string> listed, present;
   for (const auto& [k, v] : rec["files"].items())
@@ -77,16 +81,18 @@ TEST(DiskFull, FilesThatDoNotFitCostTheRunItsFilesNotItsScores) {
   EXPECT_EQ(present.count("mag.csv"), 1u);
   EXPECT_EQ(present.count("imu.csv"), 0u);
   EXPECT_EQ(r.exit_code, 3) << r.output;  // the command says the run is not a PASS
-  rig_test::record_outcome("fault", "disk full while writing a run's series (files limited to 100 KiB)", 1,
-                           "run ERROR with its scores; files lists the " + std::to_string(present.size()) +
-                               " file(s) written; no temporary file left",
-                           !HasFailure());
+  rig_test::record_outcome(
+      "fault", "disk full while writing a run's series (files limited to 100 KiB)", 1,
+      "run ERROR with its scores; files lists the " + std::to_string(present.size()) +
+          " file(s) written; no temporary file left",
+      !HasFailure());
 }
 
 TEST(DiskFull, ARecordThatCannotBeWrittenIsAnErrorNamingWhereTheDataIs) {
   TempDir dir("rig-disk-full-record");
   // GIVEN nothing at all can be written
-  const auto r = rig_test::run_rig_with_file_limit("run " + kScenario + " --results " + dir.path.string() + " --no-db", 0);
+  const auto r = rig_test::run_rig_with_file_limit(
+      "run " + kScenario + " --results " + dir.path.string() + " --no-db", 0);
   // THEN the command fails and says the record could not be written, and where the rest is
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("the run record could not be written"), std::string::npos) << r.output;
@@ -95,7 +101,8 @@ TEST(DiskFull, ARecordThatCannotBeWrittenIsAnErrorNamingWhereTheDataIs) {
   std::vector<std::string> others;
   EXPECT_TRUE(only_run(dir.path, &others).empty());
   rig_test::record_outcome("fault", "disk full: not even the run record fits", 1,
-                           "exit 1, the message names the staging folder; no run folder made", !HasFailure());
+                           "exit 1, the message names the staging folder; no run folder made",
+                           !HasFailure());
 }
 
 TEST(DiskFull, ARunThatCannotFitIsRefusedBeforeAnythingMoves) {
@@ -108,7 +115,8 @@ TEST(DiskFull, ARunThatCannotFitIsRefusedBeforeAnythingMoves) {
     ~Unmount() { ::umount(p.c_str()); }
   } unmount{dir.path};
   // WHEN a run that needs about 1.6 MB is started there
-  const auto r = rig_test::run_rig("run " + kScenario + " --results " + dir.path.string() + " --no-db --json");
+  const auto r =
+      rig_test::run_rig("run " + kScenario + " --results " + dir.path.string() + " --no-db --json");
   // THEN it is refused with the room it has and needs, before the rig ran a step
   const fs::path run = only_run(dir.path);
   ASSERT_FALSE(run.empty()) << r.output;
@@ -120,11 +128,15 @@ TEST(DiskFull, ARunThatCannotFitIsRefusedBeforeAnythingMoves) {
   EXPECT_FALSE(rec.contains("steps")) << "the rig ran";
   EXPECT_FALSE(rec["timing"].contains("execute_s")) << "the rig ran";
   // AND with room enough the same run goes
-  const auto free_run = rig_test::run_rig("run " + kScenario + " --results " + (dir.path.parent_path() / ("rig-disk-roomy-" + std::to_string(::getpid()))).string() + " --no-db");
+  const auto free_run = rig_test::run_rig(
+      "run " + kScenario + " --results " +
+      (dir.path.parent_path() / ("rig-disk-roomy-" + std::to_string(::getpid()))).string() +
+      " --no-db");
   EXPECT_EQ(free_run.output.find("not enough room"), std::string::npos) << free_run.output;
   fs::remove_all(dir.path.parent_path() / ("rig-disk-roomy-" + std::to_string(::getpid())));
-  rig_test::record_outcome("bad input", "a run that does not fit the results disk (512 KiB free, ~1.6 MB needed)", 1,
-                           "refused before the rig ran: " + reason, !HasFailure());
+  rig_test::record_outcome(
+      "bad input", "a run that does not fit the results disk (512 KiB free, ~1.6 MB needed)", 1,
+      "refused before the rig ran: " + reason, !HasFailure());
 }
 
 }  // namespace

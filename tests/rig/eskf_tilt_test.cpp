@@ -31,18 +31,21 @@ void accumulate(const std::string& scenario, std::uint64_t repetition, TiltError
   const auto run = rig.execute(sc, sc.seed + repetition);
   const auto& imu = run.data.imu;
   hikz::EskfEstimator eskf;
-  const auto track = hikz::run_offline(eskf, rig::env::make_environment(sc.site).navigation_context(),
-                                       imu, run.data.mag, run.data.rest);
+  const auto track =
+      hikz::run_offline(eskf, rig::env::make_environment(sc.site).navigation_context(), imu,
+                        run.data.mag, run.data.rest);
   // The floor: roll and pitch of the mean specific force over the last 3 s (the estimate's end).
   hikz::Vec3 f = hikz::Vec3::Zero();
   const std::size_t n = 1500, first = imu.size() - n;
   for (std::size_t i = first; i < imu.size(); ++i) f += imu[i].specific_force_b;
   f /= static_cast<double>(n);
   const hikz::Vec3 truth = hikz::euler_from_quat(run.data.truth.back().q_nb);
-  const double floor_roll = std::atan2(-f.y(), -f.z()), floor_pitch = std::atan2(f.x(), std::hypot(f.y(), f.z()));
+  const double floor_roll = std::atan2(-f.y(), -f.z()),
+               floor_pitch = std::atan2(f.x(), std::hypot(f.y(), f.z()));
   const double dr = track.back().rpy.x() - floor_roll, dp = track.back().rpy.y() - floor_pitch;
   out.sum_sq_from_floor_rad2 += dr * dr + dp * dp;
-  out.sum_sq_floor_rad2 += std::pow(floor_roll - truth.x(), 2) + std::pow(floor_pitch - truth.y(), 2);
+  out.sum_sq_floor_rad2 +=
+      std::pow(floor_roll - truth.x(), 2) + std::pow(floor_pitch - truth.y(), 2);
   out.count += 2;
 }
 
@@ -66,5 +69,6 @@ TEST(EskfTilt, OnAWedgeAtRestEskfStaysAtTheAccelerometersOwnTilt) {
   EXPECT_GT(floor, 1.0e-3) << "the sensor model's errors are not what the bound assumes";
   EXPECT_LT(from_floor, floor / 6.0) << "floor " << floor * 1e3 << " mrad";
   EXPECT_LT(from_floor, 1.3e-3);
-  std::printf("eskf - floor: %.2f mrad rms; floor - truth: %.2f mrad rms\n", from_floor * 1e3, floor * 1e3);
+  std::printf("eskf - floor: %.2f mrad rms; floor - truth: %.2f mrad rms\n", from_floor * 1e3,
+              floor * 1e3);
 }

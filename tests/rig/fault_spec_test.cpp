@@ -1,12 +1,13 @@
 // Fault specs (rig/scenario/fault_spec.h): the text of `rig run --fault`, of a scenario's
 // `faults:` and of `rig-firmware-sim --fault`. Round trips, and bad specs refused with the key
 // and what is allowed (at the item's line and column in a scenario).
+#include "rig/scenario/fault_spec.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
 
-#include "rig/scenario/fault_spec.h"
 #include "rig/scenario/scenario_loader.h"
 #include "support/reliability_log.h"
 
@@ -22,11 +23,13 @@ rig::scenario::FaultSpec ok(const std::string& text) {
 }
 
 TEST(FaultSpec, ParsesEveryKindAndItsTextParsesBackToTheSame) {
-  for (const char* t : {"corrupt,device=imu,dir=to-host,rate=1e-3,seed=3", "drop,rate=0.5", "duplicate,rate=1e-4,at=2,for=1",
-                        "silence,device=table,dir=to-device,at=step+0.5,for=2", "unplug,device=imu,at=step+0.3,for=1",
-                        "reset,device=table,at=step+0.5", "stall,axis=1,at=3,for=0.5", "limit,axis=0,side=min,position=-0.05",
-                        "imu-stop,mode=no-drdy,at=1", "clock,device=imu,ppm=300,jitter_ppm=20,seed=2",
-                        "unplug,device=imu,at=1,repetition=0", "disk,delay_ms=250,at=1.5,for=2"}) {
+  for (const char* t :
+       {"corrupt,device=imu,dir=to-host,rate=1e-3,seed=3", "drop,rate=0.5",
+        "duplicate,rate=1e-4,at=2,for=1", "silence,device=table,dir=to-device,at=step+0.5,for=2",
+        "unplug,device=imu,at=step+0.3,for=1", "reset,device=table,at=step+0.5",
+        "stall,axis=1,at=3,for=0.5", "limit,axis=0,side=min,position=-0.05",
+        "imu-stop,mode=no-drdy,at=1", "clock,device=imu,ppm=300,jitter_ppm=20,seed=2",
+        "unplug,device=imu,at=1,repetition=0", "disk,delay_ms=250,at=1.5,for=2"}) {
     const auto f = ok(t);
     const auto g = ok(f.text());
     EXPECT_EQ(g.text(), f.text()) << t;
@@ -46,8 +49,8 @@ TEST(FaultSpec, ParsesEveryKindAndItsTextParsesBackToTheSame) {
     EXPECT_EQ(g.jitter_ppm, f.jitter_ppm) << t;
     EXPECT_EQ(g.delay_ms, f.delay_ms) << t;
     EXPECT_EQ(g.repetition, f.repetition) << t;
-    const bool seeded = f.kind == FaultKind::kCorrupt || f.kind == FaultKind::kDrop || f.kind == FaultKind::kDuplicate ||
-                        f.kind == FaultKind::kClock;
+    const bool seeded = f.kind == FaultKind::kCorrupt || f.kind == FaultKind::kDrop ||
+                        f.kind == FaultKind::kDuplicate || f.kind == FaultKind::kClock;
     if (seeded) {
       EXPECT_EQ(g.seed, f.seed) << t;
     }
@@ -55,7 +58,8 @@ TEST(FaultSpec, ParsesEveryKindAndItsTextParsesBackToTheSame) {
       EXPECT_EQ(g.position, f.position) << t;
     }
   }
-  EXPECT_EQ(ok("clock,device=imu,ppm=300,jitter_ppm=20,seed=2").text(), "clock,device=imu,ppm=300,jitter_ppm=20,seed=2");
+  EXPECT_EQ(ok("clock,device=imu,ppm=300,jitter_ppm=20,seed=2").text(),
+            "clock,device=imu,ppm=300,jitter_ppm=20,seed=2");
   const auto s = ok("silence,device=table,dir=to-device,at=step+0.5,for=2");
   EXPECT_EQ(s.kind, FaultKind::kSilence);
   EXPECT_TRUE(s.after_first_step);
@@ -83,7 +87,8 @@ TEST(FaultSpec, RefusesABadSpecNamingTheKeyAndWhatIsAllowed) {
   for (const auto& [text, want] : cases) {
     auto f = parse_fault(text);
     ASSERT_TRUE(std::holds_alternative<std::string>(f)) << text;
-    EXPECT_NE(std::get<std::string>(f).find(want), std::string::npos) << text << ": " << std::get<std::string>(f);
+    EXPECT_NE(std::get<std::string>(f).find(want), std::string::npos)
+        << text << ": " << std::get<std::string>(f);
     ++n;
   }
   rig_test::record_outcome("bad input", "malformed fault specs (--fault, faults:)", n,
@@ -91,7 +96,8 @@ TEST(FaultSpec, RefusesABadSpecNamingTheKeyAndWhatIsAllowed) {
 }
 
 TEST(FaultSpec, AScenarioWithABadFaultIsRefusedAtItsLineAndColumn) {
-  std::ifstream in(std::string(RIG_SOURCE_DIR) + "/scenarios/faults/imu_unplug_first_repetition.yaml");
+  std::ifstream in(std::string(RIG_SOURCE_DIR) +
+                   "/scenarios/faults/imu_unplug_first_repetition.yaml");
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();

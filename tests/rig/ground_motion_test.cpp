@@ -16,7 +16,9 @@ namespace {
 
 const std::string kElCentroDir = std::string(RIG_SHARED_DATA_DIR) + "/elcentro_1940";
 
-CsvResult<GroundMotion> el_centro() { return read_ground_motion_csv(kElCentroDir + "/elcentro_1940_NS.csv"); }
+CsvResult<GroundMotion> el_centro() {
+  return read_ground_motion_csv(kElCentroDir + "/elcentro_1940_NS.csv");
+}
 
 std::filesystem::path temp_file(const std::string& name, const std::string& text) {
   const auto dir = std::filesystem::temp_directory_path() / "rig_ground_motion_test";
@@ -30,7 +32,8 @@ std::filesystem::path temp_file(const std::string& name, const std::string& text
 std::string as_at2(const GroundMotion& g, const std::string& npts_line) {
   std::ostringstream os;
   os << "PEER NGA STRONG MOTION DATABASE RECORD\nIMPERIAL VALLEY 5/19/40, EL CENTRO, 180\n"
-     << "ACCELERATION TIME SERIES IN UNITS OF G\n" << npts_line << "\n";
+     << "ACCELERATION TIME SERIES IN UNITS OF G\n"
+     << npts_line << "\n";
   char buf[32];
   for (std::size_t i = 0; i < g.accel_mps2.size(); ++i) {
     std::snprintf(buf, sizeof buf, "%15.7E", g.accel_mps2[i] / kStandardGravity);
@@ -85,7 +88,8 @@ TEST(GroundMotion, At2ErrorsNameTheLineAndColumn) {
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().line, 6u);
   EXPECT_EQ(bad.error().column, 8u);
-  EXPECT_NE(bad.error().to_string().find("bad.AT2: line 6, column 8"), std::string::npos) << bad.error().to_string();
+  EXPECT_NE(bad.error().to_string().find("bad.AT2: line 6, column 8"), std::string::npos)
+      << bad.error().to_string();
 
   auto short_file = parse_peer_at2(head + "  0.1  0.2  0.3\n", "short.AT2");
   ASSERT_FALSE(short_file.ok());
@@ -95,7 +99,8 @@ TEST(GroundMotion, At2ErrorsNameTheLineAndColumn) {
   ASSERT_FALSE(no_npts.ok());
   EXPECT_EQ(no_npts.error().line, 4u);
 
-  auto velocity = parse_peer_at2("A\nB\nVELOCITY TIME SERIES IN UNITS OF CM/S\nNPTS= 2, DT= .01\n0.1 0.2\n", "v.VT2");
+  auto velocity = parse_peer_at2(
+      "A\nB\nVELOCITY TIME SERIES IN UNITS OF CM/S\nNPTS= 2, DT= .01\n0.1 0.2\n", "v.VT2");
   ASSERT_FALSE(velocity.ok());
   EXPECT_EQ(velocity.error().kind, ErrorKind::kNotSupported);
 
@@ -112,7 +117,8 @@ TEST(GroundMotion, TheSharedQStringCopyIsNotAPeerFileAndSaysSo) {
 }
 
 TEST(GroundMotion, UnevenTimeInCsvNamesTheLine) {
-  const auto path = temp_file("uneven.csv", "time_s,acc_g\n0,0\n0.01,0.1\n0.02,0.2\n0.05,0.1\n0.06,0\n");
+  const auto path =
+      temp_file("uneven.csv", "time_s,acc_g\n0,0\n0.01,0.1\n0.02,0.2\n0.05,0.1\n0.06,0\n");
   auto g = read_ground_motion_csv(path);
   ASSERT_FALSE(g.ok());
   // The first step (0.01 s) sets dt; the step into line 5 is 0.03 s.
@@ -166,8 +172,8 @@ TEST(GroundMotion, DoubleIntegrationRecoversTheGroundDisplacement) {
     const double t = i * g.dt_s;
     const double e = std::pow(std::sin(p * t), 2), e1 = p * std::sin(2.0 * p * t),
                  e2 = 2.0 * p * p * std::cos(2.0 * p * t);
-    g.accel_mps2.push_back(A * (-w * w * std::sin(w * t) * e + 2.0 * w * std::cos(w * t) * e1 +
-                                std::sin(w * t) * e2));
+    g.accel_mps2.push_back(
+        A * (-w * w * std::sin(w * t) * e + 2.0 * w * std::cos(w * t) * e1 + std::sin(w * t) * e2));
   }
   TableCommandSettings s;
   s.stroke_m = 0.02;

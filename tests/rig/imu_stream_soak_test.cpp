@@ -7,6 +7,7 @@
 //
 // CI runs 60 s of stream (decoder) and 20 s (pty); RIG_LONG_TESTS=1 runs the full hour of both.
 #include <fcntl.h>
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 #include <pty.h>
 #include <termios.h>
@@ -16,7 +17,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <fmt/core.h>
 #include <random>
 #include <set>
 #include <thread>
@@ -39,7 +39,7 @@ struct Stream {
   std::vector<std::uint8_t> bytes;
   std::vector<std::size_t> frame_start;  ///< byte offset of frame k (SEQ = k mod 65536)
   std::vector<std::vector<std::uint8_t>> payloads;
-  std::vector<bool> hit;                 ///< frame k has at least one flipped bit
+  std::vector<bool> hit;  ///< frame k has at least one flipped bit
   std::size_t flipped_bytes = 0;
 };
 
@@ -56,11 +56,14 @@ Stream make_stream(double seconds, double byte_error_rate, std::uint64_t seed) {
     s.payloads.push_back(std::move(payload));
   };
   for (std::size_t i = 0; i < n_imu; ++i) {
-    const auto t_us = static_cast<std::uint32_t>(i * 2000u);  // wraps after 71.6 min, as the device's
+    const auto t_us =
+        static_cast<std::uint32_t>(i * 2000u);  // wraps after 71.6 min, as the device's
     std::vector<std::uint8_t> p(20);
-    for (int k = 0; k < 4; ++k) p[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(t_us >> (8 * k));
+    for (int k = 0; k < 4; ++k)
+      p[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(t_us >> (8 * k));
     p[4] = static_cast<std::uint8_t>(i), p[5] = static_cast<std::uint8_t>(i >> 8);
-    for (std::size_t k = 6; k < 20; ++k) p[k] = static_cast<std::uint8_t>(rng());  // register noise: every value occurs
+    for (std::size_t k = 6; k < 20; ++k)
+      p[k] = static_cast<std::uint8_t>(rng());  // register noise: every value occurs
     add(RIG_FRAME_IMU_SAMPLE, std::move(p));
     if (i % 5 == 4) {
       std::vector<std::uint8_t> m(11);
@@ -84,7 +87,8 @@ Stream make_stream(double seconds, double byte_error_rate, std::uint64_t seed) {
 }
 
 struct Tally {
-  std::uint64_t sent = 0, hit = 0, delivered = 0, delivered_intact = 0, delivered_damaged = 0, untouched_missing = 0;
+  std::uint64_t sent = 0, hit = 0, delivered = 0, delivered_intact = 0, delivered_damaged = 0,
+                untouched_missing = 0;
 };
 
 /// Matches delivered frames to the sent ones by their place in the stream (SEQ wraps every
@@ -100,8 +104,10 @@ class Matcher {
       return;
     }
     ++t_.delivered;
-    if (!s_.hit[k] && f.payload == s_.payloads[k]) ++t_.delivered_intact;
-    else ++t_.delivered_damaged;
+    if (!s_.hit[k] && f.payload == s_.payloads[k])
+      ++t_.delivered_intact;
+    else
+      ++t_.delivered_damaged;
     seen_[k] = true;
     next_ = k + 1;
   }
@@ -152,10 +158,16 @@ TEST(ImuStreamSoak, AnHourAtByteErrorRate1e4ThroughTheDecoderAccountsForEveryFra
   EXPECT_EQ(st.duplicates, 0u);
   EXPECT_GT(st.crc_errors + st.bad_length, 0u);
   rig_test::record_outcome(
-      "soak", fmt::format("{:.0f} s of 500 Hz IMU + 100 Hz mag frames, byte errors 1e-4 (decoder)", seconds), 1,
-      fmt::format("{} frames sent = {} delivered + {} counted missing; {} bytes flipped hit {} frames, all detected "
-                  "({} CRC failures, {} bad lengths), 0 damaged delivered; {:.2f} s of CPU, {:.0f}x real time",
-                  t.sent, st.frames, st.lost, s.flipped_bytes, t.hit, st.crc_errors, st.bad_length, wall, seconds / wall),
+      "soak",
+      fmt::format("{:.0f} s of 500 Hz IMU + 100 Hz mag frames, byte errors 1e-4 (decoder)",
+                  seconds),
+      1,
+      fmt::format("{} frames sent = {} delivered + {} counted missing; {} bytes flipped hit {} "
+                  "frames, all detected "
+                  "({} CRC failures, {} bad lengths), 0 damaged delivered; {:.2f} s of CPU, "
+                  "{:.0f}x real time",
+                  t.sent, st.frames, st.lost, s.flipped_bytes, t.hit, st.crc_errors, st.bad_length,
+                  wall, seconds / wall),
       !HasFailure());
 }
 
@@ -178,18 +190,23 @@ TEST(ImuStreamSoak, ThePtyAtFullSpeedIntoTheHostLinkAccountsForEveryFrame) {
   const auto t0 = std::chrono::steady_clock::now();
   std::thread writer([&] {
     for (std::size_t pos = 0; pos < s.bytes.size();) {
-      const ssize_t n = write(master, s.bytes.data() + pos, std::min<std::size_t>(4096, s.bytes.size() - pos));
-      if (n > 0) pos += static_cast<std::size_t>(n);
-      else std::this_thread::sleep_for(std::chrono::microseconds(100));
+      const ssize_t n =
+          write(master, s.bytes.data() + pos, std::min<std::size_t>(4096, s.bytes.size() - pos));
+      if (n > 0)
+        pos += static_cast<std::size_t>(n);
+      else
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
     }
   });
   // WHEN the host's link reads it (the last frame is a clean CLOCK, which the link keeps for
   // itself and which closes the count)
   const std::uint64_t expected = s.payloads.size();
-  const bool done = link.run_until([&] {
-    const auto st = link.stats();
-    return st.frames + st.lost >= expected;
-  }, link.now_s() + (long_tests() ? 800.0 : 60.0));
+  const bool done = link.run_until(
+      [&] {
+        const auto st = link.stats();
+        return st.frames + st.lost >= expected;
+      },
+      link.now_s() + (long_tests() ? 800.0 : 60.0));
   writer.join();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   link.close();
@@ -205,8 +222,13 @@ TEST(ImuStreamSoak, ThePtyAtFullSpeedIntoTheHostLinkAccountsForEveryFrame) {
   EXPECT_EQ(st.lost, t.hit);
   EXPECT_GT(st.crc_errors + st.bad_length, 0u);
   rig_test::record_outcome(
-      "soak", fmt::format("{:.0f} s of the IMU stream at byte errors 1e-4 through a pty at full speed (host link)", seconds), 1,
-      fmt::format("{} frames sent = {} delivered + {} counted missing (= {} frames hit), 0 damaged delivered; {:.1f} s wall, "
+      "soak",
+      fmt::format(
+          "{:.0f} s of the IMU stream at byte errors 1e-4 through a pty at full speed (host link)",
+          seconds),
+      1,
+      fmt::format("{} frames sent = {} delivered + {} counted missing (= {} frames hit), 0 damaged "
+                  "delivered; {:.1f} s wall, "
                   "{:.0f}x real time",
                   expected, st.frames, st.lost, t.hit, wall, seconds / wall),
       !HasFailure());

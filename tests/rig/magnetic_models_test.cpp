@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "rig/env/site.h"
 #include "hikz/units.h"
+#include "rig/env/site.h"
 
 namespace {
 
@@ -33,7 +33,8 @@ std::vector<Row> csv_rows(const std::string& path) {
     std::vector<double> v;
     for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
     EXPECT_EQ(v.size(), 12u) << line;
-    if (v.size() == 12u) rows.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10]});
+    if (v.size() == 12u)
+      rows.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10]});
   }
   return rows;
 }
@@ -45,12 +46,14 @@ TEST(MagneticModels, TheThreeBuiltInModelsCover2015To2030InOrder) {
   EXPECT_EQ(models[1].model_name(), "WMM-2020");
   EXPECT_EQ(models[2].model_name(), "WMM-2025");
   EXPECT_EQ(rig::env::magnetic_model_at(2016.4)->model_name(), "WMM-2015v2");
-  EXPECT_EQ(rig::env::magnetic_model_at(2020.0)->model_name(), "WMM-2020");  // the newer wins the overlap
+  EXPECT_EQ(rig::env::magnetic_model_at(2020.0)->model_name(),
+            "WMM-2020");  // the newer wins the overlap
   EXPECT_EQ(rig::env::magnetic_model_at(2024.99)->model_name(), "WMM-2020");
   EXPECT_EQ(rig::env::magnetic_model_at(2026.5)->model_name(), "WMM-2025");
   EXPECT_EQ(rig::env::magnetic_model_at(2014.99), nullptr);
   EXPECT_EQ(rig::env::magnetic_model_at(2030.01), nullptr);
-  EXPECT_EQ(rig::env::magnetic_model_list(), "WMM-2015v2 2015.0-2020.0, WMM-2020 2020.0-2025.0, WMM-2025 2025.0-2030.0");
+  EXPECT_EQ(rig::env::magnetic_model_list(),
+            "WMM-2015v2 2015.0-2020.0, WMM-2020 2020.0-2025.0, WMM-2025 2025.0-2030.0");
 }
 
 TEST(MagneticModels, EachDateUsesItsModelAndReproducesNoaasTestValues) {
@@ -61,10 +64,13 @@ TEST(MagneticModels, EachDateUsesItsModelAndReproducesNoaasTestValues) {
   for (const Row& r : rows) {
     // WHEN the site's date picks its model
     const rig::env::Site site{"test point", r.lat_deg, r.lon_deg, r.height_km * 1000.0, r.year};
-    SCOPED_TRACE(testing::Message() << r.year << " " << r.height_km << " km " << r.lat_deg << " " << r.lon_deg);
+    SCOPED_TRACE(testing::Message()
+                 << r.year << " " << r.height_km << " km " << r.lat_deg << " " << r.lon_deg);
     const auto env = rig::env::make_environment(site);
     const hikz::GeomagneticField f = env.field;
-    EXPECT_EQ(env.magnetic_model, r.year < 2020.0 ? "WMM-2015v2" : r.year < 2025.0 ? "WMM-2020" : "WMM-2025");
+    EXPECT_EQ(env.magnetic_model, r.year < 2020.0   ? "WMM-2015v2"
+                                  : r.year < 2025.0 ? "WMM-2020"
+                                                    : "WMM-2025");
     // THEN every element rounds to the printed value. The rows before 2020 are NOAA's test
     // values of the original WMM2015; WMM2015v2 (an out-of-cycle revision, 2019) changed its
     // coefficients, by up to 47 nT at these points (measured), far inside the model's own error

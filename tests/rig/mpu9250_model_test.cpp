@@ -10,10 +10,10 @@
 
 #include "hikz/allan_variance.h"
 #include "hikz/imu_noise.h"
+#include "hikz/units.h"
 #include "rig/devices/mpu9250_decoder.h"
 #include "rig/env/site.h"
 #include "rig/sim/simulated_imu.h"
-#include "hikz/units.h"
 
 namespace {
 namespace mpu = protocols::mpu9250;
@@ -113,9 +113,10 @@ TEST(Mpu9250Model, AStaticChipReproducesTheConfiguredNoiseDensities) {
   for (int i = 0; i < 3; ++i) {
     const auto g = hikz::allan_deviation(axis(out, true, i), 500.0, m_1s);
     const auto a = hikz::allan_deviation(axis(out, false, i), 500.0, m_1s);
-    std::cout << "axis " << i << ": gyro ADEV(1 s) " << g[0].deviation / kRadPerDeg << " deg/s (expected "
-              << expected_gyro / kRadPerDeg << "), accel ADEV(1 s) " << a[0].deviation / kG * 1e6
-              << " ug (expected " << expected_accel / kG * 1e6 << ")\n";
+    std::cout << "axis " << i << ": gyro ADEV(1 s) " << g[0].deviation / kRadPerDeg
+              << " deg/s (expected " << expected_gyro / kRadPerDeg << "), accel ADEV(1 s) "
+              << a[0].deviation / kG * 1e6 << " ug (expected " << expected_accel / kG * 1e6
+              << ")\n";
     EXPECT_NEAR(g[0].deviation, expected_gyro, 0.10 * expected_gyro) << "gyro axis " << i;
     EXPECT_NEAR(a[0].deviation, expected_accel, 0.10 * expected_accel) << "accel axis " << i;
   }
@@ -243,8 +244,8 @@ TEST(Mpu9250Model, TheMagnetometerSeesTheWmmFieldAtTheSite) {
   const double tol_T = 5.0 * s.errors.mag_noise_sigma_T / std::sqrt(n);
   const double tol_rad = tol_T / env.field.total_T;
   std::cout << "field " << m_b.norm() * 1e6 << " uT (WMM " << env.field.total_T * 1e6
-            << "), inclination " << std::atan2(m_b.z(), m_b.head<2>().norm()) / kRadPerDeg << " deg (WMM "
-            << env.field.inclination_rad / kRadPerDeg << ")\n";
+            << "), inclination " << std::atan2(m_b.z(), m_b.head<2>().norm()) / kRadPerDeg
+            << " deg (WMM " << env.field.inclination_rad / kRadPerDeg << ")\n";
   EXPECT_NEAR(m_b.norm(), env.field.total_T, tol_T);
   EXPECT_NEAR(std::atan2(m_b.z(), m_b.head<2>().norm()), env.field.inclination_rad, tol_rad);
   EXPECT_NEAR(std::atan2(m_b.y(), m_b.x()), env.field.declination_rad, tol_rad);
@@ -290,7 +291,8 @@ TEST(Mpu9250Model, AnyMountRoundTripsAllNineAxes) {
   // permutations keeps each axis's quantum)
   EXPECT_LT((out.back().specific_force_b - x.specific_force_b).cwiseAbs().maxCoeff(),
             0.5 * kG / 8192.0 + 1e-12);
-  EXPECT_LT((out.back().omega_b - x.omega_b).cwiseAbs().maxCoeff(), 0.5 * kRadPerDeg / 65.5 + 1e-12);
+  EXPECT_LT((out.back().omega_b - x.omega_b).cwiseAbs().maxCoeff(),
+            0.5 * kRadPerDeg / 65.5 + 1e-12);
   const Vec3 b(21e-6, 5e-6, 40e-6);
   EXPECT_LT(
       (decoder.decode_mag(chip.measure_mag({0.0, b}), 0.0).sample.m_b - b).cwiseAbs().maxCoeff(),

@@ -6,9 +6,9 @@
 
 #include "hikz/pipelines.h"
 #include "hikz/rotation.h"
+#include "hikz/units.h"
 #include "rig/env/site.h"
 #include "rig/sim/simulated_imu.h"
-#include "hikz/units.h"
 
 namespace {
 using hikz::kRadPerDeg;
@@ -37,7 +37,7 @@ rig::sim::ImuErrorSettings ideal() {
 }
 
 PipelineRun run(const std::string& pipeline, const rig::kinematics::Trajectory& traj,
-        const rig::sim::ImuErrorSettings& errors) {
+                const rig::sim::ImuErrorSettings& errors) {
   const auto env = rig::env::make_environment(rig::env::Site{});
   PipelineRun r;
   r.rec = rig::sim::record_trajectory(traj, env, errors);
@@ -61,8 +61,8 @@ TEST_P(EveryPipeline, AtRestNothingMoves) {
   // 0.19 m, root-sum-square 0.20 m; 5 sigma: 1.0 m. Aided pipelines must do far better, but
   // this is the bound every pipeline shares.
   const double t = 12.0, Na = 300e-6 * 9.80665, Ng = 0.01 * kRadPerDeg, g = 9.795;
-  const double sigma =
-      std::hypot(Na * std::pow(t, 1.5) / std::sqrt(3.0), g * Ng * std::pow(t, 2.5) / std::sqrt(20.0));
+  const double sigma = std::hypot(Na * std::pow(t, 1.5) / std::sqrt(3.0),
+                                  g * Ng * std::pow(t, 2.5) / std::sqrt(20.0));
   for (const auto& e : r.track) {
     ASSERT_LT(e.p_n.norm(), 5.0 * sigma) << GetParam() << " at t=" << e.t_s;
     ASSERT_TRUE(e.p_n.allFinite() && e.q_nb.coeffs().allFinite());
@@ -79,7 +79,8 @@ TEST_P(EveryPipeline, APureRotationMovesNoPosition) {
   // turn: a tilt rate below 1e-4 rad/s, < 1e-4 * t rad) times g, integrated twice over
   // 6 s: < 1e-4 * 9.8 * 6^3 / 6 = 0.035 m.
   for (const auto& e : r.track) ASSERT_LT(e.p_n.norm(), 0.035) << GetParam() << " at t=" << e.t_s;
-  EXPECT_NEAR(hikz::wrap_pi(r.track.back().rpy.z() - r.track.front().rpy.z()), 90 * kRadPerDeg, 2.0 * kRadPerDeg);
+  EXPECT_NEAR(hikz::wrap_pi(r.track.back().rpy.z() - r.track.front().rpy.z()), 90 * kRadPerDeg,
+              2.0 * kRadPerDeg);
 }
 
 TEST_P(EveryPipeline, APureTranslationChangesNoYaw) {
@@ -90,7 +91,8 @@ TEST_P(EveryPipeline, APureTranslationChangesNoYaw) {
   // THEN yaw does not change: no body rate but Earth rate (removed as bias at rest), and for the
   // compass the field is exact. 1e-3 rad covers the Earth-rate residual over 6 s (< 5e-4 rad).
   for (const auto& e : r.track)
-    ASSERT_NEAR(hikz::wrap_pi(e.rpy.z() - r.track.front().rpy.z()), 0.0, 1e-3) << GetParam() << " t=" << e.t_s;
+    ASSERT_NEAR(hikz::wrap_pi(e.rpy.z() - r.track.front().rpy.z()), 0.0, 1e-3)
+        << GetParam() << " t=" << e.t_s;
 }
 
 INSTANTIATE_TEST_SUITE_P(Pipelines, EveryPipeline, ::testing::ValuesIn(hikz::pipeline_names()),

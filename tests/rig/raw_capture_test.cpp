@@ -1,18 +1,19 @@
 // The raw capture (rig/serial/raw_capture.h): records read back whole; a torn tail (a crash
 // inside a write) loses only the record being written; damage in the middle loses only the
 // damaged record; the frames decode as the host decoded them.
-#include <gtest/gtest.h>
+#include "rig/serial/raw_capture.h"
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <chrono>
 #include <random>
 #include <thread>
-#include <unistd.h>
 
 #include "protocols/frame.h"
 #include "rig/run/rig_backend.h"
-#include "rig/serial/raw_capture.h"
 #include "support/reliability_log.h"
 
 namespace fs = std::filesystem;
@@ -25,8 +26,9 @@ namespace {
 class RawCaptureFile : public ::testing::Test {
  protected:
   void SetUp() override {
-    file_ = fs::temp_directory_path() / ("rig-capture-" + std::to_string(::getpid()) + "-" +
-                                         ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".rcap");
+    file_ = fs::temp_directory_path() /
+            ("rig-capture-" + std::to_string(::getpid()) + "-" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".rcap");
     fs::remove(file_);
   }
   void TearDown() override { fs::remove(file_); }
@@ -84,8 +86,9 @@ TEST_F(RawCaptureFile, ATornTailLosesOnlyTheRecordBeingWritten) {
     std::ofstream(file_, std::ios::binary | std::ios::trunc);
     write_capture();
   }
-  rig_test::record_outcome("fault", "capture file torn inside its last record", cuts,
-                           "every earlier record read back; the torn one reported, nothing else lost", !HasFailure());
+  rig_test::record_outcome(
+      "fault", "capture file torn inside its last record", cuts,
+      "every earlier record read back; the torn one reported, nothing else lost", !HasFailure());
   (void)sent;
 }
 
@@ -135,7 +138,9 @@ TEST_F(RawCaptureFile, ASlowDiskNeverHoldsUpTheLinkAndLosesNothing) {
       const std::vector<std::uint8_t> chunk(30, static_cast<std::uint8_t>(c));
       const auto t0 = std::chrono::steady_clock::now();
       cap.received(c * 0.01, chunk);
-      longest_call_s = std::max(longest_call_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      longest_call_s =
+          std::max(longest_call_s,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     EXPECT_TRUE(cap.error().empty()) << cap.error();
@@ -150,7 +155,8 @@ TEST_F(RawCaptureFile, ASlowDiskNeverHoldsUpTheLinkAndLosesNothing) {
   // AND every chunk is in the file, in order
   const auto c = rig::serial::read_raw_capture(file_);
   ASSERT_EQ(c.records.size(), 61u);
-  for (int k = 0; k < 60; ++k) EXPECT_EQ(c.records[static_cast<std::size_t>(k + 1)].payload.front(), k);
+  for (int k = 0; k < 60; ++k)
+    EXPECT_EQ(c.records[static_cast<std::size_t>(k + 1)].payload.front(), k);
   EXPECT_EQ(c.torn_tail_bytes, 0u);
 }
 

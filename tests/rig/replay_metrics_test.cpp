@@ -9,16 +9,18 @@
 #include <random>
 #include <vector>
 
-#include "rig/replay/log_format.h"
 #include "hikz/units.h"
+#include "rig/replay/log_format.h"
 
 namespace {
 
+using hikz::kRadPerDeg;
 using hikz::Quat;
 using hikz::Vec3;
-using hikz::kRadPerDeg;
 
-Quat about(const Vec3& axis, double angle_deg) { return Quat(Eigen::AngleAxisd(angle_deg * kRadPerDeg, axis.normalized())); }
+Quat about(const Vec3& axis, double angle_deg) {
+  return Quat(Eigen::AngleAxisd(angle_deg * kRadPerDeg, axis.normalized()));
+}
 
 /// A wand waved about every axis: a smooth attitude history of large angles (several full turns).
 std::vector<Quat> waved(std::size_t n, double dt) {
@@ -26,7 +28,8 @@ std::vector<Quat> waved(std::size_t n, double dt) {
   Quat a = about(Vec3(0.3, -0.2, 1.0), 37.0);
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * dt;
-    const Vec3 w(1.3 * std::sin(0.7 * t), 0.9 * std::cos(0.45 * t + 1.0), 1.1 * std::sin(0.3 * t + 0.5) + 0.4);
+    const Vec3 w(1.3 * std::sin(0.7 * t), 0.9 * std::cos(0.45 * t + 1.0),
+                 1.1 * std::sin(0.3 * t + 0.5) + 0.4);
     q[k] = a;
     const double ang = w.norm() * dt;
     a = (a * Quat(Eigen::AngleAxisd(ang, w.normalized()))).normalized();
@@ -34,13 +37,16 @@ std::vector<Quat> waved(std::size_t n, double dt) {
   return q;
 }
 
-double angle_deg(const Quat& a, const Quat& b) { return rig::replay::rotation_angle(a.conjugate() * b) / kRadPerDeg; }
+double angle_deg(const Quat& a, const Quat& b) {
+  return rig::replay::rotation_angle(a.conjugate() * b) / kRadPerDeg;
+}
 
 TEST(TwoRotationFit, RecoversKnownFrameRotationsAndScoresOnlyTheError) {
   const auto est = waved(6000, 0.01);
   const Quat L = about(Vec3(1, 2, -0.5), 143.0), R = about(Vec3(-0.4, 1, 0.7), 101.0);
   std::mt19937 gen(7);
-  std::normal_distribution<double> noise(0.0, 1.0 * kRadPerDeg / std::sqrt(3.0));  // 1 deg RMS angle
+  std::normal_distribution<double> noise(0.0,
+                                         1.0 * kRadPerDeg / std::sqrt(3.0));  // 1 deg RMS angle
   std::vector<Quat> ref(est.size());
   double sum2 = 0.0;
   for (std::size_t k = 0; k < est.size(); ++k) {
@@ -61,10 +67,11 @@ TEST(TwoRotationFit, RecoversKnownFrameRotationsAndScoresOnlyTheError) {
 
 TEST(TwoRotationFit, IsExactWithoutNoiseWhateverTheFrames) {
   const auto est = waved(3000, 0.01);
-  for (const auto& [L, R] : {std::pair{Quat::Identity(), Quat::Identity()},
-                             std::pair{about(Vec3(0, 0, 1), 180.0), about(Vec3(1, 0, 0), 180.0)},
-                             std::pair{about(Vec3(1, 1, 1), 250.0), about(Vec3(0, 1, 0), 90.0)},
-                             std::pair{about(Vec3(-1, 3, 2), 17.0), about(Vec3(2, -1, 0.3), 163.0)}}) {
+  for (const auto& [L, R] :
+       {std::pair{Quat::Identity(), Quat::Identity()},
+        std::pair{about(Vec3(0, 0, 1), 180.0), about(Vec3(1, 0, 0), 180.0)},
+        std::pair{about(Vec3(1, 1, 1), 250.0), about(Vec3(0, 1, 0), 90.0)},
+        std::pair{about(Vec3(-1, 3, 2), 17.0), about(Vec3(2, -1, 0.3), 163.0)}}) {
     std::vector<Quat> ref(est.size());
     for (std::size_t k = 0; k < est.size(); ++k) ref[k] = L * est[k] * R;
     const auto fit = rig::replay::fit_two_rotations(est, ref);
@@ -88,7 +95,8 @@ TEST(TwoRotationFit, FindsTheMinimumWhenTheLogOpensWithALongRest) {
   std::vector<Quat> est(truth.size()), ref(truth.size());
   double sum2 = 0.0;
   for (std::size_t k = 0; k < truth.size(); ++k) {
-    const double drift = 2.0 * std::sin(static_cast<double>(k) * dt / 90.0 * std::numbers::pi);  // deg, about n's z
+    const double drift =
+        2.0 * std::sin(static_cast<double>(k) * dt / 90.0 * std::numbers::pi);  // deg, about n's z
     sum2 += drift * drift;
     est[k] = about(Vec3(0, 0, 1), drift) * truth[k];
     ref[k] = L * truth[k] * R;
@@ -143,10 +151,11 @@ TEST(LogFormat, ReadsTheReferenceSection) {
   const std::string base =
       "time: {column: 1, unit: s}\ngyroscope: {columns: [2, 3, 4], unit: rad/s}\n"
       "accelerometer: {columns: [5, 6, 7], unit: m/s^2}\n";
-  auto f = rig::replay::load_log_format_text(
-      base + "reference:\n  orientation: {columns: [8, 9, 10, 11], order: xyzw, rotates: reference_to_body}\n"
-             "  closed_loop: true\n",
-      "f.yaml");
+  auto f = rig::replay::load_log_format_text(base +
+                                                 "reference:\n  orientation: {columns: [8, 9, 10, "
+                                                 "11], order: xyzw, rotates: reference_to_body}\n"
+                                                 "  closed_loop: true\n",
+                                             "f.yaml");
   ASSERT_TRUE(f.ok());
   const auto& r = f.value().reference;
   ASSERT_TRUE(r.orientation_columns.has_value());

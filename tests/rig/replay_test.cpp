@@ -1,6 +1,4 @@
 // rig replay: format files, the log reader, and replays of real and of our own recordings.
-#include "rig/replay/replay_runner.h"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -13,13 +11,14 @@
 
 #include "hikz/rest_detection.h"
 #include "hikz/rotation.h"
+#include "hikz/units.h"
 #include "rig/io/csv_table.h"
 #include "rig/replay/log_format.h"
 #include "rig/replay/log_reader.h"
+#include "rig/replay/replay_runner.h"
 #include "rig/runner/scenario_runner.h"
 #include "rig/sim/sim_rig.h"
 #include "support/rig_command.h"
-#include "hikz/units.h"
 
 using namespace rig;
 namespace fs = std::filesystem;
@@ -28,7 +27,8 @@ namespace {
 using hikz::kRadPerDeg;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rig_replay_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("rig_replay_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -96,8 +96,10 @@ double mean_yaw(const Track& tr, double t0, double t1) {
 
 double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 
-const fs::path kXioCsv = fs::path(RIG_SHARED_DATA_DIR) / "xio_fusion_sensor_data" / "sensor_data.csv";
-const fs::path kXioFormat = fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / "xio_fusion_sensor_data.yaml";
+const fs::path kXioCsv =
+    fs::path(RIG_SHARED_DATA_DIR) / "xio_fusion_sensor_data" / "sensor_data.csv";
+const fs::path kXioFormat =
+    fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / "xio_fusion_sensor_data.yaml";
 
 }  // namespace
 
@@ -118,8 +120,10 @@ TEST(LogFormat, SignedAxisPermutationsMapVectorsAsWritten) {
 }
 
 TEST(LogFormat, TheShippedFormatsLoad) {
-  for (const char* name : {"xio_fusion_sensor_data.yaml", "mpu6050_static_10min.yaml", "openshoe_walks.yaml", "repoimu.yaml"}) {
-    const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / name);
+  for (const char* name : {"xio_fusion_sensor_data.yaml", "mpu6050_static_10min.yaml",
+                           "openshoe_walks.yaml", "repoimu.yaml"}) {
+    const auto f =
+        replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / name);
     EXPECT_TRUE(f.ok()) << name << "\n" << all_errors(f);
   }
   const auto f = replay::load_log_format_file(kXioFormat);
@@ -148,11 +152,17 @@ TEST(LogFormat, BadYamlIsReportedAtFileLineAndColumn) {
   ASSERT_FALSE(r.ok());
   const std::string all = all_errors(r);
   // THEN each is reported where it is, in file order, as a compiler would
-  EXPECT_NE(all.find("dev.yaml:4:9: error: time: unit 'seconds' is not one of s, ms, us, ns"), std::string::npos) << all;
-  EXPECT_NE(all.find("dev.yaml:9:3: error: unknown key 'colums' in accelerometer; did you mean 'columns'?"),
+  EXPECT_NE(all.find("dev.yaml:4:9: error: time: unit 'seconds' is not one of s, ms, us, ns"),
             std::string::npos)
       << all;
-  EXPECT_NE(all.find("dev.yaml:11:17: error: sensor_to_body [+x, +y, -z] is a reflection"), std::string::npos) << all;
+  EXPECT_NE(
+      all.find(
+          "dev.yaml:9:3: error: unknown key 'colums' in accelerometer; did you mean 'columns'?"),
+      std::string::npos)
+      << all;
+  EXPECT_NE(all.find("dev.yaml:11:17: error: sensor_to_body [+x, +y, -z] is a reflection"),
+            std::string::npos)
+      << all;
   EXPECT_EQ(r.errors().front().line, 4);
 }
 
@@ -166,7 +176,9 @@ TEST(LogFormat, SyntaxErrorsAndMissingSectionsNameTheirPlace) {
   const auto missing = replay::load_log_format_text("time:\n  rate_hz: 100\n", "short.yaml");
   ASSERT_FALSE(missing.ok());
   const std::string all = all_errors(missing);
-  EXPECT_NE(all.find("short.yaml:1:1: error: the log format needs the key 'gyroscope'"), std::string::npos) << all;
+  EXPECT_NE(all.find("short.yaml:1:1: error: the log format needs the key 'gyroscope'"),
+            std::string::npos)
+      << all;
 
   const auto matrix = replay::load_log_format_text(
       "time: {rate_hz: 100}\ngyroscope: {columns: [1, 2, 3], unit: rad/s}\n"
@@ -174,7 +186,8 @@ TEST(LogFormat, SyntaxErrorsAndMissingSectionsNameTheirPlace) {
       "sensor_to_body: [[1, 0, 0], [0, 1, 0], [0, 0.5, 1]]\n",
       "m.yaml");
   ASSERT_FALSE(matrix.ok());
-  EXPECT_NE(all_errors(matrix).find("m.yaml:4:17: error: sensor_to_body matrix is not a rotation"), std::string::npos)
+  EXPECT_NE(all_errors(matrix).find("m.yaml:4:17: error: sensor_to_body matrix is not a rotation"),
+            std::string::npos)
       << all_errors(matrix);
 }
 
@@ -200,7 +213,8 @@ TEST(LogReader, ABadCellIsReportedWithFileLineAndColumn) {
   EXPECT_EQ(r.error().source, (dir / "log.csv").string());
   EXPECT_EQ(r.error().line, 5u);  // the blank line 4 still counts
   EXPECT_EQ(r.error().column, 5u);
-  EXPECT_NE(r.error().to_string().find("line 5, column 5: 'x' in 'wx' is not a number"), std::string::npos)
+  EXPECT_NE(r.error().to_string().find("line 5, column 5: 'x' in 'wx' is not a number"),
+            std::string::npos)
       << r.error().to_string();
 
   write(dir / "short.csv", "t,fx,fy,fz,wx,wy,wz\n0.00,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0\n");
@@ -213,7 +227,8 @@ TEST(LogReader, ABadCellIsReportedWithFileLineAndColumn) {
 TEST(LogReader, ALastRowCutOffMidWriteIsDroppedAndCountedAnyOtherShortRowIsAnError) {
   const fs::path dir = temp_dir("truncated");
   // GIVEN a log whose writer stopped inside its last row: no line end, fewer cells
-  write(dir / "cut.csv", "t,fx,fy,fz,wx,wy,wz\n0.00,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.02,0,0,-9.8,0.00");
+  write(dir / "cut.csv",
+        "t,fx,fy,fz,wx,wy,wz\n0.00,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.02,0,0,-9.8,0.00");
   const auto cut = replay::read_log(format_from(kSiFormat), dir / "cut.csv", std::nullopt, 0.0);
   // THEN the row is dropped and counted, the others kept
   ASSERT_TRUE(cut.ok()) << cut.error().to_string();
@@ -222,7 +237,8 @@ TEST(LogReader, ALastRowCutOffMidWriteIsDroppedAndCountedAnyOtherShortRowIsAnErr
   EXPECT_EQ(cut.value().imu_rows.dropped(), 1u);
   // AND a cut inside a cell that no longer reads as a number is the same cut
   write(dir / "cut_cell.csv", "t,fx,fy,fz,wx,wy,wz\n0.00,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,1e");
-  const auto cell = replay::read_log(format_from(kSiFormat), dir / "cut_cell.csv", std::nullopt, 0.0);
+  const auto cell =
+      replay::read_log(format_from(kSiFormat), dir / "cut_cell.csv", std::nullopt, 0.0);
   ASSERT_TRUE(cell.ok()) << cell.error().to_string();
   EXPECT_EQ(cell.value().imu_rows.dropped_truncated_last, 1u);
   // AND the same short row written whole (with its line end) is an error, as is a short row
@@ -232,11 +248,13 @@ TEST(LogReader, ALastRowCutOffMidWriteIsDroppedAndCountedAnyOtherShortRowIsAnErr
   ASSERT_FALSE(whole.ok());
   EXPECT_EQ(whole.error().line, 3u);
   write(dir / "middle.csv", "t,fx,fy,fz,wx,wy,wz\n0.00,0,0,-9.8,0\n0.01,0,0,-9.8,0,0,0");
-  const auto middle = replay::read_log(format_from(kSiFormat), dir / "middle.csv", std::nullopt, 0.0);
+  const auto middle =
+      replay::read_log(format_from(kSiFormat), dir / "middle.csv", std::nullopt, 0.0);
   ASSERT_FALSE(middle.ok());
   EXPECT_EQ(middle.error().line, 2u);
   // AND blank lines and stray CRs (\r\r\n) stay fine
-  write(dir / "crlf.csv", "t,fx,fy,fz,wx,wy,wz\r\r\n0.00,0,0,-9.8,0,0,0\r\r\n\r\n0.01,0,0,-9.8,0,0,0\r\n");
+  write(dir / "crlf.csv",
+        "t,fx,fy,fz,wx,wy,wz\r\r\n0.00,0,0,-9.8,0,0,0\r\r\n\r\n0.01,0,0,-9.8,0,0,0\r\n");
   const auto crlf = replay::read_log(format_from(kSiFormat), dir / "crlf.csv", std::nullopt, 0.0);
   ASSERT_TRUE(crlf.ok()) << crlf.error().to_string();
   EXPECT_EQ(crlf.value().imu.size(), 2u);
@@ -245,27 +263,32 @@ TEST(LogReader, ALastRowCutOffMidWriteIsDroppedAndCountedAnyOtherShortRowIsAnErr
 
 TEST(LogReader, TheOpenShoeWalksReadWholeTheirCutLastRowsDropped) {
   // The shared walks: sets 31 and 32 end in a row cut off mid-write, sets 3 and 30 do not
-  const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / "openshoe_walks.yaml");
+  const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" /
+                                              "openshoe_walks.yaml");
   ASSERT_TRUE(f.ok()) << all_errors(f);
   for (const auto& [set, cut] : {std::pair{3, 0}, {30, 0}, {31, 1}, {32, 1}}) {
-    const fs::path file = fs::path(RIG_SHARED_DATA_DIR) / "openshoe_walks" / ("data_inert_" + std::to_string(set) + ".txt");
+    const fs::path file = fs::path(RIG_SHARED_DATA_DIR) / "openshoe_walks" /
+                          ("data_inert_" + std::to_string(set) + ".txt");
     const auto log = replay::read_log(f.value(), file, std::nullopt, 0.0);
     ASSERT_TRUE(log.ok()) << log.error().to_string();
     EXPECT_EQ(log.value().imu_rows.dropped_truncated_last, static_cast<std::size_t>(cut)) << set;
     EXPECT_EQ(log.value().imu_rows.dropped(), static_cast<std::size_t>(cut)) << set;
-    EXPECT_EQ(log.value().imu.size() + static_cast<std::size_t>(cut), log.value().imu_rows.read) << set;
+    EXPECT_EQ(log.value().imu.size() + static_cast<std::size_t>(cut), log.value().imu_rows.read)
+        << set;
     // 250 Hz, and at rest at the start: about 1 g of specific force, up (body z down: -g)
     const auto& first = log.value().imu.front();
     EXPECT_NEAR(first.specific_force_b.norm(), 9.81, 0.3) << set;
     EXPECT_LT(first.specific_force_b.z(), -9.0) << set;
-    const double rate = static_cast<double>(log.value().imu.size() - 1) / (log.value().imu.back().t_s - first.t_s);
+    const double rate =
+        static_cast<double>(log.value().imu.size() - 1) / (log.value().imu.back().t_s - first.t_s);
     EXPECT_NEAR(rate, 250.0, 1.0) << set;
   }
 }
 
 TEST(LogFormat, AnOldSiteDateIsRefusedOnlyWhereAMagnetometerNeedsTheField) {
   // GIVEN a 2010 site: without a magnetometer it reads (gravity is all the site gives then)
-  const std::string site = "site: {name: KTH, latitude_deg: 59.35, longitude_deg: 18.07, date: 2010-05-21}\n";
+  const std::string site =
+      "site: {name: KTH, latitude_deg: 59.35, longitude_deg: 18.07, date: 2010-05-21}\n";
   const auto no_mag = replay::load_log_format_text(kSiFormat + site, "old.yaml");
   ASSERT_TRUE(no_mag.ok()) << all_errors(no_mag);
   ASSERT_TRUE(no_mag.value().site.has_value());
@@ -276,13 +299,15 @@ TEST(LogFormat, AnOldSiteDateIsRefusedOnlyWhereAMagnetometerNeedsTheField) {
   ASSERT_FALSE(with_mag.ok());
   const std::string e = all_errors(with_mag);
   EXPECT_NE(e.find("old_mag.yaml:5:"), std::string::npos) << e;
-  EXPECT_NE(e.find("date 2010-05-21 is outside every built-in magnetic model (WMM-2015v2 2015.0-2020.0, WMM-2020 "
+  EXPECT_NE(e.find("date 2010-05-21 is outside every built-in magnetic model (WMM-2015v2 "
+                   "2015.0-2020.0, WMM-2020 "
                    "2020.0-2025.0, WMM-2025 2025.0-2030.0)"),
             std::string::npos)
       << e;
   // AND a 2016 log with a magnetometer uses WMM2015v2
   const auto y2016 = replay::load_log_format_text(
-      kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: uT}\nsite: {date: 2016-06-01}\n", "y2016.yaml");
+      kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: uT}\nsite: {date: 2016-06-01}\n",
+      "y2016.yaml");
   ASSERT_TRUE(y2016.ok()) << all_errors(y2016);
   EXPECT_EQ(env::make_environment(*y2016.value().site).magnetic_model, "WMM-2015v2");
 }
@@ -300,8 +325,9 @@ TEST(LogReader, RepeatedTimestampsAreAnErrorUnlessTheFormatDropsThem) {
   EXPECT_EQ(strict.error().line, 4u);
   EXPECT_NE(strict.error().message.find("drop_rows.repeated_time"), std::string::npos);
 
-  const auto lenient = replay::read_log(format_from(kSiFormat + "drop_rows: {repeated_time: true}\n"), dir / "log.csv",
-                                        std::nullopt, 0.0);
+  const auto lenient =
+      replay::read_log(format_from(kSiFormat + "drop_rows: {repeated_time: true}\n"),
+                       dir / "log.csv", std::nullopt, 0.0);
   ASSERT_TRUE(lenient.ok()) << lenient.error().to_string();
   EXPECT_EQ(lenient.value().imu.size(), 3u);
   EXPECT_EQ(lenient.value().imu_rows.read, 4u);
@@ -311,7 +337,8 @@ TEST(LogReader, RepeatedTimestampsAreAnErrorUnlessTheFormatDropsThem) {
 TEST(LogReader, UnitsAndAxesBecomeSiInTheBodyFrame) {
   // GIVEN one row: gyro 90 deg/s about sensor z, accel 1 g on sensor z (up), mag 0.5 gauss on x
   const fs::path dir = temp_dir("units");
-  write(dir / "log.csv", "time_ms;gz;gy;gx;az;ay;ax;mx;my;mz\n0;90;0;0;1;0;0;0.5;0;0\n10;90;0;0;1;0;0;0.5;0;0\n");
+  write(dir / "log.csv",
+        "time_ms;gz;gy;gx;az;ay;ax;mx;my;mz\n0;90;0;0;1;0;0;0.5;0;0\n10;90;0;0;1;0;0;0.5;0;0\n");
   const auto f = format_from(
       "delimiter: \";\"\n"
       "time: {column: time_ms, unit: ms}\n"
@@ -336,14 +363,15 @@ TEST(Replay, ANormalisedMagnetometerIsScaledToTheSitesFieldAndGivesTheHeading) {
   // reports the direction of the site's field in the body frame
   const env::Environment environment = env::make_environment(env::Site{});
   const double yaw = 40.0 * kRadPerDeg;
-  const hikz::Vec3 m_b = hikz::quat_from_euler(hikz::Vec3(0, 0, yaw)).conjugate() * environment.field.B_n_T.normalized();
+  const hikz::Vec3 m_b = hikz::quat_from_euler(hikz::Vec3(0, 0, yaw)).conjugate() *
+                         environment.field.B_n_T.normalized();
   const fs::path dir = temp_dir("normalised");
   std::ostringstream csv;
   csv << "t,fx,fy,fz,wx,wy,wz,mx,my,mz\n";
   csv.precision(10);
   for (int k = 0; k < 2000; ++k)
-    csv << k * 0.01 << ",0,0," << -environment.gravity_mps2 << ",0,0,0," << m_b.x() << "," << m_b.y() << "," << m_b.z()
-        << "\n";
+    csv << k * 0.01 << ",0,0," << -environment.gravity_mps2 << ",0,0,0," << m_b.x() << ","
+        << m_b.y() << "," << m_b.z() << "\n";
   write(dir / "log.csv", csv.str());
   replay::ReplaySource src;
   src.format = format_from(kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: normalised}\n");
@@ -424,7 +452,8 @@ TEST(Replay, TheXioLogsHeadingReturnsToItsStartAfterTheThreeTurns) {
   const Track imu = read_track(opt.out_dir / "imu.csv");
   hikz::Vec3 f_b = hikz::Vec3::Zero();
   for (std::size_t i = 0; i < imu["t"].size(); ++i)
-    if (imu["t"][i] >= 60.0 && imu["t"][i] <= 65.0) f_b += hikz::Vec3(imu["fx"][i], imu["fy"][i], imu["fz"][i]);
+    if (imu["t"][i] >= 60.0 && imu["t"][i] <= 65.0)
+      f_b += hikz::Vec3(imu["fx"][i], imu["fy"][i], imu["fz"][i]);
   const hikz::Vec3 down_measured_b = -f_b.normalized();
 
   for (const std::string alg : {"strapdown", "ikz", "ikz_cf", "hikz", "eskf"}) {
@@ -441,13 +470,17 @@ TEST(Replay, TheXioLogsHeadingReturnsToItsStartAfterTheThreeTurns) {
     const double bound_deg = drift_deg + scale_deg + coupling_deg;
     const double change = wrap(mean_yaw(tr, 122.0, 134.0) - mean_yaw(tr, 1.0, 9.0));
     EXPECT_LT(std::abs(change), bound_deg * kRadPerDeg)
-        << alg << ": heading changed by " << change / kRadPerDeg << " deg; bound " << drift_deg << " + " << scale_deg
-        << " + " << coupling_deg << " deg (tilt error " << delta / kRadPerDeg << " deg)";
+        << alg << ": heading changed by " << change / kRadPerDeg << " deg; bound " << drift_deg
+        << " + " << scale_deg << " + " << coupling_deg << " deg (tilt error " << delta / kRadPerDeg
+        << " deg)";
     RecordProperty(alg + "_heading_change_deg", std::to_string(change / kRadPerDeg));
     RecordProperty(alg + "_bound_deg", std::to_string(bound_deg));
-    std::printf("%-9s heading change %+6.2f deg, bound %.2f deg (drift %.2f + scale %.2f + tilt %.2f deg^2-term, "
-                "tilt error %.2f deg)\n",
-                alg.c_str(), change / kRadPerDeg, bound_deg, drift_deg, scale_deg, coupling_deg, delta / kRadPerDeg);
+    std::printf(
+        "%-9s heading change %+6.2f deg, bound %.2f deg (drift %.2f + scale %.2f + tilt %.2f "
+        "deg^2-term, "
+        "tilt error %.2f deg)\n",
+        alg.c_str(), change / kRadPerDeg, bound_deg, drift_deg, scale_deg, coupling_deg,
+        delta / kRadPerDeg);
   }
 }
 
@@ -501,7 +534,8 @@ TEST(Replay, ReplayingARigRunReproducesItsEstimates) {
           flag_mismatches += a.cols[c][i] != b.cols[c][i] ? 1u : 0u;
           continue;
         }
-        const double d = std::abs(a.cols[c][i] - b.cols[c][i]) / std::max(1.0, std::abs(a.cols[c][i]));
+        const double d =
+            std::abs(a.cols[c][i] - b.cols[c][i]) / std::max(1.0, std::abs(a.cols[c][i]));
         if (d > worst) worst = d, worst_col = a.header[c];
       }
     }
@@ -513,31 +547,39 @@ TEST(Replay, ReplayingARigRunReproducesItsEstimates) {
 
 TEST(ReplayCommand, ReplaysAFolderAndReportsABadRowWithFileAndLine) {
   const fs::path dir = temp_dir("cli");
-  write(dir / "log.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.02,0,0,-9.8,0,oops,0\n");
+  write(dir / "log.csv",
+        "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n0.02,0,0,-9.8,0,oops,0\n");
   write(dir / "fmt.yaml", kSiFormat);
-  const auto bad = rig_test::run_rig("replay --input " + (dir / "log.csv").string() + " --format " +
-                                     (dir / "fmt.yaml").string() + " --out " + (dir / "out").string());
+  const auto bad =
+      rig_test::run_rig("replay --input " + (dir / "log.csv").string() + " --format " +
+                        (dir / "fmt.yaml").string() + " --out " + (dir / "out").string());
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
-  EXPECT_NE(bad.output.find((dir / "log.csv").string() + ": line 4, column 6: 'oops' in 'wy' is not a number"),
+  EXPECT_NE(bad.output.find((dir / "log.csv").string() +
+                            ": line 4, column 6: 'oops' in 'wy' is not a number"),
             std::string::npos)
       << bad.output;
   EXPECT_FALSE(fs::exists(dir / "out" / "record.json"));  // nothing half-written
 
-  write(dir / "bad.yaml", "time: {column: t, unit: s}\ngyroscope: {columns: [wx, wy, wz], unit: rpm}\n");
-  const auto fmt = rig_test::run_rig("replay --input " + (dir / "log.csv").string() + " --format " +
-                                     (dir / "bad.yaml").string() + " --out " + (dir / "out").string());
+  write(dir / "bad.yaml",
+        "time: {column: t, unit: s}\ngyroscope: {columns: [wx, wy, wz], unit: rpm}\n");
+  const auto fmt =
+      rig_test::run_rig("replay --input " + (dir / "log.csv").string() + " --format " +
+                        (dir / "bad.yaml").string() + " --out " + (dir / "out").string());
   EXPECT_EQ(fmt.exit_code, 2);
-  EXPECT_NE(fmt.output.find((dir / "bad.yaml").string() + ":2:42: error: gyroscope: unit 'rpm'"), std::string::npos)
+  EXPECT_NE(fmt.output.find((dir / "bad.yaml").string() + ":2:42: error: gyroscope: unit 'rpm'"),
+            std::string::npos)
       << fmt.output;
 }
 
 TEST(Replay, TheMpu6050FormatPutsGravityAndTheFieldWhereTheBodyFrameExpectsThem) {
   // GIVEN the MPU6050 + HMC5883L log (655 s at rest, two files) and its format
   const fs::path dir = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min";
-  const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / "mpu6050_static_10min.yaml");
+  const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" /
+                                              "mpu6050_static_10min.yaml");
   ASSERT_TRUE(f.ok()) << all_errors(f);
-  const auto r = replay::read_log(f.value(), dir / "unmoved-with-x-pointing-forward-10min_mpu6050.csv",
-                                  dir / "unmoved-with-x-pointing-forward-10min_hmc5883l.csv", 0.0);
+  const auto r =
+      replay::read_log(f.value(), dir / "unmoved-with-x-pointing-forward-10min_mpu6050.csv",
+                       dir / "unmoved-with-x-pointing-forward-10min_hmc5883l.csv", 0.0);
   ASSERT_TRUE(r.ok()) << r.error().to_string();
   // THEN every row is read (the README: 65,067 IMU samples)
   EXPECT_EQ(r.value().imu.size(), 65067u);
@@ -576,16 +618,19 @@ TEST(LogFormat, OneUnitTableServesTheFormatFileAndTheCommandLines) {
   for (const auto& [q, key] : keys) {
     for (const auto& u : replay::units_of(q)) {
       const std::string unit(u.name);
-      const auto at = [&](const std::string& k, const std::string& dflt) { return k == key ? unit : dflt; };
-      const std::string text = "time: {column: t, unit: " + at("time", "s") + "}\n" +
-                               "gyroscope: {columns: [a, b, c], unit: " + at("gyroscope", "rad/s") + "}\n" +
-                               "accelerometer: {columns: [d, e, f], unit: " + at("accelerometer", "m/s^2") + "}\n" +
-                               "magnetometer: {columns: [g, h, i], unit: " + at("magnetometer", "T") + "}\n";
+      const auto at = [&](const std::string& k, const std::string& dflt) {
+        return k == key ? unit : dflt;
+      };
+      const std::string text =
+          "time: {column: t, unit: " + at("time", "s") + "}\n" +
+          "gyroscope: {columns: [a, b, c], unit: " + at("gyroscope", "rad/s") + "}\n" +
+          "accelerometer: {columns: [d, e, f], unit: " + at("accelerometer", "m/s^2") + "}\n" +
+          "magnetometer: {columns: [g, h, i], unit: " + at("magnetometer", "T") + "}\n";
       // THEN the format file reads it with the same factor to SI
       const auto f = replay::load_log_format_text(text, "u.yaml");
       ASSERT_TRUE(f.ok()) << unit << "\n" << all_errors(f);
-      const double si = key == "time" ? f.value().time.scale_to_s
-                        : key == "gyroscope" ? f.value().gyro.scale_to_si
+      const double si = key == "time"            ? f.value().time.scale_to_s
+                        : key == "gyroscope"     ? f.value().gyro.scale_to_si
                         : key == "accelerometer" ? f.value().accel.scale_to_si
                                                  : f.value().mag.sensor.scale_to_si;
       EXPECT_EQ(si, u.to_si) << key << " " << unit;
@@ -596,12 +641,14 @@ TEST(LogFormat, OneUnitTableServesTheFormatFileAndTheCommandLines) {
   EXPECT_EQ(replay::unit_list(replay::Quantity::kMagneticField), "T, mT, uT, nT, G, gauss, mG");
   EXPECT_EQ(replay::unit_list(replay::Quantity::kSpecificForce), "m/s^2, mps2, g, mg");
   EXPECT_EQ(replay::unit_list(replay::Quantity::kAngularRate), "rad/s, radps, deg/s, dps");
-  EXPECT_DOUBLE_EQ(replay::unit_to_si(replay::Quantity::kSpecificForce, "mg").value_or(0.0), 9.80665e-3);
+  EXPECT_DOUBLE_EQ(replay::unit_to_si(replay::Quantity::kSpecificForce, "mg").value_or(0.0),
+                   9.80665e-3);
   EXPECT_DOUBLE_EQ(replay::unit_to_si(replay::Quantity::kMagneticField, "mG").value_or(0.0), 1e-7);
   EXPECT_DOUBLE_EQ(replay::unit_to_si(replay::Quantity::kTime, "us").value_or(0.0), 1e-6);
   EXPECT_FALSE(replay::unit_to_si(replay::Quantity::kMagneticField, "tesla").has_value());
   // AND `normalised` is a magnetometer's word of the format file only (not a factor)
-  const auto n = format_from(kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: normalised}\n");
+  const auto n =
+      format_from(kSiFormat + "magnetometer: {columns: [mx, my, mz], unit: normalised}\n");
   EXPECT_TRUE(n.mag.normalised);
   EXPECT_EQ(n.mag.sensor.scale_to_si, 1.0);
   const auto bad = replay::load_log_format_text(
@@ -610,7 +657,8 @@ TEST(LogFormat, OneUnitTableServesTheFormatFileAndTheCommandLines) {
       "n.yaml");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(all_errors(bad).find("n.yaml:3:"), std::string::npos) << all_errors(bad);
-  EXPECT_NE(all_errors(bad).find("unit 'normalised' is not one of m/s^2, mps2, g, mg"), std::string::npos)
+  EXPECT_NE(all_errors(bad).find("unit 'normalised' is not one of m/s^2, mps2, g, mg"),
+            std::string::npos)
       << all_errors(bad);
 }
 
@@ -619,13 +667,16 @@ TEST(LogReader, ReadsOnlyTheSensorsACommandAsksFor) {
   const fs::path dir = fs::path(RIG_SHARED_DATA_DIR) / "mpu6050_static_10min";
   const fs::path imu = dir / "unmoved-with-x-pointing-forward-10min_mpu6050.csv";
   const fs::path mag = dir / "unmoved-with-x-pointing-forward-10min_hmc5883l.csv";
-  const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" / "mpu6050_static_10min.yaml");
+  const auto f = replay::load_log_format_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "formats" /
+                                              "mpu6050_static_10min.yaml");
   ASSERT_TRUE(f.ok()) << all_errors(f);
   // WHEN a replay (everything) is given the IMU file alone THEN it asks for the magnetometer file
   const auto all = replay::read_log(f.value(), imu, std::nullopt, 0.0);
   ASSERT_FALSE(all.ok());
-  EXPECT_NE(all.error().message.find("magnetometer is in a second file"), std::string::npos) << all.error().message;
-  // WHEN an IMU calibration asks for the gyroscope and accelerometer THEN the IMU file alone is the log
+  EXPECT_NE(all.error().message.find("magnetometer is in a second file"), std::string::npos)
+      << all.error().message;
+  // WHEN an IMU calibration asks for the gyroscope and accelerometer THEN the IMU file alone is the
+  // log
   replay::LogParts imu_only;
   imu_only.magnetometer = false;
   const auto i = replay::read_log(f.value(), imu, std::nullopt, 0.0, imu_only);
@@ -657,9 +708,14 @@ TEST(LogReader, EveryMissingColumnIsNamedAtOnceAndAColumnReadTwiceIsRefused) {
   const std::string file = (dir / "log.csv").string();
   EXPECT_EQ(r.error().line, 1u);
   const std::string all = r.error().to_string();
-  EXPECT_EQ(all.rfind(file + ": line 1: time: no column named 't' (header: 'time', 'a',", 0), 0u) << all;
-  EXPECT_NE(all.find("\n" + file + ": line 1: gyroscope: no column named 'wx' (header:"), std::string::npos) << all;
-  EXPECT_NE(all.find("\n" + file + ": line 1: accelerometer: no column named 'fz' (header:"), std::string::npos) << all;
+  EXPECT_EQ(all.rfind(file + ": line 1: time: no column named 't' (header: 'time', 'a',", 0), 0u)
+      << all;
+  EXPECT_NE(all.find("\n" + file + ": line 1: gyroscope: no column named 'wx' (header:"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("\n" + file + ": line 1: accelerometer: no column named 'fz' (header:"),
+            std::string::npos)
+      << all;
   EXPECT_EQ(std::count(all.begin(), all.end(), '\n'), 6);
   // AND a column that two readings name is refused, naming both
   write(dir / "ok.csv", "t,fx,fy,fz,wx,wy,wz\n0,0,0,-9.8,0,0,0\n0.01,0,0,-9.8,0,0,0\n");
@@ -668,20 +724,24 @@ TEST(LogReader, EveryMissingColumnIsNamedAtOnceAndAColumnReadTwiceIsRefused) {
                   "accelerometer: {columns: [fx, fy, 1], unit: m/s^2}\n"),
       dir / "ok.csv", std::nullopt, 0.0);
   ASSERT_FALSE(twice.ok());
-  EXPECT_NE(twice.error().message.find("time and accelerometer z are the same column ('t')"), std::string::npos)
+  EXPECT_NE(twice.error().message.find("time and accelerometer z are the same column ('t')"),
+            std::string::npos)
       << twice.error().message;
 }
 
 TEST(LogReader, TimeThatDoesNotIncreaseQuotesBothRowsAsWritten) {
   const fs::path dir = temp_dir("backwards");
-  write(dir / "log.csv", "t_ms,fx,fy,fz,wx,wy,wz\n10,0,0,-9.8,0,0,0\n20,0,0,-9.8,0,0,0\n15,0,0,-9.8,0,0,0\n");
+  write(dir / "log.csv",
+        "t_ms,fx,fy,fz,wx,wy,wz\n10,0,0,-9.8,0,0,0\n20,0,0,-9.8,0,0,0\n15,0,0,-9.8,0,0,0\n");
   const auto r = replay::read_log(
-      format_from("time: {column: t_ms, unit: ms}\ngyroscope: {columns: [wx, wy, wz], unit: rad/s}\n"
-                  "accelerometer: {columns: [fx, fy, fz], unit: m/s^2}\n"),
+      format_from(
+          "time: {column: t_ms, unit: ms}\ngyroscope: {columns: [wx, wy, wz], unit: rad/s}\n"
+          "accelerometer: {columns: [fx, fy, fz], unit: m/s^2}\n"),
       dir / "log.csv", std::nullopt, 0.0);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().to_string().find("line 4, column 1: time 15 does not increase (previous 20 on line 3): it is "
-                                       "before the previous row's; set drop_rows.backwards_time: true"),
+  EXPECT_NE(r.error().to_string().find(
+                "line 4, column 1: time 15 does not increase (previous 20 on line 3): it is "
+                "before the previous row's; set drop_rows.backwards_time: true"),
             std::string::npos)
       << r.error().to_string();
 }

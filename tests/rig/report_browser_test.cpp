@@ -33,20 +33,21 @@ std::uint32_t be32(const std::string& s, std::size_t at) {
   return v;
 }
 
-
 /// Where the screenshots are kept after the test: $RIG_TEST_ARTIFACTS, else test-artifacts/
 /// in the build folder (beside rig/rig).
 fs::path artifact_dir() {
   const char* env = std::getenv("RIG_TEST_ARTIFACTS");
-  const fs::path dir = env && *env ? fs::path(env) : fs::path(RIG_BINARY).parent_path().parent_path() / "test-artifacts";
+  const fs::path dir = env && *env
+                           ? fs::path(env)
+                           : fs::path(RIG_BINARY).parent_path().parent_path() / "test-artifacts";
   fs::create_directories(dir);
   return dir;
 }
 
 std::string chromium(const fs::path& profile, const std::string& args) {
   return "timeout 120 " + std::string(kChromium) +
-         " --headless=new --disable-gpu --no-sandbox --no-first-run --user-data-dir=" + profile.string() +
-         " --enable-logging=stderr --v=0 " + args;
+         " --headless=new --disable-gpu --no-sandbox --no-first-run --user-data-dir=" +
+         profile.string() + " --enable-logging=stderr --v=0 " + args;
 }
 
 /// What a page measures of report.html loaded into a 1300 x 1000 frame: the time from the
@@ -63,8 +64,11 @@ PageMeasure measure_in_chromium(const fs::path& html, const fs::path& work) {
   // file URL (--allow-file-access-from-files lets it read the frame's document).
   fs::create_directories(work);
   const fs::path page = work / "measure.html";
-  rig_test::write_text(page, R"(<!DOCTYPE html><html><head><meta charset="utf-8"></head><body style="margin:0">
-<iframe id="f" src="file://)" + fs::absolute(html).string() + R"(" style="width:1300px;height:1000px;border:0"></iframe>
+  rig_test::write_text(
+      page, R"(<!DOCTYPE html><html><head><meta charset="utf-8"></head><body style="margin:0">
+<iframe id="f" src="file://)" +
+                fs::absolute(html).string() +
+                R"(" style="width:1300px;height:1000px;border:0"></iframe>
 <pre id="out">pending</pre>
 <script>
 document.getElementById('f').addEventListener('load', () => {
@@ -91,8 +95,11 @@ document.getElementById('f').addEventListener('load', () => {
 </script></body></html>
 )");
   const fs::path dom = work / "measure-dom.html", log = work / "measure.log";
-  const std::string cmd = chromium(work / "profile", "--allow-file-access-from-files --window-size=1300,1000 --dump-dom file://" +
-                                                         page.string()) + " > " + dom.string() + " 2> " + log.string();
+  const std::string cmd =
+      chromium(work / "profile",
+               "--allow-file-access-from-files --window-size=1300,1000 --dump-dom file://" +
+                   page.string()) +
+      " > " + dom.string() + " 2> " + log.string();
   PageMeasure m;
   if (std::system(cmd.c_str()) != 0) return m;
   const std::string d = read_text(dom);
@@ -101,12 +108,18 @@ document.getElementById('f').addEventListener('load', () => {
   m.raw = d.substr(a + 8, b - a - 8);
   std::istringstream in(m.raw);
   for (std::string key; in >> key;) {
-    if (key == "load-ms") in >> m.load_ms;
-    else if (key == "layout-ms") in >> m.layout_ms;
-    else if (key == "headline-top") in >> m.headline_top;
-    else if (key == "max-points") in >> m.max_points;
-    else if (key == "max-figure-points") in >> m.max_figure_points;
-    else if (key == "polylines") in >> m.polylines;
+    if (key == "load-ms")
+      in >> m.load_ms;
+    else if (key == "layout-ms")
+      in >> m.layout_ms;
+    else if (key == "headline-top")
+      in >> m.headline_top;
+    else if (key == "max-points")
+      in >> m.max_points;
+    else if (key == "max-figure-points")
+      in >> m.max_figure_points;
+    else if (key == "polylines")
+      in >> m.polylines;
   }
   return m;
 }
@@ -136,7 +149,8 @@ TEST(ReportInChromium, LoadsWithItsSectionsAndFiguresAndLogsNoError) {
   // GIVEN a report of two exp1 runs and a shaking-table run
   const auto& runs = rig_test::shared_runs();
   rig_test::TempDir out("rig-report-browser");
-  const auto made = rig_test::run_rig("report " + runs.results.string() + " --out " + out.path().string());
+  const auto made =
+      rig_test::run_rig("report " + runs.results.string() + " --out " + out.path().string());
   ASSERT_EQ(made.exit_code, 0) << made.output;
   const fs::path html = out.path() / "report.html";
   const std::string page = read_text(html);
@@ -148,10 +162,12 @@ TEST(ReportInChromium, LoadsWithItsSectionsAndFiguresAndLogsNoError) {
   const fs::path profile = out.path() / "profile";
   const std::string cmd = "timeout 120 " + std::string(kChromium) +
                           " --headless=new --disable-gpu --no-sandbox --no-first-run"
-                          " --user-data-dir=" + profile.string() +
+                          " --user-data-dir=" +
+                          profile.string() +
                           " --enable-logging=stderr --v=0 --window-size=1280,2000"
-                          " --screenshot=" + png.string() + " --dump-dom file://" + html.string() +
-                          " > " + dom.string() + " 2> " + log.string();
+                          " --screenshot=" +
+                          png.string() + " --dump-dom file://" + html.string() + " > " +
+                          dom.string() + " 2> " + log.string();
   const int status = std::system(cmd.c_str());
   const std::string stderr_text = read_text(log);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "\n" << stderr_text;
@@ -195,8 +211,10 @@ TEST(ReportInChromium, LoadsWithItsSectionsAndFiguresAndLogsNoError) {
 
   // and the first screen is kept as a test artifact
   const fs::path first = artifact_dir() / "report-first-screen.png";
-  const std::string shot_cmd = chromium(profile, "--window-size=1300,1000 --screenshot=" + first.string() +
-                                                 " file://" + html.string()) + " 2> " + (out.path() / "shot.log").string();
+  const std::string shot_cmd =
+      chromium(profile, "--window-size=1300,1000 --screenshot=" + first.string() + " file://" +
+                            html.string()) +
+      " 2> " + (out.path() / "shot.log").string();
   ASSERT_EQ(std::system(shot_cmd.c_str()), 0) << shot_cmd;
   fs::copy_file(png, artifact_dir() / "report-1280x2000.png", fs::copy_options::overwrite_existing);
   EXPECT_GT(fs::file_size(first), 20000u);
@@ -211,7 +229,8 @@ std::map<std::string, std::uintmax_t> pages_and_loads(const fs::path& report) {
   std::map<std::string, std::uintmax_t> files;
   std::vector<std::string> todo{report.filename().string()};
   auto local = [](const std::string& url) {
-    return !url.empty() && url[0] != '#' && url.find(':') == std::string::npos;  // no scheme, no data:
+    return !url.empty() && url[0] != '#' &&
+           url.find(':') == std::string::npos;  // no scheme, no data:
   };
   auto strip_fragment = [](std::string url) { return url.substr(0, url.find('#')); };
   const std::regex attribute(" ([a-z:]+)=\"([^\"]*)\"");
@@ -247,7 +266,8 @@ std::map<std::string, std::uintmax_t> pages_and_loads(const fs::path& report) {
     }
     for (auto u = text.find("url("); u != std::string::npos; u = text.find("url(", u + 1)) {
       std::string url = text.substr(u + 4, text.find(')', u) - u - 4);
-      if (!url.empty() && (url.front() == '"' || url.front() == '\'')) url = url.substr(1, url.size() - 2);
+      if (!url.empty() && (url.front() == '"' || url.front() == '\''))
+        url = url.substr(1, url.size() - 2);
       if (local(url)) todo.push_back(strip_fragment(url));
     }
   }
@@ -260,7 +280,8 @@ std::map<std::string, std::uintmax_t> pages_and_loads(const fs::path& report) {
 // its headline table above the fold and every page open in Chromium in under 2 s.
 TEST(ReportInChromium, MainJobReportIsSmallAndOpensFast) {
   const char* env = std::getenv("RIG_MAIN_JOB_REPORT");
-  if (!env || !*env) GTEST_SKIP() << "RIG_MAIN_JOB_REPORT is not set (docs/report.md, \"Size and speed\")";
+  if (!env || !*env)
+    GTEST_SKIP() << "RIG_MAIN_JOB_REPORT is not set (docs/report.md, \"Size and speed\")";
   if (!fs::exists(kChromium)) GTEST_SKIP() << kChromium << " is not installed";
   const fs::path html = env;
   ASSERT_TRUE(fs::exists(html)) << html;
@@ -269,16 +290,19 @@ TEST(ReportInChromium, MainJobReportIsSmallAndOpensFast) {
   std::ostringstream sizes;
   for (const auto& [name, bytes] : files) total += bytes, sizes << ' ' << name << ' ' << bytes;
   // the report and the two pages it links to, at least
-  for (const char* page : {"report.html", "statistics.html", "runs.html"}) EXPECT_TRUE(files.count(page)) << page;
+  for (const char* page : {"report.html", "statistics.html", "runs.html"})
+    EXPECT_TRUE(files.count(page)) << page;
   EXPECT_LT(total, 5u * 1000 * 1000) << sizes.str();
-  std::cout << "[ measure  ] " << html.parent_path().string() << ":" << sizes.str() << "; total " << total << " bytes\n";
+  std::cout << "[ measure  ] " << html.parent_path().string() << ":" << sizes.str() << "; total "
+            << total << " bytes\n";
   rig_test::TempDir work("rig-report-main-job");
   // Each page is loaded up to three times, until once in under 2 s: another process on the
   // machine can only add to a load's time, a page too slow to open fails all three.
   auto fastest_of_three = [&](const fs::path& page) {
     PageMeasure best;
     for (int k = 0; k < 3 && !(best.layout_ms >= 0 && best.layout_ms < kMaxLayoutMs); ++k) {
-      const PageMeasure m = measure_in_chromium(page, work.path() / ("measure-" + page.stem().string() + "-" + std::to_string(k)));
+      const PageMeasure m = measure_in_chromium(
+          page, work.path() / ("measure-" + page.stem().string() + "-" + std::to_string(k)));
       std::cout << "[ measure  ] " << page.string() << ": " << m.raw << "\n";
       if (m.layout_ms >= 0 && (best.layout_ms < 0 || m.layout_ms < best.layout_ms)) best = m;
     }
@@ -295,9 +319,10 @@ TEST(ReportInChromium, MainJobReportIsSmallAndOpensFast) {
     EXPECT_LT(p.layout_ms, kMaxLayoutMs) << name << ": " << p.raw;
   }
   const fs::path first = artifact_dir() / "main-job-first-screen.png";
-  const std::string shot_cmd = chromium(work.path() / "profile", "--window-size=1300,1000 --screenshot=" +
-                                                                     first.string() + " file://" + html.string()) +
-                               " 2> " + (work.path() / "shot.log").string();
+  const std::string shot_cmd =
+      chromium(work.path() / "profile", "--window-size=1300,1000 --screenshot=" + first.string() +
+                                            " file://" + html.string()) +
+      " 2> " + (work.path() / "shot.log").string();
   EXPECT_EQ(std::system(shot_cmd.c_str()), 0) << shot_cmd;
 }
 

@@ -39,9 +39,12 @@ std::vector<std::vector<std::string>> quoted_csv_rows(const std::string& text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') cell += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cell += c;
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"')
+        cell += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        cell += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
@@ -60,7 +63,8 @@ std::vector<std::vector<std::string>> quoted_csv_rows(const std::string& text) {
 std::map<std::string, std::string> attributes(const std::string& tag) {
   std::map<std::string, std::string> out;
   const std::regex re(" ([a-z-]+)=\"([^\"]*)\"");
-  for (std::sregex_iterator it(tag.begin(), tag.end(), re), e; it != e; ++it) out[(*it)[1]] = (*it)[2];
+  for (std::sregex_iterator it(tag.begin(), tag.end(), re), e; it != e; ++it)
+    out[(*it)[1]] = (*it)[2];
   return out;
 }
 
@@ -83,13 +87,15 @@ struct TracedCell {
 std::vector<TracedCell> traced_cells(const std::string& html) {
   std::map<std::string, std::string> run_sets;
   const std::regex li("<li id=\"(runs-[0-9]+)\" data-runs=\"([^\"]*)\"");
-  for (std::sregex_iterator it(html.begin(), html.end(), li), e; it != e; ++it) run_sets[(*it)[1]] = (*it)[2];
+  for (std::sregex_iterator it(html.begin(), html.end(), li), e; it != e; ++it)
+    run_sets[(*it)[1]] = (*it)[2];
   std::vector<TracedCell> out;
   for (auto t = html.find("<table>"); t != std::string::npos; t = html.find("<table>", t + 1)) {
     const auto t_end = html.find("</table>", t);
     const auto head_end = html.find("</thead>", t);
     const auto figure = html.rfind("<figure class=\"table\" id=\"", t);
-    const std::string table = attributes(html.substr(figure, html.find('>', figure) - figure))["id"];
+    const std::string table =
+        attributes(html.substr(figure, html.find('>', figure) - figure))["id"];
     std::vector<std::map<std::string, std::string>> columns;
     std::vector<std::string> names;
     for (auto h = html.find("<th", t); h < head_end; h = html.find("<th", h + 1))
@@ -110,13 +116,16 @@ std::vector<TracedCell> traced_cells(const std::string& html) {
         c.attr = attributes(html.substr(d, tag_end - d));
         c.text = html.substr(tag_end + 1, html.find("</td>", tag_end) - tag_end - 1);
         c.table = table, c.row = row_number, c.column = column < names.size() ? names[column] : "";
-        if (!c.attr.count("data-value") && !c.attr.count("data-stat") && !c.attr.count("data-field")) continue;
+        if (!c.attr.count("data-value") && !c.attr.count("data-stat") &&
+            !c.attr.count("data-field"))
+          continue;
         for (const char* k : {"data-field", "data-source"})
           if (!c.attr.count(k) && row.count(k)) c.attr[k] = row.at(k), c.inherited = true;
         if (!c.attr.count("data-run") && !c.attr.count("data-runs") && !c.attr.count("data-runset"))
           for (const char* k : {"data-run", "data-runs", "data-runset"})
             if (row.count(k)) c.attr[k] = row.at(k), c.inherited = true;
-        if (!c.attr.count("data-stat") && column < columns.size() && columns[column].count("data-stat"))
+        if (!c.attr.count("data-stat") && column < columns.size() &&
+            columns[column].count("data-stat"))
           c.attr["data-stat"] = columns[column].at("data-stat"), c.inherited = true;
         if (c.attr.count("data-runset")) {
           EXPECT_TRUE(run_sets.count(c.attr["data-runset"])) << c.attr["data-runset"];
@@ -183,14 +192,16 @@ TEST_F(ReportCommand, IsSelfContained) {
   EXPECT_EQ(html_.find("<link"), std::string::npos);
   EXPECT_EQ(html_.find("@import"), std::string::npos);
   EXPECT_EQ(html_.find("<img"), std::string::npos);
-  std::string stripped = std::regex_replace(html_, std::regex("xmlns=\"http://www.w3.org/2000/svg\""), "");
+  std::string stripped =
+      std::regex_replace(html_, std::regex("xmlns=\"http://www.w3.org/2000/svg\""), "");
   EXPECT_EQ(stripped.find("http://"), std::string::npos);
   EXPECT_EQ(stripped.find("https://"), std::string::npos);
   // Every link is to an anchor in the page or to a file the report wrote.
   const std::regex href("href=\"([^\"]*)\"");
   std::set<std::string> ids;
   const std::regex id_re(" id=\"([^\"]*)\"");
-  for (std::sregex_iterator it(html_.begin(), html_.end(), id_re), e; it != e; ++it) ids.insert((*it)[1]);
+  for (std::sregex_iterator it(html_.begin(), html_.end(), id_re), e; it != e; ++it)
+    ids.insert((*it)[1]);
   std::size_t links = 0;
   for (std::sregex_iterator it(html_.begin(), html_.end(), href), e; it != e; ++it, ++links) {
     const std::string target = (*it)[1];
@@ -220,7 +231,8 @@ TEST_F(ReportCommand, EveryTableNumberTracesToItsRunRecord) {
       ASSERT_FALSE(field.empty()) << page << ": " << cell.text;
       const std::string run = cell.get("data-run");
       const std::string stat = cell.get("data-stat");
-      if (!run.empty() && (stat.empty() || stat == "mean" || stat == "median" || stat == "min" || stat == "max")) {
+      if (!run.empty() &&
+          (stat.empty() || stat == "mean" || stat == "median" || stat == "min" || stat == "max")) {
         // One run: the value is the record's field itself.
         ASSERT_TRUE(records.count(run)) << run;
         const auto v = json_at(records[run], field);
@@ -235,7 +247,8 @@ TEST_F(ReportCommand, EveryTableNumberTracesToItsRunRecord) {
           ASSERT_TRUE(records.count(id)) << id;
           sum += json_at(records[id], field).get<double>();
         }
-        EXPECT_NEAR(sum / static_cast<double>(runs.size()), value, 1e-12 * std::max(1.0, std::abs(value)))
+        EXPECT_NEAR(sum / static_cast<double>(runs.size()), value,
+                    1e-12 * std::max(1.0, std::abs(value)))
             << page << ": " << field << " " << cell.text;
         ++means;
       }
@@ -268,13 +281,15 @@ TEST_F(ReportCommand, ARowsSharedProvenanceIsWrittenOnceOnTheRow) {
     if (e.path().filename().string().rfind("table-", 0) != 0) continue;
     const auto rows = quoted_csv_rows(read_text(e.path()));
     ASSERT_FALSE(rows.empty()) << e.path();
-    ASSERT_EQ(rows[0].size(), 11u) << e.path();  // table,row,column,text,value,stat,field,source,run_ids,low,high
+    ASSERT_EQ(rows[0].size(), 11u)
+        << e.path();  // table,row,column,text,value,stat,field,source,run_ids,low,high
     for (std::size_t r = 1; r < rows.size(); ++r) {
       ASSERT_EQ(rows[r].size(), 11u) << e.path() << " row " << r + 1;
       auto at = [&](std::size_t c) { return rows[r][c]; };
       if (at(4).empty() && at(6).empty()) continue;  // a label
       const auto it = std::find_if(cells.begin(), cells.end(), [&](const TracedCell& c) {
-        return c.table == at(0) && std::to_string(c.row) == at(1) && c.column == rig::report::xml_escape(at(2));
+        return c.table == at(0) && std::to_string(c.row) == at(1) &&
+               c.column == rig::report::xml_escape(at(2));
       });
       const std::string where = e.path().string() + " line " + std::to_string(r + 1);
       ASSERT_NE(it, cells.end()) << where;
@@ -283,7 +298,8 @@ TEST_F(ReportCommand, ARowsSharedProvenanceIsWrittenOnceOnTheRow) {
       EXPECT_EQ(it->get("data-stat"), rig::report::xml_escape(at(5))) << where;
       EXPECT_EQ(it->get("data-field"), rig::report::xml_escape(at(6))) << where;
       EXPECT_EQ(it->get("data-source"), rig::report::xml_escape(at(7))) << where;
-      EXPECT_EQ(it->get("data-runs").empty() ? it->get("data-run") : it->get("data-runs"), rig::report::xml_escape(at(8)))
+      EXPECT_EQ(it->get("data-runs").empty() ? it->get("data-run") : it->get("data-runs"),
+                rig::report::xml_escape(at(8)))
           << where;
       ++checked;
       inherited += it->inherited;
@@ -316,7 +332,8 @@ TEST_F(ReportCommand, TheShakerSpectrumPeaksAtTheCommandedFrequency) {
   const auto truth = table.value().numeric_column(2);  // first series: the truth
   ASSERT_TRUE(f && truth);
   EXPECT_NE(table.value().header()[2].find("truth.csv:"), std::string::npos);
-  const auto peak = std::max_element(truth.value().begin(), truth.value().end()) - truth.value().begin();
+  const auto peak =
+      std::max_element(truth.value().begin(), truth.value().end()) - truth.value().begin();
   // 4.96 s of shaking: bins 0.2 Hz apart.
   EXPECT_NEAR(f.value()[static_cast<std::size_t>(peak)], 6.25, 0.21);
   // Every row names the run.
@@ -340,36 +357,64 @@ TEST_F(ReportCommand, UsesACampaignsStatisticsWhenItHasThem) {
     const fs::path src = shared_runs().runs[static_cast<std::size_t>(k)];
     fs::copy(src, campaign.path() / src.filename(), fs::copy_options::recursive);
     const auto rec = nlohmann::json::parse(read_text(src / "record.json"));
-    v.push_back(rec["algorithms"]["hikz"]["metrics"]["final_position_error"]["value"].get<double>());
-    runs.push_back({{"run_id", rec["run_id"]}, {"scenario", "exp1_x_plus"}, {"repetition", k},
-                    {"seed", rec["seed"]}, {"dir", src.filename().string()}, {"outcome", rec["outcome"]}});
+    v.push_back(
+        rec["algorithms"]["hikz"]["metrics"]["final_position_error"]["value"].get<double>());
+    runs.push_back({{"run_id", rec["run_id"]},
+                    {"scenario", "exp1_x_plus"},
+                    {"repetition", k},
+                    {"seed", rec["seed"]},
+                    {"dir", src.filename().string()},
+                    {"outcome", rec["outcome"]}});
   }
   const double mean = (v[0] + v[1]) / 2, sd = std::abs(v[0] - v[1]) / std::sqrt(2.0);
   const nlohmann::json c{
-      {"schema", "hikz-rig/campaign"}, {"schema_version", 1}, {"campaign_id", "c-test"},
-      {"state", "finished"}, {"started_utc", "2026-12-14T00:00:00Z"},
-      {"finished_utc", "2026-12-14T00:01:00Z"}, {"rig", "sim"}, {"repetitions", 2},
-      {"shard", nullptr}, {"scenarios", {{{"name", "exp1_x_plus"}, {"file", "scenarios/thesis/exp1_x_plus.yaml"}}}},
+      {"schema", "hikz-rig/campaign"},
+      {"schema_version", 1},
+      {"campaign_id", "c-test"},
+      {"state", "finished"},
+      {"started_utc", "2026-12-14T00:00:00Z"},
+      {"finished_utc", "2026-12-14T00:01:00Z"},
+      {"rig", "sim"},
+      {"repetitions", 2},
+      {"shard", nullptr},
+      {"scenarios", {{{"name", "exp1_x_plus"}, {"file", "scenarios/thesis/exp1_x_plus.yaml"}}}},
       {"runs", runs},
-      {"statistics", {{{"scenario", "exp1_x_plus"}, {"algorithm", "hikz"}, {"metric", "final_position_error"},
-                       {"unit", "m"}, {"n", 2}, {"mean", mean}, {"std", sd}, {"median", mean},
-                       {"p05", v[0]}, {"p25", v[0]}, {"p75", v[1]}, {"p95", v[1]}, {"min", std::min(v[0], v[1])},
-                       {"max", std::max(v[0], v[1])}, {"ci95_low", mean - 1}, {"ci95_high", mean + 1}, {"pass_rate", 1.0}}}},
+      {"statistics",
+       {{{"scenario", "exp1_x_plus"},
+         {"algorithm", "hikz"},
+         {"metric", "final_position_error"},
+         {"unit", "m"},
+         {"n", 2},
+         {"mean", mean},
+         {"std", sd},
+         {"median", mean},
+         {"p05", v[0]},
+         {"p25", v[0]},
+         {"p75", v[1]},
+         {"p95", v[1]},
+         {"min", std::min(v[0], v[1])},
+         {"max", std::max(v[0], v[1])},
+         {"ci95_low", mean - 1},
+         {"ci95_high", mean + 1},
+         {"pass_rate", 1.0}}}},
       {"paired", nlohmann::json::array()}};
   rig_test::write_text(campaign.path() / "campaign.json", c.dump(2));
   // WHEN the report is made from the campaign folder
   make_report({campaign.path()}, campaign.path() / "report");
   const std::string html = read_text(campaign.path() / "report" / "report.html");
   // THEN that cell names the campaign entry as its source, and the others the records
-  EXPECT_NE(html.find("data-source=\"" + (campaign.path() / "campaign.json").string() + ":statistics[0]\""),
+  EXPECT_NE(html.find("data-source=\"" + (campaign.path() / "campaign.json").string() +
+                      ":statistics[0]\""),
             std::string::npos);
   EXPECT_NE(html.find("data-source=\"records\""), std::string::npos);
   EXPECT_NE(html.find("Campaign c-test"), std::string::npos);
   // the campaign's made-up CI (mean +- 1 m) is shown, not a recomputed one
   std::size_t ci = 0;
   for (const auto& cell : traced_cells(html))
-    if (cell.get("data-stat") == "ci95_low" && cell.get("data-field") == "algorithms.hikz.metrics.final_position_error.value") {
-      EXPECT_EQ(cell.get("data-source"), (campaign.path() / "campaign.json").string() + ":statistics[0]");
+    if (cell.get("data-stat") == "ci95_low" &&
+        cell.get("data-field") == "algorithms.hikz.metrics.final_position_error.value") {
+      EXPECT_EQ(cell.get("data-source"),
+                (campaign.path() / "campaign.json").string() + ":statistics[0]");
       EXPECT_EQ(cell.get("data-value"), rig::report::format_number(mean - 1, 17));
       ++ci;
     }
@@ -378,18 +423,22 @@ TEST_F(ReportCommand, UsesACampaignsStatisticsWhenItHasThem) {
 
 TEST(ReportCommandErrors, NameTheFileAndWhereItIsWrong) {
   rig_test::TempDir d("rig-report-bad");
-  auto r = run_rig("report " + (d.path() / "missing").string() + " --out " + (d.path() / "o").string());
+  auto r =
+      run_rig("report " + (d.path() / "missing").string() + " --out " + (d.path() / "o").string());
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.output.find((d.path() / "missing").string() + ": no such file"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find((d.path() / "missing").string() + ": no such file"), std::string::npos)
+      << r.output;
 
   fs::create_directories(d.path() / "run");
-  rig_test::write_text(d.path() / "run" / "record.json", "{\n  \"schema\": \"hikz-rig/run-record\",\n  \"x\": [1,,2]\n}\n");
+  rig_test::write_text(d.path() / "run" / "record.json",
+                       "{\n  \"schema\": \"hikz-rig/run-record\",\n  \"x\": [1,,2]\n}\n");
   r = run_rig("report " + (d.path() / "run").string() + " --out " + (d.path() / "o").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("record.json"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("line 3, column"), std::string::npos) << r.output;
 
-  rig_test::write_text(d.path() / "run" / "record.json", R"({"schema": "hikz-rig/run-record", "schema_version": 2})");
+  rig_test::write_text(d.path() / "run" / "record.json",
+                       R"({"schema": "hikz-rig/run-record", "schema_version": 2})");
   r = run_rig("report " + (d.path() / "run").string() + " --out " + (d.path() / "o").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("schema_version must be 1"), std::string::npos) << r.output;
@@ -417,15 +466,18 @@ TEST(ReportCommandErrors, ARunWithABrokenSeriesIsReportedNotFatal) {
 
 TEST(CompareCommand, FindsNoChangeBetweenASetAndItselfAndReportsMeansFromTheRecords) {
   const auto& runs = shared_runs();
-  auto r = run_rig("compare " + runs.results.string() + " " + runs.results.string() + " --json", false);
+  auto r =
+      run_rig("compare " + runs.results.string() + " " + runs.results.string() + " --json", false);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j["schema"], "hikz-rig/comparison");
   ASSERT_GT(j["rows"].size(), 50u);
   double v0 = 0, v1 = 0;
   for (int k = 0; k < 2; ++k) {
-    const auto rec = nlohmann::json::parse(read_text(runs.runs[static_cast<std::size_t>(k)] / "record.json"));
-    (k == 0 ? v0 : v1) = rec["algorithms"]["eskf"]["metrics"]["final_position_error"]["value"].get<double>();
+    const auto rec =
+        nlohmann::json::parse(read_text(runs.runs[static_cast<std::size_t>(k)] / "record.json"));
+    (k == 0 ? v0 : v1) =
+        rec["algorithms"]["eskf"]["metrics"]["final_position_error"]["value"].get<double>();
   }
   bool found = false;
   for (const auto& row : j["rows"]) {
@@ -433,7 +485,8 @@ TEST(CompareCommand, FindsNoChangeBetweenASetAndItselfAndReportsMeansFromTheReco
       EXPECT_EQ(row["change"].get<double>(), 0.0);
     }
     EXPECT_NE(row["significant"], "yes");
-    if (row["scenario"] == "exp1_x_plus" && row["algorithm"] == "eskf" && row["metric"] == "final_position_error") {
+    if (row["scenario"] == "exp1_x_plus" && row["algorithm"] == "eskf" &&
+        row["metric"] == "final_position_error") {
       found = true;
       EXPECT_DOUBLE_EQ(row["a"]["mean"].get<double>(), (v0 + v1) / 2);
       EXPECT_EQ(row["a"]["n"], 2);
@@ -473,18 +526,21 @@ TEST(ReportOfAReplay, DrawsTheWalksPathHeightHeadingAndFlags) {
   const fs::path input = fs::path(RIG_SHARED_DATA_DIR) / "openshoe_walks" / "data_inert_30.txt";
   ASSERT_TRUE(fs::exists(input)) << "missing data set " << input << " (RIG_SHARED_DATA_DIR)";
   rig_test::TempDir d("rig-report-replay");
-  const auto replay = run_rig("replay --input " + input.string() + " --format " + std::string(RIG_SOURCE_DIR) +
-                              "/scenarios/formats/openshoe_walks.yaml --out " + (d.path() / "walk").string());
+  const auto replay =
+      run_rig("replay --input " + input.string() + " --format " + std::string(RIG_SOURCE_DIR) +
+              "/scenarios/formats/openshoe_walks.yaml --out " + (d.path() / "walk").string());
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   // WHEN it is reported
-  const auto r = run_rig("report " + (d.path() / "walk").string() + " --out " + (d.path() / "report").string());
+  const auto r = run_rig("report " + (d.path() / "walk").string() + " --out " +
+                         (d.path() / "report").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
   const std::string html = read_text(d.path() / "report" / "report.html");
   // THEN the replay has its section with the path seen from above, height, heading and flags
   EXPECT_NE(html.find("<h2 id=\"replays\""), std::string::npos);
   for (const char* fig : {"-path", "-height", "-heading", "-flags"})
-    EXPECT_NE(html.find("id=\"fig-replay-walk" + std::string(fig) + "\""), std::string::npos) << fig;
+    EXPECT_NE(html.find("id=\"fig-replay-walk" + std::string(fig) + "\""), std::string::npos)
+        << fig;
   // and the path figure has a line per pipeline, the start and every end marked, and the
   // closure in its legend
   const auto a = html.find("id=\"fig-replay-walk-path\""), b = html.find("</figure>", a);
@@ -492,7 +548,8 @@ TEST(ReportOfAReplay, DrawsTheWalksPathHeightHeadingAndFlags) {
   EXPECT_EQ(occurrences(path, "<g class=\"series\""), 5u);
   EXPECT_EQ(occurrences(path, "<g class=\"marker\""), 1u + 5u - occurrences(path, " (off)</text>"));
   EXPECT_NE(path.find(">start<"), std::string::npos);
-  EXPECT_NE(path.find("eskf 0.68 %"), std::string::npos) << "eskf's horizontal closure, 0.68 % of its path";
+  EXPECT_NE(path.find("eskf 0.68 %"), std::string::npos)
+      << "eskf's horizontal closure, 0.68 % of its path";
   EXPECT_NE(path.find("data-source=\"estimates_eskf.csv:py,px\""), std::string::npos);
   // and the headline table summarizes the walk by its closure
   EXPECT_NE(html.find("id=\"table-headline\""), std::string::npos);

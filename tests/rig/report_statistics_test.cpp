@@ -1,10 +1,9 @@
-#include "rig/report/statistics.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "rig/report/compare.h"
+#include "rig/report/statistics.h"
 
 namespace rig::report {
 namespace {

@@ -13,7 +13,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path temp_db(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rig_db_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("rig_db_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d / "results.sqlite";
 }
@@ -33,9 +34,10 @@ rig::record::RunRecord record(const std::string& id, const std::string& started,
   r.started_utc = r.finished_utc = started;
   if (!firmware.empty()) (*r.rig.info)["table.firmware"] = firmware;  // as the serial rigs write it
   auto& metrics = r.algorithms.emplace()["hikz"].metrics;
-  metrics["final_position_error"] =
-      rig::record::metric_record(value, "m", std::nullopt, 0.3, value <= 0.3 ? Verdict::kPass : Verdict::kFail);
-  metrics["zero_velocity_precision"] = {std::nullopt, "1", std::nullopt, std::nullopt, Verdict::kNotJudged};
+  metrics["final_position_error"] = rig::record::metric_record(
+      value, "m", std::nullopt, 0.3, value <= 0.3 ? Verdict::kPass : Verdict::kFail);
+  metrics["zero_velocity_precision"] = {std::nullopt, "1", std::nullopt, std::nullopt,
+                                        Verdict::kNotJudged};
   return r;
 }
 }  // namespace
@@ -46,7 +48,9 @@ TEST(ResultsDb, AMetricsHistoryIsTheLastRunsOldestFirstWithTheirVersions) {
     ResultsDb db(path);
     for (int k = 0; k < 5; ++k) {
       const std::string t = "2026-12-14T01:0" + std::to_string(k) + ":00Z";
-      db.insert_run(record("run" + std::to_string(k), t, 0.1 * (k + 1), k < 3 ? "fw-1.0" : "fw-1.1"), "/tmp/run");
+      db.insert_run(
+          record("run" + std::to_string(k), t, 0.1 * (k + 1), k < 3 ? "fw-1.0" : "fw-1.1"),
+          "/tmp/run");
     }
   }
   ResultsDb db(path);  // reopened: the rows were committed
@@ -84,7 +88,10 @@ TEST(ResultsDb, StoringARunAgainReplacesItInsteadOfDuplicatingIt) {
 TEST(ResultsDb, AFileThatIsNotADatabaseIsAnErrorNamingIt) {
   const fs::path path = temp_db("garbage");
   fs::create_directories(path.parent_path());
-  { std::ofstream(path) << "this is not sqlite, just text that is long enough to be read as a header.......\n"; }
+  {
+    std::ofstream(path)
+        << "this is not sqlite, just text that is long enough to be read as a header.......\n";
+  }
   try {
     ResultsDb db(path);
     FAIL() << "opened a text file as a database";
@@ -106,10 +113,12 @@ TEST(HistoryPlot, TheSparklineSpansItsLevelsFromTheSmallestToTheLargestValue) {
 }
 
 TEST(HistoryPlot, TheChartHasOnePointPerDefinedValueAndMarksVersionChanges) {
-  const std::string svg = svg_chart({1.0, 2.0, std::nullopt, 3.0}, {"a", "a", "b", "b"}, "t <1>", "m");
+  const std::string svg =
+      svg_chart({1.0, 2.0, std::nullopt, 3.0}, {"a", "a", "b", "b"}, "t <1>", "m");
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
   std::size_t circles = 0;
-  for (std::size_t p = svg.find("<circle"); p != std::string::npos; p = svg.find("<circle", p + 1)) ++circles;
+  for (std::size_t p = svg.find("<circle"); p != std::string::npos; p = svg.find("<circle", p + 1))
+    ++circles;
   EXPECT_EQ(circles, 3u);
   EXPECT_NE(svg.find("stroke-dasharray"), std::string::npos);
   EXPECT_NE(svg.find("t &lt;1&gt;"), std::string::npos);

@@ -1,5 +1,7 @@
 // The serial rig's bench file (rig/serial/rig_config.h, docs/serial.md): units converted to SI,
 // every bad key or value refused at its file, line and column.
+#include "rig/serial/rig_config.h"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -8,8 +10,6 @@
 #include <fstream>
 #include <numbers>
 
-#include "rig/serial/rig_config.h"
-
 namespace fs = std::filesystem;
 using rig::serial::load_rig_config;
 
@@ -17,7 +17,9 @@ namespace {
 
 class RigConfigFile : public ::testing::Test {
  protected:
-  void SetUp() override { file_ = fs::temp_directory_path() / ("rig-config-" + std::to_string(::getpid()) + ".yaml"); }
+  void SetUp() override {
+    file_ = fs::temp_directory_path() / ("rig-config-" + std::to_string(::getpid()) + ".yaml");
+  }
   void TearDown() override { fs::remove(file_); }
   std::string write(const std::string& text) {
     std::ofstream(file_) << text;
@@ -36,11 +38,13 @@ class RigConfigFile : public ::testing::Test {
 };
 
 TEST_F(RigConfigFile, ReadsPortsAndAxesInSiUnits) {
-  const auto c = load_rig_config(write("table_port: /dev/rig-table\nimu_port: ABC123\naxes:\n"
-                                       "  linear_x: {axis: 0, steps_per_m: 80000, min_m: -0.05, max_m: 0.25, max_speed_mps: 0.2,\n"
-                                       "             max_accel_mps2: 1.0, home_switch: true, limit_switches: true, home_speed_mps: 0.04}\n"
-                                       "  rotary: {axis: 1, steps_per_rev: 3200, min_deg: -90, max_deg: 90, max_rate_dps: 180,\n"
-                                       "           max_accel_dps2: 360, home_rate_dps: 45}\n"));
+  const auto c = load_rig_config(write(
+      "table_port: /dev/rig-table\nimu_port: ABC123\naxes:\n"
+      "  linear_x: {axis: 0, steps_per_m: 80000, min_m: -0.05, max_m: 0.25, max_speed_mps: 0.2,\n"
+      "             max_accel_mps2: 1.0, home_switch: true, limit_switches: true, home_speed_mps: "
+      "0.04}\n"
+      "  rotary: {axis: 1, steps_per_rev: 3200, min_deg: -90, max_deg: 90, max_rate_dps: 180,\n"
+      "           max_accel_dps2: 360, home_rate_dps: 45}\n"));
   EXPECT_EQ(c.table_port, "/dev/rig-table");
   EXPECT_EQ(c.imu_port, "ABC123");
   ASSERT_TRUE(c.linear_x && c.rotary);

@@ -10,16 +10,17 @@
 #include <fstream>
 #include <numbers>
 #include <string>
+
 #include "hikz/units.h"
 
 namespace fs = std::filesystem;
 using rig::scenario::Diagnostic;
 using rig::scenario::ErrorKind;
+using rig::scenario::load_scenario_file;
+using rig::scenario::load_scenario_text;
 using rig::scenario::LoadOptions;
 using rig::scenario::LoadResult;
 using rig::scenario::Scenario;
-using rig::scenario::load_scenario_file;
-using rig::scenario::load_scenario_text;
 
 namespace {
 
@@ -71,7 +72,8 @@ Pos at(const std::string& text, const std::string& needle, int nth = 1) {
   if (p == std::string::npos) return {};
   const std::size_t nl = p == 0 ? std::string::npos : text.rfind('\n', p - 1);
   Pos pos;
-  pos.line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(p), '\n'));
+  pos.line = 1 + static_cast<int>(
+                     std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(p), '\n'));
   pos.column = static_cast<int>(nl == std::string::npos ? p + 1 : p - nl);
   return pos;
 }
@@ -108,13 +110,17 @@ TEST_P(ExampleScenario, LoadsWithoutDiagnostics) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, ExampleScenario,
-                         ::testing::Values("linear_x_plus.yaml", "rotary_yaw_plus.yaml", "combined_move_turn.yaml",
-                                           "shaker_sine.yaml", "shaker_elcentro.yaml", "tilt_wedge.yaml"),
-                         [](const auto& param_info) { return fs::path(param_info.param).stem().string(); });
+                         ::testing::Values("linear_x_plus.yaml", "rotary_yaw_plus.yaml",
+                                           "combined_move_turn.yaml", "shaker_sine.yaml",
+                                           "shaker_elcentro.yaml", "tilt_wedge.yaml"),
+                         [](const auto& param_info) {
+                           return fs::path(param_info.param).stem().string();
+                         });
 
 TEST(ScenarioLoader, ExamplesFolderHoldsOnlyTestedFiles) {
   std::size_t n = 0;
-  for (const auto& e : fs::directory_iterator(fs::path(RIG_SOURCE_DIR) / "scenarios" / "examples")) {
+  for (const auto& e :
+       fs::directory_iterator(fs::path(RIG_SOURCE_DIR) / "scenarios" / "examples")) {
     if (e.path().extension() == ".yaml") ++n;
   }
   EXPECT_EQ(n, 6u) << "add a new example to the ExampleScenario list";
@@ -123,8 +129,8 @@ TEST(ScenarioLoader, ExamplesFolderHoldsOnlyTestedFiles) {
 TEST(ScenarioLoader, LinearExampleHoldsSiUnits) {
   LoadOptions options;
   options.check_files = false;
-  const LoadResult r =
-      load_scenario_file(fs::path(RIG_SOURCE_DIR) / "scenarios/examples/linear_x_plus.yaml", options);
+  const LoadResult r = load_scenario_file(
+      fs::path(RIG_SOURCE_DIR) / "scenarios/examples/linear_x_plus.yaml", options);
   ASSERT_TRUE(r.ok()) << all_messages(r);
   const Scenario& s = r.value();
   EXPECT_EQ(s.name, "linear_x_plus");
@@ -208,7 +214,8 @@ TEST(ScenarioLoader, UnknownKeySuggestsTheClosestKnownKey) {
 }
 
 TEST(ScenarioLoader, UnknownTopLevelKeyAndStepTypeSuggest) {
-  const LoadResult r = load(std::string(kHeader) + "stepz: []\nsteps:\n  - rest: {duration_s: 3}\n  - mvoe: {}\n");
+  const LoadResult r =
+      load(std::string(kHeader) + "stepz: []\nsteps:\n  - rest: {duration_s: 3}\n  - mvoe: {}\n");
   expect_at(r, "unknown key 'stepz'", 5, 1);
   EXPECT_NE(find(r, "did you mean 'steps'?"), nullptr);
   expect_at(r, "unknown step type 'mvoe'", 8, 5);
@@ -216,7 +223,8 @@ TEST(ScenarioLoader, UnknownTopLevelKeyAndStepTypeSuggest) {
 }
 
 TEST(ScenarioLoader, NoSuggestionForAWordFarFromEveryKey) {
-  const LoadResult r = load(std::string(kHeader) + "xylophone: 1\nsteps:\n  - rest: {duration_s: 3}\n");
+  const LoadResult r =
+      load(std::string(kHeader) + "xylophone: 1\nsteps:\n  - rest: {duration_s: 3}\n");
   const Diagnostic* d = find(r, "unknown key 'xylophone'");
   ASSERT_NE(d, nullptr);
   EXPECT_EQ(d->message.find("did you mean"), std::string::npos) << d->message;
@@ -224,7 +232,8 @@ TEST(ScenarioLoader, NoSuggestionForAWordFarFromEveryKey) {
 }
 
 TEST(ScenarioLoader, WrongTypeIsReportedAtTheValue) {
-  const std::string text = linear_with_steps("  - move: {distance_m: far}\n  - move: {distance_m: \"0.1\"}\n");
+  const std::string text =
+      linear_with_steps("  - move: {distance_m: far}\n  - move: {distance_m: \"0.1\"}\n");
   const LoadResult r = load(text);
   expect_at(r, "distance_m must be a number, found 'far'", 7, 24);
   expect_at(r, "distance_m must be a number, found '0.1'", at(text, "\"0.1\""));
@@ -238,7 +247,8 @@ TEST(ScenarioLoader, MissingRequiredKeysAreNamed) {
 }
 
 TEST(ScenarioLoader, DuplicateKeysAreRejected) {
-  const LoadResult r = load(std::string(kHeader) + "seed: 1\nseed: 2\nsteps:\n  - rest: {duration_s: 3}\n");
+  const LoadResult r =
+      load(std::string(kHeader) + "seed: 1\nseed: 2\nsteps:\n  - rest: {duration_s: 3}\n");
   expect_at(r, "duplicate key 'seed'", 6, 1);
 }
 
@@ -289,7 +299,8 @@ TEST(ScenarioLoader, EditDistanceCountsSingleEdits) {
 // ---------------------------------------------------------------- tables and travel
 
 TEST(ScenarioLoader, SpeedAndAccelerationAboveTheTableLimitsAreRejected) {
-  const std::string text = linear_with_steps("  - move: {distance_m: 0.1, speed_mps: 0.5, accel_mps2: 3}\n");
+  const std::string text =
+      linear_with_steps("  - move: {distance_m: 0.1, speed_mps: 0.5, accel_mps2: 3}\n");
   const LoadResult r = load(text);
   expect_at(r, "speed_mps = 0.5 is out of range (allowed: 0 < speed_mps <= 0.2", at(text, "0.5"));
   expect_at(r, "accel_mps2 = 3 is out of range (allowed: 0 < accel_mps2 <= 1", at(text, "3}", 2));
@@ -327,7 +338,8 @@ steps:
 }
 
 TEST(ScenarioLoader, StepNeedingAnAbsentTableIsRejected) {
-  const LoadResult r = load(linear_with_steps("  - turn: {angle_deg: 90}\n  - sine: {frequency_hz: 1, stroke_mm: 5, cycles: 2}\n"));
+  const LoadResult r = load(linear_with_steps(
+      "  - turn: {angle_deg: 90}\n  - sine: {frequency_hz: 1, stroke_mm: 5, cycles: 2}\n"));
   expect_at(r, "a turn step needs the rotary table, which is not present", 7, 5);
   expect_at(r, "a sine step needs the shaker table", 8, 5);
 }
@@ -335,7 +347,8 @@ TEST(ScenarioLoader, StepNeedingAnAbsentTableIsRejected) {
 TEST(ScenarioLoader, MountOnAnAbsentTableIsRejected) {
   const LoadResult r = load("tables:\n  shaker: {}\nsteps:\n  - rest: {duration_s: 3}\n");
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(find(r, "mount.on is linear (the default) but tables has no linear table"), nullptr) << all_messages(r);
+  EXPECT_NE(find(r, "mount.on is linear (the default) but tables has no linear table"), nullptr)
+      << all_messages(r);
 }
 
 TEST(ScenarioLoader, MissingAxisOfTheLinearTableIsRejected) {
@@ -358,10 +371,13 @@ steps:
   LoadOptions o;
   o.check_files = false;
   const LoadResult r = load(text, o);
-  expect_at(r, "stroke_mm = 40 is out of range (allowed: 0 < stroke_mm <= 30, the limit of tables.shaker.stroke_limit_mm)",
+  expect_at(r,
+            "stroke_mm = 40 is out of range (allowed: 0 < stroke_mm <= 30, the limit of "
+            "tables.shaker.stroke_limit_mm)",
             at(text, "40,"));
   // 20 Hz x 25 mm: peak pi x 20 x 0.025 = 1.571 m/s; x 3200 microsteps / 0.04 m = 125664 /s.
-  expect_at(r, "needs 125664 microsteps/s, above tables.shaker.stepper.max_step_rate_hz 40000", at(text, "20,"));
+  expect_at(r, "needs 125664 microsteps/s, above tables.shaker.stepper.max_step_rate_hz 40000",
+            at(text, "20,"));
   expect_at(r, "the ramps (2 x ramp_s = 1.2 s) are longer than the sine", at(text, "0.6"));
   expect_at(r, "scale_to_stroke_mm = 35 is out of range", at(text, "35"));
 }
@@ -434,15 +450,18 @@ steps:
 
 TEST(ScenarioLoader, SampleRatesMustComeFromTheDivider) {
   // 1 kHz / (1 + SMPLRT_DIV): 333.33 and 300 are not reachable, 200 and 125 are.
-  const LoadResult bad = load(std::string(kHeader) + "imu: {rate_hz: 300}\nsteps:\n  - rest: {duration_s: 3}\n");
+  const LoadResult bad =
+      load(std::string(kHeader) + "imu: {rate_hz: 300}\nsteps:\n  - rest: {duration_s: 3}\n");
   expect_at(bad, "cannot output rate_hz 300", 5, 16);
   for (const char* rate : {"200", "125", "1000", "3.90625"}) {
-    const LoadResult ok =
-        load(std::string(kHeader) + "imu: {rate_hz: " + rate + "}\nsteps:\n  - rest: {duration_s: 3}\n");
+    const LoadResult ok = load(std::string(kHeader) + "imu: {rate_hz: " + rate +
+                               "}\nsteps:\n  - rest: {duration_s: 3}\n");
     EXPECT_TRUE(ok.ok()) << rate << "\n" << all_messages(ok);
   }
   // DLPF_CFG 0 and 7 bypass the divider: the gyro runs at 8 kHz.
-  const std::string text = std::string(kHeader) + "imu: {dlpf_config: 7, rate_hz: 500}\nsteps:\n  - rest: {duration_s: 3}\n";
+  const std::string text =
+      std::string(kHeader) +
+      "imu: {dlpf_config: 7, rate_hz: 500}\nsteps:\n  - rest: {duration_s: 3}\n";
   expect_at(load(text), "outputs 8000 Hz and ignores its rate divider", at(text, "500"));
 }
 
@@ -455,13 +474,15 @@ TEST(ScenarioLoader, UnknownAlgorithmIsRejectedWithASuggestion) {
 }
 
 TEST(ScenarioLoader, MetricLimitWithMinAboveMaxIsRejected) {
-  const std::string text = linear_with_steps("") + "metrics:\n  - {name: position_rmse, min: 0.5, max: 0.1}\n";
+  const std::string text =
+      linear_with_steps("") + "metrics:\n  - {name: position_rmse, min: 0.5, max: 0.1}\n";
   expect_at(load(text), "min 0.5 is greater than max 0.1", at(text, "0.5"));
 }
 
 TEST(ScenarioLoader, MetricLimitForAnAlgorithmNotRunIsRejected) {
   const std::string text =
-      linear_with_steps("") + "algorithms: [ikz]\nmetrics:\n  - {name: position_rmse, algorithm: hikz, max: 1}\n";
+      linear_with_steps("") +
+      "algorithms: [ikz]\nmetrics:\n  - {name: position_rmse, algorithm: hikz, max: 1}\n";
   expect_at(load(text), "algorithm 'hikz' is not run by this scenario", at(text, "hikz"));
 }
 

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <numbers>
 
-#include "rig/sim/sim_rig.h"
 #include "hikz/units.h"
+#include "rig/sim/sim_rig.h"
 
 using namespace rig;
 namespace fs = std::filesystem;
@@ -26,7 +26,8 @@ scenario::Scenario x_plus() {
 }
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rig_runner_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("rig_runner_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }

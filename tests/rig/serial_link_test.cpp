@@ -5,11 +5,10 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include <csignal>
-#include <filesystem>
-
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <filesystem>
 #include <thread>
 
 #include "protocols/command_line.h"
@@ -30,7 +29,10 @@ struct Host {
   boost::asio::io_context io;
   SteadyClock::time_point epoch = SteadyClock::now();
   DeviceLink link;
-  explicit Host(const std::string& port, const std::string& role = "table") : link(io, port, role, epoch) { link.open(); }
+  explicit Host(const std::string& port, const std::string& role = "table")
+      : link(io, port, role, epoch) {
+    link.open();
+  }
 };
 
 FakeDeviceOptions table_options() {
@@ -134,7 +136,8 @@ TEST(SerialLink, ALostAckIsRetransmittedAndTheLineRunsOnce) {
   EXPECT_EQ(ack.code, RIG_CODE_OK);
   EXPECT_EQ(ack.seq, 9);
   EXPECT_EQ(dev.executed("STATUS"), 1);  // the repeat got its ACK again, not a second run
-  EXPECT_GE(h.link.stats().retransmissions, 1u);  // one; a loaded host's late reply may cost another
+  EXPECT_GE(h.link.stats().retransmissions,
+            1u);  // one; a loaded host's late reply may cost another
   EXPECT_GE(h.link.stats().timeouts, 1u);
   EXPECT_GE(took, 0.1);  // waited the 100 ms ACK timeout
   EXPECT_LT(took, 0.7);
@@ -175,7 +178,8 @@ TEST(SerialLink, ClockMapRecoversAFakeOffsetAnd50PpmDriftAcrossTheWrap) {
   // trip plus the fit's residual (the midpoint of a round trip is within RTT/2 of the stamp)
   const auto now = SteadyClock::now();
   const double dev_s = dev.device_s(now);
-  const auto ticks = static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(dev_s * 1e6)) & 0xFFFFFFFFull);
+  const auto ticks = static_cast<std::uint32_t>(
+      static_cast<std::uint64_t>(std::llround(dev_s * 1e6)) & 0xFFFFFFFFull);
   const double host_s = std::chrono::duration<double>(now - h.epoch).count();
   const double bound = 0.5e-3 + f->min_rtt_s + 3 * f->residual_s;
   EXPECT_NEAR(h.link.clock().to_host_s(ticks), host_s, bound);
@@ -184,7 +188,8 @@ TEST(SerialLink, ClockMapRecoversAFakeOffsetAnd50PpmDriftAcrossTheWrap) {
   // in two groups 1.5 s apart at worst, the slope errs by (2 x 0.15 ms) / 1.5 s = 200 ppm plus
   // the round trips' growth under load: the bound is 2 x max(0.15 ms, min RTT) / 1.5 s + 50 ppm
   const double bound_ppm = 2.0 * std::max(0.15e-3, f->min_rtt_s) / 1.5 * 1e6 + 50.0;
-  EXPECT_NEAR(f->drift * 1e6, -50.0, bound_ppm) << "residual " << f->residual_s * 1e6 << " us, min RTT " << f->min_rtt_s * 1e6 << " us";
+  EXPECT_NEAR(f->drift * 1e6, -50.0, bound_ppm)
+      << "residual " << f->residual_s * 1e6 << " us, min RTT " << f->min_rtt_s * 1e6 << " us";
   EXPECT_LT(bound_ppm, 1000.0);  // a scatter beyond 0.4 ms would make the check meaningless
   EXPECT_LT(f->residual_s, 1e-3);
 }
@@ -291,7 +296,8 @@ TEST(SerialRigBackend, ARawCaptureThatCannotBeWrittenStopsTheRunWithEstop) {
   FakeDevice table(table_options());
   FakeDevice imu(imu_options());
   SerialRig rig(ports_of(table, imu));
-  const auto folder = std::filesystem::temp_directory_path() / ("rig-capture-full-" + std::to_string(::getpid()));
+  const auto folder =
+      std::filesystem::temp_directory_path() / ("rig-capture-full-" + std::to_string(::getpid()));
   std::filesystem::remove_all(folder);
   std::filesystem::create_directories(folder);
   rig.set_run_folder(folder);

@@ -110,7 +110,8 @@ TEST(ShakingTable, TheImuRidesTheTopFloorAlongItsXAxis) {
     // The reported acceleration is the second derivative of the reported position: the central
     // difference at 1 kHz has error ~ (w dt)^2 / 12 of the 4.87 Hz motion (1e-4) plus the
     // microstep ripple that the springs pass (small next to the peak).
-    const double d2 = (r.imu[i + 1].p_n.x() - 2.0 * r.imu[i].p_n.x() + r.imu[i - 1].p_n.x()) / (dt * dt);
+    const double d2 =
+        (r.imu[i + 1].p_n.x() - 2.0 * r.imu[i].p_n.x() + r.imu[i - 1].p_n.x()) / (dt * dt);
     worst = std::max(worst, std::abs(d2 - r.imu[i].a_n.x()));
     peak_a = std::max(peak_a, std::abs(r.imu[i].a_n.x()));
   }
@@ -119,7 +120,8 @@ TEST(ShakingTable, TheImuRidesTheTopFloorAlongItsXAxis) {
 }
 
 TEST(ShakingTable, PlaysBackElCentroWithinAStepOfTheCommand) {
-  auto record = io::read_ground_motion_csv(std::string(RIG_SHARED_DATA_DIR) + "/elcentro_1940/elcentro_1940_NS.csv");
+  auto record = io::read_ground_motion_csv(std::string(RIG_SHARED_DATA_DIR) +
+                                           "/elcentro_1940/elcentro_1940_NS.csv");
   ASSERT_TRUE(record.ok()) << record.error().to_string();
   io::TableCommandSettings cs;
   cs.stroke_m = 0.020;

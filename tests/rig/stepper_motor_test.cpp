@@ -19,8 +19,10 @@ TEST(StepperMotor, PulloutTorqueFollowsTheSettingsCurve) {
   const auto s = motor_settings();
   EXPECT_DOUBLE_EQ(pullout_torque_Nm(s, 0.0), s.holding_torque_Nm);
   // At the corner rate the curve is down by sqrt(2); far above it, it falls as 1/f.
-  EXPECT_NEAR(pullout_torque_Nm(s, s.corner_full_steps_hz), s.holding_torque_Nm / std::sqrt(2.0), 1e-12);
-  EXPECT_NEAR(pullout_torque_Nm(s, 100.0 * s.corner_full_steps_hz), s.holding_torque_Nm / 100.0, 1e-5);
+  EXPECT_NEAR(pullout_torque_Nm(s, s.corner_full_steps_hz), s.holding_torque_Nm / std::sqrt(2.0),
+              1e-12);
+  EXPECT_NEAR(pullout_torque_Nm(s, 100.0 * s.corner_full_steps_hz), s.holding_torque_Nm / 100.0,
+              1e-5);
 }
 
 TEST(StepperMotor, ASteadyLoadDeflectsTheRotorByTheStaticTorqueAngleCurve) {
@@ -28,7 +30,8 @@ TEST(StepperMotor, ASteadyLoadDeflectsTheRotorByTheStaticTorqueAngleCurve) {
   const auto s = motor_settings();
   StepperMotor m(s, 0.8, 0.0, kTick);
   const double force = 0.5 * s.holding_torque_Nm / m.pulley_radius_m();  // half the holding torque
-  // WHEN it settles (the ~85 Hz oscillation decays with the field damping: 2 s is > 10 time constants)
+  // WHEN it settles (the ~85 Hz oscillation decays with the field damping: 2 s is > 10 time
+  // constants)
   for (int i = 0; i < 80000; ++i) m.tick(0, force);
   // THEN T_hold sin(N_r delta) = r F: delta = asin(0.5) / 50
   EXPECT_NEAR(m.rotor_angle_rad(), std::asin(0.5) / 50.0, 1e-5);
@@ -76,7 +79,8 @@ TEST(StepperMotor, ASlowStepTrainIsFollowedWithinAFractionOfAStep) {
   EXPECT_EQ(r.lost_full_steps, 0);
   EXPECT_EQ(r.executed_microsteps, r.commanded_microsteps);
   // Friction 1 N x 6.4 mm = 6.4 mN m holds the rotor off by at most asin(6.4e-3 / 0.32) / 50.
-  EXPECT_NEAR(trace.back().rotor_angle_rad, 4.0 * kPi, std::asin(6.4e-3 / s.holding_torque_Nm) / 50.0 + 1e-6);
+  EXPECT_NEAR(trace.back().rotor_angle_rad, 4.0 * kPi,
+              std::asin(6.4e-3 / s.holding_torque_Nm) / 50.0 + 1e-6);
   // In step with margin: a slip needs 2 full steps. Starting from rest straight at 200 steps/s
   // rings the rotor on its ~100 Hz torque-angle stiffness, lightly damped, so the transient
   // load angle is a few tenths of a step.

@@ -50,8 +50,8 @@ TEST(NiceTicks, CoverTheRangeInStepsOfOneTwoOrFiveTimesAPowerOfTen) {
 TEST(MinMaxDecimate, KeepsTheExtremesAndBothEnds) {
   std::vector<double> y(10000);
   for (std::size_t i = 0; i < y.size(); ++i) y[i] = std::sin(0.01 * static_cast<double>(i));
-  y[4321] = 5.0;   // a spike
-  y[777] = -7.0;   // and a dip
+  y[4321] = 5.0;  // a spike
+  y[777] = -7.0;  // and a dip
   const auto idx = minmax_decimate(y, 100);
   EXPECT_LE(idx.size(), 301u);
   EXPECT_EQ(idx.front(), 0u);
@@ -90,7 +90,8 @@ TEST(LinePlot, DrawsEverySeriesWithItsRunAndSourceAndIsDeterministic) {
   EXPECT_EQ(svg, render_line_plot(p));
   EXPECT_EQ(svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0), 0u);
   EXPECT_EQ(count(svg, "<polyline"), 2u);
-  EXPECT_NE(svg.find("data-run=\"RUN-1\" data-source=\"estimates_hikz.csv:px\""), std::string::npos);
+  EXPECT_NE(svg.find("data-run=\"RUN-1\" data-source=\"estimates_hikz.csv:px\""),
+            std::string::npos);
   EXPECT_NE(svg.find("ramp &lt;&amp;&gt; test"), std::string::npos);  // escaped title
   EXPECT_EQ(svg.find("ramp <&>"), std::string::npos);
   // Larger y is higher on the page (smaller pixel y); larger x further right.
@@ -116,7 +117,12 @@ TEST(LinePlot, DrawsEverySeriesWithItsRunAndSourceAndIsDeterministic) {
 
 TEST(LinePlot, ClipsASeriesThatDivergesFarBeyondTheOthers) {
   LinePlot p = ramp_plot();
-  p.series.push_back({"strapdown", {0, 1, 2, 3, 4}, {0, 100, 200, 300, 400}, "estimates_strapdown.csv:px", "RUN-1", false});
+  p.series.push_back({"strapdown",
+                      {0, 1, 2, 3, 4},
+                      {0, 100, 200, 300, 400},
+                      "estimates_strapdown.csv:px",
+                      "RUN-1",
+                      false});
   const std::string svg = render_line_plot(p);
   EXPECT_NE(svg.find("strapdown (clipped)"), std::string::npos);
   EXPECT_EQ(svg.find("hikz (clipped)"), std::string::npos);
@@ -222,10 +228,11 @@ TEST(BoxPlot, LogAxisWhenValuesSpanDecades) {
   BoxPlot b;
   b.id = "log";
   b.y_scale = AxisScale::kLog10;
-  b.groups = {{"eskf", 4, 4.5, 5, 5.5, 6, {4, 5, 6}, {"A", "B", "C"}, "x"},
-              {"strapdown", 1000, 2000, 2500, 3000, 4000, {1000, 2500, 4000}, {"A", "B", "C"}, "x"}};
+  b.groups = {
+      {"eskf", 4, 4.5, 5, 5.5, 6, {4, 5, 6}, {"A", "B", "C"}, "x"},
+      {"strapdown", 1000, 2000, 2500, 3000, 4000, {1000, 2500, 4000}, {"A", "B", "C"}, "x"}};
   const std::string svg = render_box_plot(b);
-  EXPECT_NE(svg.find(">10<"), std::string::npos);    // decade ticks
+  EXPECT_NE(svg.find(">10<"), std::string::npos);  // decade ticks
   EXPECT_NE(svg.find(">100<"), std::string::npos);
 }
 
@@ -243,7 +250,8 @@ TEST(FlagStripsPlot, ManyIntervalsBecomeOnePath) {
   EXPECT_EQ(group.find("<rect"), std::string::npos);
   EXPECT_NE(group.find("<path d=\"M"), std::string::npos);
   // one horizontal segment per interval, stroked as high as a bar (row height 16 - 4)
-  const std::string d = group.substr(group.find("d=\"") + 3, group.find('"', group.find("d=\"") + 3) - group.find("d=\"") - 3);
+  const std::string d = group.substr(
+      group.find("d=\"") + 3, group.find('"', group.find("d=\"") + 3) - group.find("d=\"") - 3);
   EXPECT_EQ(count(d, "M"), 200u);
   EXPECT_EQ(count(d, "h"), 200u);
   EXPECT_NE(group.find("stroke-width=\"12\""), std::string::npos);

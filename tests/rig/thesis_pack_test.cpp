@@ -2,8 +2,8 @@
 // its files are written and parse.
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "rig/runner/scenario_runner.h"
@@ -51,12 +51,13 @@ TEST_P(ThesisPack, RunsOnTheSimRigAndWritesRecordsThatParse) {
   fs::remove_all(r.dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisPack, ::testing::ValuesIn(pack()), [](const auto& param_info) {
-  std::string n = param_info.param.substr(0, param_info.param.size() - 5);
-  for (char& c : n)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return n;
-});
+INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisPack, ::testing::ValuesIn(pack()),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param.substr(0, param_info.param.size() - 5);
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
 
 // The shaking table at 4.87 Hz, the frequency closest to the frame's 3.4 Hz first mode: the top
 // floor rings through the 5 s rest after the shake, so there is no zero-velocity instant from the
@@ -78,8 +79,10 @@ TEST(ThesisPackShaker, EskfEndsCloserThanHikzAtFourPointEightSevenHertz) {
     ASSERT_NE(r.outcome, "ERROR") << r.record.reason;
     const double e = r.record.metric_value("eskf", "final_position_error").value();
     const double h = r.record.metric_value("hikz", "final_position_error").value();
-    std::printf("[measured] shaker_4_87hz repetition %d: final position error eskf %.1f mm, hikz "
-                "%.1f mm\n", rep, 1e3 * e, 1e3 * h);
+    std::printf(
+        "[measured] shaker_4_87hz repetition %d: final position error eskf %.1f mm, hikz "
+        "%.1f mm\n",
+        rep, 1e3 * e, 1e3 * h);
     eskf += e / kSeeds;
     hikz += h / kSeeds;
   }

@@ -8,8 +8,8 @@
 #include "hikz/units.h"
 
 using namespace rig::kinematics;
-using hikz::Vec3;
 using hikz::kRadPerDeg;
+using hikz::Vec3;
 
 namespace {
 // Checks every derivative of the trajectory against a central difference of the next-lower
@@ -45,7 +45,11 @@ TEST(Trajectory, DerivativesAreConsistentForMovesTurnsTiltsAndSines) {
 
 TEST(Trajectory, EndsWhereTheStepsSay) {
   Trajectory t;
-  t.rest(1).move(Vec3::UnitX(), 0.2, 0.1, 0.2).turn(90 * kRadPerDeg, 45 * kRadPerDeg, 90 * kRadPerDeg).tilt(0, 20 * kRadPerDeg, 10 * kRadPerDeg, 20 * kRadPerDeg).rest(1);
+  t.rest(1)
+      .move(Vec3::UnitX(), 0.2, 0.1, 0.2)
+      .turn(90 * kRadPerDeg, 45 * kRadPerDeg, 90 * kRadPerDeg)
+      .tilt(0, 20 * kRadPerDeg, 10 * kRadPerDeg, 20 * kRadPerDeg)
+      .rest(1);
   const auto end = t.at(t.duration() + 1.0);
   EXPECT_NEAR(end.p_n.x(), 0.2, 1e-12);
   const Vec3 rpy = hikz::euler_from_quat(end.q_nb);

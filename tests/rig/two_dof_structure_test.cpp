@@ -38,8 +38,8 @@ std::complex<double> cramer_transmissibility(const scenario::StructureSettings& 
 }
 
 TEST(TwoDofStructure, NaturalFrequenciesMatchTheAnalyticEigenvalues) {
-  for (const auto& s : {scenario::StructureSettings{},
-                        scenario::StructureSettings{0.3, 0.7, 800.0, 400.0, 0.05}}) {
+  for (const auto& s :
+       {scenario::StructureSettings{}, scenario::StructureSettings{0.3, 0.7, 800.0, 400.0, 0.05}}) {
     const Eigen::Vector2d f = natural_frequencies_hz(s), a = analytic_frequencies_hz(s);
     EXPECT_NEAR(f(0), a(0), 1e-9 * a(0));
     EXPECT_NEAR(f(1), a(1), 1e-9 * a(1));
@@ -90,7 +90,8 @@ TEST(TwoDofStructure, SteadyStateTransmissibilityMatchesTheFrequencyResponse) {
   for (double f : {2.0, 4.87, 8.92, 20.0}) {
     TwoDofStructure st(s, dt);
     EXPECT_NEAR(std::abs(top_transmissibility(s, f)),
-                std::abs(cramer_transmissibility(s, st.rayleigh_alpha(), st.rayleigh_beta(), f)), 1e-12);
+                std::abs(cramer_transmissibility(s, st.rayleigh_alpha(), st.rayleigh_beta(), f)),
+                1e-12);
     // Base x_b = X sin(w t), a_b = -w^2 X sin(w t), held over each tick at its mid-point value.
     // The staircase's fundamental is short by (w dt)^2 / 24 of the base motion, which shows in
     // the relative displacement z2 ~ -x_b, so the error scales with X, not with |T| X.
@@ -103,9 +104,11 @@ TEST(TwoDofStructure, SteadyStateTransmissibilityMatchesTheFrequencyResponse) {
       const double tm = (i + 0.5) * dt;
       st.advance(-w * w * X * std::sin(w * tm));
       const double t = (i + 1) * dt;
-      if (i >= settle) peak = std::max(peak, std::abs(X * std::sin(w * t) + st.relative_position_m(1)));
+      if (i >= settle)
+        peak = std::max(peak, std::abs(X * std::sin(w * t) + st.relative_position_m(1)));
     }
-    const double expected = std::abs(cramer_transmissibility(s, st.rayleigh_alpha(), st.rayleigh_beta(), f)) * X;
+    const double expected =
+        std::abs(cramer_transmissibility(s, st.rayleigh_alpha(), st.rayleigh_beta(), f)) * X;
     // Twice the hold error, plus sampling the peak at dt (1 - cos(w dt / 2) of it).
     const double tol = X * (w * dt) * (w * dt) / 12.0 + expected * (1.0 - std::cos(w * dt / 2.0));
     EXPECT_NEAR(peak, expected, tol) << f << " Hz";

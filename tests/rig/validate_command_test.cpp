@@ -41,7 +41,8 @@ class ValidateCommand : public ::testing::Test {
   fs::path stage_examples() {
     const fs::path examples = dir_ / "repo" / "scenarios" / "examples";
     fs::create_directories(examples);
-    for (const auto& e : fs::directory_iterator(fs::path(RIG_SOURCE_DIR) / "scenarios" / "examples")) {
+    for (const auto& e :
+         fs::directory_iterator(fs::path(RIG_SOURCE_DIR) / "scenarios" / "examples")) {
       if (e.path().extension() == ".yaml") fs::copy_file(e.path(), examples / e.path().filename());
     }
     fs::create_directories(dir_ / "shared");
@@ -67,7 +68,8 @@ steps:
 }  // namespace
 
 TEST_F(ValidateCommand, AcceptsEveryExample) {
-  // GIVEN the examples laid out beside the shared data (the El Centro record is referenced, not copied)
+  // GIVEN the examples laid out beside the shared data (the El Centro record is referenced, not
+  // copied)
   const fs::path examples = stage_examples();
   ASSERT_TRUE(fs::exists(dir_ / "shared/data/elcentro_1940/elCentro_qstring_orig.AT2"));
   std::string args = "validate";
@@ -81,11 +83,14 @@ TEST_F(ValidateCommand, AcceptsEveryExample) {
   // THEN each is OK and the exit code is 0
   EXPECT_EQ(r.exit_code, 0) << r.output;
   std::size_t oks = 0;
-  for (std::size_t pos = r.output.find(": OK ("); pos != std::string::npos; pos = r.output.find(": OK (", pos + 1)) ++oks;
+  for (std::size_t pos = r.output.find(": OK ("); pos != std::string::npos;
+       pos = r.output.find(": OK (", pos + 1))
+    ++oks;
   EXPECT_EQ(oks, n) << r.output;
   EXPECT_EQ(r.output.find("error"), std::string::npos) << r.output;
   // El Centro: 2 s + the whole 1560 x 0.02 s record + 2 s.
-  EXPECT_NE(r.output.find("shaker_elcentro.yaml: OK (3 steps, 35.2 s)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("shaker_elcentro.yaml: OK (3 steps, 35.2 s)"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("linear_x_plus.yaml: OK (3 steps, "), std::string::npos) << r.output;
 }
 
@@ -96,18 +101,21 @@ TEST_F(ValidateCommand, ReportsEachProblemAsFileLineColumn) {
   const std::string f = bad.string();
   // The default mount is the linear table; the second move would end at 0.4 m on a +-0.3 m rail.
   // Line 6 is "  - move: {distance_m: 0.2}": the distance starts in column 24.
-  EXPECT_NE(r.output.find(f + ":5:29: error: unknown key 'sped_mps' in move step; did you mean 'speed_mps'?"),
+  EXPECT_NE(r.output.find(
+                f + ":5:29: error: unknown key 'sped_mps' in move step; did you mean 'speed_mps'?"),
             std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find(f + ":6:24: error: step 3 moves the linear table's x axis from 0.2 m to 0.4 m"),
-            std::string::npos)
+  EXPECT_NE(
+      r.output.find(f + ":6:24: error: step 3 moves the linear table's x axis from 0.2 m to 0.4 m"),
+      std::string::npos)
       << r.output;
 }
 
 TEST_F(ValidateCommand, OneBadFileAmongGoodOnesFailsTheRun) {
   const fs::path examples = stage_examples();
   const fs::path bad = write("bad.yaml", kBad);
-  const CommandRun r = run_rig(std::string("validate ") + quoted(examples / "linear_x_plus.yaml") + std::string(" ") + quoted(bad));
+  const CommandRun r = run_rig(std::string("validate ") + quoted(examples / "linear_x_plus.yaml") +
+                               std::string(" ") + quoted(bad));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("linear_x_plus.yaml: OK"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("bad.yaml:5:29: error:"), std::string::npos) << r.output;
@@ -115,8 +123,11 @@ TEST_F(ValidateCommand, OneBadFileAmongGoodOnesFailsTheRun) {
 
 TEST_F(ValidateCommand, JsonListsDiagnosticsWithTheirPlace) {
   const fs::path bad = write("bad.yaml", kBad);
-  const fs::path good = write("good.yaml", "tables: {rotary: {}}\nmount: {on: rotary}\nsteps:\n  - rest: {duration_s: 2}\n");
-  const CommandRun r = run_rig(std::string("validate --json ") + quoted(good) + std::string(" ") + quoted(bad));
+  const fs::path good =
+      write("good.yaml",
+            "tables: {rotary: {}}\nmount: {on: rotary}\nsteps:\n  - rest: {duration_s: 2}\n");
+  const CommandRun r =
+      run_rig(std::string("validate --json ") + quoted(good) + std::string(" ") + quoted(bad));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   const auto j = nlohmann::json::parse(r.output);
   ASSERT_TRUE(j.is_array());
@@ -132,7 +143,8 @@ TEST_F(ValidateCommand, JsonListsDiagnosticsWithTheirPlace) {
   EXPECT_EQ(diags[0]["column"], 29);
   EXPECT_EQ(diags[0]["severity"], "error");
   EXPECT_EQ(diags[0]["kind"], "invalid_input");
-  EXPECT_NE(diags[0]["message"].get<std::string>().find("did you mean 'speed_mps'"), std::string::npos);
+  EXPECT_NE(diags[0]["message"].get<std::string>().find("did you mean 'speed_mps'"),
+            std::string::npos);
 }
 
 TEST_F(ValidateCommand, MissingFileIsReportedAndFails) {

@@ -40,7 +40,8 @@ class EmulatorProcess {
     stdout_ = out[0];
   }
   /// The echo or the real firmwares with a scenario, as `rig run --rig firmware-sim` starts it.
-  EmulatorProcess(const std::string& table_elf, const std::string& imu_elf, const std::string& scenario, std::vector<std::string> more = {})
+  EmulatorProcess(const std::string& table_elf, const std::string& imu_elf,
+                  const std::string& scenario, std::vector<std::string> more = {})
       : EmulatorProcess(with(table_elf, imu_elf, scenario, std::move(more))) {}
   EmulatorProcess(const EmulatorProcess&) = delete;
   EmulatorProcess& operator=(const EmulatorProcess&) = delete;
@@ -86,9 +87,10 @@ class EmulatorProcess {
   void terminate() { kill(pid_, SIGTERM); }
 
  private:
-  static std::vector<std::string> with(const std::string& table_elf, const std::string& imu_elf, const std::string& scenario,
-                                       std::vector<std::string> more) {
-    std::vector<std::string> a{"--table-elf", table_elf, "--imu-elf", imu_elf, "--scenario", scenario, "--seed", "7"};
+  static std::vector<std::string> with(const std::string& table_elf, const std::string& imu_elf,
+                                       const std::string& scenario, std::vector<std::string> more) {
+    std::vector<std::string> a{"--table-elf", table_elf, "--imu-elf", imu_elf,
+                               "--scenario",  scenario,  "--seed",    "7"};
     a.insert(a.end(), more.begin(), more.end());
     return a;
   }

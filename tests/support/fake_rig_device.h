@@ -35,8 +35,8 @@ struct FakeDeviceOptions {
   double clock_offset_s = 0.0;     ///< device time at the host's steady_clock epoch of start()
   double clock_drift = 0.0;        ///< device runs (1 + drift) times as fast
   std::set<int> drop_ack_of_line;  ///< the first ACK of these line seqs is not sent
-  std::set<int> corrupt_frame;     ///< these frame numbers (0-based, after HELLO) get one bit flipped
-  int silent_after_lines = -1;     ///< stop answering after this many lines (-1: never)
+  std::set<int> corrupt_frame;  ///< these frame numbers (0-based, after HELLO) get one bit flipped
+  int silent_after_lines = -1;  ///< stop answering after this many lines (-1: never)
   bool answer_hello = true;
   double imu_rate_hz = 500.0;
 };
@@ -46,7 +46,8 @@ class FakeDevice {
   explicit FakeDevice(FakeDeviceOptions o = {}) : o_(std::move(o)) {
     int slave = -1;
     char name[128] = {};
-    if (openpty(&master_, &slave, name, nullptr, nullptr) != 0) throw std::runtime_error("openpty failed");
+    if (openpty(&master_, &slave, name, nullptr, nullptr) != 0)
+      throw std::runtime_error("openpty failed");
     termios t{};
     tcgetattr(slave, &t);
     cfmakeraw(&t);
@@ -78,7 +79,8 @@ class FakeDevice {
   int lines_received() const { return lines_.load(); }
   /// The device clock at a host steady_clock time point.
   double device_s(std::chrono::steady_clock::time_point t) const {
-    return o_.clock_offset_s + std::chrono::duration<double>(t - epoch_).count() * (1.0 + o_.clock_drift);
+    return o_.clock_offset_s +
+           std::chrono::duration<double>(t - epoch_).count() * (1.0 + o_.clock_drift);
   }
 
  private:
@@ -100,14 +102,16 @@ class FakeDevice {
 
   std::uint32_t now_us() const {
     const double s = device_s(Clock::now());
-    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(s * 1e6)) & 0xFFFFFFFFull);
+    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(s * 1e6)) &
+                                      0xFFFFFFFFull);
   }
 
   void send(const protocols::Frame& f0) {
     protocols::Frame f = f0;
     f.seq = frame_seq_++;
     auto bytes = protocols::encode_frame(f);
-    if (o_.corrupt_frame.count(static_cast<int>(f.seq)) && hello_done_) bytes[bytes.size() / 2] ^= 0x10;
+    if (o_.corrupt_frame.count(static_cast<int>(f.seq)) && hello_done_)
+      bytes[bytes.size() / 2] ^= 0x10;
     std::size_t off = 0;
     while (off < bytes.size()) {
       const ssize_t n = write(master_, bytes.data() + off, bytes.size() - off);
@@ -128,7 +132,8 @@ class FakeDevice {
     send_payload(protocols::AckPayload{seq, code, seqr_.expected(), 0, info});
   }
   void event(std::uint8_t ev, int axis, std::uint8_t cmd, const Axis& a) {
-    send_payload(protocols::EventPayload{now_us(), ev, static_cast<std::uint8_t>(axis), cmd, 0, a.pos, a.steps});
+    send_payload(protocols::EventPayload{now_us(), ev, static_cast<std::uint8_t>(axis), cmd, 0,
+                                         a.pos, a.steps});
   }
 
   void on_line(const std::string& text) {
@@ -141,7 +146,8 @@ class FakeDevice {
       return;
     }
     if (d.disposition == protocols::LineDisposition::kRepeatAck) {
-      send_payload(protocols::AckPayload{*p.seq, seqr_.last_code(), seqr_.expected(), 0, seqr_.last_info()});
+      send_payload(
+          protocols::AckPayload{*p.seq, seqr_.last_code(), seqr_.expected(), 0, seqr_.last_info()});
       return;
     }
     {
@@ -167,7 +173,8 @@ class FakeDevice {
         return;
       }
       ack(seq, RIG_CODE_OK);
-      send_payload(protocols::HelloPayload{o_.protocol_version, o_.kind, 1, 2, 3, 0x1D0F, 1000000, o_.rx_buffer_bytes, o_.name});
+      send_payload(protocols::HelloPayload{o_.protocol_version, o_.kind, 1, 2, 3, 0x1D0F, 1000000,
+                                           o_.rx_buffer_bytes, o_.name});
       hello_done_ = true;
     } else if (p.verb == "CLOCK") {
       ack(seq, RIG_CODE_OK);
@@ -176,7 +183,8 @@ class FakeDevice {
       ack(seq, RIG_CODE_OK);
       protocols::StatusPayload st;
       st.t_us = now_us();
-      for (int i = 0; i < 2; ++i) st.axes[static_cast<std::size_t>(i)].position_steps = axes_[i].pos;
+      for (int i = 0; i < 2; ++i)
+        st.axes[static_cast<std::size_t>(i)].position_steps = axes_[i].pos;
       send_payload(st);
     } else if (p.verb == "CONFIG" && axis_ok(0) && a.size() == 6) {
       Axis& x = axes_[a[0]];
@@ -189,7 +197,8 @@ class FakeDevice {
       if (!x.configured) return ack(seq, RIG_CODE_NOT_CONFIGURED);
       if (x.cmd) return ack(seq, RIG_CODE_BUSY);
       if (a[1] < x.min || a[1] > x.max) return ack(seq, RIG_CODE_SOFT_LIMIT);
-      if (a[2] <= 0 || a[3] <= 0 || a[2] > x.max_rate || a[3] > x.max_accel) return ack(seq, RIG_CODE_RATE_LIMIT);
+      if (a[2] <= 0 || a[3] <= 0 || a[2] > x.max_rate || a[3] > x.max_accel)
+        return ack(seq, RIG_CODE_RATE_LIMIT);
       ack(seq, RIG_CODE_OK);
       // trapezoid duration of |d| steps at rate v, accel acc
       const double d = std::abs(a[1] - x.pos), v = a[2], acc = a[3];
@@ -214,7 +223,8 @@ class FakeDevice {
     } else if (p.verb == "PLAY" && axis_ok(0) && a.size() == 3) {
       Axis& x = axes_[a[0]];
       ack(seq, RIG_CODE_OK);
-      x.play_n = a[2], x.play_dt_us = a[1], x.play_have = 0, x.play.assign(static_cast<std::size_t>(a[2]), 0);
+      x.play_n = a[2], x.play_dt_us = a[1], x.play_have = 0,
+      x.play.assign(static_cast<std::size_t>(a[2]), 0);
       x.play_started = false;
       x.cmd = seq;
       x.done_at = Clock::time_point::max();
@@ -222,7 +232,8 @@ class FakeDevice {
     } else if (p.verb == "PDATA" && play_axis_ >= 0 && a.size() == 1) {
       Axis& x = axes_[play_axis_];
       const int free = kPlayCapacity - (x.play_have - consumed(x));
-      if (static_cast<int>(p.pdata.size()) > free) return ack(seq, RIG_CODE_BUFFER_FULL, static_cast<std::uint16_t>(free));
+      if (static_cast<int>(p.pdata.size()) > free)
+        return ack(seq, RIG_CODE_BUFFER_FULL, static_cast<std::uint16_t>(free));
       for (std::size_t i = 0; i < p.pdata.size() && a[0] + static_cast<int>(i) < x.play_n; ++i)
         x.play[static_cast<std::size_t>(a[0]) + i] = p.pdata[i];
       x.play_have = std::max(x.play_have, a[0] + static_cast<int>(p.pdata.size()));
@@ -232,17 +243,21 @@ class FakeDevice {
         x.play_t0 = Clock::now();
         x.steps = 0;
         event(RIG_EVENT_MOTION_START, play_axis_, *x.cmd, x);
-        x.done_at = x.play_t0 + std::chrono::microseconds(static_cast<std::int64_t>(x.play_dt_us) * (x.play_n - 1));
+        x.done_at = x.play_t0 + std::chrono::microseconds(static_cast<std::int64_t>(x.play_dt_us) *
+                                                          (x.play_n - 1));
         x.target = x.pos + x.play.back();
       }
     } else if (p.verb == "IMUCFG" && a.size() == 4) {
       ack(seq, RIG_CODE_OK);
-      imu_cfg_.accel_fs = static_cast<std::uint8_t>(a[0]), imu_cfg_.gyro_fs = static_cast<std::uint8_t>(a[1]);
-      imu_cfg_.dlpf_cfg = static_cast<std::uint8_t>(a[2]), imu_cfg_.smplrt_div = static_cast<std::uint8_t>(a[3]);
+      imu_cfg_.accel_fs = static_cast<std::uint8_t>(a[0]),
+      imu_cfg_.gyro_fs = static_cast<std::uint8_t>(a[1]);
+      imu_cfg_.dlpf_cfg = static_cast<std::uint8_t>(a[2]),
+      imu_cfg_.smplrt_div = static_cast<std::uint8_t>(a[3]);
       send_payload(imu_cfg_);
     } else if (p.verb == "MAGCFG" && a.size() == 2) {
       ack(seq, RIG_CODE_OK);
-      imu_cfg_.ak_mode = static_cast<std::uint8_t>(a[0]), imu_cfg_.ak_bits = static_cast<std::uint8_t>(a[1]);
+      imu_cfg_.ak_mode = static_cast<std::uint8_t>(a[0]),
+      imu_cfg_.ak_bits = static_cast<std::uint8_t>(a[1]);
       imu_cfg_.asa = {176, 177, 165};
       send_payload(imu_cfg_);
     } else if (p.verb == "STREAM" && a.size() == 1) {
@@ -257,18 +272,21 @@ class FakeDevice {
   static constexpr int kPlayCapacity = 64;
   int consumed(const Axis& x) const {
     if (!x.play_started) return 0;
-    const auto us = std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - x.play_t0).count();
+    const auto us =
+        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - x.play_t0).count();
     return std::min(x.play_n, static_cast<int>(us / std::max(1, x.play_dt_us)));
   }
 
-  void start_motion(int axis, std::uint8_t seq, std::int32_t target, std::uint32_t steps, double duration_s) {
+  void start_motion(int axis, std::uint8_t seq, std::int32_t target, std::uint32_t steps,
+                    double duration_s) {
     Axis& x = axes_[axis];
     x.cmd = seq;
     x.target = target;
     x.steps = 0;
     event(RIG_EVENT_MOTION_START, axis, seq, x);
     x.steps = steps;
-    x.done_at = Clock::now() + std::chrono::microseconds(static_cast<std::int64_t>(duration_s * 1e6));
+    x.done_at =
+        Clock::now() + std::chrono::microseconds(static_cast<std::int64_t>(duration_s * 1e6));
   }
 
   void tick() {
@@ -291,9 +309,11 @@ class FakeDevice {
         r.specific_force_mps2 = {0.0, 0.0, mpu::kStandardGravity};  // flat, Z up, at rest
         r.temperature_C = 25.0;
         protocols::ImuSamplePayload s;
-        s.t_us = static_cast<std::uint32_t>(std::llround(device_s(next_sample_) * 1e6) & 0xFFFFFFFFll);
+        s.t_us =
+            static_cast<std::uint32_t>(std::llround(device_s(next_sample_) * 1e6) & 0xFFFFFFFFll);
         s.sample_index = sample_index_++;
-        s.regs = mpu::encode(r, static_cast<mpu::AccelFullScale>(imu_cfg_.accel_fs), static_cast<mpu::GyroFullScale>(imu_cfg_.gyro_fs));
+        s.regs = mpu::encode(r, static_cast<mpu::AccelFullScale>(imu_cfg_.accel_fs),
+                             static_cast<mpu::GyroFullScale>(imu_cfg_.gyro_fs));
         send_payload(s);
         if (sample_index_ % 5 == 0) {
           protocols::MagSamplePayload m;

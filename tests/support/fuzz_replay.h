@@ -38,7 +38,8 @@ FuzzReplay replay_fuzz_inputs(const std::string& target, Target run) {
     std::sort(files.begin(), files.end());
     for (const auto& f : files) {
       std::ifstream in(f, std::ios::binary);
-      const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                                    std::istreambuf_iterator<char>());
       try {
         run(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
       } catch (const std::exception& e) {
@@ -60,9 +61,10 @@ void expect_fuzz_inputs_pass(const std::string& target, Target run) {
   const FuzzReplay r = replay_fuzz_inputs(target, run);
   EXPECT_GT(r.seeds, 0u) << "no seed inputs for " << target;
   EXPECT_EQ(r.failures, 0u);
-  record_outcome("fuzz", target + " seeds and regression inputs, replayed in the gcc build", static_cast<long>(r.seeds + r.regressions),
-                 std::to_string(r.seeds) + " seeds and " + std::to_string(r.regressions) + " regression inputs, " +
-                     std::to_string(r.failures) + " failures",
+  record_outcome("fuzz", target + " seeds and regression inputs, replayed in the gcc build",
+                 static_cast<long>(r.seeds + r.regressions),
+                 std::to_string(r.seeds) + " seeds and " + std::to_string(r.regressions) +
+                     " regression inputs, " + std::to_string(r.failures) + " failures",
                  r.failures == 0 && r.seeds > 0);
 }
 

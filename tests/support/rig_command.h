@@ -24,8 +24,8 @@ inline CommandRun run_rig(const std::string& args, bool with_stderr = true) {
 /// SIGXFSZ ignored: a write past it fails with EFBIG, as a write to a full disk fails with
 /// ENOSPC. No privilege needed, unlike a small filesystem.
 inline CommandRun run_rig_with_file_limit(const std::string& args, long max_file_kib) {
-  return run_shell("ulimit -f " + std::to_string(max_file_kib) + "; trap '' XFSZ; exec " + std::string(RIG_BINARY) + " " +
-                   args + " 2>&1");
+  return run_shell("ulimit -f " + std::to_string(max_file_kib) + "; trap '' XFSZ; exec " +
+                   std::string(RIG_BINARY) + " " + args + " 2>&1");
 }
 
 /// A shell command line; its standard output (and whatever it redirects there).

@@ -51,8 +51,7 @@ inline ScalarProfile profile(ProfileShape shape, double t, double duration,
   if (shape == ProfileShape::kMinimumJerk) {
     const double u = t / duration;
     const double u2 = u * u, u3 = u2 * u;
-    return {10 * u3 - 15 * u3 * u + 6 * u3 * u2,
-            (30 * u2 - 60 * u3 + 30 * u3 * u) / duration,
+    return {10 * u3 - 15 * u3 * u + 6 * u3 * u2, (30 * u2 - 60 * u3 + 30 * u3 * u) / duration,
             (60 * u - 180 * u2 + 120 * u3) / (duration * duration)};
   }
   const double ta = accel_fraction * duration;
@@ -130,7 +129,9 @@ class Trajectory {
     return add(p);
   }
 
-  double duration_s() const { return phases_.empty() ? 0.0 : phases_.back().t0 + phases_.back().duration; }
+  double duration_s() const {
+    return phases_.empty() ? 0.0 : phases_.back().t0 + phases_.back().duration;
+  }
   Vec3 final_position_n() const { return p_end_; }
   Quat final_attitude() const { return q_end_; }
   /// Start time of phase i (relative to the trajectory start).

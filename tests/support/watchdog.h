@@ -16,16 +16,20 @@ namespace rig_test {
 
 class Watchdog {
  public:
-  explicit Watchdog(double limit_s) : thread_([this, limit_s] {
-      std::unique_lock lock(mu_);
-      if (!cv_.wait_for(lock, std::chrono::duration<double>(limit_s), [this] { return done_; })) {
-        const auto* t = ::testing::UnitTest::GetInstance()->current_test_info();
-        std::fprintf(stderr, "watchdog: %s.%s still running after %.0f s: a wait without a timeout; aborting\n",
-                     t ? t->test_suite_name() : "?", t ? t->name() : "?", limit_s);
-        std::fflush(stderr);
-        std::_Exit(124);
-      }
-    }) {}
+  explicit Watchdog(double limit_s)
+      : thread_([this, limit_s] {
+          std::unique_lock lock(mu_);
+          if (!cv_.wait_for(lock, std::chrono::duration<double>(limit_s),
+                            [this] { return done_; })) {
+            const auto* t = ::testing::UnitTest::GetInstance()->current_test_info();
+            std::fprintf(
+                stderr,
+                "watchdog: %s.%s still running after %.0f s: a wait without a timeout; aborting\n",
+                t ? t->test_suite_name() : "?", t ? t->name() : "?", limit_s);
+            std::fflush(stderr);
+            std::_Exit(124);
+          }
+        }) {}
   ~Watchdog() {
     {
       std::lock_guard lock(mu_);

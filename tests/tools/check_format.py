@@ -35,8 +35,10 @@ def sources(repo):
         for root in ROOTS:
             for d, _, files in os.walk(os.path.join(repo, root)):
                 out += [os.path.relpath(os.path.join(d, f), repo) for f in files]
+    # A symbolic link (the firmwares' view of protocols/rig_protocol.h) is checked as its target.
     return sorted(f for f in out if f.endswith((".h", ".cpp")) and f not in GENERATED
-                  and os.path.isfile(os.path.join(repo, f)))
+                  and os.path.isfile(os.path.join(repo, f))
+                  and not os.path.islink(os.path.join(repo, f)))
 
 
 def main():

@@ -130,14 +130,16 @@ uint16_t rig_crc16(uint16_t crc, const uint8_t* data, uint8_t length) {
   for (uint8_t i = 0; i < length; ++i) {
     crc = static_cast<uint16_t>(crc ^ (static_cast<uint16_t>(data[i]) << 8));
     for (uint8_t b = 0; b < 8; ++b)
-      crc = (crc & 0x8000u) ? static_cast<uint16_t>((crc << 1) ^ 0x1021u) : static_cast<uint16_t>(crc << 1);
+      crc = (crc & 0x8000u) ? static_cast<uint16_t>((crc << 1) ^ 0x1021u)
+                            : static_cast<uint16_t>(crc << 1);
   }
   return crc;
 }
 
 void rig_send_frame(uint8_t type, const void* payload, uint8_t length) {
   if (length > RIG_FRAME_MAX_PAYLOAD) length = RIG_FRAME_MAX_PAYLOAD;
-  uint8_t header[4] = {length, type, static_cast<uint8_t>(g_frame_seq), static_cast<uint8_t>(g_frame_seq >> 8)};
+  uint8_t header[4] = {length, type, static_cast<uint8_t>(g_frame_seq),
+                       static_cast<uint8_t>(g_frame_seq >> 8)};
   g_frame_seq = static_cast<uint16_t>(g_frame_seq + 1u);
   uint16_t crc = rig_crc16(0xFFFFu, header, 4);
   crc = rig_crc16(crc, static_cast<const uint8_t*>(payload), length);
@@ -250,7 +252,8 @@ static void parse_line(const char* s, uint8_t n, RigLine& line) {
     }
     if (digits == 0 || line.argc >= RIG_MAX_ARGS) return;
     if (!negative && value > 0x7FFFFFFFUL) return;
-    line.args[line.argc++] = negative ? -static_cast<int32_t>(value - 1u) - 1 : static_cast<int32_t>(value);
+    line.args[line.argc++] =
+        negative ? -static_cast<int32_t>(value - 1u) - 1 : static_cast<int32_t>(value);
   }
   if (i != body - 1u || s[i] != ' ') return;
   line.code = RIG_CODE_OK;
@@ -264,7 +267,8 @@ bool rig_link_poll(RigLine& line) {
       const bool overflow = g_line_overflow || g_rx_overrun;
       parse_line(g_line, g_line_length, line);
       if (overflow) line.code = RIG_CODE_OVERFLOW;
-      if (line.code != RIG_CODE_CRC && line.code != RIG_CODE_OVERFLOW) g_last_host_us = rig_micros();
+      if (line.code != RIG_CODE_CRC && line.code != RIG_CODE_OVERFLOW)
+        g_last_host_us = rig_micros();
       g_line_length = 0;
       g_line_overflow = false;
       g_rx_overrun = false;

@@ -14,7 +14,8 @@ namespace {
 
 // MPU-9250 registers
 constexpr uint8_t kSmplrtDiv = 0x19, kConfig = 0x1A, kGyroConfig = 0x1B, kAccelConfig = 0x1C;
-constexpr uint8_t kIntPinCfg = 0x37, kIntEnable = 0x38, kAccelXoutH = 0x3B, kPwrMgmt1 = 0x6B, kWhoAmI = 0x75;
+constexpr uint8_t kIntPinCfg = 0x37, kIntEnable = 0x38, kAccelXoutH = 0x3B, kPwrMgmt1 = 0x6B,
+                  kWhoAmI = 0x75;
 constexpr uint8_t kMpuWhoAmI = 0x71;
 // AK8963 registers
 constexpr uint8_t kAkWia = 0x00, kAkSt1 = 0x02, kAkHxl = 0x03, kAkCntl1 = 0x0A, kAkAsax = 0x10;
@@ -39,7 +40,7 @@ uint32_t g_samples_sent = 0;
 uint32_t g_mag_sent = 0;
 uint32_t g_missed = 0;
 volatile bool g_status_requested = false;
-volatile uint8_t g_ready = 0;     // data-ready interrupts not yet read
+volatile uint8_t g_ready = 0;      // data-ready interrupts not yet read
 volatile uint32_t g_ready_us = 0;  // stamp of the latest one
 
 bool configure_mpu() {
@@ -50,8 +51,10 @@ bool configure_mpu() {
   g_mpu_ok = twi_write_register(RIG_MPU9250_I2C_ADDRESS, kPwrMgmt1, 0x01) &&  // PLL clock
              twi_write_register(RIG_MPU9250_I2C_ADDRESS, kSmplrtDiv, g_cfg.smplrt_div) &&
              twi_write_register(RIG_MPU9250_I2C_ADDRESS, kConfig, g_cfg.dlpf_cfg) &&
-             twi_write_register(RIG_MPU9250_I2C_ADDRESS, kGyroConfig, static_cast<uint8_t>(g_cfg.gyro_fs << 3)) &&
-             twi_write_register(RIG_MPU9250_I2C_ADDRESS, kAccelConfig, static_cast<uint8_t>(g_cfg.accel_fs << 3)) &&
+             twi_write_register(RIG_MPU9250_I2C_ADDRESS, kGyroConfig,
+                                static_cast<uint8_t>(g_cfg.gyro_fs << 3)) &&
+             twi_write_register(RIG_MPU9250_I2C_ADDRESS, kAccelConfig,
+                                static_cast<uint8_t>(g_cfg.accel_fs << 3)) &&
              // INT: 50 us pulse, active high, cleared by any read; I2C bypass to the AK8963
              twi_write_register(RIG_MPU9250_I2C_ADDRESS, kIntPinCfg, 0x12) &&
              twi_write_register(RIG_MPU9250_I2C_ADDRESS, kIntEnable, 0x01);  // RAW_RDY
@@ -60,7 +63,8 @@ bool configure_mpu() {
 
 bool configure_ak() {
   uint8_t wia = 0;
-  g_ak_ok = g_mpu_ok && twi_read_registers(RIG_AK8963_I2C_ADDRESS, kAkWia, &wia, 1) && wia == kAkWiaValue;
+  g_ak_ok =
+      g_mpu_ok && twi_read_registers(RIG_AK8963_I2C_ADDRESS, kAkWia, &wia, 1) && wia == kAkWiaValue;
   g_cfg.ak_wia = wia;
   if (!g_ak_ok) return false;
   // power down, fuse ROM access for the sensitivity adjustment, power down, then the mode
@@ -68,8 +72,9 @@ bool configure_ak() {
             twi_write_register(RIG_AK8963_I2C_ADDRESS, kAkCntl1, 0x0F) &&
             twi_read_registers(RIG_AK8963_I2C_ADDRESS, kAkAsax, g_cfg.asa, 3) &&
             twi_write_register(RIG_AK8963_I2C_ADDRESS, kAkCntl1, 0x00) &&
-            twi_write_register(RIG_AK8963_I2C_ADDRESS, kAkCntl1,
-                               static_cast<uint8_t>((g_cfg.ak_bits == 16 ? 0x10 : 0x00) | (g_cfg.ak_mode & 0x0F)));
+            twi_write_register(
+                RIG_AK8963_I2C_ADDRESS, kAkCntl1,
+                static_cast<uint8_t>((g_cfg.ak_bits == 16 ? 0x10 : 0x00) | (g_cfg.ak_mode & 0x0F)));
   return g_ak_ok;
 }
 
@@ -81,18 +86,21 @@ void latch_alarm(uint8_t code) {
 }
 
 void send_imu_config() {
-  uint8_t p[11] = {g_cfg.accel_fs, g_cfg.gyro_fs,  g_cfg.dlpf_cfg, g_cfg.smplrt_div, g_cfg.ak_mode,  g_cfg.ak_bits,
-                   g_cfg.asa[0],   g_cfg.asa[1],   g_cfg.asa[2],   g_cfg.who_am_i,   g_cfg.ak_wia};
+  uint8_t p[11] = {g_cfg.accel_fs, g_cfg.gyro_fs,  g_cfg.dlpf_cfg, g_cfg.smplrt_div,
+                   g_cfg.ak_mode,  g_cfg.ak_bits,  g_cfg.asa[0],   g_cfg.asa[1],
+                   g_cfg.asa[2],   g_cfg.who_am_i, g_cfg.ak_wia};
   rig_send_frame(RIG_FRAME_IMU_CONFIG, p, sizeof p);
 }
 
 uint16_t config_crc() {
-  const uint8_t bytes[6] = {g_cfg.accel_fs, g_cfg.gyro_fs, g_cfg.dlpf_cfg, g_cfg.smplrt_div, g_cfg.ak_mode, g_cfg.ak_bits};
+  const uint8_t bytes[6] = {g_cfg.accel_fs,   g_cfg.gyro_fs, g_cfg.dlpf_cfg,
+                            g_cfg.smplrt_div, g_cfg.ak_mode, g_cfg.ak_bits};
   return rig_crc16(0xFFFF, bytes, sizeof bytes);
 }
 
 void send_hello() {
-  rig_send_hello(RIG_DEVICE_IMU, RIG_IMU_FW_MAJOR, RIG_IMU_FW_MINOR, RIG_IMU_FW_PATCH, config_crc(), "imu_streamer");
+  rig_send_hello(RIG_DEVICE_IMU, RIG_IMU_FW_MAJOR, RIG_IMU_FW_MINOR, RIG_IMU_FW_PATCH, config_crc(),
+                 "imu_streamer");
 }
 
 /// STATUS in the common layout: the two "axes" carry the stream counters (documented in
@@ -138,16 +146,22 @@ void execute(const RigLine& l) {
     code = l.argc == 0 ? RIG_CODE_OK : RIG_CODE_SYNTAX;
     if (code == RIG_CODE_OK) after = send_status;
   } else if (verb_is(l, RIG_VERB_DEADMAN)) {
-    if (l.argc != 1) code = RIG_CODE_SYNTAX;
-    else if (!in_range(l.args[0], 0, 60000)) code = RIG_CODE_RANGE;
-    else if (l.args[0] == 0 && g_streaming) code = RIG_CODE_BUSY;
-    else g_deadman_ms = static_cast<uint16_t>(l.args[0]);
-  } else if (verb_is(l, RIG_VERB_IMUCFG)) {
-    if (l.argc != 4) code = RIG_CODE_SYNTAX;
-    else if (!in_range(l.args[0], 0, 3) || !in_range(l.args[1], 0, 3) || !in_range(l.args[2], 0, 7) ||
-             !in_range(l.args[3], 0, 255))
+    if (l.argc != 1)
+      code = RIG_CODE_SYNTAX;
+    else if (!in_range(l.args[0], 0, 60000))
       code = RIG_CODE_RANGE;
-    else if (g_streaming) code = RIG_CODE_BUSY;
+    else if (l.args[0] == 0 && g_streaming)
+      code = RIG_CODE_BUSY;
+    else
+      g_deadman_ms = static_cast<uint16_t>(l.args[0]);
+  } else if (verb_is(l, RIG_VERB_IMUCFG)) {
+    if (l.argc != 4)
+      code = RIG_CODE_SYNTAX;
+    else if (!in_range(l.args[0], 0, 3) || !in_range(l.args[1], 0, 3) ||
+             !in_range(l.args[2], 0, 7) || !in_range(l.args[3], 0, 255))
+      code = RIG_CODE_RANGE;
+    else if (g_streaming)
+      code = RIG_CODE_BUSY;
     else {
       g_cfg.accel_fs = static_cast<uint8_t>(l.args[0]);
       g_cfg.gyro_fs = static_cast<uint8_t>(l.args[1]);
@@ -157,9 +171,12 @@ void execute(const RigLine& l) {
       after = send_imu_config;
     }
   } else if (verb_is(l, RIG_VERB_MAGCFG)) {
-    if (l.argc != 2) code = RIG_CODE_SYNTAX;
-    else if (!in_range(l.args[0], 0, 15) || (l.args[1] != 14 && l.args[1] != 16)) code = RIG_CODE_RANGE;
-    else if (g_streaming) code = RIG_CODE_BUSY;
+    if (l.argc != 2)
+      code = RIG_CODE_SYNTAX;
+    else if (!in_range(l.args[0], 0, 15) || (l.args[1] != 14 && l.args[1] != 16))
+      code = RIG_CODE_RANGE;
+    else if (g_streaming)
+      code = RIG_CODE_BUSY;
     else {
       g_cfg.ak_mode = static_cast<uint8_t>(l.args[0]);
       g_cfg.ak_bits = static_cast<uint8_t>(l.args[1]);
@@ -167,10 +184,14 @@ void execute(const RigLine& l) {
       after = send_imu_config;
     }
   } else if (verb_is(l, RIG_VERB_STREAM)) {
-    if (l.argc != 1) code = RIG_CODE_SYNTAX;
-    else if (!in_range(l.args[0], 0, 1)) code = RIG_CODE_RANGE;
-    else if (l.args[0] == 1 && !g_mpu_ok) code = RIG_CODE_NO_SENSOR;
-    else if (l.args[0] == 1 && g_alarm != 0) code = RIG_CODE_LOCKED;
+    if (l.argc != 1)
+      code = RIG_CODE_SYNTAX;
+    else if (!in_range(l.args[0], 0, 1))
+      code = RIG_CODE_RANGE;
+    else if (l.args[0] == 1 && !g_mpu_ok)
+      code = RIG_CODE_NO_SENSOR;
+    else if (l.args[0] == 1 && g_alarm != 0)
+      code = RIG_CODE_LOCKED;
     else {
       cli();
       g_ready = 0;
@@ -178,11 +199,14 @@ void execute(const RigLine& l) {
       g_streaming = l.args[0] == 1;
       g_sample_index = 0;
       uint8_t scratch[14];
-      if (g_streaming) twi_read_registers(RIG_MPU9250_I2C_ADDRESS, kAccelXoutH, scratch, 14);  // clear INT
+      if (g_streaming)
+        twi_read_registers(RIG_MPU9250_I2C_ADDRESS, kAccelXoutH, scratch, 14);  // clear INT
     }
   } else if (verb_is(l, RIG_VERB_UNLOCK)) {
-    if (l.argc != 0) code = RIG_CODE_SYNTAX;
-    else g_alarm = 0;
+    if (l.argc != 0)
+      code = RIG_CODE_SYNTAX;
+    else
+      g_alarm = 0;
   } else {
     code = RIG_CODE_SYNTAX;
   }

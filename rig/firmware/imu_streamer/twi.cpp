@@ -30,7 +30,8 @@ bool start(uint8_t address_rw, uint8_t ack_status) {
   TWCR = _BV(TWINT) | _BV(TWEN);
   // wait for the address phase to end (simavr raises TWINT before it updates the status)
   uint8_t a = s;
-  for (uint16_t i = 0; i < 4000 && (a == TW_START || a == TW_REP_START); ++i) a = (TWCR & _BV(TWINT)) ? TW_STATUS : s;
+  for (uint16_t i = 0; i < 4000 && (a == TW_START || a == TW_REP_START); ++i)
+    a = (TWCR & _BV(TWINT)) ? TW_STATUS : s;
   if (a == TW_START || a == TW_REP_START) return false;
   return a == ack_status || a == (ack_status == TW_MT_SLA_ACK ? TW_MT_DATA_ACK : TW_MR_DATA_ACK);
 }
@@ -51,7 +52,8 @@ void twi_begin() {
 }
 
 bool twi_write_register(uint8_t address, uint8_t reg, uint8_t value) {
-  const bool ok = start(static_cast<uint8_t>(address << 1), TW_MT_SLA_ACK) && write_byte(reg) && write_byte(value);
+  const bool ok = start(static_cast<uint8_t>(address << 1), TW_MT_SLA_ACK) && write_byte(reg) &&
+                  write_byte(value);
   stop();
   return ok;
 }

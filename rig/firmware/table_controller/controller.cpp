@@ -19,7 +19,8 @@ namespace {
 // pin-change interrupt 0.
 static_assert(RIG_UNO_PORT(RIG_PIN_ENABLE) == 'B', "ENABLE is driven through PORTB");
 static_assert(RIG_UNO_PORT(RIG_PIN_LIMIT_MIN0) == 'B' && RIG_UNO_PORT(RIG_PIN_LIMIT_MAX1) == 'B' &&
-                  RIG_PIN_LIMIT_MAX0 == RIG_PIN_LIMIT_MIN0 + 1 && RIG_PIN_LIMIT_MIN1 == RIG_PIN_LIMIT_MIN0 + 2 &&
+                  RIG_PIN_LIMIT_MAX0 == RIG_PIN_LIMIT_MIN0 + 1 &&
+                  RIG_PIN_LIMIT_MIN1 == RIG_PIN_LIMIT_MIN0 + 2 &&
                   RIG_PIN_LIMIT_MAX1 == RIG_PIN_LIMIT_MIN0 + 3,
               "the switches are read as four consecutive bits of PINB");
 constexpr uint8_t kEnableBit = RIG_UNO_BIT(RIG_PIN_ENABLE);
@@ -100,8 +101,8 @@ uint16_t config_crc() {
   for (uint8_t a = 0; a < RIG_AXES; ++a) {
     const AxisConfig& c = g_axis_config[a];
     const int32_t fields[5] = {c.configured ? c.min_steps : 0, c.configured ? c.max_steps : 0,
-                               c.configured ? c.max_rate_sps : 0, c.configured ? c.max_accel_sps2 : 0,
-                               c.configured ? c.flags : 0};
+                               c.configured ? c.max_rate_sps : 0,
+                               c.configured ? c.max_accel_sps2 : 0, c.configured ? c.flags : 0};
     uint8_t bytes[20];
     for (uint8_t i = 0; i < 5; ++i) rig_put_u32(bytes + 4 * i, static_cast<uint32_t>(fields[i]));
     crc = rig_crc16(crc, bytes, sizeof bytes);
@@ -109,8 +110,8 @@ uint16_t config_crc() {
   return crc;
 }
 
-void send_event(uint32_t t_us, uint8_t event, uint8_t axis, uint8_t cmd_seq, uint8_t code, int32_t position,
-                uint32_t steps) {
+void send_event(uint32_t t_us, uint8_t event, uint8_t axis, uint8_t cmd_seq, uint8_t code,
+                int32_t position, uint32_t steps) {
   uint8_t p[16];
   rig_put_u32(p, t_us);
   p[4] = event;
@@ -134,7 +135,8 @@ void send_status() {
   p[4] = state();
   p[5] = g_alarm;
   p[6] = switches();
-  p[7] = static_cast<uint8_t>((g_cmd[0].homed ? 1 : 0) | (g_cmd[1].homed ? 2 : 0) | (g_drivers_enabled ? 16 : 0));
+  p[7] = static_cast<uint8_t>((g_cmd[0].homed ? 1 : 0) | (g_cmd[1].homed ? 2 : 0) |
+                              (g_drivers_enabled ? 16 : 0));
   for (uint8_t a = 0; a < RIG_AXES; ++a) {
     rig_put_u32(p + 8 + 8 * a, static_cast<uint32_t>(motion_position(a)));
     rig_put_u32(p + 12 + 8 * a, static_cast<uint32_t>(motion_rate_sps(a)));
@@ -143,7 +145,8 @@ void send_status() {
 }
 
 void send_hello() {
-  rig_send_hello(RIG_DEVICE_TABLE, RIG_TABLE_FW_MAJOR, RIG_TABLE_FW_MINOR, RIG_TABLE_FW_PATCH, config_crc(), "table_controller");
+  rig_send_hello(RIG_DEVICE_TABLE, RIG_TABLE_FW_MAJOR, RIG_TABLE_FW_MINOR, RIG_TABLE_FW_PATCH,
+                 config_crc(), "table_controller");
 }
 
 /// Decelerates every moving axis at its maximum acceleration.
@@ -168,7 +171,8 @@ uint8_t check_motion_axis(const RigLine& l, uint8_t argc, bool schedulable = fal
   if (!g_axis_config[a].configured) return RIG_CODE_NOT_CONFIGURED;
   if (g_alarm != 0) return RIG_CODE_LOCKED;
   if (g_hold || motion_axis_busy(a) || g_start[a].pending) return RIG_CODE_BUSY;
-  if (l.argc == argc + 1 && static_cast<int32_t>(static_cast<uint32_t>(l.args[argc]) - rig_micros()) > kMaxScheduleAheadUs)
+  if (l.argc == argc + 1 && static_cast<int32_t>(static_cast<uint32_t>(l.args[argc]) -
+                                                 rig_micros()) > kMaxScheduleAheadUs)
     return RIG_CODE_RANGE;
   return RIG_CODE_OK;
 }
@@ -236,11 +240,12 @@ uint8_t cmd_sine(const RigLine& l) {
   const AxisConfig& c = g_axis_config[a];
   if ((c.flags & 2) && !g_cmd[a].homed) return RIG_CODE_NOT_HOMED;
   const int32_t f_mhz = l.args[1], amp = l.args[2], cycles = l.args[3], ramp_ms = l.args[4];
-  if (f_mhz < 1 || f_mhz > 50000 || amp < 1 || amp > 32767 || cycles < 1 || cycles > 100000 || ramp_ms < 0 ||
-      ramp_ms > 600000)
+  if (f_mhz < 1 || f_mhz > 50000 || amp < 1 || amp > 32767 || cycles < 1 || cycles > 100000 ||
+      ramp_ms < 0 || ramp_ms > 600000)
     return RIG_CODE_RANGE;
   // 2 * ramp must fit the duration cycles / f
-  if (2.0f * static_cast<float>(ramp_ms) > 1.0e6f * static_cast<float>(cycles) / static_cast<float>(f_mhz))
+  if (2.0f * static_cast<float>(ramp_ms) >
+      1.0e6f * static_cast<float>(cycles) / static_cast<float>(f_mhz))
     return RIG_CODE_RANGE;
   const int32_t x0 = motion_position(a);
   if (x0 - amp < c.min_steps || x0 + amp > c.max_steps) return RIG_CODE_SOFT_LIMIT;
@@ -253,7 +258,8 @@ uint8_t cmd_sine(const RigLine& l) {
     g_start[a].cycles = static_cast<uint32_t>(cycles);
     g_start[a].ramp_ms = static_cast<uint32_t>(ramp_ms);
   } else {
-    motion_start_sine(a, static_cast<uint32_t>(f_mhz), amp, static_cast<uint32_t>(cycles), static_cast<uint32_t>(ramp_ms));
+    motion_start_sine(a, static_cast<uint32_t>(f_mhz), amp, static_cast<uint32_t>(cycles),
+                      static_cast<uint32_t>(ramp_ms));
   }
   return RIG_CODE_OK;
 }
@@ -313,14 +319,21 @@ __attribute__((noinline)) void execute(const RigLine& l) {
   } else if (verb_is(l, PSTR(RIG_VERB_CONFIG))) {
     code = cmd_config(l, info);
   } else if (verb_is(l, PSTR(RIG_VERB_ENABLE))) {
-    if (l.argc != 1) code = RIG_CODE_SYNTAX;
-    else if (l.args[0] != 0 && l.args[0] != 1) code = RIG_CODE_RANGE;
-    else drivers(l.args[0] == 1);
+    if (l.argc != 1)
+      code = RIG_CODE_SYNTAX;
+    else if (l.args[0] != 0 && l.args[0] != 1)
+      code = RIG_CODE_RANGE;
+    else
+      drivers(l.args[0] == 1);
   } else if (verb_is(l, PSTR(RIG_VERB_DEADMAN))) {
-    if (l.argc != 1) code = RIG_CODE_SYNTAX;
-    else if (l.args[0] < 0 || l.args[0] > 60000) code = RIG_CODE_RANGE;
-    else if (l.args[0] == 0 && any_busy()) code = RIG_CODE_BUSY;
-    else g_deadman_ms = static_cast<uint16_t>(l.args[0]);
+    if (l.argc != 1)
+      code = RIG_CODE_SYNTAX;
+    else if (l.args[0] < 0 || l.args[0] > 60000)
+      code = RIG_CODE_RANGE;
+    else if (l.args[0] == 0 && any_busy())
+      code = RIG_CODE_BUSY;
+    else
+      g_deadman_ms = static_cast<uint16_t>(l.args[0]);
   } else if (verb_is(l, PSTR(RIG_VERB_HOME))) {
     code = cmd_home(l);
   } else if (verb_is(l, PSTR(RIG_VERB_MOVE))) {
@@ -332,8 +345,10 @@ __attribute__((noinline)) void execute(const RigLine& l) {
   } else if (verb_is(l, PSTR(RIG_VERB_PLAY))) {
     code = cmd_play(l);
   } else if (verb_is(l, PSTR(RIG_VERB_STOP))) {
-    if (l.argc != 1) code = RIG_CODE_SYNTAX;
-    else if (l.args[0] < 0 || l.args[0] >= RIG_AXES) code = RIG_CODE_RANGE;
+    if (l.argc != 1)
+      code = RIG_CODE_SYNTAX;
+    else if (l.args[0] < 0 || l.args[0] >= RIG_AXES)
+      code = RIG_CODE_RANGE;
     else if (g_start[static_cast<uint8_t>(l.args[0])].pending) {
       const uint8_t a = static_cast<uint8_t>(l.args[0]);
       g_start[a].pending = false;
@@ -344,11 +359,13 @@ __attribute__((noinline)) void execute(const RigLine& l) {
       motion_decelerate(a, g_axis_config[a].max_accel_sps2);
     }
   } else if (verb_is(l, PSTR(RIG_VERB_UNLOCK))) {
-    if (l.argc != 0) code = RIG_CODE_SYNTAX;
+    if (l.argc != 0)
+      code = RIG_CODE_SYNTAX;
     else if (g_alarm == RIG_CODE_ALARM_HARD_LIMIT) {
       uint8_t watched = 0;
       for (uint8_t a = 0; a < RIG_AXES; ++a)
-        if (g_axis_config[a].configured && (g_axis_config[a].flags & 4)) watched = static_cast<uint8_t>(watched | (3u << (2 * a)));
+        if (g_axis_config[a].configured && (g_axis_config[a].flags & 4))
+          watched = static_cast<uint8_t>(watched | (3u << (2 * a)));
       if (switches() & watched) code = RIG_CODE_LOCKED;  // the cause is still there
     }
     if (code == RIG_CODE_OK) g_alarm = 0;
@@ -370,7 +387,8 @@ __attribute__((noinline)) void report_axis(uint8_t a) {
     c.reason = END_ALARM;
     decelerate_all(END_ALARM);
   }
-  if (ev & AXIS_EVENT_STARTED) send_event(start_us, RIG_EVENT_MOTION_START, a, c.seq, 0, motion_position(a), 0);
+  if (ev & AXIS_EVENT_STARTED)
+    send_event(start_us, RIG_EVENT_MOTION_START, a, c.seq, 0, motion_position(a), 0);
   if (ev & AXIS_EVENT_STOPPED) {
     if (g_home_switch_hit[a] && g_alarm == 0) {
       g_home_switch_hit[a] = false;
@@ -383,10 +401,12 @@ __attribute__((noinline)) void report_axis(uint8_t a) {
       motion_set_position(a, g_axis_config[a].min_steps);
       c.homed = true;
       send_event(end_us, RIG_EVENT_HOMED, a, c.seq, 0, motion_position(a), motion_step_count(a));
-      send_event(end_us, RIG_EVENT_MOTION_DONE, a, c.seq, 0, motion_position(a), motion_step_count(a));
+      send_event(end_us, RIG_EVENT_MOTION_DONE, a, c.seq, 0, motion_position(a),
+                 motion_step_count(a));
       return;
     }
-    send_event(end_us, RIG_EVENT_ABORTED, a, c.seq, g_alarm, motion_position(a), motion_step_count(a));
+    send_event(end_us, RIG_EVENT_ABORTED, a, c.seq, g_alarm, motion_position(a),
+               motion_step_count(a));
     return;
   }
   if (ev & AXIS_EVENT_FINISHED) {
@@ -396,13 +416,16 @@ __attribute__((noinline)) void report_axis(uint8_t a) {
       if (c.verb == MOTION_MOVE) {
         c.held_move = true;  // RESUME continues it
       } else {
-        send_event(end_us, RIG_EVENT_ABORTED, a, c.seq, 0, motion_position(a), motion_step_count(a));
+        send_event(end_us, RIG_EVENT_ABORTED, a, c.seq, 0, motion_position(a),
+                   motion_step_count(a));
       }
     } else if (c.reason != END_NORMAL || homing) {
       // stopped, an alarm, or homing that never found (or left) its switch
-      send_event(end_us, RIG_EVENT_ABORTED, a, c.seq, g_alarm, motion_position(a), motion_step_count(a));
+      send_event(end_us, RIG_EVENT_ABORTED, a, c.seq, g_alarm, motion_position(a),
+                 motion_step_count(a));
     } else {
-      send_event(end_us, RIG_EVENT_MOTION_DONE, a, c.seq, 0, motion_position(a), motion_step_count(a));
+      send_event(end_us, RIG_EVENT_MOTION_DONE, a, c.seq, 0, motion_position(a),
+                 motion_step_count(a));
     }
   }
 }
@@ -538,8 +561,10 @@ void start_scheduled() {
     } else if (static_cast<int32_t>(rig_micros() - s.at_us) >= 0) {
       s.pending = false;
       const AxisCommand& c = g_cmd[a];
-      if (c.verb == MOTION_MOVE) motion_start_move(a, c.target, c.rate, c.accel);
-      else motion_start_sine(a, s.f_mhz, s.amplitude, s.cycles, s.ramp_ms);
+      if (c.verb == MOTION_MOVE)
+        motion_start_move(a, c.target, c.rate, c.accel);
+      else
+        motion_start_sine(a, s.f_mhz, s.amplitude, s.cycles, s.ramp_ms);
     }
   }
 }
@@ -557,8 +582,8 @@ void controller_loop() {
   // take more CPU than the step generator has.
   static uint16_t last_housekeeping = 0;
   const uint16_t now = TCNT1;
-  if (got_line || g_status_requested || g_hold_requested || g_resume_requested || g_alarm_to_report != 0 ||
-      static_cast<uint16_t>(now - last_housekeeping) >= 1000u) {
+  if (got_line || g_status_requested || g_hold_requested || g_resume_requested ||
+      g_alarm_to_report != 0 || static_cast<uint16_t>(now - last_housekeeping) >= 1000u) {
     last_housekeeping = now;
     for (uint8_t a = 0; a < RIG_AXES; ++a) report_axis(a);
     handle_requests();
@@ -571,8 +596,8 @@ void controller_loop() {
   cli();
   // (A scheduled start keeps the core awake: it is polled, to one loop iteration: a few
   // microseconds, or the handling of a command line that arrived at that moment.)
-  if (!planning && !rig_link_rx_pending() && !g_status_requested && !g_hold_requested && !g_resume_requested &&
-      g_alarm_to_report == 0 && !any_scheduled()) {
+  if (!planning && !rig_link_rx_pending() && !g_status_requested && !g_hold_requested &&
+      !g_resume_requested && g_alarm_to_report == 0 && !any_scheduled()) {
     sleep_enable();
     sei();
     sleep_cpu();

@@ -8,9 +8,9 @@
 #include <string.h>
 
 #include "playback.h"
+#include "recip_table.h"
 #include "rig_link.h"
 #include "rig_protocol.h"
-#include "recip_table.h"
 #include "sine_table.h"
 
 AxisConfig g_axis_config[RIG_AXES];
@@ -60,11 +60,13 @@ struct AxisRt {
   volatile uint8_t events;
   volatile int32_t position;
   volatile uint32_t steps;
-  volatile uint32_t start_us;  ///< set by the main loop (from the stamps below) or by stop/finish there
+  volatile uint32_t
+      start_us;  ///< set by the main loop (from the stamps below) or by stop/finish there
   volatile uint32_t end_us;
-  volatile uint16_t start_tcnt;  ///< TCNT1 at the first pulse (the interrupt calls no function: fewer pushes)
-  volatile uint16_t end_tcnt;    ///< TCNT1 at the last pulse
-  volatile bool start_stamped;   ///< start_tcnt is waiting for conversion
+  volatile uint16_t
+      start_tcnt;  ///< TCNT1 at the first pulse (the interrupt calls no function: fewer pushes)
+  volatile uint16_t end_tcnt;   ///< TCNT1 at the last pulse
+  volatile bool start_stamped;  ///< start_tcnt is waiting for conversion
   volatile bool end_stamped;
 };
 
@@ -86,7 +88,9 @@ inline void acc_sub_sat(Acc64& a, const Acc64& d) {
   a.hi -= d.hi + (a.lo < d.lo ? 1u : 0u);
   a.lo -= d.lo;
 }
-inline Acc64 acc_of(uint64_t v) { return Acc64{static_cast<uint32_t>(v), static_cast<uint32_t>(v >> 32)}; }
+inline Acc64 acc_of(uint64_t v) {
+  return Acc64{static_cast<uint32_t>(v), static_cast<uint32_t>(v >> 32)};
+}
 
 /// Planner state of one axis (main loop only).
 struct Plan {
@@ -109,7 +113,8 @@ struct Plan {
       int32_t target;
       int8_t sign;
     };
-    struct {  // SINE: 64-bit phase accumulators kept as 32-bit halves (avr-gcc's 64-bit code is slow)
+    struct {  // SINE: 64-bit phase accumulators kept as 32-bit halves (avr-gcc's 64-bit code is
+              // slow)
       Acc64 phase, dphase, ramp_in, dramp, ramp_out;
       uint32_t j_out;
       uint32_t w_prev_q24;   ///< ramp weight at the end of the previous segment
@@ -124,11 +129,12 @@ struct Plan {
 /// Planner state of the playback (one at a time, on the axis whose Plan is MOTION_PLAY); its
 /// position and rate are the Plan's p_q32 and v_q32.
 struct PlayPlan {
-  uint32_t dt_ticks;   ///< interval between samples
-  uint32_t left;       ///< ticks left in the current interval (0: take the next sample)
-  float q32_per_q8;    ///< Q32 steps per segment for an interval's change of 1/256 step: 2^33 / dt_ticks
-  int32_t target_q8;   ///< the current interval's end: x0 + s_i, absolute, Q8
-  bool last;           ///< the current interval is the playback's last
+  uint32_t dt_ticks;  ///< interval between samples
+  uint32_t left;      ///< ticks left in the current interval (0: take the next sample)
+  float q32_per_q8;   ///< Q32 steps per segment for an interval's change of 1/256 step: 2^33 /
+                      ///< dt_ticks
+  int32_t target_q8;  ///< the current interval's end: x0 + s_i, absolute, Q8
+  bool last;          ///< the current interval is the playback's last
 };
 
 AxisRt g_rt[RIG_AXES];
@@ -299,9 +305,9 @@ int32_t sine_q24(uint32_t phase) {
   if (u >= 0x40000000UL) {
     value = 1UL << 24;
   } else {
-    const uint32_t u2 = u << 2;                                    // quarter turn = 2^32
-    const uint8_t index = static_cast<uint8_t>(u2 >> 24);          // 0..255
-    const uint16_t frac = static_cast<uint16_t>(u2 >> 8);          // 16 bits below the index
+    const uint32_t u2 = u << 2;                            // quarter turn = 2^32
+    const uint8_t index = static_cast<uint8_t>(u2 >> 24);  // 0..255
+    const uint16_t frac = static_cast<uint16_t>(u2 >> 8);  // 16 bits below the index
     const uint32_t y0 = pgm_read_dword(&kQuarterSine[index]);
     const uint32_t y1 = index == 255 ? (1UL << 24) : pgm_read_dword(&kQuarterSine[index + 1]);
     const uint32_t dy = y1 - y0;  // <= 102943: times a 12-bit fraction fits 32 bits
@@ -317,7 +323,8 @@ uint32_t mul_q24(uint32_t a, uint32_t b) {
   const uint16_t a1 = static_cast<uint16_t>(a >> 8), b1 = static_cast<uint16_t>(b >> 8);
   const uint8_t a0 = static_cast<uint8_t>(a), b0 = static_cast<uint8_t>(b);
   const uint32_t high = static_cast<uint32_t>(a1) * b1;  // weight 2^16
-  const uint32_t mid = static_cast<uint32_t>(a1) * b0 + static_cast<uint32_t>(b1) * a0;  // weight 2^8
+  const uint32_t mid =
+      static_cast<uint32_t>(a1) * b0 + static_cast<uint32_t>(b1) * a0;  // weight 2^8
   return (high >> 8) + ((mid + (high & 0xFFu) * 256u + 32768u) >> 16);
 }
 
@@ -350,7 +357,7 @@ bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1, uint16_t
   uint32_t adp;
   if (dp > 0) {
     const int32_t first = ((p0 - 128) >> 8) + 1;  // smallest k with k*256+128 > p0
-    const int32_t last = (p1 - 128) >> 8;          // largest k with k*256+128 <= p1
+    const int32_t last = (p1 - 128) >> 8;         // largest k with k*256+128 <= p1
     n = last - first + 1;
     offset = static_cast<uint32_t>(first * 256L + 128 - p0);
     dir = 1;
@@ -368,7 +375,8 @@ bool emit_segment(uint8_t axis, uint32_t seg_t, int32_t p0, int32_t p1, uint16_t
   s.n = static_cast<uint8_t>(n > 255 ? 255 : n);
   s.dir = dir;
   const uint32_t t_q8 = seg_t << 8;
-  // interval = dur * 2^16 / adp Q8 ticks per pulse; offset <= adp, so offset * interval <= dur * 2^16
+  // interval = dur * 2^16 / adp Q8 ticks per pulse; offset <= adp, so offset * interval <= dur *
+  // 2^16
   constexpr uint8_t kScale = RIG_SEGMENT_TICKS / 256u;  // the table holds 256 ticks * 2^16 / adp
   uint32_t interval;
   if (dur != RIG_SEGMENT_TICKS)
@@ -456,7 +464,8 @@ __attribute__((noinline)) bool next_kinematic(Plan& p, int32_t& p1) {
 int32_t sine_offset_q8(uint16_t amp, uint32_t phase, uint32_t w) {
   const int32_t s = sine_q24(phase);
   const uint32_t mag = static_cast<uint32_t>(s < 0 ? -s : s);
-  const int32_t offset = static_cast<int32_t>(scale_q8(amp, w >= (1UL << 24) ? mag : mul_q24(mag, w)));
+  const int32_t offset =
+      static_cast<int32_t>(scale_q8(amp, w >= (1UL << 24) ? mag : mul_q24(mag, w)));
   return s < 0 ? -offset : offset;
 }
 
@@ -598,7 +607,8 @@ bool motion_poll() {
     }
     if (p.kind == MOTION_PLAY_WAIT) continue;
     for (uint8_t k = 0; k < kSegmentsPerPoll && p.kind != MOTION_NONE; ++k) {
-      const uint8_t queued = static_cast<uint8_t>((g_rt[a].head + RIG_SEGMENT_QUEUE - g_rt[a].tail) % RIG_SEGMENT_QUEUE);
+      const uint8_t queued = static_cast<uint8_t>(
+          (g_rt[a].head + RIG_SEGMENT_QUEUE - g_rt[a].tail) % RIG_SEGMENT_QUEUE);
       if (queued + 1u >= RIG_SEGMENT_QUEUE) break;
       if (static_cast<int32_t>(p.seg_t - rig_ticks()) > kHorizonTicks) break;
       work = true;
@@ -648,7 +658,7 @@ void motion_start_move(uint8_t axis, int32_t target_steps, int32_t rate_sps, int
     finish_planning(axis);
     return;
   }
-  const float vmax = static_cast<float>(rate_sps) * kSegmentS;                   // steps/segment
+  const float vmax = static_cast<float>(rate_sps) * kSegmentS;                  // steps/segment
   const float amax = static_cast<float>(accel_sps2) * (kSegmentS * kSegmentS);  // steps/segment^2
   uint32_t n1 = static_cast<uint32_t>(ceil(vmax / amax));
   uint32_t n2 = 0;
@@ -672,14 +682,16 @@ void motion_start_move(uint8_t axis, int32_t target_steps, int32_t rate_sps, int
   p.target = target_steps;
 }
 
-void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps, uint32_t cycles, uint32_t ramp_ms) {
+void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps, uint32_t cycles,
+                       uint32_t ramp_ms) {
   begin_motion(axis, MOTION_SINE);
   Plan& p = g_plan[axis];
   p.origin = motion_position(axis);
   p.amp = static_cast<uint16_t>(amplitude_steps);
   p.phase = acc_of(0);
   p.dphase = acc_of(static_cast<uint64_t>(freq_mhz) * kPhasePerMilliHz);
-  const uint64_t duration_ticks = (static_cast<uint64_t>(cycles) * 2000000000ULL + freq_mhz / 2) / freq_mhz;
+  const uint64_t duration_ticks =
+      (static_cast<uint64_t>(cycles) * 2000000000ULL + freq_mhz / 2) / freq_mhz;
   p.n_total = static_cast<uint32_t>((duration_ticks + RIG_SEGMENT_TICKS - 1) / RIG_SEGMENT_TICKS);
   const uint64_t ramp_ticks = static_cast<uint64_t>(ramp_ms) * 2000u;
   p.ramp_in = acc_of(0);
@@ -697,8 +709,9 @@ void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps,
     p.dramp = acc_of(per_tick * RIG_SEGMENT_TICKS);
     const uint64_t out_begin = duration_ticks - ramp_ticks;
     p.j_out = static_cast<uint32_t>(out_begin / RIG_SEGMENT_TICKS);
-    const int64_t remaining = static_cast<int64_t>(duration_ticks) -
-                              static_cast<int64_t>((static_cast<uint64_t>(p.j_out) + 1u) * RIG_SEGMENT_TICKS);
+    const int64_t remaining =
+        static_cast<int64_t>(duration_ticks) -
+        static_cast<int64_t>((static_cast<uint64_t>(p.j_out) + 1u) * RIG_SEGMENT_TICKS);
     p.ramp_out = acc_of(remaining > 0 ? static_cast<uint64_t>(remaining) * per_tick : 0);
   }
 }
@@ -739,7 +752,8 @@ void motion_start_home_backoff(uint8_t axis, int32_t rate_sps, bool after_seek) 
   p.p_q32 = q8_to_q32(p.p_q8);
   const int32_t slow = rate_sps / 4 > 0 ? rate_sps / 4 : 1;
   p.v_q32 = static_cast<int64_t>(static_cast<float>(slow) * kRateToQ32);
-  p.n_total = static_cast<uint32_t>(2000.0f / (static_cast<float>(slow) * kSegmentS)) + 1u;  // <= 2000 steps
+  p.n_total = static_cast<uint32_t>(2000.0f / (static_cast<float>(slow) * kSegmentS)) +
+              1u;  // <= 2000 steps
 }
 
 void motion_keep_counts(uint8_t axis, uint32_t steps) {
@@ -773,7 +787,8 @@ void motion_stop_now_from_isr(uint8_t axis) {
     compare_interrupt<1>(false);
   step_pin<0>(false);
   step_pin<1>(false);
-  const bool moving = r.armed || r.tail != r.head || g_plan[axis].kind != MOTION_NONE || !r.planner_done;
+  const bool moving =
+      r.armed || r.tail != r.head || g_plan[axis].kind != MOTION_NONE || !r.planner_done;
   r.armed = false;
   r.tail = r.head;
   r.abort = true;

@@ -53,7 +53,8 @@ bool motion_poll();
 /// Starts a motion on an idle axis; the argument checks are the caller's.
 void motion_start_move(uint8_t axis, int32_t target_steps, int32_t rate_sps, int32_t accel_sps2);
 /// freq in mHz, amplitude in steps (<= 32767), ramp in ms; checked by motion_check_sine().
-void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps, uint32_t cycles, uint32_t ramp_ms);
+void motion_start_sine(uint8_t axis, uint32_t freq_mhz, int32_t amplitude_steps, uint32_t cycles,
+                       uint32_t ramp_ms);
 /// PLAY accepted: the axis is busy (MOTION_PLAY_WAIT) until motion_start_play(); dt checked by
 /// playback_prepare(). A deceleration request before the start ends it without a pulse.
 void motion_prepare_play(uint8_t axis, uint32_t dt_us);

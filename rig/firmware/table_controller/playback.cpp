@@ -5,7 +5,8 @@
 #include "motion.h"
 #include "rig_protocol.h"
 
-static_assert((RIG_PLAY_RING_SAMPLES & (RIG_PLAY_RING_SAMPLES - 1u)) == 0, "the ring indexes are masked");
+static_assert((RIG_PLAY_RING_SAMPLES & (RIG_PLAY_RING_SAMPLES - 1u)) == 0,
+              "the ring indexes are masked");
 
 namespace {
 
@@ -40,7 +41,9 @@ __attribute__((noinline)) int16_t hex_sample(const char* hex, uint8_t k) {
   return static_cast<int16_t>(static_cast<uint16_t>(hi) << 8 | lo);
 }
 
-uint16_t free_slots() { return static_cast<uint16_t>(RIG_PLAY_RING_SAMPLES - (g_play.received - g_play.taken)); }
+uint16_t free_slots() {
+  return static_cast<uint16_t>(RIG_PLAY_RING_SAMPLES - (g_play.received - g_play.taken));
+}
 
 /// True while the prepared playback is waiting for data or running (not stopped or ended).
 bool live() {
@@ -64,7 +67,8 @@ int32_t limit_of(float x) {
 }  // namespace
 
 uint8_t playback_prepare(uint8_t axis, int32_t dt_us, int32_t n_samples) {
-  if (dt_us < RIG_PLAY_MIN_DT_US || dt_us > RIG_PLAY_MAX_DT_US || n_samples < 1) return RIG_CODE_RANGE;
+  if (dt_us < RIG_PLAY_MIN_DT_US || dt_us > RIG_PLAY_MAX_DT_US || n_samples < 1)
+    return RIG_CODE_RANGE;
   if (live() && g_play.axis != axis) return RIG_CODE_BUSY;
   const AxisConfig& c = g_axis_config[axis];
   g_play.prepared = true;
@@ -75,7 +79,7 @@ uint8_t playback_prepare(uint8_t axis, int32_t dt_us, int32_t n_samples) {
   g_play.origin = motion_position(axis);
   g_play.last = g_play.before = 0;
   const float dt_s = static_cast<float>(dt_us) * 1e-6f;
-  g_play.max_step = limit_of(static_cast<float>(c.max_rate_sps) * dt_s);              // rate dt
+  g_play.max_step = limit_of(static_cast<float>(c.max_rate_sps) * dt_s);           // rate dt
   g_play.max_turn = limit_of(static_cast<float>(c.max_accel_sps2) * dt_s * dt_s);  // accel dt^2
   motion_prepare_play(axis, static_cast<uint32_t>(dt_us));
   return RIG_CODE_OK;
@@ -96,7 +100,8 @@ uint8_t playback_data(int32_t index, const char* hex, uint8_t hex_length, uint16
     const int32_t x = g_play.origin + s;
     if (x < c.min_steps || x > c.max_steps) return RIG_CODE_SOFT_LIMIT;
     const int32_t step = s - last;
-    if (abs32(step) > g_play.max_step || abs32(step - (last - before)) > g_play.max_turn) return RIG_CODE_RATE_LIMIT;
+    if (abs32(step) > g_play.max_step || abs32(step - (last - before)) > g_play.max_turn)
+      return RIG_CODE_RATE_LIMIT;
     // the last interval ends at rest: its step is the last change of step
     if (first + k + 1u == g_play.n && abs32(step) > g_play.max_turn) return RIG_CODE_RATE_LIMIT;
     before = last;
@@ -109,7 +114,8 @@ uint8_t playback_data(int32_t index, const char* hex, uint8_t hex_length, uint16
   g_play.last = static_cast<int16_t>(last);
   g_play.before = static_cast<int16_t>(before);
   slots = free_slots();
-  if (!g_play.started && (4u * (g_play.received - g_play.taken) >= 3u * RIG_PLAY_RING_SAMPLES || g_play.received == g_play.n)) {
+  if (!g_play.started && (4u * (g_play.received - g_play.taken) >= 3u * RIG_PLAY_RING_SAMPLES ||
+                          g_play.received == g_play.n)) {
     g_play.started = true;
     motion_start_play(g_play.axis);
   }
