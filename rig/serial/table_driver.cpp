@@ -226,14 +226,22 @@ bool TableDriver::can_schedule() const {
 std::uint8_t TableDriver::move(int a, std::int32_t target, std::int32_t rate, std::int32_t accel,
                                std::optional<double> start_s) {
   std::vector<std::int32_t> args{a, target, rate, accel};
-  if (start_s && can_schedule()) args.push_back(start_argument(*start_s));
-  return start_motion("MOVE", a, std::move(args));
+  const bool scheduled = start_s && can_schedule();
+  if (scheduled) args.push_back(start_argument(*start_s));
+  const std::uint8_t seq = start_motion("MOVE", a, std::move(args));
+  if (scheduled)
+    motions_.at(seq).scheduled_start_us = static_cast<std::uint32_t>(start_argument(*start_s));
+  return seq;
 }
 std::uint8_t TableDriver::sine(int a, std::int32_t f_mhz, std::int32_t amp, std::int32_t cycles,
                                std::int32_t ramp_ms, std::optional<double> start_s) {
   std::vector<std::int32_t> args{a, f_mhz, amp, cycles, ramp_ms};
-  if (start_s && can_schedule()) args.push_back(start_argument(*start_s));
-  return start_motion("SINE", a, std::move(args));
+  const bool scheduled = start_s && can_schedule();
+  if (scheduled) args.push_back(start_argument(*start_s));
+  const std::uint8_t seq = start_motion("SINE", a, std::move(args));
+  if (scheduled)
+    motions_.at(seq).scheduled_start_us = static_cast<std::uint32_t>(start_argument(*start_s));
+  return seq;
 }
 std::uint8_t TableDriver::home(int a, std::int32_t rate) {
   return start_motion("HOME", a, {a, rate});
@@ -406,6 +414,9 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
   // waiting for ever. Once the table link has lost a frame during this wait, a STATUS request
   // every 200 ms tells whether the controller is idle again; if it is, the motions are complete
   // at the STATUS's time and position (the start stays the MOTION_START's, or the STATUS's).
+  // A scheduled motion is pending, and the controller IDLE, until its start: a STATUS stamped
+  // before that start says nothing about it (taken as done, a lost frame during the 0.3 s lead
+  // made a move of 0 steps and the move then ran unrecorded).
   const std::uint64_t lost_at_start = link_.stats().lost;
   double next_status_s = 0.0;
   auto recover_from_status = [&] {
@@ -414,6 +425,9 @@ std::vector<MotionReport> TableDriver::wait_done(const std::vector<std::uint8_t>
     for (auto c : cmds) {
       MotionReport& m = motions_.at(c);
       if (m.done) continue;
+      if (m.scheduled_start_us &&
+          static_cast<std::int32_t>(last_status_->t_us - *m.scheduled_start_us) < 0)
+        continue;
       const auto& ax = last_status_->axes[static_cast<std::size_t>(m.device_axis)];
       protocols::EventPayload e;
       e.t_us = last_status_->t_us;

@@ -39,6 +39,9 @@ struct MotionReport {
   std::int64_t start_ticks = 0, done_ticks = 0;  ///< unwrapped device stamps
   bool aborted = false;
   bool from_status = false;  ///< its MOTION_DONE was lost on the line: completed from a STATUS
+  /// The device stamp it was scheduled to start at (section 6), if it was: until then the
+  /// controller reports IDLE with the motion pending.
+  std::optional<std::uint32_t> scheduled_start_us;
 };
 
 struct TableDriverSettings {

@@ -164,11 +164,12 @@ FaultRun run_with_faults(const fs::path& results, const std::vector<std::string>
 
 /// Whether the emulator kept pace with the wall clock during a run, from the table clock's fit
 /// in the record ("offset_s ... drift_ppm D residual_us R ..."). The recording's time base is
-/// the host's clock (docs/roadmap.md: the device-clock time base is open), so what depends on
-/// it (the rest window's samples, the recording's span in host seconds, the scores) holds only
-/// while the emulator runs near real time: within 5 % and with the fit's residual under 5 ms.
-/// A test states that requirement with this and skips only those checks otherwise, saying the
-/// pace it measured; everything judged in emulated or device time is checked regardless.
+/// the devices' clocks (docs/serial.md, "Time base"), but the faults these tests inject act in
+/// host time (a dropped byte, a stalled link), and what they do to the scores depends on how
+/// far the emulator fell behind meanwhile; those checks hold while it runs near real time:
+/// within 5 % and with the fit's residual under 5 ms. A test states that requirement with this
+/// and skips only those checks otherwise, saying the pace it measured; everything judged in
+/// emulated or device time is checked regardless.
 struct EmulatorPace {
   double drift = 0.0, residual_s = 0.0;
   bool kept() const { return std::abs(drift) < 0.05 && residual_s < 0.005; }
