@@ -5,6 +5,7 @@
 set(RIG_FUZZ_PARSER_SOURCES
   scenario/scenario_loader.cpp scenario/yaml_reader.cpp scenario/fault_spec.cpp
   replay/log_format.cpp replay/log_reader.cpp
+  record/run_record.cpp scoring/scorer.cpp scoring/metrics.cpp
   io/csv_table.cpp io/files.cpp
   calibration/calibration_file.cpp analysis/sensor_log.cpp
   kinematics/motion_profile.cpp
