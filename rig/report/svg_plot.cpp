@@ -127,33 +127,6 @@ std::string format_number(double v, int significant) {
   return s;
 }
 
-std::string xml_escape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 std::string series_colour(const std::string& name, std::size_t index) {
   static const std::map<std::string, std::string> known = {
       {"truth", "#000000"},  {"strapdown", "#8c8c8c"},     {"ikz", "#1f77b4"},

@@ -9,14 +9,16 @@
 #include <utility>
 #include <vector>
 
+#include "rig/io/xml_text.h"
+
 namespace rig::report {
 
 /// Shortest round-trip-safe text for a number at `significant` digits ("%.*g", C locale);
 /// "nan"/"inf" for non-finite values.
 std::string format_number(double v, int significant = 6);
 
-/// Escapes &, <, >, " and ' for XML/HTML text and attribute values.
-std::string xml_escape(const std::string& text);
+/// Escapes &, <, >, " and ' for XML/HTML text and attribute values (rig/io/xml_text.h).
+using io::xml_escape;
 
 /// A fixed colour for well-known series names (truth, the pipelines), else one from a palette
 /// chosen by `index`.

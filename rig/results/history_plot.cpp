@@ -6,7 +6,11 @@
 #include <cmath>
 #include <cstring>
 
+#include "rig/io/xml_text.h"
+
 namespace rig::results {
+
+using io::xml_escape;
 
 namespace {
 struct Range {
@@ -26,28 +30,6 @@ Range range_of(const std::vector<std::optional<double>>& values) {
   return r;
 }
 
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 }  // namespace
 
 std::string sparkline(const std::vector<std::optional<double>>& values) {

@@ -159,6 +159,42 @@ TEST(SerialLink, ACorruptedFrameIsCountedAndItsLineRetransmitted) {
   EXPECT_EQ(st.lost, 1u);  // the corrupted ACK itself: its SEQ never arrived
 }
 
+TEST(TableDriver, AStatusBeforeAScheduledStartDoesNotCompleteTheMotion) {
+  // GIVEN a controller that schedules (table_controller 1.2), a MOVE scheduled 0.6 s ahead, and
+  // a frame lost on the line while it waits: the driver asks for STATUS, and the controller,
+  // IDLE with the motion pending, answers before the start
+  auto o = table_options();
+  o.name = "table_controller";
+  o.corrupt_frame_after_scheduled_move = true;
+  FakeDevice dev(o);
+  Host h(dev.slave_path());
+  h.link.handshake();
+  AxisMechanics ax;
+  ax.steps_per_unit = 100000.0;  // limits: 20000 steps/s, 100000 steps/s^2
+  TableDriver d(h.link, {ax});
+  d.configure();
+  ASSERT_TRUE(d.can_schedule());
+  const auto device_now = h.link.clock().latest_device_s();
+  ASSERT_TRUE(device_now.has_value());
+  const double start_s = *device_now + 0.6;
+  // WHEN a 2000-step move is scheduled and waited for
+  const auto seq = d.move(0, 2000, 20000, 100000, start_s);
+  const auto reports = d.wait_done({seq}, 0.6 + 0.2);
+  // THEN the STATUS path ran (a frame was lost), but the motion completed from its own events:
+  // all its steps, started at the scheduled time
+  ASSERT_EQ(reports.size(), 1u);
+  const MotionReport& r = reports[0];
+  EXPECT_GE(h.link.stats().lost, 1u);
+  EXPECT_GE(dev.realtime_count(RIG_RT_STATUS), 1);
+  EXPECT_FALSE(r.from_status);
+  EXPECT_EQ(d.events_recovered(), 0);
+  ASSERT_TRUE(r.done.has_value() && r.start.has_value());
+  EXPECT_EQ(r.done->step_count, 2000u);
+  EXPECT_EQ(r.done->position_steps, 2000);
+  const auto start_us = static_cast<std::uint32_t>(std::llround(start_s * 1e6) & 0xFFFFFFFFll);
+  EXPECT_GE(static_cast<std::int32_t>(r.start->t_us - start_us), 0);
+}
+
 TEST(SerialLink, ClockMapRecoversAFakeOffsetAnd50PpmDriftAcrossTheWrap) {
   auto o = table_options();
   o.clock_offset_s = 4294.5;  // the 32-bit microsecond counter wraps 0.47 s into the test

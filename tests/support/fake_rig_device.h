@@ -39,6 +39,9 @@ struct FakeDeviceOptions {
   int silent_after_lines = -1;  ///< stop answering after this many lines (-1: never)
   bool answer_hello = true;
   double imu_rate_hz = 500.0;
+  /// Corrupt the first frame sent after the ACK of a scheduled MOVE (a frame lost on the line
+  /// while the motion waits for its start).
+  bool corrupt_frame_after_scheduled_move = false;
 };
 
 class FakeDevice {
@@ -93,6 +96,12 @@ class FakeDevice {
     Clock::time_point done_at;
     std::int32_t target = 0;
     std::uint32_t steps = 0;
+    // a MOVE scheduled at a device time (protocols/README.md section 6): the controller stays
+    // IDLE until then, as the real one does
+    std::optional<std::uint8_t> pending_cmd;
+    std::uint32_t pending_start_us = 0, pending_steps = 0;
+    std::int32_t pending_target = 0;
+    double pending_duration_s = 0.0;
     // playback
     std::int32_t play_n = 0, play_dt_us = 0, play_have = 0;
     std::vector<std::int16_t> play;
@@ -110,8 +119,10 @@ class FakeDevice {
     protocols::Frame f = f0;
     f.seq = frame_seq_++;
     auto bytes = protocols::encode_frame(f);
-    if (o_.corrupt_frame.count(static_cast<int>(f.seq)) && hello_done_)
+    if ((o_.corrupt_frame.count(static_cast<int>(f.seq)) && hello_done_) || corrupt_next_) {
       bytes[bytes.size() / 2] ^= 0x10;
+      corrupt_next_ = false;
+    }
     std::size_t off = 0;
     while (off < bytes.size()) {
       const ssize_t n = write(master_, bytes.data() + off, bytes.size() - off);
@@ -134,6 +145,19 @@ class FakeDevice {
   void event(std::uint8_t ev, int axis, std::uint8_t cmd, const Axis& a) {
     send_payload(protocols::EventPayload{now_us(), ev, static_cast<std::uint8_t>(axis), cmd, 0,
                                          a.pos, a.steps});
+  }
+
+  /// The real-time STATUS: MOVING while an axis executes a motion, IDLE otherwise (a scheduled
+  /// motion that has not started included, as on the controller).
+  void send_status() {
+    protocols::StatusPayload st;
+    st.t_us = now_us();
+    st.state = RIG_STATE_IDLE;
+    for (int i = 0; i < 2; ++i) {
+      st.axes[static_cast<std::size_t>(i)].position_steps = axes_[i].pos;
+      if (axes_[i].cmd) st.state = RIG_STATE_MOVING;
+    }
+    send_payload(st);
   }
 
   void on_line(const std::string& text) {
@@ -192,10 +216,10 @@ class FakeDevice {
       ack(seq, RIG_CODE_OK, 0xC0DE);
     } else if (p.verb == "ENABLE" || p.verb == "DEADMAN" || p.verb == "UNLOCK") {
       ack(seq, RIG_CODE_OK);
-    } else if (p.verb == "MOVE" && axis_ok(0) && a.size() == 4) {
+    } else if (p.verb == "MOVE" && axis_ok(0) && (a.size() == 4 || a.size() == 5)) {
       Axis& x = axes_[a[0]];
       if (!x.configured) return ack(seq, RIG_CODE_NOT_CONFIGURED);
-      if (x.cmd) return ack(seq, RIG_CODE_BUSY);
+      if (x.cmd || x.pending_cmd) return ack(seq, RIG_CODE_BUSY);
       if (a[1] < x.min || a[1] > x.max) return ack(seq, RIG_CODE_SOFT_LIMIT);
       if (a[2] <= 0 || a[3] <= 0 || a[2] > x.max_rate || a[3] > x.max_accel)
         return ack(seq, RIG_CODE_RATE_LIMIT);
@@ -203,6 +227,15 @@ class FakeDevice {
       // trapezoid duration of |d| steps at rate v, accel acc
       const double d = std::abs(a[1] - x.pos), v = a[2], acc = a[3];
       const double t = d * acc >= v * v ? d / v + v / acc : 2.0 * std::sqrt(d / acc);
+      if (a.size() == 5) {
+        x.pending_cmd = seq;
+        x.pending_start_us = static_cast<std::uint32_t>(a[4]);
+        x.pending_target = a[1];
+        x.pending_steps = static_cast<std::uint32_t>(d);
+        x.pending_duration_s = t;
+        corrupt_next_ = o_.corrupt_frame_after_scheduled_move;
+        return;
+      }
       start_motion(a[0], seq, a[1], static_cast<std::uint32_t>(d), t);
     } else if (p.verb == "SINE" && axis_ok(0) && a.size() == 5) {
       Axis& x = axes_[a[0]];
@@ -293,6 +326,11 @@ class FakeDevice {
     const auto now = Clock::now();
     for (int i = 0; i < 2; ++i) {
       Axis& x = axes_[i];
+      if (x.pending_cmd && static_cast<std::int32_t>(now_us() - x.pending_start_us) >= 0) {
+        const std::uint8_t seq = *x.pending_cmd;
+        x.pending_cmd.reset();
+        start_motion(i, seq, x.pending_target, x.pending_steps, x.pending_duration_s);
+      }
       if (x.cmd && now >= x.done_at) {
         if (x.play_started) x.steps = static_cast<std::uint32_t>(std::abs(x.play.back()));
         x.pos = x.target;
@@ -337,10 +375,13 @@ class FakeDevice {
         for (ssize_t i = 0; i < n; ++i) {
           const std::uint8_t b = buf[i];
           if (b >= 0x80) {
-            std::lock_guard lock(m_);
-            ++realtime_[b];
-            if (b == RIG_RT_ESTOP)
-              for (auto& x : axes_) x.cmd.reset();
+            {
+              std::lock_guard lock(m_);
+              ++realtime_[b];
+              if (b == RIG_RT_ESTOP)
+                for (auto& x : axes_) x.cmd.reset(), x.pending_cmd.reset();
+            }
+            if (b == RIG_RT_STATUS) send_status();
             continue;
           }
           line.push_back(static_cast<char>(b));
@@ -367,6 +408,7 @@ class FakeDevice {
   protocols::DeviceSequencer seqr_;
   std::uint16_t frame_seq_ = 0;
   bool hello_done_ = false;
+  bool corrupt_next_ = false;
   std::set<int> dropped_;
   Axis axes_[2];
   int play_axis_ = -1;
