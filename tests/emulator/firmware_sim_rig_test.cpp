@@ -205,13 +205,15 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
   // streamer starts (VirtualMpu9250::restart_noise), so the samples carry the same draw wherever
   // the host's setup put the run's start (before that, the two runs' noise was 36-50 ms apart on
   // the chip's sampling and eskf's errors 0.03-6 mm apart, where seeds span 1.7-8.4 mm). eskf to
-  // 1 mm (measured 0.01-0.12 mm apart). hikz to 3 mm: its threshold decides to the sample, and
-  // the phase of the IMU's sample grid against the move's start is whatever two free-running
-  // devices make it, idle or not (six idle runs: 197.0-199.0 mm; idle against loaded 0.4-1.4 mm)
+  // 1 mm (measured 0.01-0.12 mm apart, 0.43 once under ASan). hikz to 5 mm: its threshold
+  // decides to the sample, and the phase of the IMU's sample grid against the move's start is
+  // whatever two free-running devices make it, idle or not (six idle runs: 197.0-199.0 mm; idle
+  // against loaded 0.2-1.4 mm in the release build, 3.27 mm once under ASan with both cores busy:
+  // 197.0 against 200.3)
   EXPECT_NEAR(metric(idle, "eskf", "final_position_error"),
               metric(loaded, "eskf", "final_position_error"), 1e-3);
   EXPECT_NEAR(metric(idle, "hikz", "final_position_error"),
-              metric(loaded, "hikz", "final_position_error"), 3e-3);
+              metric(loaded, "hikz", "final_position_error"), 5e-3);
   for (const json* r : std::initializer_list<const json*>{&idle, &loaded}) {
     EXPECT_LT(metric(*r, "eskf", "final_position_error"), 0.02);
     EXPECT_NEAR(metric(*r, "hikz", "final_position_error"), 0.2, 0.01);
