@@ -47,8 +47,22 @@ struct ImuErrorSettings {
       300e-6 * 9.80665, 3e-3 * 9.80665, 0.05e-3 * 9.80665, 100.0, 0.0, 0.003, 0.002,
       0.5e-3 * 9.80665};
   double mag_noise_sigma_T = 0.3e-6;  ///< AK8963 white noise per sample (~2 LSB of 0.15 uT)
+  /// The iron a scenario states (a uncalibrated part, a calibration test's truth).
   hikz::Vec3 mag_hard_iron_T = hikz::Vec3::Zero();
   hikz::Mat3 mag_soft_iron = hikz::Mat3::Identity();
+  /// What a calibration leaves, drawn once per unit (per seed) on top of the stated iron: a
+  /// per-axis offset of this 1-sigma, and a symmetric soft-iron matrix I + E with each element of
+  /// E of mag_residual_soft_iron_sigma. Together they give each pose its own heading error, which
+  /// stays while the pose stays (a white-noise compass has none, and rewards trusting it). The
+  /// defaults are a unit after the per-axis max/min calibration of the thesis (its section 2.1.3,
+  /// which corrects neither cross-axis soft iron nor the offset's share of an uneven tumble):
+  /// 0.4 uT and 1.5 % give a level compass at the thesis's site 1.9 deg RMS of heading error over
+  /// units and headings (the cross-axis terms turn the vertical field into a horizontal
+  /// offset; tests/rig/mpu9250_model_test.cpp measures it): the thesis's compass-aided HIKZ turned
+  /// the real plate 90 deg to 34-36 mrad (Table 4.1), the RepoIMU T-stick's compass errs by 3-7
+  /// deg. Zero both for the ideal compass.
+  double mag_residual_hard_iron_sigma_T = 0.4e-6;
+  double mag_residual_soft_iron_sigma = 0.015;
   std::uint64_t seed = 1;
 };
 

@@ -452,10 +452,15 @@ class ScenarioReader {
     m.number("temperature_drift_C_per_s", imu.temperature_drift_C_per_s, closed(-1, 1));
     if (const Node* e = m.child("errors", Node::Kind::kMap)) {
       MapReader er(r_, e, "imu.errors",
-                   {"gyro", "accel", "mag_noise_uT", "mag_hard_iron_uT", "mag_soft_iron"});
+                   {"gyro", "accel", "mag_noise_uT", "mag_hard_iron_uT", "mag_soft_iron",
+                    "mag_residual_hard_iron_uT", "mag_residual_soft_iron_percent"});
       read_triad(er.child("gyro", Node::Kind::kMap), "imu.errors.gyro", imu.errors.gyro, true);
       read_triad(er.child("accel", Node::Kind::kMap), "imu.errors.accel", imu.errors.accel, false);
       er.number("mag_noise_uT", imu.errors.mag_noise_sigma_T, non_negative(100), kMicroTesla);
+      er.number("mag_residual_hard_iron_uT", imu.errors.mag_residual_hard_iron_sigma_T,
+                non_negative(100), kMicroTesla);
+      er.number("mag_residual_soft_iron_percent", imu.errors.mag_residual_soft_iron_sigma,
+                closed(0, 20), 0.01);
       read_vec3(er.find("mag_hard_iron_uT"), "imu.errors.mag_hard_iron_uT",
                 imu.errors.mag_hard_iron_T, closed(-1000, 1000), kMicroTesla);
       if (const Node* si = er.child("mag_soft_iron", Node::Kind::kSequence)) {

@@ -39,7 +39,23 @@ Vec3 TriadErrorModel::apply(const Vec3& ideal, double dt, std::mt19937_64& rng,
 }
 
 ImuErrorModel::ImuErrorModel(const ImuErrorSettings& s)
-    : s_(s), rng_(s.seed), gyro_(s.gyro, rng_), accel_(s.accel, rng_) {}
+    : s_(s), rng_(s.seed), gyro_(s.gyro, rng_), accel_(s.accel, rng_) {
+  // The magnetometer's residual iron comes from a stream of its own (the seed through a fixed
+  // mix), drawn whatever the sigmas, so that no other reading of a seed depends on it.
+  std::mt19937_64 unit(s.seed ^ 0x6d61672d69726f6eULL);  // "mag-iron"
+  std::normal_distribution<double> n01(0.0, 1.0);
+  Vec3 offset;
+  for (int i = 0; i < 3; ++i) offset(i) = s.mag_residual_hard_iron_sigma_T * n01(unit);
+  Mat3 e = Mat3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i; j < 3; ++j) {
+      e(i, j) = e(j, i) = s.mag_residual_soft_iron_sigma * n01(unit);
+    }
+  }
+  // The residual acts on what the stated iron delivers, as a calibration's leftovers do.
+  mag_soft_iron_ = (Mat3::Identity() + e) * s.mag_soft_iron;
+  mag_hard_iron_T_ = (Mat3::Identity() + e) * s.mag_hard_iron_T + offset;
+}
 
 hikz::ImuSample ImuErrorModel::apply(const hikz::ImuSample& ideal, double dt,
                                      double temperature_C) {
@@ -59,7 +75,7 @@ Vec3 ImuErrorModel::apply_gyro(const Vec3& ideal, double dt, double temperature_
 
 hikz::MagSample ImuErrorModel::apply(const hikz::MagSample& ideal) {
   hikz::MagSample out = ideal;
-  out.m_b = s_.mag_soft_iron * ideal.m_b + s_.mag_hard_iron_T;
+  out.m_b = mag_soft_iron_ * ideal.m_b + mag_hard_iron_T_;
   for (int i = 0; i < 3; ++i) out.m_b(i) += s_.mag_noise_sigma_T * n01_(rng_);
   return out;
 }

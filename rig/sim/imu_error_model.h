@@ -55,11 +55,17 @@ class ImuErrorModel {
   hikz::MagSample apply(const hikz::MagSample& ideal);
   const TriadErrorModel& gyro() const { return gyro_; }
   const TriadErrorModel& accel() const { return accel_; }
+  /// The unit's magnetometer: m = soft_iron * m_ideal + hard_iron + noise (stated iron and the
+  /// drawn residual together).
+  const Mat3& mag_soft_iron() const { return mag_soft_iron_; }
+  const Vec3& mag_hard_iron_T() const { return mag_hard_iron_T_; }
 
  private:
   ImuErrorSettings s_;
   std::mt19937_64 rng_;
   TriadErrorModel gyro_, accel_;
+  Mat3 mag_soft_iron_ = Mat3::Identity();
+  Vec3 mag_hard_iron_T_ = Vec3::Zero();
   std::normal_distribution<double> n01_{0.0, 1.0};
 };
 

@@ -24,6 +24,8 @@ scenario::Scenario tilted_error_free_scenario() {
   e.gyro = sim::InertialSensorErrors{};
   e.accel = sim::InertialSensorErrors{};
   e.mag_noise_sigma_T = 0.0;
+  e.mag_residual_hard_iron_sigma_T = 0.0;
+  e.mag_residual_soft_iron_sigma = 0.0;
   s.imu.errors = e;
   return s;
 }

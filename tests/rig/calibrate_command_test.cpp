@@ -177,6 +177,8 @@ TEST_F(Calibrate, MagOfASimulatedTumbleRecoversHardAndSoftIron) {
   errors.seed = 9;
   errors.mag_hard_iron_T = Vec3(25e-6, -12e-6, 40e-6);
   errors.mag_soft_iron << 1.05, 0.03, -0.02, 0.03, 0.97, 0.04, -0.02, 0.04, 1.01;
+  errors.mag_residual_hard_iron_sigma_T = 0.0;  // exactly the stated iron
+  errors.mag_residual_soft_iron_sigma = 0.0;
   rig::kinematics::Trajectory traj;
   traj.rest(2.0);
   const double tilts[10][2] = {{0, 0},  {45, 0},  {90, 0},  {135, 0}, {180, 0},

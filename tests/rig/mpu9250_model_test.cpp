@@ -13,6 +13,7 @@
 #include "hikz/units.h"
 #include "rig/devices/mpu9250_decoder.h"
 #include "rig/env/site.h"
+#include "rig/sim/imu_error_model.h"
 #include "rig/sim/simulated_imu.h"
 
 namespace {
@@ -36,6 +37,8 @@ rig::scenario::ImuSettings error_free() {
   s.errors.gyro = white_only(0.0);
   s.errors.accel = white_only(0.0);
   s.errors.mag_noise_sigma_T = 0.0;
+  s.errors.mag_residual_hard_iron_sigma_T = 0.0;
+  s.errors.mag_residual_soft_iron_sigma = 0.0;
   return s;
 }
 
@@ -226,6 +229,8 @@ TEST(Mpu9250Model, TheMagnetometerSeesTheWmmFieldAtTheSite) {
   const auto env = rig::env::make_environment(rig::env::Site{});
   rig::scenario::ImuSettings s;
   s.errors.seed = 3;
+  s.errors.mag_residual_hard_iron_sigma_T = 0.0;  // the field itself, not a unit's iron
+  s.errors.mag_residual_soft_iron_sigma = 0.0;
   Mpu9250Model chip(s);
   const Mpu9250Decoder decoder(chip.config());
   ASSERT_NE(chip.config().asa, (mpu::Ak8963Asa{128, 128, 128}));
@@ -249,6 +254,67 @@ TEST(Mpu9250Model, TheMagnetometerSeesTheWmmFieldAtTheSite) {
   EXPECT_NEAR(m_b.norm(), env.field.total_T, tol_T);
   EXPECT_NEAR(std::atan2(m_b.z(), m_b.head<2>().norm()), env.field.inclination_rad, tol_rad);
   EXPECT_NEAR(std::atan2(m_b.y(), m_b.x()), env.field.declination_rad, tol_rad);
+}
+
+TEST(Mpu9250Model, EachUnitHasItsOwnResidualIronAndSoItsOwnHeadingErrorPerPose) {
+  // GIVEN the default error settings (a calibrated unit's residual iron) and the site's field
+  const auto env = rig::env::make_environment(rig::env::Site{});
+  const Vec3 B = env.field.B_n_T;
+  rig::sim::ImuErrorSettings e;
+  // The heading a level compass reads at true heading psi (body = level frame turned by psi).
+  auto heading_error = [&](const rig::sim::ImuErrorModel& m, double psi) {
+    const Mat3 C_bn = Eigen::AngleAxisd(-psi, Vec3::UnitZ()).toRotationMatrix();
+    const Vec3 m_b = m.mag_soft_iron() * (C_bn * B) + m.mag_hard_iron_T();
+    const double measured = std::atan2(-m_b.y(), m_b.x()) + std::atan2(B.y(), B.x());
+    return std::remainder(measured - psi, 2 * std::numbers::pi);
+  };
+  // WHEN 200 units are drawn and each turned through 36 headings
+  double sum_sq = 0.0, max_turn = 0.0;
+  int n = 0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    e.seed = seed;
+    const rig::sim::ImuErrorModel unit(e);
+    for (int k = 0; k < 36; ++k) {
+      const double err = heading_error(unit, k * 10 * kRadPerDeg);
+      sum_sq += err * err;
+      ++n;
+    }
+    max_turn = std::max(
+        max_turn, std::abs(heading_error(unit, std::numbers::pi / 2) - heading_error(unit, 0.0)));
+  }
+  const double rms_deg = std::sqrt(sum_sq / n) / kRadPerDeg;
+  std::cout << "residual-iron heading error: " << rms_deg << " deg RMS over units and headings, "
+            << max_turn / kRadPerDeg << " deg worst over a 90 deg turn\n";
+  // THEN the compass errs by about the 2 deg the defaults are chosen for (0.4 uT and 1.5 % soft
+  // iron, whose cross-axis terms also carry the vertical field into the horizontal; measured
+  // 1.9 deg), differently from one pose to the next, so that a 90 deg turn read from the compass
+  // is off by degrees for some units
+  EXPECT_GT(rms_deg, 0.8);
+  EXPECT_LT(rms_deg, 2.5);
+  EXPECT_GT(max_turn / kRadPerDeg, 2.0);
+  // AND a unit is its seed: the same seed draws the same iron, another seed other iron
+  e.seed = 7;
+  const rig::sim::ImuErrorModel a(e), b(e);
+  EXPECT_EQ(a.mag_hard_iron_T(), b.mag_hard_iron_T());
+  EXPECT_EQ(a.mag_soft_iron(), b.mag_soft_iron());
+  e.seed = 8;
+  EXPECT_NE(rig::sim::ImuErrorModel(e).mag_hard_iron_T(), a.mag_hard_iron_T());
+  // AND with both sigmas zero the compass is exactly the stated iron, while the accelerometer and
+  // gyroscope of the seed read the same as with residual iron (the iron has its own stream)
+  rig::sim::ImuErrorSettings ideal = e;
+  ideal.mag_residual_hard_iron_sigma_T = 0.0;
+  ideal.mag_residual_soft_iron_sigma = 0.0;
+  rig::sim::ImuErrorModel with_iron(e), without(ideal);
+  EXPECT_EQ(without.mag_soft_iron(), Mat3::Identity());
+  EXPECT_EQ(without.mag_hard_iron_T(), Vec3::Zero());
+  hikz::ImuSample s;
+  s.specific_force_b = Vec3(0, 0, -kG);
+  s.omega_b = Vec3(0.1, 0, 0);
+  for (int k = 0; k < 10; ++k) {
+    const auto x = with_iron.apply(s, 0.002), y = without.apply(s, 0.002);
+    EXPECT_EQ(x.specific_force_b, y.specific_force_b);
+    EXPECT_EQ(x.omega_b, y.omega_b);
+  }
 }
 
 TEST(Mpu9250Model, TheAk8963AxisMappingRoundTripsThroughModelAndDecoder) {

@@ -33,6 +33,8 @@ rig::sim::ImuErrorSettings ideal() {
   e.gyro = {};
   e.accel = {};
   e.mag_noise_sigma_T = 0.0;
+  e.mag_residual_hard_iron_sigma_T = 0.0;
+  e.mag_residual_soft_iron_sigma = 0.0;
   return e;
 }
 

@@ -186,6 +186,8 @@ TEST(ScenarioLoader, ReadsReferencesAndImuErrors) {
     accel: {noise_density_mg_rthz: 0.3, turn_on_bias_mg: 5}
     mag_hard_iron_uT: [10, -5, 2]
     mag_soft_iron: [[1.1, 0, 0], [0, 0.9, 0], [0, 0, 1]]
+    mag_residual_hard_iron_uT: 0.25
+    mag_residual_soft_iron_percent: 2
 steps:
   - rest: {duration_s: 2}
 references:
@@ -199,6 +201,8 @@ references:
   EXPECT_NEAR(s.imu.errors.accel.turn_on_bias_sigma, 5e-3 * 9.80665, 1e-15);
   EXPECT_NEAR(s.imu.errors.mag_hard_iron_T.y(), -5e-6, 1e-18);
   EXPECT_DOUBLE_EQ(s.imu.errors.mag_soft_iron(1, 1), 0.9);
+  EXPECT_NEAR(s.imu.errors.mag_residual_hard_iron_sigma_T, 0.25e-6, 1e-18);
+  EXPECT_NEAR(s.imu.errors.mag_residual_soft_iron_sigma, 0.02, 1e-15);
   ASSERT_EQ(s.references.size(), 1u);
   EXPECT_EQ(s.references[0].source, "thesis Table 4.1");
   EXPECT_EQ(s.references[0].unit, "m");

@@ -90,3 +90,35 @@ TEST(ThesisPackShaker, EskfEndsCloserThanHikzAtFourPointEightSevenHertz) {
   EXPECT_LT(eskf, hikz);
   EXPECT_LT(eskf, 0.05);
 }
+
+// The rotary plate's 90 deg turns with the sim's default compass, which carries a unit's residual
+// iron (rig/scenario/imu_error_settings.h): a heading error of about 2 deg that depends on the
+// pose and stays while the pose stays, as on real parts. The gyro alone turns to about 8 mrad
+// (its 0.5 % scale error), so a compass of that kind cannot make the turn better, and a filter
+// that takes its readings as white noise makes it worse: eskf's compass model (hikz/eskf.cpp
+// on_mag, correlated error) must keep the turn at the gyro's. Measured over repetitions 0-9:
+// eskf 7.85 / 8.05 mrad, strapdown 7.88 / 8.11; with the compass taken as white 12.1 / 11.4.
+TEST(ThesisPackPlate, EskfsCompassDoesNotMakeATurnWorseThanTheGyroAlone) {
+  for (const char* name : {"exp5_yaw_plus.yaml", "exp6_yaw_minus.yaml"}) {
+    const fs::path file = fs::path(RIG_SOURCE_DIR) / "scenarios" / "thesis" / name;
+    auto loaded = rig::scenario::load_scenario_file(file);
+    ASSERT_TRUE(loaded.ok());
+    rig::scenario::Scenario sc = loaded.value();
+    sc.algorithms = {"strapdown", "eskf"};
+    rig::runner::RunOptions opt;
+    opt.write_files = false;
+    double eskf = 0.0, gyro = 0.0;
+    constexpr int kSeeds = 10;
+    for (int rep = 0; rep < kSeeds; ++rep) {
+      rig::sim::SimRig rig;
+      const auto r = rig::runner::run_scenario(sc, rig, rep, opt);
+      ASSERT_NE(r.outcome, "ERROR") << r.record.reason;
+      eskf += std::abs(r.record.metric_value("eskf", "max_abs_yaw_error_turns").value()) / kSeeds;
+      gyro +=
+          std::abs(r.record.metric_value("strapdown", "max_abs_yaw_error_turns").value()) / kSeeds;
+    }
+    std::printf("[measured] %s repetitions 0-9: turn error eskf %.2f mrad, strapdown %.2f mrad\n",
+                name, 1e3 * eskf, 1e3 * gyro);
+    EXPECT_LT(eskf, 1.1 * gyro) << name;
+  }
+}
