@@ -8,6 +8,24 @@
 
 namespace hikz {
 
+namespace {
+
+/// Of the two Euler triples of one attitude, (r, p, y) and (r + pi, pi - p, y + pi), each angle
+/// taken within pi of the previous sample's, the one nearest to it: sigma_n stays continuous
+/// (roll and yaw unwrapped, pitch free to pass +-90 deg) as the Euler-rate integrator keeps it.
+Vec3 euler_continuous_with(const Vec3& rpy, const Vec3& previous) {
+  const double pi = 3.14159265358979323846;
+  auto near = [&](const Vec3& c) {
+    Vec3 out;
+    for (int i = 0; i < 3; ++i) out(i) = previous(i) + wrap_pi(c(i) - previous(i));
+    return out;
+  };
+  const Vec3 a = near(rpy), b = near(Vec3(rpy.x() + pi, pi - rpy.y(), rpy.z() + pi));
+  return (a - previous).squaredNorm() <= (b - previous).squaredNorm() ? a : b;
+}
+
+}  // namespace
+
 ThesisPipelineSettings ThesisPipelineSettings::strapdown() { return {}; }
 
 ThesisPipelineSettings ThesisPipelineSettings::ikz() {
@@ -141,14 +159,23 @@ Estimate ThesisPipeline::on_imu(const ImuSample& s, double dt) {
   const Vec3 omega_b = s.omega_b - gyro_bias_;
   last_omega_b_ = omega_b;
 
-  // Attitude: eq. 2.57 (Euler rates), ZARUT (2.94), integration (2.68).
+  // Attitude: eq. 2.57 (Euler rates, for the Kalman filter), ZARUT (2.94), integration (2.68,
+  // on the rotation: AttitudeIntegration).
   const Vec3 omega_n = euler_rate_matrix(rpy_.x(), rpy_.y()) * omega_b;
   Vec3 rpy = rpy_;
-  const bool still = s_.zarut && zarut_.step(omega_n.norm(), dt);
+  // ZARUT sees the magnitude of the angular rate, |omega_b| (= |C_nb omega_b|, the rate in n):
+  // the Euler rates' norm is not a rate, and near pitch +-90 deg it grows as 1/cos(pitch) far
+  // beyond the body's; the detector's filtered a* followed that spike and called the next 0.3 s
+  // still, dropping real rotation (RepoIMU T-stick 11/2, docs/real-data.md). Level, and for a
+  // turn about one table axis, the two norms are equal.
+  const bool still = s_.zarut && zarut_.step(omega_b.norm(), dt);
   if (still) {
     flags |= kFlagStill;
-  } else {
+  } else if (s_.attitude_integration == AttitudeIntegration::kEulerRates) {
     rpy += omega_n * dt;
+  } else {
+    const Quat q = quat_from_euler(rpy_) * quat_from_rotation_vector(omega_b * dt);
+    rpy = euler_continuous_with(euler_from_quat(q), rpy_);
   }
   if (s_.complementary) {  // eq. 2.75
     const Vec3 ref = s_.cf.reference == CfReference::kInitialOnly

@@ -23,6 +23,19 @@ enum class ZeroVelocityRule {
   kZvob,  ///< HIKZ: per-axis zeta from the run's rest window (3.1-3.3)
 };
 
+/// How the attitude integrator (2.56-2.57, 2.68) advances sigma_n each sample.
+enum class AttitudeIntegration {
+  /// The body rates turn the attitude itself (q <- q Exp(omega_b dt), thesis 2.41-2.48), and
+  /// sigma_n is read back from it, continuous with the previous sample. Equal to the Euler-rate
+  /// rectangle rule to first order in dt, and without its singularity: near pitch +-90 deg
+  /// 2.57's tan and 1/cos of pitch amplify any offset the Kalman filter leaves in sigma_n (it is
+  /// fed back as the next sample's start), which is how `ikz` reached 30.7 deg RMS on RepoIMU
+  /// T-stick 11/2 (docs/real-data.md). Default (docs/deviations.md).
+  kRotation,
+  /// sigma_n += J(sigma_n) omega_b dt: 2.57 integrated by the rectangle rule, as printed.
+  kEulerRates,
+};
+
 /// The rotation term subtracted in eq. 2.64.
 enum class InertialTerm {
   /// 2 Omega_ie x v (Coriolis of the local-level frame), expressed in b: the physics of a
@@ -45,6 +58,7 @@ struct ThesisPipelineSettings {
   bool gravity_filter = false;
   bool magnetometer = false;  ///< Chebyshev low-pass + H_c + yaw correction (HIKZ)
   InertialTerm inertial_term = InertialTerm::kCoriolis;
+  AttitudeIntegration attitude_integration = AttitudeIntegration::kRotation;
 
   BandPassRestSettings zupt{};
   BandPassRestSettings zarut_detector{};
