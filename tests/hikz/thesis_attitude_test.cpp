@@ -87,10 +87,11 @@ TEST(ThesisAttitude, TheIntegratorTurnsTheRotationAndPassesPitchNinetyDegrees) {
   const Result rot = run(s, p);
   s.attitude_integration = AttitudeIntegration::kEulerRates;
   const Result euler = run(s, p);
-  std::printf("[measured] max pitch %.2f deg; attitude error max / final: rotation %.2e / %.2e "
-              "rad, Euler rates %.3f / %.3f rad\n",
-              rot.max_pitch_rad * 180 / M_PI, rot.max_error_rad, rot.final_error_rad,
-              euler.max_error_rad, euler.final_error_rad);
+  std::printf(
+      "[measured] max pitch %.2f deg; attitude error max / final: rotation %.2e / %.2e "
+      "rad, Euler rates %.3f / %.3f rad\n",
+      rot.max_pitch_rad * 180 / M_PI, rot.max_error_rad, rot.final_error_rad, euler.max_error_rad,
+      euler.final_error_rad);
   ASSERT_GT(rot.max_pitch_rad, 87.0 * M_PI / 180);
   // THEN the rotation integrator is the truth to rounding (same rates, same product), while the
   // rectangle rule on the Euler rates, whose 1/cos(pitch) grows 30-fold here, is not
@@ -103,9 +104,10 @@ TEST(ThesisAttitude, IkzKeepsItsAttitudeThroughANearVerticalPassage) {
   const Passage p = near_vertical_passage();
   // WHEN it runs
   const Result r = run(ThesisPipelineSettings::ikz(), p);
-  std::printf("[measured] ikz: attitude error max %.3f deg, final %.3f deg; still during motion "
-              "%d samples\n",
-              r.max_error_rad * 180 / M_PI, r.final_error_rad * 180 / M_PI, r.still_in_motion);
+  std::printf(
+      "[measured] ikz: attitude error max %.3f deg, final %.3f deg; still during motion "
+      "%d samples\n",
+      r.max_error_rad * 180 / M_PI, r.final_error_rad * 180 / M_PI, r.still_in_motion);
   // THEN ZARUT, which sees the rate's magnitude and not the Euler rates' norm (that runs up with
   // 1/cos(pitch) and then falls, which its band-pass took for rest), never calls the passage
   // still, and the filter's lag costs less than a degree
