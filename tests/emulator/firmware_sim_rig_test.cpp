@@ -26,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <initializer_list>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -55,6 +56,20 @@ json run_record(const std::string& scenario, const std::string& rig, const fs::p
 double rate_ppm(const json& rec, const char* key) {
   const std::string line = rec["rig"]["info"][key].get<std::string>();
   return std::stod(line.substr(line.find("rate_ppm ") + 9));
+}
+
+/// The time of the first sample in the imu.csv of the one run under `out`.
+double first_imu_time(const fs::path& out) {
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    if (e.path().filename() != "imu.csv") continue;
+    std::ifstream in(e.path());
+    std::string line;
+    std::getline(in, line);  // header
+    std::getline(in, line);
+    return std::stod(line.substr(0, line.find(',')));
+  }
+  ADD_FAILURE() << "no imu.csv under " << out;
+  return 0.0;
 }
 
 double metric(const json& rec, const char* algorithm, const char* name) {
@@ -196,11 +211,22 @@ TEST_F(FirmwareSimRig, TheRecordingDoesNotDependOnTheHostsLoad) {
       idle["steps"][1]["end_s"].get<double>() - idle["steps"][1]["start_s"].get<double>(),
       loaded["steps"][1]["end_s"].get<double>() - loaded["steps"][1]["start_s"].get<double>(),
       1e-3);
-  for (const json* r : std::initializer_list<const json*>{&idle, &loaded})
-    EXPECT_NEAR((*r)["recording"]["imu_samples"].get<double>(),
-                500.0 * ((*r)["steps"].back()["end_s"].get<double>() + 0.05), 2.0);
+  // from the recording's first sample (no frame lost, none kept past the cut); that first sample
+  // comes within a few sample periods of the run's start: the IMU stream starts at the host's
+  // command, and its time is mapped onto the controller's clock by the fitted time base (idle:
+  // 2 ms; once under ASan with every core busy and a concurrent test, 4271 samples where
+  // 500 Hz times the steps and tail from t = 0 gave 4273.3)
+  for (const char* name : {"idle", "loaded"}) {
+    const json& r = std::string(name) == "idle" ? idle : loaded;
+    const double t0 = first_imu_time(dir_ / name);
+    EXPECT_NEAR(r["recording"]["imu_samples"].get<double>(),
+                500.0 * (r["steps"].back()["end_s"].get<double>() + 0.05 - t0), 1.0)
+        << name;
+    EXPECT_GE(t0, 0.0) << name;
+    EXPECT_LT(t0, 0.02) << name;
+  }
   EXPECT_NEAR(idle["recording"]["imu_samples"].get<double>(),
-              loaded["recording"]["imu_samples"].get<double>(), 2.0);
+              loaded["recording"]["imu_samples"].get<double>(), 10.0);
   // AND both score the same: the emulated chip draws its noise afresh at every stream the
   // streamer starts (VirtualMpu9250::restart_noise), so the samples carry the same draw wherever
   // the host's setup put the run's start (before that, the two runs' noise was 36-50 ms apart on

@@ -71,8 +71,8 @@ TEST(EskfGait, AFootMountedLoopWithImpactsAndShortStancesClosesWithinOnePercent)
     std::uint64_t seed;
     double impact_g, rate_hz;
   };
-  for (const Case c : {Case{1, 10, 500}, Case{2, 10, 500}, Case{3, 10, 500}, Case{4, 16, 500},
-                       Case{5, 10, 250}}) {
+  for (const Case c :
+       {Case{1, 10, 500}, Case{2, 10, 500}, Case{3, 10, 500}, Case{4, 16, 500}, Case{5, 10, 250}}) {
     // WHEN eskf runs with its defaults, and with the detector's threshold taken from the rest
     // window alone (the table-made detector the real walks broke)
     const WalkResult a = walk(EskfSettings{}, c.seed, c.impact_g, c.rate_hz);
@@ -109,14 +109,16 @@ TEST(SyntheticGait, ItsKinematicsAreConsistentAndTheLoopCloses) {
   for (double t = 0.0005; t < gait.duration_s() - h; t += 0.0037) {
     const MotionState m0 = gait.at(t), m1 = gait.at(t + h);
     worst_v = std::max(worst_v, ((m1.p_n - m0.p_n) / h - 0.5 * (m0.v_n + m1.v_n)).norm());
-    const Quat pred = m0.q_nb * quat_from_rotation_vector(0.5 * (m0.omega_nb_b + m1.omega_nb_b) * h);
+    const Quat pred =
+        m0.q_nb * quat_from_rotation_vector(0.5 * (m0.omega_nb_b + m1.omega_nb_b) * h);
     worst_w = std::max(worst_w, 2.0 * (pred.conjugate() * m1.q_nb).vec().norm());
     peak_a = std::max(peak_a, m0.a_n.norm());
     peak_w = std::max(peak_w, m0.omega_nb_b.norm());
   }
-  std::printf("[measured] gait: worst velocity mismatch %.2e m/s, rotation %.2e rad per 0.2 ms; peak "
-              "acceleration %.1f g, peak rate %.0f deg/s\n",
-              worst_v, worst_w, peak_a / 9.80665, peak_w / kDeg);
+  std::printf(
+      "[measured] gait: worst velocity mismatch %.2e m/s, rotation %.2e rad per 0.2 ms; peak "
+      "acceleration %.1f g, peak rate %.0f deg/s\n",
+      worst_v, worst_w, peak_a / 9.80665, peak_w / kDeg);
   EXPECT_LT(worst_v, 5e-4);  // the trapezoid's h^2 / 12 times the strike's jerk
   EXPECT_LT(worst_w, 1e-5);
 }

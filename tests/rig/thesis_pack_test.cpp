@@ -2,9 +2,12 @@
 // its files are written and parse.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "rig/runner/scenario_runner.h"
 #include "rig/scenario/scenario_loader.h"
@@ -59,6 +62,37 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisPack, ::testing::ValuesIn(pack()),
                            return n;
                          });
 
+namespace {
+/// Runs repetitions 0..n-1 of the pack's scenario `name` on the sim rig (no files) and returns
+/// |metric| of each of the algorithms asked, per repetition.
+std::vector<std::vector<double>> metric_per_repetition(const std::string& name, int n,
+                                                       const std::string& metric,
+                                                       const std::vector<std::string>& algs) {
+  const auto loaded =
+      rig::scenario::load_scenario_file(fs::path(RIG_SOURCE_DIR) / "scenarios" / "thesis" / name);
+  EXPECT_TRUE(loaded.ok()) << name;
+  if (!loaded.ok()) return {};
+  const rig::scenario::Scenario& sc = loaded.value();
+  rig::runner::RunOptions opt;
+  opt.write_files = false;
+  std::vector<std::vector<double>> out(algs.size());
+  for (int rep = 0; rep < n; ++rep) {
+    rig::sim::SimRig rig;
+    const auto r = rig::runner::run_scenario(sc, rig, rep, opt);
+    EXPECT_NE(r.outcome, "ERROR") << r.record.reason;
+    for (std::size_t i = 0; i < algs.size(); ++i)
+      out[i].push_back(std::abs(r.record.metric_value(algs[i], metric).value_or(1e9)));
+  }
+  return out;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+}  // namespace
+
 // The shaking table at 4.87 Hz, the frequency closest to the frame's 3.4 Hz first mode: the top
 // floor rings through the 5 s rest after the shake, so there is no zero-velocity instant from the
 // shake's start to the end of the recording (docs/thesis-results.md). eskf's zero-mean-velocity
@@ -66,29 +100,18 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisPack, ::testing::ValuesIn(pack()),
 // hikz's, whose ZVOB calls part of the ring-down rest; without it eskf navigated the 10 s unaided
 // and ended 0.14 m off (30-seed mean; hikz 0.07 m).
 TEST(ThesisPackShaker, EskfEndsCloserThanHikzAtFourPointEightSevenHertz) {
-  const fs::path file = fs::path(RIG_SOURCE_DIR) / "scenarios" / "thesis" / "shaker_4_87hz.yaml";
-  const auto loaded = rig::scenario::load_scenario_file(file);
-  ASSERT_TRUE(loaded.ok());
-  rig::runner::RunOptions opt;
-  opt.write_files = false;
-  double eskf = 0.0, hikz = 0.0;
-  constexpr int kSeeds = 4;
-  for (int rep = 0; rep < kSeeds; ++rep) {
-    rig::sim::SimRig rig;
-    const auto r = rig::runner::run_scenario(loaded.value(), rig, rep, opt);
-    ASSERT_NE(r.outcome, "ERROR") << r.record.reason;
-    const double e = r.record.metric_value("eskf", "final_position_error").value();
-    const double h = r.record.metric_value("hikz", "final_position_error").value();
+  const auto m =
+      metric_per_repetition("shaker_4_87hz.yaml", 4, "final_position_error", {"eskf", "hikz"});
+  ASSERT_EQ(m.size(), 2u);
+  for (std::size_t rep = 0; rep < m[0].size(); ++rep) {
     std::printf(
-        "[measured] shaker_4_87hz repetition %d: final position error eskf %.1f mm, hikz "
+        "[measured] shaker_4_87hz repetition %zu: final position error eskf %.1f mm, hikz "
         "%.1f mm\n",
-        rep, 1e3 * e, 1e3 * h);
-    eskf += e / kSeeds;
-    hikz += h / kSeeds;
+        rep, 1e3 * m[0][rep], 1e3 * m[1][rep]);
   }
-  // Measured over repetitions 0-3: eskf 15.8 mm, hikz 54.1 mm (before the update: eskf 179 mm).
-  EXPECT_LT(eskf, hikz);
-  EXPECT_LT(eskf, 0.05);
+  // Measured over repetitions 0-3: eskf 15.8 mm, hikz 53.7 mm (before the update: eskf 179 mm).
+  EXPECT_LT(mean(m[0]), mean(m[1]));
+  EXPECT_LT(mean(m[0]), 0.05);
 }
 
 // The rotary plate's 90 deg turns with the sim's default compass, which carries a unit's residual
@@ -100,23 +123,10 @@ TEST(ThesisPackShaker, EskfEndsCloserThanHikzAtFourPointEightSevenHertz) {
 // eskf 7.85 / 8.05 mrad, strapdown 7.88 / 8.11; with the compass taken as white 12.1 / 11.4.
 TEST(ThesisPackPlate, EskfsCompassDoesNotMakeATurnWorseThanTheGyroAlone) {
   for (const char* name : {"exp5_yaw_plus.yaml", "exp6_yaw_minus.yaml"}) {
-    const fs::path file = fs::path(RIG_SOURCE_DIR) / "scenarios" / "thesis" / name;
-    auto loaded = rig::scenario::load_scenario_file(file);
-    ASSERT_TRUE(loaded.ok());
-    rig::scenario::Scenario sc = loaded.value();
-    sc.algorithms = {"strapdown", "eskf"};
-    rig::runner::RunOptions opt;
-    opt.write_files = false;
-    double eskf = 0.0, gyro = 0.0;
-    constexpr int kSeeds = 10;
-    for (int rep = 0; rep < kSeeds; ++rep) {
-      rig::sim::SimRig rig;
-      const auto r = rig::runner::run_scenario(sc, rig, rep, opt);
-      ASSERT_NE(r.outcome, "ERROR") << r.record.reason;
-      eskf += std::abs(r.record.metric_value("eskf", "max_abs_yaw_error_turns").value()) / kSeeds;
-      gyro +=
-          std::abs(r.record.metric_value("strapdown", "max_abs_yaw_error_turns").value()) / kSeeds;
-    }
+    const auto m =
+        metric_per_repetition(name, 10, "max_abs_yaw_error_turns", {"eskf", "strapdown"});
+    ASSERT_EQ(m.size(), 2u);
+    const double eskf = mean(m[0]), gyro = mean(m[1]);
     std::printf("[measured] %s repetitions 0-9: turn error eskf %.2f mrad, strapdown %.2f mrad\n",
                 name, 1e3 * eskf, 1e3 * gyro);
     EXPECT_LT(eskf, 1.1 * gyro) << name;

@@ -21,13 +21,13 @@
 namespace hikz::synthetic {
 
 struct GaitSettings {
-  double rest_s = 3.0;           ///< opening and closing rest
-  int strides_each_way = 10;     ///< strides out, then the pivot, then as many back
-  double stance_s = 0.25;        ///< a short stance (0.1-0.3 s on a walking foot)
-  double swing_s = 0.75;         ///< swing duration
-  double stride_m = 1.2;         ///< forward displacement per swing
-  double lift_m = 0.10;          ///< highest point of the swing above the floor
-  double swing_pitch_rad = 0.87; ///< pitch excursion scale of the swing (peaks near 30 deg)
+  double rest_s = 3.0;            ///< opening and closing rest
+  int strides_each_way = 10;      ///< strides out, then the pivot, then as many back
+  double stance_s = 0.25;         ///< a short stance (0.1-0.3 s on a walking foot)
+  double swing_s = 0.75;          ///< swing duration
+  double stride_m = 1.2;          ///< forward displacement per swing
+  double lift_m = 0.10;           ///< highest point of the swing above the floor
+  double swing_pitch_rad = 0.87;  ///< pitch excursion scale of the swing (peaks near 30 deg)
   /// Heel strike: a bounce of the sole that peaks at this acceleration, in g, rising over a
   /// quarter period of impact_hz and ringing down with impact_tau_s. The OpenShoe walk 30's
   /// strikes (MicroStrain 3DX-GX2, 250 Hz) peak at 3-5.7 g in a spike about 12 ms wide and ring
@@ -35,9 +35,9 @@ struct GaitSettings {
   double impact_peak_g = 10.0;
   double impact_hz = 40.0;
   double impact_tau_s = 0.015;
-  double sway_m = 1e-4;          ///< stance sway amplitude (10 Hz)
+  double sway_m = 1e-4;                                           ///< stance sway amplitude (10 Hz)
   double roll_wobble_rad = 0.2 * 3.14159265358979323846 / 180.0;  ///< stance roll (6 Hz)
-  double pivot_s = 2.0;          ///< the 180 deg turn on the spot
+  double pivot_s = 2.0;                                           ///< the 180 deg turn on the spot
 };
 
 class Gait {
@@ -49,8 +49,9 @@ class Gait {
     double peak = 0.0;
     const double h = 1e-5;
     for (double u = h; u < 5.0 * s_.impact_tau_s; u += 1e-4) {
-      peak = std::max(peak, std::abs(bounce_shape(u + h) - 2.0 * bounce_shape(u) +
-                                     bounce_shape(u - h)) / (h * h));
+      peak = std::max(
+          peak,
+          std::abs(bounce_shape(u + h) - 2.0 * bounce_shape(u) + bounce_shape(u - h)) / (h * h));
     }
     impact_scale_ = peak > 0.0 ? s_.impact_peak_g * 9.80665 / peak : 0.0;
   }
@@ -85,7 +86,7 @@ class Gait {
 
   /// Which phase t is in: leg 0 (out) or 1 (back), the stride index and the time into it.
   struct Phase {
-    int leg = -1;        ///< -1 before, 2 after, 0/1 walking, 3 pivoting
+    int leg = -1;  ///< -1 before, 2 after, 0/1 walking, 3 pivoting
     int stride = 0;
     double u = 0.0;      ///< time into the stride (stance first), s
     double pivot_u = 0;  ///< 0..1 through the pivot
@@ -116,8 +117,7 @@ class Gait {
   }
   bool in_swing(double t) const {
     const Phase ph = phase(t);
-    return (ph.leg == 0 || ph.leg == 1) && ph.stride < s_.strides_each_way &&
-           ph.u >= s_.stance_s;
+    return (ph.leg == 0 || ph.leg == 1) && ph.stride < s_.strides_each_way && ph.u >= s_.stance_s;
   }
 
   double heading(double t) const {
