@@ -1,6 +1,7 @@
 #include "hikz/thesis_pipeline.h"
 
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "hikz/heading.h"
@@ -14,7 +15,7 @@ namespace {
 /// taken within pi of the previous sample's, the one nearest to it: sigma_n stays continuous
 /// (roll and yaw unwrapped, pitch free to pass +-90 deg) as the Euler-rate integrator keeps it.
 Vec3 euler_continuous_with(const Vec3& rpy, const Vec3& previous) {
-  const double pi = 3.14159265358979323846;
+  constexpr double pi = std::numbers::pi;
   auto near = [&](const Vec3& c) {
     Vec3 out;
     for (int i = 0; i < 3; ++i) out(i) = previous(i) + wrap_pi(c(i) - previous(i));

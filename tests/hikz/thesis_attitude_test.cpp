@@ -9,6 +9,7 @@
 #include "hikz/estimator.h"
 #include "hikz/rotation.h"
 #include "hikz/thesis_pipeline.h"
+#include "hikz/units.h"
 
 using namespace hikz;
 
@@ -90,9 +91,9 @@ TEST(ThesisAttitude, TheIntegratorTurnsTheRotationAndPassesPitchNinetyDegrees) {
   std::printf(
       "[measured] max pitch %.2f deg; attitude error max / final: rotation %.2e / %.2e "
       "rad, Euler rates %.3f / %.3f rad\n",
-      rot.max_pitch_rad * 180 / M_PI, rot.max_error_rad, rot.final_error_rad, euler.max_error_rad,
+      rot.max_pitch_rad / kRadPerDeg, rot.max_error_rad, rot.final_error_rad, euler.max_error_rad,
       euler.final_error_rad);
-  ASSERT_GT(rot.max_pitch_rad, 87.0 * M_PI / 180);
+  ASSERT_GT(rot.max_pitch_rad, 87.0 * kRadPerDeg);
   // THEN the rotation integrator is the truth to rounding (same rates, same product), while the
   // rectangle rule on the Euler rates, whose 1/cos(pitch) grows 30-fold here, is not
   EXPECT_LT(rot.max_error_rad, 1e-9);
@@ -107,10 +108,10 @@ TEST(ThesisAttitude, IkzKeepsItsAttitudeThroughANearVerticalPassage) {
   std::printf(
       "[measured] ikz: attitude error max %.3f deg, final %.3f deg; still during motion "
       "%d samples\n",
-      r.max_error_rad * 180 / M_PI, r.final_error_rad * 180 / M_PI, r.still_in_motion);
+      r.max_error_rad / kRadPerDeg, r.final_error_rad / kRadPerDeg, r.still_in_motion);
   // THEN ZARUT, which sees the rate's magnitude and not the Euler rates' norm (that runs up with
   // 1/cos(pitch) and then falls, which its band-pass took for rest), never calls the passage
   // still, and the filter's lag costs less than a degree
   EXPECT_EQ(r.still_in_motion, 0);
-  EXPECT_LT(r.final_error_rad, 1.0 * M_PI / 180);
+  EXPECT_LT(r.final_error_rad, 1.0 * kRadPerDeg);
 }

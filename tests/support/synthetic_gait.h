@@ -13,10 +13,12 @@
 // its ends, and velocity, acceleration and angular rate come from central differences of those
 // functions, so the kinematics are consistent to ~1e-7. Use with synthetic::simulate().
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "hikz/motion.h"
 #include "hikz/rotation.h"
+#include "hikz/units.h"
 
 namespace hikz::synthetic {
 
@@ -35,9 +37,9 @@ struct GaitSettings {
   double impact_peak_g = 10.0;
   double impact_hz = 40.0;
   double impact_tau_s = 0.015;
-  double sway_m = 1e-4;                                           ///< stance sway amplitude (10 Hz)
-  double roll_wobble_rad = 0.2 * 3.14159265358979323846 / 180.0;  ///< stance roll (6 Hz)
-  double pivot_s = 2.0;                                           ///< the 180 deg turn on the spot
+  double sway_m = 1e-4;                       ///< stance sway amplitude (10 Hz)
+  double roll_wobble_rad = 0.2 * kRadPerDeg;  ///< stance roll (6 Hz)
+  double pivot_s = 2.0;                       ///< the 180 deg turn on the spot
 };
 
 class Gait {
@@ -81,7 +83,7 @@ class Gait {
   }
 
  private:
-  static constexpr double kPi = 3.14159265358979323846;
+  static constexpr double kPi = std::numbers::pi;
   static double sq(double x) { return x * x; }
 
   /// Which phase t is in: leg 0 (out) or 1 (back), the stride index and the time into it.
